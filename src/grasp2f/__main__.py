@@ -1,0 +1,5 @@
+"""``python -m grasp2f``."""
+
+from .cli import main
+
+main()

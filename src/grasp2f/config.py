@@ -1,0 +1,550 @@
+"""TOML configuration: pydantic models, loading, normalisation (SPEC §7).
+
+This is the one place where input is validated.  A config is read from a
+path, ``-`` (stdin) or a dict, validated by :class:`GraspConfig` (unknown keys
+are errors, every number finite, every range checked), and resolved into a
+:class:`Spec`: the normalised numeric problem the core works on, plus what is
+needed to report results in the config's own units.
+
+Units (``[units] system``):
+
+``"normalized"`` (default)
+    The thesis's dimensionless form: squeeze λ', crush C'n,max, torque τ'max,
+    load moment M* are already divided by the nominal load (SPEC §2).
+``"si"``
+    Lengths in m; ``[load] force`` F_nom in N (or ``mass`` in kg times
+    ``gravity``, default 9.80665 m/s²); ``[load] moment`` in N·m; crush in N;
+    torque in N·m; squeezes in N.  Normalised once at load time:
+    λ' = λ/F_nom, C'max = Cmax/F_nom, τ'max = τmax/(a F_nom), M* = M/(r F_nom).
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "UnitsSection",
+    "ObjectSection",
+    "HandSection",
+    "LimitsSection",
+    "LoadSection",
+    "GraspSection",
+    "FeasibleSection",
+    "GraspConfig",
+    "Spec",
+    "load_config",
+    "parse_config",
+    "config_json_schema",
+    "thesis_example",
+    "si_example",
+]
+
+import difflib
+import math
+import sys
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic_core import PydanticCustomError
+
+from .errors import ConfigError, ConfigProblem
+from .problem import GraspProblem, Hand, Load
+
+STANDARD_GRAVITY = 9.80665
+
+_STRICT = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
+
+
+def _fmt(v: Any) -> str:
+    """A value as the user wrote it (TOML-ish)."""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return repr(v)
+    if isinstance(v, float):
+        if math.isnan(v):
+            return "nan"
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return repr(v)
+    if isinstance(v, dict):
+        return "a table"
+    if isinstance(v, list) and len(v) > 6:
+        return f"a list of {len(v)} items"
+    return str(v)
+
+
+def _per_item(value: Any, n: int, what: str, lower: float, strict_lower: bool, list_only: bool = False) -> list[float]:
+    """Accept a number (unless ``list_only``) or a list of ``n`` numbers above ``lower``."""
+    rel = ">" if strict_lower else "≥"
+    allowed = (f"a list of {n} {what} {rel} {lower:g}" if list_only
+               else f"a number {rel} {lower:g} or a list of {n} such numbers ({what})")
+    items = value if isinstance(value, list) else [value]
+    if isinstance(value, list) and len(value) != n:
+        raise PydanticCustomError("grasp2f", "must be {allowed} (got a list of {k})",
+                                  {"allowed": allowed, "k": f"{len(value)} item" + ("" if len(value) == 1 else "s")})
+    out = []
+    for x in items:
+        if isinstance(x, bool) or not isinstance(x, (int, float)):
+            raise PydanticCustomError("grasp2f", "must be {allowed} (got {got})",
+                                      {"allowed": allowed, "got": _fmt(x)})
+        x = float(x)
+        if not math.isfinite(x) or (x <= lower if strict_lower else x < lower):
+            raise PydanticCustomError("grasp2f", "must be {allowed} (got {got})",
+                                      {"allowed": allowed, "got": _fmt(x)})
+        out.append(x)
+    return out * n if len(out) == 1 else out
+
+
+class UnitsSection(BaseModel):
+    """``[units]``: how the numbers of the file are to be read."""
+
+    model_config = _STRICT
+    system: Literal["normalized", "si"] = Field(
+        "normalized", description='"normalized" (thesis form, forces / F_nom) or "si" (m, N, N·m)')
+
+
+class ObjectSection(BaseModel):
+    """``[object]``: the cylinder."""
+
+    model_config = _STRICT
+    radius: float = Field(gt=0, description="r > 0, cylinder radius (same length unit as the hand)")
+
+
+class HandSection(BaseModel):
+    """``[hand]``: the two-fingered gripper; without it, no reach or torque."""
+
+    model_config = _STRICT
+    palm_width: float = Field(gt=0, description="a > 0, distance between the finger base joints")
+    object_height: float = Field(gt=0, description="h > 0, object centre above the palm")
+    tilt_deg: float = Field(0.0, ge=-180, le=180, description="ψ, contact chord tilt from the palm x-axis, degrees")
+    knuckles: Literal["out", "in"] = Field("out", description='"out" (S = −1, preferred) or "in" (S = +1)')
+    finger1: list[float] = Field(description="[l11, l12] > 0, link lengths of finger 1")
+    finger2: list[float] = Field(description="[l21, l22] > 0, link lengths of finger 2")
+
+    @field_validator("finger1", "finger2", mode="before")
+    @classmethod
+    def _links(cls, v):
+        if not isinstance(v, list):
+            raise PydanticCustomError("grasp2f", "must be a list of 2 link lengths > 0 (got {got})", {"got": _fmt(v)})
+        return _per_item(v, 2, "link lengths", 0.0, True, list_only=True)
+
+
+class LimitsSection(BaseModel):
+    """``[limits]``: friction, crush and torque limits."""
+
+    model_config = _STRICT
+    friction: list[float] = Field(description="μ ≥ 0, or [μ1, μ2] per contact")
+    crush: list[float] | None = Field(None, description="C'n,max > 0 (N in SI), or [contact1, contact2]; absent: no limit")
+    torque: list[float] | None = Field(
+        None, description="τ'max > 0 (N·m in SI), or [joint1, joint2, joint4, joint5]; needs [hand]")
+
+    @field_validator("friction", mode="before")
+    @classmethod
+    def _friction(cls, v):
+        return _per_item(v, 2, "per contact", 0.0, False)
+
+    @field_validator("crush", mode="before")
+    @classmethod
+    def _crush(cls, v):
+        return None if v is None else _per_item(v, 2, "per contact", 0.0, True)
+
+    @field_validator("torque", mode="before")
+    @classmethod
+    def _torque(cls, v):
+        return None if v is None else _per_item(v, 4, "per joint 1, 2, 4, 5", 0.0, True)
+
+
+class LoadSection(BaseModel):
+    """``[load]``: the nominal external load."""
+
+    model_config = _STRICT
+    angle_deg: float = Field(180.0, description="α, from +y_o counter-clockwise to the force, degrees (any real)")
+    moment: float = Field(0.0, description="M* (normalized) or M in N·m (si), counter-clockwise positive")
+    force: float | None = Field(None, gt=0, description="si only: F_nom in N (or give mass)")
+    mass: float | None = Field(None, gt=0, description="si only: object mass in kg, F_nom = mass × gravity")
+    gravity: float | None = Field(None, gt=0, description="si only, with mass: m/s², default 9.80665")
+
+
+class GraspSection(BaseModel):
+    """``[grasp]``: the candidate grasp (tolerance, evaluate)."""
+
+    model_config = _STRICT
+    angle_deg: float = Field(gt=0, lt=180, description="θ in (0, 180) degrees")
+    squeeze: float = Field(ge=0, description="λ' ≥ 0 (normalized) or λ in N (si)")
+
+
+class FeasibleSection(BaseModel):
+    """``[feasible]``: what ``grasp2f feasible`` analyses."""
+
+    model_config = _STRICT
+    squeeze: list[float] = Field([1.0], description="λ' values ≥ 0 (N in si), at most 1000")
+
+    @field_validator("squeeze", mode="before")
+    @classmethod
+    def _squeezes(cls, v):
+        if not isinstance(v, list):
+            v = [v]
+        if not v or len(v) > 1000:
+            raise PydanticCustomError("grasp2f", "must be a list of 1 to 1000 numbers ≥ 0 (got {got})",
+                                      {"got": f"a list of {len(v)} items"})
+        return [_per_item(x, 1, "squeeze", 0.0, False)[0] for x in v]
+
+
+def _cross_problems(data: Any) -> list[tuple[str, str]]:
+    """Rules that tie sections together, checked on raw or validated data."""
+    if not isinstance(data, dict):
+        return []
+
+    def sec(name):
+        s = data.get(name)
+        if isinstance(s, BaseModel):
+            return s.model_dump(exclude_unset=True)
+        return s if isinstance(s, dict) else None
+
+    out = []
+    units = sec("units") or {}
+    system = units.get("system", "normalized")
+    limits, load = sec("limits") or {}, sec("load") or {}
+    if limits.get("torque") is not None and data.get("hand") is None:
+        out.append(("limits.torque", "needs a [hand] section (joint torques depend on the finger pose)"))
+    if system == "si":
+        if load.get("force") is None and load.get("mass") is None:
+            out.append(("load.force", "required with units.system = 'si' (the nominal load in N, or give load.mass in kg)"))
+        if load.get("force") is not None and load.get("mass") is not None:
+            out.append(("load.mass", "give load.force or load.mass, not both"))
+        if load.get("gravity") is not None and load.get("mass") is None:
+            out.append(("load.gravity", "only meaningful with load.mass"))
+    elif system == "normalized":
+        for key in ("force", "mass", "gravity"):
+            if load.get(key) is not None:
+                out.append((f"load.{key}", "only with units.system = 'si' (normalized loads have F* = 1 by definition)"))
+    return out
+
+
+class GraspConfig(BaseModel):
+    """The whole configuration file (SPEC §7)."""
+
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False,
+                              json_schema_extra={"title": "grasp2f configuration"})
+    units: UnitsSection = Field(default_factory=UnitsSection)
+    object: ObjectSection
+    hand: HandSection | None = None
+    limits: LimitsSection
+    load: LoadSection = Field(default_factory=LoadSection)
+    grasp: GraspSection | None = None
+    feasible: FeasibleSection = Field(default_factory=FeasibleSection)
+
+    @model_validator(mode="after")
+    def _cross(self):
+        probs = _cross_problems({k: getattr(self, k) for k in type(self).model_fields})
+        if probs:
+            field, msg = probs[0]
+            raise PydanticCustomError("grasp2f_cross", "{field}: {msg}", {"field": field, "msg": msg})
+        return self
+
+
+# --------------------------------------------------------------------- Spec
+@dataclass(frozen=True)
+class Spec:
+    """A validated configuration, resolved to the normalised form.
+
+    Attributes
+    ----------
+    problem : GraspProblem
+        Object, hand and limits, normalised.
+    load : Load
+        Nominal load (α in [0, 360), F* = 1, M* normalised).
+    grasp_angle_deg, grasp_squeeze : float or None
+        Candidate grasp θ and λ' (None when the file has no [grasp]).
+    feasible_squeezes : tuple of float
+        λ' values for ``feasible``.
+    system : {"normalized", "si"}
+    force_scale : float or None
+        F_nom in N for SI configs, else None.
+    source : str
+        Where the config came from.
+    """
+
+    problem: GraspProblem
+    load: Load
+    grasp_angle_deg: float | None
+    grasp_squeeze: float | None
+    feasible_squeezes: tuple
+    system: str
+    force_scale: float | None
+    source: str
+
+    # unit conversions back to the config's own units (SI) -----------------
+    @property
+    def is_si(self) -> bool:
+        return self.system == "si"
+
+    def force_N(self, x: float) -> float:
+        """F* (or λ', C') → newtons."""
+        return x * self.force_scale
+
+    def moment_Nm(self, m_star: float) -> float:
+        """M* → N·m (M = M* r F_nom)."""
+        return m_star * self.problem.radius * self.force_scale
+
+    def torque_Nm(self, tau: float) -> float:
+        """τ' → N·m (τ = τ' a F_nom)."""
+        return tau * self.problem.hand.palm_width * self.force_scale
+
+    def normalized_dict(self) -> dict:
+        """The resolved config as a normalised TOML-ready dict."""
+        p = self.problem
+        d: dict = {"units": {"system": "normalized"}, "object": {"radius": p.radius}}
+        if p.hand is not None:
+            h = p.hand
+            d["hand"] = {"palm_width": h.palm_width, "object_height": h.object_height, "tilt_deg": h.tilt_deg,
+                         "knuckles": h.knuckles, "finger1": list(h.finger1), "finger2": list(h.finger2)}
+        lim: dict = {"friction": list(p.friction)}
+        if p.crush is not None:
+            lim["crush"] = list(p.crush)
+        if p.torque is not None:
+            lim["torque"] = list(p.torque)
+        d["limits"] = lim
+        d["load"] = {"angle_deg": self.load.angle_deg, "moment": self.load.moment}
+        if self.grasp_angle_deg is not None:
+            d["grasp"] = {"angle_deg": self.grasp_angle_deg, "squeeze": self.grasp_squeeze}
+        d["feasible"] = {"squeeze": list(self.feasible_squeezes)}
+        return d
+
+
+def _resolve(cfg: GraspConfig, source: str) -> Spec:
+    si = cfg.units.system == "si"
+    if si:
+        f = cfg.load.force if cfg.load.force is not None else cfg.load.mass * (cfg.load.gravity or STANDARD_GRAVITY)
+    else:
+        f = 1.0
+    r = cfg.object.radius
+    hand = None
+    if cfg.hand is not None:
+        h = cfg.hand
+        hand = Hand(h.palm_width, h.object_height, tuple(h.finger1), tuple(h.finger2), h.tilt_deg, h.knuckles)
+    lim = cfg.limits
+    crush = None if lim.crush is None else tuple(c / f for c in lim.crush)
+    torque = None if lim.torque is None else tuple(t / (hand.palm_width * f) for t in lim.torque)
+    problem = GraspProblem(r, tuple(lim.friction), crush, torque, hand)
+    load = Load(cfg.load.angle_deg % 360.0, 1.0, cfg.load.moment / (r * f) if si else cfg.load.moment)
+    g = cfg.grasp
+    return Spec(
+        problem=problem, load=load,
+        grasp_angle_deg=None if g is None else g.angle_deg,
+        grasp_squeeze=None if g is None else g.squeeze / f,
+        feasible_squeezes=tuple(s / f for s in cfg.feasible.squeeze),
+        system=cfg.units.system, force_scale=f if si else None, source=source,
+    )
+
+
+# ------------------------------------------------------------ error messages
+_SECTIONS = {name: fld.annotation for name, fld in GraspConfig.model_fields.items()}
+
+
+def _section_model(name: str):
+    ann = _SECTIONS.get(name)
+    for cand in getattr(ann, "__args__", (ann,)):
+        if isinstance(cand, type) and issubclass(cand, BaseModel):
+            return cand
+    return None
+
+
+def _path(loc) -> str:
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += ("." if out else "") + str(part)
+    return out
+
+
+def _suggest(word: str, options) -> str:
+    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.5)
+    hint = f" (did you mean '{close[0]}'?)" if close else ""
+    return f"unknown key{hint}; allowed: {', '.join(options)}"
+
+
+def _message(err: dict) -> tuple[str, str]:
+    loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and p.startswith("function-")))
+    typ, ctx, got = err["type"], err.get("ctx") or {}, err.get("input")
+    field = _path(loc)
+    if typ == "grasp2f_cross":
+        return ctx["field"], ctx["msg"]
+    if typ == "grasp2f":
+        return field, err["msg"]
+    if typ == "extra_forbidden":
+        if len(loc) == 1:
+            return field, _suggest(str(loc[0]), list(_SECTIONS)).replace("unknown key", "unknown section")
+        model = _section_model(str(loc[0]))
+        return field, _suggest(str(loc[-1]), list(model.model_fields) if model else [])
+    if typ == "missing":
+        return field, "required"
+    if typ in ("float_type", "float_parsing", "int_type", "int_parsing"):
+        return field, f"must be a number (got {_fmt(got)})"
+    if typ == "finite_number":
+        return field, f"must be a finite number (got {_fmt(got)})"
+    if typ == "greater_than":
+        return field, f"must be > {ctx['gt']:g} (got {_fmt(got)})"
+    if typ == "greater_than_equal":
+        return field, f"must be ≥ {ctx['ge']:g} (got {_fmt(got)})"
+    if typ == "less_than":
+        return field, f"must be < {ctx['lt']:g} (got {_fmt(got)})"
+    if typ == "less_than_equal":
+        return field, f"must be ≤ {ctx['le']:g} (got {_fmt(got)})"
+    if typ == "literal_error":
+        return field, f"must be one of {ctx.get('expected', '')} (got {_fmt(got)})"
+    if typ in ("model_type", "model_attributes_type", "dict_type"):
+        return field, f"must be a table [{field}] of keys (got {_fmt(got)})"
+    if typ in ("string_type", "str_type"):
+        return field, f"must be a string (got {_fmt(got)})"
+    if typ == "list_type":
+        return field, f"must be a list (got {_fmt(got)})"
+    return field, f"{err.get('msg', 'invalid')} (got {_fmt(got)})"
+
+
+def parse_config(data: Any, source: str = "<dict>") -> Spec:
+    """Validate a parsed TOML document (a dict) and resolve it into a Spec.
+
+    Raises
+    ------
+    ConfigError
+        With one :class:`ConfigProblem` per problem found.
+    """
+    if not isinstance(data, dict):
+        raise ConfigError(source, [ConfigProblem("", "a config must be a TOML table of sections")])
+    try:
+        cfg = GraspConfig.model_validate(data)
+    except ValidationError as exc:
+        problems, seen = [], set()
+        for err in exc.errors(include_url=False):
+            field, msg = _message(err)
+            if (field, msg) not in seen:
+                seen.add((field, msg))
+                problems.append(ConfigProblem(field, msg))
+        for field, msg in _cross_problems(data):
+            if (field, msg) not in seen:
+                seen.add((field, msg))
+                problems.append(ConfigProblem(field, msg))
+        raise ConfigError(source, problems) from None
+    return _resolve(cfg, source)
+
+
+def read_toml(path: str | Path, stdin=None) -> tuple[dict, str]:
+    """Read and parse TOML from a path or ``-`` (stdin); returns (dict, source).
+
+    Raises
+    ------
+    ConfigError
+        Missing file, directory, unreadable bytes, empty file, invalid TOML.
+    """
+    source = "<stdin>" if str(path) == "-" else str(path)
+
+    def fail(msg):
+        raise ConfigError(source, [ConfigProblem("", msg)])
+
+    if str(path) == "-":
+        stream = stdin if stdin is not None else sys.stdin.buffer
+        raw = stream.read()
+        if isinstance(raw, str):
+            raw = raw.encode()
+    else:
+        p = Path(path)
+        try:
+            raw = p.read_bytes()
+        except FileNotFoundError:
+            fail("no such file")
+        except IsADirectoryError:
+            fail("is a directory, not a TOML file")
+        except PermissionError:
+            fail("permission denied")
+        except OSError as exc:
+            fail(f"cannot read: {exc.strerror or exc}")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        fail(f"not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start}); TOML files are UTF-8")
+    if not text.strip():
+        fail("empty file: a config needs at least [object] radius and [limits] friction (see `grasp2f init`)")
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        fail(f"invalid TOML: {exc}")
+    return data, source
+
+
+def _merge(base: dict, over: dict) -> dict:
+    out = dict(base)
+    for k, v in over.items():
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = _merge(out[k], v)
+        else:
+            out[k] = v
+    return out
+
+
+def load_config(source: str | Path | dict, overrides: dict | None = None, *, stdin=None) -> Spec:
+    """Load, validate and normalise a configuration.
+
+    Parameters
+    ----------
+    source : str, Path or dict
+        A TOML file path, ``"-"`` for stdin, or an already parsed dict.
+    overrides : dict, optional
+        Nested values applied on top of the file *before* validation (so
+        command-line overrides are checked like file values), e.g.
+        ``{"grasp": {"angle_deg": 120.0}}``.
+
+    Returns
+    -------
+    Spec
+
+    Raises
+    ------
+    ConfigError
+    """
+    if isinstance(source, dict):
+        data, name = source, "<dict>"
+    else:
+        data, name = read_toml(source, stdin=stdin)
+    if overrides:
+        data = _merge(data, overrides)
+    return parse_config(data, name)
+
+
+def config_json_schema() -> dict:
+    """JSON Schema of the config file, generated from :class:`GraspConfig`."""
+    schema = GraspConfig.model_json_schema()
+    schema["$schema"] = "http://json-schema.org/draft-07/schema#"
+    return schema
+
+
+def thesis_example() -> dict:
+    """The thesis's worked example, Table 4.1, as a normalised config dict."""
+    return {
+        "units": {"system": "normalized"},
+        "object": {"radius": 0.5},
+        "hand": {"palm_width": 1.0, "object_height": 1.0, "tilt_deg": 0.0, "knuckles": "out",
+                 "finger1": [1.0, 1.0], "finger2": [1.0, 1.0]},
+        "limits": {"friction": 1.0, "crush": 1.5, "torque": 1.0},
+        "load": {"angle_deg": 180.0, "moment": 0.0},
+        "grasp": {"angle_deg": 135.0, "squeeze": 1.0},
+        "feasible": {"squeeze": [0.0, 1.0, 5.0]},
+    }
+
+
+def si_example() -> dict:
+    """An SI gripper: the thesis example scaled to a 40 mm can of 0.5 kg."""
+    return {
+        "units": {"system": "si"},
+        "object": {"radius": 0.04},
+        "hand": {"palm_width": 0.08, "object_height": 0.08, "tilt_deg": 0.0, "knuckles": "out",
+                 "finger1": [0.08, 0.08], "finger2": [0.08, 0.08]},
+        "limits": {"friction": 1.0, "crush": 7.35, "torque": 0.392},
+        "load": {"mass": 0.5, "angle_deg": 180.0, "moment": 0.0},
+        "grasp": {"angle_deg": 135.0, "squeeze": 4.9},
+        "feasible": {"squeeze": [0.0, 4.9, 24.5]},
+    }

@@ -1,0 +1,249 @@
+"""The grasp constraints of SPEC §4 as margins linear in the load vector.
+
+For a fixed grasp angle θ every constraint except *reach* is an affine
+function of q = (λ', L_x, L_y, M*) (see :mod:`grasp2f.contact`).  This module
+returns, per constraint row k, coefficients A_k with
+
+    2 sin θ · margin_k = A_k · (1, λ', L_x, L_y, M*),
+
+margin_k ≥ 0 exactly when the constraint holds.  The factor 2 sin θ > 0 keeps
+the coefficients finite at the singular ends of the open θ-domain; it changes
+no sign, so sets and roots are those of the true margins.
+
+Rows (SPEC §4, thesis Ch. IV):
+
+========  =============================  ==========================
+family    row                             inequality
+========  =============================  ==========================
+unisense  contact i                       C'in ≥ 0
+friction  contact i, side "+" / "−"       ±C'it ≤ μ_i C'in   (4.1)–(4.3)
+crush     contact i                       C'in ≤ C'n,max,i   (4.15)
+torque    joint j, side "+" / "−"         ±τ'_j ≤ τ'max,j    (4.26)
+reach     finger i, side "far" / "near"   |l1−l2| ≤ d_i ≤ l1+l2 (3.168)
+========  =============================  ==========================
+
+Reach depends on θ alone; its margins (length units) come separately.  Torque
+rows are nan where a finger cannot reach (the torque is then undefined).
+"""
+
+from __future__ import annotations
+
+__all__ = ["FAMILIES", "Constraint", "MarginModel", "constraints_of", "margin_model", "group_sets"]
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .contact import contact_numerators
+from .kinematics import JOINTS, inverse_kinematics, torque_map
+from .problem import GraspProblem
+
+FAMILIES = ("unisense", "friction", "crush", "torque", "reach")
+"""Constraint families in reporting order."""
+
+_WHAT = {"unisense": "contact", "friction": "contact", "crush": "contact", "torque": "joint", "reach": "finger"}
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """One inequality row.
+
+    Attributes
+    ----------
+    family : str
+        One of :data:`FAMILIES`.
+    index : int
+        Contact (1, 2), joint (1, 2, 4, 5) or finger (1, 2).
+    side : str
+        "" for one-sided rows; "+"/"−" for the two sides of friction and
+        torque; "far"/"near" for reach.
+    """
+
+    family: str
+    index: int
+    side: str = ""
+
+    @property
+    def name(self) -> str:
+        """Label without the side, e.g. ``"friction contact 1"``."""
+        return f"{self.family} {_WHAT[self.family]} {self.index}"
+
+    @property
+    def inequality(self) -> str:
+        """The inequality in the thesis's symbols."""
+        i, s = self.index, self.side
+        return {
+            "unisense": f"C'{i}n ≥ 0",
+            "friction": f"{'' if s == '+' else '−'}C'{i}t ≤ μ{i} C'{i}n",
+            "crush": f"C'{i}n ≤ C'n,max,{i}",
+            "torque": f"τ'{i} ≤ τ'max,{i}" if s == "+" else f"τ'{i} ≥ −τ'max,{i}",
+            "reach": f"d{i} ≤ l{i}1 + l{i}2" if s == "far" else f"d{i} ≥ |l{i}1 − l{i}2|",
+        }[self.family]
+
+
+def constraints_of(problem: GraspProblem) -> tuple[Constraint, ...]:
+    """The constraint rows ``problem`` imposes, load rows first, reach last.
+
+    Families without a limit in the problem (no crush limit, no torque limit,
+    no hand) are absent.
+    """
+    rows = [Constraint("unisense", i) for i in (1, 2)]
+    rows += [Constraint("friction", i, s) for i in (1, 2) for s in ("+", "−")]
+    if problem.crush is not None:
+        rows += [Constraint("crush", i) for i in (1, 2)]
+    if problem.torque is not None:
+        rows += [Constraint("torque", j, s) for j in JOINTS for s in ("+", "−")]
+    if problem.hand is not None:
+        rows += [Constraint("reach", i, s) for i in (1, 2) for s in ("far", "near")]
+    return tuple(rows)
+
+
+@dataclass(frozen=True)
+class MarginModel:
+    """Margins of every constraint row at a batch of grasp angles.
+
+    Attributes
+    ----------
+    constraints : tuple of Constraint
+        All rows, load-dependent ones first (``n_load`` of them), then reach.
+    coefficients : ndarray, shape (..., n_load, 5)
+        A_k over (1, λ', L_x, L_y, M*); scaled by 2 sin θ.
+    reach : ndarray, shape (..., n_reach)
+        Reach margins in length units (θ only).
+    scale : ndarray, shape (...)
+        2 sin θ, the positive factor in ``coefficients``.
+    joints : ndarray or None, shape (..., 4)
+        IK joint angles (radians) used for the torque rows; None without hand.
+    """
+
+    constraints: tuple[Constraint, ...]
+    coefficients: np.ndarray
+    reach: np.ndarray
+    scale: np.ndarray
+    joints: np.ndarray | None
+
+    @property
+    def n_load(self) -> int:
+        return self.coefficients.shape[-2]
+
+    def scaled(self, q) -> np.ndarray:
+        """2 sin θ · margin for load-dependent rows, reach margins appended.
+
+        Parameters
+        ----------
+        q : array_like, shape (..., 4)
+            Load vector (λ', L_x, L_y, M*), broadcast against θ's shape.
+
+        Returns
+        -------
+        ndarray, shape (..., n_rows)
+        """
+        q = np.asarray(q, float)
+        q1 = np.concatenate([np.ones(q.shape[:-1] + (1,)), q], axis=-1)
+        m = (self.coefficients @ q1[..., :, None])[..., 0]
+        reach = np.broadcast_to(self.reach, m.shape[:-1] + self.reach.shape[-1:])
+        return np.concatenate([m, reach], axis=-1)
+
+    def margins(self, q) -> np.ndarray:
+        """True margins: load rows in F_nom units (τ' for torque), reach in lengths.
+
+        Same shapes as :meth:`scaled`; nan at the singular θ = 0°, 180°.
+        """
+        m = self.scaled(q)
+        n = self.n_load
+        with np.errstate(divide="ignore", invalid="ignore"):
+            load = m[..., :n] / self.scale[..., None]
+        return np.concatenate([load, m[..., n:]], axis=-1)
+
+
+def margin_model(problem: GraspProblem, theta_rad) -> MarginModel:
+    """Build the :class:`MarginModel` of ``problem`` at grasp angles θ.
+
+    Parameters
+    ----------
+    problem : GraspProblem
+    theta_rad : array_like
+        θ in radians, shape (...).
+
+    Returns
+    -------
+    MarginModel
+        Coefficients of shape (..., n_load, 5).
+    """
+    t = np.asarray(theta_rad, float)
+    rows = constraints_of(problem)
+    n = contact_numerators(t)  # (..., 4, 4): C1n, C1t, C2n, C2t over q
+    z = np.zeros(t.shape + (4, 1))
+    n5 = np.concatenate([z, n], axis=-1)  # (..., 4, 5) over (1, q)
+    scale = 2.0 * np.sin(t)
+    e0 = np.zeros(5)
+    e0[0] = 1.0
+
+    joints = None
+    reach = np.zeros(t.shape + (0,))
+    tq = None
+    if problem.hand is not None:
+        ik = inverse_kinematics(problem.hand, problem.radius, t)
+        joints, reach = ik.joints, ik.reach_margin
+        if problem.torque is not None:
+            tq = torque_map(problem.hand, t, joints) @ n5  # (..., 4, 5): 2 sinθ τ'
+
+    out = []
+    for c in rows:
+        if c.family == "reach":
+            continue
+        i = c.index - 1
+        if c.family == "unisense":
+            out.append(n5[..., 2 * i, :])
+        elif c.family == "friction":
+            mu = problem.friction[i]
+            sign = -1.0 if c.side == "+" else 1.0
+            out.append(mu * n5[..., 2 * i, :] + sign * n5[..., 2 * i + 1, :])
+        elif c.family == "crush":
+            out.append(problem.crush[i] * scale[..., None] * e0 - n5[..., 2 * i, :])
+        elif c.family == "torque":
+            j = JOINTS.index(c.index)
+            sign = -1.0 if c.side == "+" else 1.0
+            out.append(problem.torque[j] * scale[..., None] * e0 + sign * tq[..., j, :])
+    coef = np.stack(out, axis=-2)
+    return MarginModel(constraints=rows, coefficients=coef, reach=reach, scale=scale, joints=joints)
+
+
+def group_sets(rows, sets, domain, tol: float = 1e-9):
+    """Intersect per-row sets by constraint name, by family, and overall.
+
+    Parameters
+    ----------
+    rows : sequence of Constraint
+    sets : sequence of IntervalSet
+        The set where each row alone holds.
+    domain : (float, float)
+
+    Returns
+    -------
+    by_name : dict of str to IntervalSet
+        e.g. ``"friction contact 1"``: both sides of that friction cone.
+    by_family : dict of str to IntervalSet
+        Only the families present, in :data:`FAMILIES` order.
+    combined : IntervalSet
+        Where every row holds.
+    """
+    from .intervals import IntervalSet
+
+    by_name: dict = {}
+    fam_of: dict = {}
+    for row, s in zip(rows, sets):
+        by_name[row.name] = by_name[row.name] & s if row.name in by_name else s
+        fam_of[row.name] = row.family
+    by_family: dict = {}
+    for fam in FAMILIES:
+        members = [s for name, s in by_name.items() if fam_of[name] == fam]
+        if members:
+            acc = members[0]
+            for s in members[1:]:
+                acc = acc & s
+            by_family[fam] = acc
+    combined = IntervalSet.full(domain, tol)
+    for s in by_family.values():
+        combined = combined & s
+    return by_name, by_family, combined

@@ -1,0 +1,149 @@
+"""Contact forces of the two-fingered grasp: grasp matrix and Eq. (3.39).
+
+Object frame (SPEC §1): origin at the cylinder centre, x_o along the chord from
+contact 1 to contact 2.  Contacts P1 = r(−sin θ, cos θ), P2 = r(sin θ, cos θ).
+Local contact frames: û_in points into the object and û_in × û_it = ẑ, so
+û_1n = (sin θ, −cos θ), û_1t = (cos θ, sin θ), û_2n = (−sin θ, −cos θ),
+û_2t = (cos θ, −sin θ).
+
+Every normalised contact force C' is linear in the *load vector*
+q = (λ', L_x, L_y, M*) with (L_x, L_y) = F*(−sin α, cos α) the external force
+and M* its moment.  This module returns that linear map, multiplied by
+2 sin θ (> 0 on the open domain) so that it stays finite as θ → 0°, 180°:
+
+    2 sin θ · C' = N(θ) q,   rows (C'1n, C'1t, C'2n, C'2t)
+
+    N = [[ 2 s²,  −1,  c s,  −c ],
+         [ 2 c s,  0,  −s²,   s ],
+         [ 2 s²,  +1,  c s,   c ],
+         [−2 c s,  0,   s²,   s ]]      s = sin θ, c = cos θ
+
+which is Eq. (3.39) with F_ext → F* and M'/r → M* (SPEC §3).
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "LOAD_TERMS",
+    "contact_numerators",
+    "contact_forces",
+    "grasp_matrix",
+    "load_vector",
+    "friction_angles",
+]
+
+import numpy as np
+
+LOAD_TERMS = ("squeeze", "Lx", "Ly", "moment")
+"""Names of the components of the load vector q = (λ', L_x, L_y, M*)."""
+
+
+def load_vector(squeeze, load_angle_deg=180.0, force=1.0, moment=0.0) -> np.ndarray:
+    """Stack the load vector q = (λ', −F* sin α, F* cos α, M*).
+
+    Parameters
+    ----------
+    squeeze : array_like
+        λ', internal grasp force / F_nom.
+    load_angle_deg : array_like
+        α in degrees, counter-clockwise from +y_o to the force.
+    force : array_like
+        F* = F/F_nom, Eq. (5.5).
+    moment : array_like
+        M* = M/(r F_nom), Eq. (5.27).
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+        The inputs broadcast together, components on the last axis.
+    """
+    lam, a, f, m = np.broadcast_arrays(
+        np.asarray(squeeze, float), np.deg2rad(np.asarray(load_angle_deg, float)),
+        np.asarray(force, float), np.asarray(moment, float),
+    )
+    return np.stack([lam, -f * np.sin(a), f * np.cos(a), m], axis=-1)
+
+
+def contact_numerators(theta_rad) -> np.ndarray:
+    """Linear map N(θ) with 2 sin θ · C' = N q, Eq. (3.39).
+
+    Parameters
+    ----------
+    theta_rad : array_like
+        Grasp angle θ in radians, any shape (...).
+
+    Returns
+    -------
+    ndarray, shape (..., 4, 4)
+        Rows (C'1n, C'1t, C'2n, C'2t), columns (λ', L_x, L_y, M*).
+    """
+    t = np.asarray(theta_rad, float)
+    s, c = np.sin(t), np.cos(t)
+    one, zero = np.ones_like(t), np.zeros_like(t)
+    rows = [
+        [2 * s * s, -one, c * s, -c],
+        [2 * c * s, zero, -s * s, s],
+        [2 * s * s, one, c * s, c],
+        [-2 * c * s, zero, s * s, s],
+    ]
+    return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
+
+
+def contact_forces(theta_rad, q) -> np.ndarray:
+    """Normalised contact forces C' = (C'1n, C'1t, C'2n, C'2t), Eq. (3.39).
+
+    Parameters
+    ----------
+    theta_rad : array_like
+        θ in radians, shape (...); the domain is open, θ ∈ (0, π): at the
+        singular ends the result is ±inf or nan.
+    q : array_like, shape (..., 4)
+        Load vector (λ', L_x, L_y, M*), see :func:`load_vector`.
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+        Normal and tangential components in the local contact frames,
+        divided by F_nom.  Positive normal components push into the object.
+    """
+    t = np.asarray(theta_rad, float)
+    n = contact_numerators(t)
+    num = (n @ np.asarray(q, float)[..., :, None])[..., 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return num / (2.0 * np.sin(t))[..., None]
+
+
+def grasp_matrix(theta_rad, radius: float = 1.0) -> np.ndarray:
+    """Planar grasp matrix W of Eq. (3.18) (the z columns dropped).
+
+    ``W @ C = −F_ext`` with C = (C1n, C1t, C2n, C2t) and
+    F_ext = (F_x, F_y, M) in the object frame.  With ``radius=1`` and
+    normalised C' the moment row gives M* directly.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 4)
+    """
+    t = np.asarray(theta_rad, float)
+    s, c = np.sin(t), np.cos(t)
+    z = np.zeros_like(t)
+    r = np.full_like(t, -float(radius))
+    rows = [[s, c, -s, c], [-c, s, -c, -s], [z, r, z, r]]
+    return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2)
+
+
+def friction_angles(forces) -> np.ndarray:
+    """Friction angles β_i = atan2(C_it, C_in) in degrees, Eqs. (4.4)–(4.5).
+
+    Parameters
+    ----------
+    forces : array_like, shape (..., 4)
+        (C1n, C1t, C2n, C2t) in any common unit.
+
+    Returns
+    -------
+    ndarray, shape (..., 2)
+        β1, β2 in (−180°, 180°]; |β| > 90° means the normal force pulls.
+    """
+    f = np.asarray(forces, float)
+    return np.degrees(np.arctan2(f[..., [1, 3]], f[..., [0, 2]]))

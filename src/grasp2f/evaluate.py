@@ -1,0 +1,128 @@
+"""The whole state of a grasp: joint angles, forces, torques and margins.
+
+Vectorised: every argument broadcasts like numpy, and the result holds arrays
+of the broadcast shape (...).  This is what ``grasp2f evaluate`` prints.
+"""
+
+from __future__ import annotations
+
+__all__ = ["Evaluation", "evaluate"]
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .constraints import margin_model
+from .contact import contact_forces, friction_angles, load_vector
+from .errors import ModelError
+from .kinematics import torque_map
+from .problem import GraspProblem
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """State of a batch of grasps, arrays of the broadcast shape (...).
+
+    Attributes
+    ----------
+    angle_deg, squeeze, load_angle_deg, force, moment : ndarray, shape (...)
+        θ, λ', α, F*, M* as broadcast.
+    forces : ndarray, shape (..., 4)
+        C' = (C'1n, C'1t, C'2n, C'2t), normalised by F_nom, Eq. (3.39).
+    friction_angles_deg : ndarray, shape (..., 2)
+        β1, β2 = atan2(C'it, C'in) in degrees, Eqs. (4.4)–(4.5).
+    joints_deg : ndarray or None, shape (..., 4)
+        φ1, φ2, φ4, φ5 in degrees (nan where unreachable); None without hand.
+    zeta_deg : ndarray or None, shape (..., 4)
+        ζ1 = φ1 − ψ, ζ12 = φ1 + φ2 − ψ, ζ4 = φ4 − ψ, ζ45 = φ4 + φ5 − ψ,
+        Eqs. (3.144)–(3.147), degrees.
+    torques : ndarray or None, shape (..., 4)
+        τ' = τ/(a F_nom) of joints 1, 2, 4, 5 (nan where unreachable); None
+        without hand.
+    names : tuple of str
+        Constraint names, e.g. ``"friction contact 1"``.
+    margins : ndarray, shape (..., len(names))
+        Per constraint the smallest margin of its rows: C'in (unisense),
+        μ C'in − |C'it| (friction), C'n,max − C'in (crush), τ'max − |τ'|
+        (torque), both reach margins in length units (reach).  ≥ 0 holds.
+    holds : ndarray of bool, shape (...)
+        Every constraint holds.
+    """
+
+    angle_deg: np.ndarray
+    squeeze: np.ndarray
+    load_angle_deg: np.ndarray
+    force: np.ndarray
+    moment: np.ndarray
+    forces: np.ndarray
+    friction_angles_deg: np.ndarray
+    joints_deg: np.ndarray | None
+    zeta_deg: np.ndarray | None
+    torques: np.ndarray | None
+    names: tuple
+    margins: np.ndarray
+    holds: np.ndarray
+
+    @property
+    def holds_each(self) -> np.ndarray:
+        """Per-constraint verdicts, shape (..., len(names)); nan → False."""
+        with np.errstate(invalid="ignore"):
+            return self.margins >= 0.0
+
+
+def evaluate(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, force=1.0, moment=0.0) -> Evaluation:
+    """Evaluate grasps (θ, λ') under loads (α, F*, M*).
+
+    Parameters
+    ----------
+    problem : GraspProblem
+    angle_deg : array_like
+        θ in degrees, each in the open interval (0, 180).
+    squeeze : array_like
+        λ' ≥ 0.
+    load_angle_deg, force, moment : array_like
+        α in degrees, F* ≥ 0 and M*.
+
+    Returns
+    -------
+    Evaluation
+        Arrays of the broadcast shape of the inputs.
+
+    Raises
+    ------
+    ModelError
+        θ outside (0°, 180°), λ' or F* negative, or a non-finite input.
+    """
+    th, lam, al, f, m = np.broadcast_arrays(*(np.asarray(v, float) for v in
+                                             (angle_deg, squeeze, load_angle_deg, force, moment)))
+    for name, v in (("grasp angle", th), ("squeeze", lam), ("load angle", al), ("force", f), ("moment", m)):
+        if not np.all(np.isfinite(v)):
+            raise ModelError(f"{name} must be finite")
+    if np.any((th <= 0) | (th >= 180)):
+        raise ModelError("grasp angle must be in the open interval (0°, 180°)")
+    if np.any(lam < 0) or np.any(f < 0):
+        raise ModelError("squeeze and force must be ≥ 0")
+    t = np.deg2rad(th)
+    q = load_vector(lam, al, f, m)
+    mm = margin_model(problem, t)
+    rows_margin = mm.margins(q)
+    names = tuple(dict.fromkeys(c.name for c in mm.constraints))
+    cols = []
+    for name in names:
+        idx = [k for k, c in enumerate(mm.constraints) if c.name == name]
+        cols.append(np.min(rows_margin[..., idx], axis=-1))
+    margins = np.stack(cols, axis=-1)
+    with np.errstate(invalid="ignore"):
+        holds = np.all(margins >= 0.0, axis=-1)
+    forces = contact_forces(t, q)
+    joints_deg = zeta = torques = None
+    if problem.hand is not None:
+        jr = mm.joints
+        joints_deg = np.degrees(jr)
+        psi = problem.hand.tilt_deg
+        zeta = np.stack([joints_deg[..., 0] - psi, joints_deg[..., 0] + joints_deg[..., 1] - psi,
+                         joints_deg[..., 2] - psi, joints_deg[..., 2] + joints_deg[..., 3] - psi], -1)
+        zeta = (zeta + 180.0) % 360.0 - 180.0
+        torques = (torque_map(problem.hand, t, jr) @ forces[..., :, None])[..., 0]
+    return Evaluation(th, lam, al, f, m, forces, friction_angles(forces), joints_deg, zeta, torques,
+                      names, margins, holds)

@@ -1,0 +1,203 @@
+"""Closed intervals with labelled ends, and sorted disjoint unions of them.
+
+An end's *binding* is the tuple of constraint names whose margin is zero
+there; an empty tuple marks an end of the domain (θ → 0°/180°, α = 0°/360°,
+F* = 0, ±∞).  Unbounded ends are ±inf (serialised as JSON null).
+"""
+
+from __future__ import annotations
+
+__all__ = ["Interval", "IntervalSet"]
+
+import math
+from dataclasses import dataclass, replace
+
+
+def _close(a: float, b: float, tol: float) -> bool:
+    if a == b:
+        return True
+    if math.isinf(a) or math.isinf(b):
+        return False
+    return abs(a - b) <= tol * max(1.0, abs(a), abs(b))
+
+
+def _merge(a: tuple[str, ...], b: tuple[str, ...]) -> tuple[str, ...]:
+    return tuple(dict.fromkeys(a + b))
+
+
+@dataclass(frozen=True)
+class Interval:
+    """The closed interval [lo, hi] (lo ≤ hi; lo = hi is a single point)."""
+
+    lo: float
+    hi: float
+    lo_binding: tuple[str, ...] = ()
+    hi_binding: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if not self.lo <= self.hi:
+            raise ValueError(f"interval needs lo ≤ hi (got [{self.lo}, {self.hi}])")
+
+    @property
+    def width(self) -> float:
+        return self.hi - self.lo
+
+    def contains(self, x: float, tol: float = 0.0) -> bool:
+        """Whether lo − tol ≤ x ≤ hi + tol."""
+        return self.lo - tol <= x <= self.hi + tol
+
+
+@dataclass(frozen=True)
+class IntervalSet:
+    """A sorted, disjoint union of closed intervals inside a closed domain.
+
+    Parameters
+    ----------
+    intervals : tuple of Interval
+        Normalised on construction with :meth:`union` semantics is *not*
+        applied: build sets with :meth:`from_intervals` to sort and merge.
+    domain : (float, float)
+        The domain (−inf/inf allowed).
+    tol : float
+        Relative tolerance under which two ends count as the same point
+        (their bindings are then merged), default 1e-9.
+    """
+
+    intervals: tuple[Interval, ...]
+    domain: tuple[float, float]
+    tol: float = 1e-9
+
+    # ----------------------------------------------------------------- build
+    @classmethod
+    def from_intervals(cls, intervals, domain, tol: float = 1e-9) -> "IntervalSet":
+        """Sort, clip to the domain and merge overlapping intervals."""
+        lo_d, hi_d = domain
+        items = []
+        for iv in intervals:
+            lo, hi = max(iv.lo, lo_d), min(iv.hi, hi_d)
+            if lo > hi:
+                continue
+            lb = iv.lo_binding if lo == iv.lo else ()
+            hb = iv.hi_binding if hi == iv.hi else ()
+            items.append(Interval(lo, hi, lb, hb))
+        items.sort(key=lambda iv: (iv.lo, iv.hi))
+        out: list[Interval] = []
+        for iv in items:
+            if out and (iv.lo <= out[-1].hi or _close(iv.lo, out[-1].hi, tol)):
+                cur = out[-1]
+                if _close(iv.hi, cur.hi, tol):
+                    hi, hb = max(cur.hi, iv.hi), _merge(cur.hi_binding, iv.hi_binding)
+                elif iv.hi > cur.hi:
+                    hi, hb = iv.hi, iv.hi_binding
+                else:
+                    hi, hb = cur.hi, cur.hi_binding
+                lb = _merge(cur.lo_binding, iv.lo_binding) if _close(cur.lo, iv.lo, tol) else cur.lo_binding
+                out[-1] = Interval(cur.lo, hi, lb, hb)
+            else:
+                out.append(iv)
+        return cls(tuple(out), (lo_d, hi_d), tol)
+
+    @classmethod
+    def full(cls, domain, tol: float = 1e-9) -> "IntervalSet":
+        """The whole domain, with unlabelled (domain) ends."""
+        return cls((Interval(domain[0], domain[1]),), tuple(domain), tol)
+
+    @classmethod
+    def empty(cls, domain, tol: float = 1e-9) -> "IntervalSet":
+        return cls((), tuple(domain), tol)
+
+    # ------------------------------------------------------------ set algebra
+    def intersection(self, other: "IntervalSet") -> "IntervalSet":
+        """Points in both sets; coincident ends merge their bindings."""
+        tol = max(self.tol, other.tol)
+        a, b = self.intervals, other.intervals
+        i = j = 0
+        out: list[Interval] = []
+        while i < len(a) and j < len(b):
+            x, y = a[i], b[j]
+            if _close(x.lo, y.lo, tol):
+                lo, lb = max(x.lo, y.lo), _merge(x.lo_binding, y.lo_binding)
+            elif x.lo > y.lo:
+                lo, lb = x.lo, x.lo_binding
+            else:
+                lo, lb = y.lo, y.lo_binding
+            if _close(x.hi, y.hi, tol):
+                hi, hb = min(x.hi, y.hi), _merge(x.hi_binding, y.hi_binding)
+            elif x.hi < y.hi:
+                hi, hb = x.hi, x.hi_binding
+            else:
+                hi, hb = y.hi, y.hi_binding
+            if lo <= hi:
+                out.append(Interval(lo, hi, lb, hb))
+            elif _close(lo, hi, tol):  # touching ends: a single point
+                out.append(Interval(hi, hi, lb, hb))
+            if x.hi < y.hi:
+                i += 1
+            else:
+                j += 1
+        dom = (max(self.domain[0], other.domain[0]), min(self.domain[1], other.domain[1]))
+        return IntervalSet.from_intervals(out, dom, tol)
+
+    __and__ = intersection
+
+    def union(self, other: "IntervalSet") -> "IntervalSet":
+        dom = (min(self.domain[0], other.domain[0]), max(self.domain[1], other.domain[1]))
+        return IntervalSet.from_intervals(self.intervals + other.intervals, dom, max(self.tol, other.tol))
+
+    __or__ = union
+
+    def complement(self) -> "IntervalSet":
+        """The closure of the domain minus this set (ends are shared)."""
+        lo_d, hi_d = self.domain
+        out: list[Interval] = []
+        cur, cur_b = lo_d, ()
+        for iv in self.intervals:
+            if iv.lo > cur:
+                out.append(Interval(cur, iv.lo, cur_b, iv.lo_binding))
+            cur, cur_b = iv.hi, iv.hi_binding
+        if cur < hi_d:
+            out.append(Interval(cur, hi_d, cur_b, ()))
+        return IntervalSet(tuple(out), self.domain, self.tol)
+
+    # --------------------------------------------------------------- queries
+    def __iter__(self):
+        return iter(self.intervals)
+
+    def __len__(self) -> int:
+        return len(self.intervals)
+
+    @property
+    def is_empty(self) -> bool:
+        return not self.intervals
+
+    def contains(self, x: float, tol: float = 0.0) -> bool:
+        return any(iv.contains(x, tol) for iv in self.intervals)
+
+    def component(self, x: float, tol: float = 0.0) -> Interval | None:
+        """The interval holding ``x``, or None."""
+        for iv in self.intervals:
+            if iv.contains(x, tol):
+                return iv
+        return None
+
+    def measure(self) -> float:
+        return sum(iv.width for iv in self.intervals)
+
+    def ends(self) -> list[float]:
+        return [e for iv in self.intervals for e in (iv.lo, iv.hi)]
+
+    def as_lists(self) -> list[list[float | None]]:
+        """``[[lo, hi], ...]`` with infinite ends as None (JSON null)."""
+        f = lambda v: None if math.isinf(v) else float(v)  # noqa: E731
+        return [[f(iv.lo), f(iv.hi)] for iv in self.intervals]
+
+    def relabel(self, lo_binding=None, hi_binding=None) -> "IntervalSet":
+        """Copy with every finite-root end given the binding (used per row)."""
+        out = []
+        for iv in self.intervals:
+            out.append(replace(
+                iv,
+                lo_binding=iv.lo_binding if lo_binding is None else lo_binding,
+                hi_binding=iv.hi_binding if hi_binding is None else hi_binding,
+            ))
+        return IntervalSet(tuple(out), self.domain, self.tol)

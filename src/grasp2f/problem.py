@@ -1,0 +1,117 @@
+"""The numeric description of a grasp problem, in the thesis's normalised form.
+
+Everything the numeric core needs lives in these frozen dataclasses; the
+pydantic models in :mod:`grasp2f.config` validate a TOML file and build them.
+All forces are divided by the nominal load magnitude F_nom (SPEC §2):
+λ' = λ/F_nom, C'_n,max = C_n,max/F_nom (4.15), τ'_max = τ_max/(a F_nom) (4.26),
+M* = M/(r F_nom) (5.27).  Lengths are in any one consistent unit.
+"""
+
+from __future__ import annotations
+
+__all__ = ["Hand", "GraspProblem", "Load", "NOMINAL_LOAD"]
+
+from dataclasses import dataclass
+
+from .errors import ModelError
+
+
+@dataclass(frozen=True)
+class Hand:
+    """A planar gripper with two two-link fingers (thesis Fig. 3.10).
+
+    Attributes
+    ----------
+    palm_width : float
+        a > 0, distance between the finger base joints; bases at (∓a/2, 0) in
+        the palm frame.
+    object_height : float
+        h, height of the object centre above the palm (palm frame y_p).
+    finger1, finger2 : tuple of float
+        Link lengths (l_i1, l_i2) > 0 of finger 1 (joints 1, 2) and finger 2
+        (joints 4, 5).
+    tilt_deg : float
+        ψ, angle from x_p to the object x_o-axis (the contact chord),
+        counter-clockwise, degrees.
+    knuckles : {"out", "in"}
+        Inverse-kinematics branch: "out" is S = −1 (preferred), "in" is
+        S = +1 in Eqs. (3.168)–(3.169).
+    """
+
+    palm_width: float
+    object_height: float
+    finger1: tuple[float, float]
+    finger2: tuple[float, float]
+    tilt_deg: float = 0.0
+    knuckles: str = "out"
+
+    def __post_init__(self) -> None:
+        if self.knuckles not in ("out", "in"):
+            raise ModelError(f"knuckles must be 'out' or 'in' (got {self.knuckles!r})")
+
+    @property
+    def knuckle_sign(self) -> int:
+        """S of Eqs. (3.168)–(3.169): −1 for knuckles out, +1 for in."""
+        return -1 if self.knuckles == "out" else 1
+
+
+@dataclass(frozen=True)
+class GraspProblem:
+    """Object, hand and limits: everything but the grasp and the load.
+
+    Attributes
+    ----------
+    radius : float
+        r > 0, cylinder radius (same length unit as the hand).
+    friction : tuple of float
+        (μ1, μ2) ≥ 0, Coulomb coefficient at each contact, Eq. (4.1).
+    crush : tuple of float or None
+        (C'_n,max,1, C'_n,max,2) > 0, normalised crush limit per contact,
+        Eq. (4.15); None: no crush constraint.
+    torque : tuple of float or None
+        (τ'_max,1, τ'_max,2, τ'_max,4, τ'_max,5) > 0, normalised joint torque
+        limits, Eq. (4.26); two-sided |τ'_j| ≤ τ'_max,j.  Needs a hand.
+    hand : Hand or None
+        The gripper; None: no reach or torque constraints.
+    """
+
+    radius: float
+    friction: tuple[float, float] = (1.0, 1.0)
+    crush: tuple[float, float] | None = None
+    torque: tuple[float, float, float, float] | None = None
+    hand: Hand | None = None
+
+    def __post_init__(self) -> None:
+        if self.torque is not None and self.hand is None:
+            raise ModelError("a torque limit needs a hand (joint torques depend on the finger pose)")
+
+
+@dataclass(frozen=True)
+class Load:
+    """An external load on the object, normalised by the nominal magnitude.
+
+    Attributes
+    ----------
+    angle_deg : float
+        α, counter-clockwise from +y_o to the force: F_ext = F(−sin α, cos α).
+    force : float
+        F* = F/F_nom ≥ 0, Eq. (5.5).
+    moment : float
+        M* = M/(r F_nom), Eq. (5.27); counter-clockwise positive about z_o.
+    """
+
+    angle_deg: float = 180.0
+    force: float = 1.0
+    moment: float = 0.0
+
+    def wrench(self) -> tuple[float, float, float]:
+        """(L_x, L_y, M*) = (−F* sin α, F* cos α, M*) in the object frame."""
+        import math
+
+        a = math.radians(self.angle_deg)
+        return (-self.force * math.sin(a), self.force * math.cos(a), self.moment)
+
+
+NOMINAL_LOAD = Load()
+"""The thesis's nominal load: α = 180°, F* = 1, M* = 0 (Ch. IV)."""
+

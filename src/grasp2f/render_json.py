@@ -1,0 +1,154 @@
+"""Result objects → JSON-ready dicts (SPEC §6 contract, schema-versioned).
+
+Every function returns plain dicts/lists/floats; infinities become None
+(JSON null) and the output of :func:`dumps` never contains NaN.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "FEASIBLE_SCHEMA",
+    "TOLERANCE_SCHEMA",
+    "EVALUATE_SCHEMA",
+    "CHECK_SCHEMA",
+    "feasible_doc",
+    "tolerance_doc",
+    "evaluate_doc",
+    "dumps",
+]
+
+import json
+import math
+
+FEASIBLE_SCHEMA = "grasp2f.feasible/1"
+TOLERANCE_SCHEMA = "grasp2f.tolerance/1"
+EVALUATE_SCHEMA = "grasp2f.evaluate/1"
+CHECK_SCHEMA = "grasp2f.check/1"
+
+
+def _num(v):
+    if v is None:
+        return None
+    v = float(v)
+    return None if (math.isinf(v) or math.isnan(v)) else v
+
+
+def _intervals(s, scale: float | None = None):
+    """Detailed interval list with bindings; ``scale`` converts to SI."""
+    out = []
+    for iv in s:
+        d = {"lo": _num(iv.lo), "hi": _num(iv.hi), "lo_binding": list(iv.lo_binding),
+             "hi_binding": list(iv.hi_binding)}
+        out.append(d)
+    return out
+
+
+def _scaled(s, k: float):
+    return [[None if v is None else v * k for v in pair] for pair in s.as_lists()]
+
+
+def _load(spec, load):
+    d = {"angle_deg": load.angle_deg, "force": load.force, "moment": load.moment}
+    if spec.is_si:
+        d["force_N"] = spec.force_N(load.force)
+        d["moment_Nm"] = spec.moment_Nm(load.moment)
+    return d
+
+
+def _head(schema, spec):
+    return {"schema": schema, "source": spec.source, "units": spec.system}
+
+
+def feasible_doc(spec, results) -> dict:
+    """``grasp2f.feasible/1`` for a list of :class:`~grasp2f.FeasibleResult`."""
+    doc = _head(FEASIBLE_SCHEMA, spec)
+    doc["load"] = _load(spec, results[0].load if results else spec.load)
+    doc["domain_deg"] = [0.0, 180.0]
+    doc["results"] = []
+    for r in results:
+        item = {"squeeze": r.squeeze}
+        if spec.is_si:
+            item["squeeze_N"] = spec.force_N(r.squeeze)
+        item["feasible_deg"] = r.feasible.as_lists()
+        item["feasible"] = _intervals(r.feasible)
+        item["constraints"] = {fam: s.as_lists() for fam, s in r.families.items()}
+        item["by_constraint"] = {name: s.as_lists() for name, s in r.constraints.items()}
+        doc["results"].append(item)
+    return doc
+
+
+def _band(spec, b, key):
+    d = {"nominal": b.nominal, key: b.band.as_lists(), "intervals": _intervals(b.band),
+         "constraints": {fam: s.as_lists() for fam, s in b.families.items()},
+         "by_constraint": {name: s.as_lists() for name, s in b.constraints.items()}}
+    if b.variable == "alpha":
+        dev = b.deviation
+        d["deviation_deg"] = None if dev is None else [dev.lo, dev.hi]
+    if spec.is_si and b.variable == "force":
+        d["band_N"] = _scaled(b.band, spec.force_scale)
+    if spec.is_si and b.variable == "moment":
+        d["band_Nm"] = _scaled(b.band, spec.problem.radius * spec.force_scale)
+    return d
+
+
+def tolerance_doc(spec, res) -> dict:
+    """``grasp2f.tolerance/1`` for a :class:`~grasp2f.ToleranceResult`."""
+    doc = _head(TOLERANCE_SCHEMA, spec)
+    g = {"angle_deg": res.angle_deg, "squeeze": res.squeeze}
+    if spec.is_si:
+        g["squeeze_N"] = spec.force_N(res.squeeze)
+    doc["grasp"] = g
+    doc["load"] = _load(spec, res.load)
+    doc["reachable"] = res.reachable
+    doc["holds_at_nominal"] = res.holds_at_nominal
+    doc["violated_at_nominal"] = list(res.violated)
+    if res.alpha is not None:
+        doc["alpha"] = _band(spec, res.alpha, "band_deg")
+    if res.force is not None:
+        doc["force"] = _band(spec, res.force, "band")
+    if res.moment is not None:
+        doc["moment"] = _band(spec, res.moment, "band")
+    return doc
+
+
+def evaluate_doc(spec, ev, problem) -> dict:
+    """``grasp2f.evaluate/1`` for a scalar :class:`~grasp2f.Evaluation`."""
+    from .constraints import constraints_of
+
+    doc = _head(EVALUATE_SCHEMA, spec)
+    doc["grasp"] = {"angle_deg": float(ev.angle_deg), "squeeze": float(ev.squeeze)}
+    doc["load"] = {"angle_deg": float(ev.load_angle_deg), "force": float(ev.force), "moment": float(ev.moment)}
+    if spec.is_si:
+        doc["grasp"]["squeeze_N"] = spec.force_N(float(ev.squeeze))
+        doc["load"]["force_N"] = spec.force_N(float(ev.force))
+        doc["load"]["moment_Nm"] = spec.moment_Nm(float(ev.moment))
+    doc["holds"] = bool(ev.holds)
+    f = ev.forces
+    doc["contacts"] = [
+        {"contact": i + 1, "normal": _num(f[2 * i]), "tangential": _num(f[2 * i + 1]),
+         "friction_angle_deg": _num(ev.friction_angles_deg[i]),
+         "friction_limit_deg": math.degrees(math.atan(problem.friction[i])),
+         **({"normal_N": _num(spec.force_N(f[2 * i])), "tangential_N": _num(spec.force_N(f[2 * i + 1]))}
+            if spec.is_si else {})}
+        for i in range(2)
+    ]
+    if ev.joints_deg is not None:
+        j, z = ev.joints_deg, ev.zeta_deg
+        doc["reachable"] = bool(all(math.isfinite(v) for v in j))
+        doc["joints_deg"] = {"phi1": _num(j[0]), "phi2": _num(j[1]), "phi4": _num(j[2]), "phi5": _num(j[3])}
+        doc["zeta_deg"] = {"zeta1": _num(z[0]), "zeta12": _num(z[1]), "zeta4": _num(z[2]), "zeta45": _num(z[3])}
+        doc["torques"] = {f"joint{n}": _num(v) for n, v in zip((1, 2, 4, 5), ev.torques)}
+        if spec.is_si:
+            doc["torques_Nm"] = {f"joint{n}": _num(None if not math.isfinite(v) else spec.torque_Nm(v))
+                                 for n, v in zip((1, 2, 4, 5), ev.torques)}
+    fam = {c.name: c.family for c in constraints_of(problem)}
+    doc["constraints"] = [
+        {"name": n, "family": fam[n], "margin": _num(m), "holds": bool(m >= 0) if math.isfinite(m) else False}
+        for n, m in zip(ev.names, ev.margins.tolist())
+    ]
+    return doc
+
+
+def dumps(doc) -> str:
+    """Serialise with no NaN/Infinity tokens (strict JSON)."""
+    return json.dumps(doc, indent=2, ensure_ascii=False, allow_nan=False)

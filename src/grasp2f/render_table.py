@@ -1,0 +1,151 @@
+"""Result objects → rich tables for a person at a terminal.
+
+Numbers are rounded for reading (3 decimals for angles, 4 significant digits
+for ratios); the JSON output carries full precision.
+"""
+
+from __future__ import annotations
+
+__all__ = ["feasible_tables", "tolerance_tables", "evaluate_tables"]
+
+import math
+
+from rich import box
+from rich.table import Table
+from rich.text import Text
+
+_FAMILY_ORDER = ("unisense", "friction", "crush", "torque", "reach")
+
+
+def _deg(v: float) -> str:
+    return f"{v:.3f}°"
+
+
+def _val(v: float) -> str:
+    if math.isinf(v):
+        return "∞" if v > 0 else "−∞"
+    return f"{v:.6g}"
+
+
+def _bind(b, domain_text: str) -> str:
+    return ", ".join(b) if b else domain_text
+
+
+def _table(title: str, unit: str) -> Table:
+    t = Table(title=title, box=box.SIMPLE_HEAVY, title_justify="left", pad_edge=False)
+    t.add_column("constraint", style="bold")
+    t.add_column(f"from {unit}", justify="right")
+    t.add_column("bound by", style="cyan")
+    t.add_column(f"to {unit}", justify="right")
+    t.add_column("bound by", style="cyan")
+    return t
+
+
+def _rows(t: Table, label: str, s, fmt, lo_dom: str, hi_dom: str, style: str | None = None, si=None):
+    if s.is_empty:
+        t.add_row(label, Text("none", style="red"), "", "", "", style=style)
+        return
+    for n, iv in enumerate(s):
+        lo, hi = fmt(iv.lo), fmt(iv.hi)
+        if si is not None:
+            lo, hi = f"{lo} ({si(iv.lo)})", f"{hi} ({si(iv.hi)})"
+        t.add_row(label if n == 0 else "", lo, _bind(iv.lo_binding, lo_dom), hi, _bind(iv.hi_binding, hi_dom),
+                  style=style)
+
+
+def feasible_tables(spec, results) -> list:
+    """One table per squeeze: the feasible θ-ranges, then each family."""
+    out = []
+    load = results[0].load if results else spec.load
+    for r in results:
+        sq = f"λ' = {r.squeeze:g}"
+        if spec.is_si:
+            sq += f" ({spec.force_N(r.squeeze):.4g} N)"
+        title = (f"Feasible grasp angles θ, {sq} — load α = {load.angle_deg:g}°, F* = {load.force:g}, "
+                 f"M* = {load.moment:g}")
+        t = _table(title, "θ")
+        _rows(t, "ALL", r.feasible, _deg, "open end (θ → 0°)", "open end (θ → 180°)", style="green")
+        for fam in _FAMILY_ORDER:
+            if fam in r.families:
+                _rows(t, fam, r.families[fam], _deg, "θ → 0°", "θ → 180°")
+        out.append(t)
+    return out
+
+
+def tolerance_tables(spec, res) -> list:
+    """A heading line and one table per load variable."""
+    out = []
+    head = f"Grasp θ = {res.angle_deg:g}°, λ' = {res.squeeze:g}"
+    if spec.is_si:
+        head += f" ({spec.force_N(res.squeeze):.4g} N)"
+    head += f"; nominal load α = {res.load.angle_deg:g}°, F* = {res.load.force:g}, M* = {res.load.moment:g}"
+    if not res.reachable:
+        head += " — a finger cannot reach its contact: no load is tolerable"
+    elif res.violated:
+        head += " — fails at the nominal load: " + ", ".join(res.violated)
+    out.append(Text(head, style="bold"))
+    specs = [
+        ("alpha", "Load direction α (degrees, absolute)", _deg, "α = 0°", "α = 360°", None),
+        ("force", "Load magnitude F* = F/F_nom", _val, "F* = 0", "unbounded",
+         (lambda v: f"{_val(spec.force_N(v))} N") if spec.is_si else None),
+        ("moment", "Load moment M* = M/(r F_nom)", _val, "unbounded", "unbounded",
+         (lambda v: f"{_val(spec.moment_Nm(v))} N·m") if spec.is_si else None),
+    ]
+    for var, title, fmt, lo_dom, hi_dom, si in specs:
+        b = getattr(res, var)
+        if b is None:
+            continue
+        if var == "alpha" and b.deviation is not None:
+            d = b.deviation
+            title += (f"; around the nominal: {d.lo:+.3f}° … {d.hi:+.3f}°"
+                      if d.width < 360 else "; every direction holds")
+        t = _table(title, "")
+        _rows(t, "ALL", b.band, fmt, lo_dom, hi_dom, style="green", si=si)
+        for fam in _FAMILY_ORDER:
+            if fam in b.families:
+                _rows(t, fam, b.families[fam], fmt, lo_dom, hi_dom, si=si)
+        out.append(t)
+    return out
+
+
+def evaluate_tables(spec, ev, problem) -> list:
+    """Joint angles, contact forces, torques and every margin of one grasp."""
+    out = []
+    verdict = Text("holds" if bool(ev.holds) else "FAILS", style="bold green" if bool(ev.holds) else "bold red")
+    out.append(Text.assemble(
+        (f"Grasp θ = {float(ev.angle_deg):g}°, λ' = {float(ev.squeeze):g} under α = {float(ev.load_angle_deg):g}°, "
+         f"F* = {float(ev.force):g}, M* = {float(ev.moment):g}: ", "bold"), verdict))
+    if ev.joints_deg is not None:
+        t = Table(title="Finger pose (inverse kinematics)", box=box.SIMPLE_HEAVY, title_justify="left")
+        for c in ("joint", "φ", "ζ = φ − ψ (link)"):
+            t.add_column(c, justify="right")
+        zeta_names = ("ζ1", "ζ12", "ζ4", "ζ45")
+        for n, (j, phi, z) in enumerate(zip((1, 2, 4, 5), ev.joints_deg, ev.zeta_deg)):
+            t.add_row(str(j), _deg(phi) if math.isfinite(phi) else "unreachable",
+                      f"{zeta_names[n]} = {_deg(z)}" if math.isfinite(z) else "unreachable")
+        out.append(t)
+    t = Table(title="Contact forces (normalised by F_nom)", box=box.SIMPLE_HEAVY, title_justify="left")
+    for c in ("contact", "C'n", "C't", "β (friction angle)", "±arctan μ"):
+        t.add_column(c, justify="right")
+    for i in range(2):
+        t.add_row(str(i + 1), _val(ev.forces[2 * i]), _val(ev.forces[2 * i + 1]), _deg(ev.friction_angles_deg[i]),
+                  _deg(math.degrees(math.atan(problem.friction[i]))))
+    out.append(t)
+    if ev.torques is not None:
+        t = Table(title="Joint torques τ' = τ/(a F_nom)", box=box.SIMPLE_HEAVY, title_justify="left")
+        for c in ("joint", "τ'", "limit τ'max"):
+            t.add_column(c, justify="right")
+        for n, (j, v) in enumerate(zip((1, 2, 4, 5), ev.torques)):
+            lim = "none" if problem.torque is None else _val(problem.torque[n])
+            t.add_row(str(j), _val(v), lim)
+        out.append(t)
+    t = Table(title="Constraint margins (≥ 0 holds)", box=box.SIMPLE_HEAVY, title_justify="left")
+    t.add_column("constraint", style="bold")
+    t.add_column("margin", justify="right")
+    t.add_column("holds")
+    for name, m in zip(ev.names, ev.margins.tolist()):
+        ok = math.isfinite(m) and m >= 0
+        t.add_row(name, _val(m) if math.isfinite(m) else "undefined",
+                  Text("yes", style="green") if ok else Text("NO", style="bold red"))
+    out.append(t)
+    return out

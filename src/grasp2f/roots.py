@@ -1,0 +1,182 @@
+"""Exact superlevel sets {x : f_k(x) ≥ 0} of vectorised functions on an interval.
+
+Used for the θ-ranges, where the margins have no closed form in θ (the
+inverse kinematics enters the torques).  The method never reports a grid
+resolution as an answer:
+
+1. evaluate every column f_k on a uniform grid of ``grid_points`` cells;
+2. bracket every change of the predicate f_k ≥ 0 (nan counts as "fails", so
+   the boundary of the reachable set is found like any root);
+3. find hidden double crossings: at each discrete interior extremum whose
+   neighbours agree in sign, locate the extremum by golden-section search;
+   if its value has the other sign, it splits the cell into two brackets,
+   if it is zero within ``tangency_atol`` it is a tangency (an isolated
+   feasible point, or no change);
+4. refine every bracket by bisection on the predicate, vectorised over all
+   brackets at once, until it is narrower than ``xtol``; the end reported is
+   the bracket side where the constraint *holds*.
+
+Each grid cell is assumed to contain at most one extremum per column; a
+finer grid is the remedy for functions that oscillate faster than that.
+"""
+
+from __future__ import annotations
+
+__all__ = ["Piece", "superlevel_sets"]
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+_GOLD = (math.sqrt(5.0) - 1.0) / 2.0
+
+
+@dataclass(frozen=True)
+class Piece:
+    """One maximal interval [lo, hi] where a column holds.
+
+    ``lo_root``/``hi_root`` tell whether that end is a root of the column
+    (True) or an end of the search interval (False).
+    """
+
+    lo: float
+    hi: float
+    lo_root: bool
+    hi_root: bool
+
+
+def _column(f, x, cols):
+    """f evaluated at points x[i], keeping column cols[i] of row i."""
+    vals = f(x)
+    return vals[np.arange(len(x)), cols]
+
+
+def superlevel_sets(
+    f,
+    lo: float,
+    hi: float,
+    n_columns: int,
+    *,
+    grid_points: int = 3600,
+    xtol: float = 1e-11,
+    tangency_atol: float = 1e-13,
+    extremum_iterations: int = 90,
+) -> list[list[Piece]]:
+    """Find {x ∈ [lo, hi] : f(x)[k] ≥ 0} for every column k.
+
+    Parameters
+    ----------
+    f : callable
+        ``f(x)`` with x of shape (m,) returns an array of shape (m, n_columns);
+        nan entries count as "does not hold".
+    lo, hi : float
+        Search interval.
+    n_columns : int
+        Number of columns f returns.
+    grid_points : int
+        Grid cells for bracketing (default 3600).
+    xtol : float
+        Width below which a bracket is final; each reported root is within
+        ``xtol`` of the exact sign change (default 1e-11, in x's unit).
+    tangency_atol : float
+        |f| at a located extremum below which it counts as touching zero.
+    extremum_iterations : int
+        Golden-section steps per hidden extremum (0.618^90 ≈ 1e-19 of a cell).
+
+    Returns
+    -------
+    list of list of Piece
+        Per column, the sorted disjoint pieces where it holds.
+    """
+    x = np.linspace(lo, hi, grid_points + 1)
+    vals = f(x)
+    with np.errstate(invalid="ignore"):
+        hold = vals >= 0.0
+
+    # events: (position, kind, column) with kind "start" (holds from here on),
+    # "end" (holds up to here), "point" (holds only here).
+    starts_a, starts_b, starts_c, starts_h = [], [], [], []
+
+    ci, kk = np.nonzero(hold[:-1] != hold[1:])
+    starts_a.append(x[ci])
+    starts_b.append(x[ci + 1])
+    starts_c.append(kk)
+    starts_h.append(hold[ci, kk])
+
+    points: list[tuple[int, float]] = []
+    # hidden extrema: interior grid point i with neighbours of the same sign
+    if grid_points >= 2:
+        v0, v1, v2 = vals[:-2], vals[1:-1], vals[2:]
+        h0, h1, h2 = hold[:-2], hold[1:-1], hold[2:]
+        with np.errstate(invalid="ignore"):
+            d1, d2 = v1 - v0, v2 - v1
+            same = (h0 == h1) & (h1 == h2) & np.isfinite(v0) & np.isfinite(v1) & np.isfinite(v2)
+            dip = same & h1 & (d1 < 0) & (d2 > 0)  # local min of a holding stretch
+            rise = same & ~h1 & (d1 > 0) & (d2 < 0)  # local max of a failing stretch
+        ii, kk2 = np.nonzero(dip | rise)
+        if len(ii):
+            sign = np.where(dip[ii, kk2], 1.0, -1.0)  # minimise sign*f
+            a, b = x[ii].copy(), x[ii + 2].copy()
+            both = np.concatenate([kk2, kk2])
+            for _ in range(extremum_iterations):
+                c = b - _GOLD * (b - a)
+                d = a + _GOLD * (b - a)
+                fcd = _column(f, np.concatenate([c, d]), both)
+                left = sign * fcd[: len(c)] < sign * fcd[len(c):]
+                a, b = np.where(left, a, c), np.where(left, d, b)
+            xs = 0.5 * (a + b)
+            fx = _column(f, xs, kk2)
+            is_dip = sign > 0
+            split = np.where(is_dip, fx < -tangency_atol, fx >= 0.0)
+            touch = ~is_dip & (fx < 0.0) & (fx >= -tangency_atol)
+            for m in np.nonzero(touch)[0]:
+                points.append((int(kk2[m]), float(xs[m])))
+            s = np.nonzero(split)[0]
+            if len(s):
+                # two brackets: [x_{i-1}, x*] and [x*, x_{i+1}]
+                starts_a += [x[ii[s]], xs[s]]
+                starts_b += [xs[s], x[ii[s] + 2]]
+                starts_c += [kk2[s], kk2[s]]
+                h_left = np.where(is_dip[s], True, False)
+                starts_h += [h_left, ~h_left]
+
+    a = np.concatenate(starts_a)
+    b = np.concatenate(starts_b)
+    cols = np.concatenate(starts_c).astype(int)
+    ha = np.concatenate(starts_h).astype(bool)
+    if len(a):
+        width = float(np.max(b - a))
+        n_iter = max(0, math.ceil(math.log2(width / xtol))) + 1 if width > xtol else 0
+        for _ in range(n_iter):
+            mid = 0.5 * (a + b)
+            with np.errstate(invalid="ignore"):
+                hm = _column(f, mid, cols) >= 0.0
+            same = hm == ha
+            a = np.where(same, mid, a)
+            b = np.where(same, b, mid)
+
+    events: list[list[tuple[float, int]]] = [[] for _ in range(n_columns)]
+    for ai, bi, k, h in zip(a.tolist(), b.tolist(), cols.tolist(), ha.tolist()):
+        # h: holds at the left end, so a piece ends at ai; else one starts at bi
+        events[k].append((ai, 1) if h else (bi, 0))
+    for k, p in points:
+        events[k].append((p, 2))
+
+    out: list[list[Piece]] = []
+    for k in range(n_columns):
+        pieces: list[Piece] = []
+        state = bool(hold[0, k])
+        start, start_root = (lo, False) if state else (None, False)
+        for pos, kind in sorted(events[k]):
+            if kind == 0 and not state:
+                start, start_root, state = pos, True, True
+            elif kind == 1 and state:
+                pieces.append(Piece(start, max(pos, start), start_root, True))
+                state = False
+            elif kind == 2 and not state:
+                pieces.append(Piece(pos, pos, True, True))
+        if state:
+            pieces.append(Piece(start, hi, start_root, False))
+        out.append(pieces)
+    return out
