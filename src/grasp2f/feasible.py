@@ -103,12 +103,18 @@ def feasible_angles(
     )
     sets = []
     for row, ps in zip(rows, pieces):
+        # a torque row ends where its finger stops reaching: reach binds there
+        nan_name = f"reach finger {1 if row.index in (1, 2) else 2}" if row.family == "torque" else row.name
+
+        def label(root, nan):
+            return ((nan_name if nan else row.name),) if root else ()
+
         ivs = [
             Interval(
                 p.lo if p.lo_root else THETA_DOMAIN[0],
                 p.hi if p.hi_root else THETA_DOMAIN[1],
-                (row.name,) if p.lo_root else (),
-                (row.name,) if p.hi_root else (),
+                label(p.lo_root, p.lo_nan),
+                label(p.hi_root, p.hi_nan),
             )
             for p in ps
         ]

@@ -37,13 +37,17 @@ class Piece:
     """One maximal interval [lo, hi] where a column holds.
 
     ``lo_root``/``hi_root`` tell whether that end is a root of the column
-    (True) or an end of the search interval (False).
+    (True) or an end of the search interval (False); ``lo_nan``/``hi_nan``
+    whether just outside that end the column is undefined (nan) rather than
+    negative (e.g. a torque where the finger stops reaching).
     """
 
     lo: float
     hi: float
     lo_root: bool
     hi_root: bool
+    lo_nan: bool = False
+    hi_nan: bool = False
 
 
 def _column(f, x, cols):
@@ -156,27 +160,32 @@ def superlevel_sets(
             a = np.where(same, mid, a)
             b = np.where(same, b, mid)
 
-    events: list[list[tuple[float, int]]] = [[] for _ in range(n_columns)]
-    for ai, bi, k, h in zip(a.tolist(), b.tolist(), cols.tolist(), ha.tolist()):
+    nan_side = np.zeros(len(a), bool)
+    if len(a):
+        fail_x = np.where(ha, b, a)
+        nan_side = np.isnan(_column(f, fail_x, cols))
+
+    events: list[list[tuple[float, int, bool]]] = [[] for _ in range(n_columns)]
+    for ai, bi, k, h, nn in zip(a.tolist(), b.tolist(), cols.tolist(), ha.tolist(), nan_side.tolist()):
         # h: holds at the left end, so a piece ends at ai; else one starts at bi
-        events[k].append((ai, 1) if h else (bi, 0))
+        events[k].append((ai, 1, nn) if h else (bi, 0, nn))
     for k, p in points:
-        events[k].append((p, 2))
+        events[k].append((p, 2, False))
 
     out: list[list[Piece]] = []
     for k in range(n_columns):
         pieces: list[Piece] = []
         state = bool(hold[0, k])
-        start, start_root = (lo, False) if state else (None, False)
-        for pos, kind in sorted(events[k]):
+        start, start_root, start_nan = (lo, False, False) if state else (None, False, False)
+        for pos, kind, nn in sorted(events[k]):
             if kind == 0 and not state:
-                start, start_root, state = pos, True, True
+                start, start_root, start_nan, state = pos, True, nn, True
             elif kind == 1 and state:
-                pieces.append(Piece(start, max(pos, start), start_root, True))
+                pieces.append(Piece(start, max(pos, start), start_root, True, start_nan, nn))
                 state = False
             elif kind == 2 and not state:
                 pieces.append(Piece(pos, pos, True, True))
         if state:
-            pieces.append(Piece(start, hi, start_root, False))
+            pieces.append(Piece(start, hi, start_root, False, start_nan, False))
         out.append(pieces)
     return out

@@ -1,0 +1,156 @@
+"""θ-ranges: closed-form reference cases, endpoint checks, brute force."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from grasp2f import GraspProblem, evaluate, feasible_angles
+
+from . import reference as ref
+from .conftest import THESIS_HAND, random_case, reference_of
+
+ATAN_HALF = math.degrees(math.atan(0.5))  # 26.565051177077990
+CRUSH1_HI = math.degrees(math.atan(0.5) + math.pi - math.asin(2 / math.sqrt(5)))  # 143.130102354156
+
+# (id, problem kwargs, λ', family or "all", exact interval list) — every value derived in closed form:
+# friction under the nominal load: β1 = 90° − θ + arctan(1/(2λ')), |β1| ≤ 45°;
+# unisense: (2λ' sin θ − cos θ)/2 ≥ 0 (4.14); crush: (2λ' sin θ − cos θ)/2 ≤ C'max;
+# torque joint 1 (ψ = 0): τ'1 = −λ'(h + r cos θ) + (a/2 − r sin θ)/2 ≥ −1 ⟺ 2 cos θ + sin θ ≤ 1.
+THESIS = dict(radius=0.5, friction=(1.0, 1.0), crush=(1.5, 1.5), torque=(1.0,) * 4, hand=THESIS_HAND)
+CASES = [
+    ("friction-lam1", THESIS, 1.0, "friction", [[45 + ATAN_HALF, 135 + ATAN_HALF]]),
+    ("friction-lam0", THESIS, 0.0, "friction", [[135.0, 180.0]]),
+    ("unisense-lam1", THESIS, 1.0, "unisense", [[ATAN_HALF, 180.0]]),
+    ("unisense-lam0", THESIS, 0.0, "unisense", [[90.0, 180.0]]),
+    ("torque-lam1", THESIS, 1.0, "torque", [[90.0, 180.0]]),
+    ("crush1.5-lam1", THESIS, 1.0, "crush", [[0.0, 180.0]]),
+    ("crush1-lam1", {**THESIS, "crush": (1.0, 1.0)}, 1.0, "crush", [[0.0, 90.0], [CRUSH1_HI, 180.0]]),
+    ("all-lam1", THESIS, 1.0, "all", [[90.0, 135 + ATAN_HALF]]),
+    ("all-lam0", THESIS, 0.0, "all", [[135.0, 180.0]]),
+    ("mu0.5-lam2", {**THESIS, "friction": (0.5, 0.5)}, 2.0, "friction",
+     [[90 - math.degrees(math.atan(0.5)) + math.degrees(math.atan(0.25)),
+       90 + math.degrees(math.atan(0.5)) + math.degrees(math.atan(0.25))]]),
+]
+
+
+@pytest.mark.parametrize("pid, kw, lam, family, expected", CASES, ids=[c[0] for c in CASES])
+def test_reference_cases(pid, kw, lam, family, expected):
+    res = feasible_angles(GraspProblem(**kw), lam)
+    got = res.feasible if family == "all" else res.families[family]
+    assert len(got) == len(expected)
+    assert_allclose(np.array(got.as_lists(), float), np.array(expected), atol=1e-9, rtol=0)
+
+
+def test_bindings_of_the_thesis_example(thesis):
+    iv = feasible_angles(thesis, 1.0).feasible.intervals[0]
+    assert iv.lo_binding == ("torque joint 1", "torque joint 4")
+    assert set(iv.hi_binding) == {"friction contact 1", "friction contact 2"}
+
+
+def _check_endpoints(problem, res, delta=1e-6):
+    """Each labelled end: binding margin ≈ 0, holds just inside, fails just outside."""
+    lam, load = res.squeeze, res.load
+    groups = [(res.feasible, None)] + [(s, name) for name, s in res.constraints.items()]
+    n_checked = 0
+    for s, only in groups:
+        for iv in s:
+            for end, inward, binding in ((iv.lo, +1, iv.lo_binding), (iv.hi, -1, iv.hi_binding)):
+                if not binding or iv.width < 4 * delta:
+                    continue
+                inside = evaluate(problem, end + inward * delta, lam, load.angle_deg, load.force, load.moment)
+                outside = evaluate(problem, end - inward * delta, lam, load.angle_deg, load.force, load.moment)
+                at = evaluate(problem, end, lam, load.angle_deg, load.force, load.moment)
+                idx = [inside.names.index(b) for b in binding]
+                if only is None:
+                    assert inside.holds and not outside.holds, (end, binding)
+                else:
+                    k = inside.names.index(only)
+                    assert inside.holds_each[k] and not outside.holds_each[k], (only, end)
+                assert np.all(at.margins[idx] > -1e-9), (end, binding, at.margins[idx])
+                assert np.min(np.abs(at.margins[idx])) < 1e-8, (end, binding, at.margins[idx])
+                n_checked += 1
+    return n_checked
+
+
+@pytest.mark.parametrize("lam", [0.0, 0.35, 1.0, 2.0, 5.0])
+def test_thesis_endpoints_hold_inside_fail_outside(thesis, lam):
+    assert _check_endpoints(thesis, feasible_angles(thesis, lam)) > 0
+
+
+def _near_end(theta, s, tol):
+    ends = np.array(s.ends() or [np.inf])
+    return np.min(np.abs(theta[:, None] - ends[None, :]), axis=1) < tol
+
+
+@pytest.mark.parametrize("seed", range(24))
+def test_random_configs_agree_with_independent_brute_force(seed):
+    problem, r, lam = random_case(seed)
+    alpha = 180.0 if seed % 3 else float(np.random.default_rng(seed).uniform(120, 240))
+    from grasp2f import Load
+
+    load = Load(alpha, 1.0, 0.0 if seed % 2 else 0.2)
+    res = feasible_angles(problem, lam, load)
+    theta = np.linspace(0.05, 179.95, 40001)
+    fam, allok = ref.holds(r, theta, lam, load.angle_deg, load.force, load.moment)
+    member = np.array([res.feasible.contains(t) for t in theta])
+    keep = ~_near_end(theta, res.feasible, 1e-6)
+    assert np.array_equal(member[keep], allok[keep]), f"seed {seed}"
+    for name, verdict in fam.items():
+        s = res.families[name]
+        mem = np.array([s.contains(t) for t in theta])
+        k = ~_near_end(theta, s, 1e-6)
+        assert np.array_equal(mem[k], verdict[k]), f"seed {seed} family {name}"
+    _check_endpoints(problem, res)
+
+
+def test_no_hand_means_no_reach_or_torque():
+    res = feasible_angles(GraspProblem(0.5, (1.0, 1.0)), 1.0)
+    assert set(res.families) == {"unisense", "friction"}
+
+
+def test_unreachable_everywhere_is_a_result_not_a_crash():
+    from grasp2f import Hand
+
+    tiny = Hand(10.0, 10.0, (0.1, 0.1), (0.1, 0.1))
+    res = feasible_angles(GraspProblem(0.5, (1.0, 1.0), None, (1.0,) * 4, tiny), 1.0)
+    assert res.feasible.is_empty and res.families["reach"].is_empty and res.families["torque"].is_empty
+
+
+def test_narrow_feature_between_grid_points_is_found():
+    """A feasible sliver narrower than one grid cell is found by the extremum search."""
+    # crush limit just above the peak of C'n = (2 sin θ − cos θ)/2 = √5/2 at θ* = 116.565°:
+    # infeasible except |θ − θ*| ≲ 0.0256°; with C'max slightly below the peak: nothing.
+    peak = math.sqrt(5) / 2
+    theta_star = 90 + ATAN_HALF
+    # crush limit a hair below the peak: it fails only on a sliver around θ*, far inside one cell
+    eps = 1e-7
+    res = feasible_angles(GraspProblem(0.5, (1e6, 1e6), (peak - eps, peak - eps)), 1.0, grid_points=90)
+    crush = res.families["crush"]
+    assert len(crush) == 2
+    gap = crush.intervals[1].lo - crush.intervals[0].hi
+    # exact: √5/2 cos(θ − θ*) = peak − eps ⇒ half-width = arccos(1 − eps/peak)
+    assert_allclose(gap / 2, math.degrees(math.acos(1 - eps / peak)), rtol=1e-5)
+    assert_allclose((crush.intervals[1].lo + crush.intervals[0].hi) / 2, theta_star, atol=1e-7)
+
+
+def test_touching_from_inside_keeps_the_set_whole():
+    """C'max exactly at the peak: the crush set is all θ (touching counts as holding)."""
+    peak = math.sqrt(5) / 2
+    res = feasible_angles(GraspProblem(0.5, (1e6, 1e6), (peak, peak)), 1.0, grid_points=90)
+    assert res.families["crush"].as_lists() == [[0.0, 180.0]]
+
+
+def test_touching_from_outside_gives_a_single_point():
+    """λ' = 1/2, α = 270°: 2 sin θ · C'1n = sin²θ − 1 = −cos²θ ≤ 0, zero only at θ = 90°."""
+    from grasp2f import Load
+
+    res = feasible_angles(GraspProblem(0.5, (1.0, 1.0)), 0.5, Load(270.0))
+    pts = res.constraints["unisense contact 1"].as_lists()
+    # a double root is only as sharp as float64 lets −cos²θ differ from 0: ~√eps rad
+    assert len(pts) == 1 and pts[0][1] - pts[0][0] < 2e-6
+    assert_allclose(np.mean(pts[0]), 90.0, atol=1e-9)
+    assert res.constraints["unisense contact 2"].is_empty is False
