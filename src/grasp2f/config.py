@@ -38,7 +38,9 @@ __all__ = [
 ]
 
 import difflib
+import json
 import math
+import re
 import sys
 import tomllib
 from dataclasses import dataclass
@@ -61,7 +63,7 @@ def _fmt(v: Any) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, str):
-        return repr(v)
+        return repr(v if len(v) <= 40 else v[:40] + "…")
     if isinstance(v, float):
         if math.isnan(v):
             return "nan"
@@ -76,23 +78,35 @@ def _fmt(v: Any) -> str:
 
 
 def _per_item(value: Any, n: int, what: str, lower: float, strict_lower: bool, list_only: bool = False) -> list[float]:
-    """Accept a number (unless ``list_only``) or a list of ``n`` numbers above ``lower``."""
+    """Accept a number (unless ``list_only``) or a list of ``n`` numbers above ``lower``.
+
+    A scalar is repeated ``n`` times.  Messages name the item at fault.
+    """
     rel = ">" if strict_lower else "≥"
-    allowed = (f"a list of {n} {what} {rel} {lower:g}" if list_only
-               else f"a number {rel} {lower:g} or a list of {n} such numbers ({what})")
-    items = value if isinstance(value, list) else [value]
-    if isinstance(value, list) and len(value) != n:
-        raise PydanticCustomError("grasp2f", "must be {allowed} (got a list of {k})",
-                                  {"allowed": allowed, "k": f"{len(value)} item" + ("" if len(value) == 1 else "s")})
+    shape = f"a list of {n} {what}" if list_only else f"a number or a list of {n} numbers ({what})"
+
+    def bad(msg, **ctx):
+        raise PydanticCustomError("grasp2f", msg, ctx)
+
+    if isinstance(value, list):
+        if len(value) != n:
+            k = len(value)
+            bad("must be {shape} (got a list of {k})", shape=shape, k=f"{k} item" + ("" if k == 1 else "s"))
+        items = value
+    elif list_only:
+        bad("must be {shape} (got {got})", shape=shape, got=_fmt(value))
+    else:
+        items = [value]
     out = []
-    for x in items:
+    for i, x in enumerate(items):
+        where = f"item {i + 1} of {n} " if isinstance(value, list) else ""
         if isinstance(x, bool) or not isinstance(x, (int, float)):
-            raise PydanticCustomError("grasp2f", "must be {allowed} (got {got})",
-                                      {"allowed": allowed, "got": _fmt(x)})
+            bad("{where}must be a number (got {got}); allowed: {shape}", where=where, got=_fmt(x), shape=shape)
         x = float(x)
-        if not math.isfinite(x) or (x <= lower if strict_lower else x < lower):
-            raise PydanticCustomError("grasp2f", "must be {allowed} (got {got})",
-                                      {"allowed": allowed, "got": _fmt(x)})
+        if not math.isfinite(x):
+            bad("{where}must be a finite number (got {got})", where=where, got=_fmt(x))
+        if x <= lower if strict_lower else x < lower:
+            bad("{where}must be {rel} {lo} (got {got})", where=where, rel=rel, lo=f"{lower:g}", got=_fmt(x))
         out.append(x)
     return out * n if len(out) == 1 else out
 
@@ -189,7 +203,7 @@ class FeasibleSection(BaseModel):
         if not v or len(v) > 1000:
             raise PydanticCustomError("grasp2f", "must be a list of 1 to 1000 numbers ≥ 0 (got {got})",
                                       {"got": f"a list of {len(v)} items"})
-        return [_per_item(x, 1, "squeeze", 0.0, False)[0] for x in v]
+        return _per_item(v, len(v), "squeezes", 0.0, False)
 
 
 def _cross_problems(data: Any) -> list[tuple[str, str]]:
@@ -352,18 +366,26 @@ def _section_model(name: str):
     return None
 
 
+_BARE = re.compile(r"^[A-Za-z0-9_-]+$")
+
+
+def _key(k: str) -> str:
+    """A key as TOML writes it: bare when it can be, else quoted and escaped."""
+    return k if _BARE.match(k) else json.dumps(k, ensure_ascii=True)
+
+
 def _path(loc) -> str:
     out = ""
     for part in loc:
         if isinstance(part, int):
             out += f"[{part}]"
         else:
-            out += ("." if out else "") + str(part)
+            out += ("." if out else "") + _key(str(part))
     return out
 
 
 def _suggest(word: str, options) -> str:
-    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.5)
+    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
     hint = f" (did you mean '{close[0]}'?)" if close else ""
     return f"unknown key{hint}; allowed: {', '.join(options)}"
 

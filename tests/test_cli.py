@@ -1,0 +1,181 @@
+"""The command line as a user and a pipeline use it."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+from numpy.testing import assert_allclose
+from typer.testing import CliRunner
+
+from grasp2f.cli import ExitCode, app
+
+ROOT = Path(__file__).resolve().parents[1]
+CFG = str(ROOT / "configs" / "whalen1988.toml")
+runner = CliRunner()
+COMMANDS = ["feasible", "tolerance", "evaluate", "check", "init", "schema"]
+
+
+def run(*args, input=None, env=None):
+    return runner.invoke(app, list(args), input=input, env=env)
+
+
+def test_exit_codes_are_an_intenum():
+    assert (ExitCode.OK, ExitCode.INTERNAL, ExitCode.BAD_INPUT) == (0, 1, 2)
+
+
+@pytest.mark.parametrize("cmd", COMMANDS)
+def test_every_command_has_help(cmd):
+    r = run(cmd, "--help")
+    assert r.exit_code == 0 and "Usage" in r.stdout and len(r.stdout) > 200
+
+
+def test_top_level_help_lists_commands():
+    r = run("--help")
+    assert r.exit_code == 0 and all(c in r.stdout for c in COMMANDS)
+
+
+def test_feasible_json_contract():
+    r = run("feasible", CFG, "--json")
+    assert r.exit_code == 0, r.stderr
+    doc = json.loads(r.stdout)
+    assert doc["schema"] == "grasp2f.feasible/1"
+    by = {res["squeeze"]: res for res in doc["results"]}
+    assert set(by) == {0.0, 1.0, 5.0}
+    one = by[1.0]
+    assert_allclose(one["feasible_deg"], [[90.0, 135 + math.degrees(math.atan(0.5))]], atol=1e-9)
+    assert set(one["constraints"]) == {"unisense", "friction", "crush", "torque", "reach"}
+    assert one["feasible"][0]["lo_binding"] == ["torque joint 1", "torque joint 4"]
+    assert by[5.0]["feasible_deg"] == []
+    for res in doc["results"]:
+        for lst in [res["feasible_deg"], *res["constraints"].values()]:
+            flat = [v for pair in lst for v in pair]
+            assert flat == sorted(flat) and all(0.0 <= v <= 180.0 for v in flat)
+
+
+def test_feasible_squeeze_option_and_no_crush_key(tmp_path):
+    text = Path(CFG).read_text().replace("crush = 1.5", "")
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(text)
+    r = run("feasible", str(cfg), "--json", "-s", "0.5", "--squeeze", "2")
+    doc = json.loads(r.stdout)
+    assert [x["squeeze"] for x in doc["results"]] == [0.5, 2.0]
+    assert "crush" not in doc["results"][0]["constraints"]
+
+
+def test_tolerance_json_contract():
+    r = run("tolerance", CFG, "--json")
+    assert r.exit_code == 0, r.stderr
+    doc = json.loads(r.stdout)
+    assert doc["schema"] == "grasp2f.tolerance/1"
+    assert doc["grasp"] == {"angle_deg": 135.0, "squeeze": 1.0}
+    assert_allclose(doc["alpha"]["band_deg"], [[135.0, 225.0]], atol=1e-9)
+    assert doc["alpha"]["deviation_deg"] == pytest.approx([-45.0, 45.0])
+    assert_allclose(doc["force"]["band"], [[0.0, 3 * math.sqrt(2) - 2]], rtol=1e-12)
+    assert doc["force"]["constraints"]["friction"] == [[0.0, None]]  # unbounded → null
+    assert doc["moment"]["constraints"]["reach"] == [[None, None]]
+    assert set(doc["alpha"]["constraints"]) == {"unisense", "friction", "crush", "torque", "reach"}
+
+
+def test_tolerance_vary_alpha_only_and_overrides():
+    r = run("tolerance", CFG, "--vary", "alpha", "--json", "--angle", "120", "--squeeze", "0.8")
+    doc = json.loads(r.stdout)
+    assert "alpha" in doc and "force" not in doc and "moment" not in doc
+    assert doc["grasp"] == {"angle_deg": 120.0, "squeeze": 0.8}
+
+
+def test_evaluate_json():
+    r = run("evaluate", CFG, "--json")
+    doc = json.loads(r.stdout)
+    assert doc["schema"] == "grasp2f.evaluate/1" and doc["holds"] is True
+    assert doc["zeta_deg"]["zeta1"] == pytest.approx(147.881, abs=1e-3)
+    assert len(doc["constraints"]) == 12 and all(c["holds"] for c in doc["constraints"])
+    r = run("evaluate", CFG, "--json", "--angle", "60")
+    assert json.loads(r.stdout)["holds"] is False and r.exit_code == 0
+
+
+@pytest.mark.parametrize("cmd", ["feasible", "tolerance", "evaluate"])
+def test_tables_by_default(cmd):
+    r = run(cmd, CFG, env={"NO_COLOR": "1"})
+    assert r.exit_code == 0 and "\x1b[" not in r.stdout and "constraint" in r.stdout
+
+
+def test_bad_value_message_and_exit_code(tmp_path):
+    cfg = tmp_path / "g.toml"
+    cfg.write_text(Path(CFG).read_text().replace("friction = 1.0", "friction = -0.5"))
+    for extra in ([], ["--json"]):
+        r = run("feasible", str(cfg), *extra)
+        assert r.exit_code == 2 and r.stdout == ""
+        assert r.stderr.strip() == f"error: {cfg}: limits.friction: must be ≥ 0 (got -0.5)"
+
+
+def test_bad_option_names_the_option():
+    r = run("tolerance", CFG, "--angle", "200", "--json")
+    assert r.exit_code == 2 and r.stdout == ""
+    assert "--angle (grasp.angle_deg): must be < 180 (got 200.0)" in r.stderr
+
+
+def test_missing_grasp_section(tmp_path):
+    text = Path(CFG).read_text()
+    text = text[: text.index("[grasp]")] + text[text.index("[feasible]"):]
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(text)
+    r = run("tolerance", str(cfg))
+    assert r.exit_code == 2 and "grasp" in r.stderr and "--angle" in r.stderr
+    assert run("tolerance", str(cfg), "--angle", "135", "--squeeze", "1", "--json").exit_code == 0
+
+
+def test_stdin_config():
+    r = run("feasible", "-", "--json", input=Path(CFG).read_text())
+    assert r.exit_code == 0 and json.loads(r.stdout)["source"] == "<stdin>"
+
+
+def test_check_prints_normalised_toml_and_json():
+    import tomllib
+
+    r = run("check", CFG)
+    assert r.exit_code == 0 and "valid" in r.stderr
+    doc = tomllib.loads(r.stdout)
+    assert doc["limits"]["friction"] == [1.0, 1.0] and doc["units"]["system"] == "normalized"
+    r = run("check", CFG, "--json")
+    assert json.loads(r.stdout)["valid"] is True
+
+
+def test_init_writes_valid_configs_and_refuses_to_overwrite(tmp_path):
+    target = tmp_path / "g.toml"
+    assert run("init", str(target)).exit_code == 0
+    assert run("check", str(target)).exit_code == 0
+    r = run("init", str(target))
+    assert r.exit_code == 2 and "exists" in r.stderr
+    assert run("init", str(target), "--si", "--force").exit_code == 0
+    r = run("check", str(target), "--json")
+    assert json.loads(r.stdout)["units"] == "si"
+
+
+def test_schema_is_json():
+    doc = json.loads(run("schema").stdout)
+    assert doc["title"] == "grasp2f configuration"
+
+
+def test_internal_errors_exit_1(monkeypatch):
+    import grasp2f.feasible
+
+    def boom(*a, **k):
+        raise RuntimeError("kaboom")
+
+    monkeypatch.setattr(grasp2f.feasible, "feasible_angles", boom)
+    r = run("feasible", CFG)
+    assert r.exit_code == 1 and "internal error: RuntimeError: kaboom" in r.stderr and "Traceback" not in r.stderr
+    r = run("--traceback", "feasible", CFG)
+    assert r.exit_code == 1 and "Traceback" in r.stderr
+
+
+def test_unknown_option_is_bad_input():
+    assert run("feasible", CFG, "--nope").exit_code == 2
+
+
+def test_version():
+    r = run("--version")
+    assert r.exit_code == 0 and r.stdout.startswith("grasp2f ")
