@@ -60,7 +60,9 @@ MomentOpt = Annotated[Optional[float], typer.Option(
 def _stdout():
     from rich.console import Console
 
-    return Console(highlight=False, no_color=bool(os.environ.get("NO_COLOR")) or None)
+    # a pipe or file has no width: do not wrap tables at rich's default 80
+    width = None if sys.stdout.isatty() or os.environ.get("COLUMNS") else 120
+    return Console(highlight=False, no_color=bool(os.environ.get("NO_COLOR")) or None, width=width)
 
 
 def _stderr():

@@ -28,7 +28,14 @@ def _val(v: float) -> str:
 
 
 def _bind(b, domain_text: str) -> str:
-    return ", ".join(b) if b else domain_text
+    """Bindings, compressed: ("torque joint 1", "torque joint 4") → "torque joints 1, 4"."""
+    if not b:
+        return domain_text
+    groups: dict = {}
+    for name in b:
+        head, _, num = name.rpartition(" ")
+        groups.setdefault(head, []).append(num)
+    return "; ".join(f"{h}s {', '.join(n)}" if len(n) > 1 else f"{h} {n[0]}" for h, n in groups.items())
 
 
 def _table(title: str, unit: str) -> Table:
@@ -95,11 +102,13 @@ def tolerance_tables(spec, res) -> list:
         b = getattr(res, var)
         if b is None:
             continue
-        if var == "alpha" and b.deviation is not None:
-            d = b.deviation
-            title += (f"; around the nominal: {d.lo:+.3f}° … {d.hi:+.3f}°"
-                      if d.width < 360 else "; every direction holds")
         t = _table(title, "")
+        if var == "alpha":
+            d = b.deviation
+            t.caption = ("the nominal direction itself fails" if d is None else "every direction holds"
+                         if d.width >= 360 else
+                         f"around the nominal α = {b.nominal:g}°: {d.lo:+.3f}° … {d.hi:+.3f}°")
+            t.caption_justify = "left"
         _rows(t, "ALL", b.band, fmt, lo_dom, hi_dom, style="green", si=si)
         for fam in _FAMILY_ORDER:
             if fam in b.families:
