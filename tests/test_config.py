@@ -177,5 +177,5 @@ def test_overrides_are_validated():
 
 def test_json_schema_is_generated_from_the_models():
     schema = config_json_schema()
-    assert set(schema["properties"]) == {"units", "object", "hand", "limits", "load", "grasp", "feasible"}
+    assert set(schema["properties"]) == {"units", "object", "hand", "limits", "load", "grasp", "feasible", "optimize"}
     assert schema["additionalProperties"] is False

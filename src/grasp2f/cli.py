@@ -25,6 +25,7 @@ class ExitCode(IntEnum):
     OK = 0
     INTERNAL = 1
     BAD_INPUT = 2
+    CHECK_FAILED = 3  # `withstand --check`: the grasp does not hold for the whole box
 
 
 class Vary(str, Enum):
@@ -125,6 +126,28 @@ def _overrides(pairs) -> tuple[dict, dict]:
     return over, names
 
 
+def _range(text: str | None, option: str, default: tuple, n: int = 2) -> tuple:
+    """Parse ``LO:HI`` (or ``LO:HI:STEP`` with n=3; a single ``V`` means V:V)."""
+    from .errors import ModelError
+
+    if text is None:
+        return default
+    parts = text.split(":")
+    try:
+        vals = [float(p) for p in parts]
+    except ValueError:
+        raise ModelError(f"{option}: expected {'LO:HI:STEP' if n == 3 else 'LO:HI'} numbers (got {text!r})") from None
+    if len(vals) == 1 and n == 2:
+        vals = vals * 2
+    if len(vals) != n or not all(v == v and abs(v) != float("inf") for v in vals):
+        raise ModelError(f"{option}: expected {'LO:HI:STEP' if n == 3 else 'LO:HI'} finite numbers (got {text!r})")
+    if vals[1] < vals[0]:
+        raise ModelError(f"{option}: LO must not exceed HI (got {text!r})")
+    if n == 3 and (vals[2] <= 0 or (vals[1] - vals[0]) / vals[2] > 100000):
+        raise ModelError(f"{option}: STEP must be > 0 and give at most 100000 points (got {text!r})")
+    return tuple(vals)
+
+
 def _need_grasp(spec, command: str):
     from .errors import ConfigError, ConfigProblem
 
@@ -191,6 +214,10 @@ def feasible(
             _emit_tables(feasible_tables(spec, results))
 
 
+SqueezeMaxOpt = Annotated[Optional[float], typer.Option(
+    "--squeeze-max", help="Largest squeeze λ' the controller may use (N in SI configs).")]
+
+
 @app.command()
 def tolerance(
     config: ConfigArg,
@@ -199,6 +226,9 @@ def tolerance(
     squeeze: SqueezeOpt = None,
     load_angle: LoadAngleOpt = None,
     moment: MomentOpt = None,
+    adaptive: Annotated[bool, typer.Option(
+        "--adaptive", help="Also give the bands when λ' may be re-chosen for each load.")] = False,
+    squeeze_max: SqueezeMaxOpt = None,
     json_out: JsonOpt = False,
 ):
     """Tolerable bands of load direction α, magnitude F* and moment M* at the candidate grasp (exact)."""
@@ -211,14 +241,23 @@ def tolerance(
         _need_grasp(spec, "tolerance")
         which = VARIABLES if vary is Vary.all else (vary.value,)
         res = load_tolerance(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, spec.load, which)
+        bands = lam_max = None
+        if adaptive:
+            from .tolerance import adaptive_tolerance
+
+            lam_max = _squeeze_max(spec, squeeze_max, default=float("inf"))
+            bands = adaptive_tolerance(spec.problem, spec.grasp_angle_deg, spec.load, which, squeeze_max=lam_max)
         if json_out:
-            from .render_json import tolerance_doc
+            from .render_json import adaptive_doc, tolerance_doc
 
-            _emit_json(tolerance_doc(spec, res))
+            doc = tolerance_doc(spec, res)
+            if bands is not None:
+                doc["adaptive"] = adaptive_doc(spec, bands, lam_max)
+            _emit_json(doc)
         else:
-            from .render_table import tolerance_tables
+            from .render_table import adaptive_tables, tolerance_tables
 
-            _emit_tables(tolerance_tables(spec, res))
+            _emit_tables(tolerance_tables(spec, res) + ([] if bands is None else adaptive_tables(spec, bands, lam_max)))
 
 
 @app.command()
@@ -254,6 +293,189 @@ def evaluate(
             from .render_table import evaluate_tables
 
             _emit_tables(evaluate_tables(spec, ev, spec.problem))
+
+
+def _squeeze_max(spec, value, default):
+    from .errors import ModelError
+
+    if value is None:
+        return default
+    if not (value >= 0 and value < float("inf")):
+        raise ModelError(f"--squeeze-max: must be a finite number ≥ 0 (got {value})")
+    return value / (spec.force_scale or 1.0)
+
+
+@app.command()
+def squeeze(
+    config: ConfigArg,
+    angle: AngleOpt = None,
+    angles: Annotated[Optional[str], typer.Option(
+        "--angles", metavar="LO:HI:STEP", help="Sweep grasp angles θ (degrees) instead of one.")] = None,
+    load_angle: LoadAngleOpt = None,
+    moment: MomentOpt = None,
+    squeeze_max: SqueezeMaxOpt = None,
+    json_out: JsonOpt = False,
+):
+    """How hard may I squeeze? The exact interval [λ'min, λ'max] at θ, with the binding constraints."""
+    over, names = _overrides([("load", "angle_deg", "--load-angle", load_angle), ("load", "moment", "--moment", moment)])
+    if angle is not None:
+        over.setdefault("grasp", {})["angle_deg"] = angle
+        names["grasp.angle_deg"] = "--angle"
+    with _guard(names):
+        from .errors import ModelError
+        from .squeeze import squeeze_interval
+
+        spec = _load(config, over)
+        lam_max = _squeeze_max(spec, squeeze_max, default=float("inf"))
+        if angles is not None:
+            lo, hi, step = _range(angles, "--angles", (), n=3)
+            if not (0 < lo and hi < 180):
+                raise ModelError(f"--angles: θ must stay inside (0°, 180°) (got {angles!r})")
+            import numpy as np
+
+            thetas = list(np.arange(lo, hi + step * 1e-9, step))
+        else:
+            if spec.grasp_angle_deg is None:
+                raise ModelError("squeeze needs a grasp angle: pass --angle or --angles, or add [grasp] angle_deg")
+            thetas = [spec.grasp_angle_deg]
+        items = [squeeze_interval(spec.problem, float(t), spec.load, squeeze_max=lam_max) for t in thetas]
+        if json_out:
+            from .render_json import squeeze_doc
+
+            _emit_json(squeeze_doc(spec, items, lam_max, angles is not None))
+        else:
+            from .render_table import squeeze_tables
+
+            _emit_tables(squeeze_tables(spec, items, angles is not None))
+
+
+@app.command()
+def envelope(
+    config: ConfigArg,
+    step: Annotated[float, typer.Option("--step", help="Load direction step α in degrees.", min=0.01, max=360)] = 15.0,
+    angle: AngleOpt = None,
+    squeeze: SqueezeOpt = None,
+    moment: MomentOpt = None,
+    json_out: JsonOpt = False,
+):
+    """Load capacity envelope: the exact tolerable F* band for each load direction α."""
+    over, names = _overrides([("grasp", "angle_deg", "--angle", angle), ("grasp", "squeeze", "--squeeze", squeeze),
+                              ("load", "moment", "--moment", moment)])
+    with _guard(names):
+        import numpy as np
+
+        from .problem import Load
+        from .tolerance import load_tolerance
+
+        spec = _load(config, over)
+        _need_grasp(spec, "envelope")
+        dirs = []
+        for a in np.arange(0.0, 360.0 - 1e-9, step):
+            res = load_tolerance(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze,
+                                 Load(float(a), 1.0, spec.load.moment), ("force",))
+            dirs.append((float(a), res.force.band))
+        if json_out:
+            from .render_json import envelope_doc
+
+            _emit_json(envelope_doc(spec, spec.grasp_angle_deg, spec.grasp_squeeze, step, dirs))
+        else:
+            from .render_table import envelope_tables
+
+            _emit_tables(envelope_tables(spec, spec.grasp_angle_deg, spec.grasp_squeeze, dirs))
+
+
+@app.command()
+def withstand(
+    config: ConfigArg,
+    alpha: Annotated[Optional[str], typer.Option(
+        "--alpha", metavar="LO:HI", help="Load directions α, degrees, counter-clockwise from LO to HI.")] = None,
+    force: Annotated[Optional[str], typer.Option("--force", metavar="LO:HI", help="Load magnitudes F*.")] = None,
+    moment_range: Annotated[Optional[str], typer.Option(
+        "--moment", metavar="LO:HI", help="Load moments M* (N·m in SI configs).")] = None,
+    angle: AngleOpt = None,
+    squeeze: SqueezeOpt = None,
+    check_: Annotated[bool, typer.Option("--check", help="Exit 3 when the grasp fails somewhere in the box.")] = False,
+    json_out: JsonOpt = False,
+):
+    """Does the grasp hold for every load in the box at once? Exact worst case, no sampling."""
+    over, names = _overrides([("grasp", "angle_deg", "--angle", angle), ("grasp", "squeeze", "--squeeze", squeeze)])
+    with _guard(names):
+        from .withstand import withstand as _withstand
+
+        spec = _load(config, over)
+        _need_grasp(spec, "withstand")
+        a = _range(alpha, "--alpha", (spec.load.angle_deg, spec.load.angle_deg))
+        f = _range(force, "--force", (1.0, 1.0))
+        m = _range(moment_range, "--moment", (spec.load.moment, spec.load.moment))
+        if moment_range is not None and spec.is_si:
+            m = tuple(v / (spec.problem.radius * spec.force_scale) for v in m)
+        res = _withstand(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, a, f, m)
+        if json_out:
+            from .render_json import withstand_doc
+
+            _emit_json(withstand_doc(spec, res))
+        else:
+            from .render_table import withstand_tables
+
+            _emit_tables(withstand_tables(spec, res))
+    if check_ and not res.holds:
+        raise typer.Exit(ExitCode.CHECK_FAILED)
+
+
+@app.command()
+def optimize(
+    config: ConfigArg,
+    index: Annotated[Optional[str], typer.Option(
+        "--index", help="disturbance_radius (default), epsilon_l1, alpha_band, force_band or moment_band.")] = None,
+    squeeze_max: SqueezeMaxOpt = None,
+    load_angle: LoadAngleOpt = None,
+    moment: MomentOpt = None,
+    json_out: JsonOpt = False,
+):
+    """Choose the grasp: maximise a quality index over θ and λ' (global grid, then local refinement)."""
+    over, names = _overrides([("load", "angle_deg", "--load-angle", load_angle), ("load", "moment", "--moment", moment),
+                              ("optimize", "index", "--index", index)])
+    with _guard(names):
+        from .optimize import optimize as _optimize
+
+        spec = _load(config, over)
+        lam_max = _squeeze_max(spec, squeeze_max, default=spec.optimize_squeeze_max)
+        res = _with_progress(lambda cb: _optimize(spec.problem, spec.optimize_index, spec.load,
+                                                  squeeze_max=lam_max, progress=cb))
+        if json_out:
+            from .render_json import optimize_doc
+
+            _emit_json(optimize_doc(spec, res))
+        else:
+            from .render_table import optimize_tables
+
+            _emit_tables(optimize_tables(spec, res))
+
+
+def _with_progress(run):
+    """Run ``run(callback)``; show a rich progress bar on a terminal's stderr after one second."""
+    import time
+
+    if not sys.stderr.isatty():
+        return run(None)
+    from rich.progress import Progress
+
+    start = time.monotonic()
+    state = {"bar": None, "task": None}
+
+    def cb(done, total):
+        if state["bar"] is None and time.monotonic() - start > 1.0:
+            state["bar"] = Progress(console=_stderr(), transient=True)
+            state["bar"].start()
+            state["task"] = state["bar"].add_task("searching", total=total)
+        if state["bar"] is not None:
+            state["bar"].update(state["task"], completed=done)
+
+    try:
+        return run(cb)
+    finally:
+        if state["bar"] is not None:
+            state["bar"].stop()
 
 
 @app.command()

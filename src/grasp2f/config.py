@@ -28,6 +28,7 @@ __all__ = [
     "LoadSection",
     "GraspSection",
     "FeasibleSection",
+    "OptimizeSection",
     "GraspConfig",
     "Spec",
     "load_config",
@@ -206,6 +207,15 @@ class FeasibleSection(BaseModel):
         return _per_item(v, len(v), "squeezes", 0.0, False)
 
 
+class OptimizeSection(BaseModel):
+    """``[optimize]``: what ``grasp2f optimize`` searches."""
+
+    model_config = _STRICT
+    squeeze_max: float | None = Field(None, ge=0, description="largest λ' (N in si) to consider; default the largest [feasible] squeeze")
+    index: Literal["disturbance_radius", "epsilon_l1", "alpha_band", "force_band", "moment_band"] = Field(
+        "disturbance_radius", description="quality index to maximise")
+
+
 def _cross_problems(data: Any) -> list[tuple[str, str]]:
     """Rules that tie sections together, checked on raw or validated data."""
     if not isinstance(data, dict):
@@ -249,6 +259,7 @@ class GraspConfig(BaseModel):
     load: LoadSection = Field(default_factory=LoadSection)
     grasp: GraspSection | None = None
     feasible: FeasibleSection = Field(default_factory=FeasibleSection)
+    optimize: OptimizeSection = Field(default_factory=OptimizeSection)
 
     @model_validator(mode="after")
     def _cross(self):
@@ -286,6 +297,8 @@ class Spec:
     grasp_angle_deg: float | None
     grasp_squeeze: float | None
     feasible_squeezes: tuple
+    optimize_squeeze_max: float
+    optimize_index: str
     system: str
     force_scale: float | None
     source: str
@@ -325,6 +338,7 @@ class Spec:
         if self.grasp_angle_deg is not None:
             d["grasp"] = {"angle_deg": self.grasp_angle_deg, "squeeze": self.grasp_squeeze}
         d["feasible"] = {"squeeze": list(self.feasible_squeezes)}
+        d["optimize"] = {"squeeze_max": self.optimize_squeeze_max, "index": self.optimize_index}
         return d
 
 
@@ -350,6 +364,9 @@ def _resolve(cfg: GraspConfig, source: str) -> Spec:
         grasp_angle_deg=None if g is None else g.angle_deg,
         grasp_squeeze=None if g is None else g.squeeze / f,
         feasible_squeezes=tuple(s / f for s in cfg.feasible.squeeze),
+        optimize_squeeze_max=(max(cfg.feasible.squeeze) if cfg.optimize.squeeze_max is None
+                              else cfg.optimize.squeeze_max) / f,
+        optimize_index=cfg.optimize.index,
         system=cfg.units.system, force_scale=f if si else None, source=source,
     )
 

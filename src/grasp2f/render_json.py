@@ -14,6 +14,10 @@ __all__ = [
     "feasible_doc",
     "tolerance_doc",
     "evaluate_doc",
+    "squeeze_doc",
+    "envelope_doc",
+    "withstand_doc",
+    "optimize_doc",
     "dumps",
 ]
 
@@ -24,6 +28,10 @@ FEASIBLE_SCHEMA = "grasp2f.feasible/1"
 TOLERANCE_SCHEMA = "grasp2f.tolerance/1"
 EVALUATE_SCHEMA = "grasp2f.evaluate/1"
 CHECK_SCHEMA = "grasp2f.check/1"
+SQUEEZE_SCHEMA = "grasp2f.squeeze/1"
+ENVELOPE_SCHEMA = "grasp2f.envelope/1"
+WITHSTAND_SCHEMA = "grasp2f.withstand/1"
+OPTIMIZE_SCHEMA = "grasp2f.optimize/1"
 
 
 def _num(v):
@@ -111,6 +119,86 @@ def tolerance_doc(spec, res) -> dict:
     return doc
 
 
+def adaptive_doc(spec, bands, squeeze_max) -> dict:
+    """The ``adaptive`` block of ``grasp2f.tolerance/1`` (squeeze re-chosen per load)."""
+    out = {"squeeze_max": _num(squeeze_max)}
+    for var, b in bands.items():
+        key = "band_deg" if var == "alpha" else "band"
+        out[var] = {key: b.band.as_lists(), "intervals": _intervals(b.band),
+                    "end_squeeze": [{"at": _num(x), "squeeze": None if lo is None else [_num(lo), _num(hi)]}
+                                    for x, lo, hi in b.end_squeeze]}
+    return out
+
+
+def _squeeze_item(spec, si) -> dict:
+    d = {"angle_deg": si.angle_deg,
+         "interval": None if si.lo is None else [_num(si.lo), _num(si.hi)],
+         "lo_binding": list(si.lo_binding), "hi_binding": list(si.hi_binding), "conflict": list(si.conflict)}
+    if spec.is_si and si.lo is not None:
+        d["interval_N"] = [_num(spec.force_N(si.lo)), _num(spec.force_N(si.hi))]
+    return d
+
+
+def squeeze_doc(spec, items, squeeze_max, sweep: bool) -> dict:
+    """``grasp2f.squeeze/1``: one angle (top-level keys) or a sweep of angles."""
+    doc = _head(SQUEEZE_SCHEMA, spec)
+    doc["load"] = _load(spec, items[0].load if items else spec.load)
+    doc["squeeze_max"] = _num(squeeze_max)
+    if sweep:
+        doc["sweep"] = [_squeeze_item(spec, si) for si in items]
+    else:
+        doc.update(_squeeze_item(spec, items[0]))
+    return doc
+
+
+def envelope_doc(spec, angle_deg, squeeze, step, directions) -> dict:
+    """``grasp2f.envelope/1``: the F* band for each load direction."""
+    doc = _head(ENVELOPE_SCHEMA, spec)
+    doc["grasp"] = {"angle_deg": angle_deg, "squeeze": squeeze}
+    doc["load"] = _load(spec, spec.load)
+    doc["step_deg"] = step
+    doc["directions"] = []
+    for alpha, band in directions:
+        d = {"angle_deg": alpha, "force_band": band.as_lists(), "intervals": _intervals(band)}
+        if spec.is_si:
+            d["force_band_N"] = _scaled(band, spec.force_scale)
+        doc["directions"].append(d)
+    return doc
+
+
+def withstand_doc(spec, res) -> dict:
+    """``grasp2f.withstand/1``: verdict over a load box and the worst load."""
+    doc = _head(WITHSTAND_SCHEMA, spec)
+    doc["grasp"] = {"angle_deg": res.angle_deg, "squeeze": res.squeeze}
+    doc["box"] = {"alpha_deg": list(res.alpha), "force": list(res.force), "moment": list(res.moment)}
+    doc["holds"] = res.holds
+    doc["unreachable"] = list(res.unreachable)
+
+    def row(r):
+        return {"constraint": r.name, "margin": _num(r.margin), "angle_deg": r.angle_deg, "force": r.force,
+                "moment": r.moment}
+
+    doc["worst"] = None if res.worst is None else row(res.worst)
+    doc["constraints"] = [row(r) for r in res.rows]
+    return doc
+
+
+def optimize_doc(spec, res) -> dict:
+    """``grasp2f.optimize/1``: the best grasp and the runner-up local optima."""
+    doc = _head(OPTIMIZE_SCHEMA, spec)
+
+    def opt(o):
+        d = {"angle_deg": o.angle_deg, "squeeze": o.squeeze, "value": _num(o.value), "active": list(o.active)}
+        if spec.is_si:
+            d["squeeze_N"] = spec.force_N(o.squeeze)
+        return d
+
+    doc.update({"index": res.index, "squeeze_max": res.squeeze_max, "load": _load(spec, res.load),
+                "best": None if res.best is None else opt(res.best), "others": [opt(o) for o in res.others],
+                "evaluations": res.evaluations})
+    return doc
+
+
 def evaluate_doc(spec, ev, problem) -> dict:
     """``grasp2f.evaluate/1`` for a scalar :class:`~grasp2f.Evaluation`."""
     from .constraints import constraints_of
@@ -141,6 +229,17 @@ def evaluate_doc(spec, ev, problem) -> dict:
         if spec.is_si:
             doc["torques_Nm"] = {f"joint{n}": _num(None if not math.isfinite(v) else spec.torque_Nm(v))
                                  for n, v in zip((1, 2, 4, 5), ev.torques)}
+    from .quality import disturbance_radius, epsilon_l1, force_closure
+
+    rows = [c for c in constraints_of(problem) if c.family != "reach"]
+    rad, k = disturbance_radius(problem, float(ev.angle_deg), float(ev.squeeze), float(ev.load_angle_deg),
+                                float(ev.force), float(ev.moment))
+    doc["quality"] = {
+        "force_closure": bool(force_closure(problem, float(ev.angle_deg))),
+        "epsilon_l1": float(epsilon_l1(problem, float(ev.angle_deg))),
+        "disturbance_radius": _num(rad),
+        "disturbance_binding": rows[int(k)].name if int(k) >= 0 else "reach",
+    }
     fam = {c.name: c.family for c in constraints_of(problem)}
     doc["constraints"] = [
         {"name": n, "family": fam[n], "margin": _num(m), "holds": bool(m >= 0) if math.isfinite(m) else False}

@@ -6,7 +6,8 @@ for ratios); the JSON output carries full precision.
 
 from __future__ import annotations
 
-__all__ = ["feasible_tables", "tolerance_tables", "evaluate_tables"]
+__all__ = ["feasible_tables", "tolerance_tables", "evaluate_tables", "squeeze_tables", "envelope_tables",
+           "withstand_tables", "optimize_tables", "adaptive_tables"]
 
 import math
 
@@ -35,7 +36,7 @@ def _bind(b, domain_text: str) -> str:
     for name in b:
         head, _, num = name.rpartition(" ")
         groups.setdefault(head, []).append(num)
-    return "; ".join(f"{h}s {', '.join(n)}" if len(n) > 1 else f"{h} {n[0]}" for h, n in groups.items())
+    return "; ".join(f"{h}s {', '.join(sorted(n))}" if len(n) > 1 else f"{h} {n[0]}" for h, n in groups.items())
 
 
 def _table(title: str, unit: str) -> Table:
@@ -148,6 +149,13 @@ def evaluate_tables(spec, ev, problem) -> list:
             lim = "none" if problem.torque is None else _val(problem.torque[n])
             t.add_row(str(j), _val(v), lim)
         out.append(t)
+    from .quality import disturbance_radius, epsilon_l1, force_closure
+
+    rad, _ = disturbance_radius(problem, float(ev.angle_deg), float(ev.squeeze), float(ev.load_angle_deg),
+                                float(ev.force), float(ev.moment))
+    out.append(Text(f"Quality: force closure {'yes' if bool(force_closure(problem, float(ev.angle_deg))) else 'no'}, "
+                    f"ε (L1) = {_val(float(epsilon_l1(problem, float(ev.angle_deg))))}, "
+                    f"disturbance radius = {_val(float(rad))}"))
     t = Table(title="Constraint margins (≥ 0 holds)", box=box.SIMPLE_HEAVY, title_justify="left")
     t.add_column("constraint", style="bold")
     t.add_column("margin", justify="right")
@@ -158,3 +166,108 @@ def evaluate_tables(spec, ev, problem) -> list:
                   Text("yes", style="green") if ok else Text("NO", style="bold red"))
     out.append(t)
     return out
+
+
+def _sq(spec, v):
+    if v is None:
+        return "—"
+    s = _val(v)
+    if spec.is_si and math.isfinite(v):
+        s += f" ({_val(spec.force_N(v))} N)"
+    return s
+
+
+def squeeze_tables(spec, items, sweep: bool) -> list:
+    """The feasible squeeze interval at one angle, or per angle of a sweep."""
+    load = items[0].load if items else spec.load
+    if not sweep:
+        si = items[0]
+        if not si.holds:
+            return [Text(f"θ = {si.angle_deg:g}°: no squeeze holds — conflicting: {', '.join(si.conflict)}",
+                         style="bold red")]
+        return [Text(f"θ = {si.angle_deg:g}° under α = {load.angle_deg:g}°, M* = {load.moment:g}: squeeze λ' "
+                     f"at least {_sq(spec, si.lo)} ({_bind(si.lo_binding, 'λ′ ≥ 0')}), "
+                     f"at most {_sq(spec, si.hi)} ({_bind(si.hi_binding, 'unbounded' if math.isinf(si.hi) else 'squeeze max')})")]
+    t = Table(title=f"Feasible squeeze λ' by grasp angle — load α = {load.angle_deg:g}°, M* = {load.moment:g}",
+              box=box.SIMPLE_HEAVY, title_justify="left")
+    for c, j in (("θ", "right"), ("λ' min", "right"), ("bound by", "left"), ("λ' max", "right"), ("bound by", "left")):
+        t.add_column(c, justify=j)
+    for si in items:
+        if si.holds:
+            t.add_row(_deg(si.angle_deg), _sq(spec, si.lo), _bind(si.lo_binding, "λ′ ≥ 0"), _sq(spec, si.hi),
+                      _bind(si.hi_binding, "unbounded" if math.isinf(si.hi) else "squeeze max"))
+        else:
+            t.add_row(_deg(si.angle_deg), Text("none", style="red"), "conflict: " + _bind(si.conflict, ""), "", "")
+    return [t]
+
+
+def envelope_tables(spec, angle_deg, squeeze, directions) -> list:
+    t = Table(title=f"Load capacity envelope of θ = {angle_deg:g}°, λ' = {squeeze:g}: tolerable F* by direction α",
+              box=box.SIMPLE_HEAVY, title_justify="left")
+    for c, j in (("α", "right"), ("F* from", "right"), ("bound by", "left"), ("F* to", "right"), ("bound by", "left")):
+        t.add_column(c, justify=j)
+    for alpha, band in directions:
+        if band.is_empty:
+            t.add_row(_deg(alpha), Text("none", style="red"), "", "", "")
+        for n, iv in enumerate(band):
+            t.add_row(_deg(alpha) if n == 0 else "", _val(iv.lo), _bind(iv.lo_binding, "F* = 0"), _val(iv.hi),
+                      _bind(iv.hi_binding, "unbounded"))
+    return [t]
+
+
+def withstand_tables(spec, res) -> list:
+    head = (f"θ = {res.angle_deg:g}°, λ' = {res.squeeze:g} over α ∈ [{res.alpha[0]:g}°, {res.alpha[1]:g}°], "
+            f"F* ∈ [{res.force[0]:g}, {res.force[1]:g}], M* ∈ [{res.moment[0]:g}, {res.moment[1]:g}]: ")
+    verdict = Text("HOLDS for every load" if res.holds else "FAILS", style="bold green" if res.holds else "bold red")
+    out = [Text.assemble((head, "bold"), verdict)]
+    if res.unreachable:
+        out.append(Text("cannot reach: " + ", ".join(res.unreachable), style="red"))
+        return out
+    t = Table(title="Worst case of each constraint over the box", box=box.SIMPLE_HEAVY, title_justify="left")
+    for c, j in (("constraint", "left"), ("min margin", "right"), ("at α", "right"), ("F*", "right"),
+                 ("M*", "right")):
+        t.add_column(c, justify=j)
+    for r in sorted(res.rows, key=lambda r: r.margin):
+        t.add_row(r.name, Text(_val(r.margin), style="red" if r.margin < 0 else ""), _deg(r.angle_deg), _val(r.force),
+                  _val(r.moment))
+    out.append(t)
+    return out
+
+
+def optimize_tables(spec, res) -> list:
+    if res.best is None:
+        return [Text(f"no grasp holds for any θ with λ' ≤ {res.squeeze_max:g}", style="bold red")]
+    t = Table(title=f"Best grasps by {res.index} (λ' ≤ {res.squeeze_max:g})", box=box.SIMPLE_HEAVY,
+              title_justify="left")
+    for c, j in (("", "left"), ("θ", "right"), ("λ'", "right"), (res.index, "right"), ("active constraints", "left")):
+        t.add_column(c, justify=j)
+    for n, o in enumerate([res.best] + list(res.others)):
+        t.add_row("best" if n == 0 else f"local {n}", _deg(o.angle_deg), _sq(spec, o.squeeze), _val(o.value),
+                  _bind(o.active, "—"), style="green" if n == 0 else None)
+    return [t]
+
+
+def adaptive_tables(spec, bands, squeeze_max) -> list:
+    lim = "unbounded" if math.isinf(squeeze_max) else f"≤ {squeeze_max:g}"
+    t = Table(title=f"Adaptive squeeze (λ' re-chosen per load, {lim}): tolerable bands", box=box.SIMPLE_HEAVY,
+              title_justify="left")
+    for c, j in (("variable", "left"), ("from", "right"), ("bound by", "left"), ("to", "right"), ("bound by", "left"),
+                 ("λ' needed at the ends", "left")):
+        t.add_column(c, justify=j)
+    for var, b in bands.items():
+        fmt = _deg if var == "alpha" else _val
+        need = {x: (lo, hi) for x, lo, hi in b.end_squeeze}
+
+        def at(x):
+            if x not in need:
+                return ""
+            lo, hi = need[x]
+            return "none" if lo is None else f"{fmt(x)}: [{_val(lo)}, {_val(hi)}]"
+
+        if b.band.is_empty:
+            t.add_row(var, Text("none", style="red"), "", "", "", "")
+        for n, iv in enumerate(b.band):
+            ends = "; ".join(e for e in (at(iv.lo), at(iv.hi)) if e)
+            t.add_row(var if n == 0 else "", fmt(iv.lo), _bind(iv.lo_binding, "domain"), fmt(iv.hi),
+                      _bind(iv.hi_binding, "domain"), ends)
+    return [t]

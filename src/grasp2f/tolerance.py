@@ -29,6 +29,10 @@ __all__ = [
     "load_tolerance",
     "linear_superlevel",
     "sinusoid_superlevel",
+    "row_set",
+    "eliminate_squeeze",
+    "AdaptiveBand",
+    "adaptive_tolerance",
 ]
 
 import math
@@ -47,9 +51,13 @@ FORCE_DOMAIN = (0.0, math.inf)
 MOMENT_DOMAIN = (-math.inf, math.inf)
 
 
-def linear_superlevel(u: float, v: float, domain, name: str, *, zero_tol: float = 0.0,
+def _label(name) -> tuple:
+    return (name,) if isinstance(name, str) else tuple(name)
+
+
+def linear_superlevel(u: float, v: float, domain, name, *, zero_tol: float = 0.0,
                       merge_tol: float = 1e-9) -> IntervalSet:
-    """{x ∈ domain : u + v x ≥ 0}, ends labelled ``name``.
+    """{x ∈ domain : u + v x ≥ 0}, ends labelled ``name`` (a str or a tuple of names).
 
     ``|v| ≤ zero_tol`` (and ``|u| ≤ zero_tol``) count as exact zeros, so that
     rounding in the coefficients never turns "always" into a spurious bound
@@ -67,14 +75,14 @@ def linear_superlevel(u: float, v: float, domain, name: str, *, zero_tol: float 
             return IntervalSet.empty(domain, merge_tol)
         if x0 < lo_d and not _near(x0, lo_d, merge_tol):
             return IntervalSet.full(domain, merge_tol)
-        iv = Interval(max(x0, lo_d), hi_d, (name,), ())
+        iv = Interval(max(x0, lo_d), hi_d, _label(name), ())
     else:
         if x0 < lo_d and not _near(x0, lo_d, merge_tol):
             return IntervalSet.empty(domain, merge_tol)
         if x0 > hi_d:
             return IntervalSet.full(domain, merge_tol)
-        x0 = max(x0, lo_d)
-        iv = Interval(lo_d, x0, (), (name,))
+        x0 = lo_d if _near(x0, lo_d, merge_tol) else max(x0, lo_d)
+        iv = Interval(lo_d, x0, (), _label(name))
     return IntervalSet((iv,), tuple(domain), merge_tol)
 
 
@@ -82,7 +90,7 @@ def _near(a: float, b: float, tol: float) -> bool:
     return math.isfinite(b) and abs(a - b) <= tol * max(1.0, abs(b))
 
 
-def sinusoid_superlevel(A: float, B: float, C: float, name: str, *, zero_tol: float = 0.0,
+def sinusoid_superlevel(A: float, B: float, C: float, name, *, zero_tol: float = 0.0,
                         merge_tol: float = 1e-9) -> IntervalSet:
     """{α ∈ [0°, 360°] : A cos α + B sin α + C ≥ 0}, ends labelled ``name``.
 
@@ -106,11 +114,53 @@ def sinusoid_superlevel(A: float, B: float, C: float, name: str, *, zero_tol: fl
     delta = math.degrees(math.acos(ratio))
     lo = (phi - delta) % 360.0
     hi = lo + 2.0 * delta
+    lab = _label(name)
     if hi <= 360.0:
-        ivs = [Interval(lo, hi, (name,), (name,))]
+        ivs = [Interval(lo, hi, lab, lab)]
     else:
-        ivs = [Interval(0.0, hi - 360.0, (), (name,)), Interval(lo, 360.0, (name,), ())]
+        ivs = [Interval(0.0, hi - 360.0, (), lab), Interval(lo, 360.0, lab, ())]
     return IntervalSet.from_intervals(ivs, dom, merge_tol)
+
+
+DOMAINS = {"alpha": ALPHA_DOMAIN, "force": FORCE_DOMAIN, "moment": MOMENT_DOMAIN}
+
+
+def _terms(row, big: float, zero_rtol: float):
+    c0, cl, cx, cy, cm = (float(v) for v in row)
+    tol = zero_rtol * big * max(abs(c0), abs(cl), abs(cx), abs(cy), abs(cm))
+    return c0, cl, cx, cy, cm, tol
+
+
+def row_set(var: str, row, name, squeeze: float, load: Load, *, zero_rtol: float = 1e-12,
+            merge_tol: float = 1e-9) -> IntervalSet:
+    """Where one constraint row holds as ``var`` varies, the rest at ``load``.
+
+    Parameters
+    ----------
+    var : {"alpha", "force", "moment"}
+    row : array_like, shape (5,)
+        Coefficients over (1, λ', L_x, L_y, M*) (any positive scale).
+    name : str or tuple of str
+        Binding label of the row's ends.
+    squeeze : float
+        λ'.
+    load : Load
+        Values of the variables not varied.
+    """
+    a0 = math.radians(load.angle_deg)
+    sa, ca = math.sin(a0), math.cos(a0)
+    f0, m0 = float(load.force), float(load.moment)
+    big = max(1.0, abs(squeeze), abs(f0), abs(m0))
+    c0, cl, cx, cy, cm, tol = _terms(row, big, zero_rtol)
+    dom = DOMAINS[var]
+    if var == "force":
+        return linear_superlevel(c0 + cl * squeeze + cm * m0, -cx * sa + cy * ca, dom, name,
+                                 zero_tol=tol, merge_tol=merge_tol)
+    if var == "moment":
+        return linear_superlevel(c0 + cl * squeeze + f0 * (-cx * sa + cy * ca), cm, dom, name,
+                                 zero_tol=tol, merge_tol=merge_tol)
+    return sinusoid_superlevel(f0 * cy, -f0 * cx, c0 + cl * squeeze + cm * m0, name,
+                               zero_tol=tol, merge_tol=merge_tol)
 
 
 @dataclass(frozen=True)
@@ -227,36 +277,22 @@ def load_tolerance(
     mm = margin_model(problem, math.radians(angle_deg))
     coef = mm.coefficients  # (n_load, 5)
     reach = mm.reach
-    a0 = math.radians(load.angle_deg)
-    sa, ca = math.sin(a0), math.cos(a0)
     lam, f0, m0 = float(squeeze), float(load.force), float(load.moment)
     big = max(1.0, abs(lam), abs(f0), abs(m0))
 
     def row_terms(k):
-        c0, cl, cx, cy, cm = (float(v) for v in coef[k])
-        tol = zero_rtol * big * max(abs(c0), abs(cl), abs(cx), abs(cy), abs(cm))
-        return c0, cl, cx, cy, cm, tol
+        return _terms(coef[k], big, zero_rtol)
 
     bands: dict = {}
     for var in vary:
-        dom = {"alpha": ALPHA_DOMAIN, "force": FORCE_DOMAIN, "moment": MOMENT_DOMAIN}[var]
+        dom = DOMAINS[var]
         sets = []
         for k, row in enumerate(rows):
             if row.family == "reach":
                 ok = bool(reach[k - mm.n_load] >= 0)
                 sets.append(IntervalSet.full(dom, merge_tol) if ok else IntervalSet.empty(dom, merge_tol))
                 continue
-            c0, cl, cx, cy, cm, tol = row_terms(k)
-            if var == "force":
-                s = linear_superlevel(c0 + cl * lam + cm * m0, -cx * sa + cy * ca, dom, row.name,
-                                      zero_tol=tol, merge_tol=merge_tol)
-            elif var == "moment":
-                s = linear_superlevel(c0 + cl * lam + f0 * (-cx * sa + cy * ca), cm, dom, row.name,
-                                      zero_tol=tol, merge_tol=merge_tol)
-            else:
-                s = sinusoid_superlevel(f0 * cy, -f0 * cx, c0 + cl * lam + cm * m0, row.name,
-                                        zero_tol=tol, merge_tol=merge_tol)
-            sets.append(s)
+            sets.append(row_set(var, coef[k], row.name, lam, load, zero_rtol=zero_rtol, merge_tol=merge_tol))
         by_name, by_family, combined = group_sets(rows, sets, dom, merge_tol)
         nominal = {"alpha": load.angle_deg % 360.0, "force": f0, "moment": m0}[var]
         dev = _alpha_deviation(combined, load.angle_deg) if var == "alpha" else None
@@ -278,3 +314,116 @@ def load_tolerance(
         violated=tuple(violated), alpha=bands.get("alpha"), force=bands.get("force"),
         moment=bands.get("moment"),
     )
+
+
+# ----------------------------------------------------------- adaptive squeeze
+SQUEEZE_MIN = "squeeze ≥ 0"
+SQUEEZE_MAX = "squeeze ≤ max"
+
+
+def eliminate_squeeze(rows5, names, squeeze_max: float = math.inf, *, zero_rtol: float = 1e-12):
+    """Fourier–Motzkin elimination of λ' from rows affine in λ'.
+
+    A load admits *some* λ' ∈ [0, squeeze_max] satisfying every row
+    a_k + b_k λ' ≥ 0 exactly when every pair of a lower-bounding row i
+    (b_i > 0) and an upper-bounding row j (b_j < 0) satisfies
+    a_j b_i + a_i |b_j| ≥ 0, and every λ'-free row (b_k = 0) has a_k ≥ 0.
+    The a's are affine in the load, so the result is again a set of rows over
+    (1, λ', L_x, L_y, M*) — with a zero λ' column — and every band solver
+    applies unchanged.
+
+    Parameters
+    ----------
+    rows5 : ndarray, shape (K, 5)
+    names : sequence of str
+    squeeze_max : float
+        Upper limit of λ' (inf: none).
+
+    Returns
+    -------
+    (rows, labels) : ndarray (M, 5) and list of tuple of str
+        Each label names the rows whose pair the new row encodes.
+    """
+    rows5 = np.asarray(rows5, float)
+    lower, upper, out, labels = [], [], [], []
+    e0 = np.zeros(5)
+    e0[0] = 1.0
+    for row, name in zip(rows5, names):
+        a = row.copy()
+        b = a[1]
+        a[1] = 0.0
+        tol = zero_rtol * np.max(np.abs(row))
+        if not np.all(np.isfinite(row)):
+            out.append(np.full(5, np.nan))
+            labels.append((name,))
+        elif b > tol:
+            lower.append((a, b, name))
+        elif b < -tol:
+            upper.append((a, -b, name))
+        else:
+            out.append(a)
+            labels.append((name,))
+    lower.append((np.zeros(5), 1.0, SQUEEZE_MIN))  # λ' ≥ 0
+    if math.isfinite(squeeze_max):
+        upper.append((squeeze_max * e0, 1.0, SQUEEZE_MAX))  # λ' ≤ λ'max
+    for ai, bi, ni in lower:
+        for aj, bj, nj in upper:
+            out.append(aj * bi + ai * bj)
+            labels.append((ni, nj))
+    return (np.array(out) if out else np.zeros((0, 5))), labels
+
+
+@dataclass(frozen=True)
+class AdaptiveBand:
+    """A load band when the squeeze may be re-chosen for each load.
+
+    Attributes
+    ----------
+    variable : {"alpha", "force", "moment"}
+    band : IntervalSet
+        Loads for which *some* λ' ∈ [0, squeeze_max] satisfies every
+        constraint; each end names the pair of constraints that squeeze
+        between them there.
+    end_squeeze : list of (float, float or None, float or None)
+        For each finite band end x: (x, λ'min, λ'max) needed there.
+    """
+
+    variable: str
+    band: IntervalSet
+    end_squeeze: list
+
+
+def adaptive_tolerance(problem: GraspProblem, angle_deg: float, load: Load = NOMINAL_LOAD, vary=VARIABLES, *,
+                       squeeze_max: float = math.inf, zero_rtol: float = 1e-12,
+                       merge_tol: float = 1e-9) -> dict:
+    """Exact α, F*, M* bands with the squeeze re-chosen per load.
+
+    θ and the joint angles stay fixed (Ch. V); λ' may take any value in
+    [0, squeeze_max] for each load (see :func:`eliminate_squeeze`).
+
+    Returns
+    -------
+    dict of str to AdaptiveBand
+    """
+    from .squeeze import squeeze_interval
+
+    mm = margin_model(problem, math.radians(angle_deg))
+    names = [c.name for c in mm.constraints[: mm.n_load]]
+    rows, labels = eliminate_squeeze(mm.coefficients, names, squeeze_max, zero_rtol=zero_rtol)
+    reach_ok = bool(np.all(mm.reach >= 0)) if mm.reach.size else True
+    out = {}
+    for var in tuple(vary):
+        dom = DOMAINS[var]
+        band = IntervalSet.full(dom, merge_tol) if reach_ok else IntervalSet.empty(dom, merge_tol)
+        for row, lab in zip(rows, labels):
+            band = band & row_set(var, row, lab, 0.0, load, zero_rtol=zero_rtol, merge_tol=merge_tol)
+        ends = []
+        for x in band.ends():
+            if not math.isfinite(x) or (var != "alpha" and x == dom[0]):
+                continue
+            kw = {"alpha": "angle_deg", "force": "force", "moment": "moment"}[var]
+            at = Load(**{**{"angle_deg": load.angle_deg, "force": load.force, "moment": load.moment}, kw: x})
+            si = squeeze_interval(problem, angle_deg, at, squeeze_max=squeeze_max, tie_rtol=1e-7)
+            ends.append((x, si.lo, si.hi))
+        out[var] = AdaptiveBand(var, band, ends)
+    return out

@@ -1,0 +1,140 @@
+"""Grasp quality indices: force closure, exact ε (L1), disturbance radius.
+
+* ``force_closure`` — Nguyen's test for two contacts with friction: the chord
+  between the contacts lies strictly inside both friction cones.  On a circle
+  the chord makes the angle |90° − θ| with each contact normal, so force
+  closure ⟺ |90° − θ| < arctan μ_i for both i (thesis Eq. 3.13).
+* ``epsilon_l1`` — the Ferrari–Canny L1 quality (as GraspIt! and Dex-Net
+  compute it) in closed form: each planar friction cone has two edges, so the
+  grasp wrench space is the convex hull of four wrenches (f_x, f_y, m/r) of
+  unit contact force; ε is the distance from the origin to the hull's
+  boundary, 0 unless the origin is strictly inside.  With four points the
+  hull is a tetrahedron: ε is the smallest distance from the origin to its
+  four face planes.
+* ``disturbance_radius`` — task-oriented: the radius of the largest ball of
+  loads (L_x, L_y, M*) about the nominal load that the grasp withstands at
+  fixed λ' — min over constraint rows of margin / ‖∂margin/∂load‖ (exact:
+  every row is affine in the load).  Negative when the nominal load fails.
+"""
+
+from __future__ import annotations
+
+__all__ = ["force_closure", "edge_wrenches", "epsilon_l1", "load_distances", "disturbance_radius"]
+
+from itertools import combinations
+
+import numpy as np
+
+from .constraints import margin_model
+from .contact import load_vector
+from .problem import GraspProblem
+
+
+def force_closure(problem: GraspProblem, angle_deg) -> np.ndarray:
+    """Nguyen's two-contact force-closure test, Eq. (3.13); shape of θ."""
+    th = np.asarray(angle_deg, float)
+    off = np.abs(90.0 - th)
+    lim = np.degrees(np.arctan(np.asarray(problem.friction)))
+    return (off < lim[0]) & (off < lim[1])
+
+
+def edge_wrenches(problem: GraspProblem, angle_deg) -> np.ndarray:
+    """The four friction-cone edge wrenches (f_x, f_y, m/r), unit force.
+
+    Returns
+    -------
+    ndarray, shape (..., 4, 3)
+        Contact 1 edges (n ± μ t)/√(1+μ²), then contact 2, object frame.
+    """
+    t = np.deg2rad(np.asarray(angle_deg, float))
+    s, c = np.sin(t), np.cos(t)
+    p = [np.stack([-s, c], -1), np.stack([s, c], -1)]  # contact points / r
+    n = [np.stack([s, -c], -1), np.stack([-s, -c], -1)]
+    tt = [np.stack([c, s], -1), np.stack([c, -s], -1)]
+    out = []
+    for i in range(2):
+        mu = problem.friction[i]
+        for sign in (1.0, -1.0):
+            f = (n[i] + sign * mu * tt[i]) / np.sqrt(1.0 + mu * mu)
+            m = p[i][..., 0] * f[..., 1] - p[i][..., 1] * f[..., 0]
+            out.append(np.concatenate([f, m[..., None]], -1))
+    return np.stack(out, -2)
+
+
+def epsilon_l1(problem: GraspProblem, angle_deg, *, flat_tol: float = 1e-12) -> np.ndarray:
+    """Exact L1 grasp quality ε, shape of θ (0 without force closure).
+
+    Parameters
+    ----------
+    flat_tol : float
+        Tetrahedron volume (relative) below which the hull is flat, ε = 0.
+    """
+    w = edge_wrenches(problem, angle_deg)  # (..., 4, 3)
+    dists = []
+    inside = np.ones(w.shape[:-2], bool)
+    vol = np.abs(np.einsum("...i,...i->...", np.cross(w[..., 1, :] - w[..., 0, :], w[..., 2, :] - w[..., 0, :]),
+                           w[..., 3, :] - w[..., 0, :]))
+    for face in combinations(range(4), 3):
+        other = ({0, 1, 2, 3} - set(face)).pop()
+        a, b, c = (w[..., k, :] for k in face)
+        nrm = np.cross(b - a, c - a)
+        norm = np.linalg.norm(nrm, axis=-1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            nh = nrm / norm[..., None]
+        off = np.einsum("...i,...i->...", nh, a)  # plane: nh·x = off
+        side = np.einsum("...i,...i->...", nh, w[..., other, :]) - off
+        # orient outward: the opposite vertex is on the inner side
+        sgn = np.where(side < 0, 1.0, -1.0)
+        d = sgn * off  # outward normal: origin inside ⟺ d > 0 for every face
+        inside &= d > 0
+        dists.append(d)
+    eps = np.min(np.stack(dists, -1), axis=-1)
+    ok = inside & (vol > flat_tol) & np.isfinite(eps)
+    return np.where(ok, eps, 0.0)
+
+
+def load_distances(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, force=1.0, moment=0.0):
+    """Signed distance of the nominal load to each row's boundary in load space.
+
+    Returns
+    -------
+    (distances, reach_ok) : ndarray (..., n_load), ndarray of bool (...)
+        margin_k / ‖∂margin_k/∂(L_x, L_y, M*)‖; ±inf for load-independent rows
+        (+ if holding), −inf for undefined rows.
+    """
+    shape = np.broadcast_shapes(*(np.shape(v) for v in (angle_deg, squeeze, load_angle_deg, force, moment)))
+    th = np.deg2rad(np.broadcast_to(np.asarray(angle_deg, float), shape))
+    mm = margin_model(problem, th)
+    q = load_vector(squeeze, load_angle_deg, force, moment)
+    q1 = np.concatenate([np.ones(q.shape[:-1] + (1,)), q], -1)
+    coef = mm.coefficients
+    m = (coef @ np.broadcast_to(q1, shape + (5,))[..., :, None])[..., 0]
+    g = np.linalg.norm(coef[..., 2:], axis=-1)
+    tiny = 1e-12 * np.max(np.abs(coef), axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(g > tiny, m / g, np.where(m >= 0, np.inf, -np.inf))
+    ratio = np.where(np.isnan(ratio), -np.inf, ratio)
+    reach_ok = np.all(mm.reach >= 0, axis=-1) if mm.reach.shape[-1] else np.ones(shape, bool)
+    return ratio, reach_ok
+
+
+def disturbance_radius(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, force=1.0, moment=0.0):
+    """Largest ball of loads about the nominal one that the grasp withstands.
+
+    Parameters
+    ----------
+    angle_deg, squeeze, load_angle_deg, force, moment : array_like
+        θ, λ', and the nominal load (α, F*, M*); broadcast together.
+
+    Returns
+    -------
+    (radius, row) : ndarray, ndarray of int
+        Radius in the load space (L_x, L_y, M*) (units of F_nom, M* for the
+        moment axis), −inf where a finger cannot reach or a load-independent
+        row fails; ``row`` indexes the load rows of
+        :func:`~grasp2f.constraints_of` (−1 for reach).
+    """
+    ratio, reach_ok = load_distances(problem, angle_deg, squeeze, load_angle_deg, force, moment)
+    k = np.argmin(ratio, axis=-1)
+    r = np.take_along_axis(ratio, k[..., None], -1)[..., 0]
+    return np.where(reach_ok, r, -np.inf), np.where(reach_ok, k, -1)

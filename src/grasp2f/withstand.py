@@ -1,0 +1,138 @@
+"""Does a grasp hold for *every* load in a box?  Exact worst case.
+
+At a fixed grasp (θ, λ') each row is 2 sin θ · margin = C + F g(α) + c_M M*
+with g(α) = A cos α + B sin α = R cos(α − φ).  Its minimum over the box
+α ∈ arc, F* ∈ [F_lo, F_hi], M* ∈ [M_lo, M_hi] separates:
+
+* over α: g is smallest at an arc end or at α = φ + 180° if that lies on the
+  arc;
+* over F*: F g_min is smallest at F_lo if g_min ≥ 0, else at F_hi;
+* over M*: at M_lo if c_M ≥ 0, else at M_hi.
+
+The grasp withstands the box exactly when every row's minimum is ≥ 0.
+"""
+
+from __future__ import annotations
+
+__all__ = ["RowWorst", "WithstandResult", "withstand"]
+
+import math
+from dataclasses import dataclass
+
+from .constraints import margin_model
+from .errors import ModelError
+from .problem import GraspProblem
+
+
+@dataclass(frozen=True)
+class RowWorst:
+    """The smallest margin of one constraint row over the box and where."""
+
+    name: str
+    margin: float
+    angle_deg: float
+    force: float
+    moment: float
+
+
+@dataclass(frozen=True)
+class WithstandResult:
+    """Verdict of :func:`withstand`.
+
+    Attributes
+    ----------
+    holds : bool
+        Every load of the box is withstood.
+    worst : RowWorst or None
+        The row with the smallest margin over the box (margins in F_nom
+        units, τ' for torques) and the load where it is attained; None when a
+        finger cannot reach (then ``unreachable`` names it).
+    rows : list of RowWorst
+        Per constraint name, its own worst case.
+    """
+
+    angle_deg: float
+    squeeze: float
+    alpha: tuple
+    force: tuple
+    moment: tuple
+    holds: bool
+    worst: RowWorst | None
+    rows: list
+    unreachable: tuple
+
+
+def _arc_min(A, B, start, length):
+    """min of A cos α + B sin α over α ∈ [start, start + length] (degrees)."""
+    def g(a):
+        r = math.radians(a)
+        return A * math.cos(r) + B * math.sin(r)
+
+    cands = [start, start + length]
+    if A or B:
+        amin = math.degrees(math.atan2(B, A)) + 180.0
+        k = (amin - start) % 360.0
+        if k <= length:
+            cands.append(start + k)
+    vals = [(g(a), a) for a in cands]
+    v, a = min(vals)
+    return v, a % 360.0
+
+
+def withstand(problem: GraspProblem, angle_deg: float, squeeze: float, alpha=(180.0, 180.0),
+              force=(1.0, 1.0), moment=(0.0, 0.0), *, zero_rtol: float = 1e-12) -> WithstandResult:
+    """Exact worst case of every constraint over a box of loads.
+
+    Parameters
+    ----------
+    problem : GraspProblem
+    angle_deg, squeeze : float
+        The grasp (θ in degrees, λ'), held fixed.
+    alpha : (float, float)
+        Load direction arc from ``alpha[0]`` counter-clockwise to ``alpha[1]``
+        (degrees; ``alpha[1] − alpha[0]`` in [0, 360]).
+    force : (float, float)
+        F* range, 0 ≤ lo ≤ hi.
+    moment : (float, float)
+        M* range, lo ≤ hi.
+    zero_rtol : float
+        Margins above −zero_rtol × (row scale) count as holding (rounding).
+
+    Returns
+    -------
+    WithstandResult
+    """
+    a_lo, a_hi = (float(v) for v in alpha)
+    f_lo, f_hi = (float(v) for v in force)
+    m_lo, m_hi = (float(v) for v in moment)
+    length = a_hi - a_lo
+    if not (0.0 <= length <= 360.0):
+        raise ModelError(f"alpha range must span 0° to 360° counter-clockwise (got {a_lo}:{a_hi})")
+    if not (0.0 <= f_lo <= f_hi) or not (m_lo <= m_hi):
+        raise ModelError("force range needs 0 ≤ lo ≤ hi and moment range lo ≤ hi")
+    if not (0.0 < angle_deg < 180.0) or squeeze < 0:
+        raise ModelError("grasp angle must be in (0°, 180°) and squeeze ≥ 0")
+    mm = margin_model(problem, math.radians(angle_deg))
+    scale = float(mm.scale)
+    bad_reach = tuple(dict.fromkeys(c.name for c, m in zip(mm.constraints[mm.n_load:], mm.reach) if m < 0))
+    common = (float(angle_deg), float(squeeze), (a_lo, a_hi), (f_lo, f_hi), (m_lo, m_hi))
+    if bad_reach:
+        return WithstandResult(*common, False, None, [], bad_reach)
+    per_name: dict = {}
+    ok = True
+    for row, c in zip(mm.coefficients, mm.constraints):
+        c0, cl, cx, cy, cm = (float(v) for v in row)
+        const = c0 + cl * squeeze
+        gmin, ag = _arc_min(cy, -cx, a_lo, length)
+        fw = f_lo if gmin >= 0 else f_hi
+        mw = m_lo if cm >= 0 else m_hi
+        val = const + fw * gmin + cm * mw
+        tol = zero_rtol * max(abs(c0), abs(cl * squeeze), abs(cx) * f_hi, abs(cy) * f_hi, abs(cm) * max(abs(m_lo), abs(m_hi)), 1e-300)
+        if val < -tol:
+            ok = False
+        rw = RowWorst(c.name, val / scale, ag, fw, mw)
+        if c.name not in per_name or rw.margin < per_name[c.name].margin:
+            per_name[c.name] = rw
+    rows = list(per_name.values())
+    worst = min(rows, key=lambda r: r.margin)
+    return WithstandResult(*common, ok, worst, rows, ())
