@@ -15,7 +15,8 @@ from grasp2f.cli import ExitCode, app
 ROOT = Path(__file__).resolve().parents[1]
 CFG = str(ROOT / "configs" / "whalen1988.toml")
 runner = CliRunner()
-COMMANDS = ["feasible", "tolerance", "evaluate", "check", "init", "schema"]
+COMMANDS = ["feasible", "tolerance", "evaluate", "squeeze", "envelope", "withstand", "optimize", "check", "init",
+            "schema"]
 
 
 def run(*args, input=None, env=None):
@@ -179,3 +180,55 @@ def test_unknown_option_is_bad_input():
 def test_version():
     r = run("--version")
     assert r.exit_code == 0 and r.stdout.startswith("grasp2f ")
+
+
+def test_squeeze_json():
+    doc = json.loads(run("squeeze", CFG, "--angle", "90", "--json").stdout)
+    assert doc["schema"] == "grasp2f.squeeze/1" and doc["angle_deg"] == 90.0
+    assert_allclose(doc["interval"], [0.5, 1.0], atol=1e-12)
+    assert doc["hi_binding"] == ["torque joint 1", "torque joint 4"]
+    doc = json.loads(run("squeeze", CFG, "--angle", "60", "--json").stdout)
+    assert doc["interval"] is None and doc["conflict"]
+    doc = json.loads(run("squeeze", CFG, "--angles", "60:170:10", "--json").stdout)
+    assert [x["angle_deg"] for x in doc["sweep"]] == pytest.approx(list(range(60, 171, 10)))
+    r = run("squeeze", CFG, "--angles", "10:5:1")
+    assert r.exit_code == 2 and "--angles" in r.stderr
+
+
+def test_envelope_json():
+    doc = json.loads(run("envelope", CFG, "--json").stdout)
+    assert doc["schema"] == "grasp2f.envelope/1"
+    assert [d["angle_deg"] for d in doc["directions"]] == pytest.approx([15.0 * k for k in range(24)])
+    by = {d["angle_deg"]: d for d in doc["directions"]}
+    assert_allclose(by[180.0]["force_band"], [[0.0, 3 * math.sqrt(2) - 2]], rtol=1e-12)
+
+
+def test_withstand_json_and_check_exit():
+    args = ["withstand", CFG, "--alpha", "170:190", "--force", "0:1.5", "--moment", "0", "--json"]
+    r = run(*args)
+    doc = json.loads(r.stdout)
+    assert r.exit_code == 0 and doc["schema"] == "grasp2f.withstand/1" and doc["holds"] is True
+    r = run("withstand", CFG, "--alpha", "150:210", "--force", "0:2.2", "--json", "--check")
+    assert r.exit_code == 3 and json.loads(r.stdout)["holds"] is False
+    assert run("withstand", CFG, "--force", "x:2").exit_code == 2
+
+
+def test_tolerance_adaptive_json():
+    doc = json.loads(run("tolerance", CFG, "--adaptive", "--squeeze-max", "2", "--json").stdout)
+    ad = doc["adaptive"]
+    assert ad["squeeze_max"] == 2.0
+    assert ad["force"]["band"][0][1] > doc["force"]["band"][0][1]
+    assert ad["force"]["end_squeeze"][0]["squeeze"] is not None
+
+
+def test_optimize_json():
+    doc = json.loads(run("optimize", CFG, "--json", "--squeeze-max", "3").stdout)
+    assert doc["schema"] == "grasp2f.optimize/1" and doc["index"] == "disturbance_radius"
+    assert set(doc["best"]) >= {"angle_deg", "squeeze", "value", "active"}
+    assert 0 < doc["best"]["angle_deg"] < 180 and 0 <= doc["best"]["squeeze"] <= 3
+    assert run("optimize", CFG, "--index", "nope").exit_code == 2
+
+
+def test_evaluate_quality_key():
+    q = json.loads(run("evaluate", CFG, "--json", "--angle", "100").stdout)["quality"]
+    assert q["force_closure"] is True and q["epsilon_l1"] > 0 and q["disturbance_radius"] > 0

@@ -89,7 +89,9 @@ def epsilon_l1(problem: GraspProblem, angle_deg, *, flat_tol: float = 1e-12) -> 
         inside &= d > 0
         dists.append(d)
     eps = np.min(np.stack(dists, -1), axis=-1)
-    ok = inside & (vol > flat_tol) & np.isfinite(eps)
+    # the origin is strictly inside exactly when Nguyen's test passes; using the
+    # analytic test makes ε exactly 0 on the boundary instead of a rounding residue
+    ok = inside & (vol > flat_tol) & np.isfinite(eps) & force_closure(problem, angle_deg)
     return np.where(ok, eps, 0.0)
 
 

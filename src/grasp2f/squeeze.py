@@ -36,7 +36,7 @@ def _a_b(problem, angle_deg, load_angle_deg, force, moment):
 
 
 def squeeze_range(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=1.0, moment=0.0, *,
-                  squeeze_max=math.inf, zero_rtol: float = 1e-12):
+                  squeeze_max=math.inf, zero_rtol: float = 1e-12, tie_rtol: float = 1e-9):
     """Vectorised feasible squeeze interval [λ'min, λ'max] per grasp.
 
     Parameters
@@ -48,6 +48,8 @@ def squeeze_range(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=
         Upper limit of the controller's squeeze (default unbounded).
     zero_rtol : float
         Relative size below which a row's λ'-coefficient counts as zero.
+    tie_rtol : float
+        Bounds that cross by less than this (relative) meet in one point.
 
     Returns
     -------
@@ -65,8 +67,9 @@ def squeeze_range(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=
     never = ((np.abs(b) <= tol) & (a < -tol)) | ~np.isfinite(a) | ~np.isfinite(b)
     lo = np.maximum(0.0, np.max(lower, axis=-1))
     hi = np.minimum(squeeze_max, np.min(upper, axis=-1))
-    ok = reach_ok & ~np.any(never, axis=-1) & (lo <= hi)
-    return np.where(ok, lo, np.nan), np.where(ok, hi, np.nan)
+    lo = np.where(lo <= tie_rtol, 0.0, lo)
+    ok = reach_ok & ~np.any(never, axis=-1) & (lo <= hi + tie_rtol * np.maximum(1.0, np.abs(hi)))
+    return np.where(ok, lo, np.nan), np.where(ok, np.maximum(lo, hi), np.nan)
 
 
 @dataclass(frozen=True)
