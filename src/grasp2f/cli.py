@@ -478,6 +478,53 @@ def _with_progress(run):
             state["bar"].stop()
 
 
+PLOT_KINDS = ("friction", "normal", "torque", "alpha", "force", "moment", "grasp", "envelope", "quality")
+
+
+@app.command()
+def plot(
+    config: ConfigArg,
+    kind: Annotated[str, typer.Argument(metavar="KIND", help="friction, normal, torque, alpha, force, moment, grasp, "
+                                        "envelope or quality.")],
+    output: Annotated[Path, typer.Option("-o", "--output", help="Image file; format from the suffix (.png, .svg, .pdf).")],
+    squeeze: Annotated[Optional[list[float]], typer.Option(
+        "--squeeze", "-s", help="Squeeze λ' of a curve family (repeatable); default [feasible] squeeze.")] = None,
+    angle: AngleOpt = None,
+    dpi: Annotated[int, typer.Option("--dpi", min=20, max=1200, help="Raster resolution.")] = 150,
+    size: Annotated[str, typer.Option("--size", metavar="W,H", help="Figure size in inches.")] = "10,5",
+    title: Annotated[Optional[str], typer.Option("--title", help="Figure title.")] = None,
+):
+    """Draw the thesis's figures from the exact core (needs the [plot] extra: matplotlib)."""
+    over, names = _overrides([("grasp", "angle_deg", "--angle", angle),
+                              ("feasible", "squeeze", "--squeeze", list(squeeze) if squeeze else None)])
+    with _guard(names):
+        from .errors import ModelError
+
+        if kind not in PLOT_KINDS:
+            raise ModelError(f"KIND: unknown plot kind {kind!r}; allowed: {', '.join(PLOT_KINDS)}")
+        if output.suffix.lower() not in (".png", ".svg", ".pdf"):
+            raise ModelError(f"--output: {output}: the suffix must be .png, .svg or .pdf")
+        try:
+            w, h = (float(v) for v in size.split(","))
+            assert 0.5 <= w <= 100 and 0.5 <= h <= 100
+        except (ValueError, AssertionError):
+            raise ModelError(f"--size: expected W,H in inches between 0.5 and 100 (got {size!r})") from None
+        if not output.parent.exists():
+            raise ModelError(f"--output: folder {output.parent} does not exist")
+        spec = _load(config, over)
+        if kind in ("alpha", "force", "moment", "grasp", "envelope"):
+            _need_grasp(spec, f"plot {kind}")
+        try:
+            import importlib
+
+            plots = importlib.import_module("grasp2f.plots")
+        except ImportError:
+            raise ModelError("plotting needs matplotlib: pip install 'grasp2f[plot]'") from None
+        fig = plots.make_figure(spec, kind, spec.feasible_squeezes, (w, h), title)
+        plots.save_figure(fig, str(output), dpi)
+        _error(f"wrote {output}")
+
+
 @app.command()
 def check(config: ConfigArg, json_out: JsonOpt = False):
     """Validate CONFIG and print it resolved to the normalised form (TOML, or --json)."""
