@@ -184,9 +184,48 @@ def _main(
         raise typer.Exit(ExitCode.OK)
 
 
+ConfigsArg = Annotated[list[str], typer.Argument(
+    metavar="CONFIG...", help="TOML config file(s); - reads one from stdin.")]
+JsonlOpt = Annotated[bool, typer.Option(
+    "--jsonl", help="One compact JSON object per config per line, streamed as each finishes.")]
+
+
+def _run_many(configs, over, names, work, json_out: bool, jsonl: bool) -> None:
+    """Run ``work(spec) -> (doc, tables)`` on each config; report bad ones and go on.
+
+    The exit code is the worst seen: 2 if any config was bad input, 1 for an
+    internal error.
+    """
+    import json as _json
+
+    worst = ExitCode.OK
+    docs = []
+    for cfg in configs:
+        try:
+            with _guard(names):
+                spec = _load(cfg, over)
+                doc, tables = work(spec)
+        except typer.Exit as exc:
+            worst = max(worst, ExitCode(exc.exit_code))
+            continue
+        if jsonl:
+            sys.stdout.write(_json.dumps(doc, ensure_ascii=False, allow_nan=False, separators=(",", ":")) + "\n")
+            sys.stdout.flush()
+        elif json_out:
+            docs.append(doc)
+        else:
+            if len(configs) > 1:
+                _stdout().rule(spec.source)
+            _emit_tables(tables())
+    if json_out and not jsonl and docs:
+        _emit_json(docs[0] if len(configs) == 1 else docs)
+    if worst != ExitCode.OK:
+        raise typer.Exit(worst)
+
+
 @app.command()
 def feasible(
-    config: ConfigArg,
+    configs: ConfigsArg,
     squeeze: Annotated[Optional[list[float]], typer.Option(
         "--squeeze", "-s", help="Squeeze λ' to analyse (repeatable; N in SI configs); overrides [feasible] squeeze.")] = None,
     load_angle: LoadAngleOpt = None,
@@ -194,24 +233,27 @@ def feasible(
     grid_points: Annotated[int, typer.Option(
         "--grid-points", min=16, max=1_000_000, help="Bracketing grid cells over (0°, 180°).")] = 3600,
     json_out: JsonOpt = False,
+    jsonl: JsonlOpt = False,
 ):
     """θ-ranges where each constraint holds, for each squeeze, with the binding constraint at every end."""
     over, names = _overrides([("feasible", "squeeze", "--squeeze", list(squeeze) if squeeze else None),
                               ("load", "angle_deg", "--load-angle", load_angle), ("load", "moment", "--moment", moment)])
-    with _guard(names):
-        from .feasible import feasible_angles
 
-        spec = _load(config, over)
+    def work(spec):
+        from .feasible import feasible_angles
+        from .render_json import feasible_doc
+
         results = [feasible_angles(spec.problem, lam, spec.load, grid_points=grid_points)
                    for lam in spec.feasible_squeezes]
-        if json_out:
-            from .render_json import feasible_doc
 
-            _emit_json(feasible_doc(spec, results))
-        else:
+        def tables():
             from .render_table import feasible_tables
 
-            _emit_tables(feasible_tables(spec, results))
+            return feasible_tables(spec, results)
+
+        return feasible_doc(spec, results), tables
+
+    _run_many(configs, over, names, work, json_out, jsonl)
 
 
 SqueezeMaxOpt = Annotated[Optional[float], typer.Option(
@@ -220,7 +262,7 @@ SqueezeMaxOpt = Annotated[Optional[float], typer.Option(
 
 @app.command()
 def tolerance(
-    config: ConfigArg,
+    configs: ConfigsArg,
     vary: Annotated[Vary, typer.Option("--vary", help="Which load variable to vary.")] = Vary.all,
     angle: AngleOpt = None,
     squeeze: SqueezeOpt = None,
@@ -230,39 +272,40 @@ def tolerance(
         "--adaptive", help="Also give the bands when λ' may be re-chosen for each load.")] = False,
     squeeze_max: SqueezeMaxOpt = None,
     json_out: JsonOpt = False,
+    jsonl: JsonlOpt = False,
 ):
     """Tolerable bands of load direction α, magnitude F* and moment M* at the candidate grasp (exact)."""
     over, names = _overrides([("grasp", "angle_deg", "--angle", angle), ("grasp", "squeeze", "--squeeze", squeeze),
                               ("load", "angle_deg", "--load-angle", load_angle), ("load", "moment", "--moment", moment)])
-    with _guard(names):
-        from .tolerance import VARIABLES, load_tolerance
 
-        spec = _load(config, over)
+    def work(spec):
+        from .render_json import adaptive_doc, tolerance_doc
+        from .tolerance import VARIABLES, adaptive_tolerance, load_tolerance
+
         _need_grasp(spec, "tolerance")
         which = VARIABLES if vary is Vary.all else (vary.value,)
         res = load_tolerance(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, spec.load, which)
         bands = lam_max = None
         if adaptive:
-            from .tolerance import adaptive_tolerance
-
             lam_max = _squeeze_max(spec, squeeze_max, default=float("inf"))
             bands = adaptive_tolerance(spec.problem, spec.grasp_angle_deg, spec.load, which, squeeze_max=lam_max)
-        if json_out:
-            from .render_json import adaptive_doc, tolerance_doc
+        doc = tolerance_doc(spec, res)
+        if bands is not None:
+            doc["adaptive"] = adaptive_doc(spec, bands, lam_max)
 
-            doc = tolerance_doc(spec, res)
-            if bands is not None:
-                doc["adaptive"] = adaptive_doc(spec, bands, lam_max)
-            _emit_json(doc)
-        else:
+        def tables():
             from .render_table import adaptive_tables, tolerance_tables
 
-            _emit_tables(tolerance_tables(spec, res) + ([] if bands is None else adaptive_tables(spec, bands, lam_max)))
+            return tolerance_tables(spec, res) + ([] if bands is None else adaptive_tables(spec, bands, lam_max))
+
+        return doc, tables
+
+    _run_many(configs, over, names, work, json_out, jsonl)
 
 
 @app.command()
 def evaluate(
-    config: ConfigArg,
+    configs: ConfigsArg,
     angle: AngleOpt = None,
     squeeze: SqueezeOpt = None,
     load_angle: LoadAngleOpt = None,
@@ -270,29 +313,32 @@ def evaluate(
     force_ratio: Annotated[Optional[float], typer.Option(
         "--force-ratio", help="Load magnitude F* = F/F_nom to evaluate at (default 1).")] = None,
     json_out: JsonOpt = False,
+    jsonl: JsonlOpt = False,
 ):
-    """The whole state of one grasp: joint angles, contact forces, friction angles, torques, every margin."""
+    """The whole state of one grasp: joint angles, contact forces, friction angles, torques, margins, quality."""
     over, names = _overrides([("grasp", "angle_deg", "--angle", angle), ("grasp", "squeeze", "--squeeze", squeeze),
                               ("load", "angle_deg", "--load-angle", load_angle), ("load", "moment", "--moment", moment)])
-    with _guard(names):
+
+    def work(spec):
         from .errors import ModelError
         from .evaluate import evaluate as _evaluate
+        from .render_json import evaluate_doc
 
-        spec = _load(config, over)
         _need_grasp(spec, "evaluate")
         f = 1.0 if force_ratio is None else force_ratio
         if not (f >= 0 and f < float("inf")):
             raise ModelError(f"--force-ratio: must be a finite number ≥ 0 (got {force_ratio})")
         ev = _evaluate(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, spec.load.angle_deg, f,
                        spec.load.moment)
-        if json_out:
-            from .render_json import evaluate_doc
 
-            _emit_json(evaluate_doc(spec, ev, spec.problem))
-        else:
+        def tables():
             from .render_table import evaluate_tables
 
-            _emit_tables(evaluate_tables(spec, ev, spec.problem))
+            return evaluate_tables(spec, ev, spec.problem)
+
+        return evaluate_doc(spec, ev, spec.problem), tables
+
+    _run_many(configs, over, names, work, json_out, jsonl)
 
 
 def _squeeze_max(spec, value, default):
@@ -476,6 +522,41 @@ def _with_progress(run):
     finally:
         if state["bar"] is not None:
             state["bar"].stop()
+
+
+@app.command()
+def sweep(
+    config: ConfigArg,
+    set_: Annotated[list[str], typer.Option(
+        "--set", metavar="KEY=LO:HI:STEP|V1,V2", help="A config key and its values (repeatable); the grid is their product.")],
+    command: Annotated[str, typer.Option("--command", help="evaluate, squeeze, tolerance or feasible.")] = "evaluate",
+    chunk: Annotated[int, typer.Option("--chunk", min=1, max=10**7, help="Points per vectorised batch.")] = 65536,
+):
+    """Run a command over a grid of config overrides; stream JSONL (one object per point)."""
+    import json as _json
+
+    with _guard():
+        from .sweep import parse_set
+        from .sweep import sweep as _sweep
+
+        sets = [parse_set(t) for t in set_]
+        head = {"schema": "grasp2f.sweep/1", "command": command}
+        write = sys.stdout.write
+        bar = None
+        if sys.stderr.isatty():
+            from rich.progress import Progress
+
+            bar = Progress(console=_stderr(), transient=True)
+            task = bar.add_task("sweep", total=None)
+            bar.start()
+        try:
+            cb = (lambda d, t: bar.update(task, completed=d, total=t)) if bar else None
+            for rec in _sweep(config, sets, command, chunk=chunk, progress=cb):
+                write(_json.dumps({**head, **rec}, ensure_ascii=False, allow_nan=False, separators=(",", ":")) + "\n")
+        finally:
+            if bar is not None:
+                bar.stop()
+        sys.stdout.flush()
 
 
 PLOT_KINDS = ("friction", "normal", "torque", "alpha", "force", "moment", "grasp", "envelope", "quality")

@@ -16,7 +16,7 @@ from .constraints import margin_model
 from .contact import contact_forces, friction_angles, load_vector
 from .errors import ModelError
 from .kinematics import torque_map
-from .problem import GraspProblem
+from .problem import GraspProblem, as_problem
 
 
 @dataclass(frozen=True)
@@ -93,6 +93,7 @@ def evaluate(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, fo
     ModelError
         θ outside (0°, 180°), λ' or F* negative, or a non-finite input.
     """
+    problem = as_problem(problem)
     th, lam, al, f, m = np.broadcast_arrays(*(np.asarray(v, float) for v in
                                              (angle_deg, squeeze, load_angle_deg, force, moment)))
     for name, v in (("grasp angle", th), ("squeeze", lam), ("load angle", al), ("force", f), ("moment", m)):

@@ -19,7 +19,7 @@ from .constraints import constraints_of, group_sets, margin_model
 from .contact import load_vector
 from .errors import ModelError
 from .intervals import Interval, IntervalSet
-from .problem import NOMINAL_LOAD, GraspProblem, Load
+from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem
 from .roots import superlevel_sets
 
 THETA_DOMAIN = (0.0, 180.0)
@@ -89,6 +89,7 @@ def feasible_angles(
     -------
     FeasibleResult
     """
+    problem = as_problem(problem)
     if not (math.isfinite(squeeze) and squeeze >= 0):
         raise ModelError(f"squeeze must be a finite number ≥ 0 (got {squeeze})")
     rows = constraints_of(problem)

@@ -32,7 +32,7 @@ import numpy as np
 from .constraints import margin_model
 from .contact import load_vector
 from .errors import ModelError
-from .problem import NOMINAL_LOAD, GraspProblem, Load
+from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem
 
 INDICES = ("disturbance_radius", "epsilon_l1", "alpha_band", "force_band", "moment_band")
 _GOLD = (math.sqrt(5.0) - 1.0) / 2.0
@@ -146,6 +146,7 @@ def optimize(problem: GraspProblem, index: str = "disturbance_radius", load: Loa
     -------
     OptimizeResult
     """
+    problem = as_problem(problem)
     if index not in INDICES:
         raise ModelError(f"unknown index {index!r}: use one of {', '.join(INDICES)}")
     if not (squeeze_max >= 0 and math.isfinite(squeeze_max)):

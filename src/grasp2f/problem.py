@@ -9,7 +9,7 @@ M* = M/(r F_nom) (5.27).  Lengths are in any one consistent unit.
 
 from __future__ import annotations
 
-__all__ = ["Hand", "GraspProblem", "Load", "NOMINAL_LOAD"]
+__all__ = ["Hand", "GraspProblem", "Load", "NOMINAL_LOAD", "as_problem"]
 
 from dataclasses import dataclass
 
@@ -115,3 +115,13 @@ class Load:
 NOMINAL_LOAD = Load()
 """The thesis's nominal load: α = 180°, F* = 1, M* = 0 (Ch. IV)."""
 
+
+
+def as_problem(obj) -> GraspProblem:
+    """The GraspProblem of ``obj``: itself, or the ``.problem`` of a Spec."""
+    if isinstance(obj, GraspProblem):
+        return obj
+    p = getattr(obj, "problem", None)
+    if isinstance(p, GraspProblem):
+        return p
+    raise ModelError(f"expected a GraspProblem or a Spec from load_config (got {type(obj).__name__})")

@@ -19,7 +19,7 @@ import numpy as np
 
 from .constraints import margin_model
 from .contact import load_vector
-from .problem import NOMINAL_LOAD, GraspProblem, Load
+from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem
 
 
 def _a_b(problem, angle_deg, load_angle_deg, force, moment):
@@ -56,6 +56,7 @@ def squeeze_range(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=
     (lo, hi) : ndarray, each of the broadcast shape
         The interval, nan where no squeeze holds; hi is inf when unbounded.
     """
+    problem = as_problem(problem)
     shape = np.broadcast_shapes(*(np.shape(v) for v in (angle_deg, load_angle_deg, force, moment)))
     angle_deg = np.broadcast_to(np.asarray(angle_deg, float), shape)
     _, a, b, scale, reach_ok = _a_b(problem, angle_deg, load_angle_deg, force, moment)
@@ -122,6 +123,7 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
     tie_rtol : float
         Relative tolerance under which two bounds tie (both are named).
     """
+    problem = as_problem(problem)
     mm, a, b, scale, reach_ok = _a_b(problem, angle_deg, load.angle_deg, load.force, load.moment)
     rows = [c for c in mm.constraints if c.family != "reach"]
     names = [c.name for c in rows]

@@ -43,7 +43,7 @@ import numpy as np
 from .constraints import constraints_of, group_sets, margin_model
 from .errors import ModelError
 from .intervals import Interval, IntervalSet
-from .problem import NOMINAL_LOAD, GraspProblem, Load
+from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem
 
 VARIABLES = ("alpha", "force", "moment")
 ALPHA_DOMAIN = (0.0, 360.0)
@@ -264,6 +264,7 @@ def load_tolerance(
     -------
     ToleranceResult
     """
+    problem = as_problem(problem)
     vary = tuple(vary)
     for v in vary:
         if v not in VARIABLES:
@@ -405,6 +406,7 @@ def adaptive_tolerance(problem: GraspProblem, angle_deg: float, load: Load = NOM
     -------
     dict of str to AdaptiveBand
     """
+    problem = as_problem(problem)
     from .squeeze import squeeze_interval
 
     mm = margin_model(problem, math.radians(angle_deg))

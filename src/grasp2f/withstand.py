@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 from .constraints import margin_model
 from .errors import ModelError
-from .problem import GraspProblem
+from .problem import GraspProblem, as_problem
 
 
 @dataclass(frozen=True)
@@ -102,6 +102,7 @@ def withstand(problem: GraspProblem, angle_deg: float, squeeze: float, alpha=(18
     -------
     WithstandResult
     """
+    problem = as_problem(problem)
     a_lo, a_hi = (float(v) for v in alpha)
     f_lo, f_hi = (float(v) for v in force)
     m_lo, m_hi = (float(v) for v in moment)

@@ -1,0 +1,175 @@
+"""Parameter sweeps: run a command over the grid of ``--set KEY=VALUES``.
+
+Each axis's values are validated once, through the config models, exactly like
+file values.  Axes that only change the grasp or the load (``grasp.angle_deg``,
+``grasp.squeeze``, ``load.angle_deg``, ``load.moment``) are evaluated
+vectorised, in chunks, for ``evaluate`` and ``squeeze``; every other axis
+(limits, geometry) builds a new problem per value combination.  Records are
+yielded one at a time, so memory stays flat however large the grid.
+"""
+
+from __future__ import annotations
+
+__all__ = ["FAST_KEYS", "COMMANDS", "parse_set", "sweep"]
+
+import itertools
+import math
+
+import numpy as np
+
+from .config import load_config, read_toml
+from .errors import ConfigError, ConfigProblem, ModelError
+
+FAST_KEYS = ("grasp.angle_deg", "grasp.squeeze", "load.angle_deg", "load.moment")
+COMMANDS = ("evaluate", "squeeze", "tolerance", "feasible")
+MAX_POINTS = 10**7
+
+
+def parse_set(text: str) -> tuple[str, list]:
+    """``KEY=LO:HI:STEP`` (inclusive), ``KEY=V1,V2,…`` or ``KEY=V`` → (key, values)."""
+    if "=" not in text:
+        raise ModelError(f"--set {text!r}: expected KEY=LO:HI:STEP or KEY=V1,V2,...")
+    key, spec = text.split("=", 1)
+    key = key.strip()
+    if key.count(".") != 1 or not all(key.split(".")):
+        raise ModelError(f"--set {text!r}: KEY must be SECTION.KEY, e.g. limits.friction")
+
+    def num(v):
+        v = v.strip()
+        try:
+            return int(v) if v.lstrip("+-").isdigit() else float(v)
+        except ValueError:
+            return v.strip("'\"")  # strings (e.g. hand.knuckles=out,in) go to validation as strings
+
+    if ":" in spec:
+        parts = spec.split(":")
+        if len(parts) != 3:
+            raise ModelError(f"--set {text!r}: a range is LO:HI:STEP")
+        try:
+            lo, hi, step = (float(p) for p in parts)
+        except ValueError:
+            raise ModelError(f"--set {text!r}: LO:HI:STEP must be numbers") from None
+        if not (step > 0 and hi >= lo and math.isfinite(lo) and math.isfinite(hi)):
+            raise ModelError(f"--set {text!r}: need LO ≤ HI and STEP > 0")
+        n = int(math.floor((hi - lo) / step + 1e-9)) + 1
+        if n > MAX_POINTS:
+            raise ModelError(f"--set {text!r}: {n} values is more than {MAX_POINTS}")
+        return key, [lo + k * step for k in range(n)]
+    vals = [num(v) for v in spec.split(",") if v.strip()]
+    if not vals:
+        raise ModelError(f"--set {text!r}: no values")
+    return key, vals
+
+
+def _nest(key, value):
+    sec, k = key.split(".")
+    return {sec: {k: value}}
+
+
+def _merge(a, b):
+    out = {k: dict(v) if isinstance(v, dict) else v for k, v in a.items()}
+    for sec, kv in b.items():
+        out.setdefault(sec, {})
+        out[sec] = {**out[sec], **kv}
+    return out
+
+
+def sweep(source, sets, command: str = "evaluate", *, chunk: int = 65536, stdin=None, progress=None):
+    """Yield one record (a dict) per grid point.
+
+    Parameters
+    ----------
+    source : str
+        Config path or ``-``.
+    sets : list of (key, values)
+        From :func:`parse_set`.
+    command : {"evaluate", "squeeze", "tolerance", "feasible"}
+    chunk : int
+        Points evaluated per vectorised batch.
+    progress : callable, optional
+        ``progress(done, total)``.
+    """
+    if command not in COMMANDS:
+        raise ModelError(f"--command: use one of {', '.join(COMMANDS)} (got {command!r})")
+    raw, name = read_toml(source, stdin=stdin)
+    # validate every value of every axis once, naming the option on failure
+    for key, values in sets:
+        for v in dict.fromkeys(values):
+            try:
+                load_config(raw if not isinstance(raw, str) else raw, _nest(key, v))
+            except ConfigError as exc:
+                probs = [ConfigProblem(p.field, p.message) for p in exc.problems]
+                raise ConfigError(f"--set {key}={v!r} ({name})", probs) from None
+    total = math.prod(len(v) for _, v in sets)
+    if total > MAX_POINTS:
+        raise ModelError(f"--set: the grid has {total} points, more than {MAX_POINTS}")
+    fast = [(k, v) for k, v in sets if k in FAST_KEYS and command in ("evaluate", "squeeze")]
+    slow = [(k, v) for k, v in sets if (k, v) not in fast]
+    n_fast = math.prod(len(v) for _, v in fast) if fast else 1
+    done = 0
+    for combo in itertools.product(*(v for _, v in slow)):
+        over = {}
+        for (k, _), v in zip(slow, combo):
+            over = _merge(over, _nest(k, v))
+        spec = load_config(raw, over)
+        spec = spec.__class__(**{**spec.__dict__, "source": name})
+        base = {k: v for (k, _), v in zip(slow, combo)}
+        if command in ("evaluate", "squeeze"):
+            yield from _fast(spec, command, fast, base, n_fast, chunk)
+            done += n_fast
+        else:
+            yield _slow_record(spec, command, base)
+            done += 1
+        if progress is not None:
+            progress(done, total)
+
+
+def _fast(spec, command, fast, base, n_fast, chunk):
+    from .evaluate import evaluate
+    from .squeeze import squeeze_range
+
+    if spec.grasp_angle_deg is None and "grasp.angle_deg" not in dict(fast):
+        raise ModelError(f"{command} needs a grasp angle: add [grasp] or --set grasp.angle_deg=...")
+    shape = tuple(len(v) for _, v in fast)
+    axes = [np.asarray(v, float) for _, v in fast]
+    keys = [k for k, _ in fast]
+    f = spec.force_scale or 1.0
+    conv = {"grasp.angle_deg": 1.0, "grasp.squeeze": 1.0 / f, "load.angle_deg": 1.0,
+            "load.moment": 1.0 / (spec.problem.radius * f) if spec.is_si else 1.0}
+    defaults = {"grasp.angle_deg": spec.grasp_angle_deg, "grasp.squeeze": spec.grasp_squeeze,
+                "load.angle_deg": spec.load.angle_deg, "load.moment": spec.load.moment}
+    for start in range(0, n_fast, chunk):
+        idx = np.unravel_index(np.arange(start, min(n_fast, start + chunk)), shape) if shape else ()
+        cols = {k: axes[i][idx[i]] for i, k in enumerate(keys)}
+        val = {k: (cols[k] * conv[k] if k in cols else np.full(len(idx[0]) if shape else 1, defaults[k] or 0.0))
+               for k in FAST_KEYS}
+        m = len(idx[0]) if shape else 1
+        if command == "evaluate":
+            ev = evaluate(spec.problem, val["grasp.angle_deg"], val["grasp.squeeze"], val["load.angle_deg"], 1.0,
+                          val["load.moment"])
+            margins, holds = ev.margins.tolist(), ev.holds.tolist()
+            for r in range(m):
+                rec = {"set": {**base, **{k: float(cols[k][r]) for k in keys}}, "holds": holds[r],
+                       "margins": {n: (None if not math.isfinite(x) else x) for n, x in zip(ev.names, margins[r])}}
+                yield rec
+        else:
+            lo, hi = squeeze_range(spec.problem, val["grasp.angle_deg"], val["load.angle_deg"], 1.0,
+                                   val["load.moment"])
+            lo, hi = lo.tolist(), hi.tolist()
+            for r in range(m):
+                iv = None if math.isnan(lo[r]) else [lo[r], None if math.isinf(hi[r]) else hi[r]]
+                yield {"set": {**base, **{k: float(cols[k][r]) for k in keys}}, "interval": iv}
+
+
+def _slow_record(spec, command, base):
+    from .feasible import feasible_angles
+    from .tolerance import load_tolerance
+
+    if command == "feasible":
+        res = [feasible_angles(spec.problem, lam, spec.load) for lam in spec.feasible_squeezes]
+        return {"set": base, "results": [{"squeeze": r.squeeze, "feasible_deg": r.feasible.as_lists()} for r in res]}
+    if spec.grasp_angle_deg is None:
+        raise ModelError("tolerance needs a grasp: add [grasp] or --set grasp.angle_deg=... and grasp.squeeze=...")
+    t = load_tolerance(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, spec.load)
+    return {"set": base, "alpha_deg": t.alpha.band.as_lists(), "force": t.force.band.as_lists(),
+            "moment": t.moment.band.as_lists()}
