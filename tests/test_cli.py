@@ -166,7 +166,7 @@ def test_internal_errors_exit_1(monkeypatch):
     def boom(*a, **k):
         raise RuntimeError("kaboom")
 
-    monkeypatch.setattr(grasp2f.feasible, "feasible_angles", boom)
+    monkeypatch.setattr(grasp2f.feasible, "feasible_angles_many", boom)
     r = run("feasible", CFG)
     assert r.exit_code == 1 and "internal error: RuntimeError: kaboom" in r.stderr and "Traceback" not in r.stderr
     r = run("--traceback", "feasible", CFG)

@@ -14,9 +14,14 @@ from enum import Enum, IntEnum
 from pathlib import Path
 from typing import Annotated, Optional
 
-import typer
+# pydantic scans every installed distribution for plugins on first use
+# (~15 ms of start-up); grasp2f uses none.  Only the command-line process opts
+# out, before anything imports pydantic; a library user's process is untouched.
+os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
 
-from . import __version__
+import typer  # noqa: E402
+
+from . import __version__  # noqa: E402
 
 
 class ExitCode(IntEnum):
@@ -240,11 +245,10 @@ def feasible(
                               ("load", "angle_deg", "--load-angle", load_angle), ("load", "moment", "--moment", moment)])
 
     def work(spec):
-        from .feasible import feasible_angles
+        from .feasible import feasible_angles_many
         from .render_json import feasible_doc
 
-        results = [feasible_angles(spec.problem, lam, spec.load, grid_points=grid_points)
-                   for lam in spec.feasible_squeezes]
+        results = feasible_angles_many(spec.problem, spec.feasible_squeezes, spec.load, grid_points=grid_points)
 
         def tables():
             from .render_table import feasible_tables
@@ -667,6 +671,7 @@ def schema():
 def main() -> None:
     """Console-script entry point."""
     app()
+
 
 
 if __name__ == "__main__":  # pragma: no cover

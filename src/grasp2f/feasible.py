@@ -8,7 +8,7 @@ margins of :mod:`grasp2f.constraints` on the open domain θ ∈ (0°, 180°).
 
 from __future__ import annotations
 
-__all__ = ["THETA_DOMAIN", "FeasibleResult", "feasible_angles"]
+__all__ = ["THETA_DOMAIN", "FeasibleResult", "feasible_angles", "feasible_angles_many"]
 
 import math
 from dataclasses import dataclass
@@ -52,9 +52,30 @@ class FeasibleResult:
     constraints: dict
 
 
-def feasible_angles(
+def feasible_angles(problem: GraspProblem, squeeze: float, load: Load = NOMINAL_LOAD, **options) -> FeasibleResult:
+    """The grasp angles θ at which ``problem`` holds with squeeze λ'.
+
+    Parameters
+    ----------
+    problem : GraspProblem or Spec
+    squeeze : float
+        λ' ≥ 0.
+    load : Load
+        External load (α, F*, M*); default the nominal load α = 180°, F* = 1.
+    **options
+        ``grid_points``, ``xtol_deg``, ``edge_deg``, ``tangency_atol``,
+        ``merge_tol``: see :func:`feasible_angles_many`.
+
+    Returns
+    -------
+    FeasibleResult
+    """
+    return feasible_angles_many(problem, [squeeze], load, **options)[0]
+
+
+def feasible_angles_many(
     problem: GraspProblem,
-    squeeze: float,
+    squeezes,
     load: Load = NOMINAL_LOAD,
     *,
     grid_points: int = 3600,
@@ -62,16 +83,15 @@ def feasible_angles(
     edge_deg: float = 1e-9,
     tangency_atol: float = 1e-13,
     merge_tol: float = 1e-9,
-) -> FeasibleResult:
-    """The grasp angles θ at which ``problem`` holds with squeeze λ'.
+) -> list:
+    """θ-ranges for several squezes at once (one scan shares the kinematics).
 
     Parameters
     ----------
-    problem : GraspProblem
-    squeeze : float
-        λ' ≥ 0.
+    problem : GraspProblem or Spec
+    squeezes : sequence of float
+        λ' values ≥ 0.
     load : Load
-        External load (α, F*, M*); default the nominal load α = 180°, F* = 1.
     grid_points : int
         Bracketing grid cells over (0°, 180°); a feature narrower than two
         cells with more than one extremum could be missed (default 3600).
@@ -87,38 +107,47 @@ def feasible_angles(
 
     Returns
     -------
-    FeasibleResult
+    list of FeasibleResult
+        One per squeeze, in order.
     """
     problem = as_problem(problem)
-    if not (math.isfinite(squeeze) and squeeze >= 0):
-        raise ModelError(f"squeeze must be a finite number ≥ 0 (got {squeeze})")
+    squeezes = [float(s) for s in squeezes]
+    for s in squeezes:
+        if not (math.isfinite(s) and s >= 0):
+            raise ModelError(f"squeeze must be a finite number ≥ 0 (got {s})")
     rows = constraints_of(problem)
-    q = load_vector(squeeze, load.angle_deg, load.force, load.moment)
+    K = len(rows)
+    q = np.stack([load_vector(s, load.angle_deg, load.force, load.moment) for s in squeezes])  # (S, 4)
 
     def f(x_deg):
-        return margin_model(problem, np.deg2rad(x_deg)).scaled(q)
+        mm = margin_model(problem, np.deg2rad(x_deg))
+        m = mm.scaled(q[:, None, :])  # (S, m, K)
+        return np.moveaxis(m, 0, 1).reshape(len(x_deg), len(squeezes) * K)
 
     lo, hi = THETA_DOMAIN[0] + edge_deg, THETA_DOMAIN[1] - edge_deg
     pieces = superlevel_sets(
-        f, lo, hi, len(rows), grid_points=grid_points, xtol=xtol_deg, tangency_atol=tangency_atol
+        f, lo, hi, K * len(squeezes), grid_points=grid_points, xtol=xtol_deg, tangency_atol=tangency_atol
     )
-    sets = []
-    for row, ps in zip(rows, pieces):
-        # a torque row ends where its finger stops reaching: reach binds there
-        nan_name = f"reach finger {1 if row.index in (1, 2) else 2}" if row.family == "torque" else row.name
+    out = []
+    for n, lam in enumerate(squeezes):
+        sets = []
+        for row, ps in zip(rows, pieces[n * K:(n + 1) * K]):
+            # a torque row ends where its finger stops reaching: reach binds there
+            nan_name = f"reach finger {1 if row.index in (1, 2) else 2}" if row.family == "torque" else row.name
 
-        def label(root, nan):
-            return ((nan_name if nan else row.name),) if root else ()
+            def label(root, nan, row=row, nan_name=nan_name):
+                return ((nan_name if nan else row.name),) if root else ()
 
-        ivs = [
-            Interval(
-                p.lo if p.lo_root else THETA_DOMAIN[0],
-                p.hi if p.hi_root else THETA_DOMAIN[1],
-                label(p.lo_root, p.lo_nan),
-                label(p.hi_root, p.hi_nan),
-            )
-            for p in ps
-        ]
-        sets.append(IntervalSet.from_intervals(ivs, THETA_DOMAIN, merge_tol))
-    by_name, by_family, combined = group_sets(rows, sets, THETA_DOMAIN, merge_tol)
-    return FeasibleResult(float(squeeze), load, combined, by_family, by_name)
+            ivs = [
+                Interval(
+                    p.lo if p.lo_root else THETA_DOMAIN[0],
+                    p.hi if p.hi_root else THETA_DOMAIN[1],
+                    label(p.lo_root, p.lo_nan),
+                    label(p.hi_root, p.hi_nan),
+                )
+                for p in ps
+            ]
+            sets.append(IntervalSet.from_intervals(ivs, THETA_DOMAIN, merge_tol))
+        by_name, by_family, combined = group_sets(rows, sets, THETA_DOMAIN, merge_tol)
+        out.append(FeasibleResult(lam, load, combined, by_family, by_name))
+    return out

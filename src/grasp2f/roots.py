@@ -12,9 +12,10 @@ resolution as an answer:
    if its value has the other sign, it splits the cell into two brackets,
    if it is zero within ``tangency_atol`` it is a tangency (an isolated
    feasible point, or no change);
-4. refine every bracket by bisection on the predicate, vectorised over all
-   brackets at once, until it is narrower than ``xtol``; the end reported is
-   the bracket side where the constraint *holds*.
+4. refine every bracket, vectorised over all brackets at once, by the
+   Illinois variant of regula falsi (bisection where an end is undefined),
+   until it is narrower than ``xtol``; the end reported is the bracket side
+   where the constraint *holds*.
 
 Each grid cell is assumed to contain at most one extremum per column; a
 finer grid is the remedy for functions that oscillate faster than that.
@@ -65,7 +66,8 @@ def superlevel_sets(
     grid_points: int = 3600,
     xtol: float = 1e-11,
     tangency_atol: float = 1e-13,
-    extremum_iterations: int = 90,
+    extremum_iterations: int = 64,
+    extremum_screen: float = 8.0,
 ) -> list[list[Piece]]:
     """Find {x ∈ [lo, hi] : f(x)[k] ≥ 0} for every column k.
 
@@ -86,7 +88,12 @@ def superlevel_sets(
     tangency_atol : float
         |f| at a located extremum below which it counts as touching zero.
     extremum_iterations : int
-        Golden-section steps per hidden extremum (0.618^90 ≈ 1e-19 of a cell).
+        Golden-section steps per hidden extremum (0.618^64 ≈ 4e-14 of a cell).
+    extremum_screen : float
+        A discrete extremum is searched only if its value is within
+        ``extremum_screen`` times the larger neighbouring step of zero: a smooth
+        function cannot cross zero inside the cell otherwise, and the search
+        (the bulk of the cost) is skipped.
 
     Returns
     -------
@@ -116,8 +123,9 @@ def superlevel_sets(
         with np.errstate(invalid="ignore"):
             d1, d2 = v1 - v0, v2 - v1
             same = (h0 == h1) & (h1 == h2) & np.isfinite(v0) & np.isfinite(v1) & np.isfinite(v2)
-            dip = same & h1 & (d1 < 0) & (d2 > 0)  # local min of a holding stretch
-            rise = same & ~h1 & (d1 > 0) & (d2 < 0)  # local max of a failing stretch
+            near = np.abs(v1) <= extremum_screen * np.maximum(np.abs(d1), np.abs(d2))
+            dip = same & near & h1 & (d1 < 0) & (d2 > 0)  # local min of a holding stretch
+            rise = same & near & ~h1 & (d1 > 0) & (d2 < 0)  # local max of a failing stretch
         ii, kk2 = np.nonzero(dip | rise)
         if len(ii):
             sign = np.where(dip[ii, kk2], 1.0, -1.0)  # minimise sign*f
@@ -150,15 +158,39 @@ def superlevel_sets(
     cols = np.concatenate(starts_c).astype(int)
     ha = np.concatenate(starts_h).astype(bool)
     if len(a):
-        width = float(np.max(b - a))
-        n_iter = max(0, math.ceil(math.log2(width / xtol))) + 1 if width > xtol else 0
-        for _ in range(n_iter):
+        # Illinois (regula falsi) where both ends have finite values, bisection
+        # where an end is nan; the bracket always keeps one end on each side
+        fa = _column(f, a, cols)
+        fb = _column(f, b, cols)
+        side = np.zeros(len(a), int)  # which end moved last: −1 left, +1 right
+        max_iter = 2 * (max(0, math.ceil(math.log2(max(float(np.max(b - a)), xtol) / xtol))) + 2)
+        for _ in range(max_iter):
+            active = (b - a) > xtol
+            if not active.any():
+                break
+            fin = np.isfinite(fa) & np.isfinite(fb) & (fa != fb)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                sec = b - fb * (b - a) / (fb - fa)
             mid = 0.5 * (a + b)
+            ok = fin & (sec > a) & (sec < b)
+            x = np.where(ok, sec, mid)
+            # guarantee progress: never sit within 1% of an end
+            w = b - a
+            x = np.clip(x, a + 0.01 * w, b - 0.01 * w)
+            x = np.where(active, x, a)
+            fx = _column(f, x, cols)
             with np.errstate(invalid="ignore"):
-                hm = _column(f, mid, cols) >= 0.0
-            same = hm == ha
-            a = np.where(same, mid, a)
-            b = np.where(same, b, mid)
+                hx = fx >= 0.0
+            left = (hx == ha) & active  # x is on a's side
+            right = (hx != ha) & active
+            # Illinois: halve the value of the end that stays put twice in a row
+            fb = np.where(left & (side == -1), 0.5 * fb, fb)
+            fa = np.where(right & (side == 1), 0.5 * fa, fa)
+            a = np.where(left, x, a)
+            fa = np.where(left, fx, fa)
+            b = np.where(right, x, b)
+            fb = np.where(right, fx, fb)
+            side = np.where(left, -1, np.where(right, 1, side))
 
     nan_side = np.zeros(len(a), bool)
     if len(a):
