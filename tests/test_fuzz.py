@@ -54,7 +54,7 @@ def documents(draw):
     return draw(st.dictionaries(section, st.one_of(values, st.dictionaries(key, values, max_size=5)), max_size=6))
 
 
-LINE = re.compile(r"^error: (<stdin>|--[a-z-]+ \([^)]*\)|[^:]+\.toml): \S.*$")
+LINE = re.compile(r"^error: (<stdin>|--[a-z-]+( \([^)]*\))?|[^:]+\.toml): \S.*$")
 
 
 @settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.too_slow])

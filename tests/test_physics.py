@@ -149,3 +149,15 @@ def test_thesis_torque_crossover_is_lambda_independent():
     tau = [joint_torques(THESIS_HAND, 0.5, t0, contact_forces(t0, load_vector(lam)))[1] for lam in (0, 1, 5)]
     assert abs(np.sin(np.deg2rad(link2[k]))) < 1e-3
     assert_allclose(tau, tau[0], atol=5e-3 * 5)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_fast_torque_path_equals_the_jacobian_map(seed):
+    from grasp2f.kinematics import torque_map, torques_at
+
+    problem, _, lam = random_case(seed)
+    theta = np.deg2rad(np.linspace(3, 177, 200))
+    C = contact_forces(theta, load_vector(lam, 170.0, 1.3, 0.2))
+    ik = inverse_kinematics(problem.hand, problem.radius, theta)
+    slow = (torque_map(problem.hand, theta, ik.joints) @ C[..., None])[..., 0]
+    assert_allclose(torques_at(problem.hand, theta, ik.joints, C), slow, rtol=1e-12, atol=1e-12, equal_nan=True)

@@ -386,7 +386,10 @@ def squeeze(
             thetas = list(np.arange(lo, hi + step * 1e-9, step))
         else:
             if spec.grasp_angle_deg is None:
-                raise ModelError("squeeze needs a grasp angle: pass --angle or --angles, or add [grasp] angle_deg")
+                from .errors import ConfigError, ConfigProblem
+
+                raise ConfigError(spec.source, [ConfigProblem(
+                    "grasp.angle_deg", "required by `squeeze`: add [grasp] angle_deg or pass --angle or --angles")])
             thetas = [spec.grasp_angle_deg]
         items = [squeeze_interval(spec.problem, float(t), spec.load, squeeze_max=lam_max) for t in thetas]
         if json_out:

@@ -107,10 +107,17 @@ def contact_forces(theta_rad, q) -> np.ndarray:
         divided by F_nom.  Positive normal components push into the object.
     """
     t = np.asarray(theta_rad, float)
-    n = contact_numerators(t)
-    num = (n @ np.asarray(q, float)[..., :, None])[..., 0]
+    q = np.asarray(q, float)
+    lam, lx, ly, m = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
+    s, c = np.sin(t), np.cos(t)
+    # the rows of N(θ) written out (no (…, 4, 4) temporaries on this hot path)
+    a = 2.0 * lam * s * s + ly * c * s
+    b = 2.0 * lam * c * s
+    d = ly * s * s
     with np.errstate(divide="ignore", invalid="ignore"):
-        return num / (2.0 * np.sin(t))[..., None]
+        inv = 1.0 / (2.0 * s)
+        return np.stack([(a - lx - m * c) * inv, (b - d + m * s) * inv,
+                         (a + lx + m * c) * inv, (-b + d + m * s) * inv], axis=-1)
 
 
 def grasp_matrix(theta_rad, radius: float = 1.0) -> np.ndarray:

@@ -12,10 +12,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constraints import margin_model
 from .contact import contact_forces, friction_angles, load_vector
 from .errors import ModelError
-from .kinematics import torque_map
+from .kinematics import inverse_kinematics, torques_at
 from .problem import GraspProblem, as_problem
 
 
@@ -105,25 +104,39 @@ def evaluate(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, fo
         raise ModelError("squeeze and force must be ≥ 0")
     t = np.deg2rad(th)
     q = load_vector(lam, al, f, m)
-    mm = margin_model(problem, t)
-    rows_margin = mm.margins(q)
-    names = tuple(dict.fromkeys(c.name for c in mm.constraints))
-    cols = []
-    for name in names:
-        idx = [k for k, c in enumerate(mm.constraints) if c.name == name]
-        cols.append(np.min(rows_margin[..., idx], axis=-1))
-    margins = np.stack(cols, axis=-1)
-    with np.errstate(invalid="ignore"):
-        holds = np.all(margins >= 0.0, axis=-1)
-    forces = contact_forces(t, q)
+    forces = contact_forces(t, q)  # (..., 4), Eq. (3.39)
+    cn, ct = forces[..., [0, 2]], forces[..., [1, 3]]
+    mu = np.asarray(problem.friction)
+    names, cols = [], []
+    for i in range(2):
+        names.append(f"unisense contact {i + 1}")
+        cols.append(cn[..., i])
+    for i in range(2):
+        names.append(f"friction contact {i + 1}")
+        cols.append(mu[i] * cn[..., i] - np.abs(ct[..., i]))
+    if problem.crush is not None:
+        for i in range(2):
+            names.append(f"crush contact {i + 1}")
+            cols.append(problem.crush[i] - cn[..., i])
     joints_deg = zeta = torques = None
     if problem.hand is not None:
-        jr = mm.joints
-        joints_deg = np.degrees(jr)
+        ik = inverse_kinematics(problem.hand, problem.radius, t)
+        torques = torques_at(problem.hand, t, ik.joints, forces)
+        if problem.torque is not None:
+            for j, n in enumerate((1, 2, 4, 5)):
+                names.append(f"torque joint {n}")
+                cols.append(problem.torque[j] - np.abs(torques[..., j]))
+        for i in range(2):
+            names.append(f"reach finger {i + 1}")
+            cols.append(np.minimum(ik.reach_margin[..., 2 * i], ik.reach_margin[..., 2 * i + 1]))
+        joints_deg = np.degrees(ik.joints)
         psi = problem.hand.tilt_deg
         zeta = np.stack([joints_deg[..., 0] - psi, joints_deg[..., 0] + joints_deg[..., 1] - psi,
                          joints_deg[..., 2] - psi, joints_deg[..., 2] + joints_deg[..., 3] - psi], -1)
         zeta = (zeta + 180.0) % 360.0 - 180.0
-        torques = (torque_map(problem.hand, t, jr) @ forces[..., :, None])[..., 0]
+    margins = np.stack(cols, axis=-1)
+    with np.errstate(invalid="ignore"):
+        holds = np.all(margins >= 0.0, axis=-1)
+    names = tuple(names)
     return Evaluation(th, lam, al, f, m, forces, friction_angles(forces), joints_deg, zeta, torques,
                       names, margins, holds)

@@ -20,8 +20,10 @@ __all__ = [
     "fingertip_jacobians",
     "torque_map",
     "joint_torques",
+    "torques_at",
 ]
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -236,5 +238,37 @@ def joint_torques(hand: Hand, radius: float, theta_rad, forces) -> np.ndarray:
         τ' of joints (1, 2, 4, 5); nan where a finger cannot reach.
     """
     ik = inverse_kinematics(hand, radius, theta_rad)
-    tm = torque_map(hand, theta_rad, ik.joints)
-    return (tm @ np.asarray(forces, float)[..., :, None])[..., 0]
+    return torques_at(hand, theta_rad, ik.joints, forces)
+
+
+def torques_at(hand: Hand, theta_rad, joints, forces) -> np.ndarray:
+    """τ' for given joint angles: the map of :func:`torque_map`, written out.
+
+    The same virtual-work sum τ_j = (∂P_i/∂φ_j)·f_i / a, without building the
+    (..., 4, 4) matrix (the fast path of :func:`grasp2f.evaluate`).
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+    """
+    t = np.asarray(theta_rad, float)
+    q = np.asarray(joints, float)
+    C = np.asarray(forces, float)
+    psi = math.radians(hand.tilt_deg)
+    (l11, l12), (l21, l22) = hand.finger1, hand.finger2
+    a1, a2 = t + psi, t - psi
+    s1, c1 = np.sin(a1), np.cos(a1)
+    s2, c2 = np.sin(a2), np.cos(a2)
+    # forces the fingertips apply, palm frame: f = C_n û_n + C_t û_t
+    f1x = C[..., 0] * s1 + C[..., 1] * c1
+    f1y = -C[..., 0] * c1 + C[..., 1] * s1
+    f2x = -C[..., 2] * s2 + C[..., 3] * c2
+    f2y = -C[..., 2] * c2 - C[..., 3] * s2
+    q1, q12 = q[..., 0], q[..., 0] + q[..., 1]
+    q4, q45 = q[..., 2], q[..., 2] + q[..., 3]
+    sq12, cq12, sq45, cq45 = np.sin(q12), np.cos(q12), np.sin(q45), np.cos(q45)
+    t2 = l12 * (-sq12 * f1x + cq12 * f1y)
+    t1 = l11 * (-np.sin(q1) * f1x + np.cos(q1) * f1y) + t2
+    t5 = l22 * (-sq45 * f2x + cq45 * f2y)
+    t4 = l21 * (-np.sin(q4) * f2x + np.cos(q4) * f2y) + t5
+    return np.stack([t1, t2, t4, t5], axis=-1) / hand.palm_width

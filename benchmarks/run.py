@@ -1,0 +1,178 @@
+"""grasp2f benchmarks: closed forms vs the LP peers use, throughput, start-up, scaling.
+
+Run from the repository root after ``pip install '.[test]'``:
+
+    python benchmarks/run.py            # full run (a few minutes on 2 cores)
+    python benchmarks/run.py --quick    # smaller sizes
+
+Every ratio is measured in this one run on this machine.  Not part of the
+test suite.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import platform
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import linprog
+
+import grasp2f
+from grasp2f import GraspProblem, Hand
+from grasp2f.contact import grasp_matrix
+from grasp2f.kinematics import inverse_kinematics, torque_map
+
+ROOT = Path(__file__).resolve().parents[1]
+CFG = ROOT / "configs" / "whalen1988.toml"
+
+
+def random_problem(rng):
+    hand = Hand(float(rng.uniform(0.8, 1.5)), float(rng.uniform(0.8, 1.5)), tuple(rng.uniform(0.8, 1.4, 2)),
+                tuple(rng.uniform(0.8, 1.4, 2)), float(rng.uniform(-10, 10)), "out")
+    return GraspProblem(0.5, tuple(rng.uniform(0.4, 1.5, 2)), tuple(rng.uniform(1.0, 3.0, 2)),
+                        tuple(rng.uniform(0.5, 2.0, 4)), hand)
+
+
+def lp_squeeze(problem, theta_deg, alpha_deg, force, moment):
+    """Kerr–Roth LP over contact forces C (friction, unisense, crush, torque rows), HiGHS."""
+    th = math.radians(theta_deg)
+    W = grasp_matrix(th, 1.0)
+    a = math.radians(alpha_deg)
+    b_eq = -np.array([-force * math.sin(a), force * math.cos(a), moment])
+    A, b = [], []
+    for i in range(2):
+        mu = problem.friction[i]
+        for row in ([-1, 0], [-mu, 1], [-mu, -1], [1, 0]):
+            r = [0.0] * 4
+            r[2 * i], r[2 * i + 1] = row
+            A.append(r)
+        b += [0.0, 0.0, 0.0, problem.crush[i]]
+    ik = inverse_kinematics(problem.hand, problem.radius, th)
+    if not ik.reachable.all():
+        return math.nan, math.nan
+    T = torque_map(problem.hand, th, ik.joints)
+    for j in range(4):
+        A += [list(T[j]), list(-T[j])]
+        b += [problem.torque[j], problem.torque[j]]
+    s, c = math.sin(th), math.cos(th)
+    obj = np.array([s, c, s, -c]) / 2.0  # λ = n̂·C / |n̂|²
+    out = []
+    for sign in (1.0, -1.0):
+        r = linprog(sign * obj, A_ub=np.array(A), b_ub=np.array(b), A_eq=W, b_eq=b_eq, bounds=[(None, None)] * 4,
+                    method="highs")
+        if r.status != 0:
+            return math.nan, math.nan
+        out.append(sign * r.fun)
+    lo, hi = max(out[0], 0.0), out[1]
+    return (lo, hi) if lo <= hi + 1e-9 else (math.nan, math.nan)
+
+
+def timeit(fn, repeat=5):
+    ts = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        ts.append(time.perf_counter() - t)
+    return min(ts)
+
+
+def bench_lp(n):
+    rng = np.random.default_rng(1)
+    problem = random_problem(rng)
+    th = rng.uniform(60, 150, n)
+    al = rng.uniform(150, 210, n)
+    mo = rng.uniform(-0.2, 0.2, n)
+    t = time.perf_counter()
+    ref = np.array([lp_squeeze(problem, th[k], al[k], 1.0, mo[k]) for k in range(n)])
+    t_lp = (time.perf_counter() - t) / n
+    lo, hi = grasp2f.squeeze_range(problem, th, al, 1.0, mo)
+    t_cf = timeit(lambda: grasp2f.squeeze_range(problem, th, al, 1.0, mo)) / n
+    both = ~np.isnan(ref[:, 0]) & ~np.isnan(lo)
+    agree_nan = np.array_equal(np.isnan(ref[:, 0]), np.isnan(lo))
+    err = float(np.max(np.abs(np.stack([lo, hi], 1)[both] - ref[both]))) if both.any() else 0.0
+    return dict(n=n, feasible=int(both.sum()), same_feasibility=agree_nan, max_abs_diff=err,
+                lp_us=t_lp * 1e6, closed_us=t_cf * 1e6, speedup=t_lp / t_cf)
+
+
+def bench_evaluate(sizes):
+    spec = grasp2f.load_config(CFG)
+    rng = np.random.default_rng(2)
+    rows = []
+    for n in sizes:
+        th = rng.uniform(1, 179, n)
+        lam = rng.uniform(0, 3, n)
+        al = rng.uniform(0, 360, n)
+        t_ev = timeit(lambda: grasp2f.evaluate(spec, th, lam, al), repeat=3)
+        t_sin = timeit(lambda: np.sin(th), repeat=5)
+        t_sq = timeit(lambda: grasp2f.squeeze_range(spec, th, al), repeat=3)
+        rows.append(dict(n=n, evaluate_s=t_ev, grasps_per_s=n / t_ev, vs_sin=t_ev / t_sin, squeeze_range_s=t_sq))
+    return rows
+
+
+def bench_startup(repeat):
+    def run(cmd):
+        ts = []
+        for _ in range(repeat):
+            t = time.perf_counter()
+            subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+            ts.append(time.perf_counter() - t)
+        return statistics.median(ts)
+
+    bare = run([sys.executable, "-c", "import numpy, typer, pydantic, rich"])
+    cli = run([sys.executable, "-m", "grasp2f", "feasible", str(CFG), "--json"])
+    return dict(bare_s=bare, cli_s=cli, ratio=cli / bare)
+
+
+def bench_sweep(sizes):
+    rows = []
+    for n in sizes:
+        k = int(round(math.sqrt(n)))
+        args = [sys.executable, "-m", "grasp2f", "sweep", str(CFG), "--set", f"grasp.angle_deg=1:179:{178 / (k - 1)}",
+                "--set", f"grasp.squeeze=0:3:{3 / (k - 1)}", "--command", "squeeze"]
+        t = time.perf_counter()
+        out = subprocess.run(args, check=True, stdout=subprocess.PIPE).stdout
+        dt = time.perf_counter() - t
+        rows.append(dict(points=out.count(b"\n"), seconds=dt, us_per_point=dt / max(1, out.count(b"\n")) * 1e6))
+    return rows
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true")
+    args = ap.parse_args()
+    quick = args.quick
+    print(f"# grasp2f benchmarks — {time.strftime('%Y-%m-%d')} — {platform.machine()}, "
+          f"{platform.python_implementation()} {platform.python_version()}, numpy {np.__version__}")
+    lp = bench_lp(200 if quick else 1000)
+    print("\n## squeeze_range vs Kerr–Roth LP (scipy linprog, HiGHS)\n")
+    print("| grasps | feasible | same feasibility | max |Δ| | LP µs/grasp | closed form µs/grasp | speed-up |")
+    print("|---|---|---|---|---|---|---|")
+    print(f"| {lp['n']} | {lp['feasible']} | {lp['same_feasibility']} | {lp['max_abs_diff']:.1e} | {lp['lp_us']:.0f} | "
+          f"{lp['closed_us']:.2f} | {lp['speedup']:.0f}× |")
+    sizes = [10**3, 10**4, 10**5] + ([] if quick else [10**6])
+    print("\n## evaluate throughput and scaling\n")
+    print("| batch | evaluate s | grasps/s | evaluate / np.sin | squeeze_range s |")
+    print("|---|---|---|---|---|")
+    for r in bench_evaluate(sizes):
+        print(f"| {r['n']:,} | {r['evaluate_s']:.4f} | {r['grasps_per_s']:.3g} | {r['vs_sin']:.0f}× | "
+              f"{r['squeeze_range_s']:.4f} |")
+    st = bench_startup(5 if quick else 15)
+    print("\n## CLI start-up (median)\n")
+    print("| python -c 'import numpy, typer, pydantic, rich' | grasp2f feasible configs/whalen1988.toml --json | ratio |")
+    print("|---|---|---|")
+    print(f"| {st['bare_s'] * 1000:.0f} ms | {st['cli_s'] * 1000:.0f} ms | {st['ratio']:.2f}× |")
+    print("\n## sweep (squeeze, JSONL to a pipe)\n")
+    print("| points | seconds | µs/point |")
+    print("|---|---|---|")
+    for r in bench_sweep([10**3, 10**4, 10**5] + ([] if quick else [10**6])):
+        print(f"| {r['points']:,} | {r['seconds']:.2f} | {r['us_per_point']:.1f} |")
+
+
+if __name__ == "__main__":
+    main()
