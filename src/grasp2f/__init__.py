@@ -1,50 +1,66 @@
 """grasp2f: exact grasp feasibility and load tolerance for two fingers on a cylinder.
 
-The public API (everything else is private); names are imported on first use,
-so ``import grasp2f`` is cheap:
+The public API (everything else is private):
 
 * problem: :class:`GraspProblem`, :class:`Hand`, :class:`Load`
 * config: :func:`load_config` → :class:`Spec`, :func:`parse_config`
-* answers: :func:`feasible_angles`, :func:`load_tolerance`,
-  :func:`adaptive_tolerance`, :func:`evaluate`, :func:`squeeze_range`,
-  :func:`squeeze_interval`, :func:`withstand`, :func:`optimize`
+* answers: :func:`feasible_angles`, :func:`feasible_angles_many`,
+  :func:`load_tolerance`, :func:`adaptive_tolerance`, :func:`evaluate`,
+  :func:`squeeze_range`, :func:`squeeze_interval`, :func:`withstand`,
+  :func:`optimize`
 * quality: :func:`force_closure`, :func:`epsilon_l1`, :func:`disturbance_radius`
 * building blocks: :func:`contact_forces`, :func:`inverse_kinematics`,
   :func:`joint_torques`, :func:`margin_model`, :class:`IntervalSet`
+
+The config names are imported on first use, so that the numeric core can be
+used (and the command line can prepare pydantic) without importing pydantic.
 """
 
 __version__ = "0.1.0"
 
-_EXPORTS = {
-    "config": ["Spec", "load_config", "parse_config"],
-    "constraints": ["FAMILIES", "Constraint", "MarginModel", "constraints_of", "margin_model"],
-    "contact": ["contact_forces", "friction_angles", "grasp_matrix", "load_vector"],
-    "errors": ["ConfigError", "ConfigProblem", "Grasp2fError", "ModelError"],
-    "evaluate": ["Evaluation", "evaluate"],
-    "feasible": ["FeasibleResult", "feasible_angles", "feasible_angles_many"],
-    "intervals": ["Interval", "IntervalSet"],
-    "kinematics": ["InverseKinematics", "forward_kinematics", "inverse_kinematics", "joint_torques"],
-    "problem": ["NOMINAL_LOAD", "GraspProblem", "Hand", "Load", "as_problem"],
-    "tolerance": ["LoadBand", "ToleranceResult", "load_tolerance", "AdaptiveBand", "adaptive_tolerance"],
-    "squeeze": ["SqueezeInterval", "squeeze_interval", "squeeze_range"],
-    "withstand": ["WithstandResult", "withstand"],
-    "quality": ["force_closure", "epsilon_l1", "disturbance_radius"],
-    "optimize": ["OptimizeResult", "optimize"],
-}
-_WHERE = {name: mod for mod, names in _EXPORTS.items() for name in names}
+from .constraints import FAMILIES, Constraint, MarginModel, constraints_of, margin_model
+from .contact import contact_forces, friction_angles, grasp_matrix, load_vector
+from .errors import ConfigError, ConfigProblem, Grasp2fError, ModelError
+from .evaluate import Evaluation, evaluate
+from .feasible import FeasibleResult, feasible_angles, feasible_angles_many
+from .intervals import Interval, IntervalSet
+from .kinematics import InverseKinematics, forward_kinematics, inverse_kinematics, joint_torques
+from .optimize import OptimizeResult, optimize
+from .problem import NOMINAL_LOAD, GraspProblem, Hand, Load, as_problem
+from .quality import disturbance_radius, epsilon_l1, force_closure
+from .squeeze import SqueezeInterval, squeeze_interval, squeeze_range
+from .tolerance import AdaptiveBand, LoadBand, ToleranceResult, adaptive_tolerance, load_tolerance
+from .withstand import WithstandResult, withstand
 
-__all__ = ["__version__", *_WHERE]
+_LAZY = {"Spec", "load_config", "parse_config"}
+
+__all__ = [
+    "__version__",
+    "GraspProblem", "Hand", "Load", "NOMINAL_LOAD", "as_problem",
+    "Spec", "load_config", "parse_config",
+    "feasible_angles", "feasible_angles_many", "FeasibleResult",
+    "load_tolerance", "ToleranceResult", "LoadBand", "adaptive_tolerance", "AdaptiveBand",
+    "evaluate", "Evaluation",
+    "squeeze_range", "squeeze_interval", "SqueezeInterval",
+    "withstand", "WithstandResult",
+    "optimize", "OptimizeResult",
+    "force_closure", "epsilon_l1", "disturbance_radius",
+    "contact_forces", "friction_angles", "grasp_matrix", "load_vector",
+    "inverse_kinematics", "InverseKinematics", "forward_kinematics", "joint_torques",
+    "margin_model", "MarginModel", "constraints_of", "Constraint", "FAMILIES",
+    "Interval", "IntervalSet",
+    "Grasp2fError", "ModelError", "ConfigError", "ConfigProblem",
+]
 
 
 def __getattr__(name):
-    mod = _WHERE.get(name)
-    if mod is None:
-        raise AttributeError(f"module 'grasp2f' has no attribute {name!r}")
-    import importlib
+    if name in _LAZY:
+        from . import config
 
-    value = getattr(importlib.import_module(f"grasp2f.{mod}"), name)
-    globals()[name] = value
-    return value
+        value = getattr(config, name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'grasp2f' has no attribute {name!r}")
 
 
 def __dir__():

@@ -1,0 +1,106 @@
+"""Batch use: several configs, --jsonl, sweeps, the vectorised Python API."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+from typer.testing import CliRunner
+
+import grasp2f
+from grasp2f.cli import app
+from grasp2f.sweep import parse_set, sweep
+
+ROOT = Path(__file__).resolve().parents[1]
+CFG = str(ROOT / "configs" / "whalen1988.toml")
+runner = CliRunner()
+
+
+def test_several_configs_jsonl_tagged_and_bad_one_reported(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[object]\nradius = -1\n[limits]\nfriction = 1\n")
+    r = runner.invoke(app, ["tolerance", CFG, str(bad), "-", "--jsonl"], input=Path(CFG).read_text())
+    lines = r.stdout.strip().splitlines()
+    assert r.exit_code == 2 and len(lines) == 2
+    assert [json.loads(x)["source"] for x in lines] == [CFG, "<stdin>"]
+    assert f"error: {bad}: object.radius" in r.stderr
+
+
+def test_several_configs_json_is_a_list():
+    r = runner.invoke(app, ["evaluate", CFG, CFG, "--json"])
+    docs = json.loads(r.stdout)
+    assert isinstance(docs, list) and len(docs) == 2 and docs[0]["schema"] == "grasp2f.evaluate/1"
+
+
+@pytest.mark.parametrize("text, key, values", [
+    ("grasp.squeeze=0:1:0.25", "grasp.squeeze", [0, 0.25, 0.5, 0.75, 1.0]),
+    ("limits.friction=0.5,1", "limits.friction", [0.5, 1]),
+    ("hand.knuckles=out,in", "hand.knuckles", ["out", "in"]),
+])
+def test_parse_set(text, key, values):
+    k, v = parse_set(text)
+    assert k == key and v == pytest.approx(values) if not isinstance(values[0], str) else v == values
+
+
+def test_sweep_fast_path_equals_evaluate():
+    sets = [parse_set("grasp.angle_deg=60:170:10"), parse_set("grasp.squeeze=0:2:0.5"), parse_set("limits.friction=0.6,1")]
+    recs = list(sweep(CFG, sets, "evaluate"))
+    assert len(recs) == 12 * 5 * 2
+    for rec in recs[::7]:
+        s = rec["set"]
+        doc = grasp2f.load_config(CFG, {"limits": {"friction": s["limits.friction"]}})
+        ev = grasp2f.evaluate(doc, s["grasp.angle_deg"], s["grasp.squeeze"])
+        assert rec["holds"] == bool(ev.holds)
+        assert_allclose([rec["margins"][n] for n in ev.names], ev.margins, rtol=1e-12, atol=1e-12)
+    combos = {(r["set"]["limits.friction"], r["set"]["grasp.angle_deg"], r["set"]["grasp.squeeze"]) for r in recs}
+    assert len(combos) == len(recs)
+
+
+def test_sweep_squeeze_and_slow_commands():
+    recs = list(sweep(CFG, [parse_set("grasp.angle_deg=80,90,135")], "squeeze"))
+    assert_allclose(recs[1]["interval"], [0.5, 1.0], atol=1e-12)
+    recs = list(sweep(CFG, [parse_set("limits.friction=0.8,1")], "tolerance"))
+    assert_allclose(recs[1]["alpha_deg"], [[135.0, 225.0]], atol=1e-9)
+    recs = list(sweep(CFG, [parse_set("limits.torque=1,2")], "feasible"))
+    assert len(recs) == 2 and len(recs[0]["results"]) == 3
+
+
+def test_sweep_streams_a_million_points():
+    sets = [parse_set("grasp.angle_deg=1:179:0.178"), parse_set("grasp.squeeze=0:3:0.003")]
+    t = time.perf_counter()
+    gen = sweep(CFG, sets, "squeeze", chunk=4096)
+    first = list(itertools.islice(gen, 10))
+    assert len(first) == 10 and time.perf_counter() - t < 5.0  # nothing like 10⁶ records was built
+
+
+def test_sweep_cli_jsonl_and_errors():
+    r = runner.invoke(app, ["sweep", CFG, "--set", "grasp.squeeze=0:1:0.5", "--set", "load.angle_deg=170,190"])
+    lines = [json.loads(x) for x in r.stdout.strip().splitlines()]
+    assert r.exit_code == 0 and len(lines) == 6 and lines[0]["schema"] == "grasp2f.sweep/1"
+    r = runner.invoke(app, ["sweep", CFG, "--set", "grasp.angle_deg=0:200:100"])
+    assert r.exit_code == 2 and "--set grasp.angle_deg=0.0" in r.stderr and r.stdout == ""
+    r = runner.invoke(app, ["sweep", CFG, "--set", "limits.frition=1"])
+    assert r.exit_code == 2 and "did you mean 'friction'" in r.stderr
+    assert runner.invoke(app, ["sweep", CFG, "--set", "nonsense"]).exit_code == 2
+
+
+def test_vectorised_api_shapes():
+    spec = grasp2f.load_config(CFG)
+    th = np.linspace(30, 170, 8)[:, None, None]
+    lam = np.linspace(0, 2, 5)[None, :, None]
+    al = np.array([170.0, 180.0, 190.0])
+    ev = grasp2f.evaluate(spec, th, lam, al)
+    assert ev.holds.shape == (8, 5, 3) and ev.forces.shape == (8, 5, 3, 4) and ev.margins.shape == (8, 5, 3, 12)
+    lo, hi = grasp2f.squeeze_range(spec, th[..., 0], al)
+    assert lo.shape == (8, 3)
+    # squeeze_range is where evaluate holds
+    inside = (lam >= lo[:, None, :]) & (lam <= hi[:, None, :])
+    with np.errstate(invalid="ignore"):
+        far = ~((np.abs(lam - lo[:, None, :]) < 1e-9) | (np.abs(lam - hi[:, None, :]) < 1e-9))
+    expect = np.where(np.isnan(lo)[:, None, :], False, inside)
+    assert np.array_equal(expect[far], ev.holds[far]) and far.sum() > 100
