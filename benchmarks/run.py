@@ -92,12 +92,16 @@ def bench_lp(n):
     ref = np.array([lp_squeeze(problem, th[k], al[k], 1.0, mo[k]) for k in range(n)])
     t_lp = (time.perf_counter() - t) / n
     lo, hi = grasp2f.squeeze_range(problem, th, al, 1.0, mo)
-    t_cf = timeit(lambda: grasp2f.squeeze_range(problem, th, al, 1.0, mo)) / n
+    # per-grasp cost of the closed form on a batch: the same grasps, tiled 100×
+    big = [np.tile(v, 100) for v in (th, al, mo)]
+    t_cf = timeit(lambda: grasp2f.squeeze_range(problem, big[0], big[1], 1.0, big[2])) / (100 * n)
+    t_one = timeit(lambda: [grasp2f.squeeze_range(problem, th[k], al[k], 1.0, mo[k]) for k in range(100)], 3) / 100
     both = ~np.isnan(ref[:, 0]) & ~np.isnan(lo)
     agree_nan = np.array_equal(np.isnan(ref[:, 0]), np.isnan(lo))
     err = float(np.max(np.abs(np.stack([lo, hi], 1)[both] - ref[both]))) if both.any() else 0.0
     return dict(n=n, feasible=int(both.sum()), same_feasibility=agree_nan, max_abs_diff=err,
-                lp_us=t_lp * 1e6, closed_us=t_cf * 1e6, speedup=t_lp / t_cf)
+                lp_us=t_lp * 1e6, closed_us=t_cf * 1e6, speedup=t_lp / t_cf, one_us=t_one * 1e6,
+                speedup_one=t_lp / t_one)
 
 
 def bench_evaluate(sizes):
@@ -151,10 +155,11 @@ def main():
           f"{platform.python_implementation()} {platform.python_version()}, numpy {np.__version__}")
     lp = bench_lp(200 if quick else 1000)
     print("\n## squeeze_range vs Kerr–Roth LP (scipy linprog, HiGHS)\n")
-    print("| grasps | feasible | same feasibility | max |Δ| | LP µs/grasp | closed form µs/grasp | speed-up |")
-    print("|---|---|---|---|---|---|---|")
+    print("| grasps | feasible | same feasibility | max abs diff | LP µs/grasp | closed form µs/grasp (batch) "
+          "| speed-up | closed form µs (one call per grasp) | speed-up |")
+    print("|---|---|---|---|---|---|---|---|---|")
     print(f"| {lp['n']} | {lp['feasible']} | {lp['same_feasibility']} | {lp['max_abs_diff']:.1e} | {lp['lp_us']:.0f} | "
-          f"{lp['closed_us']:.2f} | {lp['speedup']:.0f}× |")
+          f"{lp['closed_us']:.2f} | {lp['speedup']:.0f}× | {lp['one_us']:.0f} | {lp['speedup_one']:.0f}× |")
     sizes = [10**3, 10**4, 10**5] + ([] if quick else [10**6])
     print("\n## evaluate throughput and scaling\n")
     print("| batch | evaluate s | grasps/s | evaluate / np.sin | squeeze_range s |")

@@ -17,22 +17,59 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constraints import margin_model
-from .contact import load_vector
+from .constraints import constraints_of
+from .contact import contact_forces, load_vector
+from .kinematics import inverse_kinematics, torques_at
 from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem
 
 
 def _a_b(problem, angle_deg, load_angle_deg, force, moment):
+    """Rows as a + b λ' (true margins), straight from forces and torques.
+
+    Every load row of :func:`~grasp2f.constraints_of` in order; the forces are
+    C' = C'_p + λ' C'_h with C'_h = (sin θ, cos θ, sin θ, −cos θ) (Eq. 3.24)
+    and the torques follow linearly.  Returns (rows, a, b, scale, reach_ok).
+    """
     th = np.deg2rad(np.asarray(angle_deg, float))
-    mm = margin_model(problem, th)
-    q = load_vector(0.0, load_angle_deg, force, moment)  # (..., 4), λ' = 0
-    q1 = np.concatenate([np.ones(q.shape[:-1] + (1,)), q], axis=-1)
-    coef = mm.coefficients
-    a = (coef @ q1[..., :, None])[..., 0]  # (..., K)
-    b = coef[..., 1]
-    scale = np.max(np.abs(coef), axis=-1) * np.maximum(1.0, np.max(np.abs(q1), axis=-1))[..., None]
-    reach_ok = np.all(mm.reach >= 0, axis=-1) if mm.reach.shape[-1] else np.ones(th.shape, bool)
-    return mm, a, b, scale, reach_ok
+    cp = contact_forces(th, load_vector(0.0, load_angle_deg, force, moment))
+    s, c = np.sin(th), np.cos(th)
+    ch = np.stack(np.broadcast_arrays(s, c, s, -c), axis=-1)
+    shape = np.broadcast_shapes(cp.shape, ch.shape)
+    cp, ch = np.broadcast_to(cp, shape), np.broadcast_to(ch, shape)
+    rows = [r for r in constraints_of(problem) if r.family != "reach"]
+    tp = th_ = None
+    reach_ok = np.ones(shape[:-1], bool)
+    if problem.hand is not None:
+        ik = inverse_kinematics(problem.hand, problem.radius, np.broadcast_to(th, shape[:-1]))
+        reach_ok = np.all(ik.reachable, axis=-1)
+        if problem.torque is not None:
+            tp = torques_at(problem.hand, th, ik.joints, cp)
+            th_ = torques_at(problem.hand, th, ik.joints, ch)
+    # contiguous components (strided [..., k] views are slow on big batches)
+    cp = [cp[..., k].copy() for k in range(4)]
+    ch = [ch[..., k].copy() for k in range(4)]
+    if tp is not None:
+        tp = [tp[..., k].copy() for k in range(4)]
+        th_ = [th_[..., k].copy() for k in range(4)]
+    a_cols, b_cols = [], []
+    for r in rows:
+        i = r.index - 1
+        if r.family == "unisense":
+            a_cols.append(cp[2 * i])
+            b_cols.append(ch[2 * i])
+        elif r.family == "friction":
+            mu, sg = problem.friction[i], (-1.0 if r.side == "+" else 1.0)
+            a_cols.append(mu * cp[2 * i] + sg * cp[2 * i + 1])
+            b_cols.append(mu * ch[2 * i] + sg * ch[2 * i + 1])
+        elif r.family == "crush":
+            a_cols.append(problem.crush[i] - cp[2 * i])
+            b_cols.append(-ch[2 * i])
+        else:  # torque
+            j = (1, 2, 4, 5).index(r.index)
+            sg = -1.0 if r.side == "+" else 1.0
+            a_cols.append(problem.torque[j] + sg * tp[j])
+            b_cols.append(sg * th_[j])
+    return rows, a_cols, b_cols, reach_ok
 
 
 def squeeze_range(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=1.0, moment=0.0, *,
@@ -57,19 +94,19 @@ def squeeze_range(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=
         The interval, nan where no squeeze holds; hi is inf when unbounded.
     """
     problem = as_problem(problem)
-    shape = np.broadcast_shapes(*(np.shape(v) for v in (angle_deg, load_angle_deg, force, moment)))
-    angle_deg = np.broadcast_to(np.asarray(angle_deg, float), shape)
-    _, a, b, scale, reach_ok = _a_b(problem, angle_deg, load_angle_deg, force, moment)
-    tol = zero_rtol * scale
+    _, a_list, b_list, reach_ok = _a_b(problem, angle_deg, load_angle_deg, force, moment)
+    lo = np.zeros(reach_ok.shape)
+    hi = np.full(reach_ok.shape, float(squeeze_max))
+    ok = reach_ok.copy()
     with np.errstate(divide="ignore", invalid="ignore"):
-        x = -a / b
-    lower = np.where(b > tol, x, -np.inf)
-    upper = np.where(b < -tol, x, np.inf)
-    never = ((np.abs(b) <= tol) & (a < -tol)) | ~np.isfinite(a) | ~np.isfinite(b)
-    lo = np.maximum(0.0, np.max(lower, axis=-1))
-    hi = np.minimum(squeeze_max, np.min(upper, axis=-1))
+        for a, b in zip(a_list, b_list):
+            tol = zero_rtol * np.maximum(1.0, np.maximum(np.abs(a), np.abs(b)))
+            x = -a / b
+            lo = np.maximum(lo, np.where(b > tol, x, -np.inf))
+            hi = np.minimum(hi, np.where(b < -tol, x, np.inf))
+            ok &= ~(((np.abs(b) <= tol) & (a < -tol)) | ~np.isfinite(a) | ~np.isfinite(b))
     lo = np.where(lo <= tie_rtol, 0.0, lo)
-    ok = reach_ok & ~np.any(never, axis=-1) & (lo <= hi + tie_rtol * np.maximum(1.0, np.abs(hi)))
+    ok &= lo <= hi + tie_rtol * np.maximum(1.0, np.abs(hi))
     return np.where(ok, lo, np.nan), np.where(ok, np.maximum(lo, hi), np.nan)
 
 
@@ -124,16 +161,16 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
         Relative tolerance under which two bounds tie (both are named).
     """
     problem = as_problem(problem)
-    mm, a, b, scale, reach_ok = _a_b(problem, angle_deg, load.angle_deg, load.force, load.moment)
-    rows = [c for c in mm.constraints if c.family != "reach"]
+    rows, a, b, reach_ok = _a_b(problem, angle_deg, load.angle_deg, load.force, load.moment)
     names = [c.name for c in rows]
     if not bool(reach_ok):
-        bad = tuple(dict.fromkeys(c.name for c, m in zip(mm.constraints[mm.n_load:], mm.reach) if m < 0))
+        ik = inverse_kinematics(problem.hand, problem.radius, math.radians(angle_deg))
+        bad = tuple(f"reach finger {i + 1}" for i in range(2) if not ik.reachable[i])
         return SqueezeInterval(float(angle_deg), load, None, None, (), (), bad)
-    tol = zero_rtol * scale
     lows, highs, never = [], [], []
     for k, name in enumerate(names):
-        ak, bk, tk = float(a[k]), float(b[k]), float(tol[k])
+        ak, bk = float(a[k]), float(b[k])
+        tk = zero_rtol * max(1.0, abs(ak), abs(bk))
         if not (math.isfinite(ak) and math.isfinite(bk)):
             never.append(name)
         elif bk > tk:
