@@ -99,6 +99,11 @@ class InverseKinematics:
 
 
 def _two_link_ik(x, y, l1, l2, elbow_sign):
+    with np.errstate(over="ignore", invalid="ignore"):
+        return _two_link_ik_raw(x, y, l1, l2, elbow_sign)
+
+
+def _two_link_ik_raw(x, y, l1, l2, elbow_sign):
     d = np.hypot(x, y)
     far = (l1 + l2) - d
     near = d - abs(l1 - l2)
