@@ -232,3 +232,16 @@ def test_optimize_json():
 def test_evaluate_quality_key():
     q = json.loads(run("evaluate", CFG, "--json", "--angle", "100").stdout)["quality"]
     assert q["force_closure"] is True and q["epsilon_l1"] > 0 and q["disturbance_radius"] > 0
+
+
+def test_si_config_reports_both_forms(tmp_path):
+    target = tmp_path / "si.toml"
+    assert run("init", str(target), "--si").exit_code == 0
+    doc = json.loads(run("tolerance", str(target), "--json").stdout)
+    F = 0.5 * 9.80665
+    assert doc["units"] == "si" and doc["grasp"]["squeeze_N"] == pytest.approx(4.9)
+    assert doc["grasp"]["squeeze"] == pytest.approx(4.9 / F)
+    assert_allclose(doc["force"]["band_N"][0][1], doc["force"]["band"][0][1] * F, rtol=1e-12)
+    assert_allclose(doc["moment"]["band_Nm"][0][1], doc["moment"]["band"][0][1] * 0.04 * F, rtol=1e-12)
+    r = run("tolerance", str(target))
+    assert r.exit_code == 0 and " N)" in r.stdout

@@ -29,7 +29,7 @@ from .optimize import OptimizeResult, optimize
 from .problem import NOMINAL_LOAD, GraspProblem, Hand, Load, as_problem
 from .quality import disturbance_radius, epsilon_l1, force_closure
 from .squeeze import SqueezeInterval, squeeze_interval, squeeze_range
-from .tolerance import AdaptiveBand, LoadBand, ToleranceResult, adaptive_tolerance, load_tolerance
+from .tolerance import AdaptiveBand, LoadBand, ToleranceResult, adaptive_tolerance, load_envelope, load_tolerance
 from .withstand import WithstandResult, withstand
 
 _LAZY = {"Spec", "load_config", "parse_config"}
@@ -39,7 +39,7 @@ __all__ = [
     "GraspProblem", "Hand", "Load", "NOMINAL_LOAD", "as_problem",
     "Spec", "load_config", "parse_config",
     "feasible_angles", "feasible_angles_many", "FeasibleResult",
-    "load_tolerance", "ToleranceResult", "LoadBand", "adaptive_tolerance", "AdaptiveBand",
+    "load_tolerance", "ToleranceResult", "LoadBand", "adaptive_tolerance", "AdaptiveBand", "load_envelope",
     "evaluate", "Evaluation",
     "squeeze_range", "squeeze_interval", "SqueezeInterval",
     "withstand", "WithstandResult",

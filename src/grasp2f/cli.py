@@ -415,18 +415,12 @@ def envelope(
     over, names = _overrides([("grasp", "angle_deg", "--angle", angle), ("grasp", "squeeze", "--squeeze", squeeze),
                               ("load", "moment", "--moment", moment)])
     with _guard(names):
-        import numpy as np
-
-        from .problem import Load
-        from .tolerance import load_tolerance
+        from .tolerance import load_envelope
 
         spec = _load(config, over)
         _need_grasp(spec, "envelope")
-        dirs = []
-        for a in np.arange(0.0, 360.0 - 1e-9, step):
-            res = load_tolerance(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze,
-                                 Load(float(a), 1.0, spec.load.moment), ("force",))
-            dirs.append((float(a), res.force.band))
+        dirs = load_envelope(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, step_deg=step,
+                             moment=spec.load.moment)
         if json_out:
             from .render_json import envelope_doc
 

@@ -24,7 +24,7 @@ from .errors import ModelError  # noqa: E402
 from .evaluate import evaluate  # noqa: E402
 from .feasible import feasible_angles  # noqa: E402
 from .kinematics import contact_frames, contact_points, forward_kinematics, inverse_kinematics  # noqa: E402
-from .tolerance import load_tolerance  # noqa: E402
+from .tolerance import load_envelope, load_tolerance  # noqa: E402
 
 KINDS = ("friction", "normal", "torque", "alpha", "force", "moment", "grasp", "envelope", "quality")
 THETA = np.linspace(0.25, 179.75, 1437)
@@ -211,12 +211,9 @@ def _grasp_drawing(spec, fig):
 
 def _envelope(spec, fig, step=2.0):
     p, theta, lam, load = spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, spec.load
-    alphas = np.arange(0.0, 360.0, step)
-    fmax = []
-    for a in alphas:
-        b = load_tolerance(p, theta, lam, type(load)(float(a), 1.0, load.moment), ("force",)).force.band
-        fmax.append(max((iv.hi for iv in b), default=0.0))
-    fmax = np.array(fmax)
+    env = load_envelope(p, theta, lam, step_deg=step, moment=load.moment)
+    alphas = np.array([a for a, _ in env])
+    fmax = np.array([max((iv.hi for iv in b), default=0.0) for _, b in env])
     cap = 4.0 * max(1.0, float(np.nanmax(np.where(np.isfinite(fmax), fmax, 0.0))))
     shown = np.where(np.isfinite(fmax), fmax, cap)
     ax = fig.add_subplot(projection="polar")

@@ -33,6 +33,7 @@ __all__ = [
     "eliminate_squeeze",
     "AdaptiveBand",
     "adaptive_tolerance",
+    "load_envelope",
 ]
 
 import math
@@ -428,4 +429,33 @@ def adaptive_tolerance(problem: GraspProblem, angle_deg: float, load: Load = NOM
             si = squeeze_interval(problem, angle_deg, at, squeeze_max=squeeze_max, tie_rtol=1e-7)
             ends.append((x, si.lo, si.hi))
         out[var] = AdaptiveBand(var, band, ends)
+    return out
+
+
+def load_envelope(problem: GraspProblem, angle_deg: float, squeeze: float, *, step_deg: float = 15.0,
+                  moment: float = 0.0, merge_tol: float = 1e-9) -> list:
+    """Load capacity envelope: the exact F* band for each load direction.
+
+    Parameters
+    ----------
+    problem : GraspProblem or Spec
+    angle_deg, squeeze : float
+        The grasp (θ, λ'), held fixed.
+    step_deg : float
+        Directions α = 0, step, 2 step, … < 360 (degrees).
+    moment : float
+        M* held at this value.
+
+    Returns
+    -------
+    list of (float, IntervalSet)
+        (α, tolerable F* set) per direction.
+    """
+    problem = as_problem(problem)
+    if not (step_deg > 0):
+        raise ModelError(f"step must be > 0 (got {step_deg})")
+    out = []
+    for a in np.arange(0.0, 360.0 - 1e-9, step_deg):
+        res = load_tolerance(problem, angle_deg, squeeze, Load(float(a), 1.0, moment), ("force",), merge_tol=merge_tol)
+        out.append((float(a), res.force.band))
     return out
