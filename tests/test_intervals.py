@@ -54,3 +54,8 @@ def test_unbounded_ends_serialise_as_null():
     s = IntervalSet.full((-math.inf, math.inf))
     assert s.as_lists() == [[None, None]]
     assert IntervalSet.empty(DOM).is_empty
+
+
+def test_measure_and_component():
+    s = IntervalSet.from_intervals([Interval(1.0, 3.0), Interval(5.0, 9.0)], DOM)
+    assert s.measure() == 6.0 and s.component(6.0).lo == 5.0 and s.component(4.0) is None

@@ -161,3 +161,16 @@ def test_fast_torque_path_equals_the_jacobian_map(seed):
     ik = inverse_kinematics(problem.hand, problem.radius, theta)
     slow = (torque_map(problem.hand, theta, ik.joints) @ C[..., None])[..., 0]
     assert_allclose(torques_at(problem.hand, theta, ik.joints, C), slow, rtol=1e-12, atol=1e-12, equal_nan=True)
+
+
+def test_margin_model_true_margins_match_evaluate(thesis):
+    from grasp2f import evaluate, margin_model
+
+    theta = np.linspace(20, 170, 31)
+    q = load_vector(0.8, 175.0, 1.2, 0.1)
+    mm = margin_model(thesis, np.deg2rad(theta))
+    rows = mm.margins(q)
+    ev = evaluate(thesis, theta, 0.8, 175.0, 1.2, 0.1)
+    for k, name in enumerate(ev.names):
+        idx = [i for i, c in enumerate(mm.constraints) if c.name == name]
+        assert_allclose(rows[:, idx].min(axis=1), ev.margins[:, k], rtol=1e-10, atol=1e-12, equal_nan=True)

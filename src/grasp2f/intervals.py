@@ -10,7 +10,7 @@ from __future__ import annotations
 __all__ = ["Interval", "IntervalSet"]
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 
 def _close(a: float, b: float, tol: float) -> bool:
@@ -190,14 +190,3 @@ class IntervalSet:
         """``[[lo, hi], ...]`` with infinite ends as None (JSON null)."""
         f = lambda v: None if math.isinf(v) else float(v)  # noqa: E731
         return [[f(iv.lo), f(iv.hi)] for iv in self.intervals]
-
-    def relabel(self, lo_binding=None, hi_binding=None) -> "IntervalSet":
-        """Copy with every finite-root end given the binding (used per row)."""
-        out = []
-        for iv in self.intervals:
-            out.append(replace(
-                iv,
-                lo_binding=iv.lo_binding if lo_binding is None else lo_binding,
-                hi_binding=iv.hi_binding if hi_binding is None else hi_binding,
-            ))
-        return IntervalSet(tuple(out), self.domain, self.tol)

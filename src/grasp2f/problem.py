@@ -104,12 +104,6 @@ class Load:
     force: float = 1.0
     moment: float = 0.0
 
-    def wrench(self) -> tuple[float, float, float]:
-        """(L_x, L_y, M*) = (−F* sin α, F* cos α, M*) in the object frame."""
-        import math
-
-        a = math.radians(self.angle_deg)
-        return (-self.force * math.sin(a), self.force * math.cos(a), self.moment)
 
 
 NOMINAL_LOAD = Load()

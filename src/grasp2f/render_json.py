@@ -41,8 +41,8 @@ def _num(v):
     return None if (math.isinf(v) or math.isnan(v)) else v
 
 
-def _intervals(s, scale: float | None = None):
-    """Detailed interval list with bindings; ``scale`` converts to SI."""
+def _intervals(s):
+    """Detailed interval list with bindings."""
     out = []
     for iv in s:
         d = {"lo": _num(iv.lo), "hi": _num(iv.hi), "lo_binding": list(iv.lo_binding),

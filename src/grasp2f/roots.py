@@ -174,9 +174,9 @@ def superlevel_sets(
             mid = 0.5 * (a + b)
             ok = fin & (sec > a) & (sec < b)
             x = np.where(ok, sec, mid)
-            # guarantee progress: never sit within 1% of an end
-            w = b - a
-            x = np.clip(x, a + 0.01 * w, b - 0.01 * w)
+            # stay a little inside the bracket: half a tolerance from an end, so a
+            # root near that end is bracketed within xtol by the next step
+            x = np.clip(x, a + 0.5 * xtol, b - 0.5 * xtol)
             x = np.where(active, x, a)
             fx = _column(f, x, cols)
             with np.errstate(invalid="ignore"):
