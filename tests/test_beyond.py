@@ -133,6 +133,14 @@ def test_adaptive_bands_equal_existence_of_a_squeeze(seed):
             kw[{"alpha": "angle_deg", "force": "force", "moment": "moment"}[var]] = float(x)
             exists = squeeze_interval(problem, theta, Load(**kw), squeeze_max=lam_max).holds
             assert band.contains(float(x)) == exists, (seed, var, x)
+        # an independent λ' scan (reference model): a squeeze it finds lies in the band
+        lams = np.linspace(0.0, lam_max, 121)
+        for x in xs[::40]:
+            kw = dict(alpha_deg=180.0, force=1.0, moment=0.1)
+            kw[{"alpha": "alpha_deg", "force": "force", "moment": "moment"}[var]] = float(x)
+            _, ok = ref.holds(r, np.full_like(lams, theta), lams, **kw)
+            if ok.any():
+                assert band.contains(float(x), 1e-9), (seed, var, x)
         # and against the independent model: at a band end the needed squeeze holds
         for x, lo, hi in bands[var].end_squeeze:
             if lo is not None:

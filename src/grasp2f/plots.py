@@ -224,6 +224,9 @@ def _envelope(spec, fig, step=2.0):
     ax.fill(np.deg2rad(alphas), shown, color="tab:blue", alpha=0.15)
     ax.plot([math.radians(load.angle_deg)], [1.0], "r*", ms=12, label="nominal load (F* = 1)")
     ax.set_title(f"Load capacity envelope, θ = {theta:g}°, λ' = {lam:g} (α from +y_o, counter-clockwise)")
+    ax.set_xlabel("load direction α (degrees)")
+    ax.text(math.radians(100), ax.get_rmax() * 1.08, "radius: tolerable F* = F / F_nom (unbounded shown at the rim)",
+            fontsize=7, ha="center")
     ax.legend(fontsize=7, loc="lower left")
     ax._grasp2f_data = (alphas, fmax)
     return fig
