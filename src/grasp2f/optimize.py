@@ -74,7 +74,7 @@ def _radius_best_squeeze(problem, theta_deg, load, squeeze_max):
         B = np.where(ok_g, b / g, 0.0)
     A = np.where(np.isnan(A), -np.inf, A)
     B = np.where(np.isnan(B), 0.0, B)
-    lam_max = squeeze_max if math.isfinite(squeeze_max) else 1e6
+    lam_max = squeeze_max  # finite: checked by optimize()
     cands = [np.zeros(th.shape), np.full(th.shape, lam_max)]
     K = A.shape[-1]
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -119,7 +119,8 @@ def _local_maxima(vals, k_max):
 
 def optimize(problem: GraspProblem, index: str = "disturbance_radius", load: Load = NOMINAL_LOAD, *,
              squeeze_max: float = 5.0, grid_deg: float = 0.5, squeeze_steps: int = 21, n_optima: int = 4,
-             xtol_deg: float = 1e-9, progress=None) -> OptimizeResult:
+             xtol_deg: float = 1e-9, refine_iterations: int = 80, max_evaluations: int = 200_000,
+             progress=None) -> OptimizeResult:
     """Globally maximise a grasp quality index.
 
     Parameters
@@ -138,7 +139,12 @@ def optimize(problem: GraspProblem, index: str = "disturbance_radius", load: Loa
     n_optima : int
         How many distinct local optima to refine and report.
     xtol_deg : float
-        Final θ tolerance of the refinement.
+        Final θ step of the compass search (two-dimensional indices).
+    refine_iterations : int
+        Golden-section steps per local optimum (one-dimensional indices):
+        0.618^80 ≈ 2e-17 of two grid cells.
+    max_evaluations : int
+        Budget of index evaluations for the compass search.
     progress : callable, optional
         ``progress(done, total)`` called during the coarse grid.
 
@@ -165,8 +171,8 @@ def optimize(problem: GraspProblem, index: str = "disturbance_radius", load: Loa
         opts = []
         for i in _local_maxima(vals, n_optima):
             lo, hi = theta[max(i - 1, 0)], theta[min(i + 1, len(theta) - 1)]
-            x, v = _golden_max(lambda t: f1(t)[0], lo, hi)
-            evals += 160
+            x, v = _golden_max(lambda t: f1(t)[0], lo, hi, refine_iterations)
+            evals += 2 * refine_iterations
             opts.append((v, x, f1(x)[1]))
         return _finish(problem, index, load, squeeze_max, opts, evals)
 
@@ -185,8 +191,8 @@ def optimize(problem: GraspProblem, index: str = "disturbance_radius", load: Loa
         opts = []
         for i in _local_maxima(vals, n_optima):
             lo, hi = theta[max(i - 1, 0)], theta[min(i + 1, len(theta) - 1)]
-            x, v = _golden_max(lambda t: float(f1(t)[0][0]), lo, hi)
-            evals += 160
+            x, v = _golden_max(lambda t: float(f1(t)[0][0]), lo, hi, refine_iterations)
+            evals += 2 * refine_iterations
             opts.append((v, x, float(f1(x)[1][0])))
         return _finish(problem, index, load, squeeze_max, opts, evals)
 
@@ -223,7 +229,7 @@ def optimize(problem: GraspProblem, index: str = "disturbance_radius", load: Loa
     dt, dl = th2[1] - th2[0], (lam2[1] - lam2[0]) if len(lam2) > 1 else 0.0
     for v, i, j in flat[:n_optima]:
         x, y, step = float(th2[i]), float(lam2[j]), 1.0
-        while step * dt > xtol_deg and evals < 200000:
+        while step * dt > xtol_deg and evals < max_evaluations:
             moved = False
             for ddx, ddy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
                 cand = width(x + ddx * step * dt, y + ddy * step * dl)

@@ -147,7 +147,7 @@ def evaluate_tables(spec, ev, problem) -> list:
             t.add_column(c, justify="right")
         for n, (j, v) in enumerate(zip((1, 2, 4, 5), ev.torques)):
             lim = "none" if problem.torque is None else _val(problem.torque[n])
-            t.add_row(str(j), _val(v), lim)
+            t.add_row(str(j), _val(v) if math.isfinite(v) else "unreachable", lim)
         out.append(t)
     from .quality import disturbance_radius, epsilon_l1, force_closure
 

@@ -84,7 +84,8 @@ def superlevel_sets(
         Grid cells for bracketing (default 3600).
     xtol : float
         Width below which a bracket is final; each reported root is within
-        ``xtol`` of the exact sign change (default 1e-11, in x's unit).
+        ``xtol`` of the exact sign change (default 1e-11, in x's unit).  The
+        refinement stops at twice the number of steps bisection would need.
     tangency_atol : float
         |f| at a located extremum below which it counts as touching zero.
     extremum_iterations : int
