@@ -18,7 +18,7 @@ from grasp2f.tolerance import adaptive_tolerance
 from grasp2f.withstand import withstand
 
 from . import reference as ref
-from .conftest import random_case, reference_of
+from .conftest import random_case
 
 
 def _lp_squeeze(r, theta_deg, load):

@@ -11,7 +11,7 @@ from numpy.testing import assert_allclose
 from grasp2f import GraspProblem, evaluate, feasible_angles
 
 from . import reference as ref
-from .conftest import THESIS_HAND, random_case, reference_of
+from .conftest import THESIS_HAND, random_case
 
 ATAN_HALF = math.degrees(math.atan(0.5))  # 26.565051177077990
 CRUSH1_HI = math.degrees(math.atan(0.5) + math.pi - math.asin(2 / math.sqrt(5)))  # 143.130102354156

@@ -97,10 +97,10 @@ def _guard(option_of: dict | None = None):
             else:
                 where = f"{exc.source}: {p.field}" if p.field else exc.source
                 _error(f"error: {where}: {p.message}")
-        raise typer.Exit(ExitCode.BAD_INPUT)
+        raise typer.Exit(ExitCode.BAD_INPUT) from None
     except ModelError as exc:
         _error(f"error: {exc}")
-        raise typer.Exit(ExitCode.BAD_INPUT)
+        raise typer.Exit(ExitCode.BAD_INPUT) from None
     except (typer.Exit, typer.Abort, KeyboardInterrupt):
         raise
     except Exception as exc:  # noqa: BLE001 - the one place internal errors become exit 1
@@ -110,7 +110,7 @@ def _guard(option_of: dict | None = None):
             traceback.print_exc()
         else:
             _error(f"error: internal error: {type(exc).__name__}: {exc} (rerun with --traceback for details)")
-        raise typer.Exit(ExitCode.INTERNAL)
+        raise typer.Exit(ExitCode.INTERNAL) from None
 
 
 def _load(config: str, overrides: dict):
@@ -641,7 +641,7 @@ def init(
         parse_config(doc, "<template>")  # the template itself must validate
         if path.exists() and not force:
             _error(f"error: {path}: exists; pass --force to overwrite")
-            raise typer.Exit(ExitCode.BAD_INPUT)
+            raise typer.Exit(ExitCode.BAD_INPUT) from None
         header = ("# grasp2f configuration (" + ("SI units: m, N, N·m" if si else
                   "normalised form of Whalen 1988, Table 4.1") + ").\n"
                   "# Every key is documented in docs/config.md; validate with `grasp2f check FILE`.\n\n")
@@ -652,7 +652,7 @@ def init(
         except OSError as exc:
             tmp.unlink(missing_ok=True)
             _error(f"error: {path}: cannot write: {exc.strerror or exc}")
-            raise typer.Exit(ExitCode.BAD_INPUT)
+            raise typer.Exit(ExitCode.BAD_INPUT) from None
         _error(f"wrote {path}")
 
 
