@@ -27,7 +27,7 @@ from .intervals import Interval, IntervalSet
 from .kinematics import InverseKinematics, forward_kinematics, inverse_kinematics, joint_torques
 from .optimize import OptimizeResult, optimize
 from .problem import NOMINAL_LOAD, GraspProblem, Hand, Load, as_problem
-from .quality import disturbance_radius, epsilon_l1, force_closure
+from .quality import GraspQuality, disturbance_radius, epsilon_l1, force_closure, grasp_quality
 from .squeeze import SqueezeInterval, squeeze_interval, squeeze_range
 from .tolerance import AdaptiveBand, LoadBand, ToleranceResult, adaptive_tolerance, load_envelope, load_tolerance
 from .withstand import WithstandResult, withstand
@@ -44,7 +44,7 @@ __all__ = [
     "squeeze_range", "squeeze_interval", "SqueezeInterval",
     "withstand", "WithstandResult",
     "optimize", "OptimizeResult",
-    "force_closure", "epsilon_l1", "disturbance_radius",
+    "force_closure", "epsilon_l1", "disturbance_radius", "grasp_quality", "GraspQuality",
     "contact_forces", "friction_angles", "grasp_matrix", "load_vector",
     "inverse_kinematics", "InverseKinematics", "forward_kinematics", "joint_torques",
     "margin_model", "MarginModel", "constraints_of", "Constraint", "FAMILIES",

@@ -326,6 +326,7 @@ def evaluate(
     def work(spec):
         from .errors import ModelError
         from .evaluate import evaluate as _evaluate
+        from .quality import grasp_quality
         from .render_json import evaluate_doc
 
         _need_grasp(spec, "evaluate")
@@ -334,13 +335,15 @@ def evaluate(
             raise ModelError(f"--force-ratio: must be a finite number ≥ 0 (got {force_ratio})")
         ev = _evaluate(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, spec.load.angle_deg, f,
                        spec.load.moment)
+        quality = grasp_quality(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, spec.load.angle_deg, f,
+                                spec.load.moment)
 
         def tables():
             from .render_table import evaluate_tables
 
-            return evaluate_tables(spec, ev, spec.problem)
+            return evaluate_tables(spec, ev, spec.problem, quality)
 
-        return evaluate_doc(spec, ev, spec.problem), tables
+        return evaluate_doc(spec, ev, spec.problem, quality), tables
 
     _run_many(configs, over, names, work, json_out, jsonl)
 

@@ -19,8 +19,10 @@
 
 from __future__ import annotations
 
-__all__ = ["force_closure", "edge_wrenches", "epsilon_l1", "load_distances", "disturbance_radius"]
+__all__ = ["force_closure", "edge_wrenches", "epsilon_l1", "load_distances", "disturbance_radius", "GraspQuality",
+           "grasp_quality"]
 
+from dataclasses import dataclass
 from itertools import combinations
 
 import numpy as np
@@ -140,3 +142,30 @@ def disturbance_radius(problem: GraspProblem, angle_deg, squeeze, load_angle_deg
     k = np.argmin(ratio, axis=-1)
     r = np.take_along_axis(ratio, k[..., None], -1)[..., 0]
     return np.where(reach_ok, r, -np.inf), np.where(reach_ok, k, -1)
+
+
+@dataclass(frozen=True)
+class GraspQuality:
+    """All three indices of one grasp (what ``grasp2f evaluate`` reports).
+
+    ``disturbance_binding`` names the constraint whose boundary is nearest
+    the nominal load ("reach" when a finger cannot reach).
+    """
+
+    force_closure: bool
+    epsilon_l1: float
+    disturbance_radius: float
+    disturbance_binding: str
+
+
+def grasp_quality(problem: GraspProblem, angle_deg: float, squeeze: float, load_angle_deg: float = 180.0,
+                  force: float = 1.0, moment: float = 0.0) -> GraspQuality:
+    """Force closure, ε (L1) and the disturbance radius of one grasp."""
+    from .constraints import constraints_of
+    from .problem import as_problem
+
+    problem = as_problem(problem)
+    rad, k = disturbance_radius(problem, angle_deg, squeeze, load_angle_deg, force, moment)
+    rows = [c for c in constraints_of(problem) if c.family != "reach"]
+    return GraspQuality(bool(force_closure(problem, angle_deg)), float(epsilon_l1(problem, angle_deg)), float(rad),
+                        rows[int(k)].name if int(k) >= 0 else "reach")

@@ -199,7 +199,7 @@ def optimize_doc(spec, res) -> dict:
     return doc
 
 
-def evaluate_doc(spec, ev, problem) -> dict:
+def evaluate_doc(spec, ev, problem, quality=None) -> dict:
     """``grasp2f.evaluate/1`` for a scalar :class:`~grasp2f.Evaluation`."""
     from .constraints import constraints_of
 
@@ -229,17 +229,10 @@ def evaluate_doc(spec, ev, problem) -> dict:
         if spec.is_si:
             doc["torques_Nm"] = {f"joint{n}": _num(None if not math.isfinite(v) else spec.torque_Nm(v))
                                  for n, v in zip((1, 2, 4, 5), ev.torques)}
-    from .quality import disturbance_radius, epsilon_l1, force_closure
-
-    rows = [c for c in constraints_of(problem) if c.family != "reach"]
-    rad, k = disturbance_radius(problem, float(ev.angle_deg), float(ev.squeeze), float(ev.load_angle_deg),
-                                float(ev.force), float(ev.moment))
-    doc["quality"] = {
-        "force_closure": bool(force_closure(problem, float(ev.angle_deg))),
-        "epsilon_l1": float(epsilon_l1(problem, float(ev.angle_deg))),
-        "disturbance_radius": _num(rad),
-        "disturbance_binding": rows[int(k)].name if int(k) >= 0 else "reach",
-    }
+    if quality is not None:
+        doc["quality"] = {"force_closure": quality.force_closure, "epsilon_l1": quality.epsilon_l1,
+                          "disturbance_radius": _num(quality.disturbance_radius),
+                          "disturbance_binding": quality.disturbance_binding}
     fam = {c.name: c.family for c in constraints_of(problem)}
     doc["constraints"] = [
         {"name": n, "family": fam[n], "margin": _num(m), "holds": bool(m >= 0) if math.isfinite(m) else False}

@@ -118,7 +118,7 @@ def tolerance_tables(spec, res) -> list:
     return out
 
 
-def evaluate_tables(spec, ev, problem) -> list:
+def evaluate_tables(spec, ev, problem, quality=None) -> list:
     """Joint angles, contact forces, torques and every margin of one grasp."""
     out = []
     verdict = Text("holds" if bool(ev.holds) else "FAILS", style="bold green" if bool(ev.holds) else "bold red")
@@ -149,13 +149,10 @@ def evaluate_tables(spec, ev, problem) -> list:
             lim = "none" if problem.torque is None else _val(problem.torque[n])
             t.add_row(str(j), _val(v) if math.isfinite(v) else "unreachable", lim)
         out.append(t)
-    from .quality import disturbance_radius, epsilon_l1, force_closure
-
-    rad, _ = disturbance_radius(problem, float(ev.angle_deg), float(ev.squeeze), float(ev.load_angle_deg),
-                                float(ev.force), float(ev.moment))
-    out.append(Text(f"Quality: force closure {'yes' if bool(force_closure(problem, float(ev.angle_deg))) else 'no'}, "
-                    f"ε (L1) = {_val(float(epsilon_l1(problem, float(ev.angle_deg))))}, "
-                    f"disturbance radius = {_val(float(rad))}"))
+    if quality is not None:
+        out.append(Text(f"Quality: force closure {'yes' if quality.force_closure else 'no'}, "
+                        f"ε (L1) = {_val(quality.epsilon_l1)}, "
+                        f"disturbance radius = {_val(quality.disturbance_radius)} ({quality.disturbance_binding})"))
     t = Table(title="Constraint margins (≥ 0 holds)", box=box.SIMPLE_HEAVY, title_justify="left")
     t.add_column("constraint", style="bold")
     t.add_column("margin", justify="right")
