@@ -125,6 +125,9 @@ class ObjectSection(BaseModel):
 
     model_config = _STRICT
     radius: float = Field(gt=0, description="r > 0, cylinder radius (same length unit as the hand)")
+    inertia: float | None = Field(
+        None, gt=0, description="si only: moment of inertia about the cylinder axis, kg·m² (default ½ m r², "
+        "a solid cylinder; used by `grasp2f motion`)")
 
 
 class HandSection(BaseModel):
@@ -137,6 +140,9 @@ class HandSection(BaseModel):
     knuckles: Literal["out", "in"] = Field("out", description='"out" (S = −1, preferred) or "in" (S = +1)')
     finger1: list[float] = Field(description="[l11, l12] > 0, link lengths of finger 1")
     finger2: list[float] = Field(description="[l21, l22] > 0, link lengths of finger 2")
+    clearance: bool = Field(
+        True, description="check that no link passes through the object, the palm or the other finger "
+        "(false: the thesis's model, literally)")
 
     @field_validator("finger1", "finger2", mode="before")
     @classmethod
@@ -216,6 +222,10 @@ class OptimizeSection(BaseModel):
         "disturbance_radius", description="quality index to maximise")
 
 
+def _is_num(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+
 def _cross_problems(data: Any) -> list[tuple[str, str]]:
     """Rules that tie sections together, checked on raw or validated data."""
     if not isinstance(data, dict):
@@ -231,6 +241,13 @@ def _cross_problems(data: Any) -> list[tuple[str, str]]:
     units = sec("units") or {}
     system = units.get("system", "normalized")
     limits, load = sec("limits") or {}, sec("load") or {}
+    hand, obj = sec("hand") or {}, sec("object") or {}
+    h, r = hand.get("object_height"), obj.get("radius")
+    if _is_num(h) and _is_num(r) and 0 < h <= r:
+        out.append(("hand.object_height", f"must be > object.radius = {_fmt(r)} (got {_fmt(h)}): "
+                    "the object would cut the palm"))
+    if obj.get("inertia") is not None and system != "si":
+        out.append(("object.inertia", "only with units.system = 'si' (kg·m²)"))
     if limits.get("torque") is not None and data.get("hand") is None:
         out.append(("limits.torque", "needs a [hand] section (joint torques depend on the finger pose)"))
     if system == "si":
@@ -290,6 +307,10 @@ class Spec:
         F_nom in N for SI configs, else None.
     source : str
         Where the config came from.
+    mass_kg, gravity : float or None
+        SI configs with ``[load] mass``: m in kg and g in m/s² (F_nom = m g).
+    inertia : float or None
+        ``[object] inertia`` in kg·m² when given (SI only), else None.
     """
 
     problem: GraspProblem
@@ -302,6 +323,9 @@ class Spec:
     system: str
     force_scale: float | None
     source: str
+    mass_kg: float | None = None
+    gravity: float | None = None
+    inertia: float | None = None
 
     # unit conversions back to the config's own units (SI) -----------------
     @property
@@ -327,7 +351,8 @@ class Spec:
         if p.hand is not None:
             h = p.hand
             d["hand"] = {"palm_width": h.palm_width, "object_height": h.object_height, "tilt_deg": h.tilt_deg,
-                         "knuckles": h.knuckles, "finger1": list(h.finger1), "finger2": list(h.finger2)}
+                         "knuckles": h.knuckles, "finger1": list(h.finger1), "finger2": list(h.finger2),
+                         "clearance": h.clearance}
         lim: dict = {"friction": list(p.friction)}
         if p.crush is not None:
             lim["crush"] = list(p.crush)
@@ -352,10 +377,12 @@ def _resolve(cfg: GraspConfig, source: str) -> Spec:
     hand = None
     if cfg.hand is not None:
         h = cfg.hand
-        hand = Hand(h.palm_width, h.object_height, tuple(h.finger1), tuple(h.finger2), h.tilt_deg, h.knuckles)
+        hand = Hand(h.palm_width, h.object_height, tuple(h.finger1), tuple(h.finger2), h.tilt_deg, h.knuckles,
+                    h.clearance)
     lim = cfg.limits
     crush = None if lim.crush is None else tuple(c / f for c in lim.crush)
-    torque = None if lim.torque is None else tuple(t / (hand.palm_width * f) for t in lim.torque)
+    # normalised configs give τ'max = τmax/(a F_nom) directly (SPEC §2); only SI torques are divided
+    torque = None if lim.torque is None else tuple(t / (hand.palm_width * f) if si else t for t in lim.torque)
     problem = GraspProblem(r, tuple(lim.friction), crush, torque, hand)
     load = Load(cfg.load.angle_deg % 360.0, 1.0, cfg.load.moment / (r * f) if si else cfg.load.moment)
     g = cfg.grasp
@@ -368,6 +395,9 @@ def _resolve(cfg: GraspConfig, source: str) -> Spec:
                               else cfg.optimize.squeeze_max) / f,
         optimize_index=cfg.optimize.index,
         system=cfg.units.system, force_scale=f if si else None, source=source,
+        mass_kg=cfg.load.mass if si else None,
+        gravity=(cfg.load.gravity or STANDARD_GRAVITY) if si and cfg.load.mass is not None else None,
+        inertia=cfg.object.inertia,
     )
 
 

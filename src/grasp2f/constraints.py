@@ -65,8 +65,30 @@ class Constraint:
 
     @property
     def name(self) -> str:
-        """Label without the side, e.g. ``"friction contact 1"``."""
+        """Label without the side, e.g. ``"friction contact 1"``.
+
+        Clearance rows are named by what they keep apart: ``"clearance finger 1
+        distal link"``, ``"clearance finger 2 palm"``, ``"clearance fingers 1–2"``.
+        """
+        if self.family == "clearance":
+            if self.index == 12:
+                return "clearance fingers 1–2"
+            what = {"proximal": "proximal link", "distal": "distal link", "palm": "palm"}[self.side]
+            return f"clearance finger {self.index} {what}"
         return f"{self.family} {_WHAT[self.family]} {self.index}"
+
+    @property
+    def undefined_binding(self) -> tuple[str, ...]:
+        """What binds where this row is undefined (nan): the reach of its finger(s).
+
+        Torque and clearance rows exist only where the finger reaches its
+        contact; where they turn nan the binding constraint is that reach.
+        """
+        if self.family == "torque":
+            return (f"reach finger {1 if self.index in (1, 2) else 2}",)
+        if self.family == "clearance":
+            return ("reach finger 1", "reach finger 2") if self.index == 12 else (f"reach finger {self.index}",)
+        return (self.name,)
 
     @property
     def inequality(self) -> str:

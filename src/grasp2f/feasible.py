@@ -132,11 +132,9 @@ def feasible_angles_many(
     for n, lam in enumerate(squeezes):
         sets = []
         for row, ps in zip(rows, pieces[n * K:(n + 1) * K]):
-            # a torque row ends where its finger stops reaching: reach binds there
-            nan_name = f"reach finger {1 if row.index in (1, 2) else 2}" if row.family == "torque" else row.name
-
-            def label(root, nan, row=row, nan_name=nan_name):
-                return ((nan_name if nan else row.name),) if root else ()
+            # a torque or clearance row ends where its finger stops reaching: reach binds there
+            def label(root, nan, row=row):
+                return (row.undefined_binding if nan else (row.name,)) if root else ()
 
             ivs = [
                 Interval(

@@ -36,6 +36,10 @@ class Hand:
     knuckles : {"out", "in"}
         Inverse-kinematics branch: "out" is S = −1 (preferred), "in" is
         S = +1 in Eqs. (3.168)–(3.169).
+    clearance : bool
+        Impose the clearance family (links outside the object, middle joints
+        above the palm, fingers apart; :mod:`grasp2f.clearance`).  False is
+        the thesis's model, literally.
     """
 
     palm_width: float
@@ -44,6 +48,7 @@ class Hand:
     finger2: tuple[float, float]
     tilt_deg: float = 0.0
     knuckles: str = "out"
+    clearance: bool = True
 
     def __post_init__(self) -> None:
         if self.knuckles not in ("out", "in"):
