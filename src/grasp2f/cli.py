@@ -668,6 +668,46 @@ def schema():
         _emit_json(config_json_schema())
 
 
+@app.command()
+def report(
+    config: ConfigArg,
+    output: Annotated[Optional[str], typer.Option(
+        "-o", "--output", metavar="FILE",
+        help="HTML file to write, or - for stdout (default: <config stem>-report.html in the current folder).")] = None,
+    angle: AngleOpt = None,
+    squeeze: SqueezeOpt = None,
+    trajectory: Annotated[Optional[str], typer.Option(
+        "--trajectory", metavar="MOVE.csv", help="Add the motion summary of this trajectory (as `grasp2f motion`).")] = None,
+    title: Annotated[Optional[str], typer.Option("--title", help="Report title (default: from the config's file name).")] = None,
+):
+    """One self-contained HTML file to share: verdict, tables, figures, config, provenance (needs the [report] extra)."""
+    over, names = _overrides([("grasp", "angle_deg", "--angle", angle), ("grasp", "squeeze", "--squeeze", squeeze)])
+    with _guard(names):
+        import importlib
+
+        from .errors import ModelError
+
+        rep = importlib.import_module("grasp2f.report")
+        rep.require_extras()
+        if output not in (None, "-"):
+            rep.check_output(output)
+        spec, raw = rep.read_config(config, over)
+        _need_grasp(spec, "report")
+        target = output if output is not None else rep.default_output(spec.source)
+        if output is None:
+            rep.check_output(target)
+        html = rep.build_report(spec, raw, over, angle=angle, squeeze=squeeze, title=title, output=output,
+                                trajectory=trajectory)
+        if target == "-":
+            sys.stdout.write(html)
+        else:
+            try:
+                rep.write_report(html, target)
+            except OSError as exc:
+                raise ModelError(f"-o: {target}: cannot write: {exc.strerror or exc}") from None
+            _error(f"wrote {target}")
+
+
 def main() -> None:
     """Console-script entry point."""
     app()

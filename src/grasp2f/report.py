@@ -1,0 +1,915 @@
+"""``grasp2f report``: one self-contained HTML file to hand to a colleague.
+
+Renderer layer, like :mod:`grasp2f.plots`: it needs the ``report`` extra
+(jinja2, matplotlib) and is imported only by the ``report`` command.  It adds
+no computation of its own: every number comes from the same core calls and
+the same :mod:`grasp2f.render_json` documents as the commands whose
+``--json`` output it cites (:data:`COMMANDS` names them), and every figure
+from :func:`grasp2f.plots.make_figure`, inlined as SVG.  The page carries no
+script and fetches nothing (a Content-Security-Policy says so to the browser),
+so it opens offline, and prints with one section per page.
+
+Numbers in the tables are rounded for reading; each carries the full-precision
+value in ``data-value`` and its place in the cited JSON document in
+``data-path`` (``DOC:key/index/...``), so a reader or a test can check any of
+them against the command listed in the provenance section.
+"""
+
+from __future__ import annotations
+
+__all__ = ["require_extras", "read_config", "check_output", "collect", "build_report", "render", "default_output",
+           "write_report", "SQUEEZE_ANGLES", "ENVELOPE_STEP"]
+
+import dataclasses
+import hashlib
+import io
+import json
+import math
+import os
+import re
+import shlex
+import sys
+import tempfile
+from datetime import datetime, timezone
+from pathlib import Path
+
+#: ``grasp2f squeeze --angles`` sweep of the squeeze-interval section (LO, HI, STEP in degrees).
+SQUEEZE_ANGLES = (1.0, 179.0, 1.0)
+#: θ step of the rows shown in the squeeze table (every row is in the figure and the cited JSON).
+SQUEEZE_TABLE_EVERY = 10.0
+#: ``grasp2f envelope --step``: the command's default.
+ENVELOPE_STEP = 15.0
+#: ``grasp2f feasible --grid-points``: the command's default.
+GRID_POINTS = 3600
+
+# Figure sizes in inches (width, height).
+_SIZES = {"grasp": (8.0, 5.0), "friction": (10.0, 4.6), "normal": (10.0, 4.6), "torque": (10.0, 7.5),
+          "alpha": (11.0, 4.4), "force": (11.0, 4.4), "moment": (11.0, 4.4), "quality": (9.0, 5.2),
+          "envelope": (9.0, 7.5), "squeeze": (9.0, 4.6)}
+
+_VERB = {"friction": ("slips", "slip"), "unisense": ("lifts off", "lift off"),
+         "crush": ("reaches its crush limit", "reach their crush limits"),
+         "torque": ("saturates", "saturate"), "reach": ("runs out of reach", "run out of reach"),
+         "clearance": ("collides", "collide")}
+
+
+# ------------------------------------------------------------------ set-up
+def require_extras() -> None:
+    """Raise :class:`~grasp2f.errors.ModelError` naming the install command if jinja2 or matplotlib is missing."""
+    from .errors import ModelError
+
+    missing = []
+    for name in ("jinja2", "matplotlib"):
+        try:
+            __import__(name)
+        except ImportError:
+            missing.append(name)
+    if missing:
+        raise ModelError(f"`grasp2f report` needs {' and '.join(missing)}: pip install 'grasp2f[report]'")
+
+
+class _Tee:
+    """A binary stream that keeps a copy of every byte read through it."""
+
+    def __init__(self, stream):
+        self._stream, self.data = stream, bytearray()
+
+    def read(self, *args):
+        chunk = self._stream.read(*args)
+        self.data += chunk.encode() if isinstance(chunk, str) else chunk
+        return chunk
+
+
+def read_config(config: str, overrides: dict | None = None, stdin=None):
+    """Load the config exactly as every command does, and keep the bytes that were read.
+
+    Parameters
+    ----------
+    config : str
+        A path, or ``"-"`` for stdin.
+    overrides : dict, optional
+        As for :func:`grasp2f.config.load_config`.
+    stdin : binary stream, optional
+        Replaces ``sys.stdin`` for ``"-"``.
+
+    Returns
+    -------
+    (Spec, bytes)
+        The spec and the config bytes (hashed and shown in the report).
+
+    Raises
+    ------
+    ConfigError
+        As :func:`~grasp2f.config.load_config`; also when the file changes
+        between the read that validated it and the read that hashed it.
+    StreamError
+        ``-`` with stdin closed or unreadable.
+    """
+    from .config import load_config
+    from .errors import ConfigError, ConfigProblem
+
+    if config == "-":
+        stream = stdin if stdin is not None else sys.stdin
+        if stream is None:
+            return load_config("-", overrides), b""  # raises the config layer's StreamError
+        tee = _Tee(getattr(stream, "buffer", stream))
+        return load_config("-", overrides, stdin=tee), bytes(tee.data)
+    spec = load_config(config, overrides)
+    try:
+        raw = Path(config).read_bytes()
+        again = dataclasses.replace(load_config("-", overrides, stdin=io.BytesIO(raw)), source=spec.source)
+    except (OSError, ConfigError):
+        again = None
+    if again != spec:
+        raise ConfigError(config, [ConfigProblem("", "the file changed while it was being read; run again")])
+    return spec, raw
+
+
+def check_output(path: str) -> None:
+    """Refuse an ``-o`` path that cannot be written, before any work is done (ModelError)."""
+    from .errors import ModelError
+
+    p = Path(path)
+    if p.is_dir():
+        raise ModelError(f"-o: {path} is a folder; give a file name, e.g. {p / 'report.html'}")
+    parent = p.parent
+    if not parent.exists():
+        raise ModelError(f"-o: folder {parent} does not exist")
+    if not parent.is_dir():
+        raise ModelError(f"-o: {parent} is not a folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ModelError(f"-o: folder {parent} is not writable")
+
+
+def default_output(source: str) -> str:
+    """``<config stem>-report.html`` in the current folder (``grasp2f-report.html`` for stdin)."""
+    if source in ("-", "<stdin>"):
+        return "grasp2f-report.html"
+    return f"{Path(source).stem or 'grasp2f'}-report.html"
+
+
+def write_report(text: str, path: str) -> None:
+    """Write atomically: a temp file in the target folder, then :func:`os.replace`."""
+    path = os.fspath(path)
+    folder = os.path.dirname(os.path.abspath(path))
+    fd, tmp = tempfile.mkstemp(prefix=".grasp2f-report-", suffix=".html", dir=folder)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(text)
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)  # mkstemp makes 0600; give the file ordinary permissions
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+# ------------------------------------------------------------- computation
+def _q(text: str) -> str:
+    return shlex.quote(text)
+
+
+def _r(v: float) -> str:
+    """A float exactly as Python reads it back."""
+    return repr(float(v))
+
+
+def _commands(source: str, grasp_opts: list[str], opt_grasp: list[str] | None) -> dict:
+    """The command line that prints each cited JSON document."""
+    cfg = _q(source) if source != "<stdin>" else "-"
+    g = "".join(f" {o}" for o in grasp_opts)
+    lo, hi, st = SQUEEZE_ANGLES
+    cmds = {
+        "feasible": f"grasp2f feasible {cfg} --json",
+        "tolerance": f"grasp2f tolerance {cfg}{g} --json",
+        "evaluate": f"grasp2f evaluate {cfg}{g} --json",
+        "squeeze": f"grasp2f squeeze {cfg} --angles {lo:g}:{hi:g}:{st:g} --json",
+        "optimize": f"grasp2f optimize {cfg} --json",
+        "envelope": f"grasp2f envelope {cfg}{g} --json",
+        "check": f"grasp2f check {cfg}{g} --json",
+    }
+    if opt_grasp is not None:
+        og = " ".join(opt_grasp)
+        cmds["tolerance_opt"] = f"grasp2f tolerance {cfg} {og} --json"
+        cmds["evaluate_opt"] = f"grasp2f evaluate {cfg} {og} --json"
+    return cmds
+
+
+def _grasp_opts(spec, angle, squeeze) -> list[str]:
+    out = []
+    if angle is not None:
+        out += ["--angle", _r(angle)]
+    if squeeze is not None:
+        out += ["--squeeze", _r(squeeze)]
+    return out
+
+
+def collect(spec, raw: bytes, overrides: dict | None = None, *, angle=None, squeeze=None, trajectory=None) -> dict:
+    """Run the core exactly as the cited commands do and build their JSON documents.
+
+    Parameters
+    ----------
+    spec : Spec
+        From :func:`read_config` (with the report's ``--angle``/``--squeeze``
+        already applied as overrides).
+    raw : bytes
+        The config bytes (the optimum's rows re-read them with the optimum as
+        ``--angle``/``--squeeze``, exactly as the cited command does).
+    overrides : dict, optional
+        The overrides ``spec`` was loaded with.
+    angle, squeeze : float, optional
+        The report's ``--angle``/``--squeeze`` as given (squeeze in N for SI
+        configs), echoed in the cited commands.
+    trajectory : str, optional
+        Not supported by this version (see :func:`build_report`).
+
+    Returns
+    -------
+    dict
+        ``docs`` (name → JSON document), ``objects`` (name → result objects
+        the documents were made from), ``commands`` (name → command line),
+        ``spec_opt`` (the spec at the optimum, or None).
+    """
+    import numpy as np
+
+    from .config import load_config
+    from .evaluate import evaluate as _evaluate
+    from .feasible import feasible_angles_many
+    from .optimize import optimize as _optimize
+    from .quality import grasp_quality
+    from .render_json import envelope_doc, evaluate_doc, feasible_doc, optimize_doc, squeeze_doc, tolerance_doc
+    from .squeeze import squeeze_interval
+    from .tolerance import VARIABLES, load_envelope, load_tolerance
+
+    docs: dict = {}
+    objs: dict = {}
+
+    def tol_eval(s, key):
+        res = load_tolerance(s.problem, s.grasp_angle_deg, s.grasp_squeeze, s.load, VARIABLES)
+        ev = _evaluate(s.problem, s.grasp_angle_deg, s.grasp_squeeze, s.load.angle_deg, 1.0, s.load.moment)
+        qual = grasp_quality(s.problem, s.grasp_angle_deg, s.grasp_squeeze, s.load.angle_deg, 1.0, s.load.moment)
+        docs["tolerance" + key] = tolerance_doc(s, res)
+        docs["evaluate" + key] = evaluate_doc(s, ev, s.problem, qual)
+        objs["tolerance" + key] = res
+
+    # grasp2f feasible CONFIG --json
+    results = feasible_angles_many(spec.problem, spec.feasible_squeezes, spec.load, grid_points=GRID_POINTS)
+    docs["feasible"], objs["feasible"] = feasible_doc(spec, results), results
+    # grasp2f tolerance / evaluate CONFIG [--angle --squeeze] --json
+    tol_eval(spec, "")
+    # grasp2f squeeze CONFIG --angles LO:HI:STEP --json
+    lo, hi, step = SQUEEZE_ANGLES
+    thetas = list(np.arange(lo, hi + step * 1e-9, step))
+    items = [squeeze_interval(spec.problem, float(t), spec.load, squeeze_max=math.inf) for t in thetas]
+    docs["squeeze"] = squeeze_doc(spec, items, math.inf, True)
+    # grasp2f optimize CONFIG --json
+    opt = _optimize(spec.problem, spec.optimize_index, spec.load, squeeze_max=spec.optimize_squeeze_max)
+    docs["optimize"] = optimize_doc(spec, opt)
+    # the optimum, re-read from the same bytes with --angle/--squeeze as the cited command gives them
+    spec_opt = opt_grasp = None
+    best = docs["optimize"]["best"]
+    if best is not None:
+        sq = best["squeeze_N"] if spec.is_si else best["squeeze"]
+        opt_grasp = ["--angle", _r(best["angle_deg"]), "--squeeze", _r(sq)]
+        over = dict(overrides or {})
+        over["grasp"] = {**over.get("grasp", {}), "angle_deg": float(best["angle_deg"]), "squeeze": float(sq)}
+        spec_opt = dataclasses.replace(load_config("-", over, stdin=io.BytesIO(raw)), source=spec.source)
+        tol_eval(spec_opt, "_opt")
+    # grasp2f envelope CONFIG [--angle --squeeze] --json
+    dirs = load_envelope(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, step_deg=ENVELOPE_STEP,
+                         moment=spec.load.moment)
+    docs["envelope"] = envelope_doc(spec, spec.grasp_angle_deg, spec.grasp_squeeze, ENVELOPE_STEP, dirs)
+    # grasp2f check CONFIG --json (the resolved config)
+    from .render_json import CHECK_SCHEMA
+
+    docs["check"] = {"schema": CHECK_SCHEMA, "source": spec.source, "valid": True, "units": spec.system,
+                     "force_scale_N": spec.force_scale, "config": spec.normalized_dict()}
+    return {"docs": docs, "objects": objs, "commands": _commands(spec.source, _grasp_opts(spec, angle, squeeze),
+                                                                  opt_grasp), "spec_opt": spec_opt}
+
+
+# ----------------------------------------------------------------- figures
+def _svg(fig, prefix: str, label: str) -> str:
+    """A matplotlib figure as an inline ``<svg>`` element: no prolog, ids prefixed, scalable."""
+    import matplotlib.pyplot as plt
+    from matplotlib.collections import QuadMesh
+
+    for ax in fig.axes:  # a colour map as thousands of vector quads is megabytes: embed it as one image
+        for c in ax.collections:
+            if isinstance(c, QuadMesh):
+                c.set_rasterized(True)
+    buf = io.StringIO()
+    try:
+        fig.savefig(buf, format="svg", dpi=110, metadata={"Date": None, "Creator": None})
+    finally:
+        plt.close(fig)
+    s = buf.getvalue()
+    s = s[s.index("<svg"):]
+    s = re.sub(r"<metadata>.*?</metadata>", "", s, flags=re.S)
+    s = re.sub(r"<!--.*?-->", "", s, flags=re.S)
+    s = re.sub(r"\n\s*\n", "\n", s)
+    # unique ids per figure (several SVGs share one HTML id space)
+    s = s.replace(' id="', f' id="{prefix}-').replace("url(#", f"url(#{prefix}-").replace('href="#', f'href="#{prefix}-')
+    head_end = s.index(">")
+    head = s[:head_end]
+    head = re.sub(r'\s(width|height)="[^"]*"', "", head)
+    from markupsafe import escape
+
+    head += f' role="img" aria-label="{escape(label)}" preserveAspectRatio="xMidYMid meet"'
+    from markupsafe import Markup
+
+    return Markup(head + s[head_end:])  # matplotlib escapes every text it writes; nothing else is marked safe
+
+
+def _squeeze_figure(spec, doc, size):
+    """λ'min and λ'max over θ, from the ``grasp2f squeeze --angles`` document (its numbers, nothing else)."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    key = "interval_N" if spec.is_si else "interval"
+    th = np.array([it["angle_deg"] for it in doc["sweep"]])
+    lo = np.array([np.nan if it.get(key) is None else it[key][0] for it in doc["sweep"]], dtype=float)
+    hi = np.array([np.nan if it.get(key) is None or it[key][1] is None else it[key][1] for it in doc["sweep"]],
+                  dtype=float)
+    fig = plt.figure(figsize=size, layout="constrained")
+    ax = fig.subplots()
+    ok = np.isfinite(lo)
+    top = np.nanmax(np.where(np.isfinite(hi), hi, np.nan)) if np.any(np.isfinite(hi)) else 1.0
+    cap = 1.15 * max(float(top), float(np.nanmax(lo)) if np.any(ok) else 0.0, 1e-9)
+    shown_hi = np.where(np.isfinite(hi), hi, cap)
+    ax.fill_between(th, np.where(ok, lo, np.nan), np.where(ok, shown_hi, np.nan), color="tab:green", alpha=0.2,
+                    lw=0, label="squeezes that hold")
+    unit = " (N)" if spec.is_si else ""
+    ax.plot(th, lo, color="tab:blue", label="λ' min" if not spec.is_si else "λ min")
+    ax.plot(th, hi, color="tab:red", label="λ' max" if not spec.is_si else "λ max")
+    if spec.grasp_angle_deg is not None:
+        gs = spec.force_N(spec.grasp_squeeze) if spec.is_si else spec.grasp_squeeze
+        ax.plot([spec.grasp_angle_deg], [gs], "k*", ms=12, label="candidate grasp")
+    ax.set_xlim(0, 180)
+    ax.set_ylim(0, cap)
+    ax.set_xlabel("grasp angle θ (degrees)")
+    ax.set_ylabel(("squeeze λ" + unit) if spec.is_si else "squeeze λ' = λ / F_nom")
+    ax.set_title("Squeeze interval over θ (unbounded λ max drawn at the top edge)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left")
+    return fig
+
+
+def figures(spec, data: dict) -> dict:
+    """kind → inline SVG string, for every figure that applies to ``spec``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from . import plots
+
+    kinds = ["grasp", "friction", "normal"] + (["torque"] if spec.problem.hand is not None else []) + \
+        ["alpha", "force", "moment", "quality", "envelope"]
+    labels = {"grasp": "the grasp drawn with contact forces and friction cones",
+              "friction": "friction angles against θ", "normal": "normal contact forces against θ",
+              "torque": "joint torques against θ", "alpha": "the grasp under load-direction changes",
+              "force": "the grasp under load-magnitude changes", "moment": "the grasp under load-moment changes",
+              "quality": "disturbance radius over θ and λ'", "envelope": "load capacity envelope",
+              "squeeze": "squeeze interval over θ"}
+    out = {}
+    with plt.rc_context({"svg.fonttype": "path", "svg.hashsalt": "grasp2f-report", "figure.dpi": 100}):
+        for k in kinds:
+            fig = plots.make_figure(spec, k, spec.feasible_squeezes, _SIZES[k], None)
+            out[k] = _svg(fig, f"fig-{k}", labels[k])
+        out["squeeze"] = _svg(_squeeze_figure(spec, data["docs"]["squeeze"], _SIZES["squeeze"]), "fig-squeeze",
+                              labels["squeeze"])
+    return out
+
+
+# -------------------------------------------------------------- formatting
+def _deg(v) -> str:
+    return "—" if v is None else f"{v:.3f}°".replace("-", "−")
+
+
+def _g(v, lo_end=False) -> str:
+    if v is None:
+        return "−∞" if lo_end else "∞"
+    if v == 0:
+        return "0"
+    return f"{v:.6g}".replace("-", "−")
+
+
+def _signed_deg(v) -> str:
+    return f"{v:+.3f}°".replace("-", "−")
+
+
+def compact(names) -> str:
+    """("torque joint 1", "torque joint 4") → "torque joints 1, 4"; other names as they are."""
+    groups: dict = {}
+    for name in names:
+        head, _, last = name.rpartition(" ")
+        if head and last.isdigit():
+            groups.setdefault(head, []).append(last)
+        else:
+            groups.setdefault(name, [])
+    parts = []
+    for h, nums in groups.items():
+        parts.append(f"{h}s {', '.join(sorted(nums))}" if len(nums) > 1 else (f"{h} {nums[0]}" if nums else h))
+    return "; ".join(parts)
+
+
+def _phrase(names) -> str:
+    """Bindings with what happens there: "friction contact 2 slips"."""
+    if not names:
+        return "nothing binds"
+    out = []
+    groups: dict = {}
+    for n in names:
+        groups.setdefault(n.split(" ", 1)[0], []).append(n)
+    for fam, ns in groups.items():
+        c = compact(ns)
+        plural = len(ns) > 1
+        verb = _VERB.get(fam, ("binds", "bind"))[1 if plural else 0]
+        out.append(f"{c} {verb}")
+    return " and ".join(out)
+
+
+class _Num:
+    """One number in a table: text shown, full value and its JSON path."""
+
+    __slots__ = ("text", "value", "path", "unit")
+
+    def __init__(self, text, value, path, unit=""):
+        self.text, self.value, self.path, self.unit = text, value, path, unit
+
+    @property
+    def data_value(self) -> str:
+        return "null" if self.value is None else json.dumps(self.value)
+
+
+def _n(doc: str, path, value, fmt, unit="", lo_end=False) -> _Num:
+    p = f"{doc}:" + "/".join(str(x) for x in path)
+    if fmt == "deg":
+        text = _deg(value)
+    elif fmt == "sdeg":
+        text = _signed_deg(value)
+    else:
+        text = _g(value, lo_end)
+    return _Num(text, value, p, unit)
+
+
+def _cell(*nums, text="", cls=""):
+    """A table cell: numbers (``range`` cells pair them as lo … hi), or text."""
+    return {"nums": [n for n in nums if n is not None], "text": text, "cls": cls, "range": "range" in cls.split()}
+
+
+def _interval_rows(doc_name, base, pairs, bindings, fmt, label, lo_text, hi_text, si=None, cls=""):
+    """Rows of one constraint's interval set (``pairs`` from the doc, ``bindings`` [(lo_b, hi_b)])."""
+    rows = []
+    if not pairs:
+        return [[_cell(text=label, cls="name " + cls), _cell(text="none", cls="bad"), _cell(), _cell(), _cell()]]
+    for i, (lo, hi) in enumerate(pairs):
+        lb, hb = bindings[i] if i < len(bindings) else ((), ())
+        lo_c = [_n(doc_name, base + [i, 0], lo, fmt, lo_end=True)]
+        hi_c = [_n(doc_name, base + [i, 1], hi, fmt)]
+        if si is not None:  # (path of the SI twin list in the same doc, unit, the list)
+            si_base, unit, si_pairs = si
+            lo_c.append(_n(doc_name, si_base + [i, 0], si_pairs[i][0], "g", unit, lo_end=True))
+            hi_c.append(_n(doc_name, si_base + [i, 1], si_pairs[i][1], "g", unit))
+        rows.append([_cell(text=label if i == 0 else "", cls="name " + cls), _cell(*lo_c, cls="num"),
+                     _cell(text=compact(lb) if lb else lo_text, cls="bind"), _cell(*hi_c, cls="num"),
+                     _cell(text=compact(hb) if hb else hi_text, cls="bind")])
+    return rows
+
+
+def _bind_pairs(iset) -> list:
+    return [(iv.lo_binding, iv.hi_binding) for iv in iset]
+
+
+def _dict_bind_pairs(ivs) -> list:
+    return [(tuple(d["lo_binding"]), tuple(d["hi_binding"])) for d in ivs]
+
+
+# ------------------------------------------------------------------ tables
+def _feasible_tables(spec, data) -> list:
+    doc, res = data["docs"]["feasible"], data["objects"]["feasible"]
+    out = []
+    for k, (item, r) in enumerate(zip(doc["results"], res)):
+        cap = [_n("feasible", ["results", k, "squeeze"], item["squeeze"], "g")]
+        if spec.is_si:
+            cap.append(_n("feasible", ["results", k, "squeeze_N"], item["squeeze_N"], "g", "N"))
+        rows = _interval_rows("feasible", ["results", k, "feasible_deg"], item["feasible_deg"],
+                              _dict_bind_pairs(item["feasible"]), "deg", "all constraints", "θ → 0°", "θ → 180°",
+                              cls="all")
+        for fam, pairs in item["constraints"].items():
+            rows += _interval_rows("feasible", ["results", k, "constraints", fam], pairs,
+                                   _bind_pairs(r.families[fam]), "deg", fam, "θ → 0°", "θ → 180°")
+        out.append({"id": f"table-feasible-{k}", "doc": "feasible", "caption_nums": cap,
+                    "caption": "Feasible grasp angles θ at squeeze λ' =",
+                    "head": ["constraint", "from θ", "bound by", "to θ", "bound by"], "rows": rows})
+    return out
+
+
+_TOL_VARS = (("alpha", "band_deg", "deg", "load direction α", "α"),
+             ("force", "band", "g", "load magnitude F* = F / F_nom", "F*"),
+             ("moment", "band", "g", "load moment M* = M / (r F_nom)", "M*"))
+
+
+def _tolerance_tables(spec, data) -> list:
+    doc, res = data["docs"]["tolerance"], data["objects"]["tolerance"]
+    out = []
+    for var, key, fmt, title, sym in _TOL_VARS:
+        if var not in doc:
+            continue
+        d, band = doc[var], getattr(res, var)
+        si = None
+        if spec.is_si and var == "force":
+            si = ([var, "band_N"], "N", d["band_N"])
+        if spec.is_si and var == "moment":
+            si = ([var, "band_Nm"], "N·m", d["band_Nm"])
+        lo_t, hi_t = ("0°", "360°") if var == "alpha" else (("F* = 0", "unbounded") if var == "force"
+                                                             else ("unbounded", "unbounded"))
+        rows = _interval_rows("tolerance", [var, key], d[key], _dict_bind_pairs(d["intervals"]), fmt,
+                              "all constraints", lo_t, hi_t, si=si, cls="all")
+        for fam, pairs in d["constraints"].items():
+            rows += _interval_rows("tolerance", [var, "constraints", fam], pairs, _bind_pairs(band.families[fam]),
+                                   fmt, fam, lo_t, hi_t)
+        cap = [_n("tolerance", [var, "nominal"], d["nominal"], fmt)]
+        extra = []
+        if var == "alpha" and d.get("deviation_deg") is not None:
+            extra = [_n("tolerance", [var, "deviation_deg", 0], d["deviation_deg"][0], "sdeg"),
+                     _n("tolerance", [var, "deviation_deg", 1], d["deviation_deg"][1], "sdeg")]
+        out.append({"id": f"table-tolerance-{var}", "doc": "tolerance", "caption": f"Tolerable {title}; nominal",
+                    "caption_nums": cap, "deviation": extra,
+                    "head": ["constraint", f"from {sym}", "bound by", f"to {sym}", "bound by"], "rows": rows})
+    return out
+
+
+def _state_tables(spec, data) -> list:
+    """The candidate's state (``grasp2f evaluate``): contacts, joints, every margin."""
+    ev = data["docs"]["evaluate"]
+    out = []
+    rows = []
+    for i, c in enumerate(ev["contacts"]):
+        cells = [_cell(text=f"contact {c['contact']}", cls="name"),
+                 _cell(_n("evaluate", ["contacts", i, "normal"], c["normal"], "g"),
+                       _n("evaluate", ["contacts", i, "normal_N"], c["normal_N"], "g", "N") if spec.is_si else None,
+                       cls="num"),
+                 _cell(_n("evaluate", ["contacts", i, "tangential"], c["tangential"], "g"),
+                       _n("evaluate", ["contacts", i, "tangential_N"], c["tangential_N"], "g", "N")
+                       if spec.is_si else None, cls="num"),
+                 _cell(_n("evaluate", ["contacts", i, "friction_angle_deg"], c["friction_angle_deg"], "deg"),
+                       cls="num"),
+                 _cell(_n("evaluate", ["contacts", i, "friction_limit_deg"], c["friction_limit_deg"], "deg"),
+                       cls="num")]
+        rows.append(cells)
+    out.append({"id": "table-contacts", "doc": "evaluate", "caption": "Contact forces at the candidate grasp",
+                "caption_nums": [], "head": ["", "normal C'n", "tangential C't", "friction angle β", "limit arctan μ"],
+                "rows": rows})
+    if "torques" in ev:
+        rows = []
+        for (jk, jv), (tk, tv) in zip(ev["joints_deg"].items(), ev["torques"].items()):
+            rows.append([_cell(text=tk.replace("joint", "joint "), cls="name"),
+                         _cell(_n("evaluate", ["joints_deg", jk], jv, "deg"), cls="num"),
+                         _cell(_n("evaluate", ["torques", tk], tv, "g"),
+                               _n("evaluate", ["torques_Nm", tk], ev["torques_Nm"][tk], "g", "N·m")
+                               if spec.is_si else None, cls="num")])
+        out.append({"id": "table-joints", "doc": "evaluate", "caption": "Joint angles and torques",
+                    "caption_nums": [], "head": ["joint", "angle φ", "torque τ' = τ / (a F_nom)"], "rows": rows})
+    rows = []
+    for i, c in enumerate(ev["constraints"]):
+        rows.append([_cell(text=c["name"], cls="name"), _cell(text=c["family"]),
+                     _cell(_n("evaluate", ["constraints", i, "margin"], c["margin"], "g"), cls="num"),
+                     _cell(text="holds" if c["holds"] else "violated", cls="ok" if c["holds"] else "bad")])
+    out.append({"id": "table-margins", "doc": "evaluate", "caption": "Every constraint's margin at the nominal load",
+                "caption_nums": [], "head": ["constraint", "family", "margin", ""], "rows": rows})
+    return out
+
+
+def _squeeze_table(spec, data) -> dict:
+    doc = data["docs"]["squeeze"]
+    rows = []
+    key = "interval"
+    for i, it in enumerate(doc["sweep"]):
+        t = it["angle_deg"]
+        if abs(t / SQUEEZE_TABLE_EVERY - round(t / SQUEEZE_TABLE_EVERY)) > 1e-9:
+            continue
+        th = _cell(_n("squeeze", ["sweep", i, "angle_deg"], t, "deg"), cls="num")
+        if it[key] is None:
+            rows.append([th, _cell(text="none", cls="bad"), _cell(text=compact(it["conflict"]), cls="bind"),
+                         _cell(), _cell()])
+            continue
+        lo = [_n("squeeze", ["sweep", i, key, 0], it[key][0], "g")]
+        hi = [_n("squeeze", ["sweep", i, key, 1], it[key][1], "g")]
+        if spec.is_si:
+            lo.append(_n("squeeze", ["sweep", i, "interval_N", 0], it["interval_N"][0], "g", "N"))
+            hi.append(_n("squeeze", ["sweep", i, "interval_N", 1], it["interval_N"][1], "g", "N"))
+        rows.append([th, _cell(*lo, cls="num"), _cell(text=compact(it["lo_binding"]) or "λ′ ≥ 0", cls="bind"),
+                     _cell(*hi, cls="num"), _cell(text=compact(it["hi_binding"]) or "unbounded", cls="bind")])
+    return {"id": "table-squeeze", "doc": "squeeze", "caption": f"Squeeze interval every {SQUEEZE_TABLE_EVERY:g}° "
+            "of θ (the figure and the cited JSON have every degree)", "caption_nums": [],
+            "head": ["θ", "λ' min", "bound by", "λ' max", "bound by"], "rows": rows}
+
+
+def _alpha_dev_cells(doc_name, tol):
+    a = tol.get("alpha")
+    if a is None or a.get("deviation_deg") is None:
+        return _cell(text="fails", cls="bad")
+    lo, hi = a["deviation_deg"]
+    return _cell(_n(doc_name, ["alpha", "deviation_deg", 0], lo, "sdeg"),
+                 _n(doc_name, ["alpha", "deviation_deg", 1], hi, "sdeg"), cls="num range")
+
+
+def _band_cell(doc_name, tol, var, key):
+    d = tol.get(var)
+    if d is None or not d[key]:
+        return _cell(text="none", cls="bad")
+    nums = []
+    for i, (lo, hi) in enumerate(d[key]):
+        nums += [_n(doc_name, [var, key, i, 0], lo, "g", lo_end=True), _n(doc_name, [var, key, i, 1], hi, "g")]
+    return _cell(*nums, cls="num range")
+
+
+def _compare_table(spec, data) -> dict | None:
+    """Candidate and optimum side by side, one quantity a row (narrow enough for a phone)."""
+    docs = data["docs"]
+    if "tolerance_opt" not in docs:
+        return None
+    opt = docs["optimize"]
+    cols = []
+    for suffix in ("", "_opt"):
+        tol, ev = docs["tolerance" + suffix], docs["evaluate" + suffix]
+        g, q = ev["grasp"], ev["quality"]
+        e, t = "evaluate" + suffix, "tolerance" + suffix
+        sq = [_n(e, ["grasp", "squeeze"], g["squeeze"], "g")]
+        if spec.is_si:
+            sq.append(_n(e, ["grasp", "squeeze_N"], g["squeeze_N"], "g", "N"))
+        cols.append([
+            _cell(_n(e, ["grasp", "angle_deg"], g["angle_deg"], "deg"), cls="num"),
+            _cell(*sq, cls="num"),
+            _cell(text="holds" if ev["holds"] else "FAILS", cls="ok" if ev["holds"] else "bad"),
+            _alpha_dev_cells(t, tol),
+            _band_cell(t, tol, "force", "band"),
+            _band_cell(t, tol, "moment", "band"),
+            _cell(_n(e, ["quality", "disturbance_radius"], q["disturbance_radius"], "g"), cls="num"),
+            _cell(_n(e, ["quality", "epsilon_l1"], q["epsilon_l1"], "g"), cls="num"),
+            _cell(text="yes" if q["force_closure"] else "no"),
+        ])
+    labels = ["grasp angle θ", "squeeze λ'", "nominal load", "α deviation", "F* band", "M* band",
+              "disturbance radius", "ε (L1)", "force closure"]
+    rows = [[_cell(text=lab, cls="name")] + [c[k] for c in cols] for k, lab in enumerate(labels)]
+    return {"id": "table-compare", "doc": "", "caption": f"The candidate against the optimum by {opt['index']}",
+            "caption_nums": [], "head": ["", "candidate", "optimum"], "rows": rows}
+
+
+def _optimize_table(spec, data) -> dict:
+    doc = data["docs"]["optimize"]
+    rows = []
+    for label, o, base in ([("best", doc["best"], ["best"])] if doc["best"] else []) + \
+            [(f"local optimum {i + 1}", o, ["others", i]) for i, o in enumerate(doc["others"])]:
+        sq = [_n("optimize", base + ["squeeze"], o["squeeze"], "g")]
+        if spec.is_si:
+            sq.append(_n("optimize", base + ["squeeze_N"], o["squeeze_N"], "g", "N"))
+        rows.append([_cell(text=label, cls="name"), _cell(_n("optimize", base + ["angle_deg"], o["angle_deg"], "deg"),
+                                                          cls="num"),
+                     _cell(*sq, cls="num"), _cell(_n("optimize", base + ["value"], o["value"], "g"), cls="num"),
+                     _cell(text=compact(o["active"]), cls="bind")])
+    return {"id": "table-optimize", "doc": "optimize", "caption": f"Optimum by {doc['index']} over θ and "
+            "λ' ∈ [0, λ'max]; λ'max", "caption_nums": [_n("optimize", ["squeeze_max"], doc["squeeze_max"], "g")],
+            "head": ["", "θ", "λ'", doc["index"], "active constraints"], "rows": rows}
+
+
+def _envelope_table(spec, data) -> dict:
+    doc = data["docs"]["envelope"]
+    rows = []
+    for i, d in enumerate(doc["directions"]):
+        a = _cell(_n("envelope", ["directions", i, "angle_deg"], d["angle_deg"], "deg"), cls="num")
+        if not d["force_band"]:
+            rows.append([a, _cell(text="none", cls="bad"), _cell(), _cell(), _cell()])
+            continue
+        for j, (lo, hi) in enumerate(d["force_band"]):
+            iv = d["intervals"][j]
+            lo_c = [_n("envelope", ["directions", i, "force_band", j, 0], lo, "g", lo_end=True)]
+            hi_c = [_n("envelope", ["directions", i, "force_band", j, 1], hi, "g")]
+            if spec.is_si:
+                lo_c.append(_n("envelope", ["directions", i, "force_band_N", j, 0], d["force_band_N"][j][0], "g",
+                               "N", lo_end=True))
+                hi_c.append(_n("envelope", ["directions", i, "force_band_N", j, 1], d["force_band_N"][j][1], "g",
+                               "N"))
+            rows.append([a if j == 0 else _cell(), _cell(*lo_c, cls="num"),
+                         _cell(text=compact(iv["lo_binding"]) or "F* = 0", cls="bind"),
+                         _cell(*hi_c, cls="num"), _cell(text=compact(iv["hi_binding"]) or "unbounded", cls="bind")])
+    return {"id": "table-envelope", "doc": "envelope", "caption": f"Tolerable F* for each load direction α "
+            f"(step {doc['step_deg']:g}°)", "caption_nums": [],
+            "head": ["α", "from F*", "bound by", "to F*", "bound by"], "rows": rows}
+
+
+# ----------------------------------------------------------------- verdict
+def _end_binding(intervals, angle, which):
+    """Bindings of the α band end at ``angle`` (mod 360), looked up in the doc's intervals."""
+    a = angle % 360.0
+    for d in intervals:
+        x = d[which]
+        if x is not None and (abs(x - a) < 1e-9 or abs(abs(x - a) - 360.0) < 1e-9):
+            if d[f"{which}_binding"]:
+                return d[f"{which}_binding"]
+    return []
+
+
+def _fmt_grasp(spec, g) -> str:
+    sq = f"λ = {g['squeeze_N']:.4g} N (λ' = {g['squeeze']:.4g})" if spec.is_si else f"λ' = {g['squeeze']:.4g}"
+    return f"θ = {g['angle_deg']:.4g}°, {sq}"
+
+
+def verdict(spec, data) -> list[str]:
+    """The one-paragraph verdict, as a list of sentences (plain text; the template escapes it)."""
+    docs = data["docs"]
+    tol, ev = docs["tolerance"], docs["evaluate"]
+    g = ev["grasp"]
+    load = tol["load"]
+    s = []
+    head = f"The candidate grasp {_fmt_grasp(spec, g)}"
+    lt = f"α = {load['angle_deg']:g}°, F* = {load['force']:g}, M* = {load['moment']:g}"
+    if not tol["reachable"]:
+        s.append(f"{head} cannot be reached by the fingers; no load is held.")
+    elif not tol["holds_at_nominal"]:
+        s.append(f"{head} FAILS under the nominal load ({lt}): {_phrase(tol['violated_at_nominal'])}.")
+    else:
+        s.append(f"{head} holds under the nominal load ({lt}).")
+        a = tol.get("alpha")
+        if a is not None and a.get("deviation_deg") is not None:
+            lo, hi = a["deviation_deg"]
+            if lo <= -180 and hi >= 180:
+                s.append("The load may point in any direction.")
+            else:
+                lb = _end_binding(a["intervals"], a["nominal"] + lo, "lo")
+                hb = _end_binding(a["intervals"], a["nominal"] + hi, "hi")
+                if abs(lo + hi) < 1e-9 and sorted(lb) == sorted(hb):
+                    s.append(f"The load direction may swing ±{hi:.3g}° before {_phrase(lb)}.")
+                elif abs(lo + hi) < 1e-9:
+                    s.append(f"The load direction may swing ±{hi:.3g}°: clockwise until {_phrase(lb)}, "
+                             f"counter-clockwise until {_phrase(hb)}.")
+                else:
+                    s.append(f"The load direction may swing from {lo:+.3g}° (until {_phrase(lb)}) to "
+                             f"{hi:+.3g}° (until {_phrase(hb)}).".replace("-", "−"))
+        f = tol.get("force")
+        if f is not None:
+            for iv in f["intervals"]:
+                if iv["lo"] <= 1.0 and (iv["hi"] is None or iv["hi"] >= 1.0):
+                    if iv["hi"] is None:
+                        s.append("The load may grow without bound.")
+                    else:
+                        si = f" ({spec.force_N(iv['hi']):.4g} N)" if spec.is_si else ""
+                        s.append(f"The load may grow to {iv['hi']:.4g}× its nominal magnitude{si} before "
+                                 f"{_phrase(iv['hi_binding'])}.")
+        m = tol.get("moment")
+        if m is not None:
+            for iv in m["intervals"]:
+                if (iv["lo"] is None or iv["lo"] <= load["moment"]) and (iv["hi"] is None or iv["hi"] >= load["moment"]):
+                    lo_t = "−∞" if iv["lo"] is None else f"{iv['lo']:.4g}".replace("-", "−")
+                    hi_t = "∞" if iv["hi"] is None else f"{iv['hi']:.4g}".replace("-", "−")
+                    s.append(f"A load moment M* from {lo_t} to {hi_t} is held.")
+    opt = docs["optimize"]
+    if opt["best"] is None:
+        s.append(f"No grasp holds for any squeeze up to λ'max = {opt['squeeze_max']:.4g}.")
+    elif "evaluate_opt" in docs:
+        go = docs["evaluate_opt"]["grasp"]
+        r0 = ev["quality"]["disturbance_radius"]
+        r1 = docs["evaluate_opt"]["quality"]["disturbance_radius"]
+        best = f"The optimum grasp by {opt['index']}, {_fmt_grasp(spec, go)}"
+        if r1 is not None and r0 is not None and r0 > 0:
+            s.append(f"{best}, has {r1 / r0:.2g}× the candidate's disturbance radius ({r1:.4g} against {r0:.4g}).")
+        elif r1 is not None:
+            s.append(f"{best}, has disturbance radius {r1:.4g}; the candidate has none.")
+        else:
+            s.append(f"{best}.")
+    return s
+
+
+# ------------------------------------------------------------------ render
+def _toml(d: dict) -> str:
+    """The resolved config as TOML, arrays on one line (tables of scalars and arrays; tomli_w for values)."""
+    import tomli_w
+
+    def val(v):
+        if isinstance(v, list) and all(not isinstance(x, (list, dict)) for x in v):
+            return "[" + ", ".join(val(x) for x in v) + "]"
+        return tomli_w.dumps({"v": v}).split("=", 1)[1].strip()
+
+    out = []
+    for sec, body in d.items():
+        if not isinstance(body, dict):
+            out.append(f"{sec} = {val(body)}")
+            continue
+        out.append(f"\n[{sec}]")
+        out += [f"{k} = {val(v)}" for k, v in body.items()]
+    return "\n".join(out).strip() + "\n"
+
+
+def _strip_none(d):
+    if isinstance(d, dict):
+        return {k: _strip_none(v) for k, v in d.items() if v is not None}
+    if isinstance(d, list):
+        return [_strip_none(v) for v in d]
+    return d
+
+
+def _template():
+    from importlib.resources import files
+
+    return (files("grasp2f") / "templates" / "report.html.j2").read_text(encoding="utf-8")
+
+
+def render(context: dict) -> str:
+    """Render the report template (Jinja2, autoescaping on, undefined names are errors)."""
+    import jinja2
+
+    env = jinja2.Environment(autoescape=True, undefined=jinja2.StrictUndefined, trim_blocks=True,
+                             lstrip_blocks=True, keep_trailing_newline=True)
+    return env.from_string(_template()).render(**context)
+
+
+def build_report(spec, raw: bytes, overrides: dict | None = None, *, angle=None, squeeze=None, title=None,
+                 output: str | None = None, trajectory=None, now: datetime | None = None) -> str:
+    """Compute, draw and render the whole report; returns the HTML text.
+
+    Parameters
+    ----------
+    spec, raw, overrides
+        From :func:`read_config`.
+    angle, squeeze : float, optional
+        The report's ``--angle``/``--squeeze`` as given (echoed in commands).
+    title : str, optional
+        The report's title (default: the config's file name).
+    output : str, optional
+        The ``-o`` value, echoed in the reproducing ``grasp2f report`` line.
+    trajectory : str, optional
+        ``--trajectory MOVE.csv``; raises :class:`~grasp2f.errors.ModelError`
+        while this version has no motion feature.
+    now : datetime, optional
+        The report date (default: ``SOURCE_DATE_EPOCH`` when set, else now, UTC).
+    """
+    import matplotlib
+    import numpy as np
+    from . import __version__
+    from .errors import ModelError
+
+    if trajectory is not None:
+        raise ModelError("--trajectory: this version of grasp2f has no motion feature (`grasp2f motion`)")
+    data = collect(spec, raw, overrides, angle=angle, squeeze=squeeze)
+    figs = figures(spec, data)
+    if now is None:
+        epoch = os.environ.get("SOURCE_DATE_EPOCH")
+        now = datetime.fromtimestamp(int(epoch), timezone.utc) if epoch and epoch.isdigit() else \
+            datetime.now(timezone.utc)
+    cfg = _q(spec.source) if spec.source != "<stdin>" else "-"
+    opts = _grasp_opts(spec, angle, squeeze)
+    if title is not None:
+        opts += ["--title", _q(title)]
+    if output is not None:
+        opts += ["-o", _q(output)]
+    report_cmd = f"grasp2f report {cfg}" + "".join(f" {o}" for o in opts)
+    try:
+        given = raw.decode("utf-8")
+    except UnicodeDecodeError:  # cannot happen: the config layer accepted these bytes as UTF-8 TOML
+        given = raw.decode("utf-8", "replace")
+    name = Path(spec.source).name if spec.source != "<stdin>" else "<stdin>"
+    si = None
+    if spec.is_si:
+        p = spec.problem
+        si = {"force_N": spec.force_scale, "mass_kg": spec.mass_kg, "gravity": spec.gravity,
+              "moment_Nm": p.radius * spec.force_scale,
+              "torque_Nm": None if p.hand is None else p.hand.palm_width * spec.force_scale}
+    doc_titles = {"feasible": "feasible θ-ranges", "tolerance": "tolerance bands at the candidate",
+                  "evaluate": "state of the candidate", "squeeze": "squeeze interval over θ",
+                  "optimize": "optimum", "tolerance_opt": "tolerance bands at the optimum",
+                  "evaluate_opt": "state of the optimum", "envelope": "load envelope", "check": "resolved config"}
+    context = {
+        "title": title if title is not None else f"Grasp report: {name}",
+        "source": spec.source,
+        "version": __version__,
+        "date": now.strftime("%Y-%m-%d %H:%M:%S UTC"),
+        "sha256": hashlib.sha256(raw).hexdigest(),
+        "nbytes": len(raw),
+        "python": sys.version.split()[0], "numpy": np.__version__, "matplotlib": matplotlib.__version__,
+        "units": spec.system, "si": si,
+        "verdict": verdict(spec, data),
+        "figs": figs,
+        "state_tables": _state_tables(spec, data),
+        "feasible_tables": _feasible_tables(spec, data),
+        "tolerance_tables": _tolerance_tables(spec, data),
+        "squeeze_table": _squeeze_table(spec, data),
+        "optimize_table": _optimize_table(spec, data),
+        "compare_table": _compare_table(spec, data),
+        "envelope_table": _envelope_table(spec, data),
+        "config_given": given,
+        "config_resolved": _toml(_strip_none(spec.normalized_dict())),
+        "commands": [{"doc": k, "what": doc_titles.get(k, k), "cmd": v} for k, v in data["commands"].items()],
+        "plot_commands": [f"grasp2f plot {cfg} {k} -o {k}.svg" + "".join(f" {o}" for o in _grasp_opts(spec, angle, None))
+                          for k in figs if k != "squeeze"],
+        "plot_note": None if squeeze is None else
+        f"`grasp2f plot` has no option for the candidate squeeze: set [grasp] squeeze = {_r(squeeze)} in the config "
+        "to redraw these figures.",
+        "report_cmd": report_cmd,
+        "stdin": spec.source == "<stdin>",
+        "squeeze_angles": "{:g}:{:g}:{:g}".format(*SQUEEZE_ANGLES),
+    }
+    return render(context)
