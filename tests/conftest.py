@@ -35,5 +35,5 @@ def random_case(seed: int, *, crush=True, torque=True):
 def reference_of(problem: GraspProblem) -> dict:
     h = problem.hand
     hand = None if h is None else dict(a=h.palm_width, h=h.object_height, psi=h.tilt_deg, knuckles=h.knuckles,
-                                       f1=h.finger1, f2=h.finger2)
+                                       f1=h.finger1, f2=h.finger2, clearance=h.clearance)
     return dict(r=problem.radius, mu=problem.friction, crush=problem.crush, torque=problem.torque, hand=hand)

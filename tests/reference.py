@@ -5,7 +5,12 @@
 * inverse kinematics by the thesis's Cramer's-rule formulas (3.168)–(3.183);
 * joint torques by virtual work with central finite differences of the
   forward kinematics (3.148)–(3.151), not from the Jacobian (5.42)–(5.49);
-* constraints written out as plain inequalities (SPEC §4).
+* constraints written out as plain inequalities (SPEC §4);
+* clearance by plain geometry: the closest point of a segment to the centre
+  by projection, segment crossings by solving the 2×2 system of the two
+  lines, the distal link against the object by the power of its middle
+  joint (the second intersection of its line with the circle), not the
+  tangent-line argument of grasp2f.clearance.
 """
 
 from __future__ import annotations
@@ -89,6 +94,57 @@ def torques_fd(hand, theta, q, C, h=1e-6):
     return np.stack(out, -1)
 
 
+def _seg_circle_dist(a, b, c):
+    """Distance from point c to segment ab (closest point by projection)."""
+    d = b - a
+    s = np.clip(np.sum((c - a) * d, -1) / np.sum(d * d, -1), 0.0, 1.0)
+    return np.linalg.norm(a + s[..., None] * d - c, axis=-1)
+
+
+def _segments_meet(p, p2, q, q2):
+    """Do segments p-p2 and q-q2 share a point? Solve p + s u = q + t v."""
+    u, v, w = p2 - p, q2 - q, q - p
+    den = u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = (w[..., 0] * v[..., 1] - w[..., 1] * v[..., 0]) / den
+        t = (w[..., 0] * u[..., 1] - w[..., 1] * u[..., 0]) / den
+    return (np.abs(den) > 1e-300) & (s >= 0) & (s <= 1) & (t >= 0) & (t <= 1)
+
+
+def clearance(hand, r, theta, q):
+    """Per-row verdicts of the clearance family by plain geometry, arrays of θ's shape.
+
+    Returns a dict: proximal link i outside the disc, distal link i inside the
+    disc nowhere but at its tip (power of a point), middle joint i above the
+    palm, and no link of finger 1 meeting a link of finger 2.
+    """
+    a, h = hand["a"], hand["h"]
+    (l11, _), (l21, _) = hand["f1"], hand["f2"]
+    cen = np.array([0.0, h])
+    base = [np.array([-a / 2, 0.0]), np.array([a / 2, 0.0])]
+    mid = [base[0] + l11 * np.stack([np.cos(q[..., 0]), np.sin(q[..., 0])], -1),
+           base[1] + l21 * np.stack([np.cos(q[..., 2]), np.sin(q[..., 2])], -1)]
+    tip = fk(hand, q)
+    out = {}
+    base = [np.broadcast_to(b, mid[0].shape) for b in base]
+    for i in range(2):
+        out[f"proximal {i + 1}"] = _seg_circle_dist(base[i], mid[i], cen) >= r
+        # power of the point J: the line J→P meets the circle at P and at a second point
+        # J + s0 (P − J) with s0 = (|J−C|² − r²)/|P−J|²; the open link enters the disc iff s0 < 1
+        jc2 = np.sum((mid[i] - cen) ** 2, -1)
+        l2 = np.sum((tip[..., i, :] - mid[i]) ** 2, -1)
+        out[f"distal {i + 1}"] = jc2 - r * r >= l2
+        out[f"palm {i + 1}"] = mid[i][..., 1] >= 0
+    links1 = [(base[0], mid[0]), (mid[0], tip[..., 0, :])]
+    links2 = [(base[1], mid[1]), (mid[1], tip[..., 1, :])]
+    meet = np.zeros(mid[0].shape[:-1], bool)
+    for p, p2 in links1:
+        for q1, q2 in links2:
+            meet |= _segments_meet(p, p2, q1, q2)
+    out["fingers"] = ~meet
+    return out
+
+
 def holds(cfg, theta_deg, squeeze, alpha_deg=180.0, force=1.0, moment=0.0):
     """Per-family verdicts dict and overall verdict, arrays of θ's shape."""
     theta = np.deg2rad(np.asarray(theta_deg, float))
@@ -104,6 +160,12 @@ def holds(cfg, theta_deg, squeeze, alpha_deg=180.0, force=1.0, moment=0.0):
         q = ik_thesis(cfg["hand"], cfg["r"], theta)
         reach = np.all(np.isfinite(q), -1)
         fam["reach"] = reach
+        if cfg["hand"].get("clearance", True):
+            qq = np.where(np.isfinite(q), q, 0.0)
+            ok = reach.copy()
+            for v in clearance(cfg["hand"], cfg["r"], theta, qq).values():
+                ok &= v
+            fam["clearance"] = ok
         if cfg.get("torque") is not None:
             tau = torques_fd(cfg["hand"], theta, np.where(np.isfinite(q), q, 0.0), C)
             with np.errstate(invalid="ignore"):

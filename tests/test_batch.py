@@ -95,7 +95,7 @@ def test_vectorised_api_shapes():
     lam = np.linspace(0, 2, 5)[None, :, None]
     al = np.array([170.0, 180.0, 190.0])
     ev = grasp2f.evaluate(spec, th, lam, al)
-    assert ev.holds.shape == (8, 5, 3) and ev.forces.shape == (8, 5, 3, 4) and ev.margins.shape == (8, 5, 3, 12)
+    assert ev.holds.shape == (8, 5, 3) and ev.forces.shape == (8, 5, 3, 4) and ev.margins.shape == (8, 5, 3, 19)
     lo, hi = grasp2f.squeeze_range(spec, th[..., 0], al)
     assert lo.shape == (8, 3)
     # squeeze_range is where evaluate holds

@@ -47,7 +47,7 @@ def test_feasible_json_contract():
     assert set(by) == {0.0, 1.0, 5.0}
     one = by[1.0]
     assert_allclose(one["feasible_deg"], [[90.0, 135 + math.degrees(math.atan(0.5))]], atol=1e-9)
-    assert set(one["constraints"]) == {"unisense", "friction", "crush", "torque", "reach"}
+    assert set(one["constraints"]) == {"unisense", "friction", "crush", "torque", "reach", "clearance"}
     assert one["feasible"][0]["lo_binding"] == ["torque joint 1", "torque joint 4"]
     assert by[5.0]["feasible_deg"] == []
     for res in doc["results"]:
@@ -77,7 +77,7 @@ def test_tolerance_json_contract():
     assert_allclose(doc["force"]["band"], [[0.0, 3 * math.sqrt(2) - 2]], rtol=1e-12)
     assert doc["force"]["constraints"]["friction"] == [[0.0, None]]  # unbounded → null
     assert doc["moment"]["constraints"]["reach"] == [[None, None]]
-    assert set(doc["alpha"]["constraints"]) == {"unisense", "friction", "crush", "torque", "reach"}
+    assert set(doc["alpha"]["constraints"]) == {"unisense", "friction", "crush", "torque", "reach", "clearance"}
 
 
 def test_tolerance_vary_alpha_only_and_overrides():
@@ -92,7 +92,7 @@ def test_evaluate_json():
     doc = json.loads(r.stdout)
     assert doc["schema"] == "grasp2f.evaluate/1" and doc["holds"] is True
     assert doc["zeta_deg"]["zeta1"] == pytest.approx(147.881, abs=1e-3)
-    assert len(doc["constraints"]) == 12 and all(c["holds"] for c in doc["constraints"])
+    assert len(doc["constraints"]) == 19 and all(c["holds"] for c in doc["constraints"])
     r = run("evaluate", CFG, "--json", "--angle", "60")
     assert json.loads(r.stdout)["holds"] is False and r.exit_code == 0
 

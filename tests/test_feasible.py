@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -15,6 +16,11 @@ from .conftest import THESIS_HAND, random_case
 
 ATAN_HALF = math.degrees(math.atan(0.5))  # 26.565051177077990
 CRUSH1_HI = math.degrees(math.atan(0.5) + math.pi - math.asin(2 / math.sqrt(5)))  # 143.130102354156
+# clearance of the thesis hand (knuckles out): the distal link is tangent to the object where
+# |J − B| = l11 with J = P ± l12 û_t, i.e. 2.5 − sin θ/2 + cos θ ± (cos θ + 2 sin θ) = 1
+# (docs/thesis-errata.md): sin θ = 3/5 (θ = arctan 3/4) and 3 sin θ + 4 cos θ = −3 (θ = 180° − arctan 7/24)
+CLEAR_LO = math.degrees(math.atan(3 / 4))  # 36.869897645844
+CLEAR_HI = 180.0 - math.degrees(math.atan(7 / 24))  # 163.739795291688
 
 # (id, problem kwargs, λ', family or "all", exact interval list) — every value derived in closed form:
 # friction under the nominal load: β1 = 90° − θ + arctan(1/(2λ')), |β1| ≤ 45°;
@@ -30,7 +36,10 @@ CASES = [
     ("crush1.5-lam1", THESIS, 1.0, "crush", [[0.0, 180.0]]),
     ("crush1-lam1", {**THESIS, "crush": (1.0, 1.0)}, 1.0, "crush", [[0.0, 90.0], [CRUSH1_HI, 180.0]]),
     ("all-lam1", THESIS, 1.0, "all", [[90.0, 135 + ATAN_HALF]]),
-    ("all-lam0", THESIS, 0.0, "all", [[135.0, 180.0]]),
+    ("all-lam0", THESIS, 0.0, "all", [[135.0, CLEAR_HI]]),
+    ("all-lam0-no-clearance", {**THESIS, "hand": replace(THESIS_HAND, clearance=False)}, 0.0, "all", [[135.0, 180.0]]),
+    ("clearance-out", THESIS, 1.0, "clearance", [[CLEAR_LO, CLEAR_HI]]),
+    ("clearance-in", {**THESIS, "hand": replace(THESIS_HAND, knuckles="in")}, 1.0, "clearance", []),
     ("mu0.5-lam2", {**THESIS, "friction": (0.5, 0.5)}, 2.0, "friction",
      [[90 - math.degrees(math.atan(0.5)) + math.degrees(math.atan(0.25)),
        90 + math.degrees(math.atan(0.5)) + math.degrees(math.atan(0.25))]]),
@@ -42,7 +51,8 @@ def test_reference_cases(pid, kw, lam, family, expected):
     res = feasible_angles(GraspProblem(**kw), lam)
     got = res.feasible if family == "all" else res.families[family]
     assert len(got) == len(expected)
-    assert_allclose(np.array(got.as_lists(), float), np.array(expected), atol=1e-9, rtol=0)
+    if expected:
+        assert_allclose(np.array(got.as_lists(), float), np.array(expected), atol=1e-9, rtol=0)
 
 
 def test_bindings_of_the_thesis_example(thesis):

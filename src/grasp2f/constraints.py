@@ -20,28 +20,36 @@ friction  contact i, side "+" / "−"       ±C'it ≤ μ_i C'in   (4.1)–(4.3)
 crush     contact i                       C'in ≤ C'n,max,i   (4.15)
 torque    joint j, side "+" / "−"         ±τ'_j ≤ τ'max,j    (4.26)
 reach     finger i, side "far" / "near"   |l1−l2| ≤ d_i ≤ l1+l2 (3.168)
+clearance finger i (link, palm), pair 1–2  see :mod:`grasp2f.clearance`
 ========  =============================  ==========================
 
-Reach depends on θ alone; its margins (length units) come separately.  Torque
-rows are nan where a finger cannot reach (the torque is then undefined).
+Reach and clearance depend on θ alone (the *geometric* families); their
+margins (length units) come separately.  Torque and clearance rows are nan
+where a finger cannot reach (the torque and the pose are then undefined).
 """
 
 from __future__ import annotations
 
-__all__ = ["FAMILIES", "Constraint", "MarginModel", "constraints_of", "margin_model", "group_sets"]
+__all__ = ["FAMILIES", "GEOMETRIC", "Constraint", "MarginModel", "constraints_of", "margin_model", "geometry_margins",
+           "group_sets"]
 
 from dataclasses import dataclass
 
 import numpy as np
 
+from .clearance import CLEARANCE_ROWS, clearance_margins
 from .contact import contact_numerators
 from .kinematics import JOINTS, inverse_kinematics, torque_map
 from .problem import GraspProblem
 
-FAMILIES = ("unisense", "friction", "crush", "torque", "reach")
+FAMILIES = ("unisense", "friction", "crush", "torque", "reach", "clearance")
 """Constraint families in reporting order."""
 
-_WHAT = {"unisense": "contact", "friction": "contact", "crush": "contact", "torque": "joint", "reach": "finger"}
+GEOMETRIC = ("reach", "clearance")
+"""Families that depend on θ and the hand only, not on the load or squeeze."""
+
+_WHAT = {"unisense": "contact", "friction": "contact", "crush": "contact", "torque": "joint", "reach": "finger",
+         "clearance": "finger"}
 
 
 @dataclass(frozen=True)
@@ -56,7 +64,9 @@ class Constraint:
         Contact (1, 2), joint (1, 2, 4, 5) or finger (1, 2).
     side : str
         "" for one-sided rows; "+"/"−" for the two sides of friction and
-        torque; "far"/"near" for reach.
+        torque; "far"/"near" for reach; "proximal"/"distal"/"palm" for a
+        finger's clearance rows, "proximal–distal" etc. for the pair rows of
+        clearance (index 12: fingers 1–2).
     """
 
     family: str
@@ -90,21 +100,9 @@ class Constraint:
             return ("reach finger 1", "reach finger 2") if self.index == 12 else (f"reach finger {self.index}",)
         return (self.name,)
 
-    @property
-    def inequality(self) -> str:
-        """The inequality in the thesis's symbols."""
-        i, s = self.index, self.side
-        return {
-            "unisense": f"C'{i}n ≥ 0",
-            "friction": f"{'' if s == '+' else '−'}C'{i}t ≤ μ{i} C'{i}n",
-            "crush": f"C'{i}n ≤ C'n,max,{i}",
-            "torque": f"τ'{i} ≤ τ'max,{i}" if s == "+" else f"τ'{i} ≥ −τ'max,{i}",
-            "reach": f"d{i} ≤ l{i}1 + l{i}2" if s == "far" else f"d{i} ≥ |l{i}1 − l{i}2|",
-        }[self.family]
-
 
 def constraints_of(problem: GraspProblem) -> tuple[Constraint, ...]:
-    """The constraint rows ``problem`` imposes, load rows first, reach last.
+    """The constraint rows ``problem`` imposes: load rows first, then reach and clearance.
 
     Families without a limit in the problem (no crush limit, no torque limit,
     no hand) are absent.
@@ -117,6 +115,8 @@ def constraints_of(problem: GraspProblem) -> tuple[Constraint, ...]:
         rows += [Constraint("torque", j, s) for j in JOINTS for s in ("+", "−")]
     if problem.hand is not None:
         rows += [Constraint("reach", i, s) for i in (1, 2) for s in ("far", "near")]
+        if problem.hand.clearance:
+            rows += [Constraint("clearance", i, s) for i, s in CLEARANCE_ROWS]
     return tuple(rows)
 
 
@@ -127,13 +127,21 @@ class MarginModel:
     Attributes
     ----------
     constraints : tuple of Constraint
-        All rows, load-dependent ones first (``n_load`` of them), then reach.
+        All rows, load-dependent ones first (``n_load`` of them), then the
+        geometric ones (reach, clearance).
     coefficients : ndarray, shape (..., n_load, 5)
-        A_k over (1, λ', L_x, L_y, M*); scaled by 2 sin θ.
-    reach : ndarray, shape (..., n_reach)
-        Reach margins in length units (θ only).
+        A_k over (1, λ', L_x, L_y, M*): 2 sin θ · margin_k / w_k, with w_k the
+        row weight.
+    reach : ndarray, shape (..., n_geom)
+        Margins of the geometric rows (reach, then clearance; θ only) in
+        length units; nan where a clearance row's finger cannot reach.
     scale : ndarray, shape (...)
         2 sin θ, the positive factor in ``coefficients``.
+    weights : ndarray, shape (n_load,)
+        w_k = max(1, limit_k) > 0 for rows with a limit (friction μ, crush
+        C'max, torque τ'max), else 1: dividing by it keeps every coefficient
+        finite for limits up to the largest float (1e308 · 2 sin θ would
+        overflow).  A positive factor: it changes no sign, no set, no root.
     joints : ndarray or None, shape (..., 4)
         IK joint angles (radians) used for the torque rows; None without hand.
     """
@@ -142,14 +150,27 @@ class MarginModel:
     coefficients: np.ndarray
     reach: np.ndarray
     scale: np.ndarray
+    weights: np.ndarray
     joints: np.ndarray | None
 
     @property
     def n_load(self) -> int:
         return self.coefficients.shape[-2]
 
+    @property
+    def geometry(self) -> np.ndarray:
+        """The geometric margins (reach, then clearance); same as ``reach``."""
+        return self.reach
+
+    def geometry_ok(self) -> np.ndarray:
+        """Every geometric row holds (finite and ≥ 0), shape (...)."""
+        if not self.reach.shape[-1]:
+            return np.ones(self.reach.shape[:-1], bool)
+        with np.errstate(invalid="ignore"):
+            return np.all(self.reach >= 0, axis=-1)
+
     def scaled(self, q) -> np.ndarray:
-        """2 sin θ · margin for load-dependent rows, reach margins appended.
+        """2 sin θ · margin / w for load-dependent rows, geometric margins appended.
 
         Parameters
         ----------
@@ -159,23 +180,55 @@ class MarginModel:
         Returns
         -------
         ndarray, shape (..., n_rows)
+            Positive multiples of the margins: the signs are those of the
+            constraints.
         """
         q = np.asarray(q, float)
         q1 = np.concatenate([np.ones(q.shape[:-1] + (1,)), q], axis=-1)
-        m = (self.coefficients @ q1[..., :, None])[..., 0]
+        with np.errstate(over="ignore", invalid="ignore"):
+            m = (self.coefficients @ q1[..., :, None])[..., 0]
         reach = np.broadcast_to(self.reach, m.shape[:-1] + self.reach.shape[-1:])
         return np.concatenate([m, reach], axis=-1)
 
     def margins(self, q) -> np.ndarray:
-        """True margins: load rows in F_nom units (τ' for torque), reach in lengths.
+        """True margins: load rows in F_nom units (τ' for torque), geometric rows in lengths.
 
         Same shapes as :meth:`scaled`; nan at the singular θ = 0°, 180°.
         """
         m = self.scaled(q)
         n = self.n_load
-        with np.errstate(divide="ignore", invalid="ignore"):
-            load = m[..., :n] / self.scale[..., None]
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            load = m[..., :n] * (self.weights / self.scale[..., None])
         return np.concatenate([load, m[..., n:]], axis=-1)
+
+
+def geometry_margins(problem: GraspProblem, theta_rad) -> tuple[np.ndarray | None, np.ndarray]:
+    """IK joint angles and the margins of the geometric rows (reach, clearance).
+
+    Parameters
+    ----------
+    problem : GraspProblem
+    theta_rad : array_like, shape (...)
+
+    Returns
+    -------
+    (joints, margins) : ndarray (..., 4) or None, ndarray (..., n_geom)
+        Joint angles (radians, nan where unreachable; None without a hand)
+        and the margins of the rows ``[c for c in constraints_of(problem) if
+        c.family in GEOMETRIC]`` in that order, length units.
+    """
+    t = np.asarray(theta_rad, float)
+    if problem.hand is None:
+        return None, np.zeros(t.shape + (0,))
+    ik = inverse_kinematics(problem.hand, problem.radius, t)
+    margins = ik.reach_margin
+    if problem.hand.clearance:
+        margins = np.concatenate([margins, clearance_margins(problem.hand, problem.radius, t, ik.joints)], axis=-1)
+    return ik.joints, margins
+
+
+def _weight(limit: float) -> float:
+    return max(1.0, float(limit))
 
 
 def margin_model(problem: GraspProblem, theta_rad) -> MarginModel:
@@ -201,34 +254,39 @@ def margin_model(problem: GraspProblem, theta_rad) -> MarginModel:
     e0 = np.zeros(5)
     e0[0] = 1.0
 
-    joints = None
-    reach = np.zeros(t.shape + (0,))
+    joints, reach = geometry_margins(problem, t)
     tq = None
     if problem.hand is not None:
-        ik = inverse_kinematics(problem.hand, problem.radius, t)
-        joints, reach = ik.joints, ik.reach_margin
         if problem.torque is not None:
             tq = torque_map(problem.hand, t, joints) @ n5  # (..., 4, 5): 2 sinθ τ'
 
-    out = []
+    out, weights = [], []
     for c in rows:
-        if c.family == "reach":
+        if c.family in GEOMETRIC:
             continue
         i = c.index - 1
         if c.family == "unisense":
+            w = 1.0
             out.append(n5[..., 2 * i, :])
         elif c.family == "friction":
             mu = problem.friction[i]
+            w = _weight(mu)
             sign = -1.0 if c.side == "+" else 1.0
-            out.append(mu * n5[..., 2 * i, :] + sign * n5[..., 2 * i + 1, :])
+            out.append((mu / w) * n5[..., 2 * i, :] + (sign / w) * n5[..., 2 * i + 1, :])
         elif c.family == "crush":
-            out.append(problem.crush[i] * scale[..., None] * e0 - n5[..., 2 * i, :])
+            lim = problem.crush[i]
+            w = _weight(lim)
+            out.append((lim / w) * scale[..., None] * e0 - n5[..., 2 * i, :] / w)
         elif c.family == "torque":
             j = JOINTS.index(c.index)
+            lim = problem.torque[j]
+            w = _weight(lim)
             sign = -1.0 if c.side == "+" else 1.0
-            out.append(problem.torque[j] * scale[..., None] * e0 + sign * tq[..., j, :])
+            out.append((lim / w) * scale[..., None] * e0 + (sign / w) * tq[..., j, :])
+        weights.append(w)
     coef = np.stack(out, axis=-2)
-    return MarginModel(constraints=rows, coefficients=coef, reach=reach, scale=scale, joints=joints)
+    return MarginModel(constraints=rows, coefficients=coef, reach=reach, scale=scale,
+                       weights=np.asarray(weights, float), joints=joints)
 
 
 def group_sets(rows, sets, domain, tol: float = 1e-9):

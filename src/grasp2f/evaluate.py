@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .clearance import CLEARANCE_ROWS, clearance_margins
+from .constraints import Constraint
 from .contact import contact_forces, friction_angles, load_vector
 from .errors import ModelError
 from .kinematics import inverse_kinematics, torques_at
@@ -43,7 +45,9 @@ class Evaluation:
     margins : ndarray, shape (..., len(names))
         Per constraint the smallest margin of its rows: C'in (unisense),
         μ C'in − |C'it| (friction), C'n,max − C'in (crush), τ'max − |τ'|
-        (torque), both reach margins in length units (reach).  ≥ 0 holds.
+        (torque), both reach margins in length units (reach), the clearance
+        margins of :mod:`grasp2f.clearance` in length units (nan where the
+        finger cannot reach).  ≥ 0 holds.
     holds : ndarray of bool, shape (...)
         Every constraint holds.
     """
@@ -67,6 +71,14 @@ class Evaluation:
         """Per-constraint verdicts, shape (..., len(names)); nan → False."""
         with np.errstate(invalid="ignore"):
             return self.margins >= 0.0
+
+
+def _clearance_groups(problem: GraspProblem) -> dict[str, list[int]]:
+    """Clearance row indices (into :data:`CLEARANCE_ROWS`) grouped by constraint name."""
+    groups: dict[str, list[int]] = {}
+    for k, (i, side) in enumerate(CLEARANCE_ROWS):
+        groups.setdefault(Constraint("clearance", i, side).name, []).append(k)
+    return groups
 
 
 def evaluate(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, force=1.0, moment=0.0) -> Evaluation:
@@ -129,6 +141,12 @@ def evaluate(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, fo
         for i in range(2):
             names.append(f"reach finger {i + 1}")
             cols.append(np.minimum(ik.reach_margin[..., 2 * i], ik.reach_margin[..., 2 * i + 1]))
+        if problem.hand.clearance:
+            cm = clearance_margins(problem.hand, problem.radius, t, ik.joints)
+            for name, idx in _clearance_groups(problem).items():
+                names.append(name)
+                # the pair's four link pairs: the smallest (nan, unreachable, propagates)
+                cols.append(np.min(cm[..., idx], axis=-1))
         joints_deg = np.degrees(ik.joints)
         psi = problem.hand.tilt_deg
         zeta = np.stack([joints_deg[..., 0] - psi, joints_deg[..., 0] + joints_deg[..., 1] - psi,

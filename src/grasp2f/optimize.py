@@ -87,9 +87,8 @@ def _radius_best_squeeze(problem, theta_deg, load, squeeze_max):
     p = np.argmax(vals, axis=-1)
     best = np.take_along_axis(vals, p[..., None], -1)[..., 0]
     lam = np.take_along_axis(C, p[..., None], -1)[..., 0]
-    if mm.reach.shape[-1]:
-        unreach = np.any(mm.reach < 0, axis=-1)
-        best = np.where(unreach, -np.inf, best)
+    # reach and clearance (nan: unreachable counts as failing)
+    best = np.where(mm.geometry_ok(), best, -np.inf)
     return best, lam, (A, B)
 
 
@@ -261,10 +260,10 @@ def _finish(problem, index, load, squeeze_max, opts, evals):
         order = np.argsort(ev.margins)
         active = tuple(ev.names[k] for k in order if abs(ev.margins[k]) < 1e-6)
         if index == "disturbance_radius":
-            from .constraints import constraints_of
+            from .constraints import GEOMETRIC, constraints_of
 
             d, _ = load_distances(problem, x, y, load.angle_deg, load.force, load.moment)
-            rows = [c for c in constraints_of(problem) if c.family != "reach"]
+            rows = [c for c in constraints_of(problem) if c.family not in GEOMETRIC]
             near = [rows[k].name for k in np.argsort(d) if abs(d[k] - v) <= 1e-6 * max(1.0, abs(v))]
             active = tuple(dict.fromkeys(near + list(active)))
         out.append(Optimum(float(x), float(y), float(v), active))

@@ -19,11 +19,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from .clearance import CLEARANCE_ROWS, clearance_margins, link_points  # noqa: E402
 from .contact import contact_forces, friction_angles, load_vector  # noqa: E402
 from .errors import ModelError  # noqa: E402
 from .evaluate import evaluate  # noqa: E402
 from .feasible import feasible_angles  # noqa: E402
-from .kinematics import contact_frames, contact_points, forward_kinematics, inverse_kinematics  # noqa: E402
+from .kinematics import contact_frames, contact_points, inverse_kinematics  # noqa: E402
 from .tolerance import load_envelope, load_tolerance  # noqa: E402
 
 KINDS = ("friction", "normal", "torque", "alpha", "force", "moment", "grasp", "envelope", "quality")
@@ -161,6 +162,28 @@ def _load_family(spec, kind, fig):
     return fig
 
 
+_WARN = "crimson"
+
+
+def _colliding_links(hand, radius, t, joints) -> set:
+    """(finger, "proximal"/"distal") of every link in a failing clearance row."""
+    if not hand.clearance:
+        return set()
+    m = clearance_margins(hand, radius, t, joints)
+    out = set()
+    for (i, side), v in zip(CLEARANCE_ROWS, m):
+        if v >= 0:
+            continue
+        if i == 12:
+            s1, s2 = side.split("–")
+            out |= {(1, s1), (2, s2)}
+        elif side in ("proximal", "distal"):
+            out.add((i, side))
+        else:  # palm: the middle joint is below the palm line, both links of the finger go there
+            out |= {(i, "proximal"), (i, "distal")}
+    return out
+
+
 def _grasp_drawing(spec, fig):
     p, h = spec.problem, spec.problem.hand
     theta, lam, load = spec.grasp_angle_deg, spec.grasp_squeeze, spec.load
@@ -176,14 +199,16 @@ def _grasp_drawing(spec, fig):
         ax.plot([-h.palm_width * 0.8, h.palm_width * 0.8], [0, 0], color="k", lw=4, label="palm")
         ik = inverse_kinematics(h, p.radius, t)
         if np.all(ik.reachable):
-            q = ik.joints
-            (l11, _), (l21, _) = h.finger1, h.finger2
-            b1, b2 = np.array([-h.palm_width / 2, 0]), np.array([h.palm_width / 2, 0])
-            k1 = b1 + l11 * np.array([math.cos(q[0]), math.sin(q[0])])
-            k2 = b2 + l21 * np.array([math.cos(q[2]), math.sin(q[2])])
-            tips = forward_kinematics(h, q)
-            for b, k, tip, lab in ((b1, k1, tips[0], "finger 1"), (b2, k2, tips[1], "finger 2")):
-                ax.plot([b[0], k[0], tip[0]], [b[1], k[1], tip[1]], "-o", lw=3, ms=6, label=lab)
+            pts3 = link_points(h, p.radius, t, ik.joints)  # (2, 3, 2): base, middle joint, tip
+            bad = _colliding_links(h, p.radius, t, ik.joints)
+            for i in range(2):
+                b, k, tip = pts3[i]
+                ax.plot([b[0], k[0], tip[0]], [b[1], k[1], tip[1]], "-o", lw=3, ms=6, label=f"finger {i + 1}")
+                for link, (u, v) in (("proximal", (b, k)), ("distal", (k, tip))):
+                    if (i + 1, link) in bad:
+                        ax.plot([u[0], v[0]], [u[1], v[1]], color=_WARN, lw=5, ls="--", zorder=5,
+                                label="not clear" if not any(lab == "not clear" for lab in
+                                                             ax.get_legend_handles_labels()[1]) else None)
         scale = 0.5 * p.radius / max(1e-9, float(np.max(np.abs(ev.forces))))
         for i in range(2):
             ax.plot(*pts[i], "ko", ms=5)
@@ -200,7 +225,9 @@ def _grasp_drawing(spec, fig):
     ax.annotate("", xy=(obj_c[0] - 0.8 * p.radius * math.sin(a), obj_c[1] + 0.8 * p.radius * math.cos(a)), xytext=obj_c,
                 arrowprops=dict(arrowstyle="->", color="tab:blue", lw=2))
     ax.plot([], [], color="tab:blue", lw=2, label="external load")
-    ax.set_title(f"Grasp θ = {theta:g}°, λ' = {lam:g} ({'holds' if bool(ev.holds) else 'FAILS'}) — Fig. 4.8 with forces")
+    failing = [n for n, m in zip(ev.names, np.atleast_1d(ev.margins)) if not m >= 0]
+    verdict = "holds" if bool(ev.holds) else "FAILS: " + ", ".join(failing[:3]) + (" …" if len(failing) > 3 else "")
+    ax.set_title(f"Grasp θ = {theta:g}°, λ' = {lam:g} ({verdict})", fontsize=9)
     ax.set_xlabel("x_p (length units)")
     ax.set_ylabel("y_p (length units)")
     ax.autoscale_view()
@@ -279,6 +306,8 @@ def make_figure(spec, kind: str, squeezes=None, size=(10.0, 5.0), title: str | N
         _envelope(spec, fig)
     elif kind == "quality":
         _quality(spec, fig)
+    elif kind == "motion":
+        __import__("grasp2f.plots_motion", fromlist=["motion_figure"]).motion_figure(spec, fig)
     else:
         raise ModelError(f"unknown plot kind {kind!r}: use one of {', '.join(KINDS)}")
     if title:

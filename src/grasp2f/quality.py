@@ -118,7 +118,7 @@ def load_distances(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(g > tiny, m / g, np.where(m >= 0, np.inf, -np.inf))
     ratio = np.where(np.isnan(ratio), -np.inf, ratio)
-    reach_ok = np.all(mm.reach >= 0, axis=-1) if mm.reach.shape[-1] else np.ones(shape, bool)
+    reach_ok = np.broadcast_to(mm.geometry_ok(), shape)  # reach and clearance
     return ratio, reach_ok
 
 
@@ -144,12 +144,23 @@ def disturbance_radius(problem: GraspProblem, angle_deg, squeeze, load_angle_deg
     return np.where(reach_ok, r, -np.inf), np.where(reach_ok, k, -1)
 
 
+def _geometric_failure(problem: GraspProblem, angle_deg: float) -> str:
+    """The first failing geometric row (reach before clearance)."""
+    from .constraints import GEOMETRIC, constraints_of, geometry_margins
+
+    _, geom = geometry_margins(problem, np.deg2rad(float(angle_deg)))
+    rows = [c for c in constraints_of(problem) if c.family in GEOMETRIC]
+    bad = [c.name for c, m in zip(rows, geom) if np.isfinite(m) and m < 0]
+    return bad[0] if bad else "reach"
+
+
 @dataclass(frozen=True)
 class GraspQuality:
     """All three indices of one grasp (what ``grasp2f evaluate`` reports).
 
     ``disturbance_binding`` names the constraint whose boundary is nearest
-    the nominal load ("reach" when a finger cannot reach).
+    the nominal load; when the pose itself fails, the failing reach or
+    clearance constraint (e.g. ``"clearance finger 1 distal link"``).
     """
 
     force_closure: bool
@@ -161,11 +172,11 @@ class GraspQuality:
 def grasp_quality(problem: GraspProblem, angle_deg: float, squeeze: float, load_angle_deg: float = 180.0,
                   force: float = 1.0, moment: float = 0.0) -> GraspQuality:
     """Force closure, ε (L1) and the disturbance radius of one grasp."""
-    from .constraints import constraints_of
+    from .constraints import GEOMETRIC, constraints_of
     from .problem import as_problem
 
     problem = as_problem(problem)
     rad, k = disturbance_radius(problem, angle_deg, squeeze, load_angle_deg, force, moment)
-    rows = [c for c in constraints_of(problem) if c.family != "reach"]
+    rows = [c for c in constraints_of(problem) if c.family not in GEOMETRIC]
     return GraspQuality(bool(force_closure(problem, angle_deg)), float(epsilon_l1(problem, angle_deg)), float(rad),
-                        rows[int(k)].name if int(k) >= 0 else "reach")
+                        rows[int(k)].name if int(k) >= 0 else _geometric_failure(problem, angle_deg))

@@ -19,6 +19,9 @@ __all__ = [
     "withstand_doc",
     "optimize_doc",
     "dumps",
+    "MOTION_SCHEMA",
+    "motion_doc",
+    "motion_jsonl",
 ]
 
 import json
@@ -108,6 +111,7 @@ def tolerance_doc(spec, res) -> dict:
     doc["grasp"] = g
     doc["load"] = _load(spec, res.load)
     doc["reachable"] = res.reachable
+    doc["clear"] = res.clear
     doc["holds_at_nominal"] = res.holds_at_nominal
     doc["violated_at_nominal"] = list(res.violated)
     if res.alpha is not None:
@@ -244,3 +248,112 @@ def evaluate_doc(spec, ev, problem, quality=None) -> dict:
 def dumps(doc) -> str:
     """Serialise with no NaN/Infinity tokens (strict JSON)."""
     return json.dumps(doc, indent=2, ensure_ascii=False, allow_nan=False)
+
+
+# ------------------------------------------------------------------ motion
+MOTION_SCHEMA = "grasp2f.motion/1"
+
+
+def _motion_squeeze(spec, lo, hi):
+    """A normalised squeeze interval in the config's units (N for SI); None stays None."""
+    k = spec.force_scale if spec.is_si else 1.0
+    return [_num(lo * k), None if math.isinf(hi) else _num(hi * k)]
+
+
+def motion_doc(spec, res) -> dict:
+    """``grasp2f.motion/1``: the verdict on a whole trajectory (:class:`~grasp2f.motion.MotionResult`).
+
+    Squeezes are in the config's units (N for SI; ``*_normalized`` keys give
+    λ' = λ/(m g)); loads are F*, M* (normalised) with ``*_N`` / ``*_Nm`` in SI.
+    """
+    doc = _head(MOTION_SCHEMA, spec)
+    b = res.body
+    doc["trajectory"] = {"source": res.source, "columns": list(res.columns), "samples": res.samples,
+                         "t_range": [res.t_range[0], res.t_range[1]]}
+    doc["body"] = {"mass_kg": b.mass, "gravity": b.gravity, "radius_m": b.radius,
+                   "inertia_kgm2": b.moment_of_inertia, "weight_N": b.weight}
+    g = {"angle_deg": res.angle_deg, "squeeze": res.squeeze}
+    if spec.is_si:
+        g["squeeze_N"] = spec.force_N(res.squeeze)
+    doc["grasp"] = g
+    doc["squeeze_unit"] = "N" if spec.is_si else "normalized"
+    doc["samples"] = res.samples
+    doc["holds"] = res.holds
+    doc["failures"] = res.failures
+    doc["first_failure"] = (None if res.first_failure is None else
+                            {"t": res.first_failure[0], "violated": list(res.first_failure[1])})
+    doc["failing"] = [{"from_t": a, "to_t": z, "violated": list(v)} for a, z, v in res.failing]
+    w = res.squeeze_window
+    doc["squeeze_window"] = None if w is None else _motion_squeeze(spec, *w)
+    doc["squeeze_window_normalized"] = None if w is None else [_num(w[0]), _num(w[1])]
+    doc["squeeze_window_t"] = [res.window_t[0], res.window_t[1]]
+    doc["squeeze_in_window"] = w is not None and w[0] <= res.squeeze <= w[1]
+    doc["static_holds"] = res.static_holds
+    doc["static_failure"] = (None if res.static_failure is None else
+                             {"t": res.static_failure[0], "violated": list(res.static_failure[1])})
+    doc["accel_scale"] = _num(res.accel_scale)
+    doc["speed_factor"] = _num(res.speed_factor)
+    doc["accel_limit"] = None if res.accel_limit is None else {"t": res.accel_limit[0],
+                                                                "constraint": res.accel_limit[1]}
+    doc["accel_range"] = None if res.accel_range is None else [_num(res.accel_range[0]), _num(res.accel_range[1])]
+    load = {}
+    for key, (lo, hi) in res.load_range.items():
+        d = {"min": lo[0], "min_t": lo[1], "max": hi[0], "max_t": hi[1]}
+        if spec.is_si and key == "force":
+            d["min_N"], d["max_N"] = spec.force_N(lo[0]), spec.force_N(hi[0])
+        if spec.is_si and key == "moment":
+            d["min_Nm"], d["max_Nm"] = spec.moment_Nm(lo[0]), spec.moment_Nm(hi[0])
+        load[key] = d
+    doc["load"] = load
+    doc["constraints"] = [{"name": n, "min_margin": _num(m), "t": t} for n, m, t in res.worst]
+    return doc
+
+
+def motion_jsonl(spec, block) -> str:
+    """One compact JSON line per sample of a :class:`~grasp2f.motion.MotionBlock`.
+
+    Keys: ``t``, ``alpha_deg`` (null where F* = 0), ``force`` (F*), ``moment``
+    (M*), ``holds``, ``violated`` (names), ``squeeze`` ([lo, hi] in the
+    config's units, hi null when unbounded; null when no squeeze holds).
+    Formatted in bulk: floats as ``repr`` (what :func:`json.dumps` writes).
+    """
+    import numpy as np
+
+    n = len(block)
+    if n == 0:
+        return ""
+    k = spec.force_scale if spec.is_si else 1.0
+    viol = block.violated
+    names = block.names
+    code = viol @ (1 << np.arange(len(names), dtype=np.int64)) if len(names) < 63 else None
+    if code is None:  # pragma: no cover - more constraints than bits
+        vtxt = [json.dumps([nm for nm, v in zip(names, row) if v], ensure_ascii=False, separators=(",", ":"))
+                for row in viol]
+    else:
+        uniq, inv = np.unique(code, return_inverse=True)
+        texts = np.array([json.dumps([nm for b, nm in enumerate(names) if int(c) >> b & 1], ensure_ascii=False,
+                                     separators=(",", ":"))
+                          for c in uniq], dtype=object)
+        vtxt = texts[inv].tolist()
+    lo, hi = block.squeeze_lo * k, block.squeeze_hi * k
+    none = np.isnan(lo)
+    unb = np.isinf(hi)
+    lo_l, hi_l = lo.tolist(), hi.tolist()
+    if none.any() or unb.any():
+        none_l, unb_l = none.tolist(), unb.tolist()
+        sq = ["null" if e else (f"[{a!r},null]" if u else f"[{a!r},{b!r}]")
+              for a, b, e, u in zip(lo_l, hi_l, none_l, unb_l)]
+    else:
+        sq = [f"[{a!r},{b!r}]" for a, b in zip(lo_l, hi_l)]
+    al = block.alpha_deg.tolist()
+    if np.any(block.force == 0):
+        al = [None if f == 0 else a for a, f in zip(al, block.force.tolist())]
+        al = ["null" if a is None else repr(a) for a in al]
+        fmt_a = "{}"
+    else:
+        fmt_a = "{!r}"
+    tmpl = ('{{"t":{!r},"alpha_deg":' + fmt_a + ',"force":{!r},"moment":{!r},"holds":{},"violated":{},'
+            '"squeeze":{}}}\n')
+    hold = ["true" if h else "false" for h in block.holds.tolist()]
+    return "".join([tmpl.format(*r) for r in zip(block.t.tolist(), al, block.force.tolist(), block.moment.tolist(),
+                                                   hold, vtxt, sq)])

@@ -7,7 +7,8 @@ for ratios); the JSON output carries full precision.
 from __future__ import annotations
 
 __all__ = ["feasible_tables", "tolerance_tables", "evaluate_tables", "squeeze_tables", "envelope_tables",
-           "withstand_tables", "optimize_tables", "adaptive_tables"]
+           "withstand_tables", "optimize_tables", "adaptive_tables", "motion_tables",
+           "motion_speed_sentence"]
 
 import math
 
@@ -15,7 +16,7 @@ from rich import box
 from rich.table import Table
 from rich.text import Text
 
-_FAMILY_ORDER = ("unisense", "friction", "crush", "torque", "reach")
+from .constraints import FAMILIES as _FAMILY_ORDER
 
 
 def _deg(v: float) -> str:
@@ -89,6 +90,9 @@ def tolerance_tables(spec, res) -> list:
     head += f"; nominal load α = {res.load.angle_deg:g}°, F* = {res.load.force:g}, M* = {res.load.moment:g}"
     if not res.reachable:
         head += " — a finger cannot reach its contact: no load is tolerable"
+    elif not res.clear:
+        head += (" — the hand cannot take this pose (" + ", ".join(v for v in res.violated if v.startswith("clearance"))
+                 + "): no load is tolerable")
     elif res.violated:
         head += " — fails at the nominal load: " + ", ".join(res.violated)
     out.append(Text(head, style="bold"))
@@ -218,7 +222,7 @@ def withstand_tables(spec, res) -> list:
     verdict = Text("HOLDS for every load" if res.holds else "FAILS", style="bold green" if res.holds else "bold red")
     out = [Text.assemble((head, "bold"), verdict)]
     if res.unreachable:
-        out.append(Text("cannot reach: " + ", ".join(res.unreachable), style="red"))
+        out.append(Text("the hand cannot take this pose: " + ", ".join(res.unreachable), style="red"))
         return out
     t = Table(title="Worst case of each constraint over the box", box=box.SIMPLE_HEAVY, title_justify="left")
     for c, j in (("constraint", "left"), ("min margin", "right"), ("at α", "right"), ("F*", "right"),
@@ -268,3 +272,122 @@ def adaptive_tables(spec, bands, squeeze_max) -> list:
             t.add_row(var if n == 0 else "", fmt(iv.lo), _bind(iv.lo_binding, "domain"), fmt(iv.hi),
                       _bind(iv.hi_binding, "domain"), ends)
     return [t]
+
+
+# ------------------------------------------------------------------ motion
+_MOTION_VERB = {"friction": "slips", "unisense": "lets go", "crush": "exceeds its crush limit",
+                "torque": "exceeds its torque limit", "reach": "cannot reach", "clearance": "collides"}
+
+
+def _t(v) -> str:
+    return "—" if v is None else f"{v:.6g} s"
+
+
+def _motion_sq(spec, v) -> str:
+    if math.isinf(v):
+        return "unbounded"
+    return f"{_val(spec.force_N(v))} N" if spec.is_si else _val(v)
+
+
+def motion_speed_sentence(res) -> str:
+    """"this move could run 1.23× faster before friction contact 1 slips at t = 0.42 s"."""
+    if not res.static_holds:
+        t, names = res.static_failure
+        why = ", ".join(names) or "a constraint"
+        return (f"even run slowly the grasp fails ({why} at t = {_t(t)} with the inertial loads removed): "
+                "no speed-up, speed factor 0")
+    if res.accel_scale is None:
+        return "no constraint limits the speed: the grasp holds however fast this path is run"
+    t, name = res.accel_limit
+    verb = _MOTION_VERB.get(name.split(" ")[0], "fails")
+    k = res.speed_factor
+    if k >= 1:
+        return (f"this move could run {k:.4g}× faster (accelerations × {res.accel_scale:.4g}) before {name} {verb} "
+                f"at t = {_t(t)}")
+    return (f"this move is too fast: it must run at most {k:.4g}× its speed (accelerations × "
+            f"{res.accel_scale:.4g}); any faster and {name} {verb} at t = {_t(t)}")
+
+
+def motion_tables(spec, res) -> list:
+    """Verdict, load range, closest approach of each constraint, failing intervals, squeeze window, speed."""
+    out = []
+    sq = f"λ' = {res.squeeze:.4g}"
+    if spec.is_si:
+        sq = f"λ = {_val(spec.force_N(res.squeeze))} N ({sq})"
+    head = (f"Grasp θ = {res.angle_deg:g}°, {sq} along {res.source}: {res.samples} samples, "
+            f"t = {res.t_range[0]:g} … {res.t_range[1]:g} s — ")
+    if res.holds:
+        verdict = Text("HOLDS at every sample", style="bold green")
+    else:
+        t0, names = res.first_failure
+        verdict = Text(f"FAILS at {res.failures} sample{'s' if res.failures != 1 else ''}, first at t = {_t(t0)}: "
+                       + _bind(names, ""), style="bold red")
+    out.append(Text.assemble((head, "bold"), verdict))
+
+    t = Table(title="Load along the move (object frame)", box=box.SIMPLE_HEAVY, title_justify="left")
+    for c, j in (("quantity", "left"), ("min", "right"), ("at t", "right"), ("max", "right"), ("at t", "right")):
+        t.add_column(c, justify=j)
+    rows = (("force", "F* = |F_ext| / (m g)", (lambda v: f"{_val(v)} ({_val(spec.force_N(v))} N)") if spec.is_si else _val),
+            ("moment", "M* = M / (r m g)", (lambda v: f"{_val(v)} ({_val(spec.moment_Nm(v))} N·m)") if spec.is_si else _val),
+            ("deviation_deg", "α − 180° (load direction)", lambda v: f"{v:+.3f}°"))
+    for key, label, fmt in rows:
+        (lo, lo_t), (hi, hi_t) = res.load_range[key]
+        t.add_row(label, fmt(lo), _t(lo_t), fmt(hi), _t(hi_t))
+    out.append(t)
+
+    t = Table(title="Closest approach of each constraint (smallest margin along the move; ≥ 0 holds)",
+              box=box.SIMPLE_HEAVY, title_justify="left")
+    for c, j in (("constraint", "left"), ("min margin", "right"), ("at t", "right"), ("holds", "left")):
+        t.add_column(c, justify=j)
+
+    def key(r):
+        geo = r[0].split(" ")[0] in ("reach", "clearance")
+        return (geo, -math.inf if math.isnan(r[1]) else r[1] if not geo else 0.0)
+
+    def margin(name, m):
+        if not math.isfinite(m):
+            return "undefined"
+        fam = name.split(" ")[0]
+        if spec.is_si and fam in ("unisense", "friction", "crush"):
+            return f"{_val(m)} ({_val(spec.force_N(m))} N)"
+        if spec.is_si and fam == "torque":
+            return f"{_val(m)} ({_val(spec.torque_Nm(m))} N·m)"
+        return _val(m)
+
+    for name, m, at in sorted(res.worst, key=key):
+        ok = math.isfinite(m) and m >= 0
+        geo = name.split(" ")[0] in ("reach", "clearance")
+        t.add_row(name, margin(name, m), "θ only" if geo else _t(at),
+                  Text("yes", style="green") if ok else Text("NO", style="bold red"))
+    out.append(t)
+
+    if res.failing:
+        t = Table(title="Where it fails (runs of consecutive failing samples)", box=box.SIMPLE_HEAVY,
+                  title_justify="left")
+        for c, j in (("from t", "right"), ("to t", "right"), ("violated", "left")):
+            t.add_column(c, justify=j)
+        shown = 20
+        for a, z, names in res.failing[:shown]:
+            t.add_row(_t(a), _t(z), _bind(names, ""))
+        if len(res.failing) > shown:
+            t.caption = f"… and {len(res.failing) - shown} more runs (all of them in --json)"
+            t.caption_justify = "left"
+        out.append(t)
+
+    w = res.squeeze_window
+    if w is None:
+        a, z = res.window_t
+        why = (f"no squeeze at all holds at t = {_t(a)}" if a == z else
+               f"the squeeze needed at t = {_t(a)} exceeds the largest allowed at t = {_t(z)}")
+        out.append(Text(f"Constant squeeze: none holds at every sample — {why}", style="red"))
+    else:
+        a, z = res.window_t
+        lo_why = f"needed at t = {_t(a)}" if a is not None else "squeeze ≥ 0"
+        hi_why = f"at t = {_t(z)}" if z is not None else "unbounded"
+        inside = w[0] <= res.squeeze <= w[1]
+        out.append(Text.assemble(
+            f"Constant squeeze that holds at every sample: {_motion_sq(spec, w[0])} ({lo_why}) … "
+            f"{_motion_sq(spec, w[1])} ({hi_why}); the chosen {_motion_sq(spec, res.squeeze)} is ",
+            ("inside", "green") if inside else ("outside", "bold red")))
+    out.append(Text.assemble(("How much faster? ", "bold"), motion_speed_sentence(res)))
+    return out

@@ -17,9 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constraints import constraints_of
+from .constraints import GEOMETRIC, constraints_of, geometry_margins
 from .contact import contact_forces, load_vector
-from .kinematics import inverse_kinematics, torques_at
+from .kinematics import JOINTS, torques_at
 from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem
 
 
@@ -36,15 +36,14 @@ def _a_b(problem, angle_deg, load_angle_deg, force, moment):
     ch = np.stack(np.broadcast_arrays(s, c, s, -c), axis=-1)
     shape = np.broadcast_shapes(cp.shape, ch.shape)
     cp, ch = np.broadcast_to(cp, shape), np.broadcast_to(ch, shape)
-    rows = [r for r in constraints_of(problem) if r.family != "reach"]
+    rows = [r for r in constraints_of(problem) if r.family not in GEOMETRIC]
     tp = th_ = None
-    reach_ok = np.ones(shape[:-1], bool)
-    if problem.hand is not None:
-        ik = inverse_kinematics(problem.hand, problem.radius, np.broadcast_to(th, shape[:-1]))
-        reach_ok = np.all(ik.reachable, axis=-1)
-        if problem.torque is not None:
-            tp = torques_at(problem.hand, th, ik.joints, cp)
-            th_ = torques_at(problem.hand, th, ik.joints, ch)
+    joints, geom = geometry_margins(problem, np.broadcast_to(th, shape[:-1]))
+    with np.errstate(invalid="ignore"):
+        reach_ok = np.all(geom >= 0, axis=-1)  # reach and clearance: θ only
+    if problem.torque is not None:
+        tp = torques_at(problem.hand, th, joints, cp)
+        th_ = torques_at(problem.hand, th, joints, ch)
     # contiguous components (strided [..., k] views are slow on big batches)
     cp = [cp[..., k].copy() for k in range(4)]
     ch = [ch[..., k].copy() for k in range(4)]
@@ -57,18 +56,23 @@ def _a_b(problem, angle_deg, load_angle_deg, force, moment):
         if r.family == "unisense":
             a_cols.append(cp[2 * i])
             b_cols.append(ch[2 * i])
+        # rows with a limit L are divided by w = max(1, L) (as in margin_model):
+        # a positive factor, so −a/b and every sign stay, and nothing overflows
         elif r.family == "friction":
             mu, sg = problem.friction[i], (-1.0 if r.side == "+" else 1.0)
-            a_cols.append(mu * cp[2 * i] + sg * cp[2 * i + 1])
-            b_cols.append(mu * ch[2 * i] + sg * ch[2 * i + 1])
+            w = max(1.0, mu)
+            a_cols.append((mu / w) * cp[2 * i] + (sg / w) * cp[2 * i + 1])
+            b_cols.append((mu / w) * ch[2 * i] + (sg / w) * ch[2 * i + 1])
         elif r.family == "crush":
-            a_cols.append(problem.crush[i] - cp[2 * i])
-            b_cols.append(-ch[2 * i])
+            w = max(1.0, problem.crush[i])
+            a_cols.append(problem.crush[i] / w - cp[2 * i] / w)
+            b_cols.append(-ch[2 * i] / w)
         else:  # torque
-            j = (1, 2, 4, 5).index(r.index)
+            j = JOINTS.index(r.index)
             sg = -1.0 if r.side == "+" else 1.0
-            a_cols.append(problem.torque[j] + sg * tp[j])
-            b_cols.append(sg * th_[j])
+            w = max(1.0, problem.torque[j])
+            a_cols.append(problem.torque[j] / w + (sg / w) * tp[j])
+            b_cols.append((sg / w) * th_[j])
     return rows, a_cols, b_cols, reach_ok
 
 
@@ -164,8 +168,10 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
     rows, a, b, reach_ok = _a_b(problem, angle_deg, load.angle_deg, load.force, load.moment)
     names = [c.name for c in rows]
     if not bool(reach_ok):
-        ik = inverse_kinematics(problem.hand, problem.radius, math.radians(angle_deg))
-        bad = tuple(f"reach finger {i + 1}" for i in range(2) if not ik.reachable[i])
+        _, geom = geometry_margins(problem, math.radians(angle_deg))
+        geo_rows = [c for c in constraints_of(problem) if c.family in GEOMETRIC]
+        # a nan clearance row belongs to an unreachable finger: its reach row is named
+        bad = tuple(dict.fromkeys(c.name for c, m in zip(geo_rows, geom) if np.isfinite(m) and m < 0))
         return SqueezeInterval(float(angle_deg), load, None, None, (), (), bad)
     lows, highs, never = [], [], []
     for k, name in enumerate(names):

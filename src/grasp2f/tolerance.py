@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constraints import constraints_of, group_sets, margin_model
+from .constraints import GEOMETRIC, constraints_of, group_sets, margin_model
 from .errors import ModelError
 from .intervals import Interval, IntervalSet
 from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem
@@ -195,8 +195,10 @@ class LoadBand:
 class ToleranceResult:
     """Load-variation bands of one candidate grasp (θ, λ').
 
-    ``reachable`` is False when a finger cannot reach its contact at θ: then
-    every band is empty (a result, not an error).  ``violated`` lists the
+    ``reachable`` is False when a finger cannot reach its contact at θ, and
+    ``clear`` is False when the pose is not clear (a link through the object,
+    the palm or the other finger): then every band is empty (a result, not an
+    error).  ``violated`` lists the
     constraints that fail under the nominal load itself.
     """
 
@@ -204,6 +206,7 @@ class ToleranceResult:
     squeeze: float
     load: Load
     reachable: bool
+    clear: bool
     violated: tuple
     alpha: LoadBand | None
     force: LoadBand | None
@@ -290,8 +293,8 @@ def load_tolerance(
         dom = DOMAINS[var]
         sets = []
         for k, row in enumerate(rows):
-            if row.family == "reach":
-                ok = bool(reach[k - mm.n_load] >= 0)
+            if row.family in GEOMETRIC:
+                ok = bool(reach[k - mm.n_load] >= 0)  # nan (unreachable pose): fails
                 sets.append(IntervalSet.full(dom, merge_tol) if ok else IntervalSet.empty(dom, merge_tol))
                 continue
             sets.append(row_set(var, coef[k], row.name, lam, load, zero_rtol=zero_rtol, merge_tol=merge_tol))
@@ -310,9 +313,11 @@ def load_tolerance(
         tol = row_terms(k)[5] if k < mm.n_load else 0.0
         if not (np.isfinite(val) and val >= -tol) and row.name not in violated:
             violated.append(row.name)
-    reachable = bool(np.all(reach >= 0)) if reach.size else True
+    geo = [(row, reach[k - mm.n_load]) for k, row in enumerate(rows) if row.family in GEOMETRIC]
+    reachable = all(bool(m >= 0) for row, m in geo if row.family == "reach")
+    clear = all(bool(m >= 0) for row, m in geo if row.family == "clearance")
     return ToleranceResult(
-        angle_deg=float(angle_deg), squeeze=lam, load=load, reachable=reachable,
+        angle_deg=float(angle_deg), squeeze=lam, load=load, reachable=reachable, clear=clear,
         violated=tuple(violated), alpha=bands.get("alpha"), force=bands.get("force"),
         moment=bands.get("moment"),
     )
@@ -413,7 +418,7 @@ def adaptive_tolerance(problem: GraspProblem, angle_deg: float, load: Load = NOM
     mm = margin_model(problem, math.radians(angle_deg))
     names = [c.name for c in mm.constraints[: mm.n_load]]
     rows, labels = eliminate_squeeze(mm.coefficients, names, squeeze_max, zero_rtol=zero_rtol)
-    reach_ok = bool(np.all(mm.reach >= 0)) if mm.reach.size else True
+    reach_ok = bool(mm.geometry_ok())  # reach and clearance
     out = {}
     for var in tuple(vary):
         dom = DOMAINS[var]

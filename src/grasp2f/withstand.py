@@ -19,6 +19,8 @@ __all__ = ["RowWorst", "WithstandResult", "withstand"]
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from .constraints import margin_model
 from .errors import ModelError
 from .problem import GraspProblem, as_problem
@@ -115,13 +117,15 @@ def withstand(problem: GraspProblem, angle_deg: float, squeeze: float, alpha=(18
         raise ModelError("grasp angle must be in (0°, 180°) and squeeze ≥ 0")
     mm = margin_model(problem, math.radians(angle_deg))
     scale = float(mm.scale)
-    bad_reach = tuple(dict.fromkeys(c.name for c, m in zip(mm.constraints[mm.n_load:], mm.reach) if m < 0))
+    # a nan clearance row belongs to an unreachable finger, whose reach row is named
+    geo = mm.constraints[mm.n_load:]
+    bad_reach = tuple(dict.fromkeys(c.name for c, m in zip(geo, mm.reach) if np.isfinite(m) and m < 0))
     common = (float(angle_deg), float(squeeze), (a_lo, a_hi), (f_lo, f_hi), (m_lo, m_hi))
     if bad_reach:
         return WithstandResult(*common, False, None, [], bad_reach)
     per_name: dict = {}
     ok = True
-    for row, c in zip(mm.coefficients, mm.constraints):
+    for row, c, w in zip(mm.coefficients, mm.constraints, mm.weights):
         c0, cl, cx, cy, cm = (float(v) for v in row)
         const = c0 + cl * squeeze
         gmin, ag = _arc_min(cy, -cx, a_lo, length)
@@ -131,7 +135,7 @@ def withstand(problem: GraspProblem, angle_deg: float, squeeze: float, alpha=(18
         tol = zero_rtol * max(abs(c0), abs(cl * squeeze), abs(cx) * f_hi, abs(cy) * f_hi, abs(cm) * max(abs(m_lo), abs(m_hi)), 1e-300)
         if val < -tol:
             ok = False
-        rw = RowWorst(c.name, val / scale, ag, fw, mw)
+        rw = RowWorst(c.name, val * (w / scale), ag, fw, mw)
         if c.name not in per_name or rw.margin < per_name[c.name].margin:
             per_name[c.name] = rw
     rows = list(per_name.values())

@@ -1,0 +1,154 @@
+"""Clearance: the fingers can take the pose without passing through anything.
+
+The thesis leaves interference between fingers and object as future work
+(§6.3: "checking the inverse kinematic solution to account for interferences
+between the object and the fingers").  Here the links are zero-thickness
+segments in the palm frame (SPEC §1, §4): bases B_i = (∓a/2, 0), middle joints
+J_i, fingertips P_i on the object at the contacts, object centre C = (0, h).
+A pose is clear when, for each finger i,
+
+1. **proximal link vs object**: dist(B_i J_i, C) ≥ r — the segment stays out
+   of the open disc;
+2. **distal link vs object**: (J_i − P_i)·(P_i − C) ≥ 0 — the link arrives
+   from the outer side of the tangent line at its contact, so (the disc being
+   convex and lying on the inner side) it meets the object at P_i only;
+3. **palm**: y(J_i) ≥ 0 — the middle joint on the object's side of the palm
+   line (B_i, P_i are there already, since h > r);
+
+and 4. **fingers 1–2**: no link of finger 1 crosses or touches a link of
+finger 2.
+
+Each row has a continuous margin that changes sign exactly on the boundary of
+its condition, in length units, so the θ-endpoints are found by the same exact
+root refinement as every other family:
+
+============  ========================================================
+row           margin
+============  ========================================================
+proximal      dist(B_i J_i, C) − r
+distal        (J_i − P_i)·(P_i − C) / l_i2  =  r cos γ_i, γ_i the angle
+              between the distal link (tip to joint) and the outward normal
+              at the contact
+palm          y(J_i)
+fingers 1–2   per pair of links ab, cd (four pairs):
+              max(d_ab(c) d_ab(d), d_cd(a) d_cd(b)) / r, with d_ab(p) the
+              signed distance of p from the line through a, b
+============  ========================================================
+
+Two segments in general position meet exactly when each one's end points lie
+on opposite sides of (or on) the other's line, i.e. when both products are
+≤ 0; the pair margin is positive exactly when they are apart (collinear
+overlaps aside, where it is 0: touching).  Where a finger cannot reach its
+contact the pose does not exist and its rows are nan (the reach row binds).
+"""
+
+from __future__ import annotations
+
+__all__ = ["CLEARANCE_ROWS", "link_points", "segment_point_distance", "clearance_margins"]
+
+import numpy as np
+
+from .kinematics import contact_points
+from .problem import Hand
+
+CLEARANCE_ROWS = (
+    (1, "proximal"), (1, "distal"), (1, "palm"),
+    (2, "proximal"), (2, "distal"), (2, "palm"),
+    (12, "proximal–proximal"), (12, "proximal–distal"), (12, "distal–proximal"), (12, "distal–distal"),
+)
+"""(finger or 12 for the pair, side) of each clearance row, in margin order."""
+
+
+def link_points(hand: Hand, radius: float, theta_rad, joints) -> np.ndarray:
+    """Base, middle joint and fingertip of both fingers, palm frame.
+
+    Parameters
+    ----------
+    hand : Hand
+    radius : float
+        Object radius r.
+    theta_rad : array_like, shape (...)
+        Grasp angle θ in radians.
+    joints : array_like, shape (..., 4)
+        (φ1, φ2, φ4, φ5) in radians from :func:`~grasp2f.inverse_kinematics`
+        at the same θ (nan where unreachable).
+
+    Returns
+    -------
+    ndarray, shape (..., 2, 3, 2)
+        ``[..., i, k, :]`` is (x_p, y_p) of point k (0 base B, 1 middle joint
+        J, 2 fingertip P = contact) of finger i+1.  The fingertip is the
+        contact point of Eqs. (3.152)–(3.155), where the IK puts it.
+    """
+    t = np.asarray(theta_rad, float)
+    q = np.asarray(joints, float)
+    a = hand.palm_width
+    l11, l21 = hand.finger1[0], hand.finger2[0]
+    shape = np.broadcast_shapes(t.shape, q.shape[:-1])
+    b1 = np.broadcast_to(np.array([-a / 2, 0.0]), shape + (2,))
+    b2 = np.broadcast_to(np.array([a / 2, 0.0]), shape + (2,))
+    j1 = b1 + l11 * np.stack([np.cos(q[..., 0]), np.sin(q[..., 0])], -1)
+    j2 = b2 + l21 * np.stack([np.cos(q[..., 2]), np.sin(q[..., 2])], -1)
+    p = np.broadcast_to(contact_points(hand, radius, t), shape + (2, 2))
+    f1 = np.stack([b1, j1, p[..., 0, :]], -2)
+    f2 = np.stack([b2, j2, p[..., 1, :]], -2)
+    return np.stack([f1, f2], -3)
+
+
+def _cross(u, v):
+    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+
+def _side(a, b, p):
+    """Signed distance of p from the line through a, b (left positive)."""
+    ab = b - a
+    return _cross(ab, p - a) / np.hypot(ab[..., 0], ab[..., 1])
+
+
+def segment_point_distance(a, b, p):
+    """Distance from point p to the segment ab; arrays of points (..., 2)."""
+    ab, ap = b - a, p - a
+    den = np.sum(ab * ab, axis=-1)
+    s = np.clip(np.sum(ap * ab, axis=-1) / den, 0.0, 1.0)
+    d = ap - s[..., None] * ab
+    return np.hypot(d[..., 0], d[..., 1])
+
+
+def _apart(a, b, c, d, r):
+    return np.maximum(_side(a, b, c) * _side(a, b, d), _side(c, d, a) * _side(c, d, b)) / r
+
+
+def clearance_margins(hand: Hand, radius: float, theta_rad, joints) -> np.ndarray:
+    """Margins of the clearance rows (:data:`CLEARANCE_ROWS`), length units.
+
+    Parameters
+    ----------
+    hand : Hand
+    radius : float
+        Object radius r (< h, the object height).
+    theta_rad : array_like, shape (...)
+    joints : array_like, shape (..., 4)
+        IK joint angles at θ (radians, nan where unreachable).
+
+    Returns
+    -------
+    ndarray, shape (..., 10)
+        ≥ 0 where the row holds; nan where a finger it involves cannot reach.
+    """
+    pts = link_points(hand, radius, theta_rad, joints)
+    r = float(radius)
+    c = np.array([0.0, hand.object_height])
+    lengths2 = (hand.finger1[1], hand.finger2[1])
+    cols = {}
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        for i in range(2):
+            b, j, p = pts[..., i, 0, :], pts[..., i, 1, :], pts[..., i, 2, :]
+            cols[(i + 1, "proximal")] = segment_point_distance(b, j, c) - r
+            cols[(i + 1, "distal")] = np.sum((j - p) * (p - c), axis=-1) / lengths2[i]
+            cols[(i + 1, "palm")] = j[..., 1]
+        seg = {"proximal": (0, 1), "distal": (1, 2)}
+        for side in ("proximal–proximal", "proximal–distal", "distal–proximal", "distal–distal"):
+            s1, s2 = side.split("–")
+            (k1, k2), (k3, k4) = seg[s1], seg[s2]
+            cols[(12, side)] = _apart(pts[..., 0, k1, :], pts[..., 0, k2, :], pts[..., 1, k3, :], pts[..., 1, k4, :], r)
+    return np.stack([cols[key] for key in CLEARANCE_ROWS], axis=-1)
