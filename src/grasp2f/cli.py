@@ -1,12 +1,22 @@
 """Command line: parse, call the core, render.  Nothing else lives here.
 
-Exit codes (:class:`ExitCode`): 0 success, 1 internal error, 2 bad input
-(unreadable file, invalid TOML, a value out of range, a bad option).
-stdout carries only data (tables or JSON); diagnostics go to stderr.
+Exit codes (:class:`ExitCode`): 0 success, 1 internal error or an unusable
+standard stream (stdout full or closed, stdin closed), 2 bad input (unreadable
+file, invalid TOML, a value out of range, a bad option or option value),
+3 ``withstand --check`` failed, 130 interrupted (Ctrl-C).  A closed pipe on
+stdout (``| head``) ends the command quietly with exit 0.
+stdout carries only data (tables or JSON); diagnostics go to stderr, one line
+each, with control characters escaped (:func:`grasp2f.errors.printable`).
+
+Every run goes through :meth:`_Grasp2fGroup.main` (the console script, ``python
+-m grasp2f`` and ``CliRunner`` alike): it turns click's usage errors into one
+``error: --option: …`` line, write failures on stdout into one line (or
+silence, for a broken pipe), and Ctrl-C into exit 130.
 """
 
 from __future__ import annotations
 
+import errno
 import os
 import sys
 from contextlib import contextmanager
@@ -20,6 +30,7 @@ from typing import Annotated, Optional
 os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
 
 import typer  # noqa: E402
+from typer.core import TyperGroup  # noqa: E402
 
 from . import __version__  # noqa: E402
 
@@ -28,9 +39,225 @@ class ExitCode(IntEnum):
     """Process exit codes of every grasp2f command."""
 
     OK = 0
-    INTERNAL = 1
+    INTERNAL = 1  # also: stdout cannot be written (full, closed) or stdin is closed
     BAD_INPUT = 2
     CHECK_FAILED = 3  # `withstand --check`: the grasp does not hold for the whole box
+    INTERRUPTED = 130  # Ctrl-C (SIGINT), the shell's 128 + 2
+
+
+class _OutputFailed(BaseException):
+    """stdout could not be written; ends the run wherever it happens.
+
+    A ``BaseException`` (like ``KeyboardInterrupt``) so that no ``except
+    Exception`` on the way — ours, rich's or click's — turns it into an
+    internal error or swallows it.
+    """
+
+    def __init__(self, error: OSError):
+        super().__init__(error)
+        self.error = error
+
+
+class _ClosedStdout:
+    """Stands in for ``sys.stdout`` when the process started with fd 1 closed (``>&-``)."""
+
+    encoding = "utf-8"
+    errors = "strict"
+
+    def write(self, text):
+        if not isinstance(text, str):
+            raise TypeError("write() argument must be str")
+        if text:
+            raise OSError(errno.EBADF, "stdout is closed")
+        return 0
+
+    def flush(self):
+        pass
+
+    def isatty(self):
+        return False
+
+    def fileno(self):
+        import io
+
+        raise io.UnsupportedOperation("stdout is closed")
+
+
+class _GuardedStdout:
+    """``sys.stdout`` during a run: an ``OSError`` on write or flush becomes :class:`_OutputFailed`."""
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def write(self, text):
+        try:
+            return self._stream.write(text)
+        except OSError as exc:
+            raise _OutputFailed(exc) from None
+
+    def writelines(self, lines):
+        for line in lines:
+            self.write(line)
+
+    def flush(self):
+        try:
+            self._stream.flush()
+        except OSError as exc:
+            raise _OutputFailed(exc) from None
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+
+def _mute(stream) -> None:
+    """Point ``stream``'s file descriptor at /dev/null.
+
+    After a failed write the buffer still holds data, and the interpreter
+    flushes it at exit; with fd 1 on /dev/null that flush succeeds instead of
+    printing "Exception ignored … BrokenPipeError" (the Python docs' "Note on
+    SIGPIPE").  Streams without a descriptor (CliRunner's) are left alone.
+    """
+    try:
+        fd = stream.fileno()
+    except (AttributeError, OSError, ValueError):
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, fd)
+    finally:
+        os.close(devnull)
+
+
+def _output_failed(stream, exc: OSError) -> int:
+    _mute(stream)
+    if exc.errno == errno.EPIPE:
+        # The reader went away (`| head -1`): the user asked for less output, nothing
+        # failed.  End quietly with 0, as ripgrep does (git dies of SIGPIPE, 141);
+        # with `set -o pipefail` a pipeline into `head` then still succeeds.
+        return ExitCode.OK
+    _error(f"error: cannot write output: {exc.strerror or exc}")
+    return ExitCode.INTERNAL
+
+
+def _run(group, args, prog_name, complete_var, extra) -> int:
+    """Run one command line; return its exit code.  Nothing escapes but SystemExit."""
+    from typer._click.exceptions import NoArgsIsHelpError, UsageError
+
+    saved = sys.stdout
+    sys.stdout = _GuardedStdout(saved if saved is not None else _ClosedStdout())
+    try:
+        try:
+            group._main_shell_completion(extra, prog_name, complete_var)
+            try:
+                with group.make_context(prog_name, list(args), **extra) as ctx:
+                    group.invoke(ctx)
+                code = ExitCode.OK
+            except typer.Exit as exc:
+                code = exc.exit_code
+            sys.stdout.flush()  # here, not at interpreter exit, so a write error is ours to report
+            return code
+        except NoArgsIsHelpError as exc:  # bare `grasp2f`: the help, on stderr
+            exc.show()
+            return exc.exit_code
+        except UsageError as exc:
+            _error(_usage_message(exc))
+            return ExitCode.BAD_INPUT
+        except _OutputFailed as exc:
+            return _output_failed(saved, exc.error)
+        except (KeyboardInterrupt, typer.Abort):
+            _error("interrupted")
+            try:
+                sys.stdout.flush()  # hand on the complete lines already written
+            except _OutputFailed:
+                _mute(saved)
+            return ExitCode.INTERRUPTED
+    finally:
+        sys.stdout = saved
+
+
+class _Grasp2fGroup(TyperGroup):
+    """The application's click group, with one exit path for every command (:func:`_run`)."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, windows_expand_args=True,
+             **extra):
+        code = _run(self, sys.argv[1:] if args is None else args, prog_name or "grasp2f", complete_var, extra)
+        if standalone_mode:
+            sys.exit(code)
+        return code
+
+
+def _option_name(param) -> str:
+    if param is None:
+        return "value"
+    opts = [o for o in getattr(param, "opts", []) if o.startswith("-")]
+    if opts:
+        return max(opts, key=len)
+    return param.metavar or (param.name or "value").upper()
+
+
+def _bad_value(exc) -> str:
+    """What is wrong with a rejected option value, in the config error format."""
+    import difflib
+    import re
+
+    cause = exc.__cause__
+    errs = cause.errors() if hasattr(cause, "errors") else []
+    if not errs:
+        return exc.message.rstrip(".")
+    e = errs[0]
+    typ, got, ctx = e["type"], e.get("input"), e.get("ctx") or {}
+    bound = {"greater_than_equal": ("≥", "ge"), "less_than_equal": ("≤", "le"),
+             "greater_than": (">", "gt"), "less_than": ("<", "lt")}
+    if typ in ("float_parsing", "float_type", "decimal_parsing"):
+        return f"'{got}' is not a number"
+    if typ in ("int_parsing", "int_type", "int_from_float", "int_parsing_size"):
+        return f"'{got}' is not a whole number"
+    if typ in ("bool_parsing", "bool_type"):
+        return f"'{got}' is not true or false"
+    if typ == "finite_number" or (typ in bound and str(got).strip().lower().lstrip("+-") == "nan"):
+        return f"must be a finite number (got {got})"
+    if typ in bound:
+        sign, key = bound[typ]
+        return f"must be {sign} {ctx[key]:g} (got {got})"
+    m = re.search(r"is not one of (.*)\.$", e.get("msg", ""))
+    if m:
+        choices = [c.strip().strip("'") for c in m.group(1).split(",")]
+        near = difflib.get_close_matches(str(got), choices, n=1)
+        hint = f" (did you mean '{near[0]}'?)" if near else ""
+        return f"'{got}' is not one of {', '.join(choices)}{hint}"
+    return f"{e.get('msg', 'invalid').removeprefix('Value error, ').rstrip('.')} (got '{got}')"
+
+
+def _usage_message(exc) -> str:
+    """One ``error: …`` line for a click usage error (bad option, value, command)."""
+    import re
+
+    from typer._click.exceptions import BadOptionUsage, BadParameter, MissingParameter, NoSuchOption
+
+    ctx = exc.ctx
+    where = f"see `{ctx.command_path} --help`" if ctx is not None else "see `grasp2f --help`"
+    if isinstance(exc, NoSuchOption):
+        near = sorted(exc.possibilities or ())
+        hint = f"did you mean {' or '.join(near)}?" if near else where
+        cmd = f" for `{ctx.command_path}`" if ctx is not None else ""
+        return f"error: {exc.option_name}: no such option{cmd} ({hint})"
+    if isinstance(exc, BadOptionUsage):
+        msg = exc.message
+        if "requires an argument" in msg:
+            msg = "needs a value"
+        elif "does not take a value" in msg:
+            msg = "takes no value"
+        return f"error: {exc.option_name}: {msg.rstrip('.')}"
+    if isinstance(exc, MissingParameter):
+        kind = "option" if getattr(exc.param, "param_type_name", "") == "option" else "argument"
+        return f"error: {_option_name(exc.param)}: required {kind} missing ({where})"
+    if isinstance(exc, BadParameter):
+        return f"error: {_option_name(exc.param)}: {_bad_value(exc)}"
+    m = re.match(r"No such command '(.*)'\.(?: Did you mean (.*)\?)?", exc.message, re.S)
+    if m:
+        hint = f"did you mean {m.group(2)}?" if m.group(2) else where
+        return f"error: '{m.group(1)}': no such command ({hint})"
+    return f"error: {exc.format_message().rstrip('.')} ({where})"
 
 
 class Vary(str, Enum):
@@ -42,6 +269,7 @@ class Vary(str, Enum):
 
 app = typer.Typer(
     name="grasp2f",
+    cls=_Grasp2fGroup,
     help="Exact feasibility and load-tolerance bands for two-fingered planar grasps of a cylinder "
     "(Whalen 1988). Tables for people, --json for pipelines.",
     no_args_is_help=True,
@@ -78,17 +306,37 @@ def _stderr():
 
 
 def _error(msg: str) -> None:
-    # plain write: error lines must never be wrapped or styled
-    sys.stderr.write(msg.rstrip("\n") + "\n")
+    """Write one diagnostic line to stderr: the one place every message goes through.
+
+    Control characters (a newline or ESC in a file name, an option value) are
+    escaped, so each problem is exactly one inert line; the write is plain, never
+    wrapped or styled.  A stderr that cannot be written is given up on silently.
+    """
+    from .errors import printable
+
+    try:
+        sys.stderr.write(printable(msg.rstrip("\n")) + "\n")
+        sys.stderr.flush()
+    except (OSError, AttributeError, ValueError):
+        pass
+
+
+def _fail(msg: str) -> None:
+    """Report a bad command line (``msg`` without the ``error:`` prefix) and exit 2."""
+    _error(f"error: {msg}")
+    raise typer.Exit(ExitCode.BAD_INPUT)
 
 
 @contextmanager
 def _guard(option_of: dict | None = None):
     """Translate core and config exceptions into messages and exit codes."""
-    from .errors import ConfigError, ModelError
+    from .errors import ConfigError, ModelError, StreamError
 
     try:
         yield
+    except StreamError as exc:
+        _error(f"error: {exc}")
+        raise typer.Exit(ExitCode.INTERNAL) from None
     except ConfigError as exc:
         option_of = option_of or {}
         for p in exc.problems:
@@ -135,21 +383,34 @@ def _range(text: str | None, option: str, default: tuple, n: int = 2) -> tuple:
     """Parse ``LO:HI`` (or ``LO:HI:STEP`` with n=3; a single ``V`` means V:V)."""
     from .errors import ModelError
 
+    import math
+
     if text is None:
         return default
+    form = "LO:HI:STEP" if n == 3 else "LO:HI"
     parts = text.split(":")
-    try:
-        vals = [float(p) for p in parts]
-    except ValueError:
-        raise ModelError(f"{option}: expected {'LO:HI:STEP' if n == 3 else 'LO:HI'} numbers (got {text!r})") from None
-    if len(vals) == 1 and n == 2:
-        vals = vals * 2
-    if len(vals) != n or not all(v == v and abs(v) != float("inf") for v in vals):
-        raise ModelError(f"{option}: expected {'LO:HI:STEP' if n == 3 else 'LO:HI'} finite numbers (got {text!r})")
+    if len(parts) == 1 and n == 2:
+        parts = parts * 2
+    if len(parts) != n:
+        raise ModelError(f"{option}: expected {form} (got '{text}')")
+    vals = []
+    for name, part in zip(("LO", "HI", "STEP"), parts):
+        try:
+            v = float(part)
+        except ValueError:
+            raise ModelError(f"{option}: {name} '{part.strip()}' is not a number (in '{text}')") from None
+        if not math.isfinite(v):
+            raise ModelError(f"{option}: {name} must be a finite number (got {part.strip()} in '{text}')")
+        vals.append(v)
     if vals[1] < vals[0]:
-        raise ModelError(f"{option}: LO must not exceed HI (got {text!r})")
-    if n == 3 and (vals[2] <= 0 or (vals[1] - vals[0]) / vals[2] > 100000):
-        raise ModelError(f"{option}: STEP must be > 0 and give at most 100000 points (got {text!r})")
+        raise ModelError(f"{option}: LO must not exceed HI (got '{text}')")
+    if n == 3:
+        if vals[2] <= 0:
+            raise ModelError(f"{option}: STEP must be > 0 (got {parts[2].strip()} in '{text}')")
+        count = (vals[1] - vals[0]) / vals[2]
+        if not count <= 100000:
+            raise ModelError(f"{option}: STEP {parts[2].strip()} gives {count:.3g} points, at most 100000 are allowed "
+                             f"(use STEP ≥ {(vals[1] - vals[0]) / 100000:.3g})")
     return tuple(vals)
 
 
@@ -220,7 +481,11 @@ def _run_many(configs, over, names, work, json_out: bool, jsonl: bool) -> None:
             docs.append(doc)
         else:
             if len(configs) > 1:
-                _stdout().rule(spec.source)
+                from rich.text import Text
+
+                from .errors import printable
+
+                _stdout().rule(Text(printable(spec.source)))
             _emit_tables(tables())
     if json_out and not jsonl and docs:
         _emit_json(docs[0] if len(configs) == 1 else docs)
@@ -279,6 +544,8 @@ def tolerance(
     jsonl: JsonlOpt = False,
 ):
     """Tolerable bands of load direction α, magnitude F* and moment M* at the candidate grasp (exact)."""
+    if squeeze_max is not None and not adaptive:
+        _fail("--squeeze-max: only used with --adaptive (the bands at the fixed squeeze do not depend on it)")
     over, names = _overrides([("grasp", "angle_deg", "--angle", angle), ("grasp", "squeeze", "--squeeze", squeeze),
                               ("load", "angle_deg", "--load-angle", load_angle), ("load", "moment", "--moment", moment)])
 
@@ -370,6 +637,8 @@ def squeeze(
     json_out: JsonOpt = False,
 ):
     """How hard may I squeeze? The exact interval [λ'min, λ'max] at θ, with the binding constraints."""
+    if angle is not None and angles is not None:
+        _fail("--angle and --angles: give one of them (one grasp angle, or a sweep of angles)")
     over, names = _overrides([("load", "angle_deg", "--load-angle", load_angle), ("load", "moment", "--moment", moment)])
     if angle is not None:
         over.setdefault("grasp", {})["angle_deg"] = angle
@@ -591,11 +860,14 @@ def plot(
             raise ModelError(f"--output: {output}: the suffix must be .png, .svg or .pdf")
         try:
             w, h = (float(v) for v in size.split(","))
-            assert 0.5 <= w <= 100 and 0.5 <= h <= 100
-        except (ValueError, AssertionError):
-            raise ModelError(f"--size: expected W,H in inches between 0.5 and 100 (got {size!r})") from None
-        if not output.parent.exists():
-            raise ModelError(f"--output: folder {output.parent} does not exist")
+        except ValueError:
+            raise ModelError(f"--size: expected W,H in inches, e.g. 10,5 (got '{size}')") from None
+        if not (0.5 <= w <= 100 and 0.5 <= h <= 100):
+            raise ModelError(f"--size: W and H must be between 0.5 and 100 inches (got '{size}')")
+        if output.suffix.lower() == ".png" and max(w, h) * dpi >= 2**16:
+            raise ModelError(f"--size {size} at --dpi {dpi} is {w * dpi:.0f}×{h * dpi:.0f} pixels; "
+                             "a PNG side must be under 65536 pixels")
+        _check_output(output, kind)
         spec = _load(config, over)
         if kind in ("alpha", "force", "moment", "grasp", "envelope"):
             _need_grasp(spec, f"plot {kind}")
@@ -605,9 +877,33 @@ def plot(
             plots = importlib.import_module("grasp2f.plots")
         except ImportError:
             raise ModelError("plotting needs matplotlib: pip install 'grasp2f[plot]'") from None
-        fig = plots.make_figure(spec, kind, spec.feasible_squeezes, (w, h), title)
-        plots.save_figure(fig, str(output), dpi)
+        try:
+            fig = plots.make_figure(spec, kind, spec.feasible_squeezes, (w, h), title)
+            plots.save_figure(fig, str(output), dpi)
+        except OSError as exc:
+            raise ModelError(f"--output: {output}: cannot write: {exc.strerror or exc}") from None
+        except ValueError as exc:  # matplotlib parses $…$ mathtext only when it draws
+            if title is None or "$" not in title:
+                raise
+            why = [ln for ln in str(exc).splitlines() if ln.strip()]
+            why = why[-1].split(": ", 1)[-1] if why else "invalid mathtext"
+            raise ModelError(f"--title: matplotlib cannot typeset '{title}': {why}") from None
         _error(f"wrote {output}")
+
+
+def _check_output(output: Path, kind: str) -> None:
+    """Refuse an output path that cannot be written, before any work is done."""
+    from .errors import ModelError
+
+    if output.is_dir():
+        raise ModelError(f"--output: {output} is a folder; give a file name, e.g. {output / (kind + output.suffix)}")
+    parent = output.parent
+    if not parent.exists():
+        raise ModelError(f"--output: folder {parent} does not exist")
+    if not parent.is_dir():
+        raise ModelError(f"--output: {parent} is not a folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ModelError(f"--output: folder {parent} is not writable")
 
 
 @app.command()
@@ -625,6 +921,7 @@ def check(config: ConfigArg, json_out: JsonOpt = False):
             import tomli_w
 
             sys.stdout.write(tomli_w.dumps(doc))
+        sys.stdout.flush()  # "ok" only once the output is out
         _error(f"ok: {spec.source} is valid")
 
 
@@ -642,21 +939,50 @@ def init(
 
         doc = si_example() if si else thesis_example()
         parse_config(doc, "<template>")  # the template itself must validate
+        if path.is_dir():
+            _fail(f"{path}: is a folder; give a file name, e.g. {path / 'grasp2f.toml'}")
         if path.exists() and not force:
             _error(f"error: {path}: exists; pass --force to overwrite")
             raise typer.Exit(ExitCode.BAD_INPUT) from None
         header = ("# grasp2f configuration (" + ("SI units: m, N, N·m" if si else
                   "normalised form of Whalen 1988, Table 4.1") + ").\n"
                   "# Every key is documented in docs/config.md; validate with `grasp2f check FILE`.\n\n")
-        tmp = path.with_name(f".{path.name}.tmp")
         try:
-            tmp.write_text(header + tomli_w.dumps(doc), encoding="utf-8")
-            os.replace(tmp, path)
+            _atomic_write(path, header + tomli_w.dumps(doc))
         except OSError as exc:
-            tmp.unlink(missing_ok=True)
-            _error(f"error: {path}: cannot write: {exc.strerror or exc}")
-            raise typer.Exit(ExitCode.BAD_INPUT) from None
+            _fail(f"{path}: cannot write: {exc.strerror or exc}")
         _error(f"wrote {path}")
+
+
+_UMASK: list = []
+
+
+def _atomic_write(path: Path, text: str) -> None:
+    """Write ``text`` (UTF-8) to ``path`` atomically.
+
+    A uniquely named temporary file in the same folder (``tempfile.mkstemp``, so
+    concurrent writers never share one), then ``os.replace``: a reader sees the
+    old file or the new one, never a part, and an interrupted write leaves
+    nothing behind.  The file gets the ordinary permissions (0666 & ~umask).
+    """
+    import tempfile
+
+    if not _UMASK:  # read once: os.umask can only be read by setting it
+        mask = os.umask(0o022)
+        os.umask(mask)
+        _UMASK.append(mask)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(path.parent))
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.chmod(tmp, 0o666 & ~_UMASK[0])
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
 
 
 @app.command()
@@ -709,8 +1035,13 @@ def report(
 
 
 def main() -> None:
-    """Console-script entry point."""
-    app()
+    """Console-script entry point: run, then exit with the :class:`ExitCode` of the run."""
+    try:
+        code = app(standalone_mode=False)
+    except KeyboardInterrupt:  # Ctrl-C before or after the run proper
+        _error("interrupted")
+        code = ExitCode.INTERRUPTED
+    sys.exit(code)
 
 
 

@@ -42,18 +42,30 @@ def parse_set(text: str) -> tuple[str, list]:
             return v.strip("'\"")  # strings (e.g. hand.knuckles=out,in) go to validation as strings
 
     if ":" in spec:
-        parts = spec.split(":")
+        parts = [p.strip() for p in spec.split(":")]
         if len(parts) != 3:
-            raise ModelError(f"--set {text!r}: a range is LO:HI:STEP")
-        try:
-            lo, hi, step = (float(p) for p in parts)
-        except ValueError:
-            raise ModelError(f"--set {text!r}: LO:HI:STEP must be numbers") from None
-        if not (step > 0 and hi >= lo and math.isfinite(lo) and math.isfinite(hi)):
-            raise ModelError(f"--set {text!r}: need LO ≤ HI and STEP > 0")
-        n = int(math.floor((hi - lo) / step + 1e-9)) + 1
-        if n > MAX_POINTS:
-            raise ModelError(f"--set {text!r}: {n} values is more than {MAX_POINTS}")
+            raise ModelError(f"--set {text!r}: a range is LO:HI:STEP, e.g. {key}=0:1:0.25")
+        nums = []
+        for name, part in zip(("LO", "HI", "STEP"), parts):
+            try:
+                v = float(part)
+            except ValueError:
+                raise ModelError(f"--set {text!r}: {name} '{part}' is not a number") from None
+            if not math.isfinite(v):
+                raise ModelError(f"--set {text!r}: {name} must be a finite number (got {part})")
+            nums.append(v)
+        lo, hi, step = nums
+        if hi < lo:
+            raise ModelError(f"--set {text!r}: LO must not exceed HI (got LO {parts[0]}, HI {parts[1]})")
+        if step <= 0:
+            raise ModelError(f"--set {text!r}: STEP must be > 0 (got {parts[2]})")
+        count = (hi - lo) / step  # a float: a tiny STEP must not become a 300-digit integer
+        if not count < MAX_POINTS:
+            if not math.isfinite(count):
+                raise ModelError(f"--set {text!r}: HI − LO is larger than the largest float; narrow the range")
+            raise ModelError(f"--set {text!r}: STEP {parts[2]} gives {count + 1:.3g} values, at most {MAX_POINTS} "
+                             f"are allowed (use STEP ≥ {(hi - lo) / (MAX_POINTS - 1):.3g})")
+        n = int(math.floor(count + 1e-9)) + 1
         return key, [lo + k * step for k in range(n)]
     vals = [num(v) for v in spec.split(",") if v.strip()]
     if not vals:
@@ -102,7 +114,8 @@ def sweep(source, sets, command: str = "evaluate", *, chunk: int = 65536, stdin=
                 raise ConfigError(f"--set {key}={v!r} ({name})", probs) from None
     total = math.prod(len(v) for _, v in sets)
     if total > MAX_POINTS:
-        raise ModelError(f"--set: the grid has {total} points, more than {MAX_POINTS}")
+        raise ModelError(f"--set: the grid has {total:.3g} points (the product of the axes), at most {MAX_POINTS} "
+                         "are allowed")
     fast = [(k, v) for k, v in sets if k in FAST_KEYS and command in ("evaluate", "squeeze")]
     slow = [(k, v) for k, v in sets if (k, v) not in fast]
     n_fast = math.prod(len(v) for _, v in fast) if fast else 1
