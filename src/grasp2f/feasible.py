@@ -8,9 +8,10 @@ margins of :mod:`grasp2f.constraints` on the open domain θ ∈ (0°, 180°).
 
 from __future__ import annotations
 
-__all__ = ["THETA_DOMAIN", "FeasibleResult", "feasible_angles", "feasible_angles_many"]
+__all__ = ["THETA_DOMAIN", "SCAN_BUDGET", "FeasibleResult", "feasible_angles", "feasible_angles_many"]
 
 import math
+import operator
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,6 +25,9 @@ from .roots import superlevel_sets
 
 THETA_DOMAIN = (0.0, 180.0)
 """The (open) grasp-angle domain in degrees; ends at 0/180 are limits."""
+
+SCAN_BUDGET = 10**7
+"""Default largest ``grid_points × len(squeezes)`` of :func:`feasible_angles_many`."""
 
 
 @dataclass(frozen=True)
@@ -64,7 +68,7 @@ def feasible_angles(problem: GraspProblem, squeeze: float, load: Load = NOMINAL_
         External load (α, F*, M*); default the nominal load α = 180°, F* = 1.
     **options
         ``grid_points``, ``xtol_deg``, ``edge_deg``, ``tangency_atol``,
-        ``merge_tol``: see :func:`feasible_angles_many`.
+        ``merge_tol``, ``scan_budget``, ``block_elements``, ``block_points``: see :func:`feasible_angles_many`.
 
     Returns
     -------
@@ -83,8 +87,11 @@ def feasible_angles_many(
     edge_deg: float = 1e-9,
     tangency_atol: float = 1e-13,
     merge_tol: float = 1e-9,
+    scan_budget: int = SCAN_BUDGET,
+    block_elements: int = 2**16,
+    block_points: int = 4096,
 ) -> list:
-    """θ-ranges for several squezes at once (one scan shares the kinematics).
+    """θ-ranges for several squeezes at once (one scan shares the kinematics).
 
     Parameters
     ----------
@@ -104,29 +111,76 @@ def feasible_angles_many(
         Scaled-margin magnitude at an extremum that counts as touching zero.
     merge_tol : float
         Relative tolerance for merging coincident ends (ties of bindings).
+    scan_budget : int
+        Largest ``grid_points × len(squeezes)`` accepted (default
+        :data:`SCAN_BUDGET`).  The grid scan costs time linear in that product
+        (all constraint rows of every squeeze at every grid point); beyond the
+        budget a :class:`~grasp2f.errors.ModelError` names both numbers instead
+        of running for minutes.
+    block_elements, block_points : int
+        Memory blocking of :func:`grasp2f.roots.superlevel_sets`: values per
+        grid-scan block and points per refinement batch.  Peak memory is
+        bounded by these, independent of ``grid_points`` and the number of
+        squeezes; the answer does not depend on them.
 
     Returns
     -------
     list of FeasibleResult
         One per squeeze, in order.
+
+    Notes
+    -----
+    The margin model at a set of θ (coefficients of shape (m, K, 5)) is shared
+    by all squezes: the grid scan builds it once per block of grid points and
+    applies the squeezes block by block; after the scan every evaluation is
+    one (θ, squeeze, row) triple, so root refinement costs O(K) per bracket and
+    step, and the whole computation is linear in the number of squeezes.
     """
     problem = as_problem(problem)
     squeezes = [float(s) for s in squeezes]
     for s in squeezes:
         if not (math.isfinite(s) and s >= 0):
             raise ModelError(f"squeeze must be a finite number ≥ 0 (got {s})")
+    try:
+        cells = operator.index(grid_points)
+    except TypeError:
+        cells = 0
+    if cells < 1:
+        raise ModelError(f"grid_points must be an integer ≥ 1 (got {grid_points!r})")
+    S = len(squeezes)
+    if not S:
+        return []
+    if cells * S > scan_budget:
+        raise ModelError(
+            f"grid_points × squeezes = {cells} × {S} = {cells * S} exceeds scan_budget = {scan_budget}; "
+            "use fewer grid points or fewer squeezes"
+        )
     rows = constraints_of(problem)
     K = len(rows)
     q = np.stack([load_vector(s, load.angle_deg, load.force, load.moment) for s in squeezes])  # (S, 4)
 
-    def f(x_deg):
+    def scan(x_deg):
+        # the model at these θ, shared by every squeeze; columns are (squeeze, row)
         mm = margin_model(problem, np.deg2rad(x_deg))
-        m = mm.scaled(q[:, None, :])  # (S, m, K)
-        return np.moveaxis(m, 0, 1).reshape(len(x_deg), len(squeezes) * K)
+
+        def block(c0, c1):
+            s0, s1 = c0 // K, -(-c1 // K)
+            m = mm.scaled(q[s0:s1, None, :])  # (s1 − s0, m, K)
+            m = np.moveaxis(m, 0, 1).reshape(len(x_deg), (s1 - s0) * K)
+            return m[:, c0 - s0 * K:c1 - s0 * K]
+
+        return block
+
+    def at(x_deg, cols):
+        # column cols[i] = (squeeze s, row k) at θ = x_deg[i]: one model row each
+        s, k = np.divmod(cols, K)
+        m = margin_model(problem, np.deg2rad(x_deg)).scaled(q[s])  # (m, K)
+        return m[np.arange(len(x_deg)), k]
 
     lo, hi = THETA_DOMAIN[0] + edge_deg, THETA_DOMAIN[1] - edge_deg
     pieces = superlevel_sets(
-        f, lo, hi, K * len(squeezes), grid_points=grid_points, xtol=xtol_deg, tangency_atol=tangency_atol
+        scan, at, lo, hi, K * S, grid_points=cells, xtol=xtol_deg, tangency_atol=tangency_atol,
+        block_elements=block_elements, block_points=block_points,
     )
     out = []
     for n, lam in enumerate(squeezes):

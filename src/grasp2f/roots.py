@@ -1,4 +1,4 @@
-"""Exact superlevel sets {x : f_k(x) ≥ 0} of vectorised functions on an interval.
+"""Exact superlevel sets {x : f_k(x) ≥ 0} of many vectorised columns on an interval.
 
 Used for the θ-ranges, where the margins have no closed form in θ (the
 inverse kinematics enters the torques).  The method never reports a grid
@@ -19,16 +19,29 @@ resolution as an answer:
 
 Each grid cell is assumed to contain at most one extremum per column; a
 finer grid is the remedy for functions that oscillate faster than that.
+
+Cost and memory.  Step 1 is the only step that needs every column at every
+point: it runs over blocks of grid rows × columns of at most
+``block_elements`` values, so its peak memory is a constant times
+``block_elements`` whatever the grid size and the number of columns, and its
+time is linear in (grid points × columns).  Steps 3–4 evaluate one column at
+one point per bracket and step (``at(x, cols)``), in batches of at most
+``block_points`` points, so they cost O(brackets) per step, not
+O(brackets × columns).  What is kept between blocks is sparse: the brackets,
+the extremum candidates and the first grid row.
 """
 
 from __future__ import annotations
 
-__all__ = ["Piece", "superlevel_sets"]
+__all__ = ["Piece", "grid_points_of", "superlevel_sets"]
 
 import math
+import operator
 from dataclasses import dataclass
 
 import numpy as np
+
+from .errors import ModelError
 
 _GOLD = (math.sqrt(5.0) - 1.0) / 2.0
 
@@ -51,14 +64,32 @@ class Piece:
     hi_nan: bool = False
 
 
-def _column(f, x, cols):
-    """f evaluated at points x[i], keeping column cols[i] of row i."""
-    vals = f(x)
-    return vals[np.arange(len(x)), cols]
+def grid_points_of(lo: float, hi: float, grid_points: int, start: int, stop: int) -> np.ndarray:
+    """Points ``start … stop − 1`` of ``np.linspace(lo, hi, grid_points + 1)``, bit for bit.
+
+    Lets the grid be generated one block at a time (no O(grid_points) array).
+    """
+    step = (hi - lo) / grid_points
+    x = np.arange(start, stop, dtype=float) * step + lo
+    if stop == grid_points + 1 and stop > start:
+        x[-1] = hi
+    return x
+
+
+def _batched(at, x, cols, block_points):
+    """``at(x, cols)`` in batches of at most ``block_points`` points."""
+    n = len(x)
+    if n <= block_points:
+        return np.asarray(at(x, cols), float) if n else np.zeros(0)
+    out = np.empty(n)
+    for s in range(0, n, block_points):
+        out[s:s + block_points] = at(x[s:s + block_points], cols[s:s + block_points])
+    return out
 
 
 def superlevel_sets(
-    f,
+    scan,
+    at,
     lo: float,
     hi: float,
     n_columns: int,
@@ -68,20 +99,30 @@ def superlevel_sets(
     tangency_atol: float = 1e-13,
     extremum_iterations: int = 64,
     extremum_screen: float = 8.0,
+    block_elements: int = 2**16,
+    block_points: int = 4096,
 ) -> list[list[Piece]]:
     """Find {x ∈ [lo, hi] : f(x)[k] ≥ 0} for every column k.
 
     Parameters
     ----------
-    f : callable
-        ``f(x)`` with x of shape (m,) returns an array of shape (m, n_columns);
-        nan entries count as "does not hold".
+    scan : callable
+        ``scan(x)`` with x of shape (m,) prepares the columns at the points x
+        (e.g. the part shared by all columns) and returns ``block(start,
+        stop)``, which returns the columns ``start … stop − 1`` at every x, an
+        array of shape (m, stop − start); nan entries count as "does not hold".
+        Used for the grid scan only, with m ≤ ``block_points`` + 2 and
+        m × (stop − start) ≤ ``block_elements`` (or m ≤ 64 rows of one column).
+    at : callable
+        ``at(x, cols)`` with x and integer cols of shape (m,) returns column
+        ``cols[i]`` at ``x[i]``, shape (m,); must agree with ``scan``.  Used for
+        every evaluation after the grid scan, m ≤ ``block_points``.
     lo, hi : float
-        Search interval.
+        Search interval, lo < hi.
     n_columns : int
-        Number of columns f returns.
+        Number of columns.
     grid_points : int
-        Grid cells for bracketing (default 3600).
+        Grid cells for bracketing (default 3600), ≥ 1.
     xtol : float
         Width below which a bracket is final; each reported root is within
         ``xtol`` of the exact sign change (default 1e-11, in x's unit).  The
@@ -95,110 +136,176 @@ def superlevel_sets(
         ``extremum_screen`` times the larger neighbouring step of zero: a smooth
         function cannot cross zero inside the cell otherwise, and the search
         (the bulk of the cost) is skipped.
+    block_elements : int
+        Values per grid-scan block (rows × columns, default 2¹⁶ = 512 KiB of
+        float64).  Peak memory of the scan is a small multiple of this, and
+        independent of ``grid_points`` and ``n_columns``; the answer does not
+        depend on it.
+    block_points : int
+        Points per ``at`` call and most grid rows per ``scan`` call (default
+        4096); bounds the memory of whatever ``scan``/``at`` build per point,
+        whatever the number of brackets and grid points.
 
     Returns
     -------
     list of list of Piece
         Per column, the sorted disjoint pieces where it holds.
     """
-    x = np.linspace(lo, hi, grid_points + 1)
-    vals = f(x)
-    with np.errstate(invalid="ignore"):
-        hold = vals >= 0.0
+    try:
+        G = operator.index(grid_points)
+    except TypeError:
+        G = 0
+    if G < 1:
+        raise ModelError(f"grid_points must be an integer ≥ 1 (got {grid_points!r})")
+    if block_elements < 1 or block_points < 1:
+        raise ModelError(f"block_elements and block_points must be ≥ 1 (got {block_elements}, {block_points})")
+    n = int(n_columns)
 
-    # events: (position, kind, column) with kind "start" (holds from here on),
-    # "end" (holds up to here), "point" (holds only here).
-    starts_a, starts_b, starts_c, starts_h = [], [], [], []
+    # -- 1. grid scan in blocks -------------------------------------------------
+    # Row chunks [r0, r1) partition the G cells; a chunk evaluates rows
+    # e0 = max(r0 − 1, 0) … r1, so every pair (i, i+1) with r0 ≤ i < r1 and every
+    # interior extremum at i (needing i − 1 … i + 1) is seen by exactly one chunk.
+    # rows per chunk: as many as fit the block, at least 62 (the 1–2 rows a
+    # chunk shares with the previous one stay a small overhead), at most
+    # block_points (the shared part of the columns, e.g. kinematics, is built
+    # for every row of a chunk)
+    rows = min(max(62, block_elements // max(n, 1) - 2), max(block_points, 1))
+    width = n if (rows + 2) * n <= block_elements else max(1, block_elements // (rows + 2))
+    hold0 = np.zeros(n, bool)
+    br_i, br_k, br_h, br_fa, br_fb = [], [], [], [], []  # grid brackets: cell, column, holds at left, values
+    ex_i, ex_k, ex_dip, ex_f0, ex_f2 = [], [], [], [], []  # extremum candidates: centre row, column, dip, neighbours
+    for r0 in range(0, G, rows):
+        r1 = min(r0 + rows, G)
+        e0 = max(r0 - 1, 0)
+        x = grid_points_of(lo, hi, G, e0, r1 + 1)
+        block = scan(x)
+        off = r0 - e0
+        for c0 in range(0, n, width):
+            c1 = min(c0 + width, n)
+            v = np.asarray(block(c0, c1), float)
+            with np.errstate(invalid="ignore"):
+                hold = v >= 0.0
+            if r0 == 0:
+                hold0[c0:c1] = hold[0]
+            hp = hold[off:]
+            change = hp[:-1] != hp[1:]  # cell i (row off + i) changes the predicate
+            ci, kk = np.nonzero(change)
+            if len(ci):
+                br_i.append(ci + r0)
+                br_k.append(kk + c0)
+                br_h.append(hp[ci, kk])
+                br_fa.append(v[ci + off, kk])
+                br_fb.append(v[ci + off + 1, kk])
+            # hidden extrema: interior grid row i with neighbours of the same
+            # sign; a cheap dense screen for a strict turn of the discrete slope
+            # (a local min of a holding stretch, a local max of a failing one;
+            # nan never passes), then the rest on the few candidates
+            i_lo = max(r0, 1)
+            if i_lo < r1:
+                j0, j1 = i_lo - e0, r1 - e0  # local rows of the centres
+                with np.errstate(invalid="ignore"):
+                    d = np.diff(v[j0 - 1:j1 + 1], axis=0)
+                    d1, d2 = d[:-1], d[1:]
+                    turn = np.where(hold[j0:j1], (d1 < 0) & (d2 > 0), (d1 > 0) & (d2 < 0))
+                ii, kk2 = np.nonzero(turn)
+                if len(ii):
+                    v0, v1, v2 = v[ii + j0 - 1, kk2], v[ii + j0, kk2], v[ii + j0 + 1, kk2]
+                    h0, h1, h2 = hold[ii + j0 - 1, kk2], hold[ii + j0, kk2], hold[ii + j0 + 1, kk2]
+                    with np.errstate(invalid="ignore"):
+                        same = (h0 == h1) & (h1 == h2) & np.isfinite(v0) & np.isfinite(v1) & np.isfinite(v2)
+                        near = np.abs(v1) <= extremum_screen * np.maximum(np.abs(v1 - v0), np.abs(v2 - v1))
+                    keep = np.nonzero(same & near)[0]
+                    ex_i.append(ii[keep] + i_lo)
+                    ex_k.append(kk2[keep] + c0)
+                    ex_dip.append(h1[keep])
+                    ex_f0.append(v0[keep])
+                    ex_f2.append(v2[keep])
+            del v, hold
 
-    ci, kk = np.nonzero(hold[:-1] != hold[1:])
-    starts_a.append(x[ci])
-    starts_b.append(x[ci + 1])
-    starts_c.append(kk)
-    starts_h.append(hold[ci, kk])
+    def cat(parts, dtype):
+        return np.concatenate(parts).astype(dtype, copy=False) if parts else np.zeros(0, dtype)
 
+    ci, cols, ha = cat(br_i, int), cat(br_k, int), cat(br_h, bool)
+    a, b = _grid_at(lo, hi, G, ci), _grid_at(lo, hi, G, ci + 1)
+    fa, fb = cat(br_fa, float), cat(br_fb, float)
+
+    # -- 3. hidden double crossings --------------------------------------------
     points: list[tuple[int, float]] = []
-    # hidden extrema: interior grid point i with neighbours of the same sign
-    if grid_points >= 2:
-        v0, v1, v2 = vals[:-2], vals[1:-1], vals[2:]
-        h0, h1, h2 = hold[:-2], hold[1:-1], hold[2:]
-        with np.errstate(invalid="ignore"):
-            d1, d2 = v1 - v0, v2 - v1
-            same = (h0 == h1) & (h1 == h2) & np.isfinite(v0) & np.isfinite(v1) & np.isfinite(v2)
-            near = np.abs(v1) <= extremum_screen * np.maximum(np.abs(d1), np.abs(d2))
-            dip = same & near & h1 & (d1 < 0) & (d2 > 0)  # local min of a holding stretch
-            rise = same & near & ~h1 & (d1 > 0) & (d2 < 0)  # local max of a failing stretch
-        ii, kk2 = np.nonzero(dip | rise)
-        if len(ii):
-            sign = np.where(dip[ii, kk2], 1.0, -1.0)  # minimise sign*f
-            a, b = x[ii].copy(), x[ii + 2].copy()
-            both = np.concatenate([kk2, kk2])
-            for _ in range(extremum_iterations):
-                c = b - _GOLD * (b - a)
-                d = a + _GOLD * (b - a)
-                fcd = _column(f, np.concatenate([c, d]), both)
-                left = sign * fcd[: len(c)] < sign * fcd[len(c):]
-                a, b = np.where(left, a, c), np.where(left, d, b)
-            xs = 0.5 * (a + b)
-            fx = _column(f, xs, kk2)
-            is_dip = sign > 0
-            split = np.where(is_dip, fx < -tangency_atol, fx >= 0.0)
-            touch = ~is_dip & (fx < 0.0) & (fx >= -tangency_atol)
-            for m in np.nonzero(touch)[0]:
-                points.append((int(kk2[m]), float(xs[m])))
-            s = np.nonzero(split)[0]
-            if len(s):
-                # two brackets: [x_{i-1}, x*] and [x*, x_{i+1}]
-                starts_a += [x[ii[s]], xs[s]]
-                starts_b += [xs[s], x[ii[s] + 2]]
-                starts_c += [kk2[s], kk2[s]]
-                h_left = np.where(is_dip[s], True, False)
-                starts_h += [h_left, ~h_left]
+    ii, kk2, is_dip = cat(ex_i, int), cat(ex_k, int), cat(ex_dip, bool)
+    if len(ii):
+        sign = np.where(is_dip, 1.0, -1.0)  # minimise sign*f
+        xa, xb = _grid_at(lo, hi, G, ii - 1), _grid_at(lo, hi, G, ii + 1)
+        ea, eb = xa.copy(), xb.copy()
+        both = np.concatenate([kk2, kk2])
+        for _ in range(extremum_iterations):
+            c = eb - _GOLD * (eb - ea)
+            d = ea + _GOLD * (eb - ea)
+            fcd = _batched(at, np.concatenate([c, d]), both, block_points)
+            left = sign * fcd[: len(c)] < sign * fcd[len(c):]
+            ea, eb = np.where(left, ea, c), np.where(left, d, eb)
+        xs = 0.5 * (ea + eb)
+        fx = _batched(at, xs, kk2, block_points)
+        split = np.where(is_dip, fx < -tangency_atol, fx >= 0.0)
+        touch = ~is_dip & (fx < 0.0) & (fx >= -tangency_atol)
+        for m in np.nonzero(touch)[0]:
+            points.append((int(kk2[m]), float(xs[m])))
+        s = np.nonzero(split)[0]
+        if len(s):
+            # two brackets: [x_{i-1}, x*] and [x*, x_{i+1}]
+            fl, fr = cat(ex_f0, float)[s], cat(ex_f2, float)[s]
+            a = np.concatenate([a, xa[s], xs[s]])
+            b = np.concatenate([b, xs[s], xb[s]])
+            fa = np.concatenate([fa, fl, fx[s]])
+            fb = np.concatenate([fb, fx[s], fr])
+            cols = np.concatenate([cols, kk2[s], kk2[s]])
+            ha = np.concatenate([ha, is_dip[s], ~is_dip[s]])
 
-    a = np.concatenate(starts_a)
-    b = np.concatenate(starts_b)
-    cols = np.concatenate(starts_c).astype(int)
-    ha = np.concatenate(starts_h).astype(bool)
+    # -- 4. refinement -----------------------------------------------------------
     if len(a):
         # Illinois (regula falsi) where both ends have finite values, bisection
-        # where an end is nan; the bracket always keeps one end on each side
-        fa = _column(f, a, cols)
-        fb = _column(f, b, cols)
+        # where an end is nan; the bracket always keeps one end on each side.
+        # Only the brackets still wider than xtol are evaluated.
         side = np.zeros(len(a), int)  # which end moved last: −1 left, +1 right
         max_iter = 2 * (max(0, math.ceil(math.log2(max(float(np.max(b - a)), xtol) / xtol))) + 2)
+        act = np.nonzero((b - a) > xtol)[0]
         for _ in range(max_iter):
-            active = (b - a) > xtol
-            if not active.any():
+            if not len(act):
                 break
-            fin = np.isfinite(fa) & np.isfinite(fb) & (fa != fb)
-            with np.errstate(invalid="ignore", divide="ignore"):
-                sec = b - fb * (b - a) / (fb - fa)
-            mid = 0.5 * (a + b)
-            ok = fin & (sec > a) & (sec < b)
+            A, B, FA, FB = a[act], b[act], fa[act], fb[act]
+            fin = np.isfinite(FA) & np.isfinite(FB) & (FA != FB)
+            with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+                sec = B - FB * (B - A) / (FB - FA)
+            mid = 0.5 * (A + B)
+            # a secant step that rounds onto an end (a root at, or within rounding
+            # of, that end) is kept: the clip below then tests half a tolerance
+            # inside, which closes the bracket in one step instead of bisecting
+            ok = fin & (sec >= A) & (sec <= B)
             x = np.where(ok, sec, mid)
             # stay a little inside the bracket: half a tolerance from an end, so a
             # root near that end is bracketed within xtol by the next step
-            x = np.clip(x, a + 0.5 * xtol, b - 0.5 * xtol)
-            x = np.where(active, x, a)
-            fx = _column(f, x, cols)
+            x = np.clip(x, A + 0.5 * xtol, B - 0.5 * xtol)
+            fx = _batched(at, x, cols[act], block_points)
             with np.errstate(invalid="ignore"):
                 hx = fx >= 0.0
-            left = (hx == ha) & active  # x is on a's side
-            right = (hx != ha) & active
+            left = hx == ha[act]  # x is on a's side
+            right = ~left
+            sd = side[act]
             # Illinois: halve the value of the end that stays put twice in a row
-            fb = np.where(left & (side == -1), 0.5 * fb, fb)
-            fa = np.where(right & (side == 1), 0.5 * fa, fa)
-            a = np.where(left, x, a)
-            fa = np.where(left, fx, fa)
-            b = np.where(right, x, b)
-            fb = np.where(right, fx, fb)
-            side = np.where(left, -1, np.where(right, 1, side))
+            FB = np.where(left & (sd == -1), 0.5 * FB, FB)
+            FA = np.where(right & (sd == 1), 0.5 * FA, FA)
+            a[act] = np.where(left, x, A)
+            fa[act] = np.where(left, fx, FA)
+            b[act] = np.where(right, x, B)
+            fb[act] = np.where(right, fx, FB)
+            side[act] = np.where(left, -1, 1)
+            act = act[(b[act] - a[act]) > xtol]
 
     nan_side = np.zeros(len(a), bool)
     if len(a):
         fail_x = np.where(ha, b, a)
-        nan_side = np.isnan(_column(f, fail_x, cols))
+        nan_side = np.isnan(_batched(at, fail_x, cols, block_points))
 
-    events: list[list[tuple[float, int, bool]]] = [[] for _ in range(n_columns)]
+    events: list[list[tuple[float, int, bool]]] = [[] for _ in range(n)]
     for ai, bi, k, h, nn in zip(a.tolist(), b.tolist(), cols.tolist(), ha.tolist(), nan_side.tolist()):
         # h: holds at the left end, so a piece ends at ai; else one starts at bi
         events[k].append((ai, 1, nn) if h else (bi, 0, nn))
@@ -206,9 +313,9 @@ def superlevel_sets(
         events[k].append((p, 2, False))
 
     out: list[list[Piece]] = []
-    for k in range(n_columns):
+    for k in range(n):
         pieces: list[Piece] = []
-        state = bool(hold[0, k])
+        state = bool(hold0[k])
         start, start_root, start_nan = (lo, False, False) if state else (None, False, False)
         for pos, kind, nn in sorted(events[k]):
             if kind == 0 and not state:
@@ -222,3 +329,10 @@ def superlevel_sets(
             pieces.append(Piece(start, hi, start_root, False, start_nan, False))
         out.append(pieces)
     return out
+
+
+def _grid_at(lo, hi, G, i):
+    """Grid points x_i of ``np.linspace(lo, hi, G + 1)`` at integer indices i (any shape)."""
+    i = np.asarray(i)
+    x = i.astype(float) * ((hi - lo) / G) + lo
+    return np.where(i == G, hi, x)
