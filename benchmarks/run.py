@@ -146,6 +146,62 @@ def bench_sweep(sizes):
     return rows
 
 
+def _peak_mib(fn):
+    """tracemalloc peak (MiB) of one call of fn (numpy reports its buffers to tracemalloc)."""
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        fn()
+        return tracemalloc.get_traced_memory()[1] / 2**20
+    finally:
+        tracemalloc.stop()
+
+
+def bench_feasible_scaling(quick):
+    """feasible over S squeezes (thesis config), the documented limits, root-refinement call counts."""
+    import grasp2f.feasible as F
+    from grasp2f.errors import ModelError
+
+    spec = grasp2f.load_config(CFG)
+    run = lambda S, G=3600: F.feasible_angles_many(spec.problem, np.linspace(0.0, 5.0, S), spec.load,  # noqa: E731
+                                                   grid_points=G)
+    scaling = []
+    for S in (10, 100, 300) + (() if quick else (1000,)):
+        dt = timeit(lambda: run(S), repeat=3 if S <= 100 else 1)
+        scaling.append(dict(S=S, seconds=dt, peak_mib=_peak_mib(lambda: run(S))))
+    limits = [("1 squeeze × 10⁶ grid cells", 1, 10**6)] + ([] if quick else [("10 squeezes × 10⁶ grid cells", 10, 10**6)])
+    lim = []
+    for name, S, G in limits:
+        dt, peak = timeit(lambda: run(S, G), repeat=1), _peak_mib(lambda: run(S, G))
+        lim.append(dict(limit=name, seconds=f"{dt:.1f}", peak_mib=f"{peak:.1f}"))
+    try:
+        run(1000, 10**6)
+        refused = "ran"
+    except ModelError as exc:
+        refused = f"refused: {exc}"
+    lim.append(dict(limit="1000 squeezes × 10⁶ grid cells", seconds="—", peak_mib=refused))
+    # evaluation passes after the grid scan (each one (θ, squeeze, row) per bracket)
+    calls = []
+    real = F.superlevel_sets
+
+    def counting(scan, at, *a, **kw):
+        return real(scan, lambda x, c: calls.append(len(x)) or at(x, c), *a, **kw)
+
+    F.superlevel_sets = counting
+    try:
+        steps = []
+        for name, problem, load in (("thesis limits, no hand", GraspProblem(0.5, (1.0, 1.0), (1.5, 1.5)),
+                                     grasp2f.NOMINAL_LOAD), ("thesis config", spec.problem, spec.load)):
+            for lam in (0.0, 1.0, 5.0):
+                calls.clear()
+                F.feasible_angles_many(problem, [lam], load)
+                steps.append(dict(problem=name, squeeze=lam, calls=len(calls), points=sum(calls)))
+    finally:
+        F.superlevel_sets = real
+    return scaling, lim, steps
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
@@ -172,6 +228,24 @@ def main():
     print("| python -c 'import numpy, typer, pydantic, rich' | grasp2f feasible configs/whalen1988.toml --json | ratio |")
     print("|---|---|---|")
     print(f"| {st['bare_s'] * 1000:.0f} ms | {st['cli_s'] * 1000:.0f} ms | {st['ratio']:.2f}× |")
+    sc, lim, steps = bench_feasible_scaling(quick)
+    print("\n## feasible over S squeezes (configs/whalen1988.toml, 3600 grid cells)\n")
+    print("| squeezes | seconds | tracemalloc peak MiB |")
+    print("|---|---|---|")
+    for r in sc:
+        print(f"| {r['S']} | {r['seconds']:.2f} | {r['peak_mib']:.1f} |")
+    t = {r["S"]: r["seconds"] for r in sc}
+    print(f"\nT(S = 300) / T(S = 10) = {t[300] / t[10]:.1f} (goal ≤ 40)")
+    print("\n## feasible at the documented limits (configs/whalen1988.toml)\n")
+    print("| limit | seconds | tracemalloc peak MiB |")
+    print("|---|---|---|")
+    for r in lim:
+        print(f"| {r['limit']} | {r['seconds']} | {r['peak_mib']} |")
+    print("\n## feasible root refinement: evaluation passes after the grid scan (bisection alone: 33 per bracket)\n")
+    print("| problem | λ' | at() calls | points evaluated |")
+    print("|---|---|---|---|")
+    for r in steps:
+        print(f"| {r['problem']} | {r['squeeze']:g} | {r['calls']} | {r['points']} |")
     print("\n## sweep (squeeze, JSONL to a pipe)\n")
     print("| points | seconds | µs/point |")
     print("|---|---|---|")
