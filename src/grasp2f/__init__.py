@@ -7,7 +7,7 @@ The public API (everything else is private):
 * answers: :func:`feasible_angles`, :func:`feasible_angles_many`,
   :func:`load_tolerance`, :func:`adaptive_tolerance`, :func:`evaluate`,
   :func:`squeeze_range`, :func:`squeeze_interval`, :func:`withstand`,
-  :func:`optimize`
+  :func:`optimize`, :func:`motion` (with :func:`read_trajectory`, :class:`Body`)
 * quality: :func:`force_closure`, :func:`epsilon_l1`, :func:`disturbance_radius`
 * building blocks: :func:`contact_forces`, :func:`inverse_kinematics`,
   :func:`joint_torques`, :func:`margin_model`, :class:`IntervalSet`
@@ -31,6 +31,8 @@ from .quality import GraspQuality, disturbance_radius, epsilon_l1, force_closure
 from .squeeze import SqueezeInterval, squeeze_interval, squeeze_range
 from .tolerance import AdaptiveBand, LoadBand, ToleranceResult, adaptive_tolerance, load_envelope, load_tolerance
 from .withstand import WithstandResult, withstand
+from .motion import Body, MotionBlock, MotionLoads, MotionResult, body_of, motion, motion_blocks, motion_loads
+from .trajectory import Trajectory, iter_trajectory, read_trajectory, spool_trajectory
 
 _LAZY = {"Spec", "load_config", "parse_config"}
 
@@ -43,6 +45,8 @@ __all__ = [
     "evaluate", "Evaluation",
     "squeeze_range", "squeeze_interval", "SqueezeInterval",
     "withstand", "WithstandResult",
+    "motion", "motion_blocks", "motion_loads", "body_of", "Body", "MotionLoads", "MotionBlock", "MotionResult",
+    "Trajectory", "read_trajectory", "iter_trajectory", "spool_trajectory",
     "optimize", "OptimizeResult",
     "force_closure", "epsilon_l1", "disturbance_radius", "grasp_quality", "GraspQuality",
     "contact_forces", "friction_angles", "grasp_matrix", "load_vector",

@@ -832,7 +832,8 @@ def sweep(
         sys.stdout.flush()
 
 
-PLOT_KINDS = ("friction", "normal", "torque", "alpha", "force", "moment", "grasp", "envelope", "quality")
+PLOT_KINDS = ("friction", "normal", "torque", "alpha", "force", "moment", "grasp", "envelope", "quality",
+              "motion")
 
 
 @app.command()
@@ -1032,6 +1033,81 @@ def report(
             except OSError as exc:
                 raise ModelError(f"-o: {target}: cannot write: {exc.strerror or exc}") from None
             _error(f"wrote {target}")
+
+
+@app.command()
+def motion(
+    config: ConfigArg,
+    trajectory: Annotated[str, typer.Argument(
+        metavar="TRAJECTORY", help="Trajectory CSV: a header, then t,ax,ay,hand_deg,alpha_dd,fx,fy,mz rows "
+        "(SI; all but t optional); - reads it from stdin.")],
+    angle: AngleOpt = None,
+    squeeze: SqueezeOpt = None,
+    check_: Annotated[bool, typer.Option("--check", help="Exit 3 when the grasp fails at some sample.")] = False,
+    json_out: JsonOpt = False,
+    jsonl: Annotated[bool, typer.Option(
+        "--jsonl", help="One compact JSON object per sample, streamed (t, alpha_deg, force, moment, holds, violated, "
+        "squeeze); the file is validated first.")] = False,
+    plot_out: Annotated[Optional[Path], typer.Option(
+        "--plot", metavar="FILE", help="Also draw α, F*, M* and the squeeze over time (.png, .svg, .pdf; needs "
+        "matplotlib).")] = None,
+    block: Annotated[int, typer.Option("--block", min=1, max=10**7, help="Samples per vectorised block.")] = 65536,
+):
+    """Does the grasp hold along a move, where does it fail first, which squeeze keeps it, how much faster could it go?"""
+    over, names = _overrides([("grasp", "angle_deg", "--angle", angle), ("grasp", "squeeze", "--squeeze", squeeze)])
+    with _guard(names):
+        from .errors import ModelError
+        from .motion import body_of
+        from .motion import motion as _motion
+        from .trajectory import iter_trajectory, spool_trajectory
+
+        if config == "-" and trajectory == "-":
+            raise ModelError("TRAJECTORY: cannot be - when CONFIG is - too (standard input can be read only once)")
+        if plot_out is not None:
+            if plot_out.suffix.lower() not in (".png", ".svg", ".pdf"):
+                raise ModelError(f"--plot: {plot_out}: the suffix must be .png, .svg or .pdf")
+            if not plot_out.parent.is_dir():
+                raise ModelError(f"--plot: folder {plot_out.parent} does not exist")
+        spec = _load(config, over)
+        _need_grasp(spec, "motion")
+        body = body_of(spec)
+        keep = plot_out is not None
+        if jsonl:
+            from .render_json import motion_jsonl
+
+            def write(b):
+                sys.stdout.write(motion_jsonl(spec, b))
+
+            # read and validate the whole file first: a bad line leaves stdout empty
+            with spool_trajectory(trajectory, block=block) as blocks:
+                res = _motion(spec, blocks, body=body, block=block, keep_samples=keep, on_block=write)
+            sys.stdout.flush()
+        else:
+            res = _motion(spec, iter_trajectory(trajectory, block=block), body=body, block=block, keep_samples=keep)
+            if json_out:
+                from .render_json import motion_doc
+
+                _emit_json(motion_doc(spec, res))
+            else:
+                from .render_table import motion_tables
+
+                _emit_tables(motion_tables(spec, res))
+        if plot_out is not None:
+            try:
+                import importlib
+
+                pm = importlib.import_module("grasp2f.plots_motion")
+                plots = importlib.import_module("grasp2f.plots")
+            except ImportError:
+                raise ModelError("--plot needs matplotlib: pip install 'grasp2f[plot]'") from None
+            fig = pm.make_motion_figure(spec, res)
+            try:
+                plots.save_figure(fig, str(plot_out), 150)
+            except OSError as exc:
+                raise ModelError(f"--plot: {plot_out}: cannot write: {exc.strerror or exc}") from None
+            _error(f"wrote {plot_out}")
+    if check_ and not res.holds:
+        raise typer.Exit(ExitCode.CHECK_FAILED)
 
 
 def main() -> None:

@@ -1,0 +1,648 @@
+"""Planar motion: does the grasp hold along a trajectory, and how much faster could it go?
+
+Physics (quasi-static, d'Alembert; SPEC §8, thesis §6.1 and (B.1)).  World
+frame x horizontal, y up, gravity g_vec = (0, −g).  Newton for the object,
+m a = F_grasp + m g_vec + F_applied and I α̈ = M_grasp + M_applied, so the
+load the grasp must balance (W C = −F_ext, Eq. 3.18) is
+
+    F_ext = m (g_vec − a) + F_applied,      M_ext = M_applied − I α̈,
+
+with I = ½ m r² (a solid cylinder) unless given.  The inertial part −m a
+points *against* the acceleration: accelerating to +x_w tilts the load
+toward −x_w.  F_ext is turned into the palm frame by −hand_deg and into the
+object frame by −ψ (moments are unchanged by rotations about z):
+
+    F_o = R(−(hand_deg + ψ)) F_ext,    F_o = F (−sin α, cos α)   (SPEC §1)
+
+so α = atan2(−F_ox, F_oy), F* = |F_ext| / (m g), M* = M_ext / (r m g).  At
+rest with hand_deg = ψ = 0: F_o = (0, −m g), α = 180°, F* = 1, M* = 0, the
+nominal load.
+
+Inertial scale.  Split the load into its static part (gravity and applied)
+and its inertial part (−m a, −I α̈); scaling the inertial part by s ≥ 0
+gives q(s) = q_static + s q_inertial in the object frame, and every
+constraint row is affine in q at the fixed grasp
+(:func:`~grasp2f.constraints.margin_model`), so each row's margin is a
+positive multiple of u + s v per sample.  The largest s for which every row
+holds at every sample is exact: min over v < 0 of −u/v.  Running the same
+path k times faster (t → t/k) multiplies every acceleration by k², so the
+speed factor is √s.
+
+Everything is vectorised over samples and processed in blocks
+(:func:`motion_blocks`), so memory stays bounded for any trajectory length.
+"""
+
+from __future__ import annotations
+
+__all__ = ["Body", "MotionLoads", "MotionBlock", "MotionResult", "body_of", "motion_loads", "motion_blocks",
+           "motion"]
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .constraints import constraints_of, margin_model
+from .errors import ConfigError, ConfigProblem, ModelError
+from .evaluate import evaluate
+from .problem import GraspProblem, as_problem
+from .squeeze import squeeze_range
+from .trajectory import DEFAULT_BLOCK, Trajectory
+
+
+@dataclass(frozen=True)
+class Body:
+    """The grasped object as a rigid body.
+
+    Attributes
+    ----------
+    mass : float
+        m > 0, kg.
+    gravity : float
+        g > 0, m/s²; gravity is (0, −g) in the world frame.
+    radius : float
+        r > 0, m (the cylinder's radius; M* = M / (r m g)).
+    inertia : float or None
+        I > 0 about the cylinder axis, kg·m²; None: ½ m r² (a solid cylinder).
+    """
+
+    mass: float
+    gravity: float
+    radius: float
+    inertia: float | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("mass", "gravity", "radius"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ModelError(f"Body.{name} must be a finite number > 0 (got {v!r})")
+        if self.inertia is not None and not (math.isfinite(self.inertia) and self.inertia > 0):
+            raise ModelError(f"Body.inertia must be a finite number > 0 or None (got {self.inertia!r})")
+
+    @property
+    def weight(self) -> float:
+        """F_nom = m g in N, the nominal load every force is divided by."""
+        return self.mass * self.gravity
+
+    @property
+    def moment_of_inertia(self) -> float:
+        """I in kg·m²: the given one, or ½ m r²."""
+        return self.inertia if self.inertia is not None else 0.5 * self.mass * self.radius ** 2
+
+
+def body_of(spec) -> Body:
+    """The :class:`Body` of a Spec from :func:`grasp2f.load_config`.
+
+    Raises
+    ------
+    ConfigError
+        The config is not SI or has no ``[load] mass`` (field ``load.mass``).
+    """
+    mass = getattr(spec, "mass_kg", None)
+    if getattr(spec, "system", None) != "si" or mass is None:
+        what = ("units.system is 'normalized'" if getattr(spec, "system", None) != "si"
+                else "[load] gives force, not mass")
+        raise ConfigError(getattr(spec, "source", "<spec>"), [ConfigProblem(
+            "load.mass", f"required by `motion` ({what}): the inertial load m·a needs the mass; use "
+            "[units] system = \"si\" and [load] mass in kg (F_nom = m g)")])
+    return Body(float(mass), float(spec.gravity), float(spec.problem.radius), spec.inertia)
+
+
+@dataclass(frozen=True)
+class MotionLoads:
+    """Per-sample loads of a trajectory in the object frame, normalised by m g.
+
+    Attributes
+    ----------
+    alpha_deg : ndarray, shape (n,)
+        α in [0°, 360°), counter-clockwise from +y_o to F_ext (SPEC §1); 0
+        where F* = 0 (no direction).
+    force : ndarray, shape (n,)
+        F* = |F_ext| / (m g).
+    moment : ndarray, shape (n,)
+        M* = M_ext / (r m g), counter-clockwise positive.
+    static, inertial : ndarray, shape (n, 3)
+        (L_x, L_y, M*) of the static part (gravity + applied) and of the
+        inertial part (−m a, −I α̈), object frame: the load at inertial
+        scale s is ``static + s * inertial``.
+    """
+
+    alpha_deg: np.ndarray
+    force: np.ndarray
+    moment: np.ndarray
+    static: np.ndarray
+    inertial: np.ndarray
+
+
+def motion_loads(problem: GraspProblem, body: Body, trajectory: Trajectory, *, scale: float = 1.0) -> MotionLoads:
+    """Loads (α, F*, M*) the grasp must balance at each sample.
+
+    Parameters
+    ----------
+    problem : GraspProblem
+        Only ψ (``problem.hand.tilt_deg``, 0 without a hand) is used.
+    body : Body
+    trajectory : Trajectory
+    scale : float
+        s ≥ 0 multiplying the inertial terms m a and I α̈ (1: the trajectory
+        as given).
+
+    Returns
+    -------
+    MotionLoads
+        Arrays of shape (n,) / (n, 3).
+    """
+    problem = as_problem(problem)
+    if not (math.isfinite(scale) and scale >= 0):
+        raise ModelError(f"scale must be a finite number ≥ 0 (got {scale!r})")
+    psi = problem.hand.tilt_deg if problem.hand is not None else 0.0
+    w, g = body.weight, body.gravity
+    rw = body.radius * w
+    phi = np.deg2rad(trajectory.hand_deg + psi)  # world → object: rotate by −phi
+    c, s = np.cos(phi), np.sin(phi)
+
+    def to_object(x, y):
+        return c * x + s * y, c * y - s * x
+
+    sx, sy = to_object(trajectory.fx / w, trajectory.fy / w - 1.0)  # m g_vec / (m g) = (0, −1)
+    ix, iy = to_object(-trajectory.ax / g, -trajectory.ay / g)  # −m a / (m g)
+    sm = trajectory.mz / rw
+    im = -body.moment_of_inertia * trajectory.alpha_dd / rw
+    lx, ly, m = sx + scale * ix, sy + scale * iy, sm + scale * im
+    f = np.hypot(lx, ly)
+    a = np.degrees(np.arctan2(-lx, ly))
+    a = np.where(a < 0.0, a + 360.0, a)
+    a = np.where(a >= 360.0, a - 360.0, a)
+    return MotionLoads(a, f, m, np.stack([sx, sy, sm], -1), np.stack([ix, iy, im], -1))
+
+
+@dataclass(frozen=True)
+class MotionBlock:
+    """Per-sample results for a block of consecutive samples.
+
+    Attributes
+    ----------
+    t : ndarray, shape (n,)
+        Time, s.
+    alpha_deg, force, moment : ndarray, shape (n,)
+        α, F*, M* (see :class:`MotionLoads`).
+    names : tuple of str
+        Constraint names of ``margins`` (as :func:`~grasp2f.evaluate`).
+    margins : ndarray, shape (n, len(names))
+        Per constraint the smallest margin at the fixed grasp (≥ 0 holds; nan
+        undefined, e.g. a torque where the finger cannot reach).
+    holds : ndarray of bool, shape (n,)
+        Every constraint holds (including reach and clearance).
+    squeeze_lo, squeeze_hi : ndarray, shape (n,)
+        The exact feasible squeeze interval [λ'min, λ'max] at each sample
+        (:func:`~grasp2f.squeeze_range`), normalised; nan where none holds,
+        hi = inf when unbounded.
+    accel_lo, accel_hi : ndarray, shape (n,)
+        Inertial scales s ≥ 0 for which every constraint holds at the sample:
+        [accel_lo, accel_hi] (hi may be inf); nan where no s holds.
+    accel_row : ndarray of int, shape (n,)
+        Index into :func:`~grasp2f.constraints_of` of the row setting
+        ``accel_hi`` (−1 where none does).
+    static_holds : ndarray of bool, shape (n,)
+        Every constraint holds with the inertial terms removed (s = 0).
+    static_row : ndarray of int, shape (n,)
+        Where ``static_holds`` is False: index into
+        :func:`~grasp2f.constraints_of` of the first row that fails with the
+        inertial terms removed; −1 elsewhere.
+    """
+
+    t: np.ndarray
+    alpha_deg: np.ndarray
+    force: np.ndarray
+    moment: np.ndarray
+    names: tuple
+    margins: np.ndarray
+    holds: np.ndarray
+    squeeze_lo: np.ndarray
+    squeeze_hi: np.ndarray
+    accel_lo: np.ndarray
+    accel_hi: np.ndarray
+    accel_row: np.ndarray
+    static_holds: np.ndarray
+    static_row: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.t.shape[0])
+
+    @property
+    def violated(self) -> np.ndarray:
+        """Per-sample, per-constraint failure (margin < 0 or undefined), shape (n, len(names))."""
+        with np.errstate(invalid="ignore"):
+            return ~(self.margins >= 0.0)
+
+
+def _accel_bounds(mm, squeeze, loads, zero_rtol):
+    """Per-sample [s_lo, s_hi] from u + s v ≥ 0 over the load rows (positive multiples of margins)."""
+    coef = mm.coefficients  # (k, 5) over (1, λ', Lx, Ly, M*)
+    with np.errstate(invalid="ignore", over="ignore"):
+        u = (coef[:, 0] + coef[:, 1] * squeeze)[:, None] + coef[:, 2:] @ loads.static.T  # (k, n)
+        v = coef[:, 2:] @ loads.inertial.T
+        tol = zero_rtol * (np.abs(coef[:, 2:]) @ np.abs(loads.inertial.T))
+    n = u.shape[1]
+    with np.errstate(invalid="ignore"):
+        geom_ok = bool(np.all(mm.reach >= 0.0)) if mm.reach.size else True
+        neg, pos = v < -tol, v > tol
+        ratio = np.where(neg | pos, -u / np.where(neg | pos, v, 1.0), np.nan)
+        never = ~(neg | pos) & ~(u >= 0.0)  # a row that fails for every s (or is undefined)
+        hi_r = np.where(neg, ratio, np.inf)
+        lo_r = np.where(pos, ratio, -np.inf)
+        row = np.argmin(hi_r, axis=0) if hi_r.shape[0] else np.zeros(n, int)
+        s_hi = hi_r[row, np.arange(n)] if hi_r.shape[0] else np.full(n, np.inf)
+        s_lo = np.maximum(np.max(lo_r, axis=0) if lo_r.shape[0] else np.full(n, -np.inf), 0.0)
+        bad_u = ~(u >= 0.0)
+        static = ~np.any(bad_u, axis=0) & geom_ok
+        empty = np.any(never, axis=0) | ~(s_lo <= s_hi) | (not geom_ok)
+        if not geom_ok:
+            srow = np.full(n, u.shape[0] + int(np.argmax(~(mm.reach >= 0.0))))
+        elif u.shape[0]:
+            srow = np.where(static, -1, np.argmax(bad_u, axis=0))
+        else:
+            srow = np.full(n, -1)
+    row = np.where(np.isfinite(s_hi) & ~empty, row, -1)
+    return np.where(empty, np.nan, s_lo), np.where(empty, np.nan, s_hi), row, static, srow
+
+
+def _blocks_of(trajectory, block):
+    if isinstance(trajectory, Trajectory):
+        n = len(trajectory)
+        if n <= block:
+            yield trajectory
+            return
+        for k in range(0, n, block):
+            sl = slice(k, k + block)
+            yield Trajectory(trajectory.source, trajectory.columns,
+                             **{c: getattr(trajectory, c)[sl] for c in ("t", "ax", "ay", "hand_deg", "alpha_dd", "fx",
+                                                                        "fy", "mz", "lines")})
+    else:
+        yield from trajectory
+
+
+def motion_blocks(problem: GraspProblem, body: Body, trajectory, angle_deg: float, squeeze: float, *,
+                  block: int = DEFAULT_BLOCK, zero_rtol: float = 1e-12, tie_rtol: float = 1e-9):
+    """Per-sample results along a trajectory, one :class:`MotionBlock` per block.
+
+    Parameters
+    ----------
+    problem : GraspProblem
+    body : Body
+    trajectory : Trajectory or iterable of Trajectory
+        A whole trajectory (cut into blocks of ``block`` samples) or blocks,
+        e.g. from :func:`~grasp2f.trajectory.iter_trajectory`.
+    angle_deg : float
+        θ in (0°, 180°), the fixed grasp angle.
+    squeeze : float
+        λ' ≥ 0 (normalised by m g).
+    block : int
+        Samples per block (memory is O(block)).
+    zero_rtol : float
+        A row's inertial coefficient v counts as 0 (the row does not limit s)
+        when |v| ≤ zero_rtol · Σ|terms of v|, i.e. when it is cancellation noise.
+    tie_rtol : float
+        Passed to :func:`~grasp2f.squeeze_range`.
+
+    Yields
+    ------
+    MotionBlock
+    """
+    problem = as_problem(problem)
+    if not (math.isfinite(angle_deg) and 0.0 < angle_deg < 180.0):
+        raise ModelError(f"grasp angle must be in the open interval (0°, 180°) (got {angle_deg!r})")
+    if not (math.isfinite(squeeze) and squeeze >= 0.0):
+        raise ModelError(f"squeeze must be a finite number ≥ 0 (got {squeeze!r})")
+    if int(block) < 1:
+        raise ModelError(f"block must be ≥ 1 (got {block!r})")
+    mm = margin_model(problem, math.radians(angle_deg))
+    for part in _blocks_of(trajectory, int(block)):
+        loads = motion_loads(problem, body, part)
+        ev = evaluate(problem, angle_deg, squeeze, loads.alpha_deg, loads.force, loads.moment)
+        lo, hi = squeeze_range(problem, angle_deg, loads.alpha_deg, loads.force, loads.moment,
+                               zero_rtol=zero_rtol, tie_rtol=tie_rtol)
+        a_lo, a_hi, a_row, static, s_row = _accel_bounds(mm, squeeze, loads, zero_rtol)
+        yield MotionBlock(part.t, loads.alpha_deg, loads.force, loads.moment, ev.names, ev.margins,
+                          np.asarray(ev.holds, bool), np.asarray(lo, float), np.asarray(hi, float),
+                          a_lo, a_hi, a_row, static, s_row)
+
+
+@dataclass(frozen=True)
+class MotionResult:
+    """Verdict on a whole trajectory at one grasp.
+
+    Attributes
+    ----------
+    angle_deg, squeeze : float
+        The fixed grasp θ (degrees) and λ' (normalised by m g).
+    body : Body
+    samples : int
+    t_range : (float, float)
+        First and last time, s.
+    holds : bool
+        Every constraint holds at every sample.
+    failures : int
+        Samples at which some constraint fails.
+    first_failure : (float, tuple of str) or None
+        Time and violated constraints of the first failing sample.
+    failing : tuple of (float, float, tuple of str)
+        Maximal runs of consecutive failing samples: first t, last t, every
+        constraint violated somewhere in the run.
+    worst : tuple of (str, float, float)
+        Per constraint: name, smallest margin along the move (nan where it is
+        undefined at some sample) and the time of it.
+    squeeze_window : (float, float) or None
+        The constant squeezes [lo, hi] (normalised; hi may be inf) that hold at
+        every sample: the intersection of the per-sample intervals; None when
+        empty.
+    window_t : (float or None, float or None)
+        Times of the samples setting the window's lower and upper ends (None:
+        λ' ≥ 0 resp. unbounded).  When the window is empty: the samples whose
+        intervals conflict (or the first sample with no squeeze at all, twice).
+    static_holds : bool
+        The grasp holds at every sample with the inertial terms removed.
+    accel_scale : float or None
+        Largest s ≥ 0 such that the grasp holds at every sample for every
+        inertial scale in [0, s]; None when nothing limits it; 0 when the
+        static part alone fails.
+    accel_range : (float, float) or None
+        Every s ≥ 0 for which the grasp holds at every sample (one interval;
+        hi may be inf); None when no s does.
+    accel_limit : (float, str) or None
+        Time and constraint at which the grasp would fail first as s grows
+        past ``accel_scale`` (None when unlimited or statically failing).
+    static_failure : (float, tuple of str) or None
+        When the static part fails: the first such sample and the first
+        constraint (in :func:`~grasp2f.constraints_of` order) failing there.
+    load_range : dict
+        ``"force"``, ``"moment"``, ``"deviation_deg"`` (α − 180° wrapped to
+        (−180°, 180°]): each ((min, t), (max, t)).
+    blocks : tuple of MotionBlock or None
+        The per-sample results (``keep_samples=True``).
+    source : str
+        The trajectory's source (file name).
+    columns : tuple of str
+        The columns the trajectory file gave.
+    """
+
+    angle_deg: float
+    squeeze: float
+    body: Body
+    samples: int
+    t_range: tuple
+    holds: bool
+    failures: int
+    first_failure: tuple | None
+    failing: tuple
+    worst: tuple
+    squeeze_window: tuple | None
+    window_t: tuple
+    static_holds: bool
+    accel_scale: float | None
+    accel_range: tuple | None
+    accel_limit: tuple | None
+    static_failure: tuple | None
+    load_range: dict
+    blocks: tuple | None = None
+    source: str = ""
+    columns: tuple = ()
+
+    @property
+    def speed_factor(self) -> float | None:
+        """√accel_scale: how many times faster the same path could be run (None: unlimited)."""
+        return None if self.accel_scale is None else math.sqrt(self.accel_scale)
+
+    def sample_arrays(self) -> MotionBlock:
+        """All kept samples as one :class:`MotionBlock` (needs ``keep_samples=True``)."""
+        if self.blocks is None:
+            raise ModelError("the per-sample results were not kept: call motion(..., keep_samples=True)")
+        b = self.blocks
+        if len(b) == 1:
+            return b[0]
+        cat = {f: np.concatenate([getattr(x, f) for x in b]) for f in
+               ("t", "alpha_deg", "force", "moment", "margins", "holds", "squeeze_lo", "squeeze_hi", "accel_lo",
+                "accel_hi", "accel_row", "static_holds", "static_row")}
+        return MotionBlock(names=b[0].names, **cat)
+
+
+class _Summary:
+    """Reduces MotionBlocks to a MotionResult, block by block (O(1) memory but for failing runs)."""
+
+    def __init__(self, problem, tie_rtol):
+        self.rows = [c.name for c in constraints_of(problem)]
+        self.tie_rtol = tie_rtol
+        self.n = 0
+        self.t0 = self.t1 = None
+        self.failures = 0
+        self.first_failure = None
+        self.runs = []
+        self.open_run = None
+        self.names = None
+        self.worst = None
+        self.lo = (0.0, None)
+        self.hi = (math.inf, None)
+        self.no_squeeze = None
+        self.s_lo = 0.0
+        self.s_hi = (math.inf, None, -1)
+        self.accel_empty = False
+        self.static_failure = None
+        self.ranges = {}
+
+    def _extreme(self, key, values, t):
+        j, k = int(np.argmin(values)), int(np.argmax(values))
+        cur = self.ranges.get(key)
+        lo, hi = (float(values[j]), float(t[j])), (float(values[k]), float(t[k]))
+        if cur is not None:
+            lo = cur[0] if cur[0][0] <= lo[0] else lo
+            hi = cur[1] if cur[1][0] >= hi[0] else hi
+        self.ranges[key] = (lo, hi)
+
+    def add(self, b: MotionBlock) -> None:
+        n = len(b)
+        if n == 0:
+            return
+        t = b.t
+        if self.t0 is None:
+            self.t0 = float(t[0])
+            self.names = b.names
+            self.worst = [(math.inf, None)] * len(b.names)
+        self.t1 = float(t[-1])
+        self.n += n
+        viol = b.violated
+        fail = ~b.holds
+        nf = int(fail.sum())
+        self.failures += nf
+        if nf and self.first_failure is None:
+            j = int(np.argmax(fail))
+            self.first_failure = (float(t[j]), tuple(nm for nm, v in zip(b.names, viol[j]) if v))
+        self._runs(t, fail, viol)
+        # worst margin per constraint (undefined counts as the worst)
+        m = np.where(np.isnan(b.margins), -np.inf, b.margins)
+        j = np.argmin(m, axis=0)
+        for k in range(m.shape[1]):
+            v = float(m[j[k], k])
+            if v < self.worst[k][0] or self.worst[k][1] is None:
+                self.worst[k] = (v, float(t[j[k]]))
+        # squeeze window
+        none = np.isnan(b.squeeze_lo)
+        if none.any() and self.no_squeeze is None:
+            self.no_squeeze = float(t[int(np.argmax(none))])
+        if not none.all():
+            lo = np.where(none, -np.inf, b.squeeze_lo)
+            hi = np.where(none, np.inf, b.squeeze_hi)
+            j, k = int(np.argmax(lo)), int(np.argmin(hi))
+            if lo[j] > self.lo[0] or (self.lo[1] is None and lo[j] > 0.0):
+                self.lo = (float(lo[j]), float(t[j]))
+            if hi[k] < self.hi[0]:
+                self.hi = (float(hi[k]), float(t[k]))
+        # inertial scale
+        emp = np.isnan(b.accel_lo)
+        if emp.any():
+            self.accel_empty = True
+        if not emp.all():
+            self.s_lo = max(self.s_lo, float(np.max(np.where(emp, 0.0, b.accel_lo))))
+            hi = np.where(emp, np.inf, b.accel_hi)
+            k = int(np.argmin(hi))
+            if hi[k] < self.s_hi[0]:
+                self.s_hi = (float(hi[k]), float(t[k]), int(b.accel_row[k]))
+        if self.static_failure is None and not b.static_holds.all():
+            j = int(np.argmin(b.static_holds))
+            r = int(b.static_row[j])
+            self.static_failure = (float(t[j]), (self.rows[r],) if r >= 0 else ())
+        # load ranges
+        self._extreme("force", b.force, t)
+        self._extreme("moment", b.moment, t)
+        dev = (b.alpha_deg - 180.0 + 180.0) % 360.0 - 180.0
+        self._extreme("deviation_deg", np.where(b.force > 0, dev, 0.0), t)
+
+    def _runs(self, t, fail, viol):
+        if not fail.any():
+            if self.open_run is not None:
+                self.runs.append(self.open_run)
+                self.open_run = None
+            return
+        f = fail.astype(np.int8)
+        edges = np.diff(np.concatenate([[0], f, [0]]))
+        starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1
+        names = np.asarray(self.names, object)
+        for s, e in zip(starts, ends):
+            used = tuple(names[np.any(viol[s:e + 1], axis=0)])
+            if s == 0 and self.open_run is not None:
+                r0, _, used0 = self.open_run
+                self.open_run = (r0, float(t[e]), tuple(dict.fromkeys(used0 + used)))
+            else:
+                if self.open_run is not None:
+                    self.runs.append(self.open_run)
+                self.open_run = (float(t[s]), float(t[e]), used)
+            if e != len(t) - 1:
+                self.runs.append(self.open_run)
+                self.open_run = None
+
+    def result(self, angle_deg, squeeze, body, blocks, source="", columns=()) -> MotionResult:
+        if self.n == 0:
+            raise ModelError("the trajectory has no samples")
+        runs = self.runs + ([self.open_run] if self.open_run is not None else [])
+        # squeeze window: the intersection of the per-sample intervals
+        lo, lo_t = self.lo
+        hi, hi_t = self.hi
+        if self.no_squeeze is not None:
+            window, wt = None, (self.no_squeeze, self.no_squeeze)
+        elif lo > hi + self.tie_rtol * max(1.0, abs(hi)):
+            window, wt = None, (lo_t, hi_t)
+        else:
+            window, wt = (lo, max(lo, hi)), (lo_t, hi_t)
+        static = self.static_failure is None
+        s_hi, s_t, s_row = self.s_hi
+        if self.accel_empty or self.s_lo > s_hi:
+            acc_range = None
+        else:
+            acc_range = (self.s_lo, s_hi)
+        if static:
+            accel = None if math.isinf(s_hi) else s_hi
+            limit = None if accel is None else (s_t, self.rows[s_row] if s_row >= 0 else "")
+            sfail = None
+        else:
+            accel, limit = 0.0, None
+            sfail = self.static_failure
+        worst = tuple((nm, (math.nan if math.isinf(v) else v), wt_) for nm, (v, wt_) in zip(self.names, self.worst))
+        return MotionResult(
+            angle_deg=float(angle_deg), squeeze=float(squeeze), body=body, samples=self.n, t_range=(self.t0, self.t1),
+            holds=self.failures == 0, failures=self.failures, first_failure=self.first_failure, failing=tuple(runs),
+            worst=worst, squeeze_window=window, window_t=wt, static_holds=static, accel_scale=accel,
+            accel_range=acc_range, accel_limit=limit, static_failure=sfail, load_range=dict(self.ranges),
+            blocks=None if blocks is None else tuple(blocks), source=source, columns=tuple(columns))
+
+
+def motion(problem, trajectory, angle_deg: float | None = None, squeeze: float | None = None, *,
+           body: Body | None = None, block: int = DEFAULT_BLOCK, keep_samples: bool = True, on_block=None,
+           zero_rtol: float = 1e-12, tie_rtol: float = 1e-9) -> MotionResult:
+    """Will the grasp hold along this trajectory, and how much faster could it go?
+
+    Parameters
+    ----------
+    problem : GraspProblem or Spec
+        A Spec from :func:`grasp2f.load_config` (SI with ``[load] mass``)
+        also supplies ``body``, ``angle_deg`` and ``squeeze`` when not given.
+    trajectory : Trajectory or iterable of Trajectory
+        See :func:`motion_blocks`.
+    angle_deg : float, optional
+        θ in degrees (default: the Spec's ``[grasp] angle_deg``).
+    squeeze : float, optional
+        λ' normalised by m g (default: the Spec's ``[grasp] squeeze``).
+    body : Body, optional
+        Default :func:`body_of` the Spec.
+    block : int
+        Samples per block.
+    keep_samples : bool
+        Keep the per-sample results in ``MotionResult.blocks`` (False: memory
+        stays O(block) for any length).
+    on_block : callable, optional
+        Called with each :class:`MotionBlock` as it is computed (streaming).
+    zero_rtol, tie_rtol : float
+        See :func:`motion_blocks`.
+
+    Returns
+    -------
+    MotionResult
+
+    Raises
+    ------
+    ConfigError
+        The Spec cannot give the body (not SI, no mass) or has no grasp.
+    ModelError
+        A bad grasp angle or squeeze.
+    """
+    prob = as_problem(problem)
+    if body is None:
+        body = body_of(problem) if not isinstance(problem, GraspProblem) else None
+        if body is None:
+            raise ModelError("body is required with a GraspProblem (the mass, gravity and radius of the object)")
+    if angle_deg is None or squeeze is None:
+        src = getattr(problem, "source", "<spec>")
+        if getattr(problem, "grasp_angle_deg", None) is None:
+            if isinstance(problem, GraspProblem):
+                raise ModelError("angle_deg and squeeze are required with a GraspProblem")
+            raise ConfigError(src, [ConfigProblem("grasp", "required by `motion`: add a [grasp] section "
+                                                  "(angle_deg, squeeze) or pass --angle and --squeeze")])
+        angle_deg = problem.grasp_angle_deg if angle_deg is None else angle_deg
+        squeeze = problem.grasp_squeeze if squeeze is None else squeeze
+    summary = _Summary(prob, tie_rtol)
+    kept = [] if keep_samples else None
+    seen = {}
+
+    def parts():
+        for part in _blocks_of(trajectory, int(block)):
+            seen.setdefault("source", part.source)
+            seen.setdefault("columns", part.columns)
+            yield part
+
+    for b in motion_blocks(prob, body, parts(), float(angle_deg), float(squeeze), block=block,
+                           zero_rtol=zero_rtol, tie_rtol=tie_rtol):
+        summary.add(b)
+        if kept is not None:
+            kept.append(b)
+        if on_block is not None:
+            on_block(b)
+    return summary.result(float(angle_deg), float(squeeze), body, kept, seen.get("source", ""),
+                          seen.get("columns", ()))

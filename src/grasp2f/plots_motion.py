@@ -1,0 +1,147 @@
+"""The ``motion`` figure: loads along a trajectory against what the grasp tolerates.
+
+Four panels over time t: the load direction α, magnitude F* and moment M* of
+every sample (lines), each against its tolerable band at that instant with
+the other two load variables as they are there (shaded, exact:
+:func:`~grasp2f.load_tolerance` at up to ``band_points`` evenly spaced
+samples); and the exact feasible squeeze interval of every sample (shaded)
+against the chosen squeeze and the constant-squeeze window.  Samples where the
+grasp fails are marked red.  Where a line leaves its shaded band, the grasp
+fails.
+
+Renderer layer: matplotlib is imported inside the functions (Agg, headless).
+Every line's data are the numeric core's values, so tests can check them.
+"""
+
+from __future__ import annotations
+
+__all__ = ["motion_figure", "make_motion_figure"]
+
+import math
+
+import numpy as np
+
+from .errors import ModelError
+
+
+def _fig(size):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt.figure(figsize=size, layout="constrained")
+
+
+def motion_figure(spec, fig, result=None, *, band_points: int = 300):
+    """Draw the motion panels of ``result`` (a :class:`~grasp2f.motion.MotionResult`) into ``fig``.
+
+    Parameters
+    ----------
+    spec : Spec
+        The config (SI, for the squeeze in N).
+    fig : matplotlib Figure
+    result : MotionResult
+        With per-sample results kept (``keep_samples=True``).  None: there is
+        no trajectory to draw (``grasp2f plot CONFIG motion``): a ModelError
+        that says how to make this figure.
+    band_points : int
+        Samples (evenly spaced) at which the tolerable bands are computed.
+
+    Returns
+    -------
+    list of Axes
+        α, F*, M*, squeeze.
+    """
+    if result is None:
+        raise ModelError("the motion plot needs a trajectory: run `grasp2f motion CONFIG TRAJECTORY --plot FILE`")
+    from .problem import Load
+    from .tolerance import load_tolerance
+
+    s = result.sample_arrays()
+    t = s.t
+    axes = fig.subplots(4, 1, sharex=True)
+    n = len(t)
+    idx = np.unique(np.linspace(0, n - 1, min(n, max(2, int(band_points)))).round().astype(int))
+    bands = {"alpha": [], "force": [], "moment": []}
+    for j in idx:
+        tol = load_tolerance(spec.problem, result.angle_deg, result.squeeze,
+                             Load(float(s.alpha_deg[j]), float(s.force[j]), float(s.moment[j])))
+        for var in bands:
+            bands[var].append(getattr(tol, var).band.as_lists())
+    fail = ~s.holds
+    k_force = spec.force_scale if spec.is_si else 1.0
+    series = (("alpha", s.alpha_deg, "α (°)", (0.0, 360.0)),
+              ("force", s.force, "F* = F/(m g)", None),
+              ("moment", s.moment, "M* = M/(r m g)", None))
+    for ax, (var, y, label, dom) in zip(axes, series):
+        _band_fill(ax, t[idx], bands[var], y, dom)
+        ax.plot(t, y, color="tab:blue", lw=1.2, label=label.split(" ")[0])
+        if fail.any():
+            ax.plot(t[fail], y[fail], ".", color="tab:red", ms=2, label="fails")
+        ax.set_ylabel(label)
+    axes[0].set_ylim(0, 360)
+    axes[0].set_yticks([0, 90, 180, 270, 360])
+    axes[0].legend(loc="upper right", fontsize=7)
+    ax = axes[3]
+    lo, hi = s.squeeze_lo * k_force, s.squeeze_hi * k_force
+    finite_hi = np.where(np.isfinite(hi), hi, np.nan)
+    top = np.nanmax(np.concatenate([finite_hi, lo, [result.squeeze * k_force]])) if np.any(np.isfinite(lo)) else 1.0
+    top = 1.2 * top if top > 0 else 1.0
+    ax.fill_between(t, np.where(np.isnan(lo), np.nan, lo), np.where(np.isinf(hi), top, hi), color="tab:green",
+                    alpha=0.2, lw=0, label="feasible squeeze at t")
+    ax.axhline(result.squeeze * k_force, color="black", lw=1.2, label="chosen squeeze")
+    if result.squeeze_window is not None:
+        w0, w1 = result.squeeze_window
+        ax.axhline(w0 * k_force, color="tab:green", ls="--", lw=0.9, label="constant-squeeze window")
+        if math.isfinite(w1):
+            ax.axhline(w1 * k_force, color="tab:green", ls="--", lw=0.9)
+    none = np.isnan(lo)
+    if none.any():
+        ax.plot(t[none], np.zeros(int(none.sum())), "|", color="tab:red", ms=6, label="no squeeze holds")
+    ax.set_ylim(0, top)
+    ax.set_ylabel("squeeze (N)" if spec.is_si else "squeeze λ'")
+    ax.set_xlabel("t (s)")
+    ax.legend(loc="upper right", fontsize=7)
+    sf = result.speed_factor
+    speed = ("no speed limit" if result.accel_scale is None else
+             f"speed factor {sf:.3g}× ({result.accel_limit[1]} at t = {result.accel_limit[0]:.3g} s)"
+             if result.static_holds else "fails with the inertial loads removed")
+    verdict = "holds at every sample" if result.holds else f"fails at {result.failures} of {result.samples} samples"
+    axes[0].set_title(f"θ = {result.angle_deg:g}°, squeeze {result.squeeze * k_force:.4g}"
+                      f"{' N' if spec.is_si else ''}: {verdict}; {speed}", fontsize=9, loc="left")
+    return list(axes)
+
+
+def _band_fill(ax, tb, bands, y, dom):
+    """Shade the union of each sample's tolerable intervals (stepwise between band samples)."""
+    finite = y[np.isfinite(y)]
+    span = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+    pad = max(1.0, span[1] - span[0])
+    lo_default = dom[0] if dom else span[0] - pad
+    hi_default = dom[1] if dom else span[1] + pad
+    width = max(1, max((len(b) for b in bands), default=0))
+    for k in range(width):
+        lo = np.array([b[k][0] if k < len(b) and b[k][0] is not None else (lo_default if k < len(b) else np.nan)
+                       for b in bands], float)
+        hi = np.array([b[k][1] if k < len(b) and b[k][1] is not None else (hi_default if k < len(b) else np.nan)
+                       for b in bands], float)
+        ax.fill_between(tb, lo, hi, step="mid", color="tab:green", alpha=0.18, lw=0,
+                        label="tolerable at t" if k == 0 else None)
+    if not dom:
+        edges = np.array([v for b in bands for iv in b for v in iv if v is not None], float)
+        reach = 2.0 * max(1.0, float(np.max(np.abs(span))))
+        lo = min(span[0], float(edges.min()) if edges.size else span[0])
+        hi = max(span[1], float(edges.max()) if edges.size else span[1])
+        lo, hi = max(lo, span[0] - reach), min(hi, span[1] + reach)
+        margin = 0.05 * max(hi - lo, 1e-9)
+        ax.set_ylim(lo - margin, hi + margin)
+
+
+def make_motion_figure(spec, result, size=(10.0, 8.0), title: str | None = None):
+    """A new Figure with :func:`motion_figure` drawn in it."""
+    fig = _fig(size)
+    motion_figure(spec, fig, result)
+    if title:
+        fig.suptitle(title)
+    return fig
