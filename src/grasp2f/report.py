@@ -45,7 +45,8 @@ GRID_POINTS = 3600
 # Figure sizes in inches (width, height).
 _SIZES = {"grasp": (8.0, 5.0), "friction": (10.0, 4.6), "normal": (10.0, 4.6), "torque": (10.0, 7.5),
           "alpha": (11.0, 4.4), "force": (11.0, 4.4), "moment": (11.0, 4.4), "quality": (9.0, 5.2),
-          "envelope": (9.0, 7.5), "squeeze": (9.0, 4.6)}
+          "envelope": (9.0, 7.5), "squeeze": (9.0, 4.6),
+          "motion": (10.0, 8.0)}
 
 _VERB = {"friction": ("slips", "slip"), "unisense": ("lifts off", "lift off"),
          "crush": ("reaches its crush limit", "reach their crush limits"),
@@ -223,7 +224,9 @@ def collect(spec, raw: bytes, overrides: dict | None = None, *, angle=None, sque
         The report's ``--angle``/``--squeeze`` as given (squeeze in N for SI
         configs), echoed in the cited commands.
     trajectory : str, optional
-        Not supported by this version (see :func:`build_report`).
+        A trajectory CSV (or ``"-"``): adds ``docs["motion"]`` as
+        ``grasp2f motion CONFIG TRAJECTORY --json`` makes it, and the
+        :class:`~grasp2f.motion.MotionResult` (with its samples, for the plot).
 
     Returns
     -------
@@ -254,6 +257,11 @@ def collect(spec, raw: bytes, overrides: dict | None = None, *, angle=None, sque
         docs["evaluate" + key] = evaluate_doc(s, ev, s.problem, qual)
         objs["tolerance" + key] = res
 
+    # grasp2f motion CONFIG TRAJECTORY [--angle --squeeze] --json (first: a bad file fails before the long work)
+    traj = None
+    if trajectory is not None:
+        traj = _motion(spec, trajectory)
+        docs["motion"], objs["motion"] = traj["doc"], traj["result"]
     # grasp2f feasible CONFIG --json
     results = feasible_angles_many(spec.problem, spec.feasible_squeezes, spec.load, grid_points=GRID_POINTS)
     docs["feasible"], objs["feasible"] = feasible_doc(spec, results), results
@@ -286,8 +294,45 @@ def collect(spec, raw: bytes, overrides: dict | None = None, *, angle=None, sque
 
     docs["check"] = {"schema": CHECK_SCHEMA, "source": spec.source, "valid": True, "units": spec.system,
                      "force_scale_N": spec.force_scale, "config": spec.normalized_dict()}
-    return {"docs": docs, "objects": objs, "commands": _commands(spec.source, _grasp_opts(spec, angle, squeeze),
-                                                                  opt_grasp), "spec_opt": spec_opt}
+    commands = _commands(spec.source, _grasp_opts(spec, angle, squeeze), opt_grasp)
+    if traj is not None:
+        cfg = _q(spec.source) if spec.source != "<stdin>" else "-"
+        g = "".join(f" {o}" for o in _grasp_opts(spec, angle, squeeze))
+        commands["motion"] = f"grasp2f motion {cfg} {_q(trajectory)}{g} --json"
+    return {"docs": docs, "objects": objs, "commands": commands, "spec_opt": spec_opt,
+            "trajectory": None if traj is None else {"source": trajectory, "sha256": traj["sha256"],
+                                                     "nbytes": traj["nbytes"]}}
+
+
+def _motion(spec, trajectory: str) -> dict:
+    """``grasp2f motion CONFIG TRAJECTORY --json``: the same calls, keeping the samples for the plot."""
+    from .errors import ModelError
+
+    try:
+        from .motion import body_of
+        from .motion import motion as run_motion
+        from .render_json import motion_doc
+        from .trajectory import DEFAULT_BLOCK, iter_trajectory
+    except ImportError:
+        raise ModelError("--trajectory: this version of grasp2f has no motion feature (`grasp2f motion`)") from None
+    if spec.source == "<stdin>" and trajectory == "-":
+        raise ModelError("--trajectory: cannot be - when CONFIG is - too (standard input can be read only once)")
+    stdin = None
+    if trajectory == "-":
+        stdin = _Tee(getattr(sys.stdin, "buffer", sys.stdin)) if sys.stdin is not None else None
+    body = body_of(spec)
+    res = run_motion(spec, iter_trajectory(trajectory, block=DEFAULT_BLOCK, stdin=stdin), body=body,
+                     block=DEFAULT_BLOCK, keep_samples=True)
+    if stdin is not None:
+        data = bytes(stdin.data)
+    else:
+        try:
+            data = Path(trajectory).read_bytes()
+        except OSError:
+            data = None
+    return {"doc": motion_doc(spec, res), "result": res,
+            "sha256": None if data is None else hashlib.sha256(data).hexdigest(),
+            "nbytes": None if data is None else len(data)}
 
 
 # ----------------------------------------------------------------- figures
@@ -381,6 +426,11 @@ def figures(spec, data: dict) -> dict:
             out[k] = _svg(fig, f"fig-{k}", labels[k])
         out["squeeze"] = _svg(_squeeze_figure(spec, data["docs"]["squeeze"], _SIZES["squeeze"]), "fig-squeeze",
                               labels["squeeze"])
+        if "motion" in data["objects"]:
+            from . import plots_motion
+
+            fig = plots_motion.make_motion_figure(spec, data["objects"]["motion"], _SIZES["motion"])
+            out["motion"] = _svg(fig, "fig-motion", "loads, margins and squeeze along the trajectory")
     return out
 
 
@@ -401,18 +451,29 @@ def _signed_deg(v) -> str:
     return f"{v:+.3f}°".replace("-", "−")
 
 
+_NUMBERED = re.compile(r"^(.*?)(\w+) (\d+)((?: .*)?)$")
+
+
 def compact(names) -> str:
-    """("torque joint 1", "torque joint 4") → "torque joints 1, 4"; other names as they are."""
+    """Group names that differ only in one number.
+
+    ("torque joint 1", "torque joint 4") → "torque joints 1, 4";
+    ("clearance finger 1 distal link", "clearance finger 2 distal link") →
+    "clearance fingers 1, 2 distal link"; other names stay as they are.
+    """
     groups: dict = {}
     for name in names:
-        head, _, last = name.rpartition(" ")
-        if head and last.isdigit():
-            groups.setdefault(head, []).append(last)
-        else:
-            groups.setdefault(name, [])
+        m = _NUMBERED.match(name)
+        key = (m.group(1), m.group(2), m.group(4)) if m else (name, None, None)
+        groups.setdefault(key, []).append(m.group(3) if m else None)
     parts = []
-    for h, nums in groups.items():
-        parts.append(f"{h}s {', '.join(sorted(nums))}" if len(nums) > 1 else (f"{h} {nums[0]}" if nums else h))
+    for (head, word, tail), nums in groups.items():
+        if word is None:
+            parts.append(head)
+        elif len(nums) == 1:
+            parts.append(f"{head}{word} {nums[0]}{tail}")
+        else:
+            parts.append(f"{head}{word}s {', '.join(sorted(nums, key=int))}{tail}")
     return "; ".join(parts)
 
 
@@ -702,6 +763,82 @@ def _envelope_table(spec, data) -> dict:
             "head": ["α", "from F*", "bound by", "to F*", "bound by"], "rows": rows}
 
 
+#: Constraint families that depend on θ only, not on the load (as ``grasp2f motion`` shows them).
+_GEOMETRIC = ("reach", "clearance")
+
+
+def _t(v) -> str:
+    return "θ only" if v is None else f"{v:.4g} s"
+
+
+def _motion_tables(spec, data) -> list:
+    """The ``grasp2f motion`` summary: verdict, squeeze window, speed, loads and closest approaches."""
+    d = data["docs"]["motion"]
+    unit = "N" if spec.is_si else ""
+
+    def sq_cells(base, pair):
+        if pair is None:
+            return _cell(text="none", cls="bad")
+        return _cell(_n("motion", base + [0], pair[0], "g"), _n("motion", base + [1], pair[1], "g"), cls="num range")
+
+    verdict_text = "holds at every sample" if d["holds"] else f"fails at {d['failures']} of {d['samples']} samples"
+    rows = [
+        [_cell(text="samples", cls="name"), _cell(_n("motion", ["samples"], d["samples"], "g"), cls="num")],
+        [_cell(text="time span (s)", cls="name"),
+         _cell(_n("motion", ["trajectory", "t_range", 0], d["trajectory"]["t_range"][0], "g"),
+               _n("motion", ["trajectory", "t_range", 1], d["trajectory"]["t_range"][1], "g"), cls="num range")],
+        [_cell(text="verdict", cls="name"), _cell(text=verdict_text, cls="ok" if d["holds"] else "bad")],
+    ]
+    if d["first_failure"] is not None:
+        rows.append([_cell(text="first failure (s)", cls="name"),
+                     _cell(_n("motion", ["first_failure", "t"], d["first_failure"]["t"], "g"), cls="num")])
+        rows.append([_cell(text="violated there", cls="name"),
+                     _cell(text=compact(d["first_failure"]["violated"]), cls="bind")])
+    rows.append([_cell(text="held at rest (static)", cls="name"),
+                 _cell(text="yes" if d["static_holds"] else "no", cls="ok" if d["static_holds"] else "bad")])
+    rows.append([_cell(text=f"constant squeeze that holds throughout{' (N)' if unit else ''}", cls="name"),
+                 sq_cells(["squeeze_window"], d["squeeze_window"])])
+    rows.append([_cell(text="chosen squeeze inside it", cls="name"),
+                 _cell(text="yes" if d["squeeze_in_window"] else "no",
+                       cls="ok" if d["squeeze_in_window"] else "bad")])
+    if d["speed_factor"] is not None:
+        rows.append([_cell(text="could run faster by", cls="name"),
+                     _cell(_n("motion", ["speed_factor"], d["speed_factor"], "g"), cls="num")])
+    if d["accel_limit"] is not None:
+        rows.append([_cell(text="then the limit is", cls="name"),
+                     _cell(text=f"{compact([d['accel_limit']['constraint']])} at t = {_t(d['accel_limit']['t'])}",
+                           cls="bind")])
+    summary = {"id": "table-motion", "doc": "motion", "caption": "Along the trajectory", "caption_nums": [],
+               "head": ["", ""], "rows": rows}
+    rows = []
+    names = {"force": "F* = |F_ext| / (m g)", "moment": "M* = M / (r m g)", "deviation_deg": "α − α₀ (degrees)"}
+    for key, v in d["load"].items():
+        lo = [_n("motion", ["load", key, "min"], v["min"], "g")]
+        hi = [_n("motion", ["load", key, "max"], v["max"], "g")]
+        for k2, u in (("_N", "N"), ("_Nm", "N·m")):
+            if f"min{k2}" in v:
+                lo.append(_n("motion", ["load", key, f"min{k2}"], v[f"min{k2}"], "g", u))
+                hi.append(_n("motion", ["load", key, f"max{k2}"], v[f"max{k2}"], "g", u))
+        rows.append([_cell(text=names.get(key, key), cls="name"), _cell(*lo, cls="num"),
+                     _cell(_n("motion", ["load", key, "min_t"], v["min_t"], "g"), cls="num"),
+                     _cell(*hi, cls="num"), _cell(_n("motion", ["load", key, "max_t"], v["max_t"], "g"), cls="num")])
+    loads = {"id": "table-motion-load", "doc": "motion", "caption": "Load along the move (object frame)",
+             "caption_nums": [], "head": ["quantity", "min", "at t (s)", "max", "at t (s)"], "rows": rows}
+    rows = []
+    for i, c in sorted(enumerate(d["constraints"]), key=lambda ic: (ic[1]["min_margin"] is None,
+                                                                   ic[1]["min_margin"] or 0.0)):
+        ok = c["min_margin"] is not None and c["min_margin"] >= 0
+        rows.append([_cell(text=c["name"], cls="name"),
+                     _cell(_n("motion", ["constraints", i, "min_margin"], c["min_margin"], "g"), cls="num"),
+                     _cell(text="θ only", cls="bind") if c["t"] is None or c["name"].split(" ")[0] in _GEOMETRIC
+                     else _cell(_n("motion", ["constraints", i, "t"], c["t"], "g"), cls="num"),
+                     _cell(text="holds" if ok else "violated", cls="ok" if ok else "bad")])
+    worst = {"id": "table-motion-margins", "doc": "motion", "caption": "Closest approach of each constraint "
+             "(smallest margin along the move)", "caption_nums": [], "head": ["constraint", "min margin", "at t (s)",
+                                                                             ""], "rows": rows}
+    return [summary, loads, worst]
+
+
 # ----------------------------------------------------------------- verdict
 def _end_binding(intervals, angle, which):
     """Bindings of the α band end at ``angle`` (mod 360), looked up in the doc's intervals."""
@@ -767,6 +904,19 @@ def verdict(spec, data) -> list[str]:
                     lo_t = "−∞" if iv["lo"] is None else f"{iv['lo']:.4g}".replace("-", "−")
                     hi_t = "∞" if iv["hi"] is None else f"{iv['hi']:.4g}".replace("-", "−")
                     s.append(f"A load moment M* from {lo_t} to {hi_t} is held.")
+    mo = docs.get("motion")
+    if mo is not None:
+        where = f"Along {mo['trajectory']['source']} ({mo['samples']} samples, t = {mo['trajectory']['t_range'][0]:g} … " \
+            f"{mo['trajectory']['t_range'][1]:g} s)"
+        if mo["holds"]:
+            s.append(f"{where} it holds at every sample" + (
+                f"; the move could run {mo['speed_factor']:.3g}× faster before "
+                f"{_phrase([mo['accel_limit']['constraint']])} (t = {_t(mo['accel_limit']['t'])})."
+                if mo["speed_factor"] is not None and mo["accel_limit"] is not None else "."))
+        else:
+            ff = mo["first_failure"]
+            s.append(f"{where} it fails at {mo['failures']} samples, first at t = {ff['t']:g} s: "
+                     f"{_phrase(ff['violated'])}.")
     opt = docs["optimize"]
     if opt["best"] is None:
         s.append(f"No grasp holds for any squeeze up to λ'max = {opt['squeeze_max']:.4g}.")
@@ -774,7 +924,7 @@ def verdict(spec, data) -> list[str]:
         go = docs["evaluate_opt"]["grasp"]
         r0 = ev["quality"]["disturbance_radius"]
         r1 = docs["evaluate_opt"]["quality"]["disturbance_radius"]
-        best = f"The optimum grasp by {opt['index']}, {_fmt_grasp(spec, go)}"
+        best = f"The optimum grasp by {opt['index'].replace('_', ' ')}, {_fmt_grasp(spec, go)}"
         if r1 is not None and r0 is not None and r0 > 0:
             s.append(f"{best}, has {r1 / r0:.2g}× the candidate's disturbance radius ({r1:.4g} against {r0:.4g}).")
         elif r1 is not None:
@@ -842,19 +992,16 @@ def build_report(spec, raw: bytes, overrides: dict | None = None, *, angle=None,
     output : str, optional
         The ``-o`` value, echoed in the reproducing ``grasp2f report`` line.
     trajectory : str, optional
-        ``--trajectory MOVE.csv``; raises :class:`~grasp2f.errors.ModelError`
-        while this version has no motion feature.
+        ``--trajectory MOVE.csv``: adds the motion section (as ``grasp2f motion``).
     now : datetime, optional
         The report date (default: ``SOURCE_DATE_EPOCH`` when set, else now, UTC).
     """
     import matplotlib
     import numpy as np
-    from . import __version__
-    from .errors import ModelError
 
-    if trajectory is not None:
-        raise ModelError("--trajectory: this version of grasp2f has no motion feature (`grasp2f motion`)")
-    data = collect(spec, raw, overrides, angle=angle, squeeze=squeeze)
+    from . import __version__
+
+    data = collect(spec, raw, overrides, angle=angle, squeeze=squeeze, trajectory=trajectory)
     figs = figures(spec, data)
     if now is None:
         epoch = os.environ.get("SOURCE_DATE_EPOCH")
@@ -862,6 +1009,8 @@ def build_report(spec, raw: bytes, overrides: dict | None = None, *, angle=None,
             datetime.now(timezone.utc)
     cfg = _q(spec.source) if spec.source != "<stdin>" else "-"
     opts = _grasp_opts(spec, angle, squeeze)
+    if trajectory is not None:
+        opts += ["--trajectory", _q(trajectory)]
     if title is not None:
         opts += ["--title", _q(title)]
     if output is not None:
@@ -881,7 +1030,8 @@ def build_report(spec, raw: bytes, overrides: dict | None = None, *, angle=None,
     doc_titles = {"feasible": "feasible θ-ranges", "tolerance": "tolerance bands at the candidate",
                   "evaluate": "state of the candidate", "squeeze": "squeeze interval over θ",
                   "optimize": "optimum", "tolerance_opt": "tolerance bands at the optimum",
-                  "evaluate_opt": "state of the optimum", "envelope": "load envelope", "check": "resolved config"}
+                  "evaluate_opt": "state of the optimum", "envelope": "load envelope", "check": "resolved config",
+                  "motion": "motion along the trajectory"}
     context = {
         "title": title if title is not None else f"Grasp report: {name}",
         "source": spec.source,
@@ -900,11 +1050,16 @@ def build_report(spec, raw: bytes, overrides: dict | None = None, *, angle=None,
         "optimize_table": _optimize_table(spec, data),
         "compare_table": _compare_table(spec, data),
         "envelope_table": _envelope_table(spec, data),
+        "motion_tables": _motion_tables(spec, data) if "motion" in data["docs"] else None,
+        "trajectory": data["trajectory"],
         "config_given": given,
         "config_resolved": _toml(_strip_none(spec.normalized_dict())),
         "commands": [{"doc": k, "what": doc_titles.get(k, k), "cmd": v} for k, v in data["commands"].items()],
         "plot_commands": [f"grasp2f plot {cfg} {k} -o {k}.svg" + "".join(f" {o}" for o in _grasp_opts(spec, angle, None))
                           for k in figs if k != "squeeze"],
+        "motion_plot": None if trajectory is None else
+        f"grasp2f motion {cfg} {_q(trajectory)}" + "".join(f" {o}" for o in _grasp_opts(spec, angle, squeeze))
+        + " --plot motion.svg",
         "plot_note": None if squeeze is None else
         f"`grasp2f plot` has no option for the candidate squeeze: set [grasp] squeeze = {_r(squeeze)} in the config "
         "to redraw these figures.",
