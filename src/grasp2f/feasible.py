@@ -180,7 +180,7 @@ def feasible_angles_many(
     lo, hi = THETA_DOMAIN[0] + edge_deg, THETA_DOMAIN[1] - edge_deg
     pieces = superlevel_sets(
         scan, at, lo, hi, K * S, grid_points=cells, xtol=xtol_deg, tangency_atol=tangency_atol,
-        block_elements=block_elements, block_points=block_points,
+        block_elements=block_elements, block_points=block_points, column_group=K,
     )
     out = []
     for n, lam in enumerate(squeezes):

@@ -101,6 +101,7 @@ def superlevel_sets(
     extremum_screen: float = 8.0,
     block_elements: int = 2**16,
     block_points: int = 4096,
+    column_group: int = 1,
 ) -> list[list[Piece]]:
     """Find {x ∈ [lo, hi] : f(x)[k] ≥ 0} for every column k.
 
@@ -112,7 +113,7 @@ def superlevel_sets(
         stop)``, which returns the columns ``start … stop − 1`` at every x, an
         array of shape (m, stop − start); nan entries count as "does not hold".
         Used for the grid scan only, with m ≤ ``block_points`` + 2 and
-        m × (stop − start) ≤ ``block_elements`` (or m ≤ 64 rows of one column).
+        m × (stop − start) ≤ ``block_elements`` (at least one column).
     at : callable
         ``at(x, cols)`` with x and integer cols of shape (m,) returns column
         ``cols[i]`` at ``x[i]``, shape (m,); must agree with ``scan``.  Used for
@@ -145,6 +146,9 @@ def superlevel_sets(
         Points per ``at`` call and most grid rows per ``scan`` call (default
         4096); bounds the memory of whatever ``scan``/``at`` build per point,
         whatever the number of brackets and grid points.
+    column_group : int
+        Grid-scan column blocks are whole multiples of this many columns when
+        a block holds that many (e.g. the rows of one squeeze), default 1.
 
     Returns
     -------
@@ -160,17 +164,21 @@ def superlevel_sets(
     if block_elements < 1 or block_points < 1:
         raise ModelError(f"block_elements and block_points must be ≥ 1 (got {block_elements}, {block_points})")
     n = int(n_columns)
+    if n < 1:
+        return []
 
     # -- 1. grid scan in blocks -------------------------------------------------
     # Row chunks [r0, r1) partition the G cells; a chunk evaluates rows
     # e0 = max(r0 − 1, 0) … r1, so every pair (i, i+1) with r0 ≤ i < r1 and every
     # interior extremum at i (needing i − 1 … i + 1) is seen by exactly one chunk.
-    # rows per chunk: as many as fit the block, at least 62 (the 1–2 rows a
-    # chunk shares with the previous one stay a small overhead), at most
-    # block_points (the shared part of the columns, e.g. kinematics, is built
-    # for every row of a chunk)
-    rows = min(max(62, block_elements // max(n, 1) - 2), max(block_points, 1))
-    width = n if (rows + 2) * n <= block_elements else max(1, block_elements // (rows + 2))
+    # rows per chunk: as many as fit the block with all columns, but at least
+    # block_points / 4 (the part ``scan`` shares between columns, e.g. the
+    # kinematics, is then built for few, long chunks) and at most block_points;
+    # columns in blocks of whole column groups where the block allows
+    rows = max(1, min(block_points, max(block_points // 4, block_elements // n - 2)))
+    g = max(1, int(column_group))
+    width = block_elements // (rows + 2)
+    width = n if width >= n else max(1, width // g * g if width >= g else width)
     hold0 = np.zeros(n, bool)
     br_i, br_k, br_h, br_fa, br_fb = [], [], [], [], []  # grid brackets: cell, column, holds at left, values
     ex_i, ex_k, ex_dip, ex_f0, ex_f2 = [], [], [], [], []  # extremum candidates: centre row, column, dip, neighbours
