@@ -253,5 +253,56 @@ def main():
         print(f"| {r['points']:,} | {r['seconds']:.2f} | {r['us_per_point']:.1f} |")
 
 
-if __name__ == "__main__":
+def _pick_place_csv(path, n):
+    """The pick and place of configs/pick_place.csv (closed-form minimum-jerk segments), n samples."""
+    t = np.linspace(0.0, 2.0, n)
+
+    def acc(t0, T, D):
+        tau = np.clip((t - t0) / T, 0.0, 1.0)
+        return np.where((t >= t0) & (t <= t0 + T), D / T**2 * (60 * tau - 180 * tau**2 + 120 * tau**3), 0.0)
+
+    tau = np.clip(t - 0.5, 0.0, 1.0)
+    hand = 20.0 * (10 * tau**3 - 15 * tau**4 + 6 * tau**5)
+    cols = [t, acc(0.5, 1.0, 0.5), acc(0.0, 0.5, 0.15) - acc(1.5, 0.5, 0.15), hand, acc(0.5, 1.0, math.radians(20))]
+    np.savetxt(path, np.stack(cols, 1), delimiter=",", fmt="%.9g", header="t,ax,ay,hand_deg,alpha_dd", comments="")
+
+
+def bench_motion(sizes):
+    """`grasp2f motion` on configs/can_si.toml: wall time and peak RSS of a fresh process, --json and --jsonl."""
+    import tempfile
+
+    cfg = ROOT / "configs" / "can_si.toml"
+    probe = ("import resource, subprocess, sys, time; t = time.perf_counter(); "
+             "p = subprocess.run(sys.argv[1:], stdout=subprocess.PIPE); dt = time.perf_counter() - t; "
+             "print(dt, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, p.stdout.count(b'\\n'), p.returncode)")
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for n in sizes:
+            csv = Path(tmp) / f"move{n}.csv"
+            _pick_place_csv(csv, n)
+            row = dict(samples=n, mb=csv.stat().st_size / 1e6)
+            for mode in ("--json", "--jsonl"):
+                out = subprocess.run([sys.executable, "-c", probe, sys.executable, "-m", "grasp2f", "motion", str(cfg),
+                                      str(csv), mode], check=True, stdout=subprocess.PIPE, text=True).stdout.split()
+                dt, rss, lines, rc = float(out[0]), int(out[1]), int(out[2]), int(out[3])
+                assert rc == 0 and (mode == "--json" or lines == n)
+                row[mode] = (dt, rss / 1024)
+            rows.append(row)
+    return rows
+
+
+def _main_with_motion():
     main()
+    quick = "--quick" in sys.argv[1:]
+    print("\n## motion (configs/can_si.toml, pick and place, fresh process: wall time and peak RSS)\n")
+    print("| samples | CSV MB | --json s | µs/sample | peak RSS MiB | --jsonl s (to a pipe) | µs/sample | peak RSS MiB |")
+    print("|---|---|---|---|---|---|---|---|")
+    for r in bench_motion([10**4, 10**5] + ([] if quick else [10**6])):
+        (tj, mj), (tl, ml) = r["--json"], r["--jsonl"]
+        n = r["samples"]
+        print(f"| {n:,} | {r['mb']:.1f} | {tj:.2f} | {tj / n * 1e6:.1f} | {mj:.0f} | {tl:.2f} | {tl / n * 1e6:.1f} | "
+              f"{ml:.0f} |")
+
+
+if __name__ == "__main__":
+    _main_with_motion()

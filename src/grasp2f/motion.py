@@ -200,15 +200,15 @@ class MotionBlock:
     accel_lo, accel_hi : ndarray, shape (n,)
         Inertial scales s ≥ 0 for which every constraint holds at the sample:
         [accel_lo, accel_hi] (hi may be inf); nan where no s holds.
-    accel_row : ndarray of int, shape (n,)
-        Index into :func:`~grasp2f.constraints_of` of the row setting
-        ``accel_hi`` (−1 where none does).
     static_holds : ndarray of bool, shape (n,)
         Every constraint holds with the inertial terms removed (s = 0).
-    static_row : ndarray of int, shape (n,)
-        Where ``static_holds`` is False: index into
-        :func:`~grasp2f.constraints_of` of the first row that fails with the
-        inertial terms removed; −1 elsewhere.
+    accel_limit : (int, int) or None
+        (sample index in the block, index into :func:`~grasp2f.constraints_of`)
+        of the smallest ``accel_hi`` of the block and the row that sets it;
+        None when no sample's scale is bounded.
+    static_failure : (int, int) or None
+        The block's first sample that fails with the inertial terms removed,
+        and the first row (:func:`~grasp2f.constraints_of` order) failing there.
     """
 
     t: np.ndarray
@@ -222,9 +222,9 @@ class MotionBlock:
     squeeze_hi: np.ndarray
     accel_lo: np.ndarray
     accel_hi: np.ndarray
-    accel_row: np.ndarray
     static_holds: np.ndarray
-    static_row: np.ndarray
+    accel_limit: tuple | None
+    static_failure: tuple | None
 
     def __len__(self) -> int:
         return int(self.t.shape[0])
@@ -237,34 +237,47 @@ class MotionBlock:
 
 
 def _accel_bounds(mm, squeeze, loads, zero_rtol):
-    """Per-sample [s_lo, s_hi] from u + s v ≥ 0 over the load rows (positive multiples of margins)."""
+    """Per-sample [s_lo, s_hi] from u + s v ≥ 0 over the load rows (positive multiples of margins).
+
+    Returns (s_lo, s_hi, static, limit, static_fail): arrays of shape (n,) (nan where no s holds) and
+    the block's (sample, row) of the smallest s_hi and of the first static failure (or None).
+    """
     coef = mm.coefficients  # (k, 5) over (1, λ', Lx, Ly, M*)
-    with np.errstate(invalid="ignore", over="ignore"):
-        u = (coef[:, 0] + coef[:, 1] * squeeze)[:, None] + coef[:, 2:] @ loads.static.T  # (k, n)
-        v = coef[:, 2:] @ loads.inertial.T
-        tol = zero_rtol * (np.abs(coef[:, 2:]) @ np.abs(loads.inertial.T))
-    n = u.shape[1]
-    with np.errstate(invalid="ignore"):
-        geom_ok = bool(np.all(mm.reach >= 0.0)) if mm.reach.size else True
-        neg, pos = v < -tol, v > tol
-        ratio = np.where(neg | pos, -u / np.where(neg | pos, v, 1.0), np.nan)
-        never = ~(neg | pos) & ~(u >= 0.0)  # a row that fails for every s (or is undefined)
-        hi_r = np.where(neg, ratio, np.inf)
-        lo_r = np.where(pos, ratio, -np.inf)
-        row = np.argmin(hi_r, axis=0) if hi_r.shape[0] else np.zeros(n, int)
-        s_hi = hi_r[row, np.arange(n)] if hi_r.shape[0] else np.full(n, np.inf)
-        s_lo = np.maximum(np.max(lo_r, axis=0) if lo_r.shape[0] else np.full(n, -np.inf), 0.0)
+    cl = coef[:, 2:]
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        u = np.einsum("kc,nc->kn", cl, loads.static)  # (k, n)
+        u += (coef[:, 0] + coef[:, 1] * squeeze)[:, None]
+        v = np.einsum("kc,nc->kn", cl, loads.inertial)
+        tol = np.einsum("kc,nc->kn", np.abs(cl), np.abs(loads.inertial))
+        tol *= zero_rtol
+        r = u / v
+        np.negative(r, out=r)
+        neg = v < -tol
+        pos = v > tol
+        s_hi = np.where(neg, r, np.inf).min(axis=0, initial=np.inf)
+        s_lo = np.where(pos, r, 0.0).max(axis=0, initial=0.0)
         bad_u = ~(u >= 0.0)
-        static = ~np.any(bad_u, axis=0) & geom_ok
-        empty = np.any(never, axis=0) | ~(s_lo <= s_hi) | (not geom_ok)
-        if not geom_ok:
-            srow = np.full(n, u.shape[0] + int(np.argmax(~(mm.reach >= 0.0))))
-        elif u.shape[0]:
-            srow = np.where(static, -1, np.argmax(bad_u, axis=0))
-        else:
-            srow = np.full(n, -1)
-    row = np.where(np.isfinite(s_hi) & ~empty, row, -1)
-    return np.where(empty, np.nan, s_lo), np.where(empty, np.nan, s_hi), row, static, srow
+        zero = ~(neg | pos)
+        never = np.any(zero & bad_u, axis=0)
+        static = ~np.any(bad_u, axis=0)
+    n = u.shape[1]
+    geom_ok = bool(np.all(mm.reach >= 0.0)) if mm.reach.size else True
+    if not geom_ok:
+        static = np.zeros(n, bool)
+        empty = np.ones(n, bool)
+    else:
+        empty = never | ~(s_lo <= s_hi)
+    limit = static_fail = None
+    if n and geom_ok:
+        cand = np.where(empty, np.inf, s_hi)
+        j = int(np.argmin(cand))
+        if np.isfinite(cand[j]):
+            limit = (j, int(np.argmin(np.where(neg[:, j], r[:, j], np.inf))))
+    if n and not static.all():
+        j = int(np.argmin(static))
+        row = (u.shape[0] + int(np.argmax(~(mm.reach >= 0.0)))) if not geom_ok else int(np.argmax(bad_u[:, j]))
+        static_fail = (j, row)
+    return np.where(empty, np.nan, s_lo), np.where(empty, np.nan, s_hi), static, limit, static_fail
 
 
 def _blocks_of(trajectory, block):
@@ -322,10 +335,10 @@ def motion_blocks(problem: GraspProblem, body: Body, trajectory, angle_deg: floa
         ev = evaluate(problem, angle_deg, squeeze, loads.alpha_deg, loads.force, loads.moment)
         lo, hi = squeeze_range(problem, angle_deg, loads.alpha_deg, loads.force, loads.moment,
                                zero_rtol=zero_rtol, tie_rtol=tie_rtol)
-        a_lo, a_hi, a_row, static, s_row = _accel_bounds(mm, squeeze, loads, zero_rtol)
+        a_lo, a_hi, static, limit, static_fail = _accel_bounds(mm, squeeze, loads, zero_rtol)
         yield MotionBlock(part.t, loads.alpha_deg, loads.force, loads.moment, ev.names, ev.margins,
                           np.asarray(ev.holds, bool), np.asarray(lo, float), np.asarray(hi, float),
-                          a_lo, a_hi, a_row, static, s_row)
+                          a_lo, a_hi, static, limit, static_fail)
 
 
 @dataclass(frozen=True)
@@ -422,8 +435,14 @@ class MotionResult:
             return b[0]
         cat = {f: np.concatenate([getattr(x, f) for x in b]) for f in
                ("t", "alpha_deg", "force", "moment", "margins", "holds", "squeeze_lo", "squeeze_hi", "accel_lo",
-                "accel_hi", "accel_row", "static_holds", "static_row")}
-        return MotionBlock(names=b[0].names, **cat)
+                "accel_hi", "static_holds")}
+        offsets = np.cumsum([0] + [len(x) for x in b])
+        lims = [(x.accel_hi[x.accel_limit[0]], o + x.accel_limit[0], x.accel_limit[1])
+                for x, o in zip(b, offsets) if x.accel_limit is not None]
+        limit = min(lims)[1:] if lims else None
+        fails = [(o + x.static_failure[0], x.static_failure[1]) for x, o in zip(b, offsets)
+                 if x.static_failure is not None]
+        return MotionBlock(names=b[0].names, accel_limit=limit, static_failure=fails[0] if fails else None, **cat)
 
 
 class _Summary:
@@ -502,14 +521,13 @@ class _Summary:
             self.accel_empty = True
         if not emp.all():
             self.s_lo = max(self.s_lo, float(np.max(np.where(emp, 0.0, b.accel_lo))))
-            hi = np.where(emp, np.inf, b.accel_hi)
-            k = int(np.argmin(hi))
-            if hi[k] < self.s_hi[0]:
-                self.s_hi = (float(hi[k]), float(t[k]), int(b.accel_row[k]))
-        if self.static_failure is None and not b.static_holds.all():
-            j = int(np.argmin(b.static_holds))
-            r = int(b.static_row[j])
-            self.static_failure = (float(t[j]), (self.rows[r],) if r >= 0 else ())
+        if b.accel_limit is not None:
+            k, row = b.accel_limit
+            if b.accel_hi[k] < self.s_hi[0]:
+                self.s_hi = (float(b.accel_hi[k]), float(t[k]), int(row))
+        if self.static_failure is None and b.static_failure is not None:
+            j, row = b.static_failure
+            self.static_failure = (float(t[j]), (self.rows[row],))
         # load ranges
         self._extreme("force", b.force, t)
         self._extreme("moment", b.moment, t)
