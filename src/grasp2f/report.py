@@ -517,16 +517,17 @@ def _n(doc: str, path, value, fmt, unit="", lo_end=False) -> _Num:
     return _Num(text, value, p, unit)
 
 
-def _cell(*nums, text="", cls=""):
-    """A table cell: numbers (``range`` cells pair them as lo … hi), or text."""
-    return {"nums": [n for n in nums if n is not None], "text": text, "cls": cls, "range": "range" in cls.split()}
+def _cell(*nums, text="", cls="", sub=""):
+    """A table cell: numbers (``range`` cells pair them as lo … hi) or text, and ``sub``: a line below (a binding)."""
+    return {"nums": [n for n in nums if n is not None], "text": text, "cls": cls, "range": "range" in cls.split(),
+            "sub": sub}
 
 
 def _interval_rows(doc_name, base, pairs, bindings, fmt, label, lo_text, hi_text, si=None, cls=""):
     """Rows of one constraint's interval set (``pairs`` from the doc, ``bindings`` [(lo_b, hi_b)])."""
     rows = []
     if not pairs:
-        return [[_cell(text=label, cls="name " + cls), _cell(text="none", cls="bad"), _cell(), _cell(), _cell()]]
+        return [[_cell(text=label, cls="name " + cls), _cell(text="none", cls="bad"), _cell()]]
     for i, (lo, hi) in enumerate(pairs):
         lb, hb = bindings[i] if i < len(bindings) else ((), ())
         lo_c = [_n(doc_name, base + [i, 0], lo, fmt, lo_end=True)]
@@ -535,9 +536,9 @@ def _interval_rows(doc_name, base, pairs, bindings, fmt, label, lo_text, hi_text
             si_base, unit, si_pairs = si
             lo_c.append(_n(doc_name, si_base + [i, 0], si_pairs[i][0], "g", unit, lo_end=True))
             hi_c.append(_n(doc_name, si_base + [i, 1], si_pairs[i][1], "g", unit))
-        rows.append([_cell(text=label if i == 0 else "", cls="name " + cls), _cell(*lo_c, cls="num"),
-                     _cell(text=compact(lb) if lb else lo_text, cls="bind"), _cell(*hi_c, cls="num"),
-                     _cell(text=compact(hb) if hb else hi_text, cls="bind")])
+        rows.append([_cell(text=label if i == 0 else "", cls="name " + cls),
+                     _cell(*lo_c, cls="num", sub=compact(lb) if lb else lo_text),
+                     _cell(*hi_c, cls="num", sub=compact(hb) if hb else hi_text)])
     return rows
 
 
@@ -565,7 +566,7 @@ def _feasible_tables(spec, data) -> list:
                                    _bind_pairs(r.families[fam]), "deg", fam, "θ → 0°", "θ → 180°")
         out.append({"id": f"table-feasible-{k}", "doc": "feasible", "caption_nums": cap,
                     "caption": "Feasible grasp angles θ at squeeze λ' =",
-                    "head": ["constraint", "from θ", "bound by", "to θ", "bound by"], "rows": rows})
+                    "head": ["constraint", "from θ, bound by", "to θ, bound by"], "rows": rows})
     return out
 
 
@@ -600,7 +601,7 @@ def _tolerance_tables(spec, data) -> list:
                      _n("tolerance", [var, "deviation_deg", 1], d["deviation_deg"][1], "sdeg")]
         out.append({"id": f"table-tolerance-{var}", "doc": "tolerance", "caption": f"Tolerable {title}; nominal",
                     "caption_nums": cap, "deviation": extra,
-                    "head": ["constraint", f"from {sym}", "bound by", f"to {sym}", "bound by"], "rows": rows})
+                    "head": ["constraint", f"from {sym}, bound by", f"to {sym}, bound by"], "rows": rows})
     return out
 
 
@@ -655,19 +656,18 @@ def _squeeze_table(spec, data) -> dict:
             continue
         th = _cell(_n("squeeze", ["sweep", i, "angle_deg"], t, "deg"), cls="num")
         if it[key] is None:
-            rows.append([th, _cell(text="none", cls="bad"), _cell(text=compact(it["conflict"]), cls="bind"),
-                         _cell(), _cell()])
+            rows.append([th, _cell(text="none", cls="bad", sub="conflict: " + compact(it["conflict"])), _cell()])
             continue
         lo = [_n("squeeze", ["sweep", i, key, 0], it[key][0], "g")]
         hi = [_n("squeeze", ["sweep", i, key, 1], it[key][1], "g")]
         if spec.is_si:
             lo.append(_n("squeeze", ["sweep", i, "interval_N", 0], it["interval_N"][0], "g", "N"))
             hi.append(_n("squeeze", ["sweep", i, "interval_N", 1], it["interval_N"][1], "g", "N"))
-        rows.append([th, _cell(*lo, cls="num"), _cell(text=compact(it["lo_binding"]) or "λ′ ≥ 0", cls="bind"),
-                     _cell(*hi, cls="num"), _cell(text=compact(it["hi_binding"]) or "unbounded", cls="bind")])
+        rows.append([th, _cell(*lo, cls="num", sub=compact(it["lo_binding"]) or "λ′ ≥ 0"),
+                     _cell(*hi, cls="num", sub=compact(it["hi_binding"]) or "unbounded")])
     return {"id": "table-squeeze", "doc": "squeeze", "caption": f"Squeeze interval every {SQUEEZE_TABLE_EVERY:g}° "
             "of θ (the figure and the cited JSON have every degree)", "caption_nums": [],
-            "head": ["θ", "λ' min", "bound by", "λ' max", "bound by"], "rows": rows}
+            "head": ["θ", "λ' min, bound by", "λ' max, bound by"], "rows": rows}
 
 
 def _alpha_dev_cells(doc_name, tol):
@@ -744,7 +744,7 @@ def _envelope_table(spec, data) -> dict:
     for i, d in enumerate(doc["directions"]):
         a = _cell(_n("envelope", ["directions", i, "angle_deg"], d["angle_deg"], "deg"), cls="num")
         if not d["force_band"]:
-            rows.append([a, _cell(text="none", cls="bad"), _cell(), _cell(), _cell()])
+            rows.append([a, _cell(text="none", cls="bad"), _cell()])
             continue
         for j, (lo, hi) in enumerate(d["force_band"]):
             iv = d["intervals"][j]
@@ -755,12 +755,11 @@ def _envelope_table(spec, data) -> dict:
                                "N", lo_end=True))
                 hi_c.append(_n("envelope", ["directions", i, "force_band_N", j, 1], d["force_band_N"][j][1], "g",
                                "N"))
-            rows.append([a if j == 0 else _cell(), _cell(*lo_c, cls="num"),
-                         _cell(text=compact(iv["lo_binding"]) or "F* = 0", cls="bind"),
-                         _cell(*hi_c, cls="num"), _cell(text=compact(iv["hi_binding"]) or "unbounded", cls="bind")])
+            rows.append([a if j == 0 else _cell(), _cell(*lo_c, cls="num", sub=compact(iv["lo_binding"]) or "F* = 0"),
+                         _cell(*hi_c, cls="num", sub=compact(iv["hi_binding"]) or "unbounded")])
     return {"id": "table-envelope", "doc": "envelope", "caption": f"Tolerable F* for each load direction α "
             f"(step {doc['step_deg']:g}°)", "caption_nums": [],
-            "head": ["α", "from F*", "bound by", "to F*", "bound by"], "rows": rows}
+            "head": ["α", "from F*, bound by", "to F*, bound by"], "rows": rows}
 
 
 #: Constraint families that depend on θ only, not on the load (as ``grasp2f motion`` shows them).
