@@ -437,6 +437,15 @@ def test_cli_reads_the_trajectory_from_stdin():
     assert doc["trajectory"]["source"] == "<stdin>" and doc["samples"] == 1001
 
 
+def test_cli_jsonl_free_fall_has_no_load_direction(tmp_path):
+    p = tmp_path / "fall.csv"
+    p.write_text(f"t,ay\n0,0\n0.1,{-G!r}\n")
+    r = run("motion", CAN, p, "--jsonl")
+    assert r.exit_code == 0, r.stderr
+    rest, fall = (json.loads(x) for x in r.stdout.splitlines())
+    assert rest["alpha_deg"] == 180.0 and fall["alpha_deg"] is None and fall["force"] == 0.0
+
+
 def test_cli_bad_configs_exit_2():
     r = run("motion", ROOT / "configs" / "whalen1988.toml", MOVE)
     assert r.exit_code == 2 and r.stdout == ""
@@ -503,6 +512,7 @@ def cli_error(tmp_path, text, *extra):
     ("t,ax\n0,1\n0,2\n", 3, "t", "must increase"),
     ("t,ax\n0,1\n# note\n\n2,1\n1,2\n", 6, "t", "must increase"),
     ("t,ax\n0,1\n1,1_0\n", 3, "ax", "not a number"),
+    ("t,ax,mz\n0,1,0\n1,2,1e308\n", 3, "mz", "overflow"),
     (b"t,ax\n0,1\n1,\xff\n", 3, "ax", "UTF-8"),
 ])
 def test_bad_csv_names_the_line_and_column(tmp_path, text, line, column, words):

@@ -164,13 +164,14 @@ def motion_loads(problem: GraspProblem, body: Body, trajectory: Trajectory, *, s
     def to_object(x, y):
         return c * x + s * y, c * y - s * x
 
-    sx, sy = to_object(trajectory.fx / w, trajectory.fy / w - 1.0)  # m g_vec / (m g) = (0, −1)
-    ix, iy = to_object(-trajectory.ax / g, -trajectory.ay / g)  # −m a / (m g)
-    sm = trajectory.mz / rw
-    im = -body.moment_of_inertia * trajectory.alpha_dd / rw
-    lx, ly, m = sx + scale * ix, sy + scale * iy, sm + scale * im
-    f = np.hypot(lx, ly)
-    a = np.degrees(np.arctan2(-lx, ly))
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported by the caller, at its line
+        sx, sy = to_object(trajectory.fx / w, trajectory.fy / w - 1.0)  # m g_vec / (m g) = (0, −1)
+        ix, iy = to_object(-trajectory.ax / g, -trajectory.ay / g)  # −m a / (m g)
+        sm = trajectory.mz / rw
+        im = -body.moment_of_inertia * trajectory.alpha_dd / rw
+        lx, ly, m = sx + scale * ix, sy + scale * iy, sm + scale * im
+        f = np.hypot(lx, ly)
+        a = np.degrees(np.arctan2(-lx, ly))
     a = np.where(a < 0.0, a + 360.0, a)
     a = np.where(a >= 360.0, a - 360.0, a)
     return MotionLoads(a, f, m, np.stack([sx, sy, sm], -1), np.stack([ix, iy, im], -1))
@@ -280,6 +281,19 @@ def _accel_bounds(mm, squeeze, loads, zero_rtol):
     return np.where(empty, np.nan, s_lo), np.where(empty, np.nan, s_hi), static, limit, static_fail
 
 
+def _check_finite(part, loads):
+    """A sample whose load overflows (|F_ext| or M_ext not finite) is an input error at its line."""
+    with np.errstate(invalid="ignore"):
+        ok = np.isfinite(loads.force) & np.isfinite(loads.moment) & np.isfinite(loads.alpha_deg)
+    if ok.all():
+        return
+    j = int(np.argmin(ok))
+    cols = [c for c in part.columns if c != "t"] or ["t"]
+    col = max(cols, key=lambda c: abs(float(getattr(part, c)[j])))
+    raise ConfigError(f"{part.source}:{int(part.lines[j])}", [ConfigProblem(
+        col, f"the load at this sample is not a finite number (overflow; got {col} = {float(getattr(part, col)[j])!r})")])
+
+
 def _blocks_of(trajectory, block):
     if isinstance(trajectory, Trajectory):
         n = len(trajectory)
@@ -332,6 +346,7 @@ def motion_blocks(problem: GraspProblem, body: Body, trajectory, angle_deg: floa
     mm = margin_model(problem, math.radians(angle_deg))
     for part in _blocks_of(trajectory, int(block)):
         loads = motion_loads(problem, body, part)
+        _check_finite(part, loads)
         ev = evaluate(problem, angle_deg, squeeze, loads.alpha_deg, loads.force, loads.moment)
         lo, hi = squeeze_range(problem, angle_deg, loads.alpha_deg, loads.force, loads.moment,
                                zero_rtol=zero_rtol, tie_rtol=tie_rtol)
