@@ -857,6 +857,7 @@ def plot(
 
         if kind not in PLOT_KINDS:
             raise ModelError(f"KIND: unknown plot kind {kind!r}; allowed: {', '.join(PLOT_KINDS)}")
+        _check_output(output, kind)
         if output.suffix.lower() not in (".png", ".svg", ".pdf"):
             raise ModelError(f"--output: {output}: the suffix must be .png, .svg or .pdf")
         try:
@@ -868,7 +869,6 @@ def plot(
         if output.suffix.lower() == ".png" and max(w, h) * dpi >= 2**16:
             raise ModelError(f"--size {size} at --dpi {dpi} is {w * dpi:.0f}×{h * dpi:.0f} pixels; "
                              "a PNG side must be under 65536 pixels")
-        _check_output(output, kind)
         spec = _load(config, over)
         if kind in ("alpha", "force", "moment", "grasp", "envelope"):
             _need_grasp(spec, f"plot {kind}")
@@ -897,7 +897,7 @@ def _check_output(output: Path, kind: str) -> None:
     from .errors import ModelError
 
     if output.is_dir():
-        raise ModelError(f"--output: {output} is a folder; give a file name, e.g. {output / (kind + output.suffix)}")
+        raise ModelError(f"--output: {output} is a folder; give a file name, e.g. {output / (kind + (output.suffix or '.png'))}")
     parent = output.parent
     if not parent.exists():
         raise ModelError(f"--output: folder {parent} does not exist")

@@ -86,6 +86,20 @@ def _merge(a, b):
     return out
 
 
+def _to_validate(key, values):
+    """The values of one axis that must pass validation for all of them to.
+
+    A fast key's valid set is an interval of its one value (θ in (0°, 180°),
+    λ' ≥ 0, α and M* finite), so its smallest and largest values stand for
+    every value between: a 10⁶-point range is checked with two validations,
+    not 10⁶.  Any other key: every distinct value.
+    """
+    if key in FAST_KEYS and values and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
+        nan = [v for v in values if v != v]
+        return dict.fromkeys([min(values), max(values), *nan[:1]])
+    return dict.fromkeys(values)
+
+
 def sweep(source, sets, command: str = "evaluate", *, chunk: int = 65536, stdin=None, progress=None):
     """Yield one record (a dict) per grid point.
 
@@ -106,7 +120,7 @@ def sweep(source, sets, command: str = "evaluate", *, chunk: int = 65536, stdin=
     raw, name = read_toml(source, stdin=stdin)
     # validate every value of every axis once, naming the option on failure
     for key, values in sets:
-        for v in dict.fromkeys(values):
+        for v in _to_validate(key, values):
             try:
                 load_config(raw if not isinstance(raw, str) else raw, _nest(key, v))
             except ConfigError as exc:
