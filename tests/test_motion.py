@@ -192,6 +192,7 @@ def test_loads_agree_with_the_independent_model_on_a_mixed_trajectory(can):
     ev = grasp2f.evaluate(can.problem, can.grasp_angle_deg, can.grasp_squeeze, a, f, mo)
     assert np.array_equal(s.holds, ev.holds) and (~s.holds).any() and s.holds.any()
     assert s.names == ev.names
+    assert_allclose(s.margins, ev.margins, rtol=1e-12, atol=1e-15)
     # per-sample squeeze: squeeze_range at the same loads
     lo, hi = grasp2f.squeeze_range(can.problem, can.grasp_angle_deg, a, f, mo)
     assert np.array_equal(np.isnan(s.squeeze_lo), np.isnan(lo))
@@ -203,6 +204,26 @@ def test_loads_agree_with_the_independent_model_on_a_mixed_trajectory(can):
     assert res.first_failure[0] == tr.t[j] and res.failures == int((~ev.holds).sum())
     viol = {nm for nm, mg in zip(ev.names, ev.margins[j]) if not mg >= 0}
     assert set(res.first_failure[1]) == viol
+
+
+@pytest.mark.parametrize("theta", [160.0, 30.0])
+def test_a_grasp_the_fingers_cannot_take_fails_everywhere(can, theta):
+    """θ = 160°, 30°: a distal link would pass through the can (clearance).  Clearance depends on θ alone, so
+    every sample fails with it, no squeeze holds, and the static part fails too — as evaluate and
+    squeeze_range say for the same loads with the full problem."""
+    tr = read_trajectory(MOVE)
+    res = motion(can, tr, theta, can.grasp_squeeze)
+    a, f, mo = ref_loads(can, tr)
+    ev = grasp2f.evaluate(can.problem, theta, can.grasp_squeeze, a, f, mo)
+    s = res.sample_arrays()
+    assert s.names == ev.names
+    assert_allclose(s.margins, ev.margins, rtol=1e-12, atol=1e-15)
+    assert not ev.holds.any() and not s.holds.any()
+    assert "clearance finger 1 distal link" in res.first_failure[1]
+    lo, _ = grasp2f.squeeze_range(can.problem, theta, a, f, mo)
+    assert np.isnan(lo).all() and np.isnan(s.squeeze_lo).all() and res.squeeze_window is None
+    assert not res.static_holds and res.accel_scale == 0.0 and res.accel_range is None
+    assert res.static_failure[1][0].startswith(("clearance", "unisense", "friction"))
 
 
 def test_squeeze_window_is_the_intersection_of_the_sample_intervals(can):

@@ -344,16 +344,49 @@ def motion_blocks(problem: GraspProblem, body: Body, trajectory, angle_deg: floa
     if int(block) < 1:
         raise ModelError(f"block must be ≥ 1 (got {block!r})")
     mm = margin_model(problem, math.radians(angle_deg))
+    per_sample, fixed_names, fixed_margins = _split_fixed_geometry(problem, angle_deg, squeeze)
+    fixed_ok = bool(np.all(fixed_margins >= 0.0))
     for part in _blocks_of(trajectory, int(block)):
         loads = motion_loads(problem, body, part)
         _check_finite(part, loads)
-        ev = evaluate(problem, angle_deg, squeeze, loads.alpha_deg, loads.force, loads.moment)
-        lo, hi = squeeze_range(problem, angle_deg, loads.alpha_deg, loads.force, loads.moment,
+        ev = evaluate(per_sample, angle_deg, squeeze, loads.alpha_deg, loads.force, loads.moment)
+        lo, hi = squeeze_range(per_sample, angle_deg, loads.alpha_deg, loads.force, loads.moment,
                                zero_rtol=zero_rtol, tie_rtol=tie_rtol)
+        names, margins, holds = ev.names, ev.margins, np.asarray(ev.holds, bool)
+        if fixed_names:
+            n = margins.shape[0]
+            names = names + fixed_names
+            margins = np.concatenate([margins, np.broadcast_to(fixed_margins, (n, len(fixed_names)))], axis=-1)
+            holds = holds & fixed_ok
+            if not fixed_ok:
+                lo, hi = np.full(n, np.nan), np.full(n, np.nan)
         a_lo, a_hi, static, limit, static_fail = _accel_bounds(mm, squeeze, loads, zero_rtol)
-        yield MotionBlock(part.t, loads.alpha_deg, loads.force, loads.moment, ev.names, ev.margins,
-                          np.asarray(ev.holds, bool), np.asarray(lo, float), np.asarray(hi, float),
-                          a_lo, a_hi, static, limit, static_fail)
+        yield MotionBlock(part.t, loads.alpha_deg, loads.force, loads.moment, names, margins, holds,
+                          np.asarray(lo, float), np.asarray(hi, float), a_lo, a_hi, static, limit, static_fail)
+
+
+def _split_fixed_geometry(problem, angle_deg, squeeze):
+    """(problem for the per-sample calls, names and margins of the clearance constraints at θ).
+
+    Clearance depends on θ and the hand only (:data:`~grasp2f.constraints.GEOMETRIC`), and θ is fixed
+    along a move: it is evaluated once, with :func:`~grasp2f.evaluate` itself, instead of at every
+    sample (it is most of the cost of a sample).  The per-sample calls use the same problem with
+    ``clearance=False``; evaluate lists the clearance constraints last, which is checked here — if
+    the two calls do not line up, every sample is evaluated with the full problem instead.
+    """
+    import dataclasses
+
+    hand = problem.hand
+    if hand is None or not hand.clearance:
+        return problem, (), np.zeros(0)
+    lean = dataclasses.replace(problem, hand=dataclasses.replace(hand, clearance=False))
+    full = evaluate(problem, angle_deg, squeeze)
+    part = evaluate(lean, angle_deg, squeeze)
+    k = len(part.names)
+    extra = tuple(full.names[k:])
+    if tuple(full.names[:k]) != tuple(part.names) or not all(nm.startswith("clearance") for nm in extra):
+        return problem, (), np.zeros(0)
+    return lean, extra, np.asarray(full.margins[k:], float)
 
 
 @dataclass(frozen=True)
@@ -404,8 +437,8 @@ class MotionResult:
         When the static part fails: the first such sample and the first
         constraint (in :func:`~grasp2f.constraints_of` order) failing there.
     load_range : dict
-        ``"force"``, ``"moment"``, ``"deviation_deg"`` (α − 180° wrapped to
-        (−180°, 180°]): each ((min, t), (max, t)).
+        ``"force"``, ``"moment"``, ``"deviation_deg"`` (α − 180° in
+        [−180°, 180°), 0 where F* = 0): each ((min, t), (max, t)).
     blocks : tuple of MotionBlock or None
         The per-sample results (``keep_samples=True``).
     source : str
@@ -546,8 +579,8 @@ class _Summary:
         # load ranges
         self._extreme("force", b.force, t)
         self._extreme("moment", b.moment, t)
-        dev = (b.alpha_deg - 180.0 + 180.0) % 360.0 - 180.0
-        self._extreme("deviation_deg", np.where(b.force > 0, dev, 0.0), t)
+        # α ∈ [0°, 360°) measured from the nominal direction: α − 180° ∈ [−180°, 180°)
+        self._extreme("deviation_deg", np.where(b.force > 0, b.alpha_deg - 180.0, 0.0), t)
 
     def _runs(self, t, fail, viol):
         if not fail.any():
