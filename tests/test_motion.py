@@ -382,9 +382,9 @@ def test_body_and_argument_checks(can):
         motion(can.problem, traj(3), 120.0, 1.0)  # a bare problem needs a body
     b = Body(0.5, G, 0.033)
     assert b.moment_of_inertia == pytest.approx(0.5 * 0.5 * 0.033 ** 2) and b.weight == 0.5 * G
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match=r"t: must increase \(got 0.0 after 0.0 at sample 1\)"):
         Trajectory.from_arrays([0.0, 0.0])
-    with pytest.raises(ConfigError):
+    with pytest.raises(ConfigError, match=r"ax: must be finite \(got nan at sample 1\)"):
         Trajectory.from_arrays([0.0, 1.0], ax=[1.0, np.nan])
 
 
@@ -530,8 +530,8 @@ def cli_error(tmp_path, text, *extra):
     ("t,ax\n0,1\n1,\n", 3, "ax", "missing value"),
     ("t,ax\n0,1\n1\n", 3, "ax", "missing value"),
     ("t,ax\n0,1\n1,2,3\n", 3, "column 3", "extra field"),
-    ("t,ax\n0,1\n0,2\n", 3, "t", "must increase"),
-    ("t,ax\n0,1\n# note\n\n2,1\n1,2\n", 6, "t", "must increase"),
+    ("t,ax\n0,1\n0,2\n", 3, "t", "must increase: got 0.0 after 0.0 on line 2"),
+    ("t,ax\n0,1\n# note\n\n2,1\n1,2\n", 6, "t", "must increase: got 1.0 after 2.0 on line 5"),
     ("t,ax\n0,1\n1,1_0\n", 3, "ax", "not a number"),
     ("t,ax,mz\n0,1,0\n1,2,1e308\n", 3, "mz", "overflow"),
     (b"t,ax\n0,1\n1,\xff\n", 3, "ax", "UTF-8"),

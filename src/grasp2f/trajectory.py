@@ -115,11 +115,11 @@ class Trajectory:
         for name, a in (("t", t), *vals.items()):
             bad = np.flatnonzero(~np.isfinite(a))
             if bad.size:
-                raise ConfigError(source, [ConfigProblem(name, f"must be finite (got {a[bad[0]]} at sample {bad[0]})")])
+                raise ConfigError(source, [ConfigProblem(name, f"must be finite (got {float(a[bad[0]])} at sample {int(bad[0])})")])
         step = np.flatnonzero(np.diff(t) <= 0)
         if step.size:
             k = step[0] + 1
-            raise ConfigError(source, [ConfigProblem("t", f"must increase (got {t[k]!r} after {t[k - 1]!r} at sample {k})")])
+            raise ConfigError(source, [ConfigProblem("t", f"must increase (got {float(t[k])!r} after {float(t[k - 1])!r} at sample {k})")])
         return cls(source, COLUMNS, t, lines=np.arange(1, n + 1), **vals)
 
 
@@ -333,7 +333,7 @@ def _make(name, cols, texts, lines, t_last, t_line):
     if bad.size:
         k = bad[0]
         before_line = t_line if k == 0 else ln[k - 1]
-        _fail(name, ln[k], "t", f"must increase: got {t[k]!r} after {prev[k]!r} on line {before_line}")
+        _fail(name, ln[k], "t", f"must increase: got {float(t[k])!r} after {float(prev[k])!r} on line {before_line}")
     return Trajectory(name, cols, lines=ln, **data), float(t[-1]), int(ln[-1])
 
 
