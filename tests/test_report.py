@@ -1,9 +1,10 @@
 """`grasp2f report`: the HTML is self-contained, escaped, and every number in it is the CLI's `--json` number.
 
-Two reports are built once per session (``built``): the thesis example under a hostile file name and title,
-written with ``-o FILE``, and the SI example read from stdin and written to stdout.  The numbers are checked
-by running, with CliRunner, the exact commands the report's provenance section lists, and looking each table
-cell up in that command's JSON by the cell's ``data-path``.
+Two reports are built once per session, by ``grasp2f report`` processes running side by side: the thesis
+example under a hostile file name and title, written with ``-o FILE``, and the SI motion example (a can on a
+pick-and-place move) read from stdin and written to stdout.  The numbers are checked by running, with
+CliRunner, the exact commands the report's provenance section lists, and looking each table cell up in that
+command's JSON by the cell's ``data-path``.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import functools
 import hashlib
 import json
 import math
+import os
 import re
 import shlex
 import shutil
@@ -39,6 +41,11 @@ FIGURES = {"grasp", "friction", "normal", "torque", "alpha", "force", "moment", 
 MOTION_SECTIONS = SECTIONS[:7] + ["motion"] + SECTIONS[7:]
 MOTION_FIGURES = FIGURES | {"motion"}
 
+HOSTILE_DIR = "<script>alert(1)<"           # a folder name: with the file below the path spells a whole tag
+HOSTILE_FILE = "script>.toml"
+HOSTILE_TITLE = "<script>alert('title')</script> & <b>bold</b>"
+HOSTILE_COMMENT = '# </pre><script>alert("config")</script><img src=x onerror=alert(2)>'
+
 
 def sections(which):
     return MOTION_SECTIONS if which == "si" else SECTIONS
@@ -46,10 +53,6 @@ def sections(which):
 
 def figures(which):
     return MOTION_FIGURES if which == "si" else FIGURES
-HOSTILE_DIR = "<script>alert(1)<"           # a folder name: with the file below the path spells a whole tag
-HOSTILE_FILE = "script>.toml"
-HOSTILE_TITLE = "<script>alert('title')</script> & <b>bold</b>"
-HOSTILE_COMMENT = '# </pre><script>alert("config")</script><img src=x onerror=alert(2)>'
 
 
 class Page(HTMLParser):
@@ -89,7 +92,7 @@ class Page(HTMLParser):
         self.text.append((tuple(self.stack), data))
 
     def text_of(self, tag, **attrs) -> str:
-        """All text inside the first element ``tag`` whose attributes include ``attrs``."""
+        """All text inside any element ``tag`` whose attributes include ``attrs``."""
         out = []
         for stack, data in self.text:
             if any(t == tag and all(a.get(k) == v for k, v in attrs.items()) for t, a in stack):
@@ -105,8 +108,7 @@ def parse(html: str) -> Page:
 
 
 def cli(args, input=None):
-    r = runner.invoke(app, args, input=input)
-    return r
+    return runner.invoke(app, args, input=input)
 
 
 def run_command(line: str, stdin: bytes | None) -> dict:
@@ -119,32 +121,52 @@ def run_command(line: str, stdin: bytes | None) -> dict:
 
 
 @functools.lru_cache(maxsize=None)
-def built(which: str):
-    """(html, page, config bytes, config source as given, {doc: JSON of its command}, {doc: command})."""
+def _reports() -> dict:
+    """Run the report commands as a user does, as processes, at the same time (CI has two cores).
+
+    Returns which → (html, config bytes, source as given, stdin for the cited commands).
+    """
+    import subprocess
+
     tmp = Path(tempfile.mkdtemp(prefix="grasp2f-report-test-"))
     atexit.register(shutil.rmtree, tmp, True)
-    if which == "thesis":
-        folder = tmp / HOSTILE_DIR
-        folder.mkdir()
-        cfg = folder / HOSTILE_FILE
-        raw = (CFG.read_text(encoding="utf-8") + "\n" + HOSTILE_COMMENT + "\n").encode()
-        cfg.write_bytes(raw)
-        out = tmp / "out.html"
-        r = cli(["report", str(cfg), "-o", str(out), "--title", HOSTILE_TITLE])
-        assert r.exit_code == 0, r.stderr
-        assert r.stdout == "" and r.stderr.strip() == f"wrote {out}"
-        html, source, stdin = out.read_text(encoding="utf-8"), str(cfg), None
-    elif which == "plain":   # the README's screenshots: the thesis example as a user runs it
+    folder = tmp / HOSTILE_DIR
+    folder.mkdir()
+    hostile = folder / HOSTILE_FILE
+    raw = (CFG.read_text(encoding="utf-8") + "\n" + HOSTILE_COMMENT + "\n").encode()
+    hostile.write_bytes(raw)
+    plain = CFG.relative_to(Path.cwd()) if CFG.is_relative_to(Path.cwd()) else CFG
+    jobs = {   # which: (argv after `grasp2f`, stdin bytes, output file or None for stdout, config bytes, source)
+        "thesis": (["report", str(hostile), "-o", str(tmp / "out.html"), "--title", HOSTILE_TITLE], None,
+                   tmp / "out.html", raw, str(hostile)),
+        # the motion example: an SI can on a pick-and-place move, the config piped in, the page piped out
+        "si": (["report", "-", "-o", "-", "--trajectory", str(MOVE)], SI_CFG.read_bytes(), None,
+               SI_CFG.read_bytes(), "<stdin>"),
+    }
+    if os.environ.get("GRASP2F_SCREENSHOT_DIR"):   # the README's pictures: the example as a user runs it
         out = tmp / "whalen1988-report.html"
-        cfg = CFG.relative_to(Path.cwd()) if CFG.is_relative_to(Path.cwd()) else CFG
-        r = cli(["report", str(cfg), "-o", str(out)])
-        assert r.exit_code == 0, r.stderr
-        html, source, stdin, raw = out.read_text(encoding="utf-8"), str(cfg), None, CFG.read_bytes()
-    else:   # the motion example: an SI can on a pick-and-place move, the config piped in
-        raw = SI_CFG.read_bytes()
-        r = cli(["report", "-", "-o", "-", "--trajectory", str(MOVE)], input=raw)
-        assert r.exit_code == 0, r.stderr
-        html, source, stdin = r.stdout, "<stdin>", raw
+        jobs["plain"] = (["report", str(plain), "-o", str(out)], None, out, CFG.read_bytes(), str(plain))
+    procs = {w: subprocess.Popen([sys.executable, "-m", "grasp2f", *argv], stdin=subprocess.PIPE,
+                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+             for w, (argv, *_rest) in jobs.items()}
+    done = {}
+    for w, (_argv, stdin, out, cfg_bytes, source) in jobs.items():
+        stdout, stderr = procs[w].communicate(stdin or b"", timeout=300)
+        assert procs[w].returncode == 0, stderr.decode()
+        if out is None:
+            html = stdout.decode("utf-8")
+            assert html.startswith("<!DOCTYPE html>")
+        else:
+            assert stdout == b"" and stderr.decode().strip() == f"wrote {out}"
+            html = out.read_text(encoding="utf-8")
+        done[w] = (html, cfg_bytes, source, stdin)
+    return done
+
+
+@functools.lru_cache(maxsize=None)
+def built(which: str):
+    """(html, page, config bytes, config source as given, {doc: JSON of its command}, {doc: command})."""
+    html, raw, source, stdin = _reports()[which]
     page = parse(html)
     commands = {}
     for stack, data in page.text:
@@ -165,7 +187,7 @@ def lookup(doc, path: str):
 def numbers(page: Page):
     """(data-path, data-value, shown text) of every number in the page."""
     out = []
-    for tag, a, _ in page.tags:
+    for _tag, a, _ in page.tags:
         if "data-path" in a:
             out.append((a["data-path"], json.loads(a["data-value"]), a))
     texts = {}
@@ -254,7 +276,7 @@ def test_every_number_is_the_json_of_the_listed_command(which):
     fe = docs["feasible"]
     for k, res in enumerate(fe["results"]):
         for fam, pairs in res["constraints"].items():
-            for i, pair in enumerate(pairs):
+            for i in range(len(pairs)):
                 assert {f"feasible:results/{k}/constraints/{fam}/{i}/{j}" for j in (0, 1)} <= seen
         for i, _ in enumerate(res["feasible_deg"]):
             assert f"feasible:results/{k}/feasible_deg/{i}/1" in seen
@@ -266,7 +288,7 @@ def test_every_number_is_the_json_of_the_listed_command(which):
     for i, d in enumerate(docs["envelope"]["directions"]):
         assert all(f"envelope:directions/{i}/force_band/{j}/1" in seen for j in range(len(d["force_band"])))
     assert "optimize:best/angle_deg" in seen and "evaluate_opt:quality/disturbance_radius" in seen
-    for i, c in enumerate(docs["evaluate"]["constraints"]):   # every constraint row, clearance or not
+    for i in range(len(docs["evaluate"]["constraints"])):   # every constraint row, clearance or not
         assert f"evaluate:constraints/{i}/margin" in seen
     if which == "si":
         si_paths = [p for p in seen if p.endswith("_N") or "_N/" in p or "_Nm" in p]

@@ -356,7 +356,8 @@ def _svg(fig, prefix: str, label: str) -> str:
     s = re.sub(r"<!--.*?-->", "", s, flags=re.S)
     s = re.sub(r"\n\s*\n", "\n", s)
     # unique ids per figure (several SVGs share one HTML id space)
-    s = s.replace(' id="', f' id="{prefix}-').replace("url(#", f"url(#{prefix}-").replace('href="#', f'href="#{prefix}-')
+    for a, b in ((' id="', f' id="{prefix}-'), ("url(#", f"url(#{prefix}-"), ('href="#', f'href="#{prefix}-')):
+        s = s.replace(a, b)
     head_end = s.index(">")
     head = s[:head_end]
     head = re.sub(r'\s(width|height)="[^"]*"', "", head)
@@ -554,7 +555,7 @@ def _dict_bind_pairs(ivs) -> list:
 def _feasible_tables(spec, data) -> list:
     doc, res = data["docs"]["feasible"], data["objects"]["feasible"]
     out = []
-    for k, (item, r) in enumerate(zip(doc["results"], res)):
+    for k, (item, r) in enumerate(zip(doc["results"], res, strict=True)):
         cap = [_n("feasible", ["results", k, "squeeze"], item["squeeze"], "g")]
         if spec.is_si:
             cap.append(_n("feasible", ["results", k, "squeeze_N"], item["squeeze_N"], "g", "N"))
@@ -628,7 +629,7 @@ def _state_tables(spec, data) -> list:
                 "rows": rows})
     if "torques" in ev:
         rows = []
-        for (jk, jv), (tk, tv) in zip(ev["joints_deg"].items(), ev["torques"].items()):
+        for (jk, jv), (tk, tv) in zip(ev["joints_deg"].items(), ev["torques"].items(), strict=True):
             rows.append([_cell(text=tk.replace("joint", "joint "), cls="name"),
                          _cell(_n("evaluate", ["joints_deg", jk], jv, "deg"), cls="num"),
                          _cell(_n("evaluate", ["torques", tk], tv, "g"),
@@ -899,14 +900,15 @@ def verdict(spec, data) -> list[str]:
         m = tol.get("moment")
         if m is not None:
             for iv in m["intervals"]:
-                if (iv["lo"] is None or iv["lo"] <= load["moment"]) and (iv["hi"] is None or iv["hi"] >= load["moment"]):
+                m0 = load["moment"]
+                if (iv["lo"] is None or iv["lo"] <= m0) and (iv["hi"] is None or iv["hi"] >= m0):
                     lo_t = "−∞" if iv["lo"] is None else f"{iv['lo']:.4g}".replace("-", "−")
                     hi_t = "∞" if iv["hi"] is None else f"{iv['hi']:.4g}".replace("-", "−")
                     s.append(f"A load moment M* from {lo_t} to {hi_t} is held.")
     mo = docs.get("motion")
     if mo is not None:
-        where = f"Along {mo['trajectory']['source']} ({mo['samples']} samples, t = {mo['trajectory']['t_range'][0]:g} … " \
-            f"{mo['trajectory']['t_range'][1]:g} s)"
+        t0, t1 = mo["trajectory"]["t_range"]
+        where = f"Along {mo['trajectory']['source']} ({mo['samples']} samples, t = {t0:g} … {t1:g} s)"
         if mo["holds"]:
             s.append(f"{where} it holds at every sample" + (
                 f"; the move could run {mo['speed_factor']:.3g}× faster before "
@@ -1015,6 +1017,7 @@ def build_report(spec, raw: bytes, overrides: dict | None = None, *, angle=None,
     if output is not None:
         opts += ["-o", _q(output)]
     report_cmd = f"grasp2f report {cfg}" + "".join(f" {o}" for o in opts)
+    plot_opts = _grasp_opts(spec, angle, None)  # `grasp2f plot` has no option for the candidate's squeeze
     try:
         given = raw.decode("utf-8")
     except UnicodeDecodeError:  # cannot happen: the config layer accepted these bytes as UTF-8 TOML
@@ -1054,8 +1057,8 @@ def build_report(spec, raw: bytes, overrides: dict | None = None, *, angle=None,
         "config_given": given,
         "config_resolved": _toml(_strip_none(spec.normalized_dict())),
         "commands": [{"doc": k, "what": doc_titles.get(k, k), "cmd": v} for k, v in data["commands"].items()],
-        "plot_commands": [f"grasp2f plot {cfg} {k} -o {k}.svg" + "".join(f" {o}" for o in _grasp_opts(spec, angle, None))
-                          for k in figs if k != "squeeze"],
+        "plot_commands": [f"grasp2f plot {cfg} {k} -o {k}.svg" + "".join(f" {o}" for o in plot_opts)
+                          for k in figs if k not in ("squeeze", "motion")],
         "motion_plot": None if trajectory is None else
         f"grasp2f motion {cfg} {_q(trajectory)}" + "".join(f" {o}" for o in _grasp_opts(spec, angle, squeeze))
         + " --plot motion.svg",
