@@ -100,6 +100,13 @@ OPTION_CASES = [
     ("set-grid-too-large", [  # 990001 × 1001 = 990 991 001 points
      "sweep", CFG, "--set", "grasp.angle_deg=1:100:0.0001", "--set", "load.moment=0:1:0.001"],
      "error: --set: the grid has 9.91e+08 points (the product of the axes), at most 10000000 are allowed"),
+    ("set-integer-400-digits", ["sweep", CFG, "--set", "object.radius=" + "9" * 400],
+     "error: --set 'object.radius=" + "9" * 46 + "…': integer out of range: at most 2^53 = 9007199254740992 in "
+     "magnitude; write larger values as floats, e.g. 1e20"),
+    ("set-integer-2^53+1", ["sweep", CFG, "--set", f"object.radius=1,{2**53 + 1}"], "integer out of range"),
+    ("grid-points-400-digits", ["feasible", CFG, "--grid-points", "9" * 400],
+     "error: --grid-points: must be ≤ 1000000 (got " + "9" * 20 + "… (400 characters))"),
+    ("chunk-too-large", ["sweep", CFG, "--set", S, "--chunk", "100000000"], "error: --chunk: must be ≤ 10000000 (got 100000000)"),
     ("alpha-inf", ["withstand", CFG, "--alpha", "0:inf"], "error: --alpha: HI must be a finite number (got inf in '0:inf')"),
     ("force-word", ["withstand", CFG, "--force", "x:2"], "error: --force: LO 'x' is not a number (in 'x:2')"),
     ("angles-tiny-step", ["squeeze", CFG, "--angles", "10:20:1e-300"],
@@ -116,7 +123,7 @@ OPTION_CASES = [
 @pytest.mark.parametrize("args, line", [c[1:] for c in OPTION_CASES], ids=[c[0] for c in OPTION_CASES])
 def test_option_errors_are_one_line(args, line):
     err = assert_one_error_line(run(*args))
-    assert err == line + "\n"
+    assert err == line + "\n" if line.startswith("error: ") else line in err
 
 
 # ---------------------------------------------------------------------------------------------------------------

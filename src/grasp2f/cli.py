@@ -206,6 +206,8 @@ def _bad_value(exc) -> str:
         return exc.message.rstrip(".")
     e = errs[0]
     typ, got, ctx = e["type"], e.get("input"), e.get("ctx") or {}
+    if isinstance(got, str) and len(got) > 40:  # a 400-digit value is not repeated back in full
+        got = f"{got[:20]}… ({len(got)} characters)"
     bound = {"greater_than_equal": ("≥", "ge"), "less_than_equal": ("≤", "le"),
              "greater_than": (">", "gt"), "less_than": ("<", "lt")}
     if typ in ("float_parsing", "float_type", "decimal_parsing"):
@@ -218,7 +220,9 @@ def _bad_value(exc) -> str:
         return f"must be a finite number (got {got})"
     if typ in bound:
         sign, key = bound[typ]
-        return f"must be {sign} {ctx[key]:g} (got {got})"
+        limit = ctx[key]
+        limit = str(int(limit)) if float(limit).is_integer() and abs(limit) < 1e16 else f"{limit:g}"
+        return f"must be {sign} {limit} (got {got})"
     m = re.search(r"is not one of (.*)\.$", e.get("msg", ""))
     if m:
         choices = [c.strip().strip("'") for c in m.group(1).split(",")]

@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from .config import load_config, read_toml
+from .config import CONFIG_MAX_INT, load_config, read_toml
 from .errors import ConfigError, ConfigProblem, ModelError
 
 FAST_KEYS = ("grasp.angle_deg", "grasp.squeeze", "load.angle_deg", "load.moment")
@@ -27,49 +27,55 @@ MAX_POINTS = 10**7
 
 def parse_set(text: str) -> tuple[str, list]:
     """``KEY=LO:HI:STEP`` (inclusive), ``KEY=V1,V2,…`` or ``KEY=V`` → (key, values)."""
+    shown = repr(text) if len(text) <= 80 else repr(text[:60] + "…")  # a 400-digit value is not echoed whole
     if "=" not in text:
-        raise ModelError(f"--set {text!r}: expected KEY=LO:HI:STEP or KEY=V1,V2,...")
+        raise ModelError(f"--set {shown}: expected KEY=LO:HI:STEP or KEY=V1,V2,...")
     key, spec = text.split("=", 1)
     key = key.strip()
     if key.count(".") != 1 or not all(key.split(".")):
-        raise ModelError(f"--set {text!r}: KEY must be SECTION.KEY, e.g. limits.friction")
+        raise ModelError(f"--set {shown}: KEY must be SECTION.KEY, e.g. limits.friction")
 
     def num(v):
         v = v.strip()
+        if v.lstrip("+-").isdigit():
+            if len(v.lstrip("+-0")) > 16 or abs(int(v)) > CONFIG_MAX_INT:  # as in a config file
+                raise ModelError(f"--set {shown}: integer out of range: at most 2^53 = {CONFIG_MAX_INT} in "
+                                 "magnitude; write larger values as floats, e.g. 1e20")
+            return int(v)
         try:
-            return int(v) if v.lstrip("+-").isdigit() else float(v)
+            return float(v)
         except ValueError:
             return v.strip("'\"")  # strings (e.g. hand.knuckles=out,in) go to validation as strings
 
     if ":" in spec:
         parts = [p.strip() for p in spec.split(":")]
         if len(parts) != 3:
-            raise ModelError(f"--set {text!r}: a range is LO:HI:STEP, e.g. {key}=0:1:0.25")
+            raise ModelError(f"--set {shown}: a range is LO:HI:STEP, e.g. {key}=0:1:0.25")
         nums = []
         for name, part in zip(("LO", "HI", "STEP"), parts):
             try:
                 v = float(part)
             except ValueError:
-                raise ModelError(f"--set {text!r}: {name} '{part}' is not a number") from None
+                raise ModelError(f"--set {shown}: {name} '{part}' is not a number") from None
             if not math.isfinite(v):
-                raise ModelError(f"--set {text!r}: {name} must be a finite number (got {part})")
+                raise ModelError(f"--set {shown}: {name} must be a finite number (got {part})")
             nums.append(v)
         lo, hi, step = nums
         if hi < lo:
-            raise ModelError(f"--set {text!r}: LO must not exceed HI (got LO {parts[0]}, HI {parts[1]})")
+            raise ModelError(f"--set {shown}: LO must not exceed HI (got LO {parts[0]}, HI {parts[1]})")
         if step <= 0:
-            raise ModelError(f"--set {text!r}: STEP must be > 0 (got {parts[2]})")
+            raise ModelError(f"--set {shown}: STEP must be > 0 (got {parts[2]})")
         count = (hi - lo) / step  # a float: a tiny STEP must not become a 300-digit integer
         if not count < MAX_POINTS:
             if not math.isfinite(count):
-                raise ModelError(f"--set {text!r}: HI − LO is larger than the largest float; narrow the range")
-            raise ModelError(f"--set {text!r}: STEP {parts[2]} gives {count + 1:.3g} values, at most {MAX_POINTS} "
+                raise ModelError(f"--set {shown}: HI − LO is larger than the largest float; narrow the range")
+            raise ModelError(f"--set {shown}: STEP {parts[2]} gives {count + 1:.3g} values, at most {MAX_POINTS} "
                              f"are allowed (use STEP ≥ {(hi - lo) / (MAX_POINTS - 1):.3g})")
         n = int(math.floor(count + 1e-9)) + 1
         return key, [lo + k * step for k in range(n)]
     vals = [num(v) for v in spec.split(",") if v.strip()]
     if not vals:
-        raise ModelError(f"--set {text!r}: no values")
+        raise ModelError(f"--set {shown}: no values")
     return key, vals
 
 
