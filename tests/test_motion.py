@@ -24,7 +24,7 @@ import grasp2f
 from grasp2f import Load, load_config, load_tolerance, squeeze_interval
 from grasp2f.cli import app
 from grasp2f.errors import ConfigError
-from grasp2f.motion import Body, body_of, motion, motion_loads
+from grasp2f.motion import Body, body_of, motion
 from grasp2f.trajectory import COLUMNS, Trajectory, read_trajectory
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -241,15 +241,27 @@ def test_squeeze_window_is_the_intersection_of_the_sample_intervals(can):
         assert bool(holds_from_scratch(can, tr, can.grasp_angle_deg, lam).all()) is expect
 
 
-def test_no_window_when_the_sample_intervals_do_not_meet(can):
-    # a slow swing of the palm by ±120° at rest: somewhere no squeeze holds at all, or intervals conflict
+def test_no_window_when_some_sample_has_no_squeeze(can):
+    # a slow swing of the palm by ±120° at rest: near α = 60° no squeeze holds at all
     res = motion(can, traj(601, hand_deg=lambda t: 120 * np.sin(np.pi * t)))
     s = res.sample_arrays()
     none = np.isnan(s.squeeze_lo)
-    if none.any():
-        assert res.squeeze_window is None and res.window_t[0] == s.t[np.argmax(none)]
-    else:
-        assert s.squeeze_lo.max() > s.squeeze_hi.min() and res.squeeze_window is None
+    assert none.any() and res.squeeze_window is None and res.window_t == (s.t[np.argmax(none)],) * 2
+
+
+def test_no_window_when_the_sample_intervals_conflict(can):
+    """Two static loads, made with an applied force (F_ext = m g_vec + F_app = F* m g (−sin α, cos α)):
+    each has a squeeze interval, but they do not overlap."""
+    w = can.force_scale
+    loads = [(100.0, 0.15), (120.0, 2.8)]
+    fx = [-f * w * math.sin(math.radians(a)) for a, f in loads]
+    fy = [f * w * math.cos(math.radians(a)) + w for a, f in loads]
+    res = motion(can, Trajectory.from_arrays([0.0, 1.0], fx=fx, fy=fy))
+    (lo_a, hi_a), (lo_b, hi_b) = (grasp2f.squeeze_range(can.problem, can.grasp_angle_deg, a, f) for a, f in loads)
+    assert hi_b < lo_a  # disjoint, from squeeze_range itself
+    s = res.sample_arrays()
+    assert_allclose(s.squeeze_lo, [lo_a, lo_b], rtol=1e-9)
+    assert res.squeeze_window is None and res.window_t == (0.0, 1.0)
 
 
 # ------------------------------------------------------------------ inertial scale
@@ -535,6 +547,7 @@ def cli_error(tmp_path, text, *extra):
     ("t,ax\n0,1\n1,1_0\n", 3, "ax", "not a number"),
     ("t,ax,mz\n0,1,0\n1,2,1e308\n", 3, "mz", "overflow"),
     (b"t,ax\n0,1\n1,\xff\n", 3, "ax", "UTF-8"),
+    ("t,ax\n0,1\n".encode("utf-16"), 1, "column 1", "UTF-16 byte-order mark"),
 ])
 def test_bad_csv_names_the_line_and_column(tmp_path, text, line, column, words):
     got = cli_error(tmp_path, text)
@@ -550,10 +563,6 @@ def test_csv_comments_blank_lines_bom_crlf_quotes_and_spaces_are_accepted(tmp_pa
     assert tr.t.tolist() == [0.0, 0.5, 1.0] and tr.ax.tolist() == [0.0, 0.1, 0.5]
     assert tr.hand_deg.tolist() == [0.0, 2.0, 3.0] and tr.ay.tolist() == [0.0] * 3
     assert tr.lines.tolist() == [4, 5, 7]
-
-
-def _cell(draw_value):
-    return draw_value
 
 
 @st.composite

@@ -45,7 +45,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ConfigError, ConfigProblem
+from .errors import ConfigError, ConfigProblem, StreamError
 
 COLUMNS = ("t", "ax", "ay", "hand_deg", "alpha_dd", "fx", "fy", "mz")
 """The trajectory columns, in their canonical order."""
@@ -126,7 +126,10 @@ class Trajectory:
 def _open(source, stdin):
     """(text stream, display name); text decoded as UTF-8, bad bytes kept as surrogates."""
     if str(source) == "-":
-        raw = stdin if stdin is not None else getattr(sys.stdin, "buffer", sys.stdin)
+        raw = stdin if stdin is not None else sys.stdin
+        if raw is None:
+            raise StreamError("cannot read the trajectory from stdin: stdin is closed")
+        raw = getattr(raw, "buffer", raw)
         if isinstance(raw, io.TextIOBase):
             return raw, "<stdin>"
         return io.TextIOWrapper(raw, encoding="utf-8", errors="surrogateescape", newline=None), "<stdin>"
@@ -294,6 +297,9 @@ def _blocks(stream, name, block):
             line_no += 1
             if line_no == 1 and raw.startswith("\ufeff"):
                 raw = raw[1:]
+            if line_no == 1 and raw[:2] in ("\udcff\udcfe", "\udcfe\udcff"):
+                _fail(name, 1, "column 1", "not UTF-8 text: it starts with a UTF-16 byte-order mark; save the CSV "
+                      "as UTF-8")
             text = raw.rstrip("\r\n")
             s = text.strip()
             if not s or s[0] == "#":
@@ -310,6 +316,10 @@ def _blocks(stream, name, block):
                 yield out
     except UnicodeDecodeError:  # pragma: no cover - surrogateescape keeps bad bytes
         _fail(name, line_no + 1, "column 1", "not UTF-8 text; trajectory files are UTF-8")
+    except OSError as exc:
+        if name == "<stdin>":
+            raise StreamError(f"cannot read the trajectory from stdin: {exc.strerror or exc}") from None
+        raise ConfigError(name, [ConfigProblem("", f"cannot read: {exc.strerror or exc}")]) from None
     if cols is None:
         _fail(name, max(line_no, 1), "t", "empty file: expected a header row naming the columns ("
               + ", ".join(COLUMNS) + "), then one row per sample")
