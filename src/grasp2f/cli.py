@@ -1011,7 +1011,7 @@ def report(
         "--trajectory", metavar="MOVE.csv", help="Add the motion summary of this trajectory (as `grasp2f motion`).")] = None,
     title: Annotated[Optional[str], typer.Option("--title", help="Report title (default: from the config's file name).")] = None,
 ):
-    """One self-contained HTML file to share: verdict, tables, figures, config, provenance (needs the [report] extra)."""
+    """One self-contained HTML file to share: verdict, tables, figures, config, provenance (needs jinja2, matplotlib)."""
     over, names = _overrides([("grasp", "angle_deg", "--angle", angle), ("grasp", "squeeze", "--squeeze", squeeze)])
     with _guard(names):
         import importlib

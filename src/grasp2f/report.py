@@ -317,15 +317,21 @@ def _motion(spec, trajectory: str) -> dict:
         raise ModelError("--trajectory: this version of grasp2f has no motion feature (`grasp2f motion`)") from None
     if spec.source == "<stdin>" and trajectory == "-":
         raise ModelError("--trajectory: cannot be - when CONFIG is - too (standard input can be read only once)")
-    stdin = None
-    if trajectory == "-":
-        stdin = _Tee(getattr(sys.stdin, "buffer", sys.stdin)) if sys.stdin is not None else None
     body = body_of(spec)
+    stdin = data = None
+    if trajectory == "-" and sys.stdin is not None:   # (a closed stdin: the reader says so)
+        # the report keeps every sample for its plot anyway, so reading it whole costs no extra order of memory
+        try:
+            data = getattr(sys.stdin, "buffer", sys.stdin).read()
+        except OSError as exc:
+            from .errors import StreamError
+
+            raise StreamError(f"cannot read the trajectory from stdin: {exc.strerror or exc}") from None
+        data = data.encode() if isinstance(data, str) else data
+        stdin = io.BytesIO(data)
     res = run_motion(spec, iter_trajectory(trajectory, block=DEFAULT_BLOCK, stdin=stdin), body=body,
                      block=DEFAULT_BLOCK, keep_samples=True)
-    if stdin is not None:
-        data = bytes(stdin.data)
-    else:
+    if data is None and trajectory != "-":
         try:
             data = Path(trajectory).read_bytes()
         except OSError:
