@@ -115,7 +115,8 @@ def test_bad_value_message_and_exit_code(tmp_path):
 def test_bad_option_names_the_option():
     r = run("tolerance", CFG, "--angle", "200", "--json")
     assert r.exit_code == 2 and r.stdout == ""
-    assert "--angle (grasp.angle_deg): must be < 180 (got 200.0)" in r.stderr
+    assert "--angle (grasp.angle_deg): must be a grasp angle θ in [1e-09, 180 − 1e-09] degrees" in r.stderr
+    assert "(got 200.0)" in r.stderr
 
 
 def test_missing_grasp_section(tmp_path):

@@ -52,9 +52,18 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from pydantic_core import PydanticCustomError
 
 from .errors import ConfigError, ConfigProblem
-from .problem import GraspProblem, Hand, Load
+from .problem import THETA_EDGE_DEG, GraspProblem, Hand, Load
 
 STANDARD_GRAVITY = 9.80665
+
+LENGTH_RATIO_MAX = 1e8
+"""Every length (palm width, object height, link lengths) within this factor of the radius."""
+
+FORCE_RANGE_N = (1e-9, 1e9)
+"""SI configs: the nominal load F_nom (force, or mass × gravity) in newtons."""
+
+NORMALISED_MAX = 1e300
+"""No normalised number (λ', C'max, τ'max, M*) may exceed this: beyond it nothing is finite."""
 
 _STRICT = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
 
@@ -192,8 +201,20 @@ class GraspSection(BaseModel):
     """``[grasp]``: the candidate grasp (tolerance, evaluate)."""
 
     model_config = _STRICT
-    angle_deg: float = Field(gt=0, lt=180, description="θ in (0, 180) degrees")
+    angle_deg: float = Field(description="θ in [1e-9, 180 − 1e-9] degrees (the model is singular at 0° and 180°)")
     squeeze: float = Field(ge=0, description="λ' ≥ 0 (normalized) or λ in N (si)")
+
+    @field_validator("angle_deg", mode="before")
+    @classmethod
+    def _angle(cls, v):
+        if isinstance(v, bool) or not isinstance(v, (int, float)):
+            return v  # the strict float check names it
+        x = float(v)
+        if math.isfinite(x) and not (THETA_EDGE_DEG <= x <= 180.0 - THETA_EDGE_DEG):
+            raise PydanticCustomError(
+                "grasp2f", "must be a grasp angle θ in [{lo}, 180 − {lo}] degrees: the model is singular at "
+                "0° and 180° (got {got})", {"lo": f"{THETA_EDGE_DEG:g}", "got": _fmt(v)})
+        return v
 
 
 class FeasibleSection(BaseModel):
@@ -246,6 +267,16 @@ def _cross_problems(data: Any) -> list[tuple[str, str]]:
     if _is_num(h) and _is_num(r) and 0 < h <= r:
         out.append(("hand.object_height", f"must be > object.radius = {_fmt(r)} (got {_fmt(h)}): "
                     "the object would cut the palm"))
+    if _is_num(r) and r > 0:
+        lengths = [("hand.palm_width", hand.get("palm_width")), ("hand.object_height", h)]
+        for name in ("finger1", "finger2"):
+            links = hand.get(name)
+            if isinstance(links, list):
+                lengths += [(f"hand.{name}[{i}]", x) for i, x in enumerate(links)]
+        for field, x in lengths:
+            if _is_num(x) and x > 0 and not (r / LENGTH_RATIO_MAX <= x <= r * LENGTH_RATIO_MAX):
+                out.append((field, f"must be within a factor {LENGTH_RATIO_MAX:g} of object.radius = {_fmt(r)} "
+                            f"(got {_fmt(x)}): the length ratios of the model would overflow"))
     if obj.get("inertia") is not None and system != "si":
         out.append(("object.inertia", "only with units.system = 'si' (kg·m²)"))
     if limits.get("torque") is not None and data.get("hand") is None:
@@ -367,12 +398,50 @@ class Spec:
         return d
 
 
+def _normalised_problems(cfg: GraspConfig, f: float, spec: Spec) -> list[ConfigProblem]:
+    """Values that the normalisation sends out of range, named by field."""
+    out = []
+    field = "load.force" if cfg.load.force is not None else "load.mass"
+    lo, hi = FORCE_RANGE_N
+    if cfg.units.system == "si" and not (lo <= f <= hi):
+        got = _fmt(cfg.load.force if cfg.load.force is not None else cfg.load.mass)
+        return [ConfigProblem(field, f"gives F_nom = {f:.6g} N; allowed: {lo:g} N to {hi:g} N (got {got})")]
+    p, lim = spec.problem, cfg.limits
+    checks = [("limits.crush", lim.crush, p.crush, "C'max = C/F_nom"),
+              ("limits.torque", lim.torque, p.torque, "τ'max = τ/(a F_nom)"),
+              ("feasible.squeeze", cfg.feasible.squeeze, spec.feasible_squeezes, "λ' = λ/F_nom")]
+    if cfg.grasp is not None:
+        checks.append(("grasp.squeeze", [cfg.grasp.squeeze], [spec.grasp_squeeze], "λ' = λ/F_nom"))
+    checks.append(("load.moment", [cfg.load.moment], [spec.load.moment], "M* = M/(r F_nom)"))
+    if cfg.optimize.squeeze_max is not None:
+        checks.append(("optimize.squeeze_max", [cfg.optimize.squeeze_max], [spec.optimize_squeeze_max],
+                       "λ' = λ/F_nom"))
+    for name, given, norm, what in checks:
+        if given is None:
+            continue
+        for x, y in zip(given, norm):
+            if not (math.isfinite(y) and abs(y) <= NORMALISED_MAX) or (x != 0 and y == 0):
+                how = f" with F_nom = {f:.6g} N" if cfg.units.system == "si" else ""
+                out.append(ConfigProblem(name, f"{_fmt(x)} normalises to {what} = {y:.6g}{how}: "
+                                               f"out of range (at most {NORMALISED_MAX:g} and not 0)"))
+                break
+    return out
+
+
 def _resolve(cfg: GraspConfig, source: str) -> Spec:
     si = cfg.units.system == "si"
     if si:
         f = cfg.load.force if cfg.load.force is not None else cfg.load.mass * (cfg.load.gravity or STANDARD_GRAVITY)
     else:
         f = 1.0
+    spec = _build_spec(cfg, source, si, f)  # Python floats overflow to inf quietly: checked next
+    problems = _normalised_problems(cfg, f, spec)
+    if problems:
+        raise ConfigError(source, problems)
+    return spec
+
+
+def _build_spec(cfg: GraspConfig, source: str, si: bool, f: float) -> Spec:
     r = cfg.object.radius
     hand = None
     if cfg.hand is not None:

@@ -17,7 +17,7 @@ from .constraints import Constraint
 from .contact import contact_forces, friction_angles, load_vector
 from .errors import ModelError
 from .kinematics import inverse_kinematics, torques_at
-from .problem import GraspProblem, as_problem
+from .problem import GraspProblem, as_problem, check_grasp_angle
 
 
 @dataclass(frozen=True)
@@ -88,7 +88,7 @@ def evaluate(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, fo
     ----------
     problem : GraspProblem
     angle_deg : array_like
-        θ in degrees, each in the open interval (0, 180).
+        θ in degrees, each in [1e-9, 180 − 1e-9] (:data:`~grasp2f.problem.THETA_EDGE_DEG`).
     squeeze : array_like
         λ' ≥ 0.
     load_angle_deg, force, moment : array_like
@@ -102,16 +102,15 @@ def evaluate(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, fo
     Raises
     ------
     ModelError
-        θ outside (0°, 180°), λ' or F* negative, or a non-finite input.
+        θ closer to 0° or 180° than 1e-9°, λ' or F* negative, or a non-finite input.
     """
     problem = as_problem(problem)
     th, lam, al, f, m = np.broadcast_arrays(*(np.asarray(v, float) for v in
                                              (angle_deg, squeeze, load_angle_deg, force, moment)))
-    for name, v in (("grasp angle", th), ("squeeze", lam), ("load angle", al), ("force", f), ("moment", m)):
+    for name, v in (("angle_deg", th), ("squeeze", lam), ("load_angle_deg", al), ("force", f), ("moment", m)):
         if not np.all(np.isfinite(v)):
-            raise ModelError(f"{name} must be finite")
-    if np.any((th <= 0) | (th >= 180)):
-        raise ModelError("grasp angle must be in the open interval (0°, 180°)")
+            raise ModelError(f"{name} must be finite (got {float(v[~np.isfinite(v)].flat[0])!r})")
+    check_grasp_angle(th, "angle_deg")
     if np.any(lam < 0) or np.any(f < 0):
         raise ModelError("squeeze and force must be ≥ 0")
     t = np.deg2rad(th)

@@ -9,7 +9,7 @@ M* = M/(r F_nom) (5.27).  Lengths are in any one consistent unit.
 
 from __future__ import annotations
 
-__all__ = ["Hand", "GraspProblem", "Load", "NOMINAL_LOAD", "as_problem"]
+__all__ = ["Hand", "GraspProblem", "Load", "NOMINAL_LOAD", "THETA_EDGE_DEG", "as_problem", "check_grasp_angle"]
 
 from dataclasses import dataclass
 
@@ -114,6 +114,36 @@ class Load:
 NOMINAL_LOAD = Load()
 """The thesis's nominal load: α = 180°, F* = 1, M* = 0 (Ch. IV)."""
 
+
+
+THETA_EDGE_DEG = 1e-9
+"""How close to the singular ends θ = 0°, 180° a grasp angle may be, degrees.
+
+The model divides by sin θ (Eq. 3.39): every command accepts θ in
+[1e-9°, 180° − 1e-9°], where sin θ ≥ 1.7e-11 and every margin is evaluated
+to full precision, and rejects anything closer (``feasible`` searches the
+same closed interval and reports a set that reaches it as reaching 0°/180°).
+"""
+
+
+def check_grasp_angle(angle_deg, name: str = "angle_deg") -> None:
+    """Raise :class:`ModelError` unless every θ is finite and within the edge bound.
+
+    Parameters
+    ----------
+    angle_deg : float or array_like
+        Grasp angle(s) θ in degrees.
+    name : str
+        The argument's name, for the message.
+    """
+    import numpy as np
+
+    a = np.asarray(angle_deg, float)
+    bad = ~np.isfinite(a) | (a < THETA_EDGE_DEG) | (a > 180.0 - THETA_EDGE_DEG)
+    if np.any(bad):
+        v = float(a[bad].flat[0]) if a.ndim else float(a)
+        raise ModelError(f"{name} must be a grasp angle θ in [{THETA_EDGE_DEG:g}°, 180° − {THETA_EDGE_DEG:g}°] "
+                         f"(the model is singular at 0° and 180°; got {v!r})")
 
 
 def as_problem(obj) -> GraspProblem:

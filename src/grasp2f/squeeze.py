@@ -20,7 +20,7 @@ import numpy as np
 from .constraints import GEOMETRIC, constraints_of, geometry_margins
 from .contact import contact_forces, load_vector
 from .kinematics import JOINTS, torques_at
-from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem
+from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem, check_grasp_angle
 
 
 def _a_b(problem, angle_deg, load_angle_deg, force, moment):
@@ -98,6 +98,7 @@ def squeeze_range(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=
         The interval, nan where no squeeze holds; hi is inf when unbounded.
     """
     problem = as_problem(problem)
+    check_grasp_angle(angle_deg, "angle_deg")
     _, a_list, b_list, reach_ok = _a_b(problem, angle_deg, load_angle_deg, force, moment)
     lo = np.zeros(reach_ok.shape)
     hi = np.full(reach_ok.shape, float(squeeze_max))
@@ -165,6 +166,7 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
         Relative tolerance under which two bounds tie (both are named).
     """
     problem = as_problem(problem)
+    check_grasp_angle(angle_deg, "angle_deg")
     rows, a, b, reach_ok = _a_b(problem, angle_deg, load.angle_deg, load.force, load.moment)
     names = [c.name for c in rows]
     if not bool(reach_ok):

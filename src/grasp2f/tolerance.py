@@ -44,7 +44,7 @@ import numpy as np
 from .constraints import GEOMETRIC, constraints_of, group_sets, margin_model
 from .errors import ModelError
 from .intervals import Interval, IntervalSet
-from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem
+from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem, check_grasp_angle
 
 VARIABLES = ("alpha", "force", "moment")
 ALPHA_DOMAIN = (0.0, 360.0)
@@ -57,20 +57,26 @@ def _label(name) -> tuple:
 
 
 def linear_superlevel(u: float, v: float, domain, name, *, zero_tol: float = 0.0,
-                      merge_tol: float = 1e-9) -> IntervalSet:
+                      slope_tol: float | None = None, merge_tol: float = 1e-9) -> IntervalSet:
     """{x ∈ domain : u + v x ≥ 0}, ends labelled ``name`` (a str or a tuple of names).
 
-    ``|v| ≤ zero_tol`` (and ``|u| ≤ zero_tol``) count as exact zeros, so that
-    rounding in the coefficients never turns "always" into a spurious bound
-    at 1e16.  nan coefficients (an undefined margin) give the empty set.
+    ``|u| ≤ zero_tol`` and ``|v| ≤ slope_tol`` (default ``zero_tol``) count as
+    exact zeros, so that rounding in the coefficients never turns "always"
+    into a spurious bound at 1e16.  nan coefficients (an undefined margin)
+    give the empty set; a root beyond the largest float (−u/v overflows) is no
+    bound.
     """
     lo_d, hi_d = domain
+    slope_tol = zero_tol if slope_tol is None else slope_tol
     if not (math.isfinite(u) and math.isfinite(v)):
         return IntervalSet.empty(domain, merge_tol)
-    if abs(v) <= zero_tol:
+    if abs(v) <= slope_tol:
         ok = u >= -zero_tol
         return IntervalSet.full(domain, merge_tol) if ok else IntervalSet.empty(domain, merge_tol)
-    x0 = -u / v
+    with np.errstate(over="ignore"):
+        x0 = float(np.float64(-u) / np.float64(v))
+    if not math.isfinite(x0):  # |root| beyond the largest float: the sign of v decides at every finite x
+        return IntervalSet.full(domain, merge_tol) if (x0 > 0) == (v < 0) else IntervalSet.empty(domain, merge_tol)
     if v > 0:
         if x0 > hi_d:
             return IntervalSet.empty(domain, merge_tol)
@@ -92,17 +98,20 @@ def _near(a: float, b: float, tol: float) -> bool:
 
 
 def sinusoid_superlevel(A: float, B: float, C: float, name, *, zero_tol: float = 0.0,
-                        merge_tol: float = 1e-9) -> IntervalSet:
+                        amplitude_tol: float | None = None, merge_tol: float = 1e-9) -> IntervalSet:
     """{α ∈ [0°, 360°] : A cos α + B sin α + C ≥ 0}, ends labelled ``name``.
 
-    A band that wraps through 0° comes back as two intervals, [lo, 360] and
-    [0, hi], whose 0°/360° ends are unlabelled (domain) ends.
+    ``|C| ≤ zero_tol`` and ``hypot(A, B) ≤ amplitude_tol`` (default
+    ``zero_tol``) count as exact zeros.  A band that wraps through 0° comes
+    back as two intervals, [lo, 360] and [0, hi], whose 0°/360° ends are
+    unlabelled (domain) ends.
     """
     dom = ALPHA_DOMAIN
+    amplitude_tol = zero_tol if amplitude_tol is None else amplitude_tol
     if not (math.isfinite(A) and math.isfinite(B) and math.isfinite(C)):
         return IntervalSet.empty(dom, merge_tol)
     R = math.hypot(A, B)
-    if R <= zero_tol:
+    if R <= amplitude_tol:
         return IntervalSet.full(dom, merge_tol) if C >= -zero_tol else IntervalSet.empty(dom, merge_tol)
     ratio = -C / R
     if ratio <= -1.0:
@@ -126,10 +135,14 @@ def sinusoid_superlevel(A: float, B: float, C: float, name, *, zero_tol: float =
 DOMAINS = {"alpha": ALPHA_DOMAIN, "force": FORCE_DOMAIN, "moment": MOMENT_DOMAIN}
 
 
-def _terms(row, big: float, zero_rtol: float):
-    c0, cl, cx, cy, cm = (float(v) for v in row)
-    tol = zero_rtol * big * max(abs(c0), abs(cl), abs(cx), abs(cy), abs(cm))
-    return c0, cl, cx, cy, cm, tol
+def _slope_tol(row, big: float, zero_rtol: float) -> float:
+    """Zero tolerance of a row's load coefficients.
+
+    A load coefficient is compared with the row's other load coefficients,
+    not with its constant: a crush limit of 1e15 makes the constant 1e15
+    times the load terms, and the bound at F* ≈ 1e15 it gives is real.
+    """
+    return zero_rtol * big * max(abs(float(row[2])), abs(float(row[3])), abs(float(row[4])))
 
 
 def row_set(var: str, row, name, squeeze: float, load: Load, *, zero_rtol: float = 1e-12,
@@ -152,16 +165,22 @@ def row_set(var: str, row, name, squeeze: float, load: Load, *, zero_rtol: float
     sa, ca = math.sin(a0), math.cos(a0)
     f0, m0 = float(load.force), float(load.moment)
     big = max(1.0, abs(squeeze), abs(f0), abs(m0))
-    c0, cl, cx, cy, cm, tol = _terms(row, big, zero_rtol)
+    c0, cl, cx, cy, cm = (float(v) for v in row)
+    slope = _slope_tol(row, big, zero_rtol)
     dom = DOMAINS[var]
+    # a value counts as zero within zero_rtol of the summands it is made of (its rounding
+    # scale): near θ → 0°, 180° every term is O(sin θ) and a fixed tolerance would hide signs
+    const = (c0, cl * squeeze, cm * m0)
+    tol = zero_rtol * sum(abs(t) for t in const)
     if var == "force":
-        return linear_superlevel(c0 + cl * squeeze + cm * m0, -cx * sa + cy * ca, dom, name,
-                                 zero_tol=tol, merge_tol=merge_tol)
+        return linear_superlevel(sum(const), -cx * sa + cy * ca, dom, name,
+                                 zero_tol=tol, slope_tol=slope, merge_tol=merge_tol)
     if var == "moment":
-        return linear_superlevel(c0 + cl * squeeze + f0 * (-cx * sa + cy * ca), cm, dom, name,
-                                 zero_tol=tol, merge_tol=merge_tol)
-    return sinusoid_superlevel(f0 * cy, -f0 * cx, c0 + cl * squeeze + cm * m0, name,
-                               zero_tol=tol, merge_tol=merge_tol)
+        terms = (c0, cl * squeeze, -f0 * cx * sa, f0 * cy * ca)
+        return linear_superlevel(sum(terms), cm, dom, name, zero_tol=zero_rtol * sum(abs(t) for t in terms),
+                                 slope_tol=slope, merge_tol=merge_tol)
+    return sinusoid_superlevel(f0 * cy, -f0 * cx, sum(const), name,
+                               zero_tol=tol, amplitude_tol=slope, merge_tol=merge_tol)
 
 
 @dataclass(frozen=True)
@@ -273,8 +292,7 @@ def load_tolerance(
     for v in vary:
         if v not in VARIABLES:
             raise ModelError(f"unknown load variable {v!r}: use one of {', '.join(VARIABLES)}")
-    if not (math.isfinite(angle_deg) and 0.0 < angle_deg < 180.0):
-        raise ModelError(f"grasp angle must be in (0°, 180°) (got {angle_deg})")
+    check_grasp_angle(angle_deg, "angle_deg")
     if not (math.isfinite(squeeze) and squeeze >= 0):
         raise ModelError(f"squeeze must be a finite number ≥ 0 (got {squeeze})")
 
@@ -283,10 +301,6 @@ def load_tolerance(
     coef = mm.coefficients  # (n_load, 5)
     reach = mm.reach
     lam, f0, m0 = float(squeeze), float(load.force), float(load.moment)
-    big = max(1.0, abs(lam), abs(f0), abs(m0))
-
-    def row_terms(k):
-        return _terms(coef[k], big, zero_rtol)
 
     bands: dict = {}
     for var in vary:
@@ -307,10 +321,12 @@ def load_tolerance(
 
     q = load_vector(lam, load.angle_deg, f0, m0)
     scaled = mm.scaled(q)
+    q1 = np.concatenate([[1.0], q])
     violated = []
     for k, row in enumerate(rows):
         val = scaled[k]
-        tol = row_terms(k)[5] if k < mm.n_load else 0.0
+        # within rounding of the summands (see row_set); geometric rows are exact
+        tol = zero_rtol * float(np.sum(np.abs(coef[k] * q1))) if k < mm.n_load else 0.0
         if not (np.isfinite(val) and val >= -tol) and row.name not in violated:
             violated.append(row.name)
     geo = [(row, reach[k - mm.n_load]) for k, row in enumerate(rows) if row.family in GEOMETRIC]
@@ -413,6 +429,10 @@ def adaptive_tolerance(problem: GraspProblem, angle_deg: float, load: Load = NOM
     dict of str to AdaptiveBand
     """
     problem = as_problem(problem)
+    check_grasp_angle(angle_deg, "angle_deg")
+    for v in tuple(vary):
+        if v not in VARIABLES:
+            raise ModelError(f"vary: unknown load variable {v!r}; use one of {', '.join(VARIABLES)}")
     from .squeeze import squeeze_interval
 
     mm = margin_model(problem, math.radians(angle_deg))

@@ -23,7 +23,7 @@ import numpy as np
 
 from .constraints import margin_model
 from .errors import ModelError
-from .problem import GraspProblem, as_problem
+from .problem import GraspProblem, as_problem, check_grasp_angle
 
 
 @dataclass(frozen=True)
@@ -113,8 +113,9 @@ def withstand(problem: GraspProblem, angle_deg: float, squeeze: float, alpha=(18
         raise ModelError(f"alpha range must span 0° to 360° counter-clockwise (got {a_lo}:{a_hi})")
     if not (0.0 <= f_lo <= f_hi) or not (m_lo <= m_hi):
         raise ModelError("force range needs 0 ≤ lo ≤ hi and moment range lo ≤ hi")
-    if not (0.0 < angle_deg < 180.0) or squeeze < 0:
-        raise ModelError("grasp angle must be in (0°, 180°) and squeeze ≥ 0")
+    check_grasp_angle(angle_deg, "angle_deg")
+    if not (math.isfinite(squeeze) and squeeze >= 0):
+        raise ModelError(f"squeeze must be a finite number ≥ 0 (got {squeeze!r})")
     mm = margin_model(problem, math.radians(angle_deg))
     scale = float(mm.scale)
     # a nan clearance row belongs to an unreachable finger, whose reach row is named
