@@ -76,6 +76,11 @@ def grid_points_of(lo: float, hi: float, grid_points: int, start: int, stop: int
     return x
 
 
+def _nonzero2(mask):
+    """``np.nonzero`` of a C-contiguous 2-D mask, via flat indices (several times faster when sparse)."""
+    return np.divmod(np.flatnonzero(mask), mask.shape[1])
+
+
 def _batched(at, x, cols, block_points):
     """``at(x, cols)`` in batches of at most ``block_points`` points."""
     n = len(x)
@@ -197,7 +202,7 @@ def superlevel_sets(
                 hold0[c0:c1] = hold[0]
             hp = hold[off:]
             change = hp[:-1] != hp[1:]  # cell i (row off + i) changes the predicate
-            ci, kk = np.nonzero(change)
+            ci, kk = _nonzero2(change)
             if len(ci):
                 br_i.append(ci + r0)
                 br_k.append(kk + c0)
@@ -215,7 +220,7 @@ def superlevel_sets(
                     d = np.diff(v[j0 - 1:j1 + 1], axis=0)
                     d1, d2 = d[:-1], d[1:]
                     turn = np.where(hold[j0:j1], (d1 < 0) & (d2 > 0), (d1 > 0) & (d2 < 0))
-                ii, kk2 = np.nonzero(turn)
+                ii, kk2 = _nonzero2(turn)
                 if len(ii):
                     v0, v1, v2 = v[ii + j0 - 1, kk2], v[ii + j0, kk2], v[ii + j0 + 1, kk2]
                     h0, h1, h2 = hold[ii + j0 - 1, kk2], hold[ii + j0, kk2], hold[ii + j0 + 1, kk2]
@@ -243,14 +248,23 @@ def superlevel_sets(
     if len(ii):
         sign = np.where(is_dip, 1.0, -1.0)  # minimise sign*f
         xa, xb = _grid_at(lo, hi, G, ii - 1), _grid_at(lo, hi, G, ii + 1)
+        # golden section: each step keeps one interior point and its value, so
+        # it costs one new evaluation per candidate
         ea, eb = xa.copy(), xb.copy()
-        both = np.concatenate([kk2, kk2])
-        for _ in range(extremum_iterations):
-            c = eb - _GOLD * (eb - ea)
-            d = ea + _GOLD * (eb - ea)
-            fcd = _batched(at, np.concatenate([c, d]), both, block_points)
-            left = sign * fcd[: len(c)] < sign * fcd[len(c):]
+        c = eb - _GOLD * (eb - ea)
+        d = ea + _GOLD * (eb - ea)
+        fcd = _batched(at, np.concatenate([c, d]), np.concatenate([kk2, kk2]), block_points)
+        fc, fd = sign * fcd[: len(c)], sign * fcd[len(c):]
+        for it in range(extremum_iterations):
+            left = fc < fd  # the minimum of sign*f is in [ea, d]
             ea, eb = np.where(left, ea, c), np.where(left, d, eb)
+            if it == extremum_iterations - 1:
+                break
+            keep, fkeep = np.where(left, c, d), np.where(left, fc, fd)
+            new = np.where(left, eb - _GOLD * (eb - ea), ea + _GOLD * (eb - ea))
+            fnew = sign * _batched(at, new, kk2, block_points)
+            c, fc = np.where(left, new, keep), np.where(left, fnew, fkeep)
+            d, fd = np.where(left, keep, new), np.where(left, fkeep, fnew)
         xs = 0.5 * (ea + eb)
         fx = _batched(at, xs, kk2, block_points)
         split = np.where(is_dip, fx < -tangency_atol, fx >= 0.0)
