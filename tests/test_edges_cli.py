@@ -56,7 +56,8 @@ S = "grasp.squeeze=0:1:0.5"
 OPTION_CASES = [
     ("chunk-0", ["sweep", CFG, "--set", S, "--chunk", "0"], "error: --chunk: must be ≥ 1 (got 0)"),
     ("grid-points-15", ["feasible", CFG, "--grid-points", "15"], "error: --grid-points: must be ≥ 16 (got 15)"),
-    ("grid-points-float", ["feasible", CFG, "--grid-points", "1e3"], "error: --grid-points: '1e3' is not a whole number"),
+    ("grid-points-float", ["feasible", CFG, "--grid-points", "1e3"],
+     "error: --grid-points: '1e3' is not a whole number"),
     ("step-0", ["envelope", CFG, "--step", "0"], "error: --step: must be ≥ 0.01 (got 0)"),
     ("step-nan", ["envelope", CFG, "--step", "nan"], "error: --step: must be a finite number (got nan)"),
     ("step-too-big", ["envelope", CFG, "--step", "400"], "error: --step: must be ≤ 360 (got 400)"),
@@ -106,8 +107,10 @@ OPTION_CASES = [
     ("set-integer-2^53+1", ["sweep", CFG, "--set", f"object.radius=1,{2**53 + 1}"], "integer out of range"),
     ("grid-points-400-digits", ["feasible", CFG, "--grid-points", "9" * 400],
      "error: --grid-points: must be ≤ 1000000 (got " + "9" * 20 + "… (400 characters))"),
-    ("chunk-too-large", ["sweep", CFG, "--set", S, "--chunk", "100000000"], "error: --chunk: must be ≤ 10000000 (got 100000000)"),
-    ("alpha-inf", ["withstand", CFG, "--alpha", "0:inf"], "error: --alpha: HI must be a finite number (got inf in '0:inf')"),
+    ("chunk-too-large", ["sweep", CFG, "--set", S, "--chunk", "100000000"],
+     "error: --chunk: must be ≤ 10000000 (got 100000000)"),
+    ("alpha-inf", ["withstand", CFG, "--alpha", "0:inf"],
+     "error: --alpha: HI must be a finite number (got inf in '0:inf')"),
     ("force-word", ["withstand", CFG, "--force", "x:2"], "error: --force: LO 'x' is not a number (in 'x:2')"),
     ("angles-tiny-step", ["squeeze", CFG, "--angles", "10:20:1e-300"],
      "error: --angles: STEP 1e-300 gives 1e+301 points, at most 100000 are allowed (use STEP ≥ 0.0001)"),
@@ -217,13 +220,15 @@ def test_file_names_are_escaped_in_error_lines(tmp_path, name, shown):
     bad = tmp_path / name
     bad.write_text(Path(CFG).read_text().replace("friction = 1.0", "friction = -0.5"))
     r = run("feasible", str(bad), str(bad), "--jsonl")  # a batch: one line per bad config
-    assert assert_one_error_line(r, lines=2) == 2 * f"error: {tmp_path}/{shown}: limits.friction: must be ≥ 0 (got -0.5)\n"
+    line = f"error: {tmp_path}/{shown}: limits.friction: must be ≥ 0 (got -0.5)\n"
+    assert assert_one_error_line(r, lines=2) == 2 * line
 
 
 def test_printable_escapes_exactly_the_controls():
     # expected from the definition: C0, DEL, C1 as \xNN (\n \r \t named), separators and bidi as \uNNNN,
     # surrogate-escaped bytes as the byte; everything else (≥, λ′, backslash) untouched
-    assert printable("a\nb\x00\x1b\x7f\x85\u2028\u202e\udcff ≥ λ′ \\n") == "a\\nb\\x00\\x1b\\x7f\\x85\\u2028\\u202e\\xff ≥ λ′ \\n"
+    raw = "a\nb\x00\x1b\x7f\x85\u2028\u202e\udcff ≥ λ′ \\n"
+    assert printable(raw) == "a\\nb\\x00\\x1b\\x7f\\x85\\u2028\\u202e\\xff ≥ λ′ \\n"
     assert ConfigError("x\ny", [ConfigProblem("f\x1b", "m\r")]).lines() == ["error: x\\ny: f\\x1b: m\\r"]
 
 
@@ -334,7 +339,10 @@ def test_init_folder_and_unwritable(tmp_path, monkeypatch):
                                                                       f"{tmp_path}/grasp2f.toml\n")
     import tempfile
 
-    monkeypatch.setattr(tempfile, "mkstemp", lambda *a, **k: (_ for _ in ()).throw(OSError(28, "No space left on device")))
+    def full(*a, **k):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(tempfile, "mkstemp", full)
     err = assert_one_error_line(run("init", str(tmp_path / "g.toml")))
     assert err == f"error: {tmp_path}/g.toml: cannot write: No space left on device\n"
 
@@ -346,8 +354,11 @@ STREAM_COMMANDS = {
     "help": ["--help"], "cmd-help": ["feasible", "--help"], "version": ["--version"], "schema": ["schema"],
     "check": ["check", CFG], "feasible": ["feasible", CFG], "jsonl": ["evaluate", CFG, CFG, "--jsonl"],
     "json": ["tolerance", CFG, "--json"], "sweep": ["sweep", CFG, "--set", "grasp.squeeze=0:3:0.25"],
-    "squeeze": ["squeeze", CFG, "--angles", "60:170:10"],
-}
+    "squeeze": ["squeeze", CFG, "--angles", "60:170:10"], "envelope": ["envelope", CFG], "evaluate": ["evaluate", CFG],
+    "withstand": ["withstand", CFG, "--alpha", "170:190", "--json"],
+    "motion-jsonl": ["motion", str(ROOT / "configs" / "can_si.toml"), str(ROOT / "configs" / "pick_place.csv"),
+                     "--jsonl"],
+}  # (optimize and report take seconds; checked by hand: same one line, exit 1)
 
 
 def _full():
@@ -411,7 +422,8 @@ def test_real_process_streams(procs, key):
 
 WARN_FREE = {  # hostile but valid option values: answers, and not one RuntimeWarning
     "tiny-angle": ["evaluate", CFG, "--angle", "1e-300"], "near-180": ["tolerance", CFG, "--angle", "179.999999999999"],
-    "huge-load-angle": ["tolerance", CFG, "--load-angle", "1e308"], "huge-moment": ["tolerance", CFG, "--moment", "1e308"],
+    "huge-load-angle": ["tolerance", CFG, "--load-angle", "1e308"],
+    "huge-moment": ["tolerance", CFG, "--moment", "1e308"],
     "huge-force-ratio": ["evaluate", CFG, "--force-ratio", "1e308"],
     "tiny-squeeze-angle": ["squeeze", CFG, "--angle", "1e-300"],
     "huge-force-box": ["withstand", CFG, "--force", "0:1e308"],
@@ -436,7 +448,8 @@ def test_no_warning_reaches_stderr(args):
 
 def test_head_one_of_a_sweep():
     """The issue's own pipeline: `grasp2f sweep … | head -1` gives one record, no message, exit 0."""
-    p = subprocess.Popen([*PY, "sweep", CFG, "--set", "grasp.squeeze=0:3:0.25", "--command", "tolerance"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p = subprocess.Popen([*PY, "sweep", CFG, "--set", "grasp.squeeze=0:3:0.25", "--command", "tolerance"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     first = p.stdout.readline()
     p.stdout.close()
     err = p.stderr.read()

@@ -164,6 +164,8 @@ def _run(group, args, prog_name, complete_var, extra) -> int:
             return ExitCode.BAD_INPUT
         except _OutputFailed as exc:
             return _output_failed(saved, exc.error)
+        except OSError as exc:  # outside the commands' guards only output is done (click writing help bytes)
+            return _output_failed(saved, exc)
         except (KeyboardInterrupt, typer.Abort):
             _error("interrupted")
             try:
