@@ -11,6 +11,7 @@ __all__ = ["feasible_tables", "tolerance_tables", "evaluate_tables", "squeeze_ta
            "motion_speed_sentence"]
 
 import math
+import re
 
 from rich import box
 from rich.table import Table
@@ -29,15 +30,29 @@ def _val(v: float) -> str:
     return f"{v:.6g}"
 
 
+_NUMBERED = re.compile(r"^(.*?) (contact|joint|finger) (\d+)(.*)$")
+
+
 def _bind(b, domain_text: str) -> str:
-    """Bindings, compressed: ("torque joint 1", "torque joint 4") → "torque joints 1, 4"."""
+    """Bindings, compressed: ("torque joint 1", "torque joint 4") → "torque joints 1, 4",
+    ("clearance finger 1 distal link", "clearance finger 2 distal link") → "clearance fingers 1, 2 distal link"."""
     if not b:
         return domain_text
     groups: dict = {}
     for name in b:
-        head, _, num = name.rpartition(" ")
-        groups.setdefault(head, []).append(num)
-    return "; ".join(f"{h}s {', '.join(sorted(n))}" if len(n) > 1 else f"{h} {n[0]}" for h, n in groups.items())
+        m = _NUMBERED.match(name)
+        key = (m.group(1), m.group(2), m.group(4)) if m else (name, "", "")
+        groups.setdefault(key, []).append(m.group(3) if m else "")
+    out = []
+    for (head, what, tail), nums in groups.items():
+        if not what:
+            out.append(head)
+        elif len(nums) > 1:
+            tail = tail + "s" if tail.endswith(" link") else tail
+            out.append(f"{head} {what}s {', '.join(sorted(nums))}{tail}")
+        else:
+            out.append(f"{head} {what} {nums[0]}{tail}")
+    return "; ".join(out)
 
 
 def _table(title: str, unit: str) -> Table:
