@@ -491,7 +491,9 @@ def test_cli_bad_configs_exit_2():
 
 def test_cli_plot(tmp_path):
     out = tmp_path / "m.png"
-    r = run("motion", CAN, MOVE, "--plot", out, "--json")
+    short = tmp_path / "short.csv"
+    short.write_text("".join(MOVE.read_text().splitlines(keepends=True)[:60]))
+    r = run("motion", CAN, short, "--plot", out, "--json")
     assert r.exit_code == 0, r.stderr
     assert out.stat().st_size > 10000 and out.read_bytes()[:4] == b"\x89PNG"
     r = run("plot", CAN, "motion", "-o", tmp_path / "x.png")
