@@ -30,6 +30,7 @@ import re
 import shlex
 import sys
 import tempfile
+import warnings
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -427,7 +428,10 @@ def figures(spec, data: dict) -> dict:
               "quality": "disturbance radius over θ and λ'", "envelope": "load capacity envelope",
               "squeeze": "squeeze interval over θ"}
     out = {}
-    with plt.rc_context({"svg.fonttype": "path", "svg.hashsalt": "grasp2f-report", "figure.dpi": 100}):
+    # numpy's "All-NaN slice" when a map has no feasible point is the figure's business, not a diagnostic
+    with plt.rc_context({"svg.fonttype": "path", "svg.hashsalt": "grasp2f-report", "figure.dpi": 100}), \
+            warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
         for k in kinds:
             fig = plots.make_figure(spec, k, spec.feasible_squeezes, _SIZES[k], None)
             out[k] = _svg(fig, f"fig-{k}", labels[k])
