@@ -241,8 +241,11 @@ def main():
     print("|---|---|---|")
     for r in lim:
         print(f"| {r['limit']} | {r['seconds']} | {r['peak_mib']} |")
-    print("\n## feasible root refinement: evaluation passes after the grid scan (bisection alone: 33 per bracket)\n")
-    print("| problem | λ' | at() calls | points evaluated |")
+    print("\n## feasible: evaluation passes after the grid scan\n")
+    print("Each pass evaluates one (θ, squeeze, row) per open bracket.  Refinement by bisection alone would take 33 "
+          "passes (0.05° cell to 1e-11°); one pass classifies the failing ends; where the grid shows a hidden "
+          "extremum (thesis config) the golden-section search adds 65.\n")
+    print("| problem | λ' | passes | points evaluated |")
     print("|---|---|---|---|")
     for r in steps:
         print(f"| {r['problem']} | {r['squeeze']:g} | {r['calls']} | {r['points']} |")
