@@ -224,12 +224,17 @@ def _peak(fn):
 
 
 def test_300_squeezes_use_bounded_flat_memory():
-    """Before blocking: 1.8 GB (tracemalloc) for 300 squeezes; now tens of MiB, flat in S."""
+    """Before blocking: 1.8 GB (tracemalloc) for 300 squeezes; now a few MiB, flat in S.
+
+    Bound: the scan holds one block of ``block_elements`` values (and a few
+    same-sized temporaries), one batch of ``block_points`` model evaluations,
+    and the sparse brackets; only the result grows with S.
+    """
     problem = _thesis()
     res10, peak10, held10 = _peak(lambda: feasible_angles_many(problem, np.linspace(0, 5, 10)))
     res, peak, held = _peak(lambda: feasible_angles_many(problem, np.linspace(0, 5, 300)))
     assert len(res) == 300 and res[0] == res10[0] and res[-1] == res10[-1]
-    assert peak < 48 * MiB
+    assert peak < 32 * MiB
     # working memory beyond the result itself does not grow with S (the result does, linearly)
     assert peak - held < (peak10 - held10) + 8 * MiB
 

@@ -131,7 +131,7 @@ def feasible_angles_many(
     Notes
     -----
     The margin model at a set of θ (coefficients of shape (m, K, 5)) is shared
-    by all squezes: the grid scan builds it once per block of grid points and
+    by all squeezes: the grid scan builds it once per block of grid points and
     applies the squeezes block by block; after the scan every evaluation is
     one (θ, squeeze, row) triple, so root refinement costs O(K) per bracket and
     step, and the whole computation is linear in the number of squeezes.
