@@ -430,6 +430,7 @@ WARN_FREE = {  # hostile but valid option values: answers, and not one RuntimeWa
     "huge-envelope-squeeze": ["envelope", CFG, "--squeeze", "1e300"],
     "huge-feasible-squeeze": ["feasible", CFG, "-s", "1e308"],
     "huge-negative-moment": ["evaluate", CFG, "--moment", "-1e308"],
+    "huge-squeeze": ["evaluate", CFG, "--squeeze", "1e308"],
 }
 
 
@@ -464,9 +465,11 @@ def test_ctrl_c_during_a_sweep():
     first = p.stdout.readline()
     assert json.loads(first)["schema"] == "grasp2f.sweep/1"
     p.send_signal(signal.SIGINT)
-    rest, err = p.communicate(timeout=30)
-    assert p.returncode == ExitCode.INTERRUPTED == 130
+    rest = p.stdout.read()  # through the same buffered reader as `first` (communicate() would skip its buffer)
+    err = p.stderr.read()
+    assert p.wait(timeout=30) == ExitCode.INTERRUPTED == 130
     assert err == b"interrupted\n"
-    assert rest == b"" or rest.endswith(b"\n")
-    assert all(json.loads(line)["command"] == "evaluate" for line in rest.splitlines())
+    out = first + rest
+    assert out.endswith(b"\n")  # whole lines only
+    assert all(json.loads(line)["command"] == "evaluate" for line in out.splitlines())
 
