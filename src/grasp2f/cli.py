@@ -948,6 +948,9 @@ def init(
         parse_config(doc, "<template>")  # the template itself must validate
         if path.is_dir():
             _fail(f"{path}: is a folder; give a file name, e.g. {path / 'grasp2f.toml'}")
+        if not path.parent.is_dir():
+            _fail(f"{path}: folder {path.parent} does not exist" if not path.parent.exists()
+                  else f"{path}: {path.parent} is not a folder")
         if path.exists() and not force:
             _error(f"error: {path}: exists; pass --force to overwrite")
             raise typer.Exit(ExitCode.BAD_INPUT) from None

@@ -648,6 +648,8 @@ def read_toml(path: str | Path, stdin=None) -> tuple[dict, str]:
 
     source = "<stdin>" if str(path) == "-" else str(path)
     cap = CONFIG_MAX_BYTES
+    if not source:
+        raise ConfigError("CONFIG", [ConfigProblem("", "the file name is empty")])
 
     def fail(msg):
         raise ConfigError(source, [ConfigProblem("", msg)])
