@@ -160,7 +160,11 @@ def _run(group, args, prog_name, complete_var, extra) -> int:
             exc.show()
             return exc.exit_code
         except UsageError as exc:
-            _error(_usage_message(exc))
+            try:
+                msg = _usage_message(exc)
+            except Exception:  # noqa: BLE001 - a message we did not foresee is still one line, never a traceback
+                msg = f"error: {exc.format_message()}"
+            _error(msg)
             return ExitCode.BAD_INPUT
         except _OutputFailed as exc:
             return _output_failed(saved, exc.error)
