@@ -44,7 +44,7 @@ contact the pose does not exist and its rows are nan (the reach row binds).
 
 from __future__ import annotations
 
-__all__ = ["CLEARANCE_ROWS", "link_points", "segment_point_distance", "clearance_margins"]
+__all__ = ["CLEARANCE_ROWS", "link_points", "segment_point_distance", "clearance_margins", "clearance_columns"]
 
 import numpy as np
 
@@ -95,16 +95,6 @@ def link_points(hand: Hand, radius: float, theta_rad, joints) -> np.ndarray:
     return np.stack([f1, f2], -3)
 
 
-def _cross(u, v):
-    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
-
-
-def _side(a, b, p):
-    """Signed distance of p from the line through a, b (left positive)."""
-    ab = b - a
-    return _cross(ab, p - a) / np.hypot(ab[..., 0], ab[..., 1])
-
-
 def segment_point_distance(a, b, p):
     """Distance from point p to the segment ab; arrays of points (..., 2)."""
     ab, ap = b - a, p - a
@@ -114,11 +104,28 @@ def segment_point_distance(a, b, p):
     return np.hypot(d[..., 0], d[..., 1])
 
 
-def _apart(a, b, c, d, r):
-    return np.maximum(_side(a, b, c) * _side(a, b, d), _side(c, d, a) * _side(c, d, b)) / r
+def _seg_dist(ax, ay, bx, by, px, py):
+    """Component form of :func:`segment_point_distance` (no (..., 2) temporaries)."""
+    abx, aby, apx, apy = bx - ax, by - ay, px - ax, py - ay
+    s = np.clip((apx * abx + apy * aby) / (abx * abx + aby * aby), 0.0, 1.0)
+    return np.hypot(apx - s * abx, apy - s * aby)
+
+
+def _side(ax, ay, bx, by, px, py, inv_len):
+    """Signed distance of p from the line through a, b (left positive); 1/|ab| given."""
+    return ((bx - ax) * (py - ay) - (by - ay) * (px - ax)) * inv_len
 
 
 def clearance_margins(hand: Hand, radius: float, theta_rad, joints) -> np.ndarray:
+    """Margins of the clearance rows (:data:`CLEARANCE_ROWS`), length units, shape (..., 10).
+
+    :func:`clearance_columns` stacked on the last axis; see there.
+    """
+    cols = clearance_columns(hand, radius, theta_rad, joints)
+    return np.stack(cols, axis=-1)
+
+
+def clearance_columns(hand: Hand, radius: float, theta_rad, joints) -> list[np.ndarray]:
     """Margins of the clearance rows (:data:`CLEARANCE_ROWS`), length units.
 
     Parameters
@@ -132,23 +139,36 @@ def clearance_margins(hand: Hand, radius: float, theta_rad, joints) -> np.ndarra
 
     Returns
     -------
-    ndarray, shape (..., 10)
-        ≥ 0 where the row holds; nan where a finger it involves cannot reach.
+    list of 10 ndarray, each of shape (...)
+        In :data:`CLEARANCE_ROWS` order; ≥ 0 where the row holds; nan where a
+        finger it involves cannot reach.
     """
-    pts = link_points(hand, radius, theta_rad, joints)
-    r = float(radius)
-    c = np.array([0.0, hand.object_height])
-    lengths2 = (hand.finger1[1], hand.finger2[1])
-    cols = {}
+    t = np.asarray(theta_rad, float)
+    q = np.asarray(joints, float)
+    r, h, a = float(radius), hand.object_height, hand.palm_width
+    psi = np.deg2rad(hand.tilt_deg)
+    (l11, l12), (l21, l22) = hand.finger1, hand.finger2
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        for i in range(2):
-            b, j, p = pts[..., i, 0, :], pts[..., i, 1, :], pts[..., i, 2, :]
-            cols[(i + 1, "proximal")] = segment_point_distance(b, j, c) - r
-            cols[(i + 1, "distal")] = np.sum((j - p) * (p - c), axis=-1) / lengths2[i]
-            cols[(i + 1, "palm")] = j[..., 1]
-        seg = {"proximal": (0, 1), "distal": (1, 2)}
+        # points of finger 1 and 2: base B, middle joint J, tip P (the contact, Eqs. 3.152–3.155)
+        b1x, b2x = -a / 2, a / 2
+        j1x, j1y = b1x + l11 * np.cos(q[..., 0]), l11 * np.sin(q[..., 0])
+        j2x, j2y = b2x + l21 * np.cos(q[..., 2]), l21 * np.sin(q[..., 2])
+        p1x, p1y = -r * np.sin(t + psi), h + r * np.cos(t + psi)
+        p2x, p2y = r * np.sin(t - psi), h + r * np.cos(t - psi)
+        f = {1: (b1x, 0.0, j1x, j1y, p1x, p1y, l11, l12), 2: (b2x, 0.0, j2x, j2y, p2x, p2y, l21, l22)}
+        cols = {}
+        for i, (bx, by, jx, jy, px, py, _, l2) in f.items():
+            cols[(i, "proximal")] = _seg_dist(bx, by, jx, jy, 0.0, h) - r
+            cols[(i, "distal")] = ((jx - px) * (px - 0.0) + (jy - py) * (py - h)) / l2
+            cols[(i, "palm")] = jy
+        seg = {1: {"proximal": (f[1][0], f[1][1], j1x, j1y, 1.0 / l11), "distal": (j1x, j1y, p1x, p1y, 1.0 / l12)},
+               2: {"proximal": (f[2][0], f[2][1], j2x, j2y, 1.0 / l21), "distal": (j2x, j2y, p2x, p2y, 1.0 / l22)}}
         for side in ("proximal–proximal", "proximal–distal", "distal–proximal", "distal–distal"):
             s1, s2 = side.split("–")
-            (k1, k2), (k3, k4) = seg[s1], seg[s2]
-            cols[(12, side)] = _apart(pts[..., 0, k1, :], pts[..., 0, k2, :], pts[..., 1, k3, :], pts[..., 1, k4, :], r)
-    return np.stack([cols[key] for key in CLEARANCE_ROWS], axis=-1)
+            ax, ay, bx, by, iab = seg[1][s1]
+            cx, cy, dx, dy, icd = seg[2][s2]
+            u = _side(ax, ay, bx, by, cx, cy, iab) * _side(ax, ay, bx, by, dx, dy, iab)
+            v = _side(cx, cy, dx, dy, ax, ay, icd) * _side(cx, cy, dx, dy, bx, by, icd)
+            cols[(12, side)] = np.maximum(u, v) / r
+        shape = np.broadcast_shapes(t.shape, q.shape[:-1])
+        return [np.broadcast_to(cols[key], shape) for key in CLEARANCE_ROWS]

@@ -30,14 +30,14 @@ where a finger cannot reach (the torque and the pose are then undefined).
 
 from __future__ import annotations
 
-__all__ = ["FAMILIES", "GEOMETRIC", "Constraint", "MarginModel", "constraints_of", "margin_model", "geometry_margins",
-           "group_sets"]
+__all__ = ["FAMILIES", "GEOMETRIC", "Constraint", "MarginModel", "constraints_of", "margin_model", "geometry_margins", "geometry_columns",
+           "BASIS", "RowTable", "row_table", "group_sets"]
 
 from dataclasses import dataclass
 
 import numpy as np
 
-from .clearance import CLEARANCE_ROWS, clearance_margins
+from .clearance import CLEARANCE_ROWS, clearance_columns
 from .contact import contact_numerators
 from .kinematics import JOINTS, inverse_kinematics, torque_map
 from .problem import GraspProblem
@@ -138,10 +138,10 @@ class MarginModel:
     scale : ndarray, shape (...)
         2 sin θ, the positive factor in ``coefficients``.
     weights : ndarray, shape (n_load,)
-        w_k = max(1, limit_k) > 0 for rows with a limit (friction μ, crush
-        C'max, torque τ'max), else 1: dividing by it keeps every coefficient
-        finite for limits up to the largest float (1e308 · 2 sin θ would
-        overflow).  A positive factor: it changes no sign, no set, no root.
+        w_k of :class:`RowTable` (max(1, the row's largest limit or
+        coefficient)): dividing by it keeps every coefficient finite for
+        limits up to the largest float (1e308 · 2 sin θ would overflow).  A
+        positive factor: it changes no sign, no set, no root.
     joints : ndarray or None, shape (..., 4)
         IK joint angles (radians) used for the torque rows; None without hand.
     """
@@ -218,21 +218,148 @@ def geometry_margins(problem: GraspProblem, theta_rad) -> tuple[np.ndarray | Non
         c.family in GEOMETRIC]`` in that order, length units.
     """
     t = np.asarray(theta_rad, float)
+    joints, cols = geometry_columns(problem, t)
+    if not cols:
+        return joints, np.zeros(t.shape + (0,))
+    return joints, np.stack(cols, axis=-1)
+
+
+def geometry_columns(problem: GraspProblem, theta_rad) -> tuple[np.ndarray | None, list[np.ndarray]]:
+    """:func:`geometry_margins` with the margins as a list of contiguous arrays, each of shape (...)."""
+    t = np.asarray(theta_rad, float)
     if problem.hand is None:
-        return None, np.zeros(t.shape + (0,))
+        return None, []
     ik = inverse_kinematics(problem.hand, problem.radius, t)
-    margins = ik.reach_margin
+    cols = [ik.reach_margin[..., k] for k in range(4)]
     if problem.hand.clearance:
-        margins = np.concatenate([margins, clearance_margins(problem.hand, problem.radius, t, ik.joints)], axis=-1)
-    return ik.joints, margins
+        cols += clearance_columns(problem.hand, problem.radius, t, ik.joints)
+    return ik.joints, cols
 
 
-def _weight(limit: float) -> float:
-    return max(1.0, float(limit))
+@dataclass(frozen=True)
+class RowTable:
+    """Every load-dependent constraint row, written once (SPEC §4).
+
+    Row k holds when ``margin_k = limit_k + basis_k · X ≥ 0`` with X the
+    :data:`BASIS` quantities (normalised by F_nom; τ' = τ/(a F_nom)).  Every
+    fast path derives its margins from this table: :func:`margin_model`
+    (coefficients over the load vector), :func:`grasp2f.evaluate` (X from the
+    explicit forces and torques), :func:`grasp2f.squeeze_range` (X affine in
+    λ').  A new load-linear family is new rows here, nowhere else.
+
+    Attributes
+    ----------
+    constraints : tuple of Constraint
+        The load rows of :func:`constraints_of`, in order.
+    limit : ndarray, shape (K,)
+        Constant term: C'max, τ'max, or 0 (unisense, friction).
+    basis : ndarray, shape (K, n_basis)
+        Coefficients over X; ``n_basis`` is 8 with torque rows, else 4 (the
+        torques are then not needed, nor defined without a hand).
+    weights : ndarray, shape (K,)
+        w_k = max(1, largest |coefficient| of the row): dividing a row by it
+        keeps every scaled coefficient ≤ 1 in size, so that no limit up to the
+        largest float can overflow (a positive factor: no sign changes).
+    """
+
+    constraints: tuple[Constraint, ...]
+    limit: np.ndarray
+    basis: np.ndarray
+    weights: np.ndarray
+
+    @property
+    def n_basis(self) -> int:
+        return self.basis.shape[1]
+
+    def columns(self, xs, const=1.0, *, scaled: bool = False) -> list[np.ndarray]:
+        """Per row, ``const · limit + basis · X``: a list of K arrays.
+
+        Parameters
+        ----------
+        xs : sequence of ndarray
+            The :data:`BASIS` quantities as ``n_basis`` arrays of one shape
+            (...): C'1n, C'1t, C'2n, C'2t, then τ'1, τ'2, τ'4, τ'5 when the
+            table has torque rows.  Each row reads only the quantities it
+            names, so a nan torque (its finger cannot reach) makes only that
+            joint's rows nan.
+        const : float or ndarray
+            Multiplier of the limits: 1 for margins, 0 for a λ'-coefficient,
+            2 sin θ for the scaled form.
+        scaled : bool
+            Divide each row by its weight (nothing overflows for huge limits).
+
+        Returns
+        -------
+        list of ndarray, each of shape (...)
+            Contiguous arrays (fast on big batches).
+        """
+        w = self.weights if scaled else np.ones_like(self.weights)
+        out = []
+        with np.errstate(over="ignore", invalid="ignore"):
+            for k in range(len(self.limit)):
+                acc = None
+                for j in np.nonzero(self.basis[k])[0]:
+                    term = (self.basis[k, j] / w[k]) * xs[j]
+                    acc = term if acc is None else acc + term
+                if self.limit[k] != 0.0:
+                    acc = acc + const * (self.limit[k] / w[k])
+                out.append(acc)
+        return out
+
+    def apply(self, x_forces, x_torques=None, const=1.0, *, scaled: bool = False) -> np.ndarray:
+        """:meth:`columns` stacked: shape (..., K), from X as (..., 4) arrays."""
+        xf = np.asarray(x_forces, float)
+        xs = [xf[..., j] for j in range(4)]
+        if self.n_basis == 8:
+            xt = np.asarray(x_torques, float)
+            xs += [xt[..., j] for j in range(4)]
+        cols = self.columns(xs, const, scaled=scaled)
+        shape = np.broadcast_shapes(*(np.shape(c) for c in cols))
+        return np.stack([np.broadcast_to(c, shape) for c in cols], axis=-1)
+
+
+def row_table(problem: GraspProblem) -> RowTable:
+    """The :class:`RowTable` of ``problem``'s load rows (SPEC §4, thesis Ch. IV).
+
+    ========  ======================  ==========  =====================
+    family    row                     limit       basis · X
+    ========  ======================  ==========  =====================
+    unisense  contact i               0           C'in            (C'in ≥ 0)
+    friction  contact i, side "+"     0           μ_i C'in − C'it (4.1)–(4.3)
+    friction  contact i, side "−"     0           μ_i C'in + C'it
+    crush     contact i               C'max,i     −C'in           (4.15)
+    torque    joint j, side "+"       τ'max,j     −τ'_j           (4.26)
+    torque    joint j, side "−"       τ'max,j     +τ'_j
+    ========  ======================  ==========  =====================
+    """
+    rows = tuple(c for c in constraints_of(problem) if c.family not in GEOMETRIC)
+    nb = 8 if problem.torque is not None else 4
+    limit = np.zeros(len(rows))
+    basis = np.zeros((len(rows), nb))
+    for k, c in enumerate(rows):
+        i = c.index - 1
+        if c.family == "unisense":
+            basis[k, 2 * i] = 1.0
+        elif c.family == "friction":
+            basis[k, 2 * i] = problem.friction[i]
+            basis[k, 2 * i + 1] = -1.0 if c.side == "+" else 1.0
+        elif c.family == "crush":
+            limit[k] = problem.crush[i]
+            basis[k, 2 * i] = -1.0
+        elif c.family == "torque":
+            j = JOINTS.index(c.index)
+            limit[k] = problem.torque[j]
+            basis[k, 4 + j] = -1.0 if c.side == "+" else 1.0
+    weights = np.maximum(1.0, np.maximum(np.abs(limit), np.max(np.abs(basis), axis=1, initial=0.0)))
+    return RowTable(rows, limit, basis, weights)
 
 
 def margin_model(problem: GraspProblem, theta_rad) -> MarginModel:
     """Build the :class:`MarginModel` of ``problem`` at grasp angles θ.
+
+    The rows of :func:`row_table` with X written over the load vector:
+    2 sin θ · C' = N(θ) q (Eq. 3.39, :func:`~grasp2f.contact.contact_numerators`)
+    and τ' = T C' (Eq. 3.132, :func:`~grasp2f.kinematics.torque_map`).
 
     Parameters
     ----------
@@ -246,47 +373,20 @@ def margin_model(problem: GraspProblem, theta_rad) -> MarginModel:
         Coefficients of shape (..., n_load, 5).
     """
     t = np.asarray(theta_rad, float)
-    rows = constraints_of(problem)
+    table = row_table(problem)
     n = contact_numerators(t)  # (..., 4, 4): C1n, C1t, C2n, C2t over q
-    z = np.zeros(t.shape + (4, 1))
-    n5 = np.concatenate([z, n], axis=-1)  # (..., 4, 5) over (1, q)
+    xmap = np.concatenate([np.zeros(t.shape + (4, 1)), n], axis=-1)  # (..., 4, 5): 2 sin θ · C' over (1, q)
     scale = 2.0 * np.sin(t)
-    e0 = np.zeros(5)
-    e0[0] = 1.0
-
     joints, reach = geometry_margins(problem, t)
-    tq = None
-    if problem.hand is not None:
-        if problem.torque is not None:
-            tq = torque_map(problem.hand, t, joints) @ n5  # (..., 4, 5): 2 sinθ τ'
-
-    out, weights = [], []
-    for c in rows:
-        if c.family in GEOMETRIC:
-            continue
-        i = c.index - 1
-        if c.family == "unisense":
-            w = 1.0
-            out.append(n5[..., 2 * i, :])
-        elif c.family == "friction":
-            mu = problem.friction[i]
-            w = _weight(mu)
-            sign = -1.0 if c.side == "+" else 1.0
-            out.append((mu / w) * n5[..., 2 * i, :] + (sign / w) * n5[..., 2 * i + 1, :])
-        elif c.family == "crush":
-            lim = problem.crush[i]
-            w = _weight(lim)
-            out.append((lim / w) * scale[..., None] * e0 - n5[..., 2 * i, :] / w)
-        elif c.family == "torque":
-            j = JOINTS.index(c.index)
-            lim = problem.torque[j]
-            w = _weight(lim)
-            sign = -1.0 if c.side == "+" else 1.0
-            out.append((lim / w) * scale[..., None] * e0 + (sign / w) * tq[..., j, :])
-        weights.append(w)
-    coef = np.stack(out, axis=-2)
-    return MarginModel(constraints=rows, coefficients=coef, reach=reach, scale=scale,
-                       weights=np.asarray(weights, float), joints=joints)
+    if table.n_basis == 8:
+        xmap = np.concatenate([xmap, torque_map(problem.hand, t, joints) @ xmap], axis=-2)  # + 2 sin θ · τ'
+    w = table.weights
+    coef = np.moveaxis(table.apply(np.swapaxes(xmap[..., :4, :], -1, -2),
+                                   np.swapaxes(xmap[..., 4:, :], -1, -2) if table.n_basis == 8 else None,
+                                   const=0.0, scaled=True), -1, -2)  # (..., K, 5)
+    coef[..., 0] += (table.limit / w) * scale[..., None]
+    return MarginModel(constraints=constraints_of(problem), coefficients=coef, reach=reach, scale=scale,
+                       weights=w, joints=joints)
 
 
 def group_sets(rows, sets, domain, tol: float = 1e-9):

@@ -12,11 +12,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .clearance import CLEARANCE_ROWS, clearance_margins
-from .constraints import Constraint
+from .constraints import constraints_of, geometry_columns, row_table
 from .contact import contact_forces, friction_angles, load_vector
 from .errors import ModelError
-from .kinematics import inverse_kinematics, torques_at
+from .kinematics import torques_at
 from .problem import GraspProblem, as_problem, check_grasp_angle
 
 
@@ -73,12 +72,12 @@ class Evaluation:
             return self.margins >= 0.0
 
 
-def _clearance_groups(problem: GraspProblem) -> dict[str, list[int]]:
-    """Clearance row indices (into :data:`CLEARANCE_ROWS`) grouped by constraint name."""
-    groups: dict[str, list[int]] = {}
-    for k, (i, side) in enumerate(CLEARANCE_ROWS):
-        groups.setdefault(Constraint("clearance", i, side).name, []).append(k)
-    return groups
+def _groups(problem: GraspProblem) -> tuple[tuple[str, ...], list[list[int]]]:
+    """Constraint names in order and, per name, its rows in :func:`constraints_of` order."""
+    index: dict[str, list[int]] = {}
+    for k, c in enumerate(constraints_of(problem)):
+        index.setdefault(c.name, []).append(k)
+    return tuple(index), list(index.values())
 
 
 def evaluate(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, force=1.0, moment=0.0) -> Evaluation:
@@ -114,46 +113,32 @@ def evaluate(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, fo
     if np.any(lam < 0) or np.any(f < 0):
         raise ModelError("squeeze and force must be ≥ 0")
     t = np.deg2rad(th)
-    q = load_vector(lam, al, f, m)
-    forces = contact_forces(t, q)  # (..., 4), Eq. (3.39)
-    cn, ct = forces[..., [0, 2]], forces[..., [1, 3]]
-    mu = np.asarray(problem.friction)
-    names, cols = [], []
-    for i in range(2):
-        names.append(f"unisense contact {i + 1}")
-        cols.append(cn[..., i])
-    for i in range(2):
-        names.append(f"friction contact {i + 1}")
-        cols.append(mu[i] * cn[..., i] - np.abs(ct[..., i]))
-    if problem.crush is not None:
-        for i in range(2):
-            names.append(f"crush contact {i + 1}")
-            cols.append(problem.crush[i] - cn[..., i])
+    forces = contact_forces(t, load_vector(lam, al, f, m))  # (..., 4), Eq. (3.39)
+    table = row_table(problem)
+    joints, geom = geometry_columns(problem, t)  # reach and clearance margins, θ only
     joints_deg = zeta = torques = None
+    xs = [forces[..., k].copy() for k in range(4)]
     if problem.hand is not None:
-        ik = inverse_kinematics(problem.hand, problem.radius, t)
-        torques = torques_at(problem.hand, t, ik.joints, forces)
-        if problem.torque is not None:
-            for j, n in enumerate((1, 2, 4, 5)):
-                names.append(f"torque joint {n}")
-                cols.append(problem.torque[j] - np.abs(torques[..., j]))
-        for i in range(2):
-            names.append(f"reach finger {i + 1}")
-            cols.append(np.minimum(ik.reach_margin[..., 2 * i], ik.reach_margin[..., 2 * i + 1]))
-        if problem.hand.clearance:
-            cm = clearance_margins(problem.hand, problem.radius, t, ik.joints)
-            for name, idx in _clearance_groups(problem).items():
-                names.append(name)
-                # the pair's four link pairs: the smallest (nan, unreachable, propagates)
-                cols.append(np.min(cm[..., idx], axis=-1))
-        joints_deg = np.degrees(ik.joints)
+        torques = torques_at(problem.hand, t, joints, forces)
+        if table.n_basis == 8:
+            xs += [torques[..., k].copy() for k in range(4)]
+        joints_deg = np.degrees(joints)
         psi = problem.hand.tilt_deg
         zeta = np.stack([joints_deg[..., 0] - psi, joints_deg[..., 0] + joints_deg[..., 1] - psi,
                          joints_deg[..., 2] - psi, joints_deg[..., 2] + joints_deg[..., 3] - psi], -1)
         zeta = (zeta + 180.0) % 360.0 - 180.0
+    rows = table.columns(xs) + geom
+    names, groups = _groups(problem)
+    # per constraint the smallest margin of its rows (the two sides of a cone, of a torque,
+    # of reach; the four link pairs of the fingers): μ C'n − |C't|, τ'max − |τ'|, …
+    cols = []
+    for idx in groups:
+        acc = rows[idx[0]]
+        for k in idx[1:]:
+            acc = np.minimum(acc, rows[k])  # nan (undefined) propagates
+        cols.append(np.broadcast_to(acc, th.shape))
     margins = np.stack(cols, axis=-1)
     with np.errstate(invalid="ignore"):
         holds = np.all(margins >= 0.0, axis=-1)
-    names = tuple(names)
     return Evaluation(th, lam, al, f, m, forces, friction_angles(forces), joints_deg, zeta, torques,
                       names, margins, holds)

@@ -17,9 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constraints import GEOMETRIC, constraints_of, geometry_margins
+from .constraints import GEOMETRIC, constraints_of, geometry_columns, geometry_margins, row_table
 from .contact import contact_forces, load_vector
-from .kinematics import JOINTS, torques_at
+from .kinematics import torques_at
 from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem, check_grasp_angle
 
 
@@ -38,41 +38,24 @@ def _a_b(problem, angle_deg, load_angle_deg, force, moment):
     cp, ch = np.broadcast_to(cp, shape), np.broadcast_to(ch, shape)
     rows = [r for r in constraints_of(problem) if r.family not in GEOMETRIC]
     tp = th_ = None
-    joints, geom = geometry_margins(problem, np.broadcast_to(th, shape[:-1]))
+    joints, geom = geometry_columns(problem, np.broadcast_to(th, shape[:-1]))
+    reach_ok = np.ones(shape[:-1], bool)
     with np.errstate(invalid="ignore"):
-        reach_ok = np.all(geom >= 0, axis=-1)  # reach and clearance: θ only
+        for g in geom:  # reach and clearance: θ only (nan, an unreachable pose, fails)
+            reach_ok &= g >= 0
     if problem.torque is not None:
         tp = torques_at(problem.hand, th, joints, cp)
         th_ = torques_at(problem.hand, th, joints, ch)
-    # contiguous components (strided [..., k] views are slow on big batches)
-    cp = [cp[..., k].copy() for k in range(4)]
-    ch = [ch[..., k].copy() for k in range(4)]
-    if tp is not None:
-        tp = [tp[..., k].copy() for k in range(4)]
-        th_ = [th_[..., k].copy() for k in range(4)]
-    a_cols, b_cols = [], []
-    for r in rows:
-        i = r.index - 1
-        if r.family == "unisense":
-            a_cols.append(cp[2 * i])
-            b_cols.append(ch[2 * i])
-        # rows with a limit L are divided by w = max(1, L) (as in margin_model):
-        # a positive factor, so −a/b and every sign stay, and nothing overflows
-        elif r.family == "friction":
-            mu, sg = problem.friction[i], (-1.0 if r.side == "+" else 1.0)
-            w = max(1.0, mu)
-            a_cols.append((mu / w) * cp[2 * i] + (sg / w) * cp[2 * i + 1])
-            b_cols.append((mu / w) * ch[2 * i] + (sg / w) * ch[2 * i + 1])
-        elif r.family == "crush":
-            w = max(1.0, problem.crush[i])
-            a_cols.append(problem.crush[i] / w - cp[2 * i] / w)
-            b_cols.append(-ch[2 * i] / w)
-        else:  # torque
-            j = JOINTS.index(r.index)
-            sg = -1.0 if r.side == "+" else 1.0
-            w = max(1.0, problem.torque[j])
-            a_cols.append(problem.torque[j] / w + (sg / w) * tp[j])
-            b_cols.append((sg / w) * th_[j])
+    # the rows of row_table with X = X_p + λ' X_h, each divided by its weight (a positive
+    # factor: −a/b and every sign stay, and nothing overflows); contiguous columns are fast
+    table = row_table(problem)
+    xp = [cp[..., k].copy() for k in range(4)]
+    xh = [ch[..., k].copy() for k in range(4)]
+    if table.n_basis == 8:
+        xp += [tp[..., k].copy() for k in range(4)]
+        xh += [th_[..., k].copy() for k in range(4)]
+    a_cols = table.columns(xp, 1.0, scaled=True)
+    b_cols = table.columns(xh, 0.0, scaled=True)
     return rows, a_cols, b_cols, reach_ok
 
 
