@@ -15,8 +15,16 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from grasp2f import (GraspProblem, Hand, Load, evaluate, feasible_angles, load_config, load_tolerance, optimize,
-                     squeeze_interval, withstand)
+from grasp2f import (
+    GraspProblem,
+    evaluate,
+    feasible_angles,
+    load_config,
+    load_tolerance,
+    optimize,
+    squeeze_interval,
+    withstand,
+)
 from grasp2f.errors import ConfigError
 from grasp2f.kinematics import inverse_kinematics
 

@@ -13,8 +13,16 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from grasp2f import (GraspProblem, Load, evaluate, feasible_angles_many, load_config, load_tolerance,
-                     squeeze_interval, withstand)
+from grasp2f import (
+    GraspProblem,
+    Load,
+    evaluate,
+    feasible_angles_many,
+    load_config,
+    load_tolerance,
+    squeeze_interval,
+    withstand,
+)
 from grasp2f.config import si_example, thesis_example
 from grasp2f.errors import ConfigError, ModelError
 from grasp2f.problem import THETA_EDGE_DEG

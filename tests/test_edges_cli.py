@@ -318,7 +318,7 @@ def test_concurrent_atomic_writes(tmp_path):
         try:
             for _ in range(5):
                 _atomic_write(target, text)
-        except Exception as exc:  # noqa: BLE001 - collected and asserted below
+        except Exception as exc:
             errors.append(exc)
 
     threads = [threading.Thread(target=writer, args=(t,)) for t in texts]

@@ -120,7 +120,7 @@ def run_command(line: str, stdin: bytes | None) -> dict:
     return json.loads(r.stdout)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _reports() -> dict:
     """Run the report commands as a user does, as processes, at the same time (CI has two cores).
 
@@ -163,7 +163,7 @@ def _reports() -> dict:
     return done
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def built(which: str):
     """(html, page, config bytes, config source as given, {doc: JSON of its command}, {doc: command})."""
     html, raw, source, stdin = _reports()[which]

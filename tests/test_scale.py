@@ -22,8 +22,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
-from grasp2f import (epsilon_l1, disturbance_radius, feasible_angles_many, load_config, load_tolerance,
-                     squeeze_interval)
+from grasp2f import disturbance_radius, epsilon_l1, feasible_angles_many, load_config, load_tolerance, squeeze_interval
 
 from . import reference as ref
 

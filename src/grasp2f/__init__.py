@@ -25,14 +25,14 @@ from .evaluate import Evaluation, evaluate
 from .feasible import FeasibleResult, feasible_angles, feasible_angles_many
 from .intervals import Interval, IntervalSet
 from .kinematics import InverseKinematics, forward_kinematics, inverse_kinematics, joint_torques
+from .motion import Body, MotionBlock, MotionLoads, MotionResult, body_of, motion, motion_blocks, motion_loads
 from .optimize import OptimizeResult, optimize
 from .problem import NOMINAL_LOAD, GraspProblem, Hand, Load, as_problem
 from .quality import GraspQuality, disturbance_radius, epsilon_l1, force_closure, grasp_quality
 from .squeeze import SqueezeInterval, squeeze_interval, squeeze_range
 from .tolerance import AdaptiveBand, LoadBand, ToleranceResult, adaptive_tolerance, load_envelope, load_tolerance
-from .withstand import WithstandResult, withstand
-from .motion import Body, MotionBlock, MotionLoads, MotionResult, body_of, motion, motion_blocks, motion_loads
 from .trajectory import Trajectory, iter_trajectory, read_trajectory, spool_trajectory
+from .withstand import WithstandResult, withstand
 
 _LAZY = {"Spec", "load_config", "parse_config"}
 

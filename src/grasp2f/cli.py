@@ -22,17 +22,17 @@ import sys
 from contextlib import contextmanager
 from enum import Enum, IntEnum
 from pathlib import Path
-from typing import Annotated, Optional
+from typing import Annotated
 
 # pydantic scans every installed distribution for plugins on first use
 # (~15 ms of start-up); grasp2f uses none.  Only the command-line process opts
 # out, before anything imports pydantic; a library user's process is untouched.
 os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
 
-import typer  # noqa: E402
-from typer.core import TyperGroup  # noqa: E402
+import typer
+from typer.core import TyperGroup
 
-from . import __version__  # noqa: E402
+from . import __version__
 
 
 class ExitCode(IntEnum):
@@ -162,7 +162,7 @@ def _run(group, args, prog_name, complete_var, extra) -> int:
         except UsageError as exc:
             try:
                 msg = _usage_message(exc)
-            except Exception:  # noqa: BLE001 - a message we did not foresee is still one line, never a traceback
+            except Exception:
                 msg = f"error: {exc.format_message()}"
             _error(msg)
             return ExitCode.BAD_INPUT
@@ -292,12 +292,12 @@ _state = {"traceback": False}
 
 ConfigArg = Annotated[str, typer.Argument(metavar="CONFIG", help="TOML config file, or - to read it from stdin.")]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print JSON (stdout only) instead of tables.")]
-AngleOpt = Annotated[Optional[float], typer.Option("--angle", help="Grasp angle θ in degrees (overrides [grasp] angle_deg).")]
-SqueezeOpt = Annotated[Optional[float], typer.Option(
+AngleOpt = Annotated[float | None, typer.Option("--angle", help="Grasp angle θ in degrees (overrides [grasp] angle_deg).")]
+SqueezeOpt = Annotated[float | None, typer.Option(
     "--squeeze", help="Squeeze λ' (N in SI configs), overrides [grasp] squeeze.")]
-LoadAngleOpt = Annotated[Optional[float], typer.Option(
+LoadAngleOpt = Annotated[float | None, typer.Option(
     "--load-angle", help="Nominal load direction α in degrees (overrides [load] angle_deg).")]
-MomentOpt = Annotated[Optional[float], typer.Option(
+MomentOpt = Annotated[float | None, typer.Option(
     "--moment", help="Nominal load moment M* (N·m in SI configs), overrides [load] moment.")]
 
 
@@ -361,7 +361,7 @@ def _guard(option_of: dict | None = None):
         raise typer.Exit(ExitCode.BAD_INPUT) from None
     except (typer.Exit, typer.Abort, KeyboardInterrupt):
         raise
-    except Exception as exc:  # noqa: BLE001 - the one place internal errors become exit 1
+    except Exception as exc:
         if _state["traceback"]:
             import traceback
 
@@ -391,9 +391,9 @@ def _overrides(pairs) -> tuple[dict, dict]:
 
 def _range(text: str | None, option: str, default: tuple, n: int = 2) -> tuple:
     """Parse ``LO:HI`` (or ``LO:HI:STEP`` with n=3; a single ``V`` means V:V)."""
-    from .errors import ModelError
-
     import math
+
+    from .errors import ModelError
 
     if text is None:
         return default
@@ -506,7 +506,7 @@ def _run_many(configs, over, names, work, json_out: bool, jsonl: bool) -> None:
 @app.command()
 def feasible(
     configs: ConfigsArg,
-    squeeze: Annotated[Optional[list[float]], typer.Option(
+    squeeze: Annotated[list[float] | None, typer.Option(
         "--squeeze", "-s", help="Squeeze λ' to analyse (repeatable; N in SI configs); overrides [feasible] squeeze.")] = None,
     load_angle: LoadAngleOpt = None,
     moment: MomentOpt = None,
@@ -535,7 +535,7 @@ def feasible(
     _run_many(configs, over, names, work, json_out, jsonl)
 
 
-SqueezeMaxOpt = Annotated[Optional[float], typer.Option(
+SqueezeMaxOpt = Annotated[float | None, typer.Option(
     "--squeeze-max", help="Largest squeeze λ' the controller may use (N in SI configs).")]
 
 
@@ -591,7 +591,7 @@ def evaluate(
     squeeze: SqueezeOpt = None,
     load_angle: LoadAngleOpt = None,
     moment: MomentOpt = None,
-    force_ratio: Annotated[Optional[float], typer.Option(
+    force_ratio: Annotated[float | None, typer.Option(
         "--force-ratio", help="Load magnitude F* = F/F_nom to evaluate at (default 1).")] = None,
     json_out: JsonOpt = False,
     jsonl: JsonlOpt = False,
@@ -639,7 +639,7 @@ def _squeeze_max(spec, value, default):
 def squeeze(
     config: ConfigArg,
     angle: AngleOpt = None,
-    angles: Annotated[Optional[str], typer.Option(
+    angles: Annotated[str | None, typer.Option(
         "--angles", metavar="LO:HI:STEP", help="Sweep grasp angles θ (degrees) instead of one.")] = None,
     load_angle: LoadAngleOpt = None,
     moment: MomentOpt = None,
@@ -716,10 +716,10 @@ def envelope(
 @app.command()
 def withstand(
     config: ConfigArg,
-    alpha: Annotated[Optional[str], typer.Option(
+    alpha: Annotated[str | None, typer.Option(
         "--alpha", metavar="LO:HI", help="Load directions α, degrees, counter-clockwise from LO to HI.")] = None,
-    force: Annotated[Optional[str], typer.Option("--force", metavar="LO:HI", help="Load magnitudes F*.")] = None,
-    moment_range: Annotated[Optional[str], typer.Option(
+    force: Annotated[str | None, typer.Option("--force", metavar="LO:HI", help="Load magnitudes F*.")] = None,
+    moment_range: Annotated[str | None, typer.Option(
         "--moment", metavar="LO:HI", help="Load moments M* (N·m in SI configs).")] = None,
     angle: AngleOpt = None,
     squeeze: SqueezeOpt = None,
@@ -754,7 +754,7 @@ def withstand(
 @app.command()
 def optimize(
     config: ConfigArg,
-    index: Annotated[Optional[str], typer.Option(
+    index: Annotated[str | None, typer.Option(
         "--index", help="disturbance_radius (default), epsilon_l1, alpha_band, force_band or moment_band.")] = None,
     squeeze_max: SqueezeMaxOpt = None,
     load_angle: LoadAngleOpt = None,
@@ -852,12 +852,12 @@ def plot(
     kind: Annotated[str, typer.Argument(metavar="KIND", help="friction, normal, torque, alpha, force, moment, grasp, "
                                         "envelope or quality.")],
     output: Annotated[Path, typer.Option("-o", "--output", help="Image file; format from the suffix (.png, .svg, .pdf).")],
-    squeeze: Annotated[Optional[list[float]], typer.Option(
+    squeeze: Annotated[list[float] | None, typer.Option(
         "--squeeze", "-s", help="Squeeze λ' of a curve family (repeatable); default [feasible] squeeze.")] = None,
     angle: AngleOpt = None,
     dpi: Annotated[int, typer.Option("--dpi", min=20, max=1200, help="Raster resolution.")] = 150,
     size: Annotated[str, typer.Option("--size", metavar="W,H", help="Figure size in inches.")] = "10,5",
-    title: Annotated[Optional[str], typer.Option("--title", help="Figure title.")] = None,
+    title: Annotated[str | None, typer.Option("--title", help="Figure title.")] = None,
 ):
     """Draw the thesis's figures from the exact core (needs the [plot] extra: matplotlib)."""
     over, names = _overrides([("grasp", "angle_deg", "--angle", angle),
@@ -1011,14 +1011,14 @@ def schema():
 @app.command()
 def report(
     config: ConfigArg,
-    output: Annotated[Optional[str], typer.Option(
+    output: Annotated[str | None, typer.Option(
         "-o", "--output", metavar="FILE",
         help="HTML file to write, or - for stdout (default: <config stem>-report.html in the current folder).")] = None,
     angle: AngleOpt = None,
     squeeze: SqueezeOpt = None,
-    trajectory: Annotated[Optional[str], typer.Option(
+    trajectory: Annotated[str | None, typer.Option(
         "--trajectory", metavar="MOVE.csv", help="Add the motion summary of this trajectory (as `grasp2f motion`).")] = None,
-    title: Annotated[Optional[str], typer.Option("--title", help="Report title (default: from the config's file name).")] = None,
+    title: Annotated[str | None, typer.Option("--title", help="Report title (default: from the config's file name).")] = None,
 ):
     """One self-contained HTML file to share: verdict, tables, figures, config, provenance (needs jinja2, matplotlib)."""
     over, names = _overrides([("grasp", "angle_deg", "--angle", angle), ("grasp", "squeeze", "--squeeze", squeeze)])
@@ -1061,7 +1061,7 @@ def motion(
     jsonl: Annotated[bool, typer.Option(
         "--jsonl", help="One compact JSON object per sample, streamed (t, alpha_deg, force, moment, holds, violated, "
         "squeeze); the file is validated first.")] = False,
-    plot_out: Annotated[Optional[Path], typer.Option(
+    plot_out: Annotated[Path | None, typer.Option(
         "--plot", metavar="FILE", help="Also draw α, F*, M* and the squeeze over time (.png, .svg, .pdf; needs "
         "matplotlib).")] = None,
     block: Annotated[int, typer.Option("--block", min=1, max=10**7, help="Samples per vectorised block.")] = 65536,

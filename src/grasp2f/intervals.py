@@ -69,7 +69,7 @@ class IntervalSet:
 
     # ----------------------------------------------------------------- build
     @classmethod
-    def from_intervals(cls, intervals, domain, tol: float = 1e-9) -> "IntervalSet":
+    def from_intervals(cls, intervals, domain, tol: float = 1e-9) -> IntervalSet:
         """Sort, clip to the domain and merge overlapping intervals."""
         lo_d, hi_d = domain
         items = []
@@ -98,16 +98,16 @@ class IntervalSet:
         return cls(tuple(out), (lo_d, hi_d), tol)
 
     @classmethod
-    def full(cls, domain, tol: float = 1e-9) -> "IntervalSet":
+    def full(cls, domain, tol: float = 1e-9) -> IntervalSet:
         """The whole domain, with unlabelled (domain) ends."""
         return cls((Interval(domain[0], domain[1]),), tuple(domain), tol)
 
     @classmethod
-    def empty(cls, domain, tol: float = 1e-9) -> "IntervalSet":
+    def empty(cls, domain, tol: float = 1e-9) -> IntervalSet:
         return cls((), tuple(domain), tol)
 
     # ------------------------------------------------------------ set algebra
-    def intersection(self, other: "IntervalSet") -> "IntervalSet":
+    def intersection(self, other: IntervalSet) -> IntervalSet:
         """Points in both sets; coincident ends merge their bindings."""
         tol = max(self.tol, other.tol)
         a, b = self.intervals, other.intervals
@@ -140,13 +140,13 @@ class IntervalSet:
 
     __and__ = intersection
 
-    def union(self, other: "IntervalSet") -> "IntervalSet":
+    def union(self, other: IntervalSet) -> IntervalSet:
         dom = (min(self.domain[0], other.domain[0]), max(self.domain[1], other.domain[1]))
         return IntervalSet.from_intervals(self.intervals + other.intervals, dom, max(self.tol, other.tol))
 
     __or__ = union
 
-    def complement(self) -> "IntervalSet":
+    def complement(self) -> IntervalSet:
         """The closure of the domain minus this set (ends are shared)."""
         lo_d, hi_d = self.domain
         out: list[Interval] = []

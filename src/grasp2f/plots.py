@@ -16,16 +16,16 @@ import tempfile
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from .clearance import CLEARANCE_ROWS, clearance_margins, link_points  # noqa: E402
-from .contact import contact_forces, friction_angles, load_vector  # noqa: E402
-from .errors import ModelError  # noqa: E402
-from .evaluate import evaluate  # noqa: E402
-from .feasible import feasible_angles  # noqa: E402
-from .kinematics import contact_frames, contact_points, inverse_kinematics  # noqa: E402
-from .tolerance import load_envelope, load_tolerance  # noqa: E402
+from .clearance import CLEARANCE_ROWS, clearance_margins, link_points
+from .contact import contact_forces, friction_angles, load_vector
+from .errors import ModelError
+from .evaluate import evaluate
+from .feasible import feasible_angles
+from .kinematics import contact_frames, contact_points, inverse_kinematics
+from .tolerance import load_envelope, load_tolerance
 
 KINDS = ("friction", "normal", "torque", "alpha", "force", "moment", "grasp", "envelope", "quality")
 THETA = np.linspace(0.25, 179.75, 1437)

@@ -31,7 +31,7 @@ import shlex
 import sys
 import tempfile
 import warnings
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 #: ``grasp2f squeeze --angles`` sweep of the squeeze-interval section (LO, HI, STEP in degrees).
@@ -507,7 +507,7 @@ def _phrase(names) -> str:
 class _Num:
     """One number in a table: text shown, full value and its JSON path."""
 
-    __slots__ = ("text", "value", "path", "unit")
+    __slots__ = ("path", "text", "unit", "value")
 
     def __init__(self, text, value, path, unit=""):
         self.text, self.value, self.path, self.unit = text, value, path, unit
@@ -1016,8 +1016,8 @@ def build_report(spec, raw: bytes, overrides: dict | None = None, *, angle=None,
     figs = figures(spec, data)
     if now is None:
         epoch = os.environ.get("SOURCE_DATE_EPOCH")
-        now = datetime.fromtimestamp(int(epoch), timezone.utc) if epoch and epoch.isdigit() else \
-            datetime.now(timezone.utc)
+        now = datetime.fromtimestamp(int(epoch), UTC) if epoch and epoch.isdigit() else \
+            datetime.now(UTC)
     cfg = _q(spec.source) if spec.source != "<stdin>" else "-"
     opts = _grasp_opts(spec, angle, squeeze)
     if trajectory is not None:

@@ -91,7 +91,7 @@ class Trajectory:
 
     @classmethod
     def from_arrays(cls, t, *, ax=0.0, ay=0.0, hand_deg=0.0, alpha_dd=0.0, fx=0.0, fy=0.0, mz=0.0,
-                    source: str = "<arrays>") -> "Trajectory":
+                    source: str = "<arrays>") -> Trajectory:
         """A trajectory from arrays (scalars broadcast to the length of ``t``).
 
         Raises
