@@ -1,0 +1,54 @@
+"""Withstand: the exact worst case over a load box vs dense sampling."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from grasp2f import evaluate
+from grasp2f.withstand import withstand
+
+from .conftest import random_case
+
+
+@pytest.mark.parametrize("seed", range(16))
+def test_withstand_matches_dense_sampling(seed):
+    problem, r, lam = random_case(seed)
+    rng = np.random.default_rng(50 + seed)
+    theta = float(rng.uniform(60, 150))
+    a0 = float(rng.uniform(140, 200))
+    box = ((a0, a0 + float(rng.uniform(0, 40))), (float(rng.uniform(0, 1)), float(rng.uniform(1, 2))),
+           (float(rng.uniform(-0.3, 0)), float(rng.uniform(0, 0.3))))
+    res = withstand(problem, theta, lam, *box)
+    A, F, M = np.meshgrid(np.linspace(*box[0], 61), np.linspace(*box[1], 21), np.linspace(*box[2], 21),
+                          indexing="ij")
+    ev = evaluate(problem, theta, lam, A, F, M)
+    if res.unreachable:
+        assert not res.holds and not ev.holds.any()
+        return
+    assert res.holds == bool(ev.holds.all()) or (not res.holds and res.worst.margin > -1e-6)
+    for rw in res.rows:
+        k = ev.names.index(rw.name)
+        sampled = np.nanmin(ev.margins[..., k])
+        assert rw.margin <= sampled + 1e-12  # exact worst case is never above a sample
+        at = evaluate(problem, theta, lam, rw.angle_deg, rw.force, rw.moment)
+        fam = rw.name.split()[0]
+        if fam in ("unisense", "crush"):
+            assert_allclose(at.margins[k], rw.margin, atol=1e-9)
+        else:  # two-sided rows: the worst side is the reported one
+            assert at.margins[k] <= rw.margin + 1e-9
+        assert sampled - rw.margin < 0.05  # and close to the grid's worst
+
+
+def test_one_at_a_time_bands_do_not_make_a_box(thesis):
+    """α = 210° (F* = 1) and F* = 2.2 (α = 180°) each hold, but not together (the thesis's caveat)."""
+    from grasp2f import load_tolerance
+
+    t = load_tolerance(thesis, 135.0, 1.0)
+    assert t.alpha.band.contains(210.0) and t.force.band.contains(2.2)
+    res = withstand(thesis, 135.0, 1.0, (150.0, 210.0), (0.0, 2.2), (0.0, 0.0))
+    assert not res.holds
+    at = evaluate(thesis, 135.0, 1.0, res.worst.angle_deg, res.worst.force, res.worst.moment)
+    assert not at.holds
+    assert withstand(thesis, 135.0, 1.0, (170.0, 190.0), (0.0, 1.5), (0.0, 0.0)).holds
