@@ -227,3 +227,16 @@ def test_a_batch_finishes_its_other_configs(tmp_path):
     lines = [json.loads(x) for x in r.stdout.splitlines()]
     assert len(lines) == 2 and all(d["schema"] == "grasp2f.evaluate/1" for d in lines)
     assert r.stderr.count("error: ") == 1 and "load.mass" in r.stderr
+
+
+@pytest.mark.parametrize("squeeze_max", [1e3, 1e100, 1e300, 1e308], ids=lambda v: f"{v:g}")
+def test_adaptive_bands_with_a_huge_squeeze_max_are_the_unbounded_ones(squeeze_max):
+    """Fourier–Motzkin with λ' ≤ λ'max: once λ'max cannot bind, the bands are those without it."""
+    p = _thesis()
+    from grasp2f import adaptive_tolerance
+
+    big = adaptive_tolerance(p, 135.0, squeeze_max=squeeze_max)
+    free = adaptive_tolerance(p, 135.0)
+    for var in ("alpha", "force", "moment"):
+        assert_allclose(np.array(big[var].band.as_lists(), float), np.array(free[var].band.as_lists(), float),
+                        rtol=1e-12, atol=1e-12)

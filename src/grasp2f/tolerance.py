@@ -389,11 +389,21 @@ def eliminate_squeeze(rows5, names, squeeze_max: float = math.inf, *, zero_rtol:
     lower.append((np.zeros(5), 1.0, SQUEEZE_MIN))  # λ' ≥ 0
     if math.isfinite(squeeze_max):
         upper.append((squeeze_max * e0, 1.0, SQUEEZE_MAX))  # λ' ≤ λ'max
+    # each bound −a/b divided through by max(|a|, b) > 0 first: the same bound, and the
+    # products below stay ≤ 1 in size (λ'max = 1e308 would overflow them)
+    lower = [_unit(a, b, n) for a, b, n in lower]
+    upper = [_unit(a, b, n) for a, b, n in upper]
     for ai, bi, ni in lower:
         for aj, bj, nj in upper:
             out.append(aj * bi + ai * bj)
             labels.append((ni, nj))
     return (np.array(out) if out else np.zeros((0, 5))), labels
+
+
+def _unit(a: np.ndarray, b: float, name: str) -> tuple[np.ndarray, float, str]:
+    """(a, b) divided by max(max|a|, b): the bound −a/b unchanged, every entry ≤ 1 in size."""
+    n = max(float(np.max(np.abs(a))), float(b))
+    return (a / n, b / n, name) if n > 0 else (a, b, name)
 
 
 @dataclass(frozen=True)
@@ -458,8 +468,15 @@ def adaptive_tolerance(problem: GraspProblem, angle_deg: float, load: Load = NOM
 
 
 def load_envelope(problem: GraspProblem, angle_deg: float, squeeze: float, *, step_deg: float = 15.0,
-                  moment: float = 0.0, merge_tol: float = 1e-9) -> list:
-    """Load capacity envelope: the exact F* band for each load direction.
+                  moment: float = 0.0, zero_rtol: float = 1e-12, merge_tol: float = 1e-9) -> list:
+    """Load capacity envelope: the exact F* band for each load direction, in one vectorised pass.
+
+    Every row is u + v(α) F* ≥ 0 with u = c0 + cλ λ' + cM M* (independent of
+    α) and v(α) = −c_x sin α + c_y cos α (§5.2), so each direction's band is
+    [max of the lower bounds, min of the upper bounds] ∩ [0, ∞) — the same
+    set, ends and bindings as ``load_tolerance(…, Load(α, 1, M*), ("force",))``
+    (which :func:`row_set` computes one direction at a time), here for all
+    directions at once.
 
     Parameters
     ----------
@@ -467,20 +484,92 @@ def load_envelope(problem: GraspProblem, angle_deg: float, squeeze: float, *, st
     angle_deg, squeeze : float
         The grasp (θ, λ'), held fixed.
     step_deg : float
-        Directions α = 0, step, 2 step, … < 360 (degrees).
+        Directions α = 0, step, 2 step, … < 360 (degrees), step in [1e-4, 360].
     moment : float
         M* held at this value.
+    zero_rtol, merge_tol : float
+        As in :func:`load_tolerance`.
 
     Returns
     -------
     list of (float, IntervalSet)
         (α, tolerable F* set) per direction.
+
+    Examples
+    --------
+    >>> from grasp2f import load_config, load_envelope
+    >>> spec = load_config("configs/whalen1988.toml")
+    >>> env = load_envelope(spec.problem, 135.0, 1.0, step_deg=90.0)
+    >>> [(a, round(band.intervals[0].hi, 4)) for a, band in env]
+    [(0.0, 2.2426), (90.0, 1.8284), (180.0, 2.2426), (270.0, 1.8284)]
     """
     problem = as_problem(problem)
-    if not (step_deg > 0):
-        raise ModelError(f"step must be > 0 (got {step_deg})")
+    check_grasp_angle(angle_deg, "angle_deg")
+    if not (math.isfinite(step_deg) and 1e-4 <= step_deg <= 360.0):
+        raise ModelError(f"step_deg must be a number in [1e-4, 360] degrees (got {step_deg!r})")
+    if not (math.isfinite(squeeze) and squeeze >= 0):
+        raise ModelError(f"squeeze must be a finite number ≥ 0 (got {squeeze!r})")
+    if not math.isfinite(moment):
+        raise ModelError(f"moment must be finite (got {moment!r})")
+    alphas = np.arange(0.0, 360.0 - 1e-9, step_deg)
+    mm = margin_model(problem, math.radians(angle_deg))
+    names = [c.name for c in mm.constraints[: mm.n_load]]
+    dom = FORCE_DOMAIN
+    if not bool(mm.geometry_ok()):
+        return [(float(a), IntervalSet.empty(dom, merge_tol)) for a in alphas]
+    lo, hi, lo_rows, hi_rows, empty = _force_bounds(mm.coefficients, float(squeeze), float(moment), alphas,
+                                                   zero_rtol, merge_tol)
     out = []
-    for a in np.arange(0.0, 360.0 - 1e-9, step_deg):
-        res = load_tolerance(problem, angle_deg, squeeze, Load(float(a), 1.0, moment), ("force",), merge_tol=merge_tol)
-        out.append((float(a), res.force.band))
+    for k, a in enumerate(alphas):
+        if empty[k]:
+            out.append((float(a), IntervalSet.empty(dom, merge_tol)))
+            continue
+        lb = tuple(dict.fromkeys(names[r] for r in np.nonzero(lo_rows[k])[0]))
+        hb = tuple(dict.fromkeys(names[r] for r in np.nonzero(hi_rows[k])[0]))
+        x, y = float(lo[k]), float(hi[k])
+        iv = Interval(x, y, lb, hb) if x <= y else Interval(y, y, lb, hb)  # touching: one point
+        out.append((float(a), IntervalSet((iv,), dom, merge_tol)))
     return out
+
+
+def _force_bounds(coef, lam: float, m0: float, alphas, zero_rtol: float, merge_tol: float):
+    """Per direction the F* band's ends and which rows bind them (vectorised :func:`row_set`).
+
+    Returns (lo, hi, lo_rows, hi_rows, empty): arrays over the directions, the
+    row masks of shape (n_alpha, K).  Tolerances as in :func:`row_set` and
+    :func:`linear_superlevel`; ties within ``merge_tol`` merge bindings, as
+    :meth:`IntervalSet.intersection` does.
+    """
+    c0, cl, cx, cy, cm = (coef[:, j] for j in range(5))
+    a = np.deg2rad(alphas)[:, None]
+    big = max(1.0, abs(lam), 1.0, abs(m0))
+    slope = zero_rtol * big * np.maximum(np.abs(cx), np.maximum(np.abs(cy), np.abs(cm)))
+    u = c0 + cl * lam + cm * m0
+    tol = zero_rtol * (np.abs(c0) + np.abs(cl * lam) + np.abs(cm * m0))
+    v = -cx * np.sin(a) + cy * np.cos(a)  # (n_alpha, K)
+    finite = np.isfinite(u) & np.isfinite(v)
+    flat = finite & (np.abs(v) <= slope)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        x0 = -u / v
+    near0 = np.isfinite(x0) & (np.abs(x0) <= merge_tol)
+    rising, falling = finite & ~flat & (v > 0), finite & ~flat & (v < 0)
+    # a row that fails for every F*: u < −tol with v ≈ 0, undefined, a falling root below 0, or rising to ∞
+    never = ~finite | (flat & (u < -tol)) | (falling & (x0 < 0) & ~near0) | (rising & (x0 == np.inf))
+    never |= falling & (x0 == -np.inf)
+    lower = np.where(rising & np.isfinite(x0) & ((x0 >= 0) | near0), np.maximum(x0, 0.0), -np.inf)
+    upper = np.where(falling & np.isfinite(x0) & ~((x0 < 0) & ~near0), np.where(near0, 0.0, np.maximum(x0, 0.0)),
+                     np.inf)
+    lo = np.max(lower, axis=1, initial=-np.inf)
+    hi = np.min(upper, axis=1, initial=np.inf)
+    lo_rows = np.isfinite(lower) & _close_to(lower, lo[:, None], merge_tol)
+    hi_rows = np.isfinite(upper) & _close_to(upper, hi[:, None], merge_tol)
+    lo = np.maximum(lo, 0.0)
+    empty = np.any(never, axis=1) | ((lo > hi) & ~_close_to(lo, hi, merge_tol))
+    return lo, hi, lo_rows, hi_rows, empty
+
+
+def _close_to(a, b, tol: float):
+    """Elementwise :func:`grasp2f.intervals._close`: equal, or within tol × max(1, |a|, |b|) when finite."""
+    with np.errstate(invalid="ignore"):
+        return (a == b) | (np.isfinite(a) & np.isfinite(b)
+                           & (np.abs(a - b) <= tol * np.maximum(1.0, np.maximum(np.abs(a), np.abs(b)))))
