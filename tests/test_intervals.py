@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 from hypothesis import given, settings
@@ -32,7 +33,7 @@ def test_algebra_matches_membership(p, q):
     for s in (a, b, a & b, a | b):
         ivs = s.intervals
         assert all(iv.lo <= iv.hi for iv in ivs)
-        assert all(x.hi < y.lo for x, y in zip(ivs, ivs[1:]))  # sorted, disjoint, not touching
+        assert all(x.hi < y.lo for x, y in itertools.pairwise(ivs))  # sorted, disjoint, not touching
     for x in POINTS:
         assert a.contains(x) == _member(p, x)
         assert (a & b).contains(x) == (_member(p, x) and _member(q, x))

@@ -10,6 +10,7 @@ from __future__ import annotations
 __all__ = ["Interval", "IntervalSet"]
 
 import math
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 
 
@@ -19,6 +20,11 @@ def _close(a: float, b: float, tol: float) -> bool:
     if math.isinf(a) or math.isinf(b):
         return False
     return abs(a - b) <= tol * max(1.0, abs(a), abs(b))
+
+
+def _json_end(v: float) -> float | None:
+    """An interval end for JSON: None for ±inf (null)."""
+    return None if math.isinf(v) else float(v)
 
 
 def _merge(a: tuple[str, ...], b: tuple[str, ...]) -> tuple[str, ...]:
@@ -69,10 +75,11 @@ class IntervalSet:
 
     # ----------------------------------------------------------------- build
     @classmethod
-    def from_intervals(cls, intervals, domain, tol: float = 1e-9) -> IntervalSet:
+    def from_intervals(cls, intervals: Iterable[Interval], domain: tuple[float, float],
+                       tol: float = 1e-9) -> IntervalSet:
         """Sort, clip to the domain and merge overlapping intervals."""
         lo_d, hi_d = domain
-        items = []
+        items: list[Interval] = []
         for iv in intervals:
             lo, hi = max(iv.lo, lo_d), min(iv.hi, hi_d)
             if lo > hi:
@@ -98,13 +105,15 @@ class IntervalSet:
         return cls(tuple(out), (lo_d, hi_d), tol)
 
     @classmethod
-    def full(cls, domain, tol: float = 1e-9) -> IntervalSet:
+    def full(cls, domain: tuple[float, float], tol: float = 1e-9) -> IntervalSet:
         """The whole domain, with unlabelled (domain) ends."""
-        return cls((Interval(domain[0], domain[1]),), tuple(domain), tol)
+        lo, hi = domain
+        return cls((Interval(lo, hi),), (lo, hi), tol)
 
     @classmethod
-    def empty(cls, domain, tol: float = 1e-9) -> IntervalSet:
-        return cls((), tuple(domain), tol)
+    def empty(cls, domain: tuple[float, float], tol: float = 1e-9) -> IntervalSet:
+        lo, hi = domain
+        return cls((), (lo, hi), tol)
 
     # ------------------------------------------------------------ set algebra
     def intersection(self, other: IntervalSet) -> IntervalSet:
@@ -150,7 +159,8 @@ class IntervalSet:
         """The closure of the domain minus this set (ends are shared)."""
         lo_d, hi_d = self.domain
         out: list[Interval] = []
-        cur, cur_b = lo_d, ()
+        cur = lo_d
+        cur_b: tuple[str, ...] = ()
         for iv in self.intervals:
             if iv.lo > cur:
                 out.append(Interval(cur, iv.lo, cur_b, iv.lo_binding))
@@ -160,7 +170,7 @@ class IntervalSet:
         return IntervalSet(tuple(out), self.domain, self.tol)
 
     # --------------------------------------------------------------- queries
-    def __iter__(self):
+    def __iter__(self) -> Iterator[Interval]:
         return iter(self.intervals)
 
     def __len__(self) -> int:
@@ -188,5 +198,4 @@ class IntervalSet:
 
     def as_lists(self) -> list[list[float | None]]:
         """``[[lo, hi], ...]`` with infinite ends as None (JSON null)."""
-        f = lambda v: None if math.isinf(v) else float(v)  # noqa: E731
-        return [[f(iv.lo), f(iv.hi)] for iv in self.intervals]
+        return [[_json_end(iv.lo), _json_end(iv.hi)] for iv in self.intervals]
