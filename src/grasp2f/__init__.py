@@ -12,29 +12,41 @@ The public API (everything else is private):
 * building blocks: :func:`contact_forces`, :func:`inverse_kinematics`,
   :func:`joint_torques`, :func:`margin_model`, :class:`IntervalSet`
 
-The config names are imported on first use, so that the numeric core can be
-used (and the command line can prepare pydantic) without importing pydantic.
+Every name is imported from its module on first use (PEP 562), so
+``import grasp2f`` is cheap and a command imports only the modules it runs
+(the command line's start-up, issue 14); ``from grasp2f import evaluate``
+works as usual.
 """
+
+from __future__ import annotations
+
+import sys
+import types
+from typing import TYPE_CHECKING
 
 __version__ = "0.1.0"
 
-from .constraints import FAMILIES, Constraint, MarginModel, constraints_of, margin_model
-from .contact import contact_forces, friction_angles, grasp_matrix, load_vector
-from .errors import ConfigError, ConfigProblem, Grasp2fError, ModelError
-from .evaluate import Evaluation, evaluate
-from .feasible import FeasibleResult, feasible_angles, feasible_angles_many
-from .intervals import Interval, IntervalSet
-from .kinematics import InverseKinematics, forward_kinematics, inverse_kinematics, joint_torques
-from .motion import Body, MotionBlock, MotionLoads, MotionResult, body_of, motion, motion_blocks, motion_loads
-from .optimize import OptimizeResult, optimize
-from .problem import NOMINAL_LOAD, GraspProblem, Hand, Load, as_problem
-from .quality import GraspQuality, disturbance_radius, epsilon_l1, force_closure, grasp_quality
-from .squeeze import SqueezeInterval, squeeze_interval, squeeze_range
-from .tolerance import AdaptiveBand, LoadBand, ToleranceResult, adaptive_tolerance, load_envelope, load_tolerance
-from .trajectory import Trajectory, iter_trajectory, read_trajectory, spool_trajectory
-from .withstand import WithstandResult, withstand
-
-_LAZY = {"Spec", "load_config", "parse_config"}
+_WHERE = {
+    "constraints": ("FAMILIES", "Constraint", "MarginModel", "constraints_of", "margin_model"),
+    "contact": ("contact_forces", "friction_angles", "grasp_matrix", "load_vector"),
+    "errors": ("ConfigError", "ConfigProblem", "Grasp2fError", "ModelError"),
+    "evaluate": ("Evaluation", "evaluate"),
+    "feasible": ("FeasibleResult", "feasible_angles", "feasible_angles_many"),
+    "intervals": ("Interval", "IntervalSet"),
+    "kinematics": ("InverseKinematics", "forward_kinematics", "inverse_kinematics", "joint_torques"),
+    "motion": ("Body", "MotionBlock", "MotionLoads", "MotionResult", "body_of", "motion", "motion_blocks",
+               "motion_loads"),
+    "optimize": ("OptimizeResult", "optimize"),
+    "problem": ("NOMINAL_LOAD", "GraspProblem", "Hand", "Load", "as_problem"),
+    "quality": ("GraspQuality", "disturbance_radius", "epsilon_l1", "force_closure", "grasp_quality"),
+    "squeeze": ("SqueezeInterval", "squeeze_interval", "squeeze_range"),
+    "tolerance": ("AdaptiveBand", "LoadBand", "ToleranceResult", "adaptive_tolerance", "load_envelope",
+                  "load_tolerance"),
+    "trajectory": ("Trajectory", "iter_trajectory", "read_trajectory", "spool_trajectory"),
+    "withstand": ("WithstandResult", "withstand"),
+    "config": ("Spec", "load_config", "parse_config"),
+}
+_MODULE_OF = {name: mod for mod, names in _WHERE.items() for name in names}
 
 __all__ = [
     "__version__",
@@ -57,15 +69,53 @@ __all__ = [
 ]
 
 
-def __getattr__(name):
-    if name in _LAZY:
-        from . import config
+def __getattr__(name: str):
+    mod = _MODULE_OF.get(name)
+    if mod is None:
+        raise AttributeError(f"module 'grasp2f' has no attribute {name!r}")
+    import importlib
 
-        value = getattr(config, name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'grasp2f' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{mod}"), name)
+    globals()[name] = value
+    return value
 
 
 def __dir__():
     return sorted(__all__)
+
+
+class _Package(types.ModuleType):
+    """``grasp2f`` itself: a function named like its module stays the function.
+
+    Importing the submodule ``grasp2f.evaluate`` makes the import system bind
+    ``grasp2f.evaluate`` to the module; for ``evaluate``, ``motion``,
+    ``optimize`` and ``withstand`` the public name is the function (as with
+    eager ``from .evaluate import evaluate``), so that binding stores the function.
+    """
+
+    def __setattr__(self, name, value):
+        if isinstance(value, types.ModuleType) and _MODULE_OF.get(name) == name:
+            value = getattr(value, name)
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package
+
+
+if TYPE_CHECKING:  # static checkers see the eager imports
+    from .config import Spec, load_config, parse_config
+    from .constraints import FAMILIES, Constraint, MarginModel, constraints_of, margin_model
+    from .contact import contact_forces, friction_angles, grasp_matrix, load_vector
+    from .errors import ConfigError, ConfigProblem, Grasp2fError, ModelError
+    from .evaluate import Evaluation, evaluate
+    from .feasible import FeasibleResult, feasible_angles, feasible_angles_many
+    from .intervals import Interval, IntervalSet
+    from .kinematics import InverseKinematics, forward_kinematics, inverse_kinematics, joint_torques
+    from .motion import Body, MotionBlock, MotionLoads, MotionResult, body_of, motion, motion_blocks, motion_loads
+    from .optimize import OptimizeResult, optimize
+    from .problem import NOMINAL_LOAD, GraspProblem, Hand, Load, as_problem
+    from .quality import GraspQuality, disturbance_radius, epsilon_l1, force_closure, grasp_quality
+    from .squeeze import SqueezeInterval, squeeze_interval, squeeze_range
+    from .tolerance import AdaptiveBand, LoadBand, ToleranceResult, adaptive_tolerance, load_envelope, load_tolerance
+    from .trajectory import Trajectory, iter_trajectory, read_trajectory, spool_trajectory
+    from .withstand import WithstandResult, withstand

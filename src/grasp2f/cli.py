@@ -28,6 +28,11 @@ from typing import Annotated
 # (~15 ms of start-up); grasp2f uses none.  Only the command-line process opts
 # out, before anything imports pydantic; a library user's process is untouched.
 os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
+# One BLAS thread: grasp2f's arrays are small enough that a thread pool only costs
+# start-up (tens of ms for OpenBLAS on a loaded machine).  Set before numpy is
+# imported, and only where the user has not chosen a value.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
 import typer
 from typer.core import TyperGroup
@@ -1123,10 +1128,30 @@ def motion(
         raise typer.Exit(ExitCode.CHECK_FAILED)
 
 
+def _only_invoked(args: list[str]) -> typer.Typer:
+    """``app`` with only the subcommand named in ``args`` registered, when one is.
+
+    typer builds every parameter's converter (a pydantic ``TypeAdapter``) for
+    every command of a group before it runs any; building the one command that
+    runs keeps start-up near that of a single command.  Help, unknown commands
+    ("did you mean …") and completion get the whole application.
+    """
+    import copy
+
+    name = next((a for a in args if not a.startswith("-")), None)
+    mine = [c for c in app.registered_commands
+            if (c.name or getattr(c.callback, "__name__", "").replace("_", "-")) == name]
+    if not mine or any(a in ("-h", "--help") for a in args):
+        return app
+    one = copy.copy(app)
+    one.registered_commands = mine
+    return one
+
+
 def main() -> None:
     """Console-script entry point: run, then exit with the :class:`ExitCode` of the run."""
     try:
-        code = app(standalone_mode=False)
+        code = _only_invoked(sys.argv[1:])(standalone_mode=False)
     except KeyboardInterrupt:  # Ctrl-C before or after the run proper
         _error("interrupted")
         code = ExitCode.INTERRUPTED

@@ -65,7 +65,7 @@ FORCE_RANGE_N = (1e-9, 1e9)
 NORMALISED_MAX = 1e300
 """No normalised number (λ', C'max, τ'max, M*) may exceed this: beyond it nothing is finite."""
 
-_STRICT = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
+_STRICT = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, defer_build=True)
 
 
 def _fmt(v: Any) -> str:
@@ -298,7 +298,7 @@ def _cross_problems(data: Any) -> list[tuple[str, str]]:
 class GraspConfig(BaseModel):
     """The whole configuration file (SPEC §7)."""
 
-    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False,
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, defer_build=True,
                               json_schema_extra={"title": "grasp2f configuration"})
     units: UnitsSection = Field(default_factory=UnitsSection)
     object: ObjectSection
