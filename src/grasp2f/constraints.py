@@ -30,8 +30,10 @@ where a finger cannot reach (the torque and the pose are then undefined).
 
 from __future__ import annotations
 
-__all__ = ["FAMILIES", "GEOMETRIC", "Constraint", "MarginModel", "constraints_of", "margin_model", "geometry_margins", "geometry_columns",
-           "BASIS", "RowTable", "row_table", "group_sets"]
+__all__ = [
+    "FAMILIES", "GEOMETRIC", "BASIS", "Constraint", "MarginModel", "RowTable",
+    "constraints_of", "row_table", "margin_model", "geometry_margins", "geometry_columns", "group_sets",
+]
 
 from dataclasses import dataclass
 
@@ -236,6 +238,10 @@ def geometry_columns(problem: GraspProblem, theta_rad) -> tuple[np.ndarray | Non
     return ik.joints, cols
 
 
+BASIS = ("C'1n", "C'1t", "C'2n", "C'2t", "τ'1", "τ'2", "τ'4", "τ'5")
+"""The quantities every load row is affine in: contact forces (Eq. 3.39), then joint torques (3.132)."""
+
+
 @dataclass(frozen=True)
 class RowTable:
     """Every load-dependent constraint row, written once (SPEC §4).
@@ -294,16 +300,16 @@ class RowTable:
             Contiguous arrays (fast on big batches).
         """
         w = self.weights if scaled else np.ones_like(self.weights)
-        out = []
+        out: list[np.ndarray] = []
         with np.errstate(over="ignore", invalid="ignore"):
             for k in range(len(self.limit)):
-                acc = None
-                for j in np.nonzero(self.basis[k])[0]:
-                    term = (self.basis[k, j] / w[k]) * xs[j]
-                    acc = term if acc is None else acc + term
+                terms = [(self.basis[k, j] / w[k]) * xs[j] for j in np.nonzero(self.basis[k])[0]]
+                acc = terms[0]  # every row names at least one quantity
+                for term in terms[1:]:
+                    acc = acc + term
                 if self.limit[k] != 0.0:
                     acc = acc + const * (self.limit[k] / w[k])
-                out.append(acc)
+                out.append(np.asarray(acc))
         return out
 
     def apply(self, x_forces, x_torques=None, const=1.0, *, scaled: bool = False) -> np.ndarray:
@@ -343,10 +349,10 @@ def row_table(problem: GraspProblem) -> RowTable:
         elif c.family == "friction":
             basis[k, 2 * i] = problem.friction[i]
             basis[k, 2 * i + 1] = -1.0 if c.side == "+" else 1.0
-        elif c.family == "crush":
+        elif c.family == "crush" and problem.crush is not None:
             limit[k] = problem.crush[i]
             basis[k, 2 * i] = -1.0
-        elif c.family == "torque":
+        elif c.family == "torque" and problem.torque is not None:
             j = JOINTS.index(c.index)
             limit[k] = problem.torque[j]
             basis[k, 4 + j] = -1.0 if c.side == "+" else 1.0
@@ -378,7 +384,7 @@ def margin_model(problem: GraspProblem, theta_rad) -> MarginModel:
     xmap = np.concatenate([np.zeros(t.shape + (4, 1)), n], axis=-1)  # (..., 4, 5): 2 sin θ · C' over (1, q)
     scale = 2.0 * np.sin(t)
     joints, reach = geometry_margins(problem, t)
-    if table.n_basis == 8:
+    if table.n_basis == 8 and problem.hand is not None:
         xmap = np.concatenate([xmap, torque_map(problem.hand, t, joints) @ xmap], axis=-2)  # + 2 sin θ · τ'
     w = table.weights
     coef = np.moveaxis(table.apply(np.swapaxes(xmap[..., :4, :], -1, -2),
@@ -410,12 +416,12 @@ def group_sets(rows, sets, domain, tol: float = 1e-9):
     """
     from .intervals import IntervalSet
 
-    by_name: dict = {}
-    fam_of: dict = {}
+    by_name: dict[str, IntervalSet] = {}
+    fam_of: dict[str, str] = {}
     for row, s in zip(rows, sets):
         by_name[row.name] = by_name[row.name] & s if row.name in by_name else s
         fam_of[row.name] = row.family
-    by_family: dict = {}
+    by_family: dict[str, IntervalSet] = {}
     for fam in FAMILIES:
         members = [s for name, s in by_name.items() if fam_of[name] == fam]
         if members:

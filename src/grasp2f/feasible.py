@@ -52,8 +52,8 @@ class FeasibleResult:
     squeeze: float
     load: Load
     feasible: IntervalSet
-    families: dict
-    constraints: dict
+    families: dict[str, IntervalSet]
+    constraints: dict[str, IntervalSet]
 
 
 def feasible_angles(problem: GraspProblem, squeeze: float, load: Load = NOMINAL_LOAD, **options) -> FeasibleResult:
@@ -90,7 +90,7 @@ def feasible_angles_many(
     scan_budget: int = SCAN_BUDGET,
     block_elements: int = 2**16,
     block_points: int = 4096,
-) -> list:
+) -> list[FeasibleResult]:
     """θ-ranges for several squeezes at once (one scan shares the kinematics).
 
     Parameters
@@ -137,8 +137,25 @@ def feasible_angles_many(
     step, and the whole computation is linear in the number of squeezes.
     """
     problem = as_problem(problem)
-    squeezes = [float(s) for s in squeezes]
-    for s in squeezes:
+    squeezes, cells = _check(squeezes, grid_points, scan_budget)
+    if not squeezes:
+        return []
+    rows = constraints_of(problem)
+    q = np.stack([load_vector(s, load.angle_deg, load.force, load.moment) for s in squeezes])  # (S, 4)
+    scan, at = _margin_columns(problem, q, len(rows))
+    lo, hi = THETA_DOMAIN[0] + edge_deg, THETA_DOMAIN[1] - edge_deg
+    pieces = superlevel_sets(
+        scan, at, lo, hi, len(rows) * len(squeezes), grid_points=cells, xtol=xtol_deg, tangency_atol=tangency_atol,
+        block_elements=block_elements, block_points=block_points, column_group=len(rows),
+    )
+    K = len(rows)
+    return [_assemble(rows, pieces[n * K:(n + 1) * K], lam, load, merge_tol) for n, lam in enumerate(squeezes)]
+
+
+def _check(squeezes, grid_points, scan_budget: int) -> tuple[list[float], int]:
+    """Validate the squeezes and the grid (one place); returns (λ' list, grid cells)."""
+    out = [float(s) for s in squeezes]
+    for s in out:
         if not (math.isfinite(s) and s >= 0):
             raise ModelError(f"squeeze must be a finite number ≥ 0 (got {s})")
     try:
@@ -147,20 +164,23 @@ def feasible_angles_many(
         cells = 0
     if cells < 1:
         raise ModelError(f"grid_points must be an integer ≥ 1 (got {grid_points!r})")
-    S = len(squeezes)
-    if not S:
-        return []
-    if cells * S > scan_budget:
+    if cells * len(out) > scan_budget:
         raise ModelError(
-            f"grid_points × squeezes = {cells} × {S} = {cells * S} exceeds scan_budget = {scan_budget}; "
-            "use fewer grid points or fewer squeezes"
+            f"grid_points × squeezes = {cells} × {len(out)} = {cells * len(out)} exceeds scan_budget = "
+            f"{scan_budget}; use fewer grid points or fewer squeezes"
         )
-    rows = constraints_of(problem)
-    K = len(rows)
-    q = np.stack([load_vector(s, load.angle_deg, load.force, load.moment) for s in squeezes])  # (S, 4)
+    return out, cells
+
+
+def _margin_columns(problem: GraspProblem, q: np.ndarray, K: int):
+    """The two evaluators :func:`~grasp2f.roots.superlevel_sets` needs; columns are (squeeze, row).
+
+    ``scan(x)`` builds the margin model at grid points x once, shared by every
+    squeeze, and returns ``block(c0, c1)`` giving columns c0…c1−1; ``at(x,
+    cols)`` gives one value per point: column cols[i] at θ = x[i].
+    """
 
     def scan(x_deg):
-        # the model at these θ, shared by every squeeze; columns are (squeeze, row)
         mm = margin_model(problem, np.deg2rad(x_deg))
 
         def block(c0, c1):
@@ -172,34 +192,30 @@ def feasible_angles_many(
         return block
 
     def at(x_deg, cols):
-        # column cols[i] = (squeeze s, row k) at θ = x_deg[i]: one model row each
         s, k = np.divmod(cols, K)
         m = margin_model(problem, np.deg2rad(x_deg)).scaled(q[s])  # (m, K)
         return m[np.arange(len(x_deg)), k]
 
-    lo, hi = THETA_DOMAIN[0] + edge_deg, THETA_DOMAIN[1] - edge_deg
-    pieces = superlevel_sets(
-        scan, at, lo, hi, K * S, grid_points=cells, xtol=xtol_deg, tangency_atol=tangency_atol,
-        block_elements=block_elements, block_points=block_points, column_group=K,
-    )
-    out = []
-    for n, lam in enumerate(squeezes):
-        sets = []
-        for row, ps in zip(rows, pieces[n * K:(n + 1) * K]):
-            # a torque or clearance row ends where its finger stops reaching: reach binds there
-            def label(root, nan, row=row):
-                return (row.undefined_binding if nan else (row.name,)) if root else ()
+    return scan, at
 
-            ivs = [
-                Interval(
-                    p.lo if p.lo_root else THETA_DOMAIN[0],
-                    p.hi if p.hi_root else THETA_DOMAIN[1],
-                    label(p.lo_root, p.lo_nan),
-                    label(p.hi_root, p.hi_nan),
-                )
-                for p in ps
-            ]
-            sets.append(IntervalSet.from_intervals(ivs, THETA_DOMAIN, merge_tol))
-        by_name, by_family, combined = group_sets(rows, sets, THETA_DOMAIN, merge_tol)
-        out.append(FeasibleResult(lam, load, combined, by_family, by_name))
-    return out
+
+def _assemble(rows, pieces, lam: float, load: Load, merge_tol: float) -> FeasibleResult:
+    """Per-row pieces → labelled interval sets → per constraint, per family, combined."""
+    sets = []
+    for row, ps in zip(rows, pieces):
+        # a torque or clearance row ends where its finger stops reaching: reach binds there
+        def label(root, nan, row=row):
+            return (row.undefined_binding if nan else (row.name,)) if root else ()
+
+        ivs = [
+            Interval(
+                p.lo if p.lo_root else THETA_DOMAIN[0],
+                p.hi if p.hi_root else THETA_DOMAIN[1],
+                label(p.lo_root, p.lo_nan),
+                label(p.hi_root, p.hi_nan),
+            )
+            for p in ps
+        ]
+        sets.append(IntervalSet.from_intervals(ivs, THETA_DOMAIN, merge_tol))
+    by_name, by_family, combined = group_sets(rows, sets, THETA_DOMAIN, merge_tol)
+    return FeasibleResult(lam, load, combined, by_family, by_name)

@@ -205,8 +205,8 @@ class LoadBand:
     variable: str
     nominal: float
     band: IntervalSet
-    families: dict
-    constraints: dict
+    families: dict[str, IntervalSet]
+    constraints: dict[str, IntervalSet]
     deviation: Interval | None = None
 
 
@@ -226,7 +226,7 @@ class ToleranceResult:
     load: Load
     reachable: bool
     clear: bool
-    violated: tuple
+    violated: tuple[str, ...]
     alpha: LoadBand | None
     force: LoadBand | None
     moment: LoadBand | None
@@ -288,55 +288,64 @@ def load_tolerance(
     ToleranceResult
     """
     problem = as_problem(problem)
-    vary = tuple(vary)
-    for v in vary:
-        if v not in VARIABLES:
-            raise ModelError(f"unknown load variable {v!r}: use one of {', '.join(VARIABLES)}")
+    vary = _check_vary(vary)
     check_grasp_angle(angle_deg, "angle_deg")
     if not (math.isfinite(squeeze) and squeeze >= 0):
-        raise ModelError(f"squeeze must be a finite number ≥ 0 (got {squeeze})")
-
+        raise ModelError(f"squeeze must be a finite number ≥ 0 (got {squeeze!r})")
     rows = constraints_of(problem)
     mm = margin_model(problem, math.radians(angle_deg))
-    coef = mm.coefficients  # (n_load, 5)
-    reach = mm.reach
-    lam, f0, m0 = float(squeeze), float(load.force), float(load.moment)
+    lam = float(squeeze)
+    bands = {var: _band(var, rows, mm, lam, load, zero_rtol, merge_tol) for var in vary}
+    geo = [(row, mm.reach[k - mm.n_load]) for k, row in enumerate(rows) if row.family in GEOMETRIC]
+    return ToleranceResult(
+        angle_deg=float(angle_deg), squeeze=lam, load=load,
+        reachable=all(bool(m >= 0) for row, m in geo if row.family == "reach"),
+        clear=all(bool(m >= 0) for row, m in geo if row.family == "clearance"),
+        violated=_violated(rows, mm, lam, load, zero_rtol), alpha=bands.get("alpha"), force=bands.get("force"),
+        moment=bands.get("moment"),
+    )
 
-    bands: dict = {}
-    for var in vary:
-        dom = DOMAINS[var]
-        sets = []
-        for k, row in enumerate(rows):
-            if row.family in GEOMETRIC:
-                ok = bool(reach[k - mm.n_load] >= 0)  # nan (unreachable pose): fails
-                sets.append(IntervalSet.full(dom, merge_tol) if ok else IntervalSet.empty(dom, merge_tol))
-                continue
-            sets.append(row_set(var, coef[k], row.name, lam, load, zero_rtol=zero_rtol, merge_tol=merge_tol))
-        by_name, by_family, combined = group_sets(rows, sets, dom, merge_tol)
-        nominal = {"alpha": load.angle_deg % 360.0, "force": f0, "moment": m0}[var]
-        dev = _alpha_deviation(combined, load.angle_deg) if var == "alpha" else None
-        bands[var] = LoadBand(var, nominal, combined, by_family, by_name, dev)
 
+def _check_vary(vary) -> tuple[str, ...]:
+    out = (vary,) if isinstance(vary, str) else tuple(vary)
+    for v in out:
+        if v not in VARIABLES:
+            raise ModelError(f"vary: unknown load variable {v!r}; use one of {', '.join(VARIABLES)}")
+    return out
+
+
+def _band(var: str, rows, mm, lam: float, load: Load, zero_rtol: float, merge_tol: float) -> LoadBand:
+    """One variable's band: each row's set (closed form), grouped by constraint and family."""
+    dom = DOMAINS[var]
+    sets = []
+    for k, row in enumerate(rows):
+        if row.family in GEOMETRIC:  # θ only: all or nothing (nan, an unreachable pose, fails)
+            ok = bool(mm.reach[k - mm.n_load] >= 0)
+            sets.append(IntervalSet.full(dom, merge_tol) if ok else IntervalSet.empty(dom, merge_tol))
+        else:
+            sets.append(row_set(var, mm.coefficients[k], row.name, lam, load, zero_rtol=zero_rtol,
+                                merge_tol=merge_tol))
+    by_name, by_family, combined = group_sets(rows, sets, dom, merge_tol)
+    nominal = {"alpha": load.angle_deg % 360.0, "force": float(load.force), "moment": float(load.moment)}[var]
+    dev = _alpha_deviation(combined, load.angle_deg) if var == "alpha" else None
+    return LoadBand(var, nominal, combined, by_family, by_name, dev)
+
+
+def _violated(rows, mm, lam: float, load: Load, zero_rtol: float) -> tuple[str, ...]:
+    """The constraints that fail under ``load`` itself (within rounding of their summands)."""
     from .contact import load_vector
 
-    q = load_vector(lam, load.angle_deg, f0, m0)
+    q = load_vector(lam, load.angle_deg, float(load.force), float(load.moment))
     scaled = mm.scaled(q)
     q1 = np.concatenate([[1.0], q])
-    violated = []
+    out: list[str] = []
     for k, row in enumerate(rows):
         val = scaled[k]
         # within rounding of the summands (see row_set); geometric rows are exact
-        tol = zero_rtol * float(np.sum(np.abs(coef[k] * q1))) if k < mm.n_load else 0.0
-        if not (np.isfinite(val) and val >= -tol) and row.name not in violated:
-            violated.append(row.name)
-    geo = [(row, reach[k - mm.n_load]) for k, row in enumerate(rows) if row.family in GEOMETRIC]
-    reachable = all(bool(m >= 0) for row, m in geo if row.family == "reach")
-    clear = all(bool(m >= 0) for row, m in geo if row.family == "clearance")
-    return ToleranceResult(
-        angle_deg=float(angle_deg), squeeze=lam, load=load, reachable=reachable, clear=clear,
-        violated=tuple(violated), alpha=bands.get("alpha"), force=bands.get("force"),
-        moment=bands.get("moment"),
-    )
+        tol = zero_rtol * float(np.sum(np.abs(mm.coefficients[k] * q1))) if k < mm.n_load else 0.0
+        if not (np.isfinite(val) and val >= -tol) and row.name not in out:
+            out.append(row.name)
+    return tuple(out)
 
 
 # ----------------------------------------------------------- adaptive squeeze
@@ -368,7 +377,10 @@ def eliminate_squeeze(rows5, names, squeeze_max: float = math.inf, *, zero_rtol:
         Each label names the rows whose pair the new row encodes.
     """
     rows5 = np.asarray(rows5, float)
-    lower, upper, out, labels = [], [], [], []
+    lower: list[tuple[np.ndarray, float, str]] = []
+    upper: list[tuple[np.ndarray, float, str]] = []
+    out: list[np.ndarray] = []
+    labels: list[tuple[str, ...]] = []
     e0 = np.zeros(5)
     e0[0] = 1.0
     for row, name in zip(rows5, names):
@@ -423,7 +435,7 @@ class AdaptiveBand:
 
     variable: str
     band: IntervalSet
-    end_squeeze: list
+    end_squeeze: list[tuple[float, float | None, float | None]]
 
 
 def adaptive_tolerance(problem: GraspProblem, angle_deg: float, load: Load = NOMINAL_LOAD, vary=VARIABLES, *,
@@ -440,9 +452,9 @@ def adaptive_tolerance(problem: GraspProblem, angle_deg: float, load: Load = NOM
     """
     problem = as_problem(problem)
     check_grasp_angle(angle_deg, "angle_deg")
-    for v in tuple(vary):
-        if v not in VARIABLES:
-            raise ModelError(f"vary: unknown load variable {v!r}; use one of {', '.join(VARIABLES)}")
+    vary = _check_vary(vary)
+    if not (squeeze_max >= 0):
+        raise ModelError(f"squeeze_max must be a number ≥ 0 (got {squeeze_max!r})")
     from .squeeze import squeeze_interval
 
     mm = margin_model(problem, math.radians(angle_deg))

@@ -55,13 +55,13 @@ class WithstandResult:
 
     angle_deg: float
     squeeze: float
-    alpha: tuple
-    force: tuple
-    moment: tuple
+    alpha: tuple[float, float]
+    force: tuple[float, float]
+    moment: tuple[float, float]
     holds: bool
     worst: RowWorst | None
-    rows: list
-    unreachable: tuple
+    rows: list[RowWorst]
+    unreachable: tuple[str, ...]
 
 
 def _arc_min(A, B, start, length):
@@ -92,7 +92,8 @@ def withstand(problem: GraspProblem, angle_deg: float, squeeze: float, alpha=(18
         The grasp (θ in degrees, λ'), held fixed.
     alpha : (float, float)
         Load direction arc from ``alpha[0]`` counter-clockwise to ``alpha[1]``
-        (degrees; ``alpha[1] − alpha[0]`` in [0, 360]).
+        (degrees, at most 360° long); ``alpha[1] < alpha[0]`` is an arc
+        through 0°, e.g. (350, 10).
     force : (float, float)
         F* range, 0 ≤ lo ≤ hi.
     moment : (float, float)
@@ -105,40 +106,63 @@ def withstand(problem: GraspProblem, angle_deg: float, squeeze: float, alpha=(18
     WithstandResult
     """
     problem = as_problem(problem)
-    a_lo, a_hi = (float(v) for v in alpha)
-    f_lo, f_hi = (float(v) for v in force)
-    m_lo, m_hi = (float(v) for v in moment)
-    length = a_hi - a_lo
-    if not (0.0 <= length <= 360.0):
-        raise ModelError(f"alpha range must span 0° to 360° counter-clockwise (got {a_lo}:{a_hi})")
-    if not (0.0 <= f_lo <= f_hi) or not (m_lo <= m_hi):
-        raise ModelError("force range needs 0 ≤ lo ≤ hi and moment range lo ≤ hi")
+    box = _check_box(alpha, force, moment)
     check_grasp_angle(angle_deg, "angle_deg")
     if not (math.isfinite(squeeze) and squeeze >= 0):
         raise ModelError(f"squeeze must be a finite number ≥ 0 (got {squeeze!r})")
+    (a_lo, a_hi), (f_lo, f_hi), (m_lo, m_hi) = box
     mm = margin_model(problem, math.radians(angle_deg))
-    scale = float(mm.scale)
     # a nan clearance row belongs to an unreachable finger, whose reach row is named
     geo = mm.constraints[mm.n_load:]
     bad_reach = tuple(dict.fromkeys(c.name for c, m in zip(geo, mm.reach) if np.isfinite(m) and m < 0))
     common = (float(angle_deg), float(squeeze), (a_lo, a_hi), (f_lo, f_hi), (m_lo, m_hi))
     if bad_reach:
         return WithstandResult(*common, False, None, [], bad_reach)
-    per_name: dict = {}
+    per_name: dict[str, RowWorst] = {}
     ok = True
     for row, c, w in zip(mm.coefficients, mm.constraints, mm.weights):
-        c0, cl, cx, cy, cm = (float(v) for v in row)
-        const = c0 + cl * squeeze
-        gmin, ag = _arc_min(cy, -cx, a_lo, length)
-        fw = f_lo if gmin >= 0 else f_hi
-        mw = m_lo if cm >= 0 else m_hi
-        val = const + fw * gmin + cm * mw
-        tol = zero_rtol * max(abs(c0), abs(cl * squeeze), abs(cx) * f_hi, abs(cy) * f_hi, abs(cm) * max(abs(m_lo), abs(m_hi)), 1e-300)
-        if val < -tol:
-            ok = False
-        rw = RowWorst(c.name, val * (w / scale), ag, fw, mw)
+        rw, holds = _row_worst(row, c.name, float(squeeze), box, float(w / mm.scale), zero_rtol)
+        ok &= holds
         if c.name not in per_name or rw.margin < per_name[c.name].margin:
             per_name[c.name] = rw
     rows = list(per_name.values())
     worst = min(rows, key=lambda r: r.margin)
     return WithstandResult(*common, ok, worst, rows, ())
+
+
+Box = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
+
+
+def _check_box(alpha, force, moment) -> Box:
+    """Validate the load box (one place): finite numbers, F* range in [0, ∞), lo ≤ hi."""
+    try:
+        (a_lo, a_hi), (f_lo, f_hi), (m_lo, m_hi) = ((float(x), float(y)) for x, y in (alpha, force, moment))
+    except (TypeError, ValueError):
+        raise ModelError(f"alpha, force and moment must be (lo, hi) pairs of numbers (got {alpha!r}, {force!r}, "
+                         f"{moment!r})") from None
+    for name, pair in (("alpha", (a_lo, a_hi)), ("force", (f_lo, f_hi)), ("moment", (m_lo, m_hi))):
+        if not all(math.isfinite(v) for v in pair):
+            raise ModelError(f"{name} range must be finite numbers (got {pair!r})")
+    if a_hi < a_lo:  # an arc through 0°: from a_lo counter-clockwise past 360° to a_hi
+        a_hi += 360.0 * math.ceil((a_lo - a_hi) / 360.0)
+    if a_hi - a_lo > 360.0:
+        raise ModelError(f"alpha range spans more than 360° (got {a_lo}:{a_hi})")
+    if not (0.0 <= f_lo <= f_hi):
+        raise ModelError(f"force range needs 0 ≤ lo ≤ hi (got {f_lo}:{f_hi})")
+    if not m_lo <= m_hi:
+        raise ModelError(f"moment range needs lo ≤ hi (got {m_lo}:{m_hi})")
+    return (a_lo, a_hi), (f_lo, f_hi), (m_lo, m_hi)
+
+
+def _row_worst(row, name: str, lam: float, box: Box, to_margin: float, zero_rtol: float) -> tuple[RowWorst, bool]:
+    """One row's minimum over the box (separable: α, then F*, then M*) and whether it holds."""
+    (a_lo, a_hi), (f_lo, f_hi), (m_lo, m_hi) = box
+    c0, cl, cx, cy, cm = (float(v) for v in row)
+    gmin, ag = _arc_min(cy, -cx, a_lo, a_hi - a_lo)
+    fw = f_lo if gmin >= 0 else f_hi
+    mw = m_lo if cm >= 0 else m_hi
+    val = c0 + cl * lam + fw * gmin + cm * mw
+    # within rounding of the summands
+    tol = zero_rtol * max(abs(c0), abs(cl * lam), abs(cx) * f_hi, abs(cy) * f_hi,
+                          abs(cm) * max(abs(m_lo), abs(m_hi)), 1e-300)
+    return RowWorst(name, val * to_margin, ag, fw, mw), val >= -tol
