@@ -40,10 +40,14 @@ import io
 import sys
 import tempfile
 import warnings
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
+from os import PathLike
 from pathlib import Path
+from typing import IO, NoReturn, Self, TextIO, cast
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import ConfigError, ConfigProblem, StreamError
 
@@ -56,6 +60,12 @@ UNITS = {"t": "s", "ax": "m/s²", "ay": "m/s²", "hand_deg": "deg", "alpha_dd": 
 
 DEFAULT_BLOCK = 65536
 """Samples per block when reading (bounded memory, vectorised work)."""
+
+Source = str | PathLike[str]
+"""A trajectory file: a path, or ``"-"`` for standard input."""
+
+Stdin = IO[bytes] | IO[str]
+"""A stream read instead of ``sys.stdin`` (binary, or text already decoded)."""
 
 
 @dataclass(frozen=True)
@@ -75,7 +85,7 @@ class Trajectory:
     """
 
     source: str
-    columns: tuple
+    columns: tuple[str, ...]
     t: np.ndarray
     ax: np.ndarray
     ay: np.ndarray
@@ -90,7 +100,8 @@ class Trajectory:
         return int(self.t.shape[0])
 
     @classmethod
-    def from_arrays(cls, t, *, ax=0.0, ay=0.0, hand_deg=0.0, alpha_dd=0.0, fx=0.0, fy=0.0, mz=0.0,
+    def from_arrays(cls, t: ArrayLike, *, ax: ArrayLike = 0.0, ay: ArrayLike = 0.0, hand_deg: ArrayLike = 0.0,
+                    alpha_dd: ArrayLike = 0.0, fx: ArrayLike = 0.0, fy: ArrayLike = 0.0, mz: ArrayLike = 0.0,
                     source: str = "<arrays>") -> Trajectory:
         """A trajectory from arrays (scalars broadcast to the length of ``t``).
 
@@ -100,42 +111,46 @@ class Trajectory:
             Non-finite values, ``t`` not strictly increasing or empty, or a
             shape that does not match ``t``.
         """
-        t = np.atleast_1d(np.asarray(t, float))
-        n = t.shape[0]
-        if t.ndim != 1 or n == 0:
-            raise ConfigError(source, [ConfigProblem("t", f"must be a non-empty 1-D array (got shape {t.shape})")])
-        vals = {}
+        tt = np.atleast_1d(np.asarray(t, float))
+        n = tt.shape[0]
+        if tt.ndim != 1 or n == 0:
+            raise ConfigError(source, [ConfigProblem("t", f"must be a non-empty 1-D array (got shape {tt.shape})")])
+        vals: dict[str, np.ndarray] = {}
         for name, v in (("ax", ax), ("ay", ay), ("hand_deg", hand_deg), ("alpha_dd", alpha_dd), ("fx", fx),
                         ("fy", fy), ("mz", mz)):
             a = np.asarray(v, float)
             try:
                 vals[name] = np.array(np.broadcast_to(a, (n,)))
             except ValueError:
-                raise ConfigError(source, [ConfigProblem(name, f"must have the length of t ({n}) (got shape {a.shape})")]) from None
-        for name, a in (("t", t), *vals.items()):
+                raise ConfigError(source, [ConfigProblem(
+                    name, f"must have the length of t ({n}) (got shape {a.shape})")]) from None
+        for name, a in (("t", tt), *vals.items()):
             bad = np.flatnonzero(~np.isfinite(a))
             if bad.size:
-                raise ConfigError(source, [ConfigProblem(name, f"must be finite (got {float(a[bad[0]])} at sample {int(bad[0])})")])
-        step = np.flatnonzero(np.diff(t) <= 0)
+                raise ConfigError(source, [ConfigProblem(
+                    name, f"must be finite (got {float(a[bad[0]])} at sample {int(bad[0])})")])
+        step = np.flatnonzero(np.diff(tt) <= 0)
         if step.size:
             k = step[0] + 1
-            raise ConfigError(source, [ConfigProblem("t", f"must increase (got {float(t[k])!r} after {float(t[k - 1])!r} at sample {k})")])
-        return cls(source, COLUMNS, t, lines=np.arange(1, n + 1), **vals)
+            raise ConfigError(source, [ConfigProblem(
+                "t", f"must increase (got {float(tt[k])!r} after {float(tt[k - 1])!r} at sample {k})")])
+        return cls(source, COLUMNS, tt, lines=np.arange(1, n + 1), **vals)
 
 
-def _open(source, stdin):
+def _open(source: Source, stdin: Stdin | None) -> tuple[io.TextIOBase | TextIO, str]:
     """(text stream, display name); text decoded as UTF-8, bad bytes kept as surrogates."""
     if str(source) == "-":
-        raw = stdin if stdin is not None else sys.stdin
-        if raw is None:
+        given: Stdin | None = stdin if stdin is not None else sys.stdin
+        if given is None:
             raise StreamError("cannot read the trajectory from stdin: stdin is closed")
-        raw = getattr(raw, "buffer", raw)
+        raw = getattr(given, "buffer", given)
         if isinstance(raw, io.TextIOBase):
             return raw, "<stdin>"
-        return io.TextIOWrapper(raw, encoding="utf-8", errors="surrogateescape", newline=None), "<stdin>"
+        binary = cast("IO[bytes]", raw)  # not a text stream: bytes (a sys.stdin.buffer or a BytesIO)
+        return io.TextIOWrapper(binary, encoding="utf-8", errors="surrogateescape", newline=None), "<stdin>"
     name = str(source)
 
-    def fail(msg):
+    def fail(msg: str) -> NoReturn:
         raise ConfigError(name, [ConfigProblem("", msg)])
 
     try:
@@ -150,7 +165,7 @@ def _open(source, stdin):
         fail(f"cannot read: {exc.strerror or exc}")
 
 
-def _fail(name, line, column, message):
+def _fail(name: str, line: int, column: str, message: str) -> NoReturn:
     raise ConfigError(f"{name}:{line}", [ConfigProblem(column, message)])
 
 
@@ -161,9 +176,9 @@ def _shown(text: str) -> str:
     return repr(text)
 
 
-def _header(name, line_no, text):
+def _header(name: str, line_no: int, text: str) -> tuple[str, ...]:
     cells = [c.strip() for c in text.split(",")]
-    cols = []
+    cols: list[str] = []
     for k, cell in enumerate(cells):
         if len(cell) >= 2 and cell[0] == cell[-1] == '"':
             cell = cell[1:-1].strip()
@@ -188,7 +203,7 @@ def _header(name, line_no, text):
     return tuple(cols)
 
 
-def _parse_field(text):
+def _parse_field(text: str) -> float | None:
     """One field with the block parser: float, or None when it is not a number."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -199,7 +214,7 @@ def _parse_field(text):
     return float(v[0]) if v.shape == (1,) else None
 
 
-def _diagnose(name, line_no, text, cols):
+def _diagnose(name: str, line_no: int, text: str, cols: tuple[str, ...]) -> None:
     """Raise the first problem of one data line (or return if it has none)."""
     fields = text.split(",")
     n = len(cols)
@@ -221,7 +236,7 @@ def _diagnose(name, line_no, text, cols):
             _fail(name, line_no, col, f"must be a finite number (got {_shown(f)})")
 
 
-def _convert(texts):
+def _convert(texts: list[str]) -> np.ndarray | None:
     """Parse data lines with numpy's C parser; None when any line fails."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -231,7 +246,7 @@ def _convert(texts):
             return None
 
 
-def _block_values(name, texts, lines, cols):
+def _block_values(name: str, texts: list[str], lines: list[int], cols: tuple[str, ...]) -> np.ndarray:
     """(len(texts), len(cols)) float array, or raise at the first bad line."""
     n = len(cols)
     arr = _convert(texts)
@@ -251,7 +266,7 @@ def _block_values(name, texts, lines, cols):
     _fail(name, lines[lo], "column 1", f"cannot be parsed: {_shown(texts[lo])}")
 
 
-def iter_trajectory(source, *, block: int = DEFAULT_BLOCK, stdin=None):
+def iter_trajectory(source: Source, *, block: int = DEFAULT_BLOCK, stdin: Stdin | None = None) -> Iterator[Trajectory]:
     """Read a trajectory CSV in blocks of at most ``block`` samples.
 
     Parameters
@@ -285,11 +300,13 @@ def iter_trajectory(source, *, block: int = DEFAULT_BLOCK, stdin=None):
             stream.close()
 
 
-def _blocks(stream, name, block):
-    cols = None
+def _blocks(stream: Iterable[str], name: str, block: int) -> Iterator[Trajectory]:
+    cols: tuple[str, ...] | None = None
     line_no = 0
-    texts, lines = [], []
-    t_last, t_line = None, None
+    texts: list[str] = []
+    lines: list[int] = []
+    t_last: float | None = None
+    t_line: int | None = None
     count = 0
     try:
         it = iter(stream)
@@ -331,7 +348,8 @@ def _blocks(stream, name, block):
         _fail(name, line_no + 1, "t", "no samples: the file has a header but no data rows")
 
 
-def _make(name, cols, texts, lines, t_last, t_line):
+def _make(name: str, cols: tuple[str, ...], texts: list[str], lines: list[int], t_last: float | None,
+          t_line: int | None) -> tuple[Trajectory, float, int]:
     arr = _block_values(name, texts, lines, cols)
     ln = np.asarray(lines, np.int64)
     data = {c: np.zeros(len(texts)) for c in COLUMNS}
@@ -347,7 +365,7 @@ def _make(name, cols, texts, lines, t_last, t_line):
     return Trajectory(name, cols, lines=ln, **data), float(t[-1]), int(ln[-1])
 
 
-def read_trajectory(source, *, stdin=None) -> Trajectory:
+def read_trajectory(source: Source, *, stdin: Stdin | None = None) -> Trajectory:
     """Read a whole trajectory CSV (see :func:`iter_trajectory` for blocks).
 
     Raises
@@ -378,10 +396,12 @@ class SpooledTrajectory:
     samples : int
     """
 
-    def __init__(self, source, *, block: int = DEFAULT_BLOCK, stdin=None, dir=None):
+    def __init__(self, source: Source, *, block: int = DEFAULT_BLOCK, stdin: Stdin | None = None,
+                 dir: str | PathLike[str] | None = None) -> None:
         self._file = tempfile.TemporaryFile(prefix="grasp2f-trajectory-", dir=dir)
-        self._sizes = []
-        self.source, self.columns = "", ()
+        self._sizes: list[int] = []
+        self.source: str = ""
+        self.columns: tuple[str, ...] = ()
         try:
             for part in iter_trajectory(source, block=block, stdin=stdin):
                 if not self._sizes:
@@ -393,7 +413,7 @@ class SpooledTrajectory:
             raise
         self.samples = int(sum(self._sizes))
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator[Trajectory]:
         self._file.seek(0)
         k = len(_FIELDS)
         for n in self._sizes:
@@ -405,14 +425,15 @@ class SpooledTrajectory:
     def close(self) -> None:
         self._file.close()
 
-    def __enter__(self):
+    def __enter__(self) -> Self:
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
 
-def spool_trajectory(source, *, block: int = DEFAULT_BLOCK, stdin=None, dir=None) -> SpooledTrajectory:
+def spool_trajectory(source: Source, *, block: int = DEFAULT_BLOCK, stdin: Stdin | None = None,
+                     dir: str | PathLike[str] | None = None) -> SpooledTrajectory:
     """Read and validate a whole trajectory CSV into a temporary file (see :class:`SpooledTrajectory`).
 
     For streaming output: every problem in the file is raised (as
