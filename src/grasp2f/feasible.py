@@ -73,6 +73,18 @@ def feasible_angles(problem: GraspProblem, squeeze: float, load: Load = NOMINAL_
     Returns
     -------
     FeasibleResult
+
+    Examples
+    --------
+    The thesis's Table 4.1 at λ' = 1: θ from 90° (torque joints 1 and 4 bind)
+    to 90° + arctan ½ + 45° (friction binds):
+
+    >>> from grasp2f import feasible_angles, load_config
+    >>> res = feasible_angles(load_config("configs/whalen1988.toml"), 1.0)
+    >>> [[round(lo, 6), round(hi, 6)] for lo, hi in res.feasible.as_lists()]
+    [[90.0, 161.565051]]
+    >>> res.feasible.intervals[0].lo_binding
+    ('torque joint 1', 'torque joint 4')
     """
     return feasible_angles_many(problem, [squeeze], load, **options)[0]
 
@@ -127,6 +139,14 @@ def feasible_angles_many(
     -------
     list of FeasibleResult
         One per squeeze, in order.
+
+    Examples
+    --------
+    >>> from grasp2f import feasible_angles_many, load_config
+    >>> spec = load_config("configs/whalen1988.toml")
+    >>> [[[round(x, 3) for x in iv] for iv in r.feasible.as_lists()]
+    ...  for r in feasible_angles_many(spec.problem, [0.0, 1.0, 5.0])]
+    [[[135.0, 163.74]], [[90.0, 161.565]], []]
 
     Notes
     -----

@@ -286,6 +286,18 @@ def load_tolerance(
     Returns
     -------
     ToleranceResult
+
+    Examples
+    --------
+    The thesis's candidate grasp θ = 135°, λ' = 1: α may swing ±45°, F* may
+    grow to 3√2 − 2 before the crush limit binds:
+
+    >>> from grasp2f import load_config, load_tolerance
+    >>> res = load_tolerance(load_config("configs/whalen1988.toml"), 135.0, 1.0)
+    >>> res.alpha.band.as_lists(), (res.alpha.deviation.lo, res.alpha.deviation.hi)
+    ([[135.0, 225.0]], (-45.0, 45.0))
+    >>> round(res.force.band.intervals[0].hi, 9), res.force.band.intervals[0].hi_binding
+    (2.242640687, ('crush contact 1', 'crush contact 2'))
     """
     problem = as_problem(problem)
     vary = _check_vary(vary)
@@ -449,6 +461,15 @@ def adaptive_tolerance(problem: GraspProblem, angle_deg: float, load: Load = NOM
     Returns
     -------
     dict of str to AdaptiveBand
+
+    Examples
+    --------
+    Re-choosing λ' ∈ [0, 5] per load widens the F* band from 2.2426 to 2.2442:
+
+    >>> from grasp2f import adaptive_tolerance, load_config
+    >>> bands = adaptive_tolerance(load_config("configs/whalen1988.toml"), 135.0, squeeze_max=5.0)
+    >>> [[round(x, 4) for x in iv] for iv in bands["force"].band.as_lists()]
+    [[0.0, 2.2442]]
     """
     problem = as_problem(problem)
     check_grasp_angle(angle_deg, "angle_deg")
@@ -511,9 +532,17 @@ def load_envelope(problem: GraspProblem, angle_deg: float, squeeze: float, *, st
     --------
     >>> from grasp2f import load_config, load_envelope
     >>> spec = load_config("configs/whalen1988.toml")
-    >>> env = load_envelope(spec.problem, 135.0, 1.0, step_deg=90.0)
-    >>> [(a, round(band.intervals[0].hi, 4)) for a, band in env]
-    [(0.0, 2.2426), (90.0, 1.8284), (180.0, 2.2426), (270.0, 1.8284)]
+    >>> env = dict(load_envelope(spec.problem, 135.0, 1.0, step_deg=30.0))
+    >>> for a in (150.0, 180.0, 210.0):
+    ...     print(a, round(env[a].intervals[0].hi, 4), env[a].intervals[0].hi_binding)
+    150.0 1.2018 ('crush contact 1',)
+    180.0 2.2426 ('crush contact 1', 'crush contact 2')
+    210.0 1.2018 ('crush contact 2',)
+
+    Outside α = 180° ± 45° no load at all is tolerable (friction is tight at F* = 0):
+
+    >>> env[120.0].as_lists(), env[120.0].intervals[0].hi_binding
+    ([[0.0, 0.0]], ('friction contact 2',))
     """
     problem = as_problem(problem)
     check_grasp_angle(angle_deg, "angle_deg")

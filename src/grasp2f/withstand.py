@@ -104,6 +104,16 @@ def withstand(problem: GraspProblem, angle_deg: float, squeeze: float, alpha=(18
     Returns
     -------
     WithstandResult
+
+    Examples
+    --------
+    α ∈ [150°, 210°] with F* up to 1.5 is too much for the thesis grasp: the
+    crush limit of contact 2 fails first, at α = 210°, F* = 1.5:
+
+    >>> from grasp2f import load_config, withstand
+    >>> res = withstand(load_config("configs/whalen1988.toml"), 135.0, 1.0, alpha=(150, 210), force=(0.5, 1.5))
+    >>> res.holds, res.worst.name, res.worst.angle_deg, res.worst.force
+    (False, 'crush contact 2', 210.0, 1.5)
     """
     problem = as_problem(problem)
     box = _check_box(alpha, force, moment)
