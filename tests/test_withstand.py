@@ -52,3 +52,16 @@ def test_one_at_a_time_bands_do_not_make_a_box(thesis):
     at = evaluate(thesis, 135.0, 1.0, res.worst.angle_deg, res.worst.force, res.worst.moment)
     assert not at.holds
     assert withstand(thesis, 135.0, 1.0, (170.0, 190.0), (0.0, 1.5), (0.0, 0.0)).holds
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_an_arc_through_zero_is_the_union_of_its_two_halves(seed):
+    """withstand((350, 10)) is the arc 350° → 360° and 0° → 10°: its worst case is the worse of the halves."""
+    problem, _, lam = random_case(seed)
+    theta = 70.0 + 10 * seed
+    both = withstand(problem, theta, lam, (350.0, 10.0), (0.5, 1.5), (-0.1, 0.1))
+    a = withstand(problem, theta, lam, (350.0, 360.0), (0.5, 1.5), (-0.1, 0.1))
+    b = withstand(problem, theta, lam, (0.0, 10.0), (0.5, 1.5), (-0.1, 0.1))
+    assert both.holds == (a.holds and b.holds)
+    if both.worst is not None:
+        assert both.worst.margin == pytest.approx(min(a.worst.margin, b.worst.margin), rel=1e-12, abs=1e-15)
