@@ -11,7 +11,6 @@ from __future__ import annotations
 __all__ = ["THETA_DOMAIN", "SCAN_BUDGET", "FeasibleResult", "feasible_angles", "feasible_angles_many"]
 
 import math
-import operator
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,7 +19,7 @@ from .constraints import constraints_of, group_sets, margin_model
 from .contact import load_vector
 from .errors import ModelError
 from .intervals import Interval, IntervalSet
-from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem
+from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem, check_count
 from .roots import superlevel_sets
 
 THETA_DOMAIN = (0.0, 180.0)
@@ -178,12 +177,7 @@ def _check(squeezes, grid_points, scan_budget: int) -> tuple[list[float], int]:
     for s in out:
         if not (math.isfinite(s) and s >= 0):
             raise ModelError(f"squeeze must be a finite number ≥ 0 (got {s})")
-    try:
-        cells = operator.index(grid_points)
-    except TypeError:
-        cells = 0
-    if cells < 1:
-        raise ModelError(f"grid_points must be an integer ≥ 1 (got {grid_points!r})")
+    cells = check_count(grid_points, "grid_points")
     if cells * len(out) > scan_budget:
         raise ModelError(
             f"grid_points × squeezes = {cells} × {len(out)} = {cells * len(out)} exceeds scan_budget = "

@@ -9,7 +9,7 @@ M* = M/(r F_nom) (5.27).  Lengths are in any one consistent unit.
 
 from __future__ import annotations
 
-__all__ = ["Hand", "GraspProblem", "Load", "NOMINAL_LOAD", "THETA_EDGE_DEG", "as_problem", "check_grasp_angle"]
+__all__ = ["Hand", "GraspProblem", "Load", "NOMINAL_LOAD", "THETA_EDGE_DEG", "as_problem", "check_grasp_angle", "check_count"]
 
 from dataclasses import dataclass
 
@@ -144,6 +144,19 @@ def check_grasp_angle(angle_deg, name: str = "angle_deg") -> None:
         v = float(a[bad].flat[0]) if a.ndim else float(a)
         raise ModelError(f"{name} must be a grasp angle θ in [{THETA_EDGE_DEG:g}°, 180° − {THETA_EDGE_DEG:g}°] "
                          f"(the model is singular at 0° and 180°; got {v!r})")
+
+
+def check_count(value, name: str, minimum: int = 1) -> int:
+    """``value`` as an int ≥ ``minimum`` (bools and floats refused), else :class:`ModelError` naming ``name``."""
+    import operator
+
+    try:
+        n = operator.index(value)
+    except TypeError:
+        raise ModelError(f"{name} must be an integer ≥ {minimum} (got {value!r})") from None
+    if isinstance(value, bool) or n < minimum:
+        raise ModelError(f"{name} must be an integer ≥ {minimum} (got {value!r})")
+    return n
 
 
 def as_problem(obj) -> GraspProblem:
