@@ -9,7 +9,8 @@ M* = M/(r F_nom) (5.27).  Lengths are in any one consistent unit.
 
 from __future__ import annotations
 
-__all__ = ["Hand", "GraspProblem", "Load", "NOMINAL_LOAD", "THETA_EDGE_DEG", "as_problem", "check_grasp_angle", "check_count"]
+__all__ = ["Hand", "GraspProblem", "Load", "NOMINAL_LOAD", "THETA_EDGE_DEG", "as_problem", "check_grasp_angle",
+           "check_count"]
 
 from dataclasses import dataclass
 
