@@ -35,19 +35,37 @@ Everything is vectorised over samples and processed in blocks
 from __future__ import annotations
 
 __all__ = ["Body", "MotionLoads", "MotionBlock", "MotionResult", "body_of", "motion_loads", "motion_blocks",
-           "motion"]
+           "motion", "Failure", "FailingRun", "WorstMargin", "Extreme", "LoadRange", "SampleRow"]
 
 import math
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, TypeAlias
 
 import numpy as np
 
-from .constraints import constraints_of, margin_model
+from .constraints import MarginModel, constraints_of, margin_model
 from .errors import ConfigError, ConfigProblem, ModelError
 from .evaluate import evaluate
 from .problem import GraspProblem, as_problem
 from .squeeze import squeeze_range
 from .trajectory import DEFAULT_BLOCK, Trajectory
+
+if TYPE_CHECKING:
+    from .config import Spec
+
+Failure: TypeAlias = tuple[float, tuple[str, ...]]
+"""(t in s, constraint names): a sample and the constraints that fail there."""
+FailingRun: TypeAlias = tuple[float, float, tuple[str, ...]]
+"""(first t, last t, constraint names): a maximal run of failing samples and what fails in it."""
+WorstMargin: TypeAlias = tuple[str, float, float]
+"""(constraint name, smallest margin, t of it) along a move."""
+Extreme: TypeAlias = tuple[float, float]
+"""(value, t of it): the smallest or largest value of a load quantity along a move."""
+LoadRange: TypeAlias = tuple[Extreme, Extreme]
+"""((min, t), (max, t)) of a load quantity along a move."""
+SampleRow: TypeAlias = tuple[int, int]
+"""(sample index in a block, index into :func:`~grasp2f.constraints_of`)."""
 
 
 @dataclass(frozen=True)
@@ -90,7 +108,7 @@ class Body:
         return self.inertia if self.inertia is not None else 0.5 * self.mass * self.radius ** 2
 
 
-def body_of(spec) -> Body:
+def body_of(spec: Spec) -> Body:
     """The :class:`Body` of a Spec from :func:`grasp2f.load_config`.
 
     Raises
@@ -98,14 +116,13 @@ def body_of(spec) -> Body:
     ConfigError
         The config is not SI or has no ``[load] mass`` (field ``load.mass``).
     """
-    mass = getattr(spec, "mass_kg", None)
-    if getattr(spec, "system", None) != "si" or mass is None:
-        what = ("units.system is 'normalized'" if getattr(spec, "system", None) != "si"
-                else "[load] gives force, not mass")
-        raise ConfigError(getattr(spec, "source", "<spec>"), [ConfigProblem(
+    mass, gravity = spec.mass_kg, spec.gravity
+    if spec.system != "si" or mass is None or gravity is None:  # (an SI config with a mass has a gravity)
+        what = "units.system is 'normalized'" if spec.system != "si" else "[load] gives force, not mass"
+        raise ConfigError(spec.source, [ConfigProblem(
             "load.mass", f"required by `motion` ({what}): the inertial load m·a needs the mass; use "
             "[units] system = \"si\" and [load] mass in kg (F_nom = m g)")])
-    return Body(float(mass), float(spec.gravity), float(spec.problem.radius), spec.inertia)
+    return Body(float(mass), float(gravity), float(spec.problem.radius), spec.inertia)
 
 
 @dataclass(frozen=True)
@@ -134,7 +151,8 @@ class MotionLoads:
     inertial: np.ndarray
 
 
-def motion_loads(problem: GraspProblem, body: Body, trajectory: Trajectory, *, scale: float = 1.0) -> MotionLoads:
+def motion_loads(problem: GraspProblem | Spec, body: Body, trajectory: Trajectory, *,
+                 scale: float = 1.0) -> MotionLoads:
     """Loads (α, F*, M*) the grasp must balance at each sample.
 
     Parameters
@@ -152,16 +170,16 @@ def motion_loads(problem: GraspProblem, body: Body, trajectory: Trajectory, *, s
     MotionLoads
         Arrays of shape (n,) / (n, 3).
     """
-    problem = as_problem(problem)
+    prob = as_problem(problem)
     if not (math.isfinite(scale) and scale >= 0):
         raise ModelError(f"scale must be a finite number ≥ 0 (got {scale!r})")
-    psi = problem.hand.tilt_deg if problem.hand is not None else 0.0
+    psi = prob.hand.tilt_deg if prob.hand is not None else 0.0
     w, g = body.weight, body.gravity
     rw = body.radius * w
     phi = np.deg2rad(trajectory.hand_deg + psi)  # world → object: rotate by −phi
     c, s = np.cos(phi), np.sin(phi)
 
-    def to_object(x, y):
+    def to_object(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         return c * x + s * y, c * y - s * x
 
     with np.errstate(over="ignore", invalid="ignore"):  # an overflow is reported by the caller, at its line
@@ -216,7 +234,7 @@ class MotionBlock:
     alpha_deg: np.ndarray
     force: np.ndarray
     moment: np.ndarray
-    names: tuple
+    names: tuple[str, ...]
     margins: np.ndarray
     holds: np.ndarray
     squeeze_lo: np.ndarray
@@ -224,8 +242,8 @@ class MotionBlock:
     accel_lo: np.ndarray
     accel_hi: np.ndarray
     static_holds: np.ndarray
-    accel_limit: tuple | None
-    static_failure: tuple | None
+    accel_limit: SampleRow | None
+    static_failure: SampleRow | None
 
     def __len__(self) -> int:
         return int(self.t.shape[0])
@@ -237,7 +255,8 @@ class MotionBlock:
             return ~(self.margins >= 0.0)
 
 
-def _accel_bounds(mm, squeeze, loads, zero_rtol):
+def _accel_bounds(mm: MarginModel, squeeze: float, loads: MotionLoads, zero_rtol: float
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, SampleRow | None, SampleRow | None]:
     """Per-sample [s_lo, s_hi] from u + s v ≥ 0 over the load rows (positive multiples of margins).
 
     Returns (s_lo, s_hi, static, limit, static_fail): arrays of shape (n,) (nan where no s holds) and
@@ -268,7 +287,8 @@ def _accel_bounds(mm, squeeze, loads, zero_rtol):
         empty = np.ones(n, bool)
     else:
         empty = never | ~(s_lo <= s_hi)
-    limit = static_fail = None
+    limit: SampleRow | None = None
+    static_fail: SampleRow | None = None
     if n and geom_ok:
         cand = np.where(empty, np.inf, s_hi)
         j = int(np.argmin(cand))
@@ -281,7 +301,7 @@ def _accel_bounds(mm, squeeze, loads, zero_rtol):
     return np.where(empty, np.nan, s_lo), np.where(empty, np.nan, s_hi), static, limit, static_fail
 
 
-def _check_finite(part, loads):
+def _check_finite(part: Trajectory, loads: MotionLoads) -> None:
     """A sample whose load overflows (|F_ext| or M_ext not finite) is an input error at its line."""
     with np.errstate(invalid="ignore"):
         ok = np.isfinite(loads.force) & np.isfinite(loads.moment) & np.isfinite(loads.alpha_deg)
@@ -290,11 +310,12 @@ def _check_finite(part, loads):
     j = int(np.argmin(ok))
     cols = [c for c in part.columns if c != "t"] or ["t"]
     col = max(cols, key=lambda c: abs(float(getattr(part, c)[j])))
+    got = float(getattr(part, col)[j])
     raise ConfigError(f"{part.source}:{int(part.lines[j])}", [ConfigProblem(
-        col, f"the load at this sample is not a finite number (overflow; got {col} = {float(getattr(part, col)[j])!r})")])
+        col, f"the load at this sample is not a finite number (overflow; got {col} = {got!r})")])
 
 
-def _blocks_of(trajectory, block):
+def _blocks_of(trajectory: Trajectory | Iterable[Trajectory], block: int) -> Iterator[Trajectory]:
     if isinstance(trajectory, Trajectory):
         n = len(trajectory)
         if n <= block:
@@ -309,8 +330,9 @@ def _blocks_of(trajectory, block):
         yield from trajectory
 
 
-def motion_blocks(problem: GraspProblem, body: Body, trajectory, angle_deg: float, squeeze: float, *,
-                  block: int = DEFAULT_BLOCK, zero_rtol: float = 1e-12, tie_rtol: float = 1e-9):
+def motion_blocks(problem: GraspProblem | Spec, body: Body, trajectory: Trajectory | Iterable[Trajectory],
+                  angle_deg: float, squeeze: float, *, block: int = DEFAULT_BLOCK, zero_rtol: float = 1e-12,
+                  tie_rtol: float = 1e-9) -> Iterator[MotionBlock]:
     """Per-sample results along a trajectory, one :class:`MotionBlock` per block.
 
     Parameters
@@ -336,18 +358,18 @@ def motion_blocks(problem: GraspProblem, body: Body, trajectory, angle_deg: floa
     ------
     MotionBlock
     """
-    problem = as_problem(problem)
+    prob = as_problem(problem)
     if not (math.isfinite(angle_deg) and 0.0 < angle_deg < 180.0):
         raise ModelError(f"grasp angle must be in the open interval (0°, 180°) (got {angle_deg!r})")
     if not (math.isfinite(squeeze) and squeeze >= 0.0):
         raise ModelError(f"squeeze must be a finite number ≥ 0 (got {squeeze!r})")
     if int(block) < 1:
         raise ModelError(f"block must be ≥ 1 (got {block!r})")
-    mm = margin_model(problem, math.radians(angle_deg))
-    per_sample, fixed_names, fixed_margins = _split_fixed_geometry(problem, angle_deg, squeeze)
+    mm = margin_model(prob, math.radians(angle_deg))
+    per_sample, fixed_names, fixed_margins = _split_fixed_geometry(prob, angle_deg, squeeze)
     fixed_ok = bool(np.all(fixed_margins >= 0.0))
     for part in _blocks_of(trajectory, int(block)):
-        loads = motion_loads(problem, body, part)
+        loads = motion_loads(prob, body, part)
         _check_finite(part, loads)
         ev = evaluate(per_sample, angle_deg, squeeze, loads.alpha_deg, loads.force, loads.moment)
         lo, hi = squeeze_range(per_sample, angle_deg, loads.alpha_deg, loads.force, loads.moment,
@@ -365,7 +387,8 @@ def motion_blocks(problem: GraspProblem, body: Body, trajectory, angle_deg: floa
                           np.asarray(lo, float), np.asarray(hi, float), a_lo, a_hi, static, limit, static_fail)
 
 
-def _split_fixed_geometry(problem, angle_deg, squeeze):
+def _split_fixed_geometry(problem: GraspProblem, angle_deg: float, squeeze: float
+                          ) -> tuple[GraspProblem, tuple[str, ...], np.ndarray]:
     """(problem for the per-sample calls, names and margins of the clearance constraints at θ).
 
     Clearance depends on θ and the hand only (:data:`~grasp2f.constraints.GEOMETRIC`), and θ is fixed
@@ -436,7 +459,7 @@ class MotionResult:
     static_failure : (float, tuple of str) or None
         When the static part fails: the first such sample and the first
         constraint (in :func:`~grasp2f.constraints_of` order) failing there.
-    load_range : dict
+    load_range : dict of str to ((float, float), (float, float))
         ``"force"``, ``"moment"``, ``"deviation_deg"`` (α − 180° in
         [−180°, 180°), 0 where F* = 0): each ((min, t), (max, t)).
     blocks : tuple of MotionBlock or None
@@ -451,23 +474,23 @@ class MotionResult:
     squeeze: float
     body: Body
     samples: int
-    t_range: tuple
+    t_range: tuple[float, float]
     holds: bool
     failures: int
-    first_failure: tuple | None
-    failing: tuple
-    worst: tuple
-    squeeze_window: tuple | None
-    window_t: tuple
+    first_failure: Failure | None
+    failing: tuple[FailingRun, ...]
+    worst: tuple[WorstMargin, ...]
+    squeeze_window: tuple[float, float] | None
+    window_t: tuple[float | None, float | None]
     static_holds: bool
     accel_scale: float | None
-    accel_range: tuple | None
-    accel_limit: tuple | None
-    static_failure: tuple | None
-    load_range: dict
-    blocks: tuple | None = None
+    accel_range: tuple[float, float] | None
+    accel_limit: tuple[float, str] | None
+    static_failure: Failure | None
+    load_range: dict[str, LoadRange]
+    blocks: tuple[MotionBlock, ...] | None = None
     source: str = ""
-    columns: tuple = ()
+    columns: tuple[str, ...] = ()
 
     @property
     def speed_factor(self) -> float | None:
@@ -494,76 +517,84 @@ class MotionResult:
 
 
 class _Summary:
-    """Reduces MotionBlocks to a MotionResult, block by block (O(1) memory but for failing runs)."""
+    """Reduces MotionBlocks to a MotionResult, block by block (O(1) memory but for failing runs).
 
-    def __init__(self, problem, tie_rtol):
-        self.rows = [c.name for c in constraints_of(problem)]
+    :meth:`add` folds a block in one named step per part of the result (failures, worst margins,
+    squeeze window, inertial scale, load ranges); :meth:`result` packages them.
+    """
+
+    def __init__(self, problem: GraspProblem, tie_rtol: float) -> None:
+        self.rows: list[str] = [c.name for c in constraints_of(problem)]
         self.tie_rtol = tie_rtol
         self.n = 0
-        self.t0 = self.t1 = None
+        self.t0 = self.t1 = math.nan
         self.failures = 0
-        self.first_failure = None
-        self.runs = []
-        self.open_run = None
-        self.names = None
-        self.worst = None
-        self.lo = (0.0, None)
-        self.hi = (math.inf, None)
-        self.no_squeeze = None
+        self.first_failure: Failure | None = None
+        self.runs: list[FailingRun] = []
+        self.open_run: FailingRun | None = None
+        self.names: tuple[str, ...] = ()
+        self.worst: list[Extreme] = []  # (smallest margin, t) per constraint; −inf: undefined somewhere
+        self.lo: tuple[float, float | None] = (0.0, None)  # (largest λ'min, t); None: no sample bounds it
+        self.hi: tuple[float, float | None] = (math.inf, None)  # (smallest λ'max, t)
+        self.no_squeeze: float | None = None  # t of the first sample at which no squeeze holds
         self.s_lo = 0.0
-        self.s_hi = (math.inf, None, -1)
+        self.s_hi: tuple[float, float, int] = (math.inf, math.nan, -1)  # (smallest s_hi, t, row)
         self.accel_empty = False
-        self.static_failure = None
-        self.ranges = {}
-
-    def _extreme(self, key, values, t):
-        j, k = int(np.argmin(values)), int(np.argmax(values))
-        cur = self.ranges.get(key)
-        lo, hi = (float(values[j]), float(t[j])), (float(values[k]), float(t[k]))
-        if cur is not None:
-            lo = cur[0] if cur[0][0] <= lo[0] else lo
-            hi = cur[1] if cur[1][0] >= hi[0] else hi
-        self.ranges[key] = (lo, hi)
+        self.static_failure: Failure | None = None
+        self.ranges: dict[str, LoadRange] = {}
 
     def add(self, b: MotionBlock) -> None:
-        n = len(b)
-        if n == 0:
+        if len(b) == 0:
             return
-        t = b.t
-        if self.t0 is None:
-            self.t0 = float(t[0])
+        if self.n == 0:
+            self.t0 = float(b.t[0])
             self.names = b.names
-            self.worst = [(math.inf, None)] * len(b.names)
-        self.t1 = float(t[-1])
-        self.n += n
+        self.t1 = float(b.t[-1])
+        self.n += len(b)
+        self._add_failures(b)
+        self._add_worst(b)
+        self._add_squeeze(b)
+        self._add_accel(b)
+        self._add_loads(b)
+
+    def _add_failures(self, b: MotionBlock) -> None:
+        """Count failing samples, keep the first one and the maximal failing runs."""
         viol = b.violated
         fail = ~b.holds
         nf = int(fail.sum())
         self.failures += nf
         if nf and self.first_failure is None:
             j = int(np.argmax(fail))
-            self.first_failure = (float(t[j]), tuple(nm for nm, v in zip(b.names, viol[j]) if v))
-        self._runs(t, fail, viol)
-        # worst margin per constraint (undefined counts as the worst)
+            self.first_failure = (float(b.t[j]), tuple(nm for nm, v in zip(b.names, viol[j]) if v))
+        self._runs(b.t, fail, viol)
+
+    def _add_worst(self, b: MotionBlock) -> None:
+        """Worst margin per constraint and its time (undefined counts as the worst, −inf)."""
         m = np.where(np.isnan(b.margins), -np.inf, b.margins)
         j = np.argmin(m, axis=0)
-        for k in range(m.shape[1]):
-            v = float(m[j[k], k])
-            if v < self.worst[k][0] or self.worst[k][1] is None:
-                self.worst[k] = (v, float(t[j[k]]))
-        # squeeze window
+        block_worst = [(float(m[j[k], k]), float(b.t[j[k]])) for k in range(m.shape[1])]
+        if not self.worst:
+            self.worst = block_worst
+        else:
+            self.worst = [new if new[0] < old[0] else old for old, new in zip(self.worst, block_worst)]
+
+    def _add_squeeze(self, b: MotionBlock) -> None:
+        """The constant-squeeze window: the largest λ'min and the smallest λ'max so far, with their times."""
         none = np.isnan(b.squeeze_lo)
         if none.any() and self.no_squeeze is None:
-            self.no_squeeze = float(t[int(np.argmax(none))])
-        if not none.all():
-            lo = np.where(none, -np.inf, b.squeeze_lo)
-            hi = np.where(none, np.inf, b.squeeze_hi)
-            j, k = int(np.argmax(lo)), int(np.argmin(hi))
-            if lo[j] > self.lo[0] or (self.lo[1] is None and lo[j] > 0.0):
-                self.lo = (float(lo[j]), float(t[j]))
-            if hi[k] < self.hi[0]:
-                self.hi = (float(hi[k]), float(t[k]))
-        # inertial scale
+            self.no_squeeze = float(b.t[int(np.argmax(none))])
+        if none.all():
+            return
+        lo = np.where(none, -np.inf, b.squeeze_lo)
+        hi = np.where(none, np.inf, b.squeeze_hi)
+        j, k = int(np.argmax(lo)), int(np.argmin(hi))
+        if lo[j] > self.lo[0] or (self.lo[1] is None and lo[j] > 0.0):
+            self.lo = (float(lo[j]), float(b.t[j]))
+        if hi[k] < self.hi[0]:
+            self.hi = (float(hi[k]), float(b.t[k]))
+
+    def _add_accel(self, b: MotionBlock) -> None:
+        """The inertial scales [s_lo, s_hi] that hold at every sample so far, and the first static failure."""
         emp = np.isnan(b.accel_lo)
         if emp.any():
             self.accel_empty = True
@@ -572,17 +603,27 @@ class _Summary:
         if b.accel_limit is not None:
             k, row = b.accel_limit
             if b.accel_hi[k] < self.s_hi[0]:
-                self.s_hi = (float(b.accel_hi[k]), float(t[k]), int(row))
+                self.s_hi = (float(b.accel_hi[k]), float(b.t[k]), int(row))
         if self.static_failure is None and b.static_failure is not None:
             j, row = b.static_failure
-            self.static_failure = (float(t[j]), (self.rows[row],))
-        # load ranges
-        self._extreme("force", b.force, t)
-        self._extreme("moment", b.moment, t)
-        # α ∈ [0°, 360°) measured from the nominal direction: α − 180° ∈ [−180°, 180°)
-        self._extreme("deviation_deg", np.where(b.force > 0, b.alpha_deg - 180.0, 0.0), t)
+            self.static_failure = (float(b.t[j]), (self.rows[row],))
 
-    def _runs(self, t, fail, viol):
+    def _add_loads(self, b: MotionBlock) -> None:
+        """Load ranges; α ∈ [0°, 360°) is measured from the nominal direction: α − 180° ∈ [−180°, 180°)."""
+        self._extreme("force", b.force, b.t)
+        self._extreme("moment", b.moment, b.t)
+        self._extreme("deviation_deg", np.where(b.force > 0, b.alpha_deg - 180.0, 0.0), b.t)
+
+    def _extreme(self, key: str, values: np.ndarray, t: np.ndarray) -> None:
+        j, k = int(np.argmin(values)), int(np.argmax(values))
+        cur = self.ranges.get(key)
+        lo, hi = (float(values[j]), float(t[j])), (float(values[k]), float(t[k]))
+        if cur is not None:
+            lo = cur[0] if cur[0][0] <= lo[0] else lo
+            hi = cur[1] if cur[1][0] >= hi[0] else hi
+        self.ranges[key] = (lo, hi)
+
+    def _runs(self, t: np.ndarray, fail: np.ndarray, viol: np.ndarray) -> None:
         if not fail.any():
             if self.open_run is not None:
                 self.runs.append(self.open_run)
@@ -605,44 +646,71 @@ class _Summary:
                 self.runs.append(self.open_run)
                 self.open_run = None
 
-    def result(self, angle_deg, squeeze, body, blocks, source="", columns=()) -> MotionResult:
-        if self.n == 0:
-            raise ModelError("the trajectory has no samples")
-        runs = self.runs + ([self.open_run] if self.open_run is not None else [])
-        # squeeze window: the intersection of the per-sample intervals
+    def _window(self) -> tuple[tuple[float, float] | None, tuple[float | None, float | None]]:
+        """The constant-squeeze window (the intersection of the per-sample intervals) and its ends' times."""
         lo, lo_t = self.lo
         hi, hi_t = self.hi
         if self.no_squeeze is not None:
-            window, wt = None, (self.no_squeeze, self.no_squeeze)
-        elif lo > hi + self.tie_rtol * max(1.0, abs(hi)):
-            window, wt = None, (lo_t, hi_t)
-        else:
-            window, wt = (lo, max(lo, hi)), (lo_t, hi_t)
-        static = self.static_failure is None
+            return None, (self.no_squeeze, self.no_squeeze)
+        if lo > hi + self.tie_rtol * max(1.0, abs(hi)):
+            return None, (lo_t, hi_t)
+        return (lo, max(lo, hi)), (lo_t, hi_t)
+
+    def _accel(self) -> tuple[float | None, tuple[float, float] | None, tuple[float, str] | None, Failure | None]:
+        """``accel_scale, accel_range, accel_limit, static_failure`` of the :class:`MotionResult`."""
         s_hi, s_t, s_row = self.s_hi
-        if self.accel_empty or self.s_lo > s_hi:
-            acc_range = None
-        else:
-            acc_range = (self.s_lo, s_hi)
-        if static:
-            accel = None if math.isinf(s_hi) else s_hi
-            limit = None if accel is None else (s_t, self.rows[s_row] if s_row >= 0 else "")
-            sfail = None
-        else:
-            accel, limit = 0.0, None
-            sfail = self.static_failure
-        worst = tuple((nm, (math.nan if math.isinf(v) else v), wt_) for nm, (v, wt_) in zip(self.names, self.worst))
+        acc_range = None if self.accel_empty or self.s_lo > s_hi else (self.s_lo, s_hi)
+        if self.static_failure is not None:
+            return 0.0, acc_range, None, self.static_failure
+        accel = None if math.isinf(s_hi) else s_hi
+        limit = None if accel is None else (s_t, self.rows[s_row] if s_row >= 0 else "")
+        return accel, acc_range, limit, None
+
+    def result(self, angle_deg: float, squeeze: float, body: Body, blocks: list[MotionBlock] | None,
+               source: str = "", columns: tuple[str, ...] = ()) -> MotionResult:
+        if self.n == 0:
+            raise ModelError("the trajectory has no samples")
+        runs = self.runs + ([self.open_run] if self.open_run is not None else [])
+        window, wt = self._window()
+        accel, acc_range, limit, sfail = self._accel()
+        worst = tuple((nm, (math.nan if math.isinf(v) else v), t) for nm, (v, t) in zip(self.names, self.worst))
         return MotionResult(
             angle_deg=float(angle_deg), squeeze=float(squeeze), body=body, samples=self.n, t_range=(self.t0, self.t1),
             holds=self.failures == 0, failures=self.failures, first_failure=self.first_failure, failing=tuple(runs),
-            worst=worst, squeeze_window=window, window_t=wt, static_holds=static, accel_scale=accel,
-            accel_range=acc_range, accel_limit=limit, static_failure=sfail, load_range=dict(self.ranges),
-            blocks=None if blocks is None else tuple(blocks), source=source, columns=tuple(columns))
+            worst=worst, squeeze_window=window, window_t=wt, static_holds=self.static_failure is None,
+            accel_scale=accel, accel_range=acc_range, accel_limit=limit, static_failure=sfail,
+            load_range=dict(self.ranges), blocks=None if blocks is None else tuple(blocks), source=source,
+            columns=tuple(columns))
 
 
-def motion(problem, trajectory, angle_deg: float | None = None, squeeze: float | None = None, *,
-           body: Body | None = None, block: int = DEFAULT_BLOCK, keep_samples: bool = True, on_block=None,
-           zero_rtol: float = 1e-12, tie_rtol: float = 1e-9) -> MotionResult:
+def _body_for(problem: GraspProblem | Spec, body: Body | None) -> Body:
+    """``body``, or the :class:`Body` of a Spec (a GraspProblem has no mass: ModelError)."""
+    if body is not None:
+        return body
+    if isinstance(problem, GraspProblem):
+        raise ModelError("body is required with a GraspProblem (the mass, gravity and radius of the object)")
+    return body_of(problem)
+
+
+def _grasp_for(problem: GraspProblem | Spec, angle_deg: float | None, squeeze: float | None) -> tuple[float, float]:
+    """(θ, λ'): the given ones, else the Spec's ``[grasp]`` (ModelError / ConfigError when there is none)."""
+    if angle_deg is not None and squeeze is not None:
+        return float(angle_deg), float(squeeze)
+    if isinstance(problem, GraspProblem):
+        raise ModelError("angle_deg and squeeze are required with a GraspProblem")
+    spec_angle, spec_squeeze = problem.grasp_angle_deg, problem.grasp_squeeze
+    if spec_angle is None or spec_squeeze is None:
+        raise ConfigError(problem.source, [ConfigProblem("grasp", "required by `motion`: add a [grasp] section "
+                                                         "(angle_deg, squeeze) or pass --angle and --squeeze")])
+    return (float(spec_angle if angle_deg is None else angle_deg),
+            float(spec_squeeze if squeeze is None else squeeze))
+
+
+def motion(problem: GraspProblem | Spec, trajectory: Trajectory | Iterable[Trajectory],
+           angle_deg: float | None = None, squeeze: float | None = None, *, body: Body | None = None,
+           block: int = DEFAULT_BLOCK, keep_samples: bool = True,
+           on_block: Callable[[MotionBlock], object] | None = None, zero_rtol: float = 1e-12,
+           tie_rtol: float = 1e-9) -> MotionResult:
     """Will the grasp hold along this trajectory, and how much faster could it go?
 
     Parameters
@@ -678,37 +746,47 @@ def motion(problem, trajectory, angle_deg: float | None = None, squeeze: float |
         The Spec cannot give the body (not SI, no mass) or has no grasp.
     ModelError
         A bad grasp angle or squeeze.
+
+    Examples
+    --------
+    The can of ``configs/can_si.toml`` (θ = 120°, λ = 3 N) held still: the
+    load is the nominal one at every sample, and with no inertial load there
+    is nothing to scale, so no speed limit:
+
+    >>> from grasp2f import Trajectory, load_config, motion
+    >>> spec = load_config("configs/can_si.toml")
+    >>> still = motion(spec, Trajectory.from_arrays([0.0, 1.0]))
+    >>> still.samples, still.holds, still.speed_factor
+    (2, True, None)
+    >>> s = still.sample_arrays()
+    >>> s.alpha_deg.tolist(), s.force.tolist(), s.moment.tolist()
+    ([180.0, 180.0], [1.0, 1.0], [0.0, 0.0])
+
+    Accelerating at a = g towards +x: F_ext = m (g_vec − a) = −m g (1, 1),
+    so the load tilts 45° back (α = 135°) and grows to F* = √2:
+
+    >>> s = motion(spec, Trajectory.from_arrays([0.0, 1.0], ax=spec.gravity)).sample_arrays()
+    >>> s.alpha_deg.round(9).tolist(), (s.force ** 2).round(12).tolist()
+    ([135.0, 135.0], [2.0, 2.0])
     """
     prob = as_problem(problem)
-    if body is None:
-        body = body_of(problem) if not isinstance(problem, GraspProblem) else None
-        if body is None:
-            raise ModelError("body is required with a GraspProblem (the mass, gravity and radius of the object)")
-    if angle_deg is None or squeeze is None:
-        src = getattr(problem, "source", "<spec>")
-        if getattr(problem, "grasp_angle_deg", None) is None:
-            if isinstance(problem, GraspProblem):
-                raise ModelError("angle_deg and squeeze are required with a GraspProblem")
-            raise ConfigError(src, [ConfigProblem("grasp", "required by `motion`: add a [grasp] section "
-                                                  "(angle_deg, squeeze) or pass --angle and --squeeze")])
-        angle_deg = problem.grasp_angle_deg if angle_deg is None else angle_deg
-        squeeze = problem.grasp_squeeze if squeeze is None else squeeze
+    body = _body_for(problem, body)
+    angle, sq = _grasp_for(problem, angle_deg, squeeze)
     summary = _Summary(prob, tie_rtol)
-    kept = [] if keep_samples else None
-    seen = {}
+    kept: list[MotionBlock] | None = [] if keep_samples else None
+    first: list[Trajectory] = []  # the first block: the trajectory's source and columns
 
-    def parts():
+    def parts() -> Iterator[Trajectory]:
         for part in _blocks_of(trajectory, int(block)):
-            seen.setdefault("source", part.source)
-            seen.setdefault("columns", part.columns)
+            if not first:
+                first.append(part)
             yield part
 
-    for b in motion_blocks(prob, body, parts(), float(angle_deg), float(squeeze), block=block,
-                           zero_rtol=zero_rtol, tie_rtol=tie_rtol):
+    for b in motion_blocks(prob, body, parts(), angle, sq, block=block, zero_rtol=zero_rtol, tie_rtol=tie_rtol):
         summary.add(b)
         if kept is not None:
             kept.append(b)
         if on_block is not None:
             on_block(b)
-    return summary.result(float(angle_deg), float(squeeze), body, kept, seen.get("source", ""),
-                          seen.get("columns", ()))
+    source, columns = (first[0].source, first[0].columns) if first else ("", ())
+    return summary.result(angle, sq, body, kept, source, columns)
