@@ -18,13 +18,24 @@ from __future__ import annotations
 __all__ = ["motion_figure", "make_motion_figure"]
 
 import math
+from typing import TYPE_CHECKING, TypeAlias
 
 import numpy as np
 
 from .errors import ModelError
 
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
-def _fig(size):
+    from .config import Spec
+    from .motion import MotionBlock, MotionResult
+
+Band: TypeAlias = list[list[float | None]]
+"""One sample's tolerable intervals ``[[lo, hi], ...]`` (None: unbounded), as :meth:`IntervalSet.as_lists`."""
+
+
+def _fig(size: tuple[float, float]) -> Figure:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -33,7 +44,8 @@ def _fig(size):
     return plt.figure(figsize=size, layout="constrained")
 
 
-def motion_figure(spec, fig, result=None, *, band_points: int = 300):
+def motion_figure(spec: Spec, fig: Figure, result: MotionResult | None = None, *,
+                  band_points: int = 300) -> list[Axes]:
     """Draw the motion panels of ``result`` (a :class:`~grasp2f.motion.MotionResult`) into ``fig``.
 
     Parameters
@@ -55,22 +67,35 @@ def motion_figure(spec, fig, result=None, *, band_points: int = 300):
     """
     if result is None:
         raise ModelError("the motion plot needs a trajectory: run `grasp2f motion CONFIG TRAJECTORY --plot FILE`")
+    s = result.sample_arrays()
+    axes = fig.subplots(4, 1, sharex=True)
+    n = len(s.t)
+    idx = np.unique(np.linspace(0, n - 1, min(n, max(2, int(band_points)))).round().astype(int))
+    _load_panels(list(axes[:3]), s, idx, _tolerance_bands(spec, result, s, idx))
+    k_force = spec.force_scale if spec.is_si and spec.force_scale is not None else 1.0
+    _squeeze_panel(axes[3], spec, result, s, k_force)
+    axes[0].set_title(f"θ = {result.angle_deg:g}°, squeeze {result.squeeze * k_force:.4g}"
+                      f"{' N' if spec.is_si else ''}: {_verdict(result)}; {_speed(result)}", fontsize=9, loc="left")
+    return list(axes)
+
+
+def _tolerance_bands(spec: Spec, result: MotionResult, s: MotionBlock, idx: np.ndarray) -> dict[str, list[Band]]:
+    """Per load variable, the exact tolerable band (:func:`~grasp2f.load_tolerance`) at each sample in ``idx``."""
     from .problem import Load
     from .tolerance import load_tolerance
 
-    s = result.sample_arrays()
-    t = s.t
-    axes = fig.subplots(4, 1, sharex=True)
-    n = len(t)
-    idx = np.unique(np.linspace(0, n - 1, min(n, max(2, int(band_points)))).round().astype(int))
-    bands = {"alpha": [], "force": [], "moment": []}
+    bands: dict[str, list[Band]] = {"alpha": [], "force": [], "moment": []}
     for j in idx:
         tol = load_tolerance(spec.problem, result.angle_deg, result.squeeze,
                              Load(float(s.alpha_deg[j]), float(s.force[j]), float(s.moment[j])))
         for var in bands:
             bands[var].append(getattr(tol, var).band.as_lists())
-    fail = ~s.holds
-    k_force = spec.force_scale if spec.is_si else 1.0
+    return bands
+
+
+def _load_panels(axes: list[Axes], s: MotionBlock, idx: np.ndarray, bands: dict[str, list[Band]]) -> None:
+    """α, F* and M* of every sample against their tolerable bands; failing samples in red."""
+    t, fail = s.t, ~s.holds
     series = (("alpha", s.alpha_deg, "α (°)", (0.0, 360.0)),
               ("force", s.force, "F* = F/(m g)", None),
               ("moment", s.moment, "M* = M/(r m g)", None))
@@ -83,7 +108,11 @@ def motion_figure(spec, fig, result=None, *, band_points: int = 300):
     axes[0].set_ylim(0, 360)
     axes[0].set_yticks([0, 90, 180, 270, 360])
     axes[0].legend(loc="upper right", fontsize=7)
-    ax = axes[3]
+
+
+def _squeeze_panel(ax: Axes, spec: Spec, result: MotionResult, s: MotionBlock, k_force: float) -> None:
+    """Each sample's feasible squeeze interval, the chosen squeeze and the constant-squeeze window."""
+    t = s.t
     lo, hi = s.squeeze_lo * k_force, s.squeeze_hi * k_force
     finite_hi = np.where(np.isfinite(hi), hi, np.nan)
     top = np.nanmax(np.concatenate([finite_hi, lo, [result.squeeze * k_force]])) if np.any(np.isfinite(lo)) else 1.0
@@ -103,17 +132,25 @@ def motion_figure(spec, fig, result=None, *, band_points: int = 300):
     ax.set_ylabel("squeeze (N)" if spec.is_si else "squeeze λ'")
     ax.set_xlabel("t (s)")
     ax.legend(loc="upper right", fontsize=7)
+
+
+def _verdict(result: MotionResult) -> str:
+    return "holds at every sample" if result.holds else f"fails at {result.failures} of {result.samples} samples"
+
+
+def _speed(result: MotionResult) -> str:
+    """How much faster the move could run, and what limits it."""
     sf = result.speed_factor
-    speed = ("no speed limit" if result.accel_scale is None else
-             f"speed factor {sf:.3g}× ({result.accel_limit[1]} at t = {result.accel_limit[0]:.3g} s)"
-             if result.static_holds else "fails with the inertial loads removed")
-    verdict = "holds at every sample" if result.holds else f"fails at {result.failures} of {result.samples} samples"
-    axes[0].set_title(f"θ = {result.angle_deg:g}°, squeeze {result.squeeze * k_force:.4g}"
-                      f"{' N' if spec.is_si else ''}: {verdict}; {speed}", fontsize=9, loc="left")
-    return list(axes)
+    if sf is None:
+        return "no speed limit"
+    if not result.static_holds:
+        return "fails with the inertial loads removed"
+    limit = result.accel_limit
+    where = "" if limit is None else f" ({limit[1]} at t = {limit[0]:.3g} s)"
+    return f"speed factor {sf:.3g}×{where}"
 
 
-def _band_fill(ax, tb, bands, y, dom):
+def _band_fill(ax: Axes, tb: np.ndarray, bands: list[Band], y: np.ndarray, dom: tuple[float, float] | None) -> None:
     """Shade the union of each sample's tolerable intervals (stepwise between band samples)."""
     finite = y[np.isfinite(y)]
     span = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
@@ -131,14 +168,15 @@ def _band_fill(ax, tb, bands, y, dom):
     if not dom:
         edges = np.array([v for b in bands for iv in b for v in iv if v is not None], float)
         reach = 2.0 * max(1.0, float(np.max(np.abs(span))))
-        lo = min(span[0], float(edges.min()) if edges.size else span[0])
-        hi = max(span[1], float(edges.max()) if edges.size else span[1])
-        lo, hi = max(lo, span[0] - reach), min(hi, span[1] + reach)
-        margin = 0.05 * max(hi - lo, 1e-9)
-        ax.set_ylim(lo - margin, hi + margin)
+        y_lo = min(span[0], float(edges.min()) if edges.size else span[0])
+        y_hi = max(span[1], float(edges.max()) if edges.size else span[1])
+        y_lo, y_hi = max(y_lo, span[0] - reach), min(y_hi, span[1] + reach)
+        margin = 0.05 * max(y_hi - y_lo, 1e-9)
+        ax.set_ylim(y_lo - margin, y_hi + margin)
 
 
-def make_motion_figure(spec, result, size=(10.0, 8.0), title: str | None = None):
+def make_motion_figure(spec: Spec, result: MotionResult, size: tuple[float, float] = (10.0, 8.0),
+                       title: str | None = None) -> Figure:
     """A new Figure with :func:`motion_figure` drawn in it."""
     fig = _fig(size)
     motion_figure(spec, fig, result)
