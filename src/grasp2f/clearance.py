@@ -44,11 +44,12 @@ contact the pose does not exist and its rows are nan (the reach row binds).
 
 from __future__ import annotations
 
-__all__ = ["CLEARANCE_ROWS", "link_points", "segment_point_distance", "clearance_margins", "clearance_columns"]
+__all__ = ["CLEARANCE_ROWS", "link_points", "segment_point_distance", "clearance_margins", "clearance_columns",
+           "pose_clearance"]
 
 import numpy as np
 
-from .kinematics import contact_points
+from .kinematics import NUMPY_OPS, FingerPose, contact_points, poses_from_joints
 from .problem import Hand
 
 CLEARANCE_ROWS = (
@@ -104,16 +105,17 @@ def segment_point_distance(a, b, p):
     return np.hypot(d[..., 0], d[..., 1])
 
 
-def _seg_dist(ax, ay, bx, by, px, py):
+def _seg_dist(ax, ay, bx, by, px, py, ops=NUMPY_OPS):
     """Component form of :func:`segment_point_distance` (no (..., 2) temporaries)."""
     abx, aby, apx, apy = bx - ax, by - ay, px - ax, py - ay
-    s = np.clip((apx * abx + apy * aby) / (abx * abx + aby * aby), 0.0, 1.0)
-    return np.hypot(apx - s * abx, apy - s * aby)
+    s = ops.clip((apx * abx + apy * aby) / (abx * abx + aby * aby), 0.0, 1.0)
+    return ops.hypot(apx - s * abx, apy - s * aby)
 
 
-def _side(ax, ay, bx, by, px, py, inv_len):
-    """Signed distance of p from the line through a, b (left positive); 1/|ab| given."""
-    return ((bx - ax) * (py - ay) - (by - ay) * (px - ax)) * inv_len
+def _side(line, p):
+    """Signed distance of p from a line (a point on it and its unit direction; left positive)."""
+    ax, ay, ux, uy = line
+    return ux * (p[1] - ay) - uy * (p[0] - ax)
 
 
 def clearance_margins(hand: Hand, radius: float, theta_rad, joints) -> np.ndarray:
@@ -145,30 +147,58 @@ def clearance_columns(hand: Hand, radius: float, theta_rad, joints) -> list[np.n
     """
     t = np.asarray(theta_rad, float)
     q = np.asarray(joints, float)
-    r, h, a = float(radius), hand.object_height, hand.palm_width
-    psi = np.deg2rad(hand.tilt_deg)
-    (l11, l12), (l21, l22) = hand.finger1, hand.finger2
+    f1, f2 = poses_from_joints(hand, radius, t, q)
+    cols = pose_clearance(hand, radius, f1, f2)
+    shape = np.broadcast_shapes(t.shape, q.shape[:-1])
+    return [np.broadcast_to(c, shape) for c in cols]
+
+
+def pose_clearance(hand: Hand, radius: float, f1: FingerPose, f2: FingerPose, ops=NUMPY_OPS) -> list:
+    """The clearance margins from the link points of both fingers (the one formula of the rows).
+
+    Parameters
+    ----------
+    hand : Hand
+    radius : float
+    f1, f2 : FingerPose
+        From :func:`~grasp2f.kinematics.finger_poses` or
+        :func:`~grasp2f.kinematics.poses_from_joints` (only the points are read).
+    ops : NUMPY_OPS or MATH_OPS
+        Arrays or Python floats.
+
+    Returns
+    -------
+    list of 10 float or ndarray, each of shape (...)
+        In :data:`CLEARANCE_ROWS` order.
+    """
+    if ops is not NUMPY_OPS:  # floats: no errstate context (it costs more than the rows)
+        return _pose_clearance(hand, float(radius), f1, f2, ops)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        # points of finger 1 and 2: base B, middle joint J, tip P (the contact, Eqs. 3.152–3.155)
-        b1x, b2x = -a / 2, a / 2
-        j1x, j1y = b1x + l11 * np.cos(q[..., 0]), l11 * np.sin(q[..., 0])
-        j2x, j2y = b2x + l21 * np.cos(q[..., 2]), l21 * np.sin(q[..., 2])
-        p1x, p1y = -r * np.sin(t + psi), h + r * np.cos(t + psi)
-        p2x, p2y = r * np.sin(t - psi), h + r * np.cos(t - psi)
-        f = {1: (b1x, 0.0, j1x, j1y, p1x, p1y, l11, l12), 2: (b2x, 0.0, j2x, j2y, p2x, p2y, l21, l22)}
-        cols = {}
-        for i, (bx, by, jx, jy, px, py, _, l2) in f.items():
-            cols[(i, "proximal")] = _seg_dist(bx, by, jx, jy, 0.0, h) - r
-            cols[(i, "distal")] = ((jx - px) * (px - 0.0) + (jy - py) * (py - h)) / l2
-            cols[(i, "palm")] = jy
-        seg = {1: {"proximal": (f[1][0], f[1][1], j1x, j1y, 1.0 / l11), "distal": (j1x, j1y, p1x, p1y, 1.0 / l12)},
-               2: {"proximal": (f[2][0], f[2][1], j2x, j2y, 1.0 / l21), "distal": (j2x, j2y, p2x, p2y, 1.0 / l22)}}
-        for side in ("proximal–proximal", "proximal–distal", "distal–proximal", "distal–distal"):
-            s1, s2 = side.split("–")
-            ax, ay, bx, by, iab = seg[1][s1]
-            cx, cy, dx, dy, icd = seg[2][s2]
-            u = _side(ax, ay, bx, by, cx, cy, iab) * _side(ax, ay, bx, by, dx, dy, iab)
-            v = _side(cx, cy, dx, dy, ax, ay, icd) * _side(cx, cy, dx, dy, bx, by, icd)
-            cols[(12, side)] = np.maximum(u, v) / r
-        shape = np.broadcast_shapes(t.shape, q.shape[:-1])
-        return [np.broadcast_to(cols[key], shape) for key in CLEARANCE_ROWS]
+        return _pose_clearance(hand, float(radius), f1, f2, ops)
+
+
+def _pose_clearance(hand: Hand, r: float, f1: FingerPose, f2: FingerPose, ops) -> list:
+    """:func:`pose_clearance` without the errstate context."""
+    h = hand.object_height
+    (l11, l12), (l21, l22) = hand.finger1, hand.finger2
+    out = []
+    for f, l2 in ((f1, l12), (f2, l22)):
+        jx, jy, px, py = f.joint_x, f.joint_y, f.tip_x, f.tip_y
+        out += [_seg_dist(f.base_x, 0.0, jx, jy, 0.0, h, ops) - r,
+                ((jx - px) * px + (jy - py) * (py - h)) / l2,
+                jy]
+    # the four link lines as (point, unit direction) and the points of the other finger's links
+    lines1 = [(f1.base_x, 0.0, (f1.joint_x - f1.base_x) / l11, f1.joint_y / l11),
+              (f1.joint_x, f1.joint_y, (f1.tip_x - f1.joint_x) / l12, (f1.tip_y - f1.joint_y) / l12)]
+    lines2 = [(f2.base_x, 0.0, (f2.joint_x - f2.base_x) / l21, f2.joint_y / l21),
+              (f2.joint_x, f2.joint_y, (f2.tip_x - f2.joint_x) / l22, (f2.tip_y - f2.joint_y) / l22)]
+    pts1 = [(f1.base_x, 0.0), (f1.joint_x, f1.joint_y), (f1.tip_x, f1.tip_y)]
+    pts2 = [(f2.base_x, 0.0), (f2.joint_x, f2.joint_y), (f2.tip_x, f2.tip_y)]
+    side1 = [[_side(ln, p) for p in pts2] for ln in lines1]  # finger 2's points vs finger 1's link lines
+    side2 = [[_side(ln, p) for p in pts1] for ln in lines2]
+    for k1 in (0, 1):  # proximal, distal link of finger 1
+        for k2 in (0, 1):  # … of finger 2
+            u = side1[k1][k2] * side1[k1][k2 + 1]
+            v = side2[k2][k1] * side2[k2][k1 + 1]
+            out.append(ops.maximum(u, v) / r)
+    return out

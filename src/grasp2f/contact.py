@@ -27,6 +27,7 @@ __all__ = [
     "LOAD_TERMS",
     "contact_numerators",
     "contact_forces",
+    "contact_components",
     "grasp_matrix",
     "load_vector",
     "friction_angles",
@@ -108,16 +109,31 @@ def contact_forces(theta_rad, q) -> np.ndarray:
     """
     t = np.asarray(theta_rad, float)
     q = np.asarray(q, float)
-    lam, lx, ly, m = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    s, c = np.sin(t), np.cos(t)
-    # the rows of N(θ) written out (no (…, 4, 4) temporaries on this hot path)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cols = contact_components(np.sin(t), np.cos(t), q[..., 0], q[..., 1], q[..., 2], q[..., 3])
+    return np.stack(cols, axis=-1)
+
+
+def contact_components(s, c, lam, lx, ly, m):
+    """The rows of N(θ) q / (2 sin θ) written out: C'1n, C'1t, C'2n, C'2t, Eq. (3.39).
+
+    Parameters
+    ----------
+    s, c : float or ndarray, shape (...)
+        sin θ, cos θ (s > 0 on the open domain).
+    lam, lx, ly, m : float or ndarray, shape (...)
+        The load vector q = (λ', L_x, L_y, M*).
+
+    Returns
+    -------
+    (c1n, c1t, c2n, c2t) : float or ndarray, shape (...)
+        Contiguous arrays for array inputs (no (..., 4, 4) temporaries).
+    """
     a = 2.0 * lam * s * s + ly * c * s
     b = 2.0 * lam * c * s
     d = ly * s * s
-    with np.errstate(divide="ignore", invalid="ignore"):
-        inv = 1.0 / (2.0 * s)
-        return np.stack([(a - lx - m * c) * inv, (b - d + m * s) * inv,
-                         (a + lx + m * c) * inv, (-b + d + m * s) * inv], axis=-1)
+    inv = 1.0 / (2.0 * s)
+    return (a - lx - m * c) * inv, (b - d + m * s) * inv, (a + lx + m * c) * inv, (-b + d + m * s) * inv
 
 
 def grasp_matrix(theta_rad, radius: float = 1.0) -> np.ndarray:

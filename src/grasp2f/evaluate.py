@@ -6,16 +6,17 @@ of the broadcast shape (...).  This is what ``grasp2f evaluate`` prints.
 
 from __future__ import annotations
 
-__all__ = ["Evaluation", "evaluate"]
+__all__ = ["Evaluation", "evaluate", "BLOCK"]
 
 from dataclasses import dataclass
 
 import numpy as np
 
-from .constraints import constraints_of, geometry_columns, row_table
-from .contact import contact_forces, friction_angles, load_vector
+from .clearance import pose_clearance
+from .constraints import constraints_of, row_table
+from .contact import contact_components
 from .errors import ModelError
-from .kinematics import torques_at
+from .kinematics import finger_poses, pose_angles, pose_torques, tip_forces
 from .problem import GraspProblem, as_problem, check_grasp_angle
 
 
@@ -80,7 +81,29 @@ def _groups(problem: GraspProblem) -> tuple[tuple[str, ...], list[list[int]]]:
     return tuple(index), list(index.values())
 
 
-def evaluate(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, force=1.0, moment=0.0) -> Evaluation:
+BLOCK = 16384
+"""Grasps per block of the vectorised kernels: temporaries stay in cache and their peak is flat."""
+
+
+def _validate(raw) -> None:
+    """Finite inputs, θ within the edge bound, λ' ≥ 0 and F* ≥ 0 (before broadcasting: cheap)."""
+    for name, v in zip(("angle_deg", "squeeze", "load_angle_deg", "force", "moment"), raw):
+        if not np.all(np.isfinite(v)):
+            raise ModelError(f"{name} must be finite (got {float(v[~np.isfinite(v)].flat[0])!r})")
+    check_grasp_angle(raw[0], "angle_deg")
+    if np.any(raw[1] < 0) or np.any(raw[3] < 0):
+        raise ModelError("squeeze and force must be ≥ 0")
+
+
+def flat_block(v: np.ndarray, start: int, stop: int) -> np.ndarray:
+    """Elements ``start … stop − 1`` of ``v`` in C order (a view when ``v`` is contiguous)."""
+    if v.flags.c_contiguous:
+        return v.reshape(-1)[start:stop]
+    return v.flat[start:stop]
+
+
+def evaluate(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, force=1.0, moment=0.0, *,
+             block: int = BLOCK) -> Evaluation:
     """Evaluate grasps (θ, λ') under loads (α, F*, M*).
 
     Parameters
@@ -92,6 +115,9 @@ def evaluate(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, fo
         λ' ≥ 0.
     load_angle_deg, force, moment : array_like
         α in degrees, F* ≥ 0 and M*.
+    block : int
+        Grasps per block of the kernel (speed and peak memory only; the
+        results do not depend on it).
 
     Returns
     -------
@@ -101,44 +127,85 @@ def evaluate(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, fo
     Raises
     ------
     ModelError
-        θ closer to 0° or 180° than 1e-9°, λ' or F* negative, or a non-finite input.
+        θ closer to 0° or 180° than 1e-9°, λ' or F* negative, a non-finite
+        input, or ``block`` < 1.
     """
     problem = as_problem(problem)
-    th, lam, al, f, m = np.broadcast_arrays(*(np.asarray(v, float) for v in
-                                             (angle_deg, squeeze, load_angle_deg, force, moment)))
-    for name, v in (("angle_deg", th), ("squeeze", lam), ("load_angle_deg", al), ("force", f), ("moment", m)):
-        if not np.all(np.isfinite(v)):
-            raise ModelError(f"{name} must be finite (got {float(v[~np.isfinite(v)].flat[0])!r})")
-    check_grasp_angle(th, "angle_deg")
-    if np.any(lam < 0) or np.any(f < 0):
-        raise ModelError("squeeze and force must be ≥ 0")
-    t = np.deg2rad(th)
-    forces = contact_forces(t, load_vector(lam, al, f, m))  # (..., 4), Eq. (3.39)
-    table = row_table(problem)
-    joints, geom = geometry_columns(problem, t)  # reach and clearance margins, θ only
-    joints_deg = zeta = torques = None
-    xs = [forces[..., k].copy() for k in range(4)]
-    if problem.hand is not None:
-        torques = torques_at(problem.hand, t, joints, forces)
-        if table.n_basis == 8:
-            xs += [torques[..., k].copy() for k in range(4)]
-        joints_deg = np.degrees(joints)
-        psi = problem.hand.tilt_deg
-        zeta = np.stack([joints_deg[..., 0] - psi, joints_deg[..., 0] + joints_deg[..., 1] - psi,
-                         joints_deg[..., 2] - psi, joints_deg[..., 2] + joints_deg[..., 3] - psi], -1)
-        zeta = (zeta + 180.0) % 360.0 - 180.0
-    rows = table.columns(xs) + geom
+    raw = [np.asarray(v, float) for v in (angle_deg, squeeze, load_angle_deg, force, moment)]
+    _validate(raw)
+    if not (isinstance(block, (int, np.integer)) and block >= 1):
+        raise ModelError(f"block must be an integer ≥ 1 (got {block!r})")
+    th, lam, al, f, m = np.broadcast_arrays(*raw)
     names, groups = _groups(problem)
-    # per constraint the smallest margin of its rows (the two sides of a cone, of a torque,
-    # of reach; the four link pairs of the fingers): μ C'n − |C't|, τ'max − |τ'|, …
-    cols = []
-    for idx in groups:
-        acc = rows[idx[0]]
-        for k in idx[1:]:
-            acc = np.minimum(acc, rows[k])  # nan (undefined) propagates
-        cols.append(np.broadcast_to(acc, th.shape))
-    margins = np.stack(cols, axis=-1)
-    with np.errstate(invalid="ignore"):
-        holds = np.all(margins >= 0.0, axis=-1)
-    return Evaluation(th, lam, al, f, m, forces, friction_angles(forces), joints_deg, zeta, torques,
-                      names, margins, holds)
+    n, hand = th.size, problem.hand
+    out = {"forces": np.empty((n, 4)), "beta": np.empty((n, 2)), "margins": np.empty((n, len(names))),
+           "holds": np.empty(n, bool)}
+    if hand is not None:
+        out.update(joints=np.empty((n, 4)), zeta=np.empty((n, 4)), torques=np.empty((n, 4)))
+    table = row_table(problem)
+    for start in range(0, n, block):
+        stop = min(n, start + block)
+        _kernel(problem, table, groups, [flat_block(v, start, stop) for v in (th, lam, al, f, m)],
+                {k: v[start:stop] for k, v in out.items()})
+    shaped = {k: v.reshape(th.shape + v.shape[1:]) for k, v in out.items()}
+    return Evaluation(th, lam, al, f, m, shaped["forces"], shaped["beta"], shaped.get("joints"), shaped.get("zeta"),
+                      shaped.get("torques"), names, shaped["margins"], shaped["holds"])
+
+
+def _wrap_deg(z):
+    """(z + 180) mod 360 − 180 for z in [−540°, 540°): two compares instead of a floating mod."""
+    z = np.where(z >= 180.0, z - 360.0, z)
+    return np.where(z < -180.0, z + 360.0, z)
+
+
+def _kernel(problem: GraspProblem, table, groups, inputs, out) -> None:
+    """One block of :func:`evaluate`: trig once per distinct angle, one array per quantity.
+
+    sin/cos of θ and α once; θ ± ψ by angle addition; the IK by algebra
+    (:func:`~grasp2f.kinematics.finger_poses`); torques as cross products;
+    margins from :meth:`~grasp2f.constraints.RowTable.columns` and the
+    geometric rows; each output column written into ``out``.
+    """
+    th, lam, al, f, m = inputs
+    t = np.radians(th)
+    s, c = np.sin(t), np.cos(t)
+    a = np.radians(al)
+    lx, ly = -f * np.sin(a), f * np.cos(a)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        forces = contact_components(s, c, lam, lx, ly, m)  # Eq. (3.39)
+        for k in range(4):
+            out["forces"][:, k] = forces[k]
+        out["beta"][:, 0] = np.degrees(np.arctan2(forces[1], forces[0]))  # Eqs. (4.4)–(4.5)
+        out["beta"][:, 1] = np.degrees(np.arctan2(forces[3], forces[2]))
+        xs = list(forces)
+        geom: list = []
+        hand = problem.hand
+        if hand is not None:
+            f1, f2 = finger_poses(hand, problem.radius, s, c)
+            f1x, f1y, f2x, f2y = tip_forces(hand, s, c, *forces)
+            tau = pose_torques(f1, f1x, f1y, hand.palm_width) + pose_torques(f2, f2x, f2y, hand.palm_width)
+            q = pose_angles(f1) + pose_angles(f2)
+            psi = hand.tilt_deg
+            for k in range(4):
+                out["torques"][:, k] = tau[k]
+                out["joints"][:, k] = np.degrees(q[k])
+            z1, z4 = out["joints"][:, 0] - psi, out["joints"][:, 2] - psi  # Eqs. (3.144)–(3.147)
+            zeta = (z1, z1 + out["joints"][:, 1], z4, z4 + out["joints"][:, 3])
+            for k in range(4):
+                out["zeta"][:, k] = _wrap_deg(zeta[k])
+            if table.n_basis == 8:
+                xs += list(tau)
+            geom = [f1.far, f1.near, f2.far, f2.near]
+            if hand.clearance:
+                geom += pose_clearance(hand, problem.radius, f1, f2)
+        rows = table.columns(xs) + geom
+        holds = out["holds"]
+        holds[:] = True
+        # per constraint the smallest margin of its rows (the two sides of a cone, of a torque,
+        # of reach; the four link pairs of the fingers); nan (undefined) propagates and fails
+        for g, idx in enumerate(groups):
+            acc = rows[idx[0]]
+            for k in idx[1:]:
+                acc = np.minimum(acc, rows[k])
+            out["margins"][:, g] = acc
+            holds &= acc >= 0.0

@@ -21,10 +21,20 @@ __all__ = [
     "torque_map",
     "joint_torques",
     "torques_at",
+    "FingerPose",
+    "finger_poses",
+    "pose_angles",
+    "pose_torques",
+    "poses_from_joints",
+    "tip_forces",
+    "contact_trig",
+    "NUMPY_OPS",
+    "MATH_OPS",
 ]
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -32,11 +42,6 @@ from .problem import Hand
 
 JOINTS = (1, 2, 4, 5)
 """Joint numbers in the order used by every joint-indexed array."""
-
-
-def _wrap(a):
-    """Wrap angles (radians) into (−π, π]."""
-    return np.pi - np.mod(np.pi - a, 2 * np.pi)
 
 
 def contact_points(hand: Hand, radius: float, theta_rad) -> np.ndarray:
@@ -98,22 +103,198 @@ class InverseKinematics:
     reachable: np.ndarray
 
 
-def _two_link_ik(x, y, l1, l2, elbow_sign):
-    with np.errstate(over="ignore", invalid="ignore"):
-        return _two_link_ik_raw(x, y, l1, l2, elbow_sign)
+class _NumpyOps:
+    """Array operations of the pose kernel (numpy; nan where a finger cannot reach)."""
+
+    sqrt = staticmethod(np.sqrt)
+    arccos = staticmethod(np.arccos)
+    arctan2 = staticmethod(np.arctan2)
+    hypot = staticmethod(np.hypot)
+    maximum = staticmethod(np.maximum)
+
+    @staticmethod
+    def clip(v, lo, hi):
+        return np.minimum(np.maximum(v, lo), hi)
+
+    @staticmethod
+    def nan_unless(ok, v):
+        return np.where(ok, v, np.nan)
 
 
-def _two_link_ik_raw(x, y, l1, l2, elbow_sign):
-    d = np.hypot(x, y)
+class _MathOps:
+    """The same operations on Python floats (the scalar path: no numpy overhead)."""
+
+    sqrt = staticmethod(lambda v: math.sqrt(v) if v >= 0 else math.nan)
+    arccos = staticmethod(math.acos)
+    arctan2 = staticmethod(math.atan2)
+    hypot = staticmethod(math.hypot)
+    maximum = staticmethod(lambda u, v: u if u >= v or v != v else v)
+
+    @staticmethod
+    def clip(v, lo, hi):
+        return min(max(v, lo), hi)
+
+    @staticmethod
+    def nan_unless(ok, v):
+        return v if ok else math.nan
+
+
+NUMPY_OPS = _NumpyOps()
+"""Operations for :func:`finger_poses` on arrays."""
+MATH_OPS = _MathOps()
+"""Operations for :func:`finger_poses` on Python floats."""
+
+
+def contact_trig(hand: Hand, s, c):
+    """sin and cos of θ + ψ and θ − ψ from sin θ, cos θ by angle addition.
+
+    Parameters
+    ----------
+    hand : Hand
+        Gives the tilt ψ.
+    s, c : float or ndarray, shape (...)
+        sin θ, cos θ.
+
+    Returns
+    -------
+    (s1, c1, s2, c2) : float or ndarray, shape (...)
+        sin(θ+ψ), cos(θ+ψ), sin(θ−ψ), cos(θ−ψ); exactly (s, c, s, c) when ψ = 0.
+    """
+    psi = math.radians(hand.tilt_deg)
+    if psi == 0.0:
+        return s, c, s, c
+    sp, cp = math.sin(psi), math.cos(psi)
+    return s * cp + c * sp, c * cp - s * sp, s * cp - c * sp, c * cp + s * sp
+
+
+@dataclass(frozen=True)
+class FingerPose:
+    """One finger at its contact: the intermediate quantities of the IK, shared downstream.
+
+    Attributes (float or ndarray, shape (...); palm frame, lengths as the hand)
+    ----------
+    base_x : float
+        x of the base joint (the base is on the palm line, y = 0).
+    x, y : float or ndarray
+        Fingertip (= contact point) relative to the base.
+    far, near : float or ndarray
+        Reach margins (l1 + l2) − d and d − |l1 − l2|, d = |(x, y)|.
+    ok : bool or ndarray of bool
+        The finger reaches (both margins ≥ 0).
+    cos2, sin2 : float or ndarray
+        cos and sin of the elbow angle (φ2 or φ5); nan where not ``ok``.
+    cos1, sin1 : float or ndarray
+        cos and sin of the base joint angle (φ1 or φ4); nan where not ``ok``.
+    joint_x, joint_y : float or ndarray
+        The middle joint J = base + l1 (cos1, sin1).
+    tip_x, tip_y : float or ndarray
+        The fingertip (contact point).
+    """
+
+    base_x: float
+    x: Any
+    y: Any
+    far: Any
+    near: Any
+    ok: Any
+    cos2: Any
+    sin2: Any
+    cos1: Any
+    sin1: Any
+    joint_x: Any
+    joint_y: Any
+    tip_x: Any
+    tip_y: Any
+
+
+def _finger_pose(base_x, tip_x, tip_y, l1, l2, elbow_sign, ops) -> FingerPose:
+    """Two-link IK written with algebra: one sqrt for d, one for sin φ2, no trig.
+
+    cos φ2 from the law of cosines (Eqs. 3.168/3.169), sin φ2 = S √(1 − cos²);
+    the base angle from (x, y) = R(φ1) (l1 + l2 cos φ2, l2 sin φ2):
+    cos φ1 = (x k_c + y k_s)/d², sin φ1 = (y k_c − x k_s)/d².
+    """
+    x = tip_x - base_x
+    y = tip_y
+    d2 = x * x + y * y
+    d = ops.sqrt(d2)
     far = (l1 + l2) - d
     near = d - abs(l1 - l2)
     ok = (far >= 0) & (near >= 0)
-    cos2 = np.clip((x * x + y * y - l1 * l1 - l2 * l2) / (2 * l1 * l2), -1.0, 1.0)
-    q2 = elbow_sign * np.arccos(cos2)
-    q1 = np.arctan2(y, x) - np.arctan2(l2 * np.sin(q2), l1 + l2 * np.cos(q2))
-    q1 = np.where(ok, _wrap(q1), np.nan)
-    q2 = np.where(ok, q2, np.nan)
-    return q1, q2, far, near, ok
+    cos2 = ops.clip((d2 - l1 * l1 - l2 * l2) / (2 * l1 * l2), -1.0, 1.0)
+    sin2 = ops.nan_unless(ok, elbow_sign * ops.sqrt((1.0 - cos2) * (1.0 + cos2)))
+    cos2 = ops.nan_unless(ok, cos2)
+    kc, ks = l1 + l2 * cos2, l2 * sin2
+    cos1 = (x * kc + y * ks) / d2
+    sin1 = (y * kc - x * ks) / d2
+    return FingerPose(base_x, x, y, far, near, ok, cos2, sin2, cos1, sin1, base_x + l1 * cos1, l1 * sin1,
+                      tip_x, tip_y)
+
+
+def finger_poses(hand: Hand, radius: float, s, c, ops=NUMPY_OPS) -> tuple[FingerPose, FingerPose]:
+    """Both fingers at their contacts, from sin θ and cos θ (no trig of θ ± ψ, no arctan2).
+
+    Finger 1 reaches P1 = (−r sin(θ+ψ), h + r cos(θ+ψ)) from (−a/2, 0), finger
+    2 P2 = (r sin(θ−ψ), h + r cos(θ−ψ)) from (a/2, 0), Eqs. (3.152)–(3.163),
+    with the knuckle sign S of Eqs. (3.168)/(3.169) (φ5 takes −S).
+
+    Parameters
+    ----------
+    hand : Hand
+    radius : float
+    s, c : float or ndarray, shape (...)
+        sin θ, cos θ.
+    ops : NUMPY_OPS or MATH_OPS
+        Arrays or Python floats.
+
+    Returns
+    -------
+    (finger1, finger2) : FingerPose
+        Quantities of shape (...).
+    """
+    s1, c1, s2, c2 = contact_trig(hand, s, c)
+    a, h, r, k = hand.palm_width, hand.object_height, radius, hand.knuckle_sign
+    if ops is MATH_OPS:  # floats: no errstate (its context costs more than the whole pose)
+        return (_finger_pose(-a / 2, -r * s1, h + r * c1, *hand.finger1, k, ops),
+                _finger_pose(a / 2, r * s2, h + r * c2, *hand.finger2, -k, ops))
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        f1 = _finger_pose(-a / 2, -r * s1, h + r * c1, *hand.finger1, k, ops)
+        f2 = _finger_pose(a / 2, r * s2, h + r * c2, *hand.finger2, -k, ops)
+    return f1, f2
+
+
+def pose_angles(pose: FingerPose, ops=NUMPY_OPS):
+    """(base angle, elbow angle) of a :class:`FingerPose` in radians, base angle in (−π, π]."""
+    q1 = ops.arctan2(pose.sin1, pose.cos1)
+    q2 = ops.arctan2(pose.sin2, pose.cos2)
+    return q1, q2
+
+
+def pose_torques(pose: FingerPose, fx, fy, palm_width: float):
+    """τ' of a finger's two joints for the force (fx, fy) its tip applies, palm frame.
+
+    τ_elbow = (P − J) × f, τ_base = (J − B) × f + τ_elbow (virtual work,
+    Eq. 3.132), divided by the palm width a (Eq. 4.22).  nan where the finger
+    cannot reach.
+
+    Returns
+    -------
+    (tau_base, tau_elbow) : float or ndarray, shape (...)
+    """
+    te = (pose.tip_x - pose.joint_x) * fy - (pose.tip_y - pose.joint_y) * fx
+    tb = (pose.joint_x - pose.base_x) * fy - pose.joint_y * fx + te
+    return tb / palm_width, te / palm_width
+
+
+def tip_forces(hand: Hand, s, c, c1n, c1t, c2n, c2t):
+    """Forces the fingertips apply to the object in the palm frame, f_i = C_in û_in + C_it û_it.
+
+    Returns
+    -------
+    (f1x, f1y, f2x, f2y) : float or ndarray, shape (...)
+    """
+    s1, c1, s2, c2 = contact_trig(hand, s, c)
+    return c1n * s1 + c1t * c1, -c1n * c1 + c1t * s1, -c2n * s2 + c2t * c2, -c2n * c2 - c2t * s2
 
 
 def inverse_kinematics(hand: Hand, radius: float, theta_rad) -> InverseKinematics:
@@ -123,7 +304,7 @@ def inverse_kinematics(hand: Hand, radius: float, theta_rad) -> InverseKinematic
     finger 2 (−a/2 + r sin(θ−ψ), h + r cos(θ−ψ)), Eqs. (3.160)–(3.163).
     φ2 = S arccos(·) (3.168), φ5 = −S arccos(·) (3.169); φ1, φ4 from the
     atan2 of Eqs. (3.179)/(3.181) and (3.182)/(3.183), written here in the
-    equivalent form φ1 = atan2(y, x) − atan2(l12 sin φ2, l11 + l12 cos φ2).
+    equivalent algebraic form of :func:`finger_poses`.
 
     Parameters
     ----------
@@ -140,16 +321,13 @@ def inverse_kinematics(hand: Hand, radius: float, theta_rad) -> InverseKinematic
         joint angles and ``reachable = False``: never an exception.
     """
     t = np.asarray(theta_rad, float)
-    psi = np.deg2rad(hand.tilt_deg)
-    a, h, r, s = hand.palm_width, hand.object_height, radius, hand.knuckle_sign
-    x1, y1 = a / 2 - r * np.sin(t + psi), h + r * np.cos(t + psi)
-    x2, y2 = -a / 2 + r * np.sin(t - psi), h + r * np.cos(t - psi)
-    p1, p2, f1, n1, ok1 = _two_link_ik(x1, y1, *hand.finger1, s)
-    p4, p5, f2, n2, ok2 = _two_link_ik(x2, y2, *hand.finger2, -s)
+    f1, f2 = finger_poses(hand, radius, np.sin(t), np.cos(t))
+    p1, p2 = pose_angles(f1)
+    p4, p5 = pose_angles(f2)
     return InverseKinematics(
         joints=np.stack([p1, p2, p4, p5], axis=-1),
-        reach_margin=np.stack([f1, n1, f2, n2], axis=-1),
-        reachable=np.stack([ok1, ok2], axis=-1),
+        reach_margin=np.stack([f1.far, f1.near, f2.far, f2.near], axis=-1),
+        reachable=np.stack([f1.ok, f2.ok], axis=-1),
     )
 
 
@@ -246,34 +424,58 @@ def joint_torques(hand: Hand, radius: float, theta_rad, forces) -> np.ndarray:
     return torques_at(hand, theta_rad, ik.joints, forces)
 
 
+def poses_from_joints(hand: Hand, radius: float, theta_rad, joints) -> tuple[FingerPose, FingerPose]:
+    """:class:`FingerPose` of both fingers from given joint angles (forward kinematics).
+
+    Only the points are filled (base, middle joint J, tip P at the contact
+    of Eqs. 3.152–3.155, where the IK puts it); the IK fields are None.
+
+    Parameters
+    ----------
+    theta_rad : array_like, shape (...)
+    joints : array_like, shape (..., 4)
+        (φ1, φ2, φ4, φ5) in radians (nan where unreachable).
+    """
+    t = np.asarray(theta_rad, float)
+    q = np.asarray(joints, float)
+    s1, c1, s2, c2 = contact_trig(hand, np.sin(t), np.cos(t))
+    a, h, r = hand.palm_width, hand.object_height, radius
+    tips = ((-r * s1, h + r * c1), (r * s2, h + r * c2))
+    out = []
+    for l1, bx, qb, (px, py) in ((hand.finger1[0], -a / 2, q[..., 0], tips[0]),
+                                  (hand.finger2[0], a / 2, q[..., 2], tips[1])):
+        out.append(FingerPose(bx, None, None, None, None, None, None, None, None, None, bx + l1 * np.cos(qb),
+                              l1 * np.sin(qb), px, py))
+    return out[0], out[1]
+
+
 def torques_at(hand: Hand, theta_rad, joints, forces) -> np.ndarray:
     """τ' for given joint angles: the map of :func:`torque_map`, written out.
 
-    The same virtual-work sum τ_j = (∂P_i/∂φ_j)·f_i / a, without building the
-    (..., 4, 4) matrix (the fast path of :func:`grasp2f.evaluate`).
+    The virtual-work sum of :func:`pose_torques` on the points of
+    :func:`poses_from_joints`.
+
+    Parameters
+    ----------
+    theta_rad : array_like, shape (...)
+    joints : array_like, shape (..., 4)
+    forces : array_like, shape (..., 4)
+        (C'1n, C'1t, C'2n, C'2t).
 
     Returns
     -------
     ndarray, shape (..., 4)
+        τ' of joints (1, 2, 4, 5).
     """
     t = np.asarray(theta_rad, float)
     q = np.asarray(joints, float)
     C = np.asarray(forces, float)
-    psi = math.radians(hand.tilt_deg)
-    (l11, l12), (l21, l22) = hand.finger1, hand.finger2
-    a1, a2 = t + psi, t - psi
-    s1, c1 = np.sin(a1), np.cos(a1)
-    s2, c2 = np.sin(a2), np.cos(a2)
-    # forces the fingertips apply, palm frame: f = C_n û_n + C_t û_t
-    f1x = C[..., 0] * s1 + C[..., 1] * c1
-    f1y = -C[..., 0] * c1 + C[..., 1] * s1
-    f2x = -C[..., 2] * s2 + C[..., 3] * c2
-    f2y = -C[..., 2] * c2 - C[..., 3] * s2
-    q1, q12 = q[..., 0], q[..., 0] + q[..., 1]
-    q4, q45 = q[..., 2], q[..., 2] + q[..., 3]
-    sq12, cq12, sq45, cq45 = np.sin(q12), np.cos(q12), np.sin(q45), np.cos(q45)
-    t2 = l12 * (-sq12 * f1x + cq12 * f1y)
-    t1 = l11 * (-np.sin(q1) * f1x + np.cos(q1) * f1y) + t2
-    t5 = l22 * (-sq45 * f2x + cq45 * f2y)
-    t4 = l21 * (-np.sin(q4) * f2x + np.cos(q4) * f2y) + t5
-    return np.stack([t1, t2, t4, t5], axis=-1) / hand.palm_width
+    f1x, f1y, f2x, f2y = tip_forces(hand, np.sin(t), np.cos(t), C[..., 0], C[..., 1], C[..., 2], C[..., 3])
+    out: list = []
+    for (l1, l2), bx, qb, qe, fx, fy in ((hand.finger1, -hand.palm_width / 2, q[..., 0], q[..., 1], f1x, f1y),
+                                         (hand.finger2, hand.palm_width / 2, q[..., 2], q[..., 3], f2x, f2y)):
+        jx, jy = bx + l1 * np.cos(qb), l1 * np.sin(qb)
+        pose = FingerPose(bx, None, None, None, None, None, None, None, None, None, jx, jy,
+                          jx + l2 * np.cos(qb + qe), jy + l2 * np.sin(qb + qe))  # the tip from the links
+        out += pose_torques(pose, fx, fy, hand.palm_width)
+    return np.stack(out, axis=-1)

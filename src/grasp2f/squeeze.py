@@ -12,55 +12,89 @@ from __future__ import annotations
 
 __all__ = ["SqueezeInterval", "squeeze_interval", "squeeze_range"]
 
+import functools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from .constraints import GEOMETRIC, constraints_of, geometry_columns, geometry_margins, row_table
-from .contact import contact_forces, load_vector
-from .kinematics import torques_at
-from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem, check_grasp_angle
+from .clearance import pose_clearance
+from .constraints import GEOMETRIC, constraints_of, row_table
+from .contact import contact_components
+from .errors import ModelError
+from .evaluate import BLOCK, flat_block
+from .kinematics import MATH_OPS, NUMPY_OPS, finger_poses, pose_torques, tip_forces
+from .problem import NOMINAL_LOAD, THETA_EDGE_DEG, GraspProblem, Load, as_problem, check_grasp_angle
 
 
-def _a_b(problem, angle_deg, load_angle_deg, force, moment):
-    """Rows as a + b λ' (true margins), straight from forces and torques.
+def _ab_rows(problem: GraspProblem, s, c, lx, ly, m, ops, columns):
+    """Every load row as a + b λ' (scaled: 2 sin θ-free, divided by its weight) and the pose verdict.
 
-    Every load row of :func:`~grasp2f.constraints_of` in order; the forces are
-    C' = C'_p + λ' C'_h with C'_h = (sin θ, cos θ, sin θ, −cos θ) (Eq. 3.24)
-    and the torques follow linearly.  Returns (rows, a, b, scale, reach_ok).
+    The forces are C' = C'_p + λ' C'_h with C'_p the forces at λ' = 0
+    (Eq. 3.39) and C'_h = (sin θ, cos θ, sin θ, −cos θ) (Eq. 3.24); the
+    torques follow linearly (:func:`~grasp2f.kinematics.pose_torques`).  The
+    rows are those of :func:`~grasp2f.constraints.row_table` through
+    ``columns(xs, const)``.  Works on arrays (``ops = NUMPY_OPS``) and on
+    Python floats (``MATH_OPS``, the scalar path).
+
+    Returns
+    -------
+    (a, b, geom) : lists of float or ndarray, shape (...)
+        a_k, b_k per load row; ``geom`` the geometric margins (reach, then
+        clearance; nan where a finger cannot reach).
     """
-    th = np.deg2rad(np.asarray(angle_deg, float))
-    cp = contact_forces(th, load_vector(0.0, load_angle_deg, force, moment))
-    s, c = np.sin(th), np.cos(th)
-    ch = np.stack(np.broadcast_arrays(s, c, s, -c), axis=-1)
-    shape = np.broadcast_shapes(cp.shape, ch.shape)
-    cp, ch = np.broadcast_to(cp, shape), np.broadcast_to(ch, shape)
-    rows = [r for r in constraints_of(problem) if r.family not in GEOMETRIC]
-    tp = th_ = None
-    joints, geom = geometry_columns(problem, np.broadcast_to(th, shape[:-1]))
-    reach_ok = np.ones(shape[:-1], bool)
-    with np.errstate(invalid="ignore"):
+    xp = list(contact_components(s, c, 0.0, lx, ly, m))
+    xh = [s, c, s, -c]
+    geom: list = []
+    hand = problem.hand
+    if hand is not None:
+        f1, f2 = finger_poses(hand, problem.radius, s, c, ops)
+        geom = [f1.far, f1.near, f2.far, f2.near]
+        if hand.clearance:
+            geom += pose_clearance(hand, problem.radius, f1, f2, ops)
+        if problem.torque is not None:
+            for x in (xp, xh):
+                f1x, f1y, f2x, f2y = tip_forces(hand, s, c, *x[:4])
+                x += pose_torques(f1, f1x, f1y, hand.palm_width) + pose_torques(f2, f2x, f2y, hand.palm_width)
+    return columns(xp, 1.0), columns(xh, 0.0), geom
+
+
+def _range_block(problem, table, th, al, f, m, squeeze_max, zero_rtol, tie_rtol):
+    """:func:`squeeze_range` on one block of flat arrays: (lo, hi), each shape (n,)."""
+    t = np.radians(th)
+    s, c = np.sin(t), np.cos(t)
+    a = np.radians(al)
+    lx, ly = -f * np.sin(a), f * np.cos(a)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        a_list, b_list, geom = _ab_rows(problem, s, c, lx, ly, m, NUMPY_OPS,
+                                        lambda xs, const: table.columns(xs, const, scaled=True))
+        ok = np.ones(t.shape, bool)
         for g in geom:  # reach and clearance: θ only (nan, an unreachable pose, fails)
-            reach_ok &= g >= 0
-    if problem.torque is not None:
-        tp = torques_at(problem.hand, th, joints, cp)
-        th_ = torques_at(problem.hand, th, joints, ch)
-    # the rows of row_table with X = X_p + λ' X_h, each divided by its weight (a positive
-    # factor: −a/b and every sign stay, and nothing overflows); contiguous columns are fast
-    table = row_table(problem)
-    xp = [cp[..., k].copy() for k in range(4)]
-    xh = [ch[..., k].copy() for k in range(4)]
-    if table.n_basis == 8:
-        xp += [tp[..., k].copy() for k in range(4)]
-        xh += [th_[..., k].copy() for k in range(4)]
-    a_cols = table.columns(xp, 1.0, scaled=True)
-    b_cols = table.columns(xh, 0.0, scaled=True)
-    return rows, a_cols, b_cols, reach_ok
+            ok &= g >= 0
+        lo = np.zeros(t.shape)
+        hi = np.full(t.shape, float(squeeze_max))
+        for a, b in zip(a_list, b_list):
+            tol = np.maximum(np.abs(a), np.abs(b))
+            np.maximum(tol, 1.0, out=tol)
+            tol *= zero_rtol
+            x = np.divide(a, b)
+            np.negative(x, out=x)
+            np.maximum(lo, x, out=lo, where=b > tol)
+            np.minimum(hi, x, out=hi, where=b < -tol)
+            never = np.abs(b) <= tol
+            never &= a < -tol
+            ok &= np.isfinite(a)  # b is finite wherever the pose exists (C'_h is bounded)
+            ok &= ~never
+        lo[lo <= tie_rtol] = 0.0
+        ok &= lo <= hi + tie_rtol * np.maximum(1.0, np.abs(hi))
+        lo[~ok] = np.nan
+        np.maximum(lo, hi, out=hi)
+        hi[~ok] = np.nan
+    return lo, hi
 
 
 def squeeze_range(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=1.0, moment=0.0, *,
-                  squeeze_max=math.inf, zero_rtol: float = 1e-12, tie_rtol: float = 1e-9):
+                  squeeze_max=math.inf, zero_rtol: float = 1e-12, tie_rtol: float = 1e-9, block: int = BLOCK):
     """Vectorised feasible squeeze interval [λ'min, λ'max] per grasp.
 
     Parameters
@@ -74,6 +108,8 @@ def squeeze_range(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=
         Relative size below which a row's λ'-coefficient counts as zero.
     tie_rtol : float
         Bounds that cross by less than this (relative) meet in one point.
+    block : int
+        Grasps per block of the kernel (speed and memory only).
 
     Returns
     -------
@@ -82,20 +118,43 @@ def squeeze_range(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=
     """
     problem = as_problem(problem)
     check_grasp_angle(angle_deg, "angle_deg")
-    _, a_list, b_list, reach_ok = _a_b(problem, angle_deg, load_angle_deg, force, moment)
-    lo = np.zeros(reach_ok.shape)
-    hi = np.full(reach_ok.shape, float(squeeze_max))
-    ok = reach_ok.copy()
-    with np.errstate(divide="ignore", invalid="ignore"):
-        for a, b in zip(a_list, b_list):
-            tol = zero_rtol * np.maximum(1.0, np.maximum(np.abs(a), np.abs(b)))
-            x = -a / b
-            lo = np.maximum(lo, np.where(b > tol, x, -np.inf))
-            hi = np.minimum(hi, np.where(b < -tol, x, np.inf))
-            ok &= ~(((np.abs(b) <= tol) & (a < -tol)) | ~np.isfinite(a) | ~np.isfinite(b))
-    lo = np.where(lo <= tie_rtol, 0.0, lo)
-    ok &= lo <= hi + tie_rtol * np.maximum(1.0, np.abs(hi))
-    return np.where(ok, lo, np.nan), np.where(ok, np.maximum(lo, hi), np.nan)
+    if not (isinstance(block, (int, np.integer)) and block >= 1):
+        raise ModelError(f"block must be an integer ≥ 1 (got {block!r})")
+    arrays = np.broadcast_arrays(*(np.asarray(v, float) for v in (angle_deg, load_angle_deg, force, moment)))
+    n = arrays[0].size
+    lo, hi = np.empty(n), np.empty(n)
+    table = row_table(problem)
+    for start in range(0, n, block):
+        stop = min(n, start + block)
+        th, al, f, m = (flat_block(v, start, stop) for v in arrays)
+        lo[start:stop], hi[start:stop] = _range_block(problem, table, th, al, f, m, squeeze_max, zero_rtol, tie_rtol)
+    return lo.reshape(arrays[0].shape), hi.reshape(arrays[0].shape)
+
+
+@functools.lru_cache(maxsize=64)
+def _scalar_table(problem: GraspProblem):
+    """The :class:`~grasp2f.constraints.RowTable` of ``problem`` as plain Python (cached per problem).
+
+    Returns the load-row names, the geometric-row names, and ``columns(xs,
+    const)``: the table's scaled :meth:`~grasp2f.constraints.RowTable.columns`
+    on Python floats, the same terms in the same order (the same rounding).
+    """
+    table = row_table(problem)
+    w = table.weights
+    rows = [([(int(j), float(table.basis[k, j] / w[k])) for j in np.nonzero(table.basis[k])[0]],
+             float(table.limit[k] / w[k])) for k in range(len(w))]
+
+    def columns(xs, const):
+        out = []
+        for terms, lim in rows:
+            acc = 0.0
+            for j, coef in terms:
+                acc += coef * xs[j]
+            out.append(acc + const * lim if lim != 0.0 else acc)
+        return out
+
+    geo = tuple(c.name for c in constraints_of(problem) if c.family in GEOMETRIC)
+    return tuple(c.name for c in table.constraints), geo, columns
 
 
 @dataclass(frozen=True)
@@ -149,18 +208,21 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
         Relative tolerance under which two bounds tie (both are named).
     """
     problem = as_problem(problem)
-    check_grasp_angle(angle_deg, "angle_deg")
-    rows, a, b, reach_ok = _a_b(problem, angle_deg, load.angle_deg, load.force, load.moment)
-    names = [c.name for c in rows]
-    if not bool(reach_ok):
-        _, geom = geometry_margins(problem, math.radians(angle_deg))
-        geo_rows = [c for c in constraints_of(problem) if c.family in GEOMETRIC]
+    if not (type(angle_deg) is float and THETA_EDGE_DEG <= angle_deg <= 180.0 - THETA_EDGE_DEG):
+        check_grasp_angle(angle_deg, "angle_deg")
+    angle_deg = float(angle_deg)
+    names, geo_names, columns = _scalar_table(problem)
+    t = math.radians(angle_deg)
+    al = math.radians(load.angle_deg)
+    a, b, geom = _ab_rows(problem, math.sin(t), math.cos(t), -load.force * math.sin(al), load.force * math.cos(al),
+                          load.moment, MATH_OPS, columns)
+    if not all(g >= 0 for g in geom):  # nan (a finger cannot reach) fails too
         # a nan clearance row belongs to an unreachable finger: its reach row is named
-        bad = tuple(dict.fromkeys(c.name for c, m in zip(geo_rows, geom) if np.isfinite(m) and m < 0))
-        return SqueezeInterval(float(angle_deg), load, None, None, (), (), bad)
+        bad = tuple(dict.fromkeys(n for n, g in zip(geo_names, geom) if g == g and g < 0))
+        return SqueezeInterval(angle_deg, load, None, None, (), (), bad)
     lows, highs, never = [], [], []
     for k, name in enumerate(names):
-        ak, bk = float(a[k]), float(b[k])
+        ak, bk = a[k], b[k]
         tk = zero_rtol * max(1.0, abs(ak), abs(bk))
         if not (math.isfinite(ak) and math.isfinite(bk)):
             never.append(name)
