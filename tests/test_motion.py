@@ -257,7 +257,7 @@ def test_no_window_when_the_sample_intervals_conflict(can):
     fx = [-f * w * math.sin(math.radians(a)) for a, f in loads]
     fy = [f * w * math.cos(math.radians(a)) + w for a, f in loads]
     res = motion(can, Trajectory.from_arrays([0.0, 1.0], fx=fx, fy=fy))
-    (lo_a, hi_a), (lo_b, hi_b) = (grasp2f.squeeze_range(can.problem, can.grasp_angle_deg, a, f) for a, f in loads)
+    (lo_a, _hi_a), (lo_b, hi_b) = (grasp2f.squeeze_range(can.problem, can.grasp_angle_deg, a, f) for a, f in loads)
     assert hi_b < lo_a  # disjoint, from squeeze_range itself
     s = res.sample_arrays()
     assert_allclose(s.squeeze_lo, [lo_a, lo_b], rtol=1e-9)
@@ -362,7 +362,7 @@ def test_worst_margins_and_load_ranges(can):
     res = motion(can, tr)
     a, f, mo = ref_loads(can, tr)
     ev = grasp2f.evaluate(can.problem, can.grasp_angle_deg, can.grasp_squeeze, a, f, mo)
-    for k, (name, m, t) in enumerate(res.worst):
+    for k, (name, m, _t) in enumerate(res.worst):
         assert name == ev.names[k]
         assert m == pytest.approx(ev.margins[:, k].min(), rel=1e-9, abs=1e-12)
     (fmin, _), (fmax, tmax) = res.load_range["force"]
@@ -511,7 +511,7 @@ def test_motion_figure_lines_are_the_samples(can):
     assert_allclose(ax_alpha.lines[0].get_ydata(), s.alpha_deg)
     assert_allclose(ax_force.lines[0].get_ydata(), s.force)
     assert_allclose(ax_moment.lines[0].get_ydata(), s.moment)
-    chosen = [ln for ln in ax_sq.lines if ln.get_label() == "chosen squeeze"][0]
+    chosen = next(ln for ln in ax_sq.lines if ln.get_label() == "chosen squeeze")
     assert_allclose(chosen.get_ydata(), 3.0)
 
 
@@ -559,7 +559,8 @@ def test_bad_csv_names_the_line_and_column(tmp_path, text, line, column, words):
 
 def test_csv_comments_blank_lines_bom_crlf_quotes_and_spaces_are_accepted(tmp_path):
     p = tmp_path / "ok.csv"
-    p.write_bytes(b'\xef\xbb\xbf# comment\r\n"t", ax ,hand_deg\r\n\r\n0, 0 ,0\r\n0.5,1e-1,+2\r\n  # more\r\n1,.5,3.\r\n')
+    p.write_bytes(b'\xef\xbb\xbf# comment\r\n"t", ax ,hand_deg\r\n\r\n0, 0 ,0\r\n0.5,1e-1,+2\r\n'
+                  b'  # more\r\n1,.5,3.\r\n')
     tr = read_trajectory(p)
     assert tr.columns == ("t", "ax", "hand_deg")
     assert tr.t.tolist() == [0.0, 0.5, 1.0] and tr.ax.tolist() == [0.0, 0.1, 0.5]

@@ -332,7 +332,7 @@ def test_config_shown_as_given_and_as_resolved():
 
 
 def test_si_report_states_units_and_reads_stdin():
-    _, page, raw, source, docs, commands = built("si")
+    _, page, raw, source, _docs, commands = built("si")
     assert source == "<stdin>" and all(" - " in c for c in commands.values())
     cfg = page.text_of("section", id="config")
     assert page.text_of("pre", **{"class": "config-given"}) == raw.decode()
@@ -363,7 +363,7 @@ def test_trajectory_needs_an_si_mass(tmp_path):
 
 # ----------------------------------------------------------------- escaping
 def test_hostile_file_name_title_and_config_text_are_only_text():
-    html, page, raw, source, _, _ = built("thesis")
+    html, page, _raw, source, _, _ = built("thesis")
     assert "<script>alert(1)</script>.toml" in source
     assert not [t for t, _, _ in page.tags if t in ("script", "img", "b")]
     assert not [a for _, a, _ in page.tags if any(k.startswith("on") for k in a)]
