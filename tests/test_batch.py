@@ -104,3 +104,38 @@ def test_vectorised_api_shapes():
         far = ~((np.abs(lam - lo[:, None, :]) < 1e-9) | (np.abs(lam - hi[:, None, :]) < 1e-9))
     expect = np.where(np.isnan(lo)[:, None, :], False, inside)
     assert np.array_equal(expect[far], ev.holds[far]) and far.sum() > 100
+
+
+OPEN = str(ROOT / "configs" / "per_contact_friction.toml")  # no crush limit: some λ'max unbounded
+
+
+@pytest.mark.parametrize("cfg, command, sets", [
+    (CFG, "evaluate", ["grasp.angle_deg=10:170:20", "grasp.squeeze=0:2:0.5"]),
+    (CFG, "evaluate", ["limits.friction=0.5,1", "grasp.angle_deg=60:120:30"]),
+    (OPEN, "squeeze", ["grasp.angle_deg=1:179:7", "load.angle_deg=0:360:45"]),  # empty, open and closed intervals
+    (CFG, "squeeze", ["limits.friction=0.3,1", "grasp.angle_deg=1:179:11"]),
+    (CFG, "tolerance", ["limits.friction=0.8,1"]),
+])
+def test_sweep_jsonl_is_byte_identical_to_json_dumps_of_each_record(cfg, command, sets):
+    """The fast writer (templates, one encoder, batched lines) prints exactly what json.dumps prints per record."""
+    from grasp2f.sweep import sweep_jsonl
+
+    parsed = [parse_set(t) for t in sets]
+    head = {"schema": "grasp2f.sweep/1", "command": command}
+    want = "".join(json.dumps({**head, **r}, ensure_ascii=False, allow_nan=False, separators=(",", ":")) + "\n"
+                   for r in sweep(cfg, parsed, command, chunk=7))
+    got = "".join(sweep_jsonl(cfg, parsed, command, head=head, chunk=7, lines_per_write=3))
+    assert got == want
+    if cfg == OPEN:
+        assert '"interval":null' in got and ',null]' in got and '"interval":[' in got
+
+
+def test_sweep_grid_values_are_the_decimals_written():
+    """LO + k·STEP rounded to the places written: 0.2:1.5:0.1 gives 0.3 (the float `0.3` parses to), so jq matches."""
+    _, vals = parse_set("limits.friction=0.2:1.5:0.1")
+    assert vals == [float(f"{d / 10:.1f}") for d in range(2, 16)]
+    assert 0.3 in vals and 0.30000000000000004 not in vals
+    assert parse_set("grasp.angle_deg=1e-3:5e-3:1e-3")[1] == [0.001, 0.002, 0.003, 0.004, 0.005]
+    r = runner.invoke(app, ["sweep", CFG, "--set", "limits.friction=0.2:1.5:0.1", "--command", "feasible"])
+    assert r.exit_code == 0
+    assert [json.loads(x)["set"]["limits.friction"] for x in r.stdout.splitlines()][1] == 0.3

@@ -437,6 +437,28 @@ def _need_grasp(spec, command: str):
             "grasp", f"required by `{command}`: add a [grasp] section (angle_deg, squeeze) or pass --angle and --squeeze")])
 
 
+def _write_whole(text: str) -> None:
+    """Write and flush ``text`` (whole lines) with Ctrl-C held until it is out.
+
+    Streaming commands write thousands of lines per call; a SIGINT inside the
+    OS write would leave half a line on stdout.  SIGINT is blocked for the
+    write and delivered right after (``KeyboardInterrupt`` at a line boundary).
+    """
+    import signal
+    import threading
+
+    if not hasattr(signal, "pthread_sigmask") or threading.current_thread() is not threading.main_thread():
+        sys.stdout.write(text)
+        sys.stdout.flush()
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        sys.stdout.write(text)
+        sys.stdout.flush()
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
 def _emit_json(doc) -> None:
     from .render_json import dumps
 
@@ -821,15 +843,11 @@ def sweep(
     chunk: Annotated[int, typer.Option("--chunk", min=1, max=10**7, help="Points per vectorised batch.")] = 65536,
 ):
     """Run a command over a grid of config overrides; stream JSONL (one object per point)."""
-    import json as _json
-
     with _guard():
-        from .sweep import parse_set
-        from .sweep import sweep as _sweep
+        from .sweep import parse_set, sweep_jsonl
 
         sets = [parse_set(t) for t in set_]
         head = {"schema": "grasp2f.sweep/1", "command": command}
-        write = sys.stdout.write
         bar = None
         if sys.stderr.isatty():
             from rich.progress import Progress
@@ -839,8 +857,8 @@ def sweep(
             bar.start()
         try:
             cb = (lambda d, t: bar.update(task, completed=d, total=t)) if bar else None
-            for rec in _sweep(config, sets, command, chunk=chunk, progress=cb):
-                write(_json.dumps({**head, **rec}, ensure_ascii=False, allow_nan=False, separators=(",", ":")) + "\n")
+            for text in sweep_jsonl(config, sets, command, head=head, chunk=chunk, progress=cb):
+                _write_whole(text)
         finally:
             if bar is not None:
                 bar.stop()

@@ -10,9 +10,10 @@ yielded one at a time, so memory stays flat however large the grid.
 
 from __future__ import annotations
 
-__all__ = ["FAST_KEYS", "COMMANDS", "parse_set", "sweep"]
+__all__ = ["FAST_KEYS", "COMMANDS", "parse_set", "sweep", "sweep_jsonl"]
 
 import itertools
+import json
 import math
 
 import numpy as np
@@ -71,12 +72,29 @@ def parse_set(text: str) -> tuple[str, list]:
                 raise ModelError(f"--set {shown}: HI − LO is larger than the largest float; narrow the range")
             raise ModelError(f"--set {shown}: STEP {parts[2]} gives {count + 1:.3g} values, at most {MAX_POINTS} "
                              f"are allowed (use STEP ≥ {(hi - lo) / (MAX_POINTS - 1):.3g})")
-        n = int(math.floor(count + 1e-9)) + 1
-        return key, [lo + k * step for k in range(n)]
+        n = math.floor(count + 1e-9) + 1
+        places = max(_decimals(p) for p in parts)
+        return key, [round(lo + k * step, places) for k in range(n)]
     vals = [num(v) for v in spec.split(",") if v.strip()]
     if not vals:
         raise ModelError(f"--set {shown}: no values")
     return key, vals
+
+
+def _decimals(text: str) -> int:
+    """Decimal places of a number as written: '0.25' → 2, '1e-3' → 3, '10' → 0.
+
+    Grid values LO + k·STEP are rounded to the most places any of LO, HI, STEP
+    was written with, so ``0.2:1.5:0.1`` gives 0.3, not 0.30000000000000004
+    (the float nearest the decimal the user means; equal to what ``0.3`` parses to).
+    """
+    from decimal import Decimal, InvalidOperation
+
+    try:
+        exp = Decimal(text.strip()).as_tuple().exponent
+    except InvalidOperation:
+        return 0
+    return max(0, -exp) if isinstance(exp, int) else 0
 
 
 def _nest(key, value):
@@ -121,6 +139,51 @@ def sweep(source, sets, command: str = "evaluate", *, chunk: int = 65536, stdin=
     progress : callable, optional
         ``progress(done, total)``.
     """
+    for item in _blocks(source, sets, command, chunk, stdin, progress):
+        if isinstance(item, dict):
+            yield item
+        else:
+            yield from item.records()
+
+
+def sweep_jsonl(source, sets, command: str = "evaluate", *, head: dict | None = None, chunk: int = 65536,
+                stdin=None, progress=None, lines_per_write: int = 2048):
+    """Yield the sweep as JSON Lines text, a few thousand lines per string.
+
+    Byte-identical to ``json.dumps({**head, **record}, ensure_ascii=False,
+    allow_nan=False, separators=(",", ":")) + "\n"`` for each record of
+    :func:`sweep`, but one reused encoder, and the vectorised points formatted
+    through one template per batch (a finite float's JSON text is its
+    ``repr``), so 10⁶ points cost seconds, not tens of seconds.  Memory stays
+    flat: at most ``lines_per_write`` lines are held at a time.
+
+    Parameters
+    ----------
+    head : dict, optional
+        Keys written first in every record (``schema``, ``command``).
+    lines_per_write : int
+        Lines joined into each yielded string (one ``write`` each).
+    """
+    enc = json.JSONEncoder(ensure_ascii=False, allow_nan=False, separators=(",", ":"))
+    head = head or {}
+    pending: list[str] = []
+    for item in _blocks(source, sets, command, chunk, stdin, progress):
+        if isinstance(item, dict):
+            pending.append(enc.encode({**head, **item}) + "\n")
+            if len(pending) >= lines_per_write:
+                yield "".join(pending)
+                pending = []
+            continue
+        if pending:
+            yield "".join(pending)
+            pending = []
+        yield from item.jsonl(enc, head, lines_per_write)
+    if pending:
+        yield "".join(pending)
+
+
+def _blocks(source, sets, command, chunk, stdin, progress):
+    """Slow-path records (dicts) and fast-path :class:`_Block` s, in grid order."""
     if command not in COMMANDS:
         raise ModelError(f"--command: use one of {', '.join(COMMANDS)} (got {command!r})")
     raw, name = read_toml(source, stdin=stdin)
@@ -128,7 +191,7 @@ def sweep(source, sets, command: str = "evaluate", *, chunk: int = 65536, stdin=
     for key, values in sets:
         for v in _to_validate(key, values):
             try:
-                load_config(raw if not isinstance(raw, str) else raw, _nest(key, v))
+                load_config(raw, _nest(key, v))
             except ConfigError as exc:
                 probs = [ConfigProblem(p.field, p.message) for p in exc.problems]
                 raise ConfigError(f"--set {key}={v!r} ({name})", probs) from None
@@ -141,7 +204,7 @@ def sweep(source, sets, command: str = "evaluate", *, chunk: int = 65536, stdin=
     n_fast = math.prod(len(v) for _, v in fast) if fast else 1
     done = 0
     for combo in itertools.product(*(v for _, v in slow)):
-        over = {}
+        over: dict = {}
         for (k, _), v in zip(slow, combo):
             over = _merge(over, _nest(k, v))
         spec = load_config(raw, over)
@@ -155,6 +218,92 @@ def sweep(source, sets, command: str = "evaluate", *, chunk: int = 65536, stdin=
             done += 1
         if progress is not None:
             progress(done, total)
+
+
+class _Block:
+    """One vectorised batch of grid points: the set columns and the results.
+
+    ``cols`` is a list of per-point rows ``[set values…, results…]`` (floats);
+    ``holds`` (evaluate) a list of bools.
+    """
+
+    def __init__(self, command, base, keys, names, rows, holds):
+        self.command, self.base, self.keys, self.names = command, base, keys, names
+        self.rows, self.holds = rows, holds
+
+    def _record(self, r: int) -> dict:
+        row, k = self.rows[r], len(self.keys)
+        rec: dict = {"set": {**self.base, **dict(zip(self.keys, row[:k]))}}
+        if self.command == "evaluate":
+            rec["holds"] = self.holds[r]
+            rec["margins"] = {n: (x if math.isfinite(x) else None) for n, x in zip(self.names, row[k:])}
+        else:
+            lo, hi = row[k], row[k + 1]
+            rec["interval"] = None if math.isnan(lo) else [lo, None if math.isinf(hi) else hi]
+        return rec
+
+    def records(self):
+        for r in range(len(self.rows)):
+            yield self._record(r)
+
+    def jsonl(self, enc, head, per_write):
+        """The block's lines, ``per_write`` per string (see :func:`sweep_jsonl`)."""
+        m = len(self.rows)
+        if m == 0:
+            return
+        if len(set(self.keys)) != len(self.keys) or set(self.keys) & set(self.base) or (
+                set(head) & {"set", "holds", "margins", "interval"}):
+            lines = np.full(m, None, dtype=object)  # a key given twice: the dict path decides what survives
+            kinds = np.full(m, -1)
+        else:
+            lines, kinds = self._lines(enc, head)
+        for r in np.flatnonzero(kinds < 0).tolist():
+            lines[r] = enc.encode({**head, **self._record(r)}) + "\n"
+        for start in range(0, m, per_write):
+            yield "".join(lines[start:start + per_write].tolist())
+
+    def _lines(self, enc, head):
+        """Every line of the block as an object array of str, and each row's kind.
+
+        Vectorised over the block: each column's distinct values are turned into
+        text once (a finite float's JSON text is its ``repr``; distinct by bit
+        pattern, so -0.0 stays ``-0.0``), then the constant parts (encoded once)
+        and the columns are concatenated element-wise.  Kind -1 marks a row these
+        templates cannot write (a non-finite set value or margin); the caller
+        encodes it from its dict.
+        """
+        k = len(self.keys)
+        table = np.asarray(self.rows, float).reshape(len(self.rows), -1)
+
+        def lit(obj) -> str:
+            return enc.encode(obj)
+
+        def text(j):
+            u, inv = np.unique(np.ascontiguousarray(table[:, j]).view(np.int64), return_inverse=True)
+            return np.array([repr(x) for x in u.view(np.float64).tolist()], dtype=object)[inv.reshape(-1)]
+
+        line = np.full(len(table), lit(head)[:-1] + ("," if head else "") + '"set":' + lit(self.base)[:-1],
+                       dtype=object)
+        for j, key in enumerate(self.keys):
+            line = line + (("," if j or self.base else "") + lit(key) + ":") + text(j)
+        line = line + "}"
+        sets_ok = np.isfinite(table[:, :k]).all(axis=1)
+        if self.command == "evaluate":
+            ok = sets_ok & np.isfinite(table[:, k:]).all(axis=1)
+            line = line + np.where(np.asarray(self.holds, bool), ',"holds":true', ',"holds":false').astype(object)
+            for j, name in enumerate(self.names):
+                line = line + (("," if j else ',"margins":{') + lit(name) + ":") + text(k + j)
+            line = line + ("}}\n" if self.names else ',"margins":{}}\n')
+            return line, np.where(ok, 1, -1)
+        lo, hi = table[:, k], table[:, k + 1]
+        closed = np.isfinite(lo) & np.isfinite(hi)
+        opened = np.isfinite(lo) & np.isposinf(hi)
+        empty = np.isnan(lo)
+        lo_t = text(k)
+        interval = np.where(closed, "[" + lo_t + "," + text(k + 1) + "]",
+                            np.where(opened, "[" + lo_t + ",null]", "null"))
+        line = line + ',"interval":' + interval + "}\n"
+        return line, np.where(sets_ok & (closed | opened | empty), 1, -1)
 
 
 def _fast(spec, command, fast, base, n_fast, chunk):
@@ -173,25 +322,20 @@ def _fast(spec, command, fast, base, n_fast, chunk):
                 "load.angle_deg": spec.load.angle_deg, "load.moment": spec.load.moment}
     for start in range(0, n_fast, chunk):
         idx = np.unravel_index(np.arange(start, min(n_fast, start + chunk)), shape) if shape else ()
-        cols = {k: axes[i][idx[i]] for i, k in enumerate(keys)}
-        val = {k: (cols[k] * conv[k] if k in cols else np.full(len(idx[0]) if shape else 1, defaults[k] or 0.0))
-               for k in FAST_KEYS}
         m = len(idx[0]) if shape else 1
+        cols = {k: axes[i][idx[i]] for i, k in enumerate(keys)}
+        val = {k: (cols[k] * conv[k] if k in cols else np.full(m, defaults[k] or 0.0)) for k in FAST_KEYS}
+        setcols = [cols[k] for k in keys]
         if command == "evaluate":
             ev = evaluate(spec.problem, val["grasp.angle_deg"], val["grasp.squeeze"], val["load.angle_deg"], 1.0,
                           val["load.moment"])
-            margins, holds = ev.margins.tolist(), ev.holds.tolist()
-            for r in range(m):
-                rec = {"set": {**base, **{k: float(cols[k][r]) for k in keys}}, "holds": holds[r],
-                       "margins": {n: (None if not math.isfinite(x) else x) for n, x in zip(ev.names, margins[r])}}
-                yield rec
+            table = np.column_stack([*setcols, np.asarray(ev.margins, float).reshape(m, -1)])
+            yield _Block(command, base, keys, list(ev.names), table.tolist(), np.asarray(ev.holds).tolist())
         else:
             lo, hi = squeeze_range(spec.problem, val["grasp.angle_deg"], val["load.angle_deg"], 1.0,
                                    val["load.moment"])
-            lo, hi = lo.tolist(), hi.tolist()
-            for r in range(m):
-                iv = None if math.isnan(lo[r]) else [lo[r], None if math.isinf(hi[r]) else hi[r]]
-                yield {"set": {**base, **{k: float(cols[k][r]) for k in keys}}, "interval": iv}
+            table = np.column_stack([*setcols, np.asarray(lo, float).reshape(m), np.asarray(hi, float).reshape(m)])
+            yield _Block(command, base, keys, [], table.tolist(), [])
 
 
 def _slow_record(spec, command, base):
@@ -204,5 +348,6 @@ def _slow_record(spec, command, base):
     if spec.grasp_angle_deg is None:
         raise ModelError("tolerance needs a grasp: add [grasp] or --set grasp.angle_deg=... and grasp.squeeze=...")
     t = load_tolerance(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, spec.load)
+    assert t.alpha is not None and t.force is not None and t.moment is not None  # all three were asked for
     return {"set": base, "alpha_deg": t.alpha.band.as_lists(), "force": t.force.band.as_lists(),
             "moment": t.moment.band.as_lists()}
