@@ -33,6 +33,13 @@ import tempfile
 import warnings
 from datetime import UTC, datetime
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, NotRequired, TypeAlias, TypedDict
+
+if TYPE_CHECKING:
+    from .config import Spec
+    from .feasible import FeasibleResult
+    from .motion import MotionResult
+    from .tolerance import ToleranceResult
 
 #: ``grasp2f squeeze --angles`` sweep of the squeeze-interval section (LO, HI, STEP in degrees).
 SQUEEZE_ANGLES = (1.0, 179.0, 1.0)
@@ -53,6 +60,74 @@ _VERB = {"friction": ("slips", "slip"), "unisense": ("lifts off", "lift off"),
          "crush": ("reaches its crush limit", "reach their crush limits"),
          "torque": ("saturates", "saturate"), "reach": ("runs out of reach", "run out of reach"),
          "clearance": ("collides", "collide")}
+
+
+# ------------------------------------------------------------------- types
+JSONDoc: TypeAlias = dict[str, Any]
+"""A JSON document as a ``--json`` command prints it (values are JSON: str, float, list, dict, None)."""
+
+Overrides: TypeAlias = dict[str, Any]
+"""Config overrides by section, as for :func:`grasp2f.config.load_config` (e.g. ``{"grasp": {"squeeze": 3.0}}``)."""
+
+
+class ReportObjects(TypedDict, total=False):
+    """The result objects the documents were made from (the figures and tables read their bindings)."""
+
+    motion: MotionResult
+    feasible: list[FeasibleResult]
+    tolerance: ToleranceResult
+    tolerance_opt: ToleranceResult
+
+
+class TrajectoryInfo(TypedDict):
+    """The trajectory file of the motion section: as given, and its SHA-256 and size (None: not re-readable)."""
+
+    source: str
+    sha256: str | None
+    nbytes: int | None
+
+
+class ReportData(TypedDict):
+    """What :func:`collect` computes: documents, their objects, the commands that print them."""
+
+    docs: dict[str, JSONDoc]
+    objects: ReportObjects
+    commands: dict[str, str]
+    spec_opt: Spec | None
+    trajectory: TrajectoryInfo | None
+
+
+class _MotionRun(TypedDict):
+    doc: JSONDoc
+    result: MotionResult
+    sha256: str | None
+    nbytes: int | None
+
+
+class Cell(TypedDict):
+    """A table cell: numbers (``range`` cells pair them as lo … hi) or text, and ``sub``: a line below."""
+
+    nums: list[_Num]
+    text: str
+    cls: str
+    range: bool
+    sub: str
+
+
+Row: TypeAlias = list[Cell]
+
+
+class Table(TypedDict):
+    """A table of the page, as the template draws it."""
+
+    id: str
+    doc: str
+    caption: str
+    caption_nums: list[_Num]
+    head: list[str]
+    rows: list[Row]
+    deviation: NotRequired[list[_Num]]
+
 
 
 # ------------------------------------------------------------------ set-up
@@ -178,9 +253,14 @@ def _r(v: float) -> str:
     return repr(float(v))
 
 
-def _commands(source: str, grasp_opts: list[str], opt_grasp: list[str] | None) -> dict:
+def _cfg_arg(source: str) -> str:
+    """The config as a command-line argument (``-`` for stdin)."""
+    return _q(source) if source != "<stdin>" else "-"
+
+
+def _commands(source: str, grasp_opts: list[str], opt_grasp: list[str] | None) -> dict[str, str]:
     """The command line that prints each cited JSON document."""
-    cfg = _q(source) if source != "<stdin>" else "-"
+    cfg = _cfg_arg(source)
     g = "".join(f" {o}" for o in grasp_opts)
     lo, hi, st = SQUEEZE_ANGLES
     cmds = {
@@ -199,7 +279,7 @@ def _commands(source: str, grasp_opts: list[str], opt_grasp: list[str] | None) -
     return cmds
 
 
-def _grasp_opts(spec, angle, squeeze) -> list[str]:
+def _grasp_opts(spec: Spec, angle: float | None, squeeze: float | None) -> list[str]:
     out = []
     if angle is not None:
         out += ["--angle", _r(angle)]
@@ -208,7 +288,8 @@ def _grasp_opts(spec, angle, squeeze) -> list[str]:
     return out
 
 
-def collect(spec, raw: bytes, overrides: dict | None = None, *, angle=None, squeeze=None, trajectory=None) -> dict:
+def collect(spec: Spec, raw: bytes, overrides: Overrides | None = None, *, angle: float | None = None,
+            squeeze: float | None = None, trajectory: str | None = None) -> ReportData:
     """Run the core exactly as the cited commands do and build their JSON documents.
 
     Parameters
@@ -231,33 +312,19 @@ def collect(spec, raw: bytes, overrides: dict | None = None, *, angle=None, sque
 
     Returns
     -------
-    dict
+    ReportData
         ``docs`` (name → JSON document), ``objects`` (name → result objects
         the documents were made from), ``commands`` (name → command line),
-        ``spec_opt`` (the spec at the optimum, or None).
+        ``spec_opt`` (the spec at the optimum, or None), ``trajectory``
+        (source, sha256 and size of the trajectory file, or None).
     """
-    import numpy as np
-
-    from .config import load_config
-    from .evaluate import evaluate as _evaluate
     from .feasible import feasible_angles_many
     from .optimize import optimize as _optimize
-    from .quality import grasp_quality
-    from .render_json import envelope_doc, evaluate_doc, feasible_doc, optimize_doc, squeeze_doc, tolerance_doc
-    from .squeeze import squeeze_interval
-    from .tolerance import VARIABLES, load_envelope, load_tolerance
+    from .render_json import envelope_doc, feasible_doc, optimize_doc
+    from .tolerance import load_envelope
 
-    docs: dict = {}
-    objs: dict = {}
-
-    def tol_eval(s, key):
-        res = load_tolerance(s.problem, s.grasp_angle_deg, s.grasp_squeeze, s.load, VARIABLES)
-        ev = _evaluate(s.problem, s.grasp_angle_deg, s.grasp_squeeze, s.load.angle_deg, 1.0, s.load.moment)
-        qual = grasp_quality(s.problem, s.grasp_angle_deg, s.grasp_squeeze, s.load.angle_deg, 1.0, s.load.moment)
-        docs["tolerance" + key] = tolerance_doc(s, res)
-        docs["evaluate" + key] = evaluate_doc(s, ev, s.problem, qual)
-        objs["tolerance" + key] = res
-
+    docs: dict[str, JSONDoc] = {}
+    objs: ReportObjects = {}
     # grasp2f motion CONFIG TRAJECTORY [--angle --squeeze] --json (first: a bad file fails before the long work)
     traj = None
     if trajectory is not None:
@@ -267,45 +334,98 @@ def collect(spec, raw: bytes, overrides: dict | None = None, *, angle=None, sque
     results = feasible_angles_many(spec.problem, spec.feasible_squeezes, spec.load, grid_points=GRID_POINTS)
     docs["feasible"], objs["feasible"] = feasible_doc(spec, results), results
     # grasp2f tolerance / evaluate CONFIG [--angle --squeeze] --json
-    tol_eval(spec, "")
+    docs["tolerance"], docs["evaluate"], objs["tolerance"] = _tolerance_and_state(spec)
     # grasp2f squeeze CONFIG --angles LO:HI:STEP --json
-    lo, hi, step = SQUEEZE_ANGLES
-    thetas = list(np.arange(lo, hi + step * 1e-9, step))
-    items = [squeeze_interval(spec.problem, float(t), spec.load, squeeze_max=math.inf) for t in thetas]
-    docs["squeeze"] = squeeze_doc(spec, items, math.inf, True)
+    docs["squeeze"] = _squeeze_sweep(spec)
     # grasp2f optimize CONFIG --json
     opt = _optimize(spec.problem, spec.optimize_index, spec.load, squeeze_max=spec.optimize_squeeze_max)
     docs["optimize"] = optimize_doc(spec, opt)
     # the optimum, re-read from the same bytes with --angle/--squeeze as the cited command gives them
-    spec_opt = opt_grasp = None
-    best = docs["optimize"]["best"]
-    if best is not None:
-        sq = best["squeeze_N"] if spec.is_si else best["squeeze"]
-        opt_grasp = ["--angle", _r(best["angle_deg"]), "--squeeze", _r(sq)]
-        over = dict(overrides or {})
-        over["grasp"] = {**over.get("grasp", {}), "angle_deg": float(best["angle_deg"]), "squeeze": float(sq)}
-        spec_opt = dataclasses.replace(load_config("-", over, stdin=io.BytesIO(raw)), source=spec.source)
-        tol_eval(spec_opt, "_opt")
+    spec_opt, opt_grasp = _optimum_spec(spec, raw, overrides, docs["optimize"]["best"])
+    if spec_opt is not None:
+        docs["tolerance_opt"], docs["evaluate_opt"], objs["tolerance_opt"] = _tolerance_and_state(spec_opt)
     # grasp2f envelope CONFIG [--angle --squeeze] --json
-    dirs = load_envelope(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, step_deg=ENVELOPE_STEP,
-                         moment=spec.load.moment)
-    docs["envelope"] = envelope_doc(spec, spec.grasp_angle_deg, spec.grasp_squeeze, ENVELOPE_STEP, dirs)
+    theta, lam = _candidate(spec)
+    dirs = load_envelope(spec.problem, theta, lam, step_deg=ENVELOPE_STEP, moment=spec.load.moment)
+    docs["envelope"] = envelope_doc(spec, theta, lam, ENVELOPE_STEP, dirs)
     # grasp2f check CONFIG --json (the resolved config)
+    docs["check"] = _check_doc(spec)
+    commands = _commands(spec.source, _grasp_opts(spec, angle, squeeze), opt_grasp)
+    if traj is not None and trajectory is not None:
+        commands["motion"] = _motion_command(spec, trajectory, angle, squeeze) + " --json"
+    info: TrajectoryInfo | None = None
+    if traj is not None and trajectory is not None:
+        info = {"source": trajectory, "sha256": traj["sha256"], "nbytes": traj["nbytes"]}
+    return {"docs": docs, "objects": objs, "commands": commands, "spec_opt": spec_opt, "trajectory": info}
+
+
+def _candidate(s: Spec) -> tuple[float, float]:
+    """The spec's candidate grasp (θ, λ'); ConfigError when it has none (as every grasp command says)."""
+    from .errors import ConfigError, ConfigProblem
+
+    if s.grasp_angle_deg is None or s.grasp_squeeze is None:
+        raise ConfigError(s.source, [ConfigProblem(
+            "grasp", "required by `report`: add a [grasp] section (angle_deg, squeeze) or pass --angle and --squeeze")])
+    return s.grasp_angle_deg, s.grasp_squeeze
+
+
+def _tolerance_and_state(s: Spec) -> tuple[JSONDoc, JSONDoc, ToleranceResult]:
+    """``grasp2f tolerance`` and ``grasp2f evaluate`` at the spec's grasp: their documents, and the bands."""
+    from .evaluate import evaluate as _evaluate
+    from .quality import grasp_quality
+    from .render_json import evaluate_doc, tolerance_doc
+    from .tolerance import VARIABLES, load_tolerance
+
+    theta, lam = _candidate(s)
+    res = load_tolerance(s.problem, theta, lam, s.load, VARIABLES)
+    ev = _evaluate(s.problem, theta, lam, s.load.angle_deg, 1.0, s.load.moment)
+    qual = grasp_quality(s.problem, theta, lam, s.load.angle_deg, 1.0, s.load.moment)
+    return tolerance_doc(s, res), evaluate_doc(s, ev, s.problem, qual), res
+
+
+def _squeeze_sweep(spec: Spec) -> JSONDoc:
+    """``grasp2f squeeze CONFIG --angles LO:HI:STEP --json`` over :data:`SQUEEZE_ANGLES`."""
+    import numpy as np
+
+    from .render_json import squeeze_doc
+    from .squeeze import squeeze_interval
+
+    lo, hi, step = SQUEEZE_ANGLES
+    thetas = list(np.arange(lo, hi + step * 1e-9, step))
+    items = [squeeze_interval(spec.problem, float(t), spec.load, squeeze_max=math.inf) for t in thetas]
+    return squeeze_doc(spec, items, math.inf, True)
+
+
+def _optimum_spec(spec: Spec, raw: bytes, overrides: Overrides | None,
+                  best: JSONDoc | None) -> tuple[Spec | None, list[str] | None]:
+    """The config re-read at the optimum ``best`` (from the optimize doc) and its ``--angle/--squeeze`` options."""
+    from .config import load_config
+
+    if best is None:
+        return None, None
+    sq = best["squeeze_N"] if spec.is_si else best["squeeze"]
+    opt_grasp = ["--angle", _r(best["angle_deg"]), "--squeeze", _r(sq)]
+    over = dict(overrides or {})
+    over["grasp"] = {**over.get("grasp", {}), "angle_deg": float(best["angle_deg"]), "squeeze": float(sq)}
+    spec_opt = dataclasses.replace(load_config("-", over, stdin=io.BytesIO(raw)), source=spec.source)
+    return spec_opt, opt_grasp
+
+
+def _check_doc(spec: Spec) -> JSONDoc:
+    """``grasp2f check CONFIG --json``: the resolved config."""
     from .render_json import CHECK_SCHEMA
 
-    docs["check"] = {"schema": CHECK_SCHEMA, "source": spec.source, "valid": True, "units": spec.system,
-                     "force_scale_N": spec.force_scale, "config": spec.normalized_dict()}
-    commands = _commands(spec.source, _grasp_opts(spec, angle, squeeze), opt_grasp)
-    if traj is not None:
-        cfg = _q(spec.source) if spec.source != "<stdin>" else "-"
-        g = "".join(f" {o}" for o in _grasp_opts(spec, angle, squeeze))
-        commands["motion"] = f"grasp2f motion {cfg} {_q(trajectory)}{g} --json"
-    return {"docs": docs, "objects": objs, "commands": commands, "spec_opt": spec_opt,
-            "trajectory": None if traj is None else {"source": trajectory, "sha256": traj["sha256"],
-                                                     "nbytes": traj["nbytes"]}}
+    return {"schema": CHECK_SCHEMA, "source": spec.source, "valid": True, "units": spec.system,
+            "force_scale_N": spec.force_scale, "config": spec.normalized_dict()}
 
 
-def _motion(spec, trajectory: str) -> dict:
+def _motion_command(spec: Spec, trajectory: str, angle: float | None, squeeze: float | None) -> str:
+    """The ``grasp2f motion`` command line of the motion document."""
+    g = "".join(f" {o}" for o in _grasp_opts(spec, angle, squeeze))
+    return f"grasp2f motion {_cfg_arg(spec.source)} {_q(trajectory)}{g}"
+
+
+def _motion(spec: Spec, trajectory: str) -> _MotionRun:
     """``grasp2f motion CONFIG TRAJECTORY --json``: the same calls, keeping the samples for the plot."""
     from .errors import ModelError
 
@@ -319,17 +439,8 @@ def _motion(spec, trajectory: str) -> dict:
     if spec.source == "<stdin>" and trajectory == "-":
         raise ModelError("--trajectory: cannot be - when CONFIG is - too (standard input can be read only once)")
     body = body_of(spec)
-    stdin = data = None
-    if trajectory == "-" and sys.stdin is not None:   # (a closed stdin: the reader says so)
-        # the report keeps every sample for its plot anyway, so reading it whole costs no extra order of memory
-        try:
-            data = getattr(sys.stdin, "buffer", sys.stdin).read()
-        except OSError as exc:
-            from .errors import StreamError
-
-            raise StreamError(f"cannot read the trajectory from stdin: {exc.strerror or exc}") from None
-        data = data.encode() if isinstance(data, str) else data
-        stdin = io.BytesIO(data)
+    data = _read_stdin_trajectory() if trajectory == "-" else None
+    stdin = None if data is None else io.BytesIO(data)
     res = run_motion(spec, iter_trajectory(trajectory, block=DEFAULT_BLOCK, stdin=stdin), body=body,
                      block=DEFAULT_BLOCK, keep_samples=True)
     if data is None and trajectory != "-":
@@ -340,6 +451,22 @@ def _motion(spec, trajectory: str) -> dict:
     return {"doc": motion_doc(spec, res), "result": res,
             "sha256": None if data is None else hashlib.sha256(data).hexdigest(),
             "nbytes": None if data is None else len(data)}
+
+
+def _read_stdin_trajectory() -> bytes | None:
+    """The whole of stdin as bytes (None when stdin is closed: the reader then says so).
+
+    The report keeps every sample for its plot anyway, so reading it whole costs no extra order of memory.
+    """
+    if sys.stdin is None:
+        return None
+    try:
+        data = getattr(sys.stdin, "buffer", sys.stdin).read()
+    except OSError as exc:
+        from .errors import StreamError
+
+        raise StreamError(f"cannot read the trajectory from stdin: {exc.strerror or exc}") from None
+    return data.encode() if isinstance(data, str) else data
 
 
 # ----------------------------------------------------------------- figures
@@ -410,7 +537,7 @@ def _squeeze_figure(spec, doc, size):
     return fig
 
 
-def figures(spec, data: dict) -> dict:
+def figures(spec: Spec, data: ReportData) -> dict[str, str]:
     """kind → inline SVG string, for every figure that applies to ``spec``."""
     import matplotlib
 
@@ -781,12 +908,17 @@ def _t(v) -> str:
     return "θ only" if v is None else f"{v:.4g} s"
 
 
-def _motion_tables(spec, data) -> list:
+def _motion_tables(spec: Spec, data: ReportData) -> list[Table]:
     """The ``grasp2f motion`` summary: verdict, squeeze window, speed, loads and closest approaches."""
     d = data["docs"]["motion"]
+    return [_motion_summary_table(spec, d), _motion_load_table(d), _motion_margin_table(d)]
+
+
+def _motion_summary_table(spec: Spec, d: JSONDoc) -> Table:
+    """Verdict, first failure, squeeze window and speed factor along the move."""
     unit = "N" if spec.is_si else ""
 
-    def sq_cells(base, pair):
+    def sq_cells(base: list[str | int], pair: list[float | None] | None) -> Cell:
         if pair is None:
             return _cell(text="none", cls="bad")
         return _cell(_n("motion", base + [0], pair[0], "g"), _n("motion", base + [1], pair[1], "g"), cls="num range")
@@ -818,8 +950,12 @@ def _motion_tables(spec, data) -> list:
         rows.append([_cell(text="then the limit is", cls="name"),
                      _cell(text=f"{compact([d['accel_limit']['constraint']])} at t = {_t(d['accel_limit']['t'])}",
                            cls="bind")])
-    summary = {"id": "table-motion", "doc": "motion", "caption": "Along the trajectory", "caption_nums": [],
-               "head": ["", ""], "rows": rows}
+    return {"id": "table-motion", "doc": "motion", "caption": "Along the trajectory", "caption_nums": [],
+            "head": ["", ""], "rows": rows}
+
+
+def _motion_load_table(d: JSONDoc) -> Table:
+    """Smallest and largest F*, M* and α deviation along the move, with their times."""
     rows = []
     names = {"force": "F* = |F_ext| / (m g)", "moment": "M* = M / (r m g)", "deviation_deg": "α − α₀ (degrees)"}
     for key, v in d["load"].items():
@@ -832,8 +968,12 @@ def _motion_tables(spec, data) -> list:
         rows.append([_cell(text=names.get(key, key), cls="name"), _cell(*lo, cls="num"),
                      _cell(_n("motion", ["load", key, "min_t"], v["min_t"], "g"), cls="num"),
                      _cell(*hi, cls="num"), _cell(_n("motion", ["load", key, "max_t"], v["max_t"], "g"), cls="num")])
-    loads = {"id": "table-motion-load", "doc": "motion", "caption": "Load along the move (object frame)",
-             "caption_nums": [], "head": ["quantity", "min", "at t (s)", "max", "at t (s)"], "rows": rows}
+    return {"id": "table-motion-load", "doc": "motion", "caption": "Load along the move (object frame)",
+            "caption_nums": [], "head": ["quantity", "min", "at t (s)", "max", "at t (s)"], "rows": rows}
+
+
+def _motion_margin_table(d: JSONDoc) -> Table:
+    """Each constraint's smallest margin along the move, the closest first."""
     rows = []
     for i, c in sorted(enumerate(d["constraints"]), key=lambda ic: (ic[1]["min_margin"] is None,
                                                                    ic[1]["min_margin"] or 0.0)):
@@ -843,10 +983,9 @@ def _motion_tables(spec, data) -> list:
                      _cell(text="θ only", cls="bind") if c["t"] is None or c["name"].split(" ")[0] in _GEOMETRIC
                      else _cell(_n("motion", ["constraints", i, "t"], c["t"], "g"), cls="num"),
                      _cell(text="holds" if ok else "violated", cls="ok" if ok else "bad")])
-    worst = {"id": "table-motion-margins", "doc": "motion", "caption": "Closest approach of each constraint "
-             "(smallest margin along the move)", "caption_nums": [], "head": ["constraint", "min margin", "at t (s)",
+    return {"id": "table-motion-margins", "doc": "motion", "caption": "Closest approach of each constraint "
+            "(smallest margin along the move)", "caption_nums": [], "head": ["constraint", "min margin", "at t (s)",
                                                                              ""], "rows": rows}
-    return [summary, loads, worst]
 
 
 # ----------------------------------------------------------------- verdict
@@ -866,83 +1005,98 @@ def _fmt_grasp(spec, g) -> str:
     return f"θ = {g['angle_deg']:.4g}°, {sq}"
 
 
-def verdict(spec, data) -> list[str]:
+def verdict(spec: Spec, data: ReportData) -> list[str]:
     """The one-paragraph verdict, as a list of sentences (plain text; the template escapes it)."""
     docs = data["docs"]
-    tol, ev = docs["tolerance"], docs["evaluate"]
-    g = ev["grasp"]
-    load = tol["load"]
-    s = []
-    head = f"The candidate grasp {_fmt_grasp(spec, g)}"
-    lt = f"α = {load['angle_deg']:g}°, F* = {load['force']:g}, M* = {load['moment']:g}"
-    if not tol["reachable"]:
-        s.append(f"{head} cannot be reached by the fingers; no load is held.")
-    elif not tol["holds_at_nominal"]:
-        s.append(f"{head} FAILS under the nominal load ({lt}): {_phrase(tol['violated_at_nominal'])}.")
-    else:
-        s.append(f"{head} holds under the nominal load ({lt}).")
-        a = tol.get("alpha")
-        if a is not None and a.get("deviation_deg") is not None:
-            lo, hi = a["deviation_deg"]
-            if lo <= -180 and hi >= 180:
-                s.append("The load may point in any direction.")
-            else:
-                lb = _end_binding(a["intervals"], a["nominal"] + lo, "lo")
-                hb = _end_binding(a["intervals"], a["nominal"] + hi, "hi")
-                if abs(lo + hi) < 1e-9 and sorted(lb) == sorted(hb):
-                    s.append(f"The load direction may swing ±{hi:.3g}° before {_phrase(lb)}.")
-                elif abs(lo + hi) < 1e-9:
-                    s.append(f"The load direction may swing ±{hi:.3g}°: clockwise until {_phrase(lb)}, "
-                             f"counter-clockwise until {_phrase(hb)}.")
-                else:
-                    s.append(f"The load direction may swing from {lo:+.3g}° (until {_phrase(lb)}) to "
-                             f"{hi:+.3g}° (until {_phrase(hb)}).".replace("-", "−"))
-        f = tol.get("force")
-        if f is not None:
-            for iv in f["intervals"]:
-                if iv["lo"] <= 1.0 and (iv["hi"] is None or iv["hi"] >= 1.0):
-                    if iv["hi"] is None:
-                        s.append("The load may grow without bound.")
-                    else:
-                        si = f" ({spec.force_N(iv['hi']):.4g} N)" if spec.is_si else ""
-                        s.append(f"The load may grow to {iv['hi']:.4g}× its nominal magnitude{si} before "
-                                 f"{_phrase(iv['hi_binding'])}.")
-        m = tol.get("moment")
-        if m is not None:
-            for iv in m["intervals"]:
-                m0 = load["moment"]
-                if (iv["lo"] is None or iv["lo"] <= m0) and (iv["hi"] is None or iv["hi"] >= m0):
-                    lo_t = "−∞" if iv["lo"] is None else f"{iv['lo']:.4g}".replace("-", "−")
-                    hi_t = "∞" if iv["hi"] is None else f"{iv['hi']:.4g}".replace("-", "−")
-                    s.append(f"A load moment M* from {lo_t} to {hi_t} is held.")
+    s = _nominal_sentences(spec, docs["tolerance"], docs["evaluate"])
     mo = docs.get("motion")
     if mo is not None:
-        t0, t1 = mo["trajectory"]["t_range"]
-        where = f"Along {mo['trajectory']['source']} ({mo['samples']} samples, t = {t0:g} … {t1:g} s)"
-        if mo["holds"]:
-            s.append(f"{where} it holds at every sample" + (
-                f"; the move could run {mo['speed_factor']:.3g}× faster before "
-                f"{_phrase([mo['accel_limit']['constraint']])} (t = {_t(mo['accel_limit']['t'])})."
-                if mo["speed_factor"] is not None and mo["accel_limit"] is not None else "."))
-        else:
-            ff = mo["first_failure"]
-            s.append(f"{where} it fails at {mo['failures']} samples, first at t = {ff['t']:g} s: "
-                     f"{_phrase(ff['violated'])}.")
+        s.append(_motion_sentence(mo))
+    opt = _optimum_sentence(spec, docs)
+    if opt is not None:
+        s.append(opt)
+    return s
+
+
+def _nominal_sentences(spec: Spec, tol: JSONDoc, ev: JSONDoc) -> list[str]:
+    """Whether the candidate holds under the nominal load, and how far α, F* and M* may move."""
+    load = tol["load"]
+    head = f"The candidate grasp {_fmt_grasp(spec, ev['grasp'])}"
+    lt = f"α = {load['angle_deg']:g}°, F* = {load['force']:g}, M* = {load['moment']:g}"
+    if not tol["reachable"]:
+        return [f"{head} cannot be reached by the fingers; no load is held."]
+    if not tol["holds_at_nominal"]:
+        return [f"{head} FAILS under the nominal load ({lt}): {_phrase(tol['violated_at_nominal'])}."]
+    s = [f"{head} holds under the nominal load ({lt})."]
+    a = tol.get("alpha")
+    if a is not None and a.get("deviation_deg") is not None:
+        s.append(_alpha_sentence(a))
+    f = tol.get("force")
+    if f is not None:
+        for iv in f["intervals"]:
+            if iv["lo"] <= 1.0 and (iv["hi"] is None or iv["hi"] >= 1.0):
+                if iv["hi"] is None:
+                    s.append("The load may grow without bound.")
+                else:
+                    si = f" ({spec.force_N(iv['hi']):.4g} N)" if spec.is_si else ""
+                    s.append(f"The load may grow to {iv['hi']:.4g}× its nominal magnitude{si} before "
+                             f"{_phrase(iv['hi_binding'])}.")
+    m = tol.get("moment")
+    if m is not None:
+        for iv in m["intervals"]:
+            m0 = load["moment"]
+            if (iv["lo"] is None or iv["lo"] <= m0) and (iv["hi"] is None or iv["hi"] >= m0):
+                lo_t = "−∞" if iv["lo"] is None else f"{iv['lo']:.4g}".replace("-", "−")
+                hi_t = "∞" if iv["hi"] is None else f"{iv['hi']:.4g}".replace("-", "−")
+                s.append(f"A load moment M* from {lo_t} to {hi_t} is held.")
+    return s
+
+
+def _alpha_sentence(a: JSONDoc) -> str:
+    """How far the load direction may swing, and what binds at each end (``a``: the doc's ``alpha``)."""
+    lo, hi = a["deviation_deg"]
+    if lo <= -180 and hi >= 180:
+        return "The load may point in any direction."
+    lb = _end_binding(a["intervals"], a["nominal"] + lo, "lo")
+    hb = _end_binding(a["intervals"], a["nominal"] + hi, "hi")
+    if abs(lo + hi) < 1e-9 and sorted(lb) == sorted(hb):
+        return f"The load direction may swing ±{hi:.3g}° before {_phrase(lb)}."
+    if abs(lo + hi) < 1e-9:
+        return (f"The load direction may swing ±{hi:.3g}°: clockwise until {_phrase(lb)}, "
+                f"counter-clockwise until {_phrase(hb)}.")
+    return (f"The load direction may swing from {lo:+.3g}° (until {_phrase(lb)}) to "
+            f"{hi:+.3g}° (until {_phrase(hb)}).".replace("-", "−"))
+
+
+def _motion_sentence(mo: JSONDoc) -> str:
+    """Whether the grasp holds along the trajectory, and how much faster it could run."""
+    t0, t1 = mo["trajectory"]["t_range"]
+    where = f"Along {mo['trajectory']['source']} ({mo['samples']} samples, t = {t0:g} … {t1:g} s)"
+    if mo["holds"]:
+        return f"{where} it holds at every sample" + (
+            f"; the move could run {mo['speed_factor']:.3g}× faster before "
+            f"{_phrase([mo['accel_limit']['constraint']])} (t = {_t(mo['accel_limit']['t'])})."
+            if mo["speed_factor"] is not None and mo["accel_limit"] is not None else ".")
+    ff = mo["first_failure"]
+    return f"{where} it fails at {mo['failures']} samples, first at t = {ff['t']:g} s: {_phrase(ff['violated'])}."
+
+
+def _optimum_sentence(spec: Spec, docs: dict[str, JSONDoc]) -> str | None:
+    """The optimum against the candidate (None when the optimum's documents are absent)."""
     opt = docs["optimize"]
     if opt["best"] is None:
-        s.append(f"No grasp holds for any squeeze up to λ'max = {opt['squeeze_max']:.4g}.")
-    elif "evaluate_opt" in docs:
-        go = docs["evaluate_opt"]["grasp"]
-        r0 = ev["quality"]["disturbance_radius"]
-        r1 = docs["evaluate_opt"]["quality"]["disturbance_radius"]
-        best = f"The optimum grasp by {opt['index'].replace('_', ' ')}, {_fmt_grasp(spec, go)}"
-        if r1 is not None and r0 is not None and r0 > 0:
-            s.append(f"{best}, has {r1 / r0:.2g}× the candidate's disturbance radius ({r1:.4g} against {r0:.4g}).")
-        elif r1 is not None:
-            s.append(f"{best}, has disturbance radius {r1:.4g}; the candidate has none.")
-        else:
-            s.append(f"{best}.")
-    return s
+        return f"No grasp holds for any squeeze up to λ'max = {opt['squeeze_max']:.4g}."
+    if "evaluate_opt" not in docs:
+        return None
+    go = docs["evaluate_opt"]["grasp"]
+    r0 = docs["evaluate"]["quality"]["disturbance_radius"]
+    r1 = docs["evaluate_opt"]["quality"]["disturbance_radius"]
+    best = f"The optimum grasp by {opt['index'].replace('_', ' ')}, {_fmt_grasp(spec, go)}"
+    if r1 is not None and r0 is not None and r0 > 0:
+        return f"{best}, has {r1 / r0:.2g}× the candidate's disturbance radius ({r1:.4g} against {r0:.4g})."
+    if r1 is not None:
+        return f"{best}, has disturbance radius {r1:.4g}; the candidate has none."
+    return f"{best}."
 
 
 # ------------------------------------------------------------------ render
@@ -988,8 +1142,17 @@ def render(context: dict) -> str:
     return env.from_string(_template()).render(**context)
 
 
-def build_report(spec, raw: bytes, overrides: dict | None = None, *, angle=None, squeeze=None, title=None,
-                 output: str | None = None, trajectory=None, now: datetime | None = None) -> str:
+#: What each cited document is, for the provenance section.
+_DOC_TITLES = {"feasible": "feasible θ-ranges", "tolerance": "tolerance bands at the candidate",
+               "evaluate": "state of the candidate", "squeeze": "squeeze interval over θ",
+               "optimize": "optimum", "tolerance_opt": "tolerance bands at the optimum",
+               "evaluate_opt": "state of the optimum", "envelope": "load envelope", "check": "resolved config",
+               "motion": "motion along the trajectory"}
+
+
+def build_report(spec: Spec, raw: bytes, overrides: Overrides | None = None, *, angle: float | None = None,
+                 squeeze: float | None = None, title: str | None = None, output: str | None = None,
+                 trajectory: str | None = None, now: datetime | None = None) -> str:
     """Compute, draw and render the whole report; returns the HTML text.
 
     Parameters
@@ -1014,45 +1177,18 @@ def build_report(spec, raw: bytes, overrides: dict | None = None, *, angle=None,
 
     data = collect(spec, raw, overrides, angle=angle, squeeze=squeeze, trajectory=trajectory)
     figs = figures(spec, data)
-    if now is None:
-        epoch = os.environ.get("SOURCE_DATE_EPOCH")
-        now = datetime.fromtimestamp(int(epoch), UTC) if epoch and epoch.isdigit() else \
-            datetime.now(UTC)
-    cfg = _q(spec.source) if spec.source != "<stdin>" else "-"
-    opts = _grasp_opts(spec, angle, squeeze)
-    if trajectory is not None:
-        opts += ["--trajectory", _q(trajectory)]
-    if title is not None:
-        opts += ["--title", _q(title)]
-    if output is not None:
-        opts += ["-o", _q(output)]
-    report_cmd = f"grasp2f report {cfg}" + "".join(f" {o}" for o in opts)
+    cfg = _cfg_arg(spec.source)
     plot_opts = _grasp_opts(spec, angle, None)  # `grasp2f plot` has no option for the candidate's squeeze
-    try:
-        given = raw.decode("utf-8")
-    except UnicodeDecodeError:  # cannot happen: the config layer accepted these bytes as UTF-8 TOML
-        given = raw.decode("utf-8", "replace")
     name = Path(spec.source).name if spec.source != "<stdin>" else "<stdin>"
-    si = None
-    if spec.is_si:
-        p = spec.problem
-        si = {"force_N": spec.force_scale, "mass_kg": spec.mass_kg, "gravity": spec.gravity,
-              "moment_Nm": p.radius * spec.force_scale,
-              "torque_Nm": None if p.hand is None else p.hand.palm_width * spec.force_scale}
-    doc_titles = {"feasible": "feasible θ-ranges", "tolerance": "tolerance bands at the candidate",
-                  "evaluate": "state of the candidate", "squeeze": "squeeze interval over θ",
-                  "optimize": "optimum", "tolerance_opt": "tolerance bands at the optimum",
-                  "evaluate_opt": "state of the optimum", "envelope": "load envelope", "check": "resolved config",
-                  "motion": "motion along the trajectory"}
     context = {
         "title": title if title is not None else f"Grasp report: {name}",
         "source": spec.source,
         "version": __version__,
-        "date": now.strftime("%Y-%m-%d %H:%M:%S UTC"),
+        "date": _report_date(now).strftime("%Y-%m-%d %H:%M:%S UTC"),
         "sha256": hashlib.sha256(raw).hexdigest(),
         "nbytes": len(raw),
         "python": sys.version.split()[0], "numpy": np.__version__, "matplotlib": matplotlib.__version__,
-        "units": spec.system, "si": si,
+        "units": spec.system, "si": _si_scales(spec),
         "verdict": verdict(spec, data),
         "figs": figs,
         "state_tables": _state_tables(spec, data),
@@ -1064,19 +1200,56 @@ def build_report(spec, raw: bytes, overrides: dict | None = None, *, angle=None,
         "envelope_table": _envelope_table(spec, data),
         "motion_tables": _motion_tables(spec, data) if "motion" in data["docs"] else None,
         "trajectory": data["trajectory"],
-        "config_given": given,
+        "config_given": _config_text(raw),
         "config_resolved": _toml(_strip_none(spec.normalized_dict())),
-        "commands": [{"doc": k, "what": doc_titles.get(k, k), "cmd": v} for k, v in data["commands"].items()],
+        "commands": [{"doc": k, "what": _DOC_TITLES.get(k, k), "cmd": v} for k, v in data["commands"].items()],
         "plot_commands": [f"grasp2f plot {cfg} {k} -o {k}.svg" + "".join(f" {o}" for o in plot_opts)
                           for k in figs if k not in ("squeeze", "motion")],
         "motion_plot": None if trajectory is None else
-        f"grasp2f motion {cfg} {_q(trajectory)}" + "".join(f" {o}" for o in _grasp_opts(spec, angle, squeeze))
-        + " --plot motion.svg",
+        _motion_command(spec, trajectory, angle, squeeze) + " --plot motion.svg",
         "plot_note": None if squeeze is None else
         f"`grasp2f plot` has no option for the candidate squeeze: set [grasp] squeeze = {_r(squeeze)} in the config "
         "to redraw these figures.",
-        "report_cmd": report_cmd,
+        "report_cmd": _report_command(spec, angle, squeeze, trajectory, title, output),
         "stdin": spec.source == "<stdin>",
         "squeeze_angles": "{:g}:{:g}:{:g}".format(*SQUEEZE_ANGLES),
     }
     return render(context)
+
+
+def _report_date(now: datetime | None) -> datetime:
+    """``now``, else ``SOURCE_DATE_EPOCH`` when set (reproducible builds), else the current time, UTC."""
+    if now is not None:
+        return now
+    epoch = os.environ.get("SOURCE_DATE_EPOCH")
+    return datetime.fromtimestamp(int(epoch), UTC) if epoch and epoch.isdigit() else datetime.now(UTC)
+
+
+def _report_command(spec: Spec, angle: float | None, squeeze: float | None, trajectory: str | None,
+                    title: str | None, output: str | None) -> str:
+    """The ``grasp2f report`` line that makes this report again."""
+    opts = _grasp_opts(spec, angle, squeeze)
+    if trajectory is not None:
+        opts += ["--trajectory", _q(trajectory)]
+    if title is not None:
+        opts += ["--title", _q(title)]
+    if output is not None:
+        opts += ["-o", _q(output)]
+    return f"grasp2f report {_cfg_arg(spec.source)}" + "".join(f" {o}" for o in opts)
+
+
+def _si_scales(spec: Spec) -> dict[str, float | None] | None:
+    """The SI scales of an SI config (F_nom, m, g, r F_nom, a F_nom), None for a normalised one."""
+    fs = spec.force_scale
+    if not spec.is_si or fs is None:  # (an SI config always has its F_nom)
+        return None
+    p = spec.problem
+    return {"force_N": fs, "mass_kg": spec.mass_kg, "gravity": spec.gravity, "moment_Nm": p.radius * fs,
+            "torque_Nm": None if p.hand is None else p.hand.palm_width * fs}
+
+
+def _config_text(raw: bytes) -> str:
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError:  # cannot happen: the config layer accepted these bytes as UTF-8 TOML
+        return raw.decode("utf-8", "replace")
