@@ -109,7 +109,8 @@ def _seg_dist(ax, ay, bx, by, px, py, ops=NUMPY_OPS):
     """Component form of :func:`segment_point_distance` (no (..., 2) temporaries)."""
     abx, aby, apx, apy = bx - ax, by - ay, px - ax, py - ay
     s = ops.clip((apx * abx + apy * aby) / (abx * abx + aby * aby), 0.0, 1.0)
-    return ops.hypot(apx - s * abx, apy - s * aby)
+    dx, dy = apx - s * abx, apy - s * aby
+    return ops.sqrt(dx * dx + dy * dy)
 
 
 def _side(line, p):

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 __all__ = ["Evaluation", "evaluate", "BLOCK"]
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -80,6 +81,9 @@ def _groups(problem: GraspProblem) -> tuple[tuple[str, ...], list[list[int]]]:
         index.setdefault(c.name, []).append(k)
     return tuple(index), list(index.values())
 
+
+_RAD = math.pi / 180.0  # np.radians multiplies by this constant: the same bits, without its slow loop
+_DEG = 180.0 / math.pi
 
 BLOCK = 16384
 """Grasps per block of the vectorised kernels: temporaries stay in cache and their peak is flat."""
@@ -167,16 +171,16 @@ def _kernel(problem: GraspProblem, table, groups, inputs, out) -> None:
     geometric rows; each output column written into ``out``.
     """
     th, lam, al, f, m = inputs
-    t = np.radians(th)
+    t = th * _RAD
     s, c = np.sin(t), np.cos(t)
-    a = np.radians(al)
+    a = al * _RAD
     lx, ly = -f * np.sin(a), f * np.cos(a)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         forces = contact_components(s, c, lam, lx, ly, m)  # Eq. (3.39)
         for k in range(4):
             out["forces"][:, k] = forces[k]
-        out["beta"][:, 0] = np.degrees(np.arctan2(forces[1], forces[0]))  # Eqs. (4.4)–(4.5)
-        out["beta"][:, 1] = np.degrees(np.arctan2(forces[3], forces[2]))
+        out["beta"][:, 0] = np.arctan2(forces[1], forces[0]) * _DEG  # Eqs. (4.4)–(4.5)
+        out["beta"][:, 1] = np.arctan2(forces[3], forces[2]) * _DEG
         xs = list(forces)
         geom: list = []
         hand = problem.hand
@@ -188,7 +192,7 @@ def _kernel(problem: GraspProblem, table, groups, inputs, out) -> None:
             psi = hand.tilt_deg
             for k in range(4):
                 out["torques"][:, k] = tau[k]
-                out["joints"][:, k] = np.degrees(q[k])
+                out["joints"][:, k] = q[k] * _DEG
             z1, z4 = out["joints"][:, 0] - psi, out["joints"][:, 2] - psi  # Eqs. (3.144)–(3.147)
             zeta = (z1, z1 + out["joints"][:, 1], z4, z4 + out["joints"][:, 3])
             for k in range(4):

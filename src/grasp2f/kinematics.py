@@ -109,12 +109,9 @@ class _NumpyOps:
     sqrt = staticmethod(np.sqrt)
     arccos = staticmethod(np.arccos)
     arctan2 = staticmethod(np.arctan2)
-    hypot = staticmethod(np.hypot)
     maximum = staticmethod(np.maximum)
 
-    @staticmethod
-    def clip(v, lo, hi):
-        return np.minimum(np.maximum(v, lo), hi)
+    clip = staticmethod(np.clip)
 
     @staticmethod
     def nan_unless(ok, v):
@@ -127,7 +124,6 @@ class _MathOps:
     sqrt = staticmethod(lambda v: math.sqrt(v) if v >= 0 else math.nan)
     arccos = staticmethod(math.acos)
     arctan2 = staticmethod(math.atan2)
-    hypot = staticmethod(math.hypot)
     maximum = staticmethod(lambda u, v: u if u >= v or v != v else v)
 
     @staticmethod
@@ -221,9 +217,9 @@ def _finger_pose(base_x, tip_x, tip_y, l1, l2, elbow_sign, ops) -> FingerPose:
     far = (l1 + l2) - d
     near = d - abs(l1 - l2)
     ok = (far >= 0) & (near >= 0)
-    cos2 = ops.clip((d2 - l1 * l1 - l2 * l2) / (2 * l1 * l2), -1.0, 1.0)
-    sin2 = ops.nan_unless(ok, elbow_sign * ops.sqrt((1.0 - cos2) * (1.0 + cos2)))
-    cos2 = ops.nan_unless(ok, cos2)
+    undefined = ops.nan_unless(ok, 0.0)  # 0 or nan, added below: nan wherever the finger cannot reach
+    cos2 = ops.clip((d2 - l1 * l1 - l2 * l2) / (2 * l1 * l2), -1.0, 1.0) + undefined
+    sin2 = elbow_sign * ops.sqrt((1.0 - cos2) * (1.0 + cos2))
     kc, ks = l1 + l2 * cos2, l2 * sin2
     cos1 = (x * kc + y * ks) / d2
     sin1 = (y * kc - x * ks) / d2

@@ -22,7 +22,7 @@ from .clearance import pose_clearance
 from .constraints import GEOMETRIC, constraints_of, row_table
 from .contact import contact_components
 from .errors import ModelError
-from .evaluate import BLOCK, flat_block
+from .evaluate import _RAD, BLOCK, flat_block
 from .kinematics import MATH_OPS, NUMPY_OPS, finger_poses, pose_torques, tip_forces
 from .problem import NOMINAL_LOAD, THETA_EDGE_DEG, GraspProblem, Load, as_problem, check_grasp_angle
 
@@ -61,9 +61,9 @@ def _ab_rows(problem: GraspProblem, s, c, lx, ly, m, ops, columns):
 
 def _range_block(problem, table, th, al, f, m, squeeze_max, zero_rtol, tie_rtol):
     """:func:`squeeze_range` on one block of flat arrays: (lo, hi), each shape (n,)."""
-    t = np.radians(th)
+    t = th * _RAD
     s, c = np.sin(t), np.cos(t)
-    a = np.radians(al)
+    a = al * _RAD
     lx, ly = -f * np.sin(a), f * np.cos(a)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         a_list, b_list, geom = _ab_rows(problem, s, c, lx, ly, m, NUMPY_OPS,
