@@ -31,13 +31,17 @@ import shlex
 import sys
 import tempfile
 import warnings
+from collections.abc import Iterable, Sequence
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, NotRequired, TypeAlias, TypedDict
+from typing import IO, TYPE_CHECKING, Any, NotRequired, TypeAlias, TypedDict
 
 if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
     from .config import Spec
     from .feasible import FeasibleResult
+    from .intervals import IntervalSet
     from .motion import MotionResult
     from .tolerance import ToleranceResult
 
@@ -116,6 +120,9 @@ class Cell(TypedDict):
 
 Row: TypeAlias = list[Cell]
 
+Bindings: TypeAlias = tuple[tuple[str, ...], tuple[str, ...]]
+"""(lo_binding, hi_binding) of one interval."""
+
 
 class Table(TypedDict):
     """A table of the page, as the template draws it."""
@@ -148,16 +155,17 @@ def require_extras() -> None:
 class _Tee:
     """A binary stream that keeps a copy of every byte read through it."""
 
-    def __init__(self, stream):
+    def __init__(self, stream: IO[bytes] | IO[str]) -> None:
         self._stream, self.data = stream, bytearray()
 
-    def read(self, *args):
+    def read(self, *args: int) -> bytes | str:
         chunk = self._stream.read(*args)
         self.data += chunk.encode() if isinstance(chunk, str) else chunk
         return chunk
 
 
-def read_config(config: str, overrides: dict | None = None, stdin=None):
+def read_config(config: str, overrides: Overrides | None = None,
+                stdin: IO[bytes] | IO[str] | None = None) -> tuple[Spec, bytes]:
     """Load the config exactly as every command does, and keep the bytes that were read.
 
     Parameters
@@ -470,7 +478,7 @@ def _read_stdin_trajectory() -> bytes | None:
 
 
 # ----------------------------------------------------------------- figures
-def _svg(fig, prefix: str, label: str) -> str:
+def _svg(fig: Figure, prefix: str, label: str) -> str:
     """A matplotlib figure as an inline ``<svg>`` element: no prolog, ids prefixed, scalable."""
     import matplotlib.pyplot as plt
     from matplotlib.collections import QuadMesh
@@ -503,7 +511,7 @@ def _svg(fig, prefix: str, label: str) -> str:
     return Markup(head + s[head_end:])  # matplotlib escapes every text it writes; nothing else is marked safe
 
 
-def _squeeze_figure(spec, doc, size):
+def _squeeze_figure(spec: Spec, doc: JSONDoc, size: tuple[float, float]) -> Figure:
     """λ'min and λ'max over θ, from the ``grasp2f squeeze --angles`` document (its numbers, nothing else)."""
     import matplotlib.pyplot as plt
     import numpy as np
@@ -524,7 +532,7 @@ def _squeeze_figure(spec, doc, size):
     unit = " (N)" if spec.is_si else ""
     ax.plot(th, lo, color="tab:blue", label="λ' min" if not spec.is_si else "λ min")
     ax.plot(th, hi, color="tab:red", label="λ' max" if not spec.is_si else "λ max")
-    if spec.grasp_angle_deg is not None:
+    if spec.grasp_angle_deg is not None and spec.grasp_squeeze is not None:
         gs = spec.force_N(spec.grasp_squeeze) if spec.is_si else spec.grasp_squeeze
         ax.plot([spec.grasp_angle_deg], [gs], "k*", ms=12, label="candidate grasp")
     ax.set_xlim(0, 180)
@@ -573,11 +581,11 @@ def figures(spec: Spec, data: ReportData) -> dict[str, str]:
 
 
 # -------------------------------------------------------------- formatting
-def _deg(v) -> str:
+def _deg(v: float | None) -> str:
     return "—" if v is None else f"{v:.3f}°".replace("-", "−")
 
 
-def _g(v, lo_end=False) -> str:
+def _g(v: float | None, lo_end: bool = False) -> str:
     if v is None:
         return "−∞" if lo_end else "∞"
     if v == 0:
@@ -585,25 +593,25 @@ def _g(v, lo_end=False) -> str:
     return f"{v:.6g}".replace("-", "−")
 
 
-def _signed_deg(v) -> str:
+def _signed_deg(v: float) -> str:
     return f"{v:+.3f}°".replace("-", "−")
 
 
 _NUMBERED = re.compile(r"^(.*?)(\w+) (\d+)((?: .*)?)$")
 
 
-def compact(names) -> str:
+def compact(names: Iterable[str]) -> str:
     """Group names that differ only in one number.
 
     ("torque joint 1", "torque joint 4") → "torque joints 1, 4";
     ("clearance finger 1 distal link", "clearance finger 2 distal link") →
     "clearance fingers 1, 2 distal link"; other names stay as they are.
     """
-    groups: dict = {}
+    groups: dict[tuple[str, str | None, str | None], list[str]] = {}  # (head, word, tail) → the numbers
     for name in names:
         m = _NUMBERED.match(name)
         key = (m.group(1), m.group(2), m.group(4)) if m else (name, None, None)
-        groups.setdefault(key, []).append(m.group(3) if m else None)
+        groups.setdefault(key, []).append(m.group(3) if m else "")
     parts = []
     for (head, word, tail), nums in groups.items():
         if word is None:
@@ -615,12 +623,12 @@ def compact(names) -> str:
     return "; ".join(parts)
 
 
-def _phrase(names) -> str:
+def _phrase(names: Sequence[str]) -> str:
     """Bindings with what happens there: "friction contact 2 slips"."""
     if not names:
         return "nothing binds"
     out = []
-    groups: dict = {}
+    groups: dict[str, list[str]] = {}
     for n in names:
         groups.setdefault(n.split(" ", 1)[0], []).append(n)
     for fam, ns in groups.items():
@@ -636,7 +644,7 @@ class _Num:
 
     __slots__ = ("path", "text", "unit", "value")
 
-    def __init__(self, text, value, path, unit=""):
+    def __init__(self, text: str, value: object, path: str, unit: str = "") -> None:
         self.text, self.value, self.path, self.unit = text, value, path, unit
 
     @property
@@ -644,7 +652,7 @@ class _Num:
         return "null" if self.value is None else json.dumps(self.value)
 
 
-def _n(doc: str, path, value, fmt, unit="", lo_end=False) -> _Num:
+def _n(doc: str, path: Sequence[str | int], value: Any, fmt: str, unit: str = "", lo_end: bool = False) -> _Num:
     p = f"{doc}:" + "/".join(str(x) for x in path)
     if fmt == "deg":
         text = _deg(value)
@@ -655,13 +663,15 @@ def _n(doc: str, path, value, fmt, unit="", lo_end=False) -> _Num:
     return _Num(text, value, p, unit)
 
 
-def _cell(*nums, text="", cls="", sub=""):
+def _cell(*nums: _Num | None, text: str = "", cls: str = "", sub: str = "") -> Cell:
     """A table cell: numbers (``range`` cells pair them as lo … hi) or text, and ``sub``: a line below (a binding)."""
     return {"nums": [n for n in nums if n is not None], "text": text, "cls": cls, "range": "range" in cls.split(),
             "sub": sub}
 
 
-def _interval_rows(doc_name, base, pairs, bindings, fmt, label, lo_text, hi_text, si=None, cls=""):
+def _interval_rows(doc_name: str, base: list[str | int], pairs: list[list[float | None]], bindings: list[Bindings],
+                   fmt: str, label: str, lo_text: str, hi_text: str,
+                   si: tuple[list[str | int], str, list[list[float | None]]] | None = None, cls: str = "") -> list[Row]:
     """Rows of one constraint's interval set (``pairs`` from the doc, ``bindings`` [(lo_b, hi_b)])."""
     rows = []
     if not pairs:
@@ -680,18 +690,18 @@ def _interval_rows(doc_name, base, pairs, bindings, fmt, label, lo_text, hi_text
     return rows
 
 
-def _bind_pairs(iset) -> list:
+def _bind_pairs(iset: IntervalSet) -> list[Bindings]:
     return [(iv.lo_binding, iv.hi_binding) for iv in iset]
 
 
-def _dict_bind_pairs(ivs) -> list:
+def _dict_bind_pairs(ivs: list[JSONDoc]) -> list[Bindings]:
     return [(tuple(d["lo_binding"]), tuple(d["hi_binding"])) for d in ivs]
 
 
 # ------------------------------------------------------------------ tables
-def _feasible_tables(spec, data) -> list:
+def _feasible_tables(spec: Spec, data: ReportData) -> list[Table]:
     doc, res = data["docs"]["feasible"], data["objects"]["feasible"]
-    out = []
+    out: list[Table] = []
     for k, (item, r) in enumerate(zip(doc["results"], res, strict=True)):
         cap = [_n("feasible", ["results", k, "squeeze"], item["squeeze"], "g")]
         if spec.is_si:
@@ -713,14 +723,14 @@ _TOL_VARS = (("alpha", "band_deg", "deg", "load direction α", "α"),
              ("moment", "band", "g", "load moment M* = M / (r F_nom)", "M*"))
 
 
-def _tolerance_tables(spec, data) -> list:
+def _tolerance_tables(spec: Spec, data: ReportData) -> list[Table]:
     doc, res = data["docs"]["tolerance"], data["objects"]["tolerance"]
-    out = []
+    out: list[Table] = []
     for var, key, fmt, title, sym in _TOL_VARS:
         if var not in doc:
             continue
         d, band = doc[var], getattr(res, var)
-        si = None
+        si: tuple[list[str | int], str, list[list[float | None]]] | None = None
         if spec.is_si and var == "force":
             si = ([var, "band_N"], "N", d["band_N"])
         if spec.is_si and var == "moment":
@@ -743,10 +753,10 @@ def _tolerance_tables(spec, data) -> list:
     return out
 
 
-def _state_tables(spec, data) -> list:
+def _state_tables(spec: Spec, data: ReportData) -> list[Table]:
     """The candidate's state (``grasp2f evaluate``): contacts, joints, every margin."""
     ev = data["docs"]["evaluate"]
-    out = []
+    out: list[Table] = []
     rows = []
     for i, c in enumerate(ev["contacts"]):
         cells = [_cell(text=f"contact {c['contact']}", cls="name"),
@@ -784,7 +794,7 @@ def _state_tables(spec, data) -> list:
     return out
 
 
-def _squeeze_table(spec, data) -> dict:
+def _squeeze_table(spec: Spec, data: ReportData) -> Table:
     doc = data["docs"]["squeeze"]
     rows = []
     key = "interval"
@@ -808,7 +818,7 @@ def _squeeze_table(spec, data) -> dict:
             "head": ["θ", "λ' min, bound by", "λ' max, bound by"], "rows": rows}
 
 
-def _alpha_dev_cells(doc_name, tol):
+def _alpha_dev_cells(doc_name: str, tol: JSONDoc) -> Cell:
     a = tol.get("alpha")
     if a is None or a.get("deviation_deg") is None:
         return _cell(text="fails", cls="bad")
@@ -817,7 +827,7 @@ def _alpha_dev_cells(doc_name, tol):
                  _n(doc_name, ["alpha", "deviation_deg", 1], hi, "sdeg"), cls="num range")
 
 
-def _band_cell(doc_name, tol, var, key):
+def _band_cell(doc_name: str, tol: JSONDoc, var: str, key: str) -> Cell:
     d = tol.get(var)
     if d is None or not d[key]:
         return _cell(text="none", cls="bad")
@@ -827,7 +837,7 @@ def _band_cell(doc_name, tol, var, key):
     return _cell(*nums, cls="num range")
 
 
-def _compare_table(spec, data) -> dict | None:
+def _compare_table(spec: Spec, data: ReportData) -> Table | None:
     """Candidate and optimum side by side, one quantity a row (narrow enough for a phone)."""
     docs = data["docs"]
     if "tolerance_opt" not in docs:
@@ -859,11 +869,12 @@ def _compare_table(spec, data) -> dict | None:
             "caption_nums": [], "head": ["", "candidate", "optimum"], "rows": rows}
 
 
-def _optimize_table(spec, data) -> dict:
+def _optimize_table(spec: Spec, data: ReportData) -> Table:
     doc = data["docs"]["optimize"]
     rows = []
-    for label, o, base in ([("best", doc["best"], ["best"])] if doc["best"] else []) + \
-            [(f"local optimum {i + 1}", o, ["others", i]) for i, o in enumerate(doc["others"])]:
+    entries: list[tuple[str, JSONDoc, list[str | int]]] = [("best", doc["best"], ["best"])] if doc["best"] else []
+    entries += [(f"local optimum {i + 1}", o, ["others", i]) for i, o in enumerate(doc["others"])]
+    for label, o, base in entries:
         sq = [_n("optimize", base + ["squeeze"], o["squeeze"], "g")]
         if spec.is_si:
             sq.append(_n("optimize", base + ["squeeze_N"], o["squeeze_N"], "g", "N"))
@@ -876,7 +887,7 @@ def _optimize_table(spec, data) -> dict:
             "head": ["", "θ", "λ'", doc["index"], "active constraints"], "rows": rows}
 
 
-def _envelope_table(spec, data) -> dict:
+def _envelope_table(spec: Spec, data: ReportData) -> Table:
     doc = data["docs"]["envelope"]
     rows = []
     for i, d in enumerate(doc["directions"]):
@@ -904,7 +915,7 @@ def _envelope_table(spec, data) -> dict:
 _GEOMETRIC = ("reach", "clearance")
 
 
-def _t(v) -> str:
+def _t(v: float | None) -> str:
     return "θ only" if v is None else f"{v:.4g} s"
 
 
@@ -989,7 +1000,7 @@ def _motion_margin_table(d: JSONDoc) -> Table:
 
 
 # ----------------------------------------------------------------- verdict
-def _end_binding(intervals, angle, which):
+def _end_binding(intervals: list[JSONDoc], angle: float, which: str) -> list[str]:
     """Bindings of the α band end at ``angle`` (mod 360), looked up in the doc's intervals."""
     a = angle % 360.0
     for d in intervals:
@@ -1000,7 +1011,7 @@ def _end_binding(intervals, angle, which):
     return []
 
 
-def _fmt_grasp(spec, g) -> str:
+def _fmt_grasp(spec: Spec, g: JSONDoc) -> str:
     sq = f"λ = {g['squeeze_N']:.4g} N (λ' = {g['squeeze']:.4g})" if spec.is_si else f"λ' = {g['squeeze']:.4g}"
     return f"θ = {g['angle_deg']:.4g}°, {sq}"
 
@@ -1100,11 +1111,11 @@ def _optimum_sentence(spec: Spec, docs: dict[str, JSONDoc]) -> str | None:
 
 
 # ------------------------------------------------------------------ render
-def _toml(d: dict) -> str:
+def _toml(d: JSONDoc) -> str:
     """The resolved config as TOML, arrays on one line (tables of scalars and arrays; tomli_w for values)."""
     import tomli_w
 
-    def val(v):
+    def val(v: object) -> str:
         if isinstance(v, list) and all(not isinstance(x, (list, dict)) for x in v):
             return "[" + ", ".join(val(x) for x in v) + "]"
         return tomli_w.dumps({"v": v}).split("=", 1)[1].strip()
@@ -1119,7 +1130,7 @@ def _toml(d: dict) -> str:
     return "\n".join(out).strip() + "\n"
 
 
-def _strip_none(d):
+def _strip_none(d: Any) -> Any:  # JSON in, the same JSON without null-valued keys out
     if isinstance(d, dict):
         return {k: _strip_none(v) for k, v in d.items() if v is not None}
     if isinstance(d, list):
@@ -1127,13 +1138,13 @@ def _strip_none(d):
     return d
 
 
-def _template():
+def _template() -> str:
     from importlib.resources import files
 
     return (files("grasp2f") / "templates" / "report.html.j2").read_text(encoding="utf-8")
 
 
-def render(context: dict) -> str:
+def render(context: dict[str, Any]) -> str:
     """Render the report template (Jinja2, autoescaping on, undefined names are errors)."""
     import jinja2
 
