@@ -33,7 +33,7 @@ the extremum candidates and the first grid row.
 
 from __future__ import annotations
 
-__all__ = ["Piece", "grid_points_of", "superlevel_sets"]
+__all__ = ["GOLD", "Piece", "golden_min", "grid_points_of", "superlevel_sets"]
 
 import math
 import operator
@@ -43,7 +43,9 @@ import numpy as np
 
 from .errors import ModelError
 
-_GOLD = (math.sqrt(5.0) - 1.0) / 2.0
+GOLD = (math.sqrt(5.0) - 1.0) / 2.0
+"""The golden ratio's inverse, 0.618…: the bracket shrink per golden-section step."""
+_GOLD = GOLD
 
 
 @dataclass(frozen=True)
@@ -90,6 +92,48 @@ def _batched(at, x, cols, block_points):
     for s in range(0, n, block_points):
         out[s:s + block_points] = at(x[s:s + block_points], cols[s:s + block_points])
     return out
+
+
+def golden_min(f, a, b, iterations: int):
+    """Vectorised golden-section search for the minima of m functions on brackets [a, b].
+
+    Each step keeps one interior point and its value, so it costs one new
+    evaluation per candidate; after ``iterations`` steps each bracket has
+    shrunk by 0.618^iterations.
+
+    Parameters
+    ----------
+    f : callable
+        ``f(x, idx)`` with x of shape (p,) and ``idx`` of shape (p,) naming
+        the candidate (0 … m − 1) each point belongs to; returns shape (p,).
+    a, b : ndarray, shape (m,)
+        Brackets, a ≤ b.
+    iterations : int
+        Steps (≥ 1).
+
+    Returns
+    -------
+    (a, b) : ndarray, each shape (m,)
+        The final brackets.
+    """
+    ea, eb = np.asarray(a, float).copy(), np.asarray(b, float).copy()
+    m = len(ea)
+    idx = np.arange(m)
+    c = eb - _GOLD * (eb - ea)
+    d = ea + _GOLD * (eb - ea)
+    fcd = f(np.concatenate([c, d]), np.concatenate([idx, idx]))
+    fc, fd = fcd[:m], fcd[m:]
+    for it in range(iterations):
+        left = fc < fd  # the minimum is in [ea, d]
+        ea, eb = np.where(left, ea, c), np.where(left, d, eb)
+        if it == iterations - 1:
+            break
+        keep, fkeep = np.where(left, c, d), np.where(left, fc, fd)
+        new = np.where(left, eb - _GOLD * (eb - ea), ea + _GOLD * (eb - ea))
+        fnew = f(new, idx)
+        c, fc = np.where(left, new, keep), np.where(left, fnew, fkeep)
+        d, fd = np.where(left, keep, new), np.where(left, fkeep, fnew)
+    return ea, eb
 
 
 def superlevel_sets(
@@ -248,23 +292,9 @@ def superlevel_sets(
     if len(ii):
         sign = np.where(is_dip, 1.0, -1.0)  # minimise sign*f
         xa, xb = _grid_at(lo, hi, G, ii - 1), _grid_at(lo, hi, G, ii + 1)
-        # golden section: each step keeps one interior point and its value, so
-        # it costs one new evaluation per candidate
-        ea, eb = xa.copy(), xb.copy()
-        c = eb - _GOLD * (eb - ea)
-        d = ea + _GOLD * (eb - ea)
-        fcd = _batched(at, np.concatenate([c, d]), np.concatenate([kk2, kk2]), block_points)
-        fc, fd = sign * fcd[: len(c)], sign * fcd[len(c):]
-        for it in range(extremum_iterations):
-            left = fc < fd  # the minimum of sign*f is in [ea, d]
-            ea, eb = np.where(left, ea, c), np.where(left, d, eb)
-            if it == extremum_iterations - 1:
-                break
-            keep, fkeep = np.where(left, c, d), np.where(left, fc, fd)
-            new = np.where(left, eb - _GOLD * (eb - ea), ea + _GOLD * (eb - ea))
-            fnew = sign * _batched(at, new, kk2, block_points)
-            c, fc = np.where(left, new, keep), np.where(left, fnew, fkeep)
-            d, fd = np.where(left, keep, new), np.where(left, fkeep, fnew)
+        # golden section: one new evaluation per step and candidate
+        ea, eb = golden_min(lambda x, idx: sign[idx] * _batched(at, x, kk2[idx], block_points), xa, xb,
+                            extremum_iterations)
         xs = 0.5 * (ea + eb)
         fx = _batched(at, xs, kk2, block_points)
         split = np.where(is_dip, fx < -tangency_atol, fx >= 0.0)
