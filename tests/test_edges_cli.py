@@ -68,7 +68,7 @@ OPTION_CASES = [
      "error: --vary: 'alfa' is not one of alpha, force, moment, all (did you mean 'alpha'?)"),
     ("missing-output", ["plot", CFG, "grasp"], "error: --output: required option missing (see `grasp2f plot --help`)"),
     ("missing-set", ["sweep", CFG], "error: --set: required option missing (see `grasp2f sweep --help`)"),
-    ("missing-config", ["feasible"], "error: CONFIG...: required argument missing (see `grasp2f feasible --help`)"),
+    ("missing-config", ["feasible"], "error: no CONFIG given and no ./grasp2f.toml here (create one with grasp2f init)"),
     ("unknown-option", ["feasible", CFG, "--nope"],
      "error: --nope: no such option for `grasp2f feasible` (see `grasp2f feasible --help`)"),
     ("option-of-other-command", ["feasible", CFG, "--angle", "3"],

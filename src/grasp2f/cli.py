@@ -17,10 +17,11 @@ silence, for a broken pipe), and Ctrl-C into exit 130.
 from __future__ import annotations
 
 import errno
+import math
 import os
 import sys
 from contextlib import contextmanager
-from enum import Enum, IntEnum
+from enum import IntEnum, StrEnum
 from pathlib import Path
 from typing import Annotated
 
@@ -186,8 +187,24 @@ def _run(group, args, prog_name, complete_var, extra) -> int:
         sys.stdout = saved
 
 
+def _plain_arguments(command) -> None:
+    """Arguments shown as their metavar alone: ``CONFIG...`` in help, not ``CONFIG... <list[str]>``,
+    and ``[CONFIG]...`` in the usage line, not ``{CONFIG...}...``."""
+    for param in getattr(command, "params", ()):
+        if getattr(param, "param_type_name", "") != "argument":
+            continue
+        name = param.metavar or param.name.upper()
+        param.display_type_rich = lambda ctx: None
+        param._usage_display_name = lambda name=name: name
+
+
 class _Grasp2fGroup(TyperGroup):
     """The application's click group, with one exit path for every command (:func:`_run`)."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        for command in self.commands.values():
+            _plain_arguments(command)
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, windows_expand_args=True,
              **extra):
@@ -275,7 +292,7 @@ def _usage_message(exc) -> str:
     return f"error: {exc.format_message().rstrip('.')} ({where})"
 
 
-class Vary(str, Enum):
+class Vary(StrEnum):
     alpha = "alpha"
     force = "force"
     moment = "moment"
@@ -286,30 +303,46 @@ app = typer.Typer(
     name="grasp2f",
     cls=_Grasp2fGroup,
     help="Exact feasibility and load-tolerance bands for two-fingered planar grasps of a cylinder "
-    "(Whalen 1988). Tables for people, --json for pipelines.",
+    "(Whalen 1988). Tables for people, --json for pipelines, --csv for spreadsheets. With no CONFIG, "
+    "every command reads ./grasp2f.toml (or standard input when it is a pipe).",
     no_args_is_help=True,
-    add_completion=False,
+    add_completion=True,
+    rich_markup_mode=None,  # help is plain text: "[grasp] angle_deg" stays as written
     pretty_exceptions_enable=False,
     context_settings={"help_option_names": ["-h", "--help"]},
 )
 
 _state = {"traceback": False}
 
-ConfigArg = Annotated[str, typer.Argument(metavar="CONFIG", help="TOML config file, or - to read it from stdin.")]
+DEFAULT_CONFIG = "grasp2f.toml"
+
+ConfigArg = Annotated[str | None, typer.Argument(
+    metavar="[CONFIG]", show_default=False,
+    help="TOML config file, or - to read it from stdin (default: ./grasp2f.toml, or stdin when it is a pipe).")]
+ConfigsArg = Annotated[list[str] | None, typer.Argument(
+    metavar="[CONFIG]...", show_default=False,
+    help="TOML config file(s); - reads one from stdin (default: ./grasp2f.toml, or stdin when it is a pipe).")]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print JSON (stdout only) instead of tables.")]
-AngleOpt = Annotated[float | None, typer.Option("--angle", help="Grasp angle θ in degrees (overrides [grasp] angle_deg).")]
+JsonlOpt = Annotated[bool, typer.Option(
+    "--jsonl", help="One compact JSON object per config per line, streamed as each finishes.")]
+CsvOpt = Annotated[bool, typer.Option(
+    "--csv", help="Print the tables as CSV (one block per table, a blank line between) for spreadsheets.")]
+AngleOpt = Annotated[float | None, typer.Option(
+    "--angle", metavar="DEG", help="Grasp angle θ in degrees (overrides [grasp] angle_deg).")]
 SqueezeOpt = Annotated[float | None, typer.Option(
-    "--squeeze", help="Squeeze λ' (N in SI configs), overrides [grasp] squeeze.")]
+    "--squeeze", metavar="λ'", help="Squeeze λ' (N in SI configs), overrides [grasp] squeeze.")]
 LoadAngleOpt = Annotated[float | None, typer.Option(
-    "--load-angle", help="Nominal load direction α in degrees (overrides [load] angle_deg).")]
+    "--load-angle", metavar="DEG", help="Nominal load direction α in degrees (overrides [load] angle_deg).")]
 MomentOpt = Annotated[float | None, typer.Option(
-    "--moment", help="Nominal load moment M* (N·m in SI configs), overrides [load] moment.")]
+    "--moment", metavar="M*", help="Nominal load moment M* (N·m in SI configs), overrides [load] moment.")]
+SqueezeMaxOpt = Annotated[float | None, typer.Option(
+    "--squeeze-max", metavar="λ'", help="Largest squeeze λ' the controller may use (N in SI configs).")]
 
 
 def _stdout():
     from rich.console import Console
 
-    # a pipe or file has no width: do not wrap tables at rich's default 80
+    # a pipe or file has no width: do not wrap tables at rich's default 80, but cap them
     width = None if sys.stdout.isatty() or os.environ.get("COLUMNS") else 120
     return Console(highlight=False, no_color=bool(os.environ.get("NO_COLOR")) or None, width=width)
 
@@ -344,7 +377,11 @@ def _fail(msg: str) -> None:
 
 @contextmanager
 def _guard(option_of: dict | None = None):
-    """Translate core and config exceptions into messages and exit codes."""
+    """Translate core and config exceptions into messages and exit codes.
+
+    Config problems are written by the format :class:`~grasp2f.errors.ConfigError`
+    carries (``error: FILE: FIELD: MESSAGE``); a field set by an option names the option.
+    """
     from .errors import ConfigError, ModelError, StreamError
 
     try:
@@ -376,6 +413,32 @@ def _guard(option_of: dict | None = None):
         raise typer.Exit(ExitCode.INTERNAL) from None
 
 
+def _stdin_is_pipe() -> bool:
+    import stat
+
+    try:
+        return stat.S_ISFIFO(os.fstat(sys.stdin.fileno()).st_mode)
+    except (AttributeError, OSError, ValueError):
+        return False
+
+
+def _configs(given) -> list[str]:
+    """The CONFIG arguments, or the default: ./grasp2f.toml, else stdin when it is a pipe.
+
+    A file in the current folder wins over a pipe on stdin that may be meant
+    for something else (``while read …; do grasp2f evaluate; done``); with
+    neither, one line naming ``grasp2f init``, exit 2.
+    """
+    if given:
+        return list(given) if isinstance(given, list | tuple) else [given]
+    if os.path.isfile(DEFAULT_CONFIG):
+        return [DEFAULT_CONFIG]
+    if _stdin_is_pipe():
+        return ["-"]
+    _fail(f"no CONFIG given and no ./{DEFAULT_CONFIG} here (create one with grasp2f init)")
+    raise AssertionError  # unreachable: _fail exits
+
+
 def _load(config: str, overrides: dict):
     from .config import load_config
 
@@ -394,8 +457,18 @@ def _overrides(pairs) -> tuple[dict, dict]:
     return over, names
 
 
-def _range(text: str | None, option: str, default: tuple, n: int = 2) -> tuple:
-    """Parse ``LO:HI`` (or ``LO:HI:STEP`` with n=3; a single ``V`` means V:V)."""
+def _grasp_load(angle=None, squeeze=None, load_angle=None, moment=None) -> tuple[dict, dict]:
+    """The overrides of the options every grasp command shares."""
+    return _overrides([("grasp", "angle_deg", "--angle", angle), ("grasp", "squeeze", "--squeeze", squeeze),
+                       ("load", "angle_deg", "--load-angle", load_angle), ("load", "moment", "--moment", moment)])
+
+
+def _range(text: str | None, option: str, default: tuple, n: int = 2, arc: bool = False) -> tuple:
+    """Parse ``LO:HI`` (or ``LO:HI:STEP`` with n=3; a single ``V`` means V:V).
+
+    ``arc``: an angle range, counter-clockwise from LO to HI; HI < LO is the
+    arc through 0° (``350:10`` is the 20° around 0°).
+    """
     import math
 
     from .errors import ModelError
@@ -417,7 +490,7 @@ def _range(text: str | None, option: str, default: tuple, n: int = 2) -> tuple:
         if not math.isfinite(v):
             raise ModelError(f"{option}: {name} must be a finite number (got {part.strip()} in '{text}')")
         vals.append(v)
-    if vals[1] < vals[0]:
+    if vals[1] < vals[0] and not arc:
         raise ModelError(f"{option}: LO must not exceed HI (got '{text}')")
     if n == 3:
         if vals[2] <= 0:
@@ -471,6 +544,34 @@ def _emit_tables(items) -> None:
         con.print(it)
 
 
+def _emit_csv(items) -> None:
+    """Every rich table of ``items`` as CSV: header row, data rows, a blank line between tables.
+
+    Cells are the table's text (units in the headers, no styling); the one-line
+    summaries between tables are left out (they are in the JSON).
+    """
+    import csv
+
+    from rich.table import Table
+    from rich.text import Text
+
+    def plain(cell) -> str:
+        return cell.plain if isinstance(cell, Text) else str(cell)
+
+    w = csv.writer(sys.stdout, lineterminator="\n")
+    first = True
+    for it in items:
+        if not isinstance(it, Table):
+            continue
+        if not first:
+            sys.stdout.write("\n")
+        first = False
+        w.writerow([plain(c.header) for c in it.columns])
+        cols = [list(c.cells) for c in it.columns]
+        for row in zip(*cols):
+            w.writerow([plain(c) for c in row])
+
+
 @app.callback(invoke_without_command=True)
 def _main(
     ctx: typer.Context,
@@ -487,35 +588,51 @@ def _main(
         raise typer.Exit(ExitCode.OK)
 
 
-ConfigsArg = Annotated[list[str], typer.Argument(
-    metavar="CONFIG...", help="TOML config file(s); - reads one from stdin.")]
-JsonlOpt = Annotated[bool, typer.Option(
-    "--jsonl", help="One compact JSON object per config per line, streamed as each finishes.")]
+class _Out:
+    """What one config's run produced: its JSON document, its tables (lazily), its exit code."""
+
+    __slots__ = ("code", "doc", "tables")
+
+    def __init__(self, doc: dict, tables, code: int = ExitCode.OK):
+        self.doc, self.tables, self.code = doc, tables, code
 
 
-def _run_many(configs, over, names, work, json_out: bool, jsonl: bool) -> None:
-    """Run ``work(spec) -> (doc, tables)`` on each config; report bad ones and go on.
+def _run_many(configs, over: dict, names: dict, work, json_out: bool = False, jsonl: bool = False,
+              csv_out: bool = False) -> None:
+    """The one body of every data command: guard → load → compute → render.
 
-    The exit code is the worst seen: 2 if any config was bad input, 1 for an
-    internal error.
+    ``work(spec) -> _Out`` runs on each config (the default one when none is
+    given); a bad config is reported and the others still run.  Output is
+    JSON (one document, or a list for several configs), JSON Lines, CSV or
+    tables.  The exit code is the worst seen: 2 if any config was bad input,
+    1 for an internal error, else the largest code ``work`` returned (3 for a
+    failed ``--check``).
     """
     import json as _json
 
+    given = sum((json_out, jsonl, csv_out))
+    if given > 1:
+        both = " and ".join(o for o, on in (("--json", json_out), ("--jsonl", jsonl), ("--csv", csv_out)) if on)
+        _fail(f"{both}: give one output format")
+    configs = _configs(configs)
     worst = ExitCode.OK
     docs = []
     for cfg in configs:
         try:
             with _guard(names):
                 spec = _load(cfg, over)
-                doc, tables = work(spec)
+                out = work(spec)
         except typer.Exit as exc:
             worst = max(worst, ExitCode(exc.exit_code))
             continue
+        if out.code > worst and worst not in (ExitCode.BAD_INPUT, ExitCode.INTERNAL):
+            worst = ExitCode(out.code)
         if jsonl:
-            sys.stdout.write(_json.dumps(doc, ensure_ascii=False, allow_nan=False, separators=(",", ":")) + "\n")
-            sys.stdout.flush()
+            _write_whole(_json.dumps(out.doc, ensure_ascii=False, allow_nan=False, separators=(",", ":")) + "\n")
         elif json_out:
-            docs.append(doc)
+            docs.append(out.doc)
+        elif csv_out:
+            _emit_csv(out.tables())
         else:
             if len(configs) > 1:
                 from rich.text import Text
@@ -523,52 +640,61 @@ def _run_many(configs, over, names, work, json_out: bool, jsonl: bool) -> None:
                 from .errors import printable
 
                 _stdout().rule(Text(printable(spec.source)))
-            _emit_tables(tables())
-    if json_out and not jsonl and docs:
+            _emit_tables(out.tables())
+    if json_out and docs:
         _emit_json(docs[0] if len(configs) == 1 else docs)
     if worst != ExitCode.OK:
         raise typer.Exit(worst)
 
 
+def _tables(name: str, *args):
+    """A lazy call of ``render_table.<name>(*args)`` (rich is imported only for tables)."""
+    def make():
+        from . import render_table
+
+        return getattr(render_table, name)(*args)
+
+    return make
+
+
+def _doc(name: str, *args) -> dict:
+    from . import render_json
+
+    return getattr(render_json, name)(*args)
+
+
 @app.command()
 def feasible(
-    configs: ConfigsArg,
+    configs: ConfigsArg = None,
     squeeze: Annotated[list[float] | None, typer.Option(
-        "--squeeze", "-s", help="Squeeze λ' to analyse (repeatable; N in SI configs); overrides [feasible] squeeze.")] = None,
+        "--squeeze", "-s", metavar="λ'",
+        help="Squeeze λ' to analyse (repeatable; N in SI configs); overrides [feasible] squeeze.")] = None,
     load_angle: LoadAngleOpt = None,
     moment: MomentOpt = None,
     grid_points: Annotated[int, typer.Option(
-        "--grid-points", min=16, max=1_000_000, help="Bracketing grid cells over (0°, 180°).")] = 3600,
+        "--grid-points", metavar="N", min=16, max=1_000_000, help="Bracketing grid cells over (0°, 180°).")] = 3600,
     json_out: JsonOpt = False,
     jsonl: JsonlOpt = False,
+    csv_out: CsvOpt = False,
 ):
     """θ-ranges where each constraint holds, for each squeeze, with the binding constraint at every end."""
-    over, names = _overrides([("feasible", "squeeze", "--squeeze", list(squeeze) if squeeze else None),
-                              ("load", "angle_deg", "--load-angle", load_angle), ("load", "moment", "--moment", moment)])
+    over, names = _grasp_load(load_angle=load_angle, moment=moment)
+    if squeeze:
+        over["feasible"] = {"squeeze": list(squeeze)}
+        names["feasible.squeeze"] = "--squeeze"
 
     def work(spec):
         from .feasible import feasible_angles_many
-        from .render_json import feasible_doc
 
         results = feasible_angles_many(spec.problem, spec.feasible_squeezes, spec.load, grid_points=grid_points)
+        return _Out(_doc("feasible_doc", spec, results), _tables("feasible_tables", spec, results))
 
-        def tables():
-            from .render_table import feasible_tables
-
-            return feasible_tables(spec, results)
-
-        return feasible_doc(spec, results), tables
-
-    _run_many(configs, over, names, work, json_out, jsonl)
-
-
-SqueezeMaxOpt = Annotated[float | None, typer.Option(
-    "--squeeze-max", help="Largest squeeze λ' the controller may use (N in SI configs).")]
+    _run_many(configs, over, names, work, json_out, jsonl, csv_out)
 
 
 @app.command()
 def tolerance(
-    configs: ConfigsArg,
+    configs: ConfigsArg = None,
     vary: Annotated[Vary, typer.Option("--vary", help="Which load variable to vary.")] = Vary.all,
     angle: AngleOpt = None,
     squeeze: SqueezeOpt = None,
@@ -579,77 +705,62 @@ def tolerance(
     squeeze_max: SqueezeMaxOpt = None,
     json_out: JsonOpt = False,
     jsonl: JsonlOpt = False,
+    csv_out: CsvOpt = False,
 ):
     """Tolerable bands of load direction α, magnitude F* and moment M* at the candidate grasp (exact)."""
     if squeeze_max is not None and not adaptive:
         _fail("--squeeze-max: only used with --adaptive (the bands at the fixed squeeze do not depend on it)")
-    over, names = _overrides([("grasp", "angle_deg", "--angle", angle), ("grasp", "squeeze", "--squeeze", squeeze),
-                              ("load", "angle_deg", "--load-angle", load_angle), ("load", "moment", "--moment", moment)])
+    over, names = _grasp_load(angle, squeeze, load_angle, moment)
 
     def work(spec):
-        from .render_json import adaptive_doc, tolerance_doc
         from .tolerance import VARIABLES, adaptive_tolerance, load_tolerance
 
         _need_grasp(spec, "tolerance")
         which = VARIABLES if vary is Vary.all else (vary.value,)
         res = load_tolerance(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, spec.load, which)
-        bands = lam_max = None
-        if adaptive:
-            lam_max = _squeeze_max(spec, squeeze_max, default=float("inf"))
-            bands = adaptive_tolerance(spec.problem, spec.grasp_angle_deg, spec.load, which, squeeze_max=lam_max)
-        doc = tolerance_doc(spec, res)
-        if bands is not None:
-            doc["adaptive"] = adaptive_doc(spec, bands, lam_max)
+        doc = _doc("tolerance_doc", spec, res)
+        if not adaptive:
+            return _Out(doc, _tables("tolerance_tables", spec, res))
+        lam_max = _squeeze_max(spec, squeeze_max, default=float("inf"))
+        bands = adaptive_tolerance(spec.problem, spec.grasp_angle_deg, spec.load, which, squeeze_max=lam_max)
+        doc["adaptive"] = _doc("adaptive_doc", spec, bands, lam_max)
+        fixed, free = _tables("tolerance_tables", spec, res), _tables("adaptive_tables", spec, bands, lam_max)
+        return _Out(doc, lambda: fixed() + free())
 
-        def tables():
-            from .render_table import adaptive_tables, tolerance_tables
-
-            return tolerance_tables(spec, res) + ([] if bands is None else adaptive_tables(spec, bands, lam_max))
-
-        return doc, tables
-
-    _run_many(configs, over, names, work, json_out, jsonl)
+    _run_many(configs, over, names, work, json_out, jsonl, csv_out)
 
 
 @app.command()
 def evaluate(
-    configs: ConfigsArg,
+    configs: ConfigsArg = None,
     angle: AngleOpt = None,
     squeeze: SqueezeOpt = None,
     load_angle: LoadAngleOpt = None,
     moment: MomentOpt = None,
     force_ratio: Annotated[float | None, typer.Option(
-        "--force-ratio", help="Load magnitude F* = F/F_nom to evaluate at (default 1).")] = None,
+        "--force-ratio", metavar="F*", help="Load magnitude F* = F/F_nom to evaluate at (default 1).")] = None,
     json_out: JsonOpt = False,
     jsonl: JsonlOpt = False,
+    csv_out: CsvOpt = False,
 ):
     """The whole state of one grasp: joint angles, contact forces, friction angles, torques, margins, quality."""
-    over, names = _overrides([("grasp", "angle_deg", "--angle", angle), ("grasp", "squeeze", "--squeeze", squeeze),
-                              ("load", "angle_deg", "--load-angle", load_angle), ("load", "moment", "--moment", moment)])
+    over, names = _grasp_load(angle, squeeze, load_angle, moment)
 
     def work(spec):
         from .errors import ModelError
         from .evaluate import evaluate as _evaluate
         from .quality import grasp_quality
-        from .render_json import evaluate_doc
 
         _need_grasp(spec, "evaluate")
         f = 1.0 if force_ratio is None else force_ratio
         if not (f >= 0 and f < float("inf")):
             raise ModelError(f"--force-ratio: must be a finite number ≥ 0 (got {force_ratio})")
-        ev = _evaluate(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, spec.load.angle_deg, f,
-                       spec.load.moment)
-        quality = grasp_quality(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, spec.load.angle_deg, f,
-                                spec.load.moment)
+        args = (spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, spec.load.angle_deg, f, spec.load.moment)
+        ev, quality = _evaluate(*args), grasp_quality(*args)
+        return _Out(_doc("evaluate_doc", spec, ev, spec.problem, quality),
+                    _tables("evaluate_tables", spec, ev, spec.problem, quality))
 
-        def tables():
-            from .render_table import evaluate_tables
-
-            return evaluate_tables(spec, ev, spec.problem, quality)
-
-        return evaluate_doc(spec, ev, spec.problem, quality), tables
-
-    _run_many(configs, over, names, work, json_out, jsonl)
+    _run_many(configs, over, names, work, json_out, jsonl, csv_out)
 
 
 def _squeeze_max(spec, value, default):
@@ -664,7 +775,7 @@ def _squeeze_max(spec, value, default):
 
 @app.command()
 def squeeze(
-    config: ConfigArg,
+    configs: ConfigsArg = None,
     angle: AngleOpt = None,
     angles: Annotated[str | None, typer.Option(
         "--angles", metavar="LO:HI:STEP", help="Sweep grasp angles θ (degrees) instead of one.")] = None,
@@ -672,79 +783,70 @@ def squeeze(
     moment: MomentOpt = None,
     squeeze_max: SqueezeMaxOpt = None,
     json_out: JsonOpt = False,
+    jsonl: JsonlOpt = False,
+    csv_out: CsvOpt = False,
 ):
     """How hard may I squeeze? The exact interval [λ'min, λ'max] at θ, with the binding constraints."""
     if angle is not None and angles is not None:
         _fail("--angle and --angles: give one of them (one grasp angle, or a sweep of angles)")
-    over, names = _overrides([("load", "angle_deg", "--load-angle", load_angle), ("load", "moment", "--moment", moment)])
-    if angle is not None:
-        over.setdefault("grasp", {})["angle_deg"] = angle
-        names["grasp.angle_deg"] = "--angle"
-    with _guard(names):
-        from .errors import ModelError
+    over, names = _grasp_load(angle=angle, load_angle=load_angle, moment=moment)
+
+    def work(spec):
+        from .errors import ConfigError, ConfigProblem, ModelError
         from .squeeze import squeeze_interval
 
-        spec = _load(config, over)
         lam_max = _squeeze_max(spec, squeeze_max, default=float("inf"))
         if angles is not None:
             lo, hi, step = _range(angles, "--angles", (), n=3)
             if not (0 < lo and hi < 180):
                 raise ModelError(f"--angles: θ must stay inside (0°, 180°) (got {angles!r})")
-            import numpy as np
-
-            thetas = list(np.arange(lo, hi + step * 1e-9, step))
+            n = math.floor((hi - lo) / step + 1e-9) + 1
+            thetas = [lo + k * step for k in range(n)]
+        elif spec.grasp_angle_deg is None:
+            raise ConfigError(spec.source, [ConfigProblem(
+                "grasp.angle_deg", "required by `squeeze`: add [grasp] angle_deg or pass --angle or --angles")])
         else:
-            if spec.grasp_angle_deg is None:
-                from .errors import ConfigError, ConfigProblem
-
-                raise ConfigError(spec.source, [ConfigProblem(
-                    "grasp.angle_deg", "required by `squeeze`: add [grasp] angle_deg or pass --angle or --angles")])
             thetas = [spec.grasp_angle_deg]
         items = [squeeze_interval(spec.problem, float(t), spec.load, squeeze_max=lam_max) for t in thetas]
-        if json_out:
-            from .render_json import squeeze_doc
+        sweep = angles is not None
+        return _Out(_doc("squeeze_doc", spec, items, lam_max, sweep), _tables("squeeze_tables", spec, items, sweep))
 
-            _emit_json(squeeze_doc(spec, items, lam_max, angles is not None))
-        else:
-            from .render_table import squeeze_tables
-
-            _emit_tables(squeeze_tables(spec, items, angles is not None))
+    _run_many(configs, over, names, work, json_out, jsonl, csv_out)
 
 
 @app.command()
 def envelope(
-    config: ConfigArg,
-    step: Annotated[float, typer.Option("--step", help="Load direction step α in degrees.", min=0.01, max=360)] = 15.0,
+    configs: ConfigsArg = None,
+    step: Annotated[float, typer.Option(
+        "--step", metavar="DEG", help="Load direction step α in degrees.", min=0.01, max=360)] = 15.0,
     angle: AngleOpt = None,
     squeeze: SqueezeOpt = None,
     moment: MomentOpt = None,
     json_out: JsonOpt = False,
+    jsonl: JsonlOpt = False,
+    csv_out: CsvOpt = False,
 ):
     """Load capacity envelope: the exact tolerable F* band for each load direction α."""
-    over, names = _overrides([("grasp", "angle_deg", "--angle", angle), ("grasp", "squeeze", "--squeeze", squeeze),
-                              ("load", "moment", "--moment", moment)])
-    with _guard(names):
+    over, names = _grasp_load(angle, squeeze, moment=moment)
+
+    def work(spec):
         from .tolerance import load_envelope
 
-        spec = _load(config, over)
         _need_grasp(spec, "envelope")
         dirs = load_envelope(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, step_deg=step,
                              moment=spec.load.moment)
-        if json_out:
-            from .render_json import envelope_doc
+        g = (spec, spec.grasp_angle_deg, spec.grasp_squeeze)
+        return _Out(_doc("envelope_doc", *g, step, dirs), _tables("envelope_tables", *g, dirs))
 
-            _emit_json(envelope_doc(spec, spec.grasp_angle_deg, spec.grasp_squeeze, step, dirs))
-        else:
-            from .render_table import envelope_tables
-
-            _emit_tables(envelope_tables(spec, spec.grasp_angle_deg, spec.grasp_squeeze, dirs))
+    _run_many(configs, over, names, work, json_out, jsonl, csv_out)
 
 
 @app.command()
 def withstand(
-    config: ConfigArg,
+    configs: ConfigsArg = None,
     alpha: Annotated[str | None, typer.Option(
-        "--alpha", metavar="LO:HI", help="Load directions α, degrees, counter-clockwise from LO to HI.")] = None,
+        "--alpha", metavar="LO:HI",
+        help="Load directions α, degrees, counter-clockwise from LO to HI (350:10 is the arc through 0°).")] = None,
     force: Annotated[str | None, typer.Option("--force", metavar="LO:HI", help="Load magnitudes F*.")] = None,
     moment_range: Annotated[str | None, typer.Option(
         "--moment", metavar="LO:HI", help="Load moments M* (N·m in SI configs).")] = None,
@@ -752,60 +854,60 @@ def withstand(
     squeeze: SqueezeOpt = None,
     check_: Annotated[bool, typer.Option("--check", help="Exit 3 when the grasp fails somewhere in the box.")] = False,
     json_out: JsonOpt = False,
+    jsonl: JsonlOpt = False,
+    csv_out: CsvOpt = False,
 ):
-    """Does the grasp hold for every load in the box at once? Exact worst case, no sampling."""
-    over, names = _overrides([("grasp", "angle_deg", "--angle", angle), ("grasp", "squeeze", "--squeeze", squeeze)])
-    with _guard(names):
+    """Does the grasp hold for every load in the box at once? Exact worst case, no sampling.
+
+    With no --alpha, --force or --moment the box is the nominal load alone (a note on stderr says so).
+    """
+    over, names = _grasp_load(angle, squeeze)
+
+    def work(spec):
         from .withstand import withstand as _withstand
 
-        spec = _load(config, over)
         _need_grasp(spec, "withstand")
-        a = _range(alpha, "--alpha", (spec.load.angle_deg, spec.load.angle_deg))
+        a = _range(alpha, "--alpha", (spec.load.angle_deg, spec.load.angle_deg), arc=True)
         f = _range(force, "--force", (1.0, 1.0))
         m = _range(moment_range, "--moment", (spec.load.moment, spec.load.moment))
         if moment_range is not None and spec.is_si:
             m = tuple(v / (spec.problem.radius * spec.force_scale) for v in m)
         res = _withstand(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, a, f, m)
-        if json_out:
-            from .render_json import withstand_doc
+        if alpha is None and force is None and moment_range is None:
+            _error("note: no --alpha, --force or --moment given: checking the nominal load only")
+        code = ExitCode.CHECK_FAILED if check_ and not res.holds else ExitCode.OK
+        return _Out(_doc("withstand_doc", spec, res), _tables("withstand_tables", spec, res), code)
 
-            _emit_json(withstand_doc(spec, res))
-        else:
-            from .render_table import withstand_tables
-
-            _emit_tables(withstand_tables(spec, res))
-    if check_ and not res.holds:
-        raise typer.Exit(ExitCode.CHECK_FAILED)
+    _run_many(configs, over, names, work, json_out, jsonl, csv_out)
 
 
 @app.command()
 def optimize(
-    config: ConfigArg,
+    configs: ConfigsArg = None,
     index: Annotated[str | None, typer.Option(
         "--index", help="disturbance_radius (default), epsilon_l1, alpha_band, force_band or moment_band.")] = None,
     squeeze_max: SqueezeMaxOpt = None,
     load_angle: LoadAngleOpt = None,
     moment: MomentOpt = None,
     json_out: JsonOpt = False,
+    jsonl: JsonlOpt = False,
+    csv_out: CsvOpt = False,
 ):
     """Choose the grasp: maximise a quality index over θ and λ' (global grid, then local refinement)."""
-    over, names = _overrides([("load", "angle_deg", "--load-angle", load_angle), ("load", "moment", "--moment", moment),
-                              ("optimize", "index", "--index", index)])
-    with _guard(names):
+    over, names = _grasp_load(load_angle=load_angle, moment=moment)
+    if index is not None:
+        over["optimize"] = {"index": index}
+        names["optimize.index"] = "--index"
+
+    def work(spec):
         from .optimize import optimize as _optimize
 
-        spec = _load(config, over)
         lam_max = _squeeze_max(spec, squeeze_max, default=spec.optimize_squeeze_max)
         res = _with_progress(lambda cb: _optimize(spec.problem, spec.optimize_index, spec.load,
                                                   squeeze_max=lam_max, progress=cb))
-        if json_out:
-            from .render_json import optimize_doc
+        return _Out(_doc("optimize_doc", spec, res), _tables("optimize_tables", spec, res))
 
-            _emit_json(optimize_doc(spec, res))
-        else:
-            from .render_table import optimize_tables
-
-            _emit_tables(optimize_tables(spec, res))
+    _run_many(configs, over, names, work, json_out, jsonl, csv_out)
 
 
 def _with_progress(run):
@@ -817,7 +919,7 @@ def _with_progress(run):
     from rich.progress import Progress
 
     start = time.monotonic()
-    state = {"bar": None, "task": None}
+    state: dict = {"bar": None, "task": None}
 
     def cb(done, total):
         if state["bar"] is None and time.monotonic() - start > 1.0:
@@ -836,13 +938,19 @@ def _with_progress(run):
 
 @app.command()
 def sweep(
-    config: ConfigArg,
-    set_: Annotated[list[str], typer.Option(
-        "--set", metavar="KEY=LO:HI:STEP|V1,V2", help="A config key and its values (repeatable); the grid is their product.")],
+    config: ConfigArg = None,
+    set_: Annotated[list[str] | None, typer.Option(
+        "--set", metavar="KEY=LO:HI:STEP|V1,V2",
+        help="A config key and its values (repeatable); the grid is their product.")] = None,
     command: Annotated[str, typer.Option("--command", help="evaluate, squeeze, tolerance or feasible.")] = "evaluate",
-    chunk: Annotated[int, typer.Option("--chunk", min=1, max=10**7, help="Points per vectorised batch.")] = 65536,
+    chunk: Annotated[int, typer.Option("--chunk", metavar="N", min=1, max=10**7,
+                                       help="Points per vectorised batch.")] = 65536,
 ):
     """Run a command over a grid of config overrides; stream JSONL (one object per point)."""
+    if not set_:
+        _fail("--set: required option missing (see `grasp2f sweep --help`)")
+    assert set_ is not None
+    (cfg,) = _configs(config)
     with _guard():
         from .sweep import parse_set, sweep_jsonl
 
@@ -857,7 +965,7 @@ def sweep(
             bar.start()
         try:
             cb = (lambda d, t: bar.update(task, completed=d, total=t)) if bar else None
-            for text in sweep_jsonl(config, sets, command, head=head, chunk=chunk, progress=cb):
+            for text in sweep_jsonl(cfg, sets, command, head=head, chunk=chunk, progress=cb):
                 _write_whole(text)
         finally:
             if bar is not None:
@@ -871,18 +979,30 @@ PLOT_KINDS = ("friction", "normal", "torque", "alpha", "force", "moment", "grasp
 
 @app.command()
 def plot(
-    config: ConfigArg,
-    kind: Annotated[str, typer.Argument(metavar="KIND", help="friction, normal, torque, alpha, force, moment, grasp, "
-                                        "envelope or quality.")],
-    output: Annotated[Path, typer.Option("-o", "--output", help="Image file; format from the suffix (.png, .svg, .pdf).")],
+    config: Annotated[str | None, typer.Argument(
+        metavar="[CONFIG]", show_default=False, help="TOML config file, or - for stdin (default: ./grasp2f.toml).")] = None,
+    kind: Annotated[str | None, typer.Argument(
+        metavar="KIND", show_default=False,
+        help="friction, normal, torque, alpha, force, moment, grasp, envelope or quality.")] = None,
+    output: Annotated[Path | None, typer.Option(
+        "-o", "--output", metavar="FILE", help="Image file; format from the suffix (.png, .svg, .pdf).")] = None,
     squeeze: Annotated[list[float] | None, typer.Option(
-        "--squeeze", "-s", help="Squeeze λ' of a curve family (repeatable); default [feasible] squeeze.")] = None,
+        "--squeeze", "-s", metavar="λ'",
+        help="Squeeze λ' of a curve family (repeatable); default [feasible] squeeze.")] = None,
     angle: AngleOpt = None,
-    dpi: Annotated[int, typer.Option("--dpi", min=20, max=1200, help="Raster resolution.")] = 150,
+    dpi: Annotated[int, typer.Option("--dpi", metavar="N", min=20, max=1200, help="Raster resolution.")] = 150,
     size: Annotated[str, typer.Option("--size", metavar="W,H", help="Figure size in inches.")] = "10,5",
     title: Annotated[str | None, typer.Option("--title", help="Figure title.")] = None,
 ):
     """Draw the thesis's figures from the exact core (needs the [plot] extra: matplotlib)."""
+    if kind is None and config is not None and config in PLOT_KINDS and not os.path.exists(config):
+        config, kind = None, config  # `grasp2f plot friction -o f.png` in a folder with grasp2f.toml
+    if kind is None:
+        _fail("KIND: required argument missing (see `grasp2f plot --help`)")
+    if output is None:
+        _fail("--output: required option missing (see `grasp2f plot --help`)")
+    assert kind is not None and output is not None
+    (config,) = _configs(config)
     over, names = _overrides([("grasp", "angle_deg", "--angle", angle),
                               ("feasible", "squeeze", "--squeeze", list(squeeze) if squeeze else None)])
     with _guard(names):
@@ -925,24 +1045,11 @@ def plot(
         _error(f"wrote {output}")
 
 
-def _check_output(output: Path, kind: str) -> None:
-    """Refuse an output path that cannot be written, before any work is done."""
-    from .errors import ModelError
-
-    if output.is_dir():
-        raise ModelError(f"--output: {output} is a folder; give a file name, e.g. {output / (kind + (output.suffix or '.png'))}")
-    parent = output.parent
-    if not parent.exists():
-        raise ModelError(f"--output: folder {parent} does not exist")
-    if not parent.is_dir():
-        raise ModelError(f"--output: {parent} is not a folder")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise ModelError(f"--output: folder {parent} is not writable")
-
 
 @app.command()
-def check(config: ConfigArg, json_out: JsonOpt = False):
+def check(config: ConfigArg = None, json_out: JsonOpt = False):
     """Validate CONFIG and print it resolved to the normalised form (TOML, or --json)."""
+    (config,) = _configs(config)
     with _guard():
         spec = _load(config, {})
         doc = spec.normalized_dict()
@@ -961,8 +1068,10 @@ def check(config: ConfigArg, json_out: JsonOpt = False):
 
 @app.command()
 def init(
-    path: Annotated[Path, typer.Argument(help="File to write.")] = Path("grasp2f.toml"),
-    si: Annotated[bool, typer.Option("--si", help="Write an SI gripper example instead of the thesis example.")] = False,
+    path: Annotated[Path, typer.Argument(metavar="[FILE]", help="File to write; - prints it on stdout.")] = Path(
+        "grasp2f.toml"),
+    si: Annotated[bool, typer.Option(
+        "--si", help="Write an SI gripper example instead of the thesis example.")] = False,
     force: Annotated[bool, typer.Option("--force", help="Overwrite an existing file.")] = False,
 ):
     """Write a complete, valid starting config (the thesis example, or --si)."""
@@ -973,6 +1082,14 @@ def init(
 
         doc = si_example() if si else thesis_example()
         parse_config(doc, "<template>")  # the template itself must validate
+        header = ("# grasp2f configuration (" + ("SI units: m, N, N·m" if si else
+                  "normalised form of Whalen 1988, Table 4.1") + ").\n"
+                  "# Every key and its range: `grasp2f schema` (JSON Schema) or "
+                  "https://github.com/grasp2f/grasp2f/blob/main/docs/config.md;\n"
+                  "# validate with `grasp2f check FILE`.\n\n")
+        if str(path) == "-":
+            sys.stdout.write(header + tomli_w.dumps(doc))
+            return
         if path.is_dir():
             _fail(f"{path}: is a folder; give a file name, e.g. {path / 'grasp2f.toml'}")
         if not path.parent.is_dir():
@@ -981,9 +1098,6 @@ def init(
         if path.exists() and not force:
             _error(f"error: {path}: exists; pass --force to overwrite")
             raise typer.Exit(ExitCode.BAD_INPUT) from None
-        header = ("# grasp2f configuration (" + ("SI units: m, N, N·m" if si else
-                  "normalised form of Whalen 1988, Table 4.1") + ").\n"
-                  "# Every key is documented in docs/config.md; validate with `grasp2f check FILE`.\n\n")
         try:
             _atomic_write(path, header + tomli_w.dumps(doc))
         except OSError as exc:
@@ -1023,7 +1137,7 @@ def _atomic_write(path: Path, text: str) -> None:
 
 
 @app.command()
-def schema():
+def schema(json_out: Annotated[bool, typer.Option("--json", help="Accepted for symmetry: the schema is JSON.")] = False):
     """Print the JSON Schema of the config file (for editor validation and completion)."""
     with _guard():
         from .config import config_json_schema
@@ -1033,7 +1147,7 @@ def schema():
 
 @app.command()
 def report(
-    config: ConfigArg,
+    config: ConfigArg = None,
     output: Annotated[str | None, typer.Option(
         "-o", "--output", metavar="FILE",
         help="HTML file to write, or - for stdout (default: <config stem>-report.html in the current folder).")] = None,
@@ -1044,7 +1158,8 @@ def report(
     title: Annotated[str | None, typer.Option("--title", help="Report title (default: from the config's file name).")] = None,
 ):
     """One self-contained HTML file to share: verdict, tables, figures, config, provenance (needs jinja2, matplotlib)."""
-    over, names = _overrides([("grasp", "angle_deg", "--angle", angle), ("grasp", "squeeze", "--squeeze", squeeze)])
+    (config,) = _configs(config)
+    over, names = _grasp_load(angle, squeeze)
     with _guard(names):
         import importlib
 
@@ -1073,10 +1188,10 @@ def report(
 
 @app.command()
 def motion(
-    config: ConfigArg,
-    trajectory: Annotated[str, typer.Argument(
-        metavar="TRAJECTORY", help="Trajectory CSV: a header, then t,ax,ay,hand_deg,alpha_dd,fx,fy,mz rows "
-        "(SI; all but t optional); - reads it from stdin.")],
+    config: ConfigArg = None,
+    trajectory: Annotated[str | None, typer.Argument(
+        metavar="TRAJECTORY", show_default=False, help="Trajectory CSV: a header, then t,ax,ay,hand_deg,alpha_dd,fx,fy,mz rows "
+        "(SI; all but t optional); - reads it from stdin.")] = None,
     angle: AngleOpt = None,
     squeeze: SqueezeOpt = None,
     check_: Annotated[bool, typer.Option("--check", help="Exit 3 when the grasp fails at some sample.")] = False,
@@ -1090,7 +1205,13 @@ def motion(
     block: Annotated[int, typer.Option("--block", min=1, max=10**7, help="Samples per vectorised block.")] = 65536,
 ):
     """Does the grasp hold along a move, where does it fail first, which squeeze keeps it, how much faster could it go?"""
-    over, names = _overrides([("grasp", "angle_deg", "--angle", angle), ("grasp", "squeeze", "--squeeze", squeeze)])
+    if trajectory is None and config is not None:
+        config, trajectory = None, config  # `grasp2f motion move.csv` in a folder with grasp2f.toml
+    if trajectory is None:
+        _fail("TRAJECTORY: required argument missing (see `grasp2f motion --help`)")
+    assert trajectory is not None
+    (config,) = _configs(config)
+    over, names = _grasp_load(angle, squeeze)
     with _guard(names):
         from .errors import ModelError
         from .motion import body_of
@@ -1144,6 +1265,21 @@ def motion(
             _error(f"wrote {plot_out}")
     if check_ and not res.holds:
         raise typer.Exit(ExitCode.CHECK_FAILED)
+
+
+def _check_output(output: Path, kind: str) -> None:
+    """Refuse an output path that cannot be written, before any work is done."""
+    from .errors import ModelError
+
+    if output.is_dir():
+        raise ModelError(f"--output: {output} is a folder; give a file name, e.g. {output / (kind + (output.suffix or '.png'))}")
+    parent = output.parent
+    if not parent.exists():
+        raise ModelError(f"--output: folder {parent} does not exist")
+    if not parent.is_dir():
+        raise ModelError(f"--output: {parent} is not a folder")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise ModelError(f"--output: folder {parent} is not writable")
 
 
 def _only_invoked(args: list[str]) -> typer.Typer:
