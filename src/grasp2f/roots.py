@@ -368,7 +368,7 @@ def superlevel_sets(
     for k in range(n):
         pieces: list[Piece] = []
         state = bool(hold0[k])
-        start, start_root, start_nan = (lo, False, False) if state else (None, False, False)
+        start, start_root, start_nan = lo, False, False  # read only while state (inside a piece)
         for pos, kind, nn in sorted(events[k]):
             if kind == 0 and not state:
                 start, start_root, start_nan, state = pos, True, nn, True
