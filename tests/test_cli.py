@@ -246,3 +246,105 @@ def test_si_config_reports_both_forms(tmp_path):
     assert_allclose(doc["moment"]["band_Nm"][0][1], doc["moment"]["band"][0][1] * 0.04 * F, rtol=1e-12)
     r = run("tolerance", str(target))
     assert r.exit_code == 0 and " N)" in r.stdout
+
+
+# ---------------------------------------------------------------- issue 13: one skeleton, Unix manners
+DATA_COMMANDS = ["feasible", "tolerance", "evaluate", "squeeze", "envelope", "withstand", "optimize"]
+PY = [__import__("sys").executable, "-m", "grasp2f"]
+
+
+def test_no_config_reads_grasp2f_toml_in_the_current_folder(tmp_path, monkeypatch):
+    """The user's own example: `grasp2f tolerance --vary alpha` in a folder with grasp2f.toml."""
+    monkeypatch.chdir(tmp_path)
+    assert run("init").exit_code == 0 and (tmp_path / "grasp2f.toml").is_file()
+    r = run("tolerance", "--vary", "alpha", "--json")
+    assert r.exit_code == 0, r.stderr
+    want = json.loads(run("tolerance", CFG, "--vary", "alpha", "--json").stdout)
+    got = json.loads(r.stdout)
+    assert got["source"] == "grasp2f.toml" and got["alpha"]["band_deg"] == want["alpha"]["band_deg"]
+    for cmd in ("check", "schema", "squeeze", "evaluate", "withstand"):
+        assert run(cmd).exit_code == 0, cmd
+
+
+def test_no_config_and_no_file_is_one_line(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    for cmd in [*DATA_COMMANDS, "check", "report"]:
+        r = run(cmd)
+        assert r.exit_code == 2 and r.stdout == ""
+        assert r.stderr == "error: no CONFIG given and no ./grasp2f.toml here (create one with grasp2f init)\n"
+
+
+def test_no_config_reads_a_piped_stdin(tmp_path):
+    """A pipe on stdin is the config when no CONFIG is given and there is no ./grasp2f.toml (a real process)."""
+    import subprocess
+
+    text = Path(CFG).read_bytes()
+    p = subprocess.run([*PY, "squeeze", "--json"], input=text, capture_output=True, cwd=tmp_path, timeout=60)
+    assert p.returncode == 0, p.stderr
+    assert json.loads(p.stdout)["source"] == "<stdin>"
+    assert json.loads(p.stdout)["interval"] == json.loads(run("squeeze", CFG, "--json").stdout)["interval"]
+
+
+def test_help_shows_bracketed_sections_and_plain_metavars():
+    r = run("evaluate", "--help")
+    flat = " ".join(r.stdout.split())
+    assert "[grasp] angle_deg" in flat and "[load] moment" in flat
+    assert "<" not in r.stdout.replace("<stdin>", "") and "{" not in r.stdout
+    assert "Usage: grasp2f evaluate [OPTIONS] [CONFIG]..." in r.stdout
+    assert "--angle DEG" in r.stdout
+    assert "needs the [plot] extra" in " ".join(run("plot", "--help").stdout.split())
+    assert "--install-completion" in run("--help").stdout  # shell completion enabled
+
+
+def test_option_value_errors_name_the_value():
+    r = run("feasible", CFG, "-s", "abc")
+    assert r.exit_code == 2 and r.stderr == "error: --squeeze: 'abc' is not a number\n"
+    r = run("tolerance", CFG, "--vary", "alfa")
+    assert r.exit_code == 2 and "'alfa' is not one of alpha, force, moment, all (did you mean 'alpha'?)" in r.stderr
+
+
+@pytest.mark.parametrize("cmd", DATA_COMMANDS)
+def test_every_data_command_takes_json_jsonl_and_csv_but_one_at_a_time(cmd):
+    import csv
+    import io
+
+    extra = ["--grid-points", "200"] if cmd == "feasible" else []
+    doc = json.loads(run(cmd, CFG, "--json", *extra).stdout)
+    assert doc["schema"].startswith(f"grasp2f.{cmd}/")
+    lines = run(cmd, CFG, CFG, "--jsonl", *extra).stdout.splitlines()
+    assert [json.loads(x) for x in lines] == [doc, doc]
+    r = run(cmd, CFG, "--csv", *extra)
+    assert r.exit_code == 0 and r.stdout.strip()
+    rows = [row for row in csv.reader(io.StringIO(r.stdout)) if row]
+    assert len(rows) >= 2 and all(len(row) >= 2 for row in rows)
+    r = run(cmd, CFG, "--json", "--jsonl")
+    assert r.exit_code == 2 and r.stdout == "" and r.stderr == "error: --json and --jsonl: give one output format\n"
+
+
+def test_schema_json_and_init_to_stdout(tmp_path, monkeypatch):
+    assert json.loads(run("schema", "--json").stdout) == json.loads(run("schema").stdout)
+    monkeypatch.chdir(tmp_path)
+    r = run("init", "-", "--si")
+    assert r.exit_code == 0 and not (tmp_path / "-").exists()
+    assert "grasp2f schema" in r.stdout  # the header points at help that is installed
+    r2 = run("check", "-", "--json", input=r.stdout)
+    assert r2.exit_code == 0 and json.loads(r2.stdout)["units"] == "si"
+
+
+def test_withstand_alpha_through_zero_is_an_arc():
+    """350:10 is the 20° arc through 0°: the same worst case as the box checked as 350:360 and 0:10 together."""
+    whole = json.loads(run("withstand", CFG, "--alpha", "350:10", "--json").stdout)
+    a = json.loads(run("withstand", CFG, "--alpha", "350:360", "--json").stdout)
+    b = json.loads(run("withstand", CFG, "--alpha", "0:10", "--json").stdout)
+    assert whole["holds"] == (a["holds"] and b["holds"])
+    worst = {r["constraint"]: r["margin"] for r in whole["constraints"]}
+    assert len(worst) >= 10  # unisense, friction, crush, torque, reach: every constraint of the box
+    for name, m in worst.items():
+        parts = [r["margin"] for d in (a, b) for r in d["constraints"] if r["constraint"] == name]
+        assert m == pytest.approx(min(parts), abs=1e-12)
+
+
+def test_withstand_without_a_box_says_it_checks_the_nominal_load():
+    r = run("withstand", CFG)
+    assert r.exit_code == 0 and "checking the nominal load only" in r.stderr
+    assert "note:" not in run("withstand", CFG, "--alpha", "170:190").stderr

@@ -539,9 +539,20 @@ def _emit_json(doc) -> None:
 
 
 def _emit_tables(items) -> None:
+    """Print rich renderables; every line without trailing whitespace (styles kept on a terminal)."""
+    import re
+
+    from rich.table import Table
+
     con = _stdout()
     for it in items:
-        con.print(it)
+        if isinstance(it, Table):  # numbers and units are never broken over lines; text columns wrap
+            for col in it.columns:
+                col.no_wrap = col.no_wrap or col.justify == "right"
+        with con.capture() as cap:
+            con.print(it)
+        text = cap.get()
+        sys.stdout.write("\n".join(re.sub(r"[ \t]+((?:\x1b\[[0-9;]*m)*)$", r"\1", ln) for ln in text.split("\n")))
 
 
 def _emit_csv(items) -> None:
@@ -627,20 +638,25 @@ def _run_many(configs, over: dict, names: dict, work, json_out: bool = False, js
             continue
         if out.code > worst and worst not in (ExitCode.BAD_INPUT, ExitCode.INTERNAL):
             worst = ExitCode(out.code)
-        if jsonl:
-            _write_whole(_json.dumps(out.doc, ensure_ascii=False, allow_nan=False, separators=(",", ":")) + "\n")
-        elif json_out:
-            docs.append(out.doc)
-        elif csv_out:
-            _emit_csv(out.tables())
-        else:
-            if len(configs) > 1:
-                from rich.text import Text
+        try:
+            with _guard(names):
+                if jsonl:
+                    _write_whole(_json.dumps(out.doc, ensure_ascii=False, allow_nan=False, separators=(",", ":"))
+                                 + "\n")
+                elif json_out:
+                    docs.append(out.doc)
+                elif csv_out:
+                    _emit_csv(out.tables())
+                else:
+                    if len(configs) > 1:
+                        from rich.text import Text
 
-                from .errors import printable
+                        from .errors import printable
 
-                _stdout().rule(Text(printable(spec.source)))
-            _emit_tables(out.tables())
+                        _stdout().rule(Text(printable(spec.source)))
+                    _emit_tables(out.tables())
+        except typer.Exit as exc:
+            worst = max(worst, ExitCode(exc.exit_code))
     if json_out and docs:
         _emit_json(docs[0] if len(configs) == 1 else docs)
     if worst != ExitCode.OK:
@@ -809,7 +825,8 @@ def squeeze(
             thetas = [spec.grasp_angle_deg]
         items = [squeeze_interval(spec.problem, float(t), spec.load, squeeze_max=lam_max) for t in thetas]
         sweep = angles is not None
-        return _Out(_doc("squeeze_doc", spec, items, lam_max, sweep), _tables("squeeze_tables", spec, items, sweep))
+        return _Out(_doc("squeeze_doc", spec, items, lam_max, sweep),
+                    _tables("squeeze_tables", spec, items, sweep or csv_out))  # CSV: always the table
 
     _run_many(configs, over, names, work, json_out, jsonl, csv_out)
 

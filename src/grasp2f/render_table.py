@@ -20,13 +20,28 @@ from rich.text import Text
 from .constraints import FAMILIES as _FAMILY_ORDER
 
 
+_LAM0 = "λ' ≥ 0"
+
+
+def _squeeze_text(spec, lam: float) -> str:
+    """``λ' = 1`` (normalised) or ``λ = 3 N`` (SI), the one spelling of a squeeze in every heading."""
+    return f"λ = {_val(spec.force_N(lam))} N" if spec.is_si else f"λ' = {lam:g}"
+
+
+def _load_text(spec, alpha: float, force: float, moment: float) -> str:
+    """The load in a heading: α, then F and M in N and N·m (SI) or F*, M* (normalised)."""
+    if spec.is_si:
+        return f"α = {alpha:g}°, F = {_val(spec.force_N(force))} N, M = {_val(spec.moment_Nm(moment))} N·m"
+    return f"α = {alpha:g}°, F* = {force:g}, M* = {moment:g}"
+
+
 def _deg(v: float) -> str:
     return f"{v:.3f}°"
 
 
 def _val(v: float) -> str:
     if math.isinf(v):
-        return "∞" if v > 0 else "−∞"
+        return "∞" if v > 0 else "-∞"
     return f"{v:.6g}"
 
 
@@ -82,13 +97,10 @@ def feasible_tables(spec, results) -> list:
     out = []
     load = results[0].load if results else spec.load
     for r in results:
-        sq = f"λ' = {r.squeeze:g}"
-        if spec.is_si:
-            sq += f" ({spec.force_N(r.squeeze):.4g} N)"
-        title = (f"Feasible grasp angles θ, {sq} — load α = {load.angle_deg:g}°, F* = {load.force:g}, "
-                 f"M* = {load.moment:g}")
+        title = (f"Feasible grasp angles θ, {_squeeze_text(spec, r.squeeze)} — load "
+                 f"{_load_text(spec, load.angle_deg, load.force, load.moment)}")
         t = _table(title, "θ")
-        _rows(t, "ALL", r.feasible, _deg, "open end (θ → 0°)", "open end (θ → 180°)", style="green")
+        _rows(t, "ALL", r.feasible, _deg, "θ → 0°", "θ → 180°", style="green")
         for fam in _FAMILY_ORDER:
             if fam in r.families:
                 _rows(t, fam, r.families[fam], _deg, "θ → 0°", "θ → 180°")
@@ -99,10 +111,8 @@ def feasible_tables(spec, results) -> list:
 def tolerance_tables(spec, res) -> list:
     """A heading line and one table per load variable."""
     out = []
-    head = f"Grasp θ = {res.angle_deg:g}°, λ' = {res.squeeze:g}"
-    if spec.is_si:
-        head += f" ({spec.force_N(res.squeeze):.4g} N)"
-    head += f"; nominal load α = {res.load.angle_deg:g}°, F* = {res.load.force:g}, M* = {res.load.moment:g}"
+    head = (f"Grasp θ = {res.angle_deg:g}°, {_squeeze_text(spec, res.squeeze)}; nominal load "
+            f"{_load_text(spec, res.load.angle_deg, res.load.force, res.load.moment)}")
     if not res.reachable:
         head += " — a finger cannot reach its contact: no load is tolerable"
     elif not res.clear:
@@ -142,31 +152,38 @@ def evaluate_tables(spec, ev, problem, quality=None) -> list:
     out = []
     verdict = Text("holds" if bool(ev.holds) else "FAILS", style="bold green" if bool(ev.holds) else "bold red")
     out.append(Text.assemble(
-        (f"Grasp θ = {float(ev.angle_deg):g}°, λ' = {float(ev.squeeze):g} under α = {float(ev.load_angle_deg):g}°, "
-         f"F* = {float(ev.force):g}, M* = {float(ev.moment):g}: ", "bold"), verdict))
+        (f"Grasp θ = {float(ev.angle_deg):g}°, {_squeeze_text(spec, float(ev.squeeze))} under "
+         f"{_load_text(spec, float(ev.load_angle_deg), float(ev.force), float(ev.moment))}: ", "bold"), verdict))
     if ev.joints_deg is not None:
         t = Table(title="Finger pose (inverse kinematics)", box=box.SIMPLE_HEAVY, title_justify="left")
-        for c in ("joint", "φ", "ζ = φ − ψ (link)"):
+        for c in ("joint", "φ", "ζ = φ - ψ (link)"):
             t.add_column(c, justify="right")
         zeta_names = ("ζ1", "ζ12", "ζ4", "ζ45")
         for n, (j, phi, z) in enumerate(zip((1, 2, 4, 5), ev.joints_deg, ev.zeta_deg)):
             t.add_row(str(j), _deg(phi) if math.isfinite(phi) else "unreachable",
                       f"{zeta_names[n]} = {_deg(z)}" if math.isfinite(z) else "unreachable")
         out.append(t)
-    t = Table(title="Contact forces (normalised by F_nom)", box=box.SIMPLE_HEAVY, title_justify="left")
-    for c in ("contact", "C'n", "C't", "β (friction angle)", "±arctan μ"):
+    si = spec.is_si
+    unit = "N" if si else "× F_nom"
+    f = spec.force_N if si else (lambda v: v)
+    t = Table(title="Contact forces" + (" (N)" if si else " (normalised by F_nom)"), box=box.SIMPLE_HEAVY,
+              title_justify="left")
+    for c in ("contact", f"{'Cn' if si else 'C' + chr(39) + 'n'} ({unit})", f"{'Ct' if si else 'C' + chr(39) + 't'} "
+              f"({unit})", "β (friction angle)", "±arctan μ"):
         t.add_column(c, justify="right")
     for i in range(2):
-        t.add_row(str(i + 1), _val(ev.forces[2 * i]), _val(ev.forces[2 * i + 1]), _deg(ev.friction_angles_deg[i]),
-                  _deg(math.degrees(math.atan(problem.friction[i]))))
+        t.add_row(str(i + 1), _val(f(ev.forces[2 * i])), _val(f(ev.forces[2 * i + 1])),
+                  _deg(ev.friction_angles_deg[i]), _deg(math.degrees(math.atan(problem.friction[i]))))
     out.append(t)
     if ev.torques is not None:
-        t = Table(title="Joint torques τ' = τ/(a F_nom)", box=box.SIMPLE_HEAVY, title_justify="left")
-        for c in ("joint", "τ'", "limit τ'max"):
+        tq = spec.torque_Nm if si else (lambda v: v)
+        t = Table(title="Joint torques" + (" (N·m)" if si else " τ' = τ/(a F_nom)"), box=box.SIMPLE_HEAVY,
+                  title_justify="left")
+        for c in ("joint", "τ (N·m)" if si else "τ'", "limit τmax (N·m)" if si else "limit τ'max"):
             t.add_column(c, justify="right")
         for n, (j, v) in enumerate(zip((1, 2, 4, 5), ev.torques)):
-            lim = "none" if problem.torque is None else _val(problem.torque[n])
-            t.add_row(str(j), _val(v) if math.isfinite(v) else "unreachable", lim)
+            lim = "none" if problem.torque is None else _val(tq(problem.torque[n]))
+            t.add_row(str(j), _val(tq(v)) if math.isfinite(v) else "unreachable", lim)
         out.append(t)
     if quality is not None:
         out.append(Text(f"Quality: force closure {'yes' if quality.force_closure else 'no'}, "
@@ -196,21 +213,23 @@ def _sq(spec, v):
 def squeeze_tables(spec, items, sweep: bool) -> list:
     """The feasible squeeze interval at one angle, or per angle of a sweep."""
     load = items[0].load if items else spec.load
+    unit = "N" if spec.is_si else "× F_nom"
     if not sweep:
         si = items[0]
         if not si.holds:
             return [Text(f"θ = {si.angle_deg:g}°: no squeeze holds — conflicting: {', '.join(si.conflict)}",
                          style="bold red")]
         return [Text(f"θ = {si.angle_deg:g}° under α = {load.angle_deg:g}°, M* = {load.moment:g}: squeeze λ' "
-                     f"at least {_sq(spec, si.lo)} ({_bind(si.lo_binding, 'λ′ ≥ 0')}), "
+                     f"at least {_sq(spec, si.lo)} ({_bind(si.lo_binding, _LAM0)}), "
                      f"at most {_sq(spec, si.hi)} ({_bind(si.hi_binding, 'unbounded' if math.isinf(si.hi) else 'squeeze max')})")]
     t = Table(title=f"Feasible squeeze λ' by grasp angle — load α = {load.angle_deg:g}°, M* = {load.moment:g}",
               box=box.SIMPLE_HEAVY, title_justify="left")
-    for c, j in (("θ", "right"), ("λ' min", "right"), ("bound by", "left"), ("λ' max", "right"), ("bound by", "left")):
+    for c, j in (("θ", "right"), (f"λ' min ({unit})", "right"), ("bound by", "left"), (f"λ' max ({unit})", "right"),
+                 ("bound by", "left")):
         t.add_column(c, justify=j)
     for si in items:
         if si.holds:
-            t.add_row(_deg(si.angle_deg), _sq(spec, si.lo), _bind(si.lo_binding, "λ′ ≥ 0"), _sq(spec, si.hi),
+            t.add_row(_deg(si.angle_deg), _sq(spec, si.lo), _bind(si.lo_binding, _LAM0), _sq(spec, si.hi),
                       _bind(si.hi_binding, "unbounded" if math.isinf(si.hi) else "squeeze max"))
         else:
             t.add_row(_deg(si.angle_deg), Text("none", style="red"), "conflict: " + _bind(si.conflict, ""), "", "")
