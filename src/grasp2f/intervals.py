@@ -22,6 +22,19 @@ def _close(a: float, b: float, tol: float) -> bool:
     return abs(a - b) <= tol * max(1.0, abs(a), abs(b))
 
 
+def _end(a: float, a_binding: tuple[str, ...], b: float, b_binding: tuple[str, ...], tol: float, *,
+         larger: bool) -> tuple[float, tuple[str, ...]]:
+    """The larger (``larger``) or smaller of two interval ends, with its binding.
+
+    Ends within ``tol`` (relative, :func:`_close`) are one point: its binding is both (a's names first).
+    """
+    if _close(a, b, tol):
+        return (max(a, b) if larger else min(a, b)), _merge(a_binding, b_binding)
+    if (b > a) if larger else (b < a):
+        return b, b_binding
+    return a, a_binding
+
+
 def _json_end(v: float) -> float | None:
     """An interval end for JSON: None for ±inf (null)."""
     return None if math.isinf(v) else float(v)
@@ -92,12 +105,7 @@ class IntervalSet:
         for iv in items:
             if out and (iv.lo <= out[-1].hi or _close(iv.lo, out[-1].hi, tol)):
                 cur = out[-1]
-                if _close(iv.hi, cur.hi, tol):
-                    hi, hb = max(cur.hi, iv.hi), _merge(cur.hi_binding, iv.hi_binding)
-                elif iv.hi > cur.hi:
-                    hi, hb = iv.hi, iv.hi_binding
-                else:
-                    hi, hb = cur.hi, cur.hi_binding
+                hi, hb = _end(cur.hi, cur.hi_binding, iv.hi, iv.hi_binding, tol, larger=True)
                 lb = _merge(cur.lo_binding, iv.lo_binding) if _close(cur.lo, iv.lo, tol) else cur.lo_binding
                 out[-1] = Interval(cur.lo, hi, lb, hb)
             else:
@@ -124,18 +132,8 @@ class IntervalSet:
         out: list[Interval] = []
         while i < len(a) and j < len(b):
             x, y = a[i], b[j]
-            if _close(x.lo, y.lo, tol):
-                lo, lb = max(x.lo, y.lo), _merge(x.lo_binding, y.lo_binding)
-            elif x.lo > y.lo:
-                lo, lb = x.lo, x.lo_binding
-            else:
-                lo, lb = y.lo, y.lo_binding
-            if _close(x.hi, y.hi, tol):
-                hi, hb = min(x.hi, y.hi), _merge(x.hi_binding, y.hi_binding)
-            elif x.hi < y.hi:
-                hi, hb = x.hi, x.hi_binding
-            else:
-                hi, hb = y.hi, y.hi_binding
+            lo, lb = _end(x.lo, x.lo_binding, y.lo, y.lo_binding, tol, larger=True)
+            hi, hb = _end(x.hi, x.hi_binding, y.hi, y.hi_binding, tol, larger=False)
             if lo <= hi:
                 out.append(Interval(lo, hi, lb, hb))
             elif _close(lo, hi, tol):  # touching ends: a single point
