@@ -163,7 +163,7 @@ def contact_trig(hand: Hand, s, c):
     return s * cp + c * sp, c * cp - s * sp, s * cp - c * sp, c * cp + s * sp
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)  # not frozen: a frozen init costs more than the scalar pose itself
 class FingerPose:
     """One finger at its contact: the intermediate quantities of the IK, shared downstream.
 

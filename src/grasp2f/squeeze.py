@@ -12,7 +12,6 @@ from __future__ import annotations
 
 __all__ = ["SqueezeInterval", "squeeze_interval", "squeeze_range"]
 
-import functools
 import math
 from dataclasses import dataclass
 
@@ -131,28 +130,41 @@ def squeeze_range(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=
     return lo.reshape(arrays[0].shape), hi.reshape(arrays[0].shape)
 
 
-@functools.lru_cache(maxsize=64)
+_SCALAR_TABLES: dict[int, tuple] = {}
+
+
 def _scalar_table(problem: GraspProblem):
-    """The :class:`~grasp2f.constraints.RowTable` of ``problem`` as plain Python (cached per problem).
+    """:func:`_build_scalar_table`, cached by the problem's identity (hashing a problem costs more)."""
+    hit = _SCALAR_TABLES.get(id(problem))
+    if hit is not None and hit[0] is problem:
+        return hit[1]
+    if len(_SCALAR_TABLES) >= 64:
+        _SCALAR_TABLES.clear()
+    built = _build_scalar_table(problem)
+    _SCALAR_TABLES[id(problem)] = (problem, built)  # the reference keeps the id from being reused
+    return built
+
+
+def _build_scalar_table(problem: GraspProblem):
+    """The :class:`~grasp2f.constraints.RowTable` of ``problem`` compiled to plain Python.
 
     Returns the load-row names, the geometric-row names, and ``columns(xs,
     const)``: the table's scaled :meth:`~grasp2f.constraints.RowTable.columns`
-    on Python floats, the same terms in the same order (the same rounding).
+    on Python floats, generated from the table's terms (the same products in
+    the same order, so the same rounding; a factor ±1 is exact and left out).
     """
     table = row_table(problem)
     w = table.weights
-    rows = [([(int(j), float(table.basis[k, j] / w[k])) for j in np.nonzero(table.basis[k])[0]],
-             float(table.limit[k] / w[k])) for k in range(len(w))]
-
-    def columns(xs, const):
-        out = []
-        for terms, lim in rows:
-            acc = 0.0
-            for j, coef in terms:
-                acc += coef * xs[j]
-            out.append(acc + const * lim if lim != 0.0 else acc)
-        return out
-
+    exprs = []
+    for k in range(len(w)):
+        acc = ""
+        for j in np.nonzero(table.basis[k])[0]:
+            coef = float(table.basis[k, j] / w[k])
+            term = f"x[{j}]" if coef == 1.0 else f"(-x[{j}])" if coef == -1.0 else f"{coef!r} * x[{j}]"
+            acc = term if not acc else f"{acc} + {term}"
+        lim = float(table.limit[k] / w[k])
+        exprs.append(f"{acc} + const * {lim!r}" if lim != 0.0 else acc)
+    columns = eval(f"lambda x, const: [{', '.join(exprs)}]")  # the source is built above from float reprs
     geo = tuple(c.name for c in constraints_of(problem) if c.family in GEOMETRIC)
     return tuple(c.name for c in table.constraints), geo, columns
 
@@ -216,15 +228,17 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
     al = math.radians(load.angle_deg)
     a, b, geom = _ab_rows(problem, math.sin(t), math.cos(t), -load.force * math.sin(al), load.force * math.cos(al),
                           load.moment, MATH_OPS, columns)
-    if not all(g >= 0 for g in geom):  # nan (a finger cannot reach) fails too
-        # a nan clearance row belongs to an unreachable finger: its reach row is named
-        bad = tuple(dict.fromkeys(n for n, g in zip(geo_names, geom) if g == g and g < 0))
-        return SqueezeInterval(angle_deg, load, None, None, (), (), bad)
+    for g in geom:
+        if not g >= 0:  # nan (a finger cannot reach) fails too
+            # a nan clearance row belongs to an unreachable finger: its reach row is named
+            bad = tuple(dict.fromkeys(n for n, g in zip(geo_names, geom) if g == g and g < 0))
+            return SqueezeInterval(angle_deg, load, None, None, (), (), bad)
     lows, highs, never = [], [], []
     for k, name in enumerate(names):
         ak, bk = a[k], b[k]
-        tk = zero_rtol * max(1.0, abs(ak), abs(bk))
-        if not (math.isfinite(ak) and math.isfinite(bk)):
+        tk, tb = abs(ak), abs(bk)
+        tk = zero_rtol * (tb if tb > tk else tk) if tk > 1.0 or tb > 1.0 else zero_rtol  # zero_rtol·max(1, |a|, |b|)
+        if ak - ak != 0.0 or bk - bk != 0.0:  # inf or nan
             never.append(name)
         elif bk > tk:
             lows.append((-ak / bk, name))
@@ -239,7 +253,8 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
         if not items:
             return None, ()
         v = best(x for x, _ in items)
-        tied = tuple(dict.fromkeys(n for x, n in items if abs(x - v) <= tie_rtol * max(1.0, abs(v))))
+        tol = tie_rtol * max(1.0, abs(v))
+        tied = tuple(dict.fromkeys(n for x, n in items if abs(x - v) <= tol))
         return v, tied
 
     lo, lo_b = pick(lows, max)
