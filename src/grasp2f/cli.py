@@ -1101,9 +1101,8 @@ def init(
         parse_config(doc, "<template>")  # the template itself must validate
         header = ("# grasp2f configuration (" + ("SI units: m, N, N·m" if si else
                   "normalised form of Whalen 1988, Table 4.1") + ").\n"
-                  "# Every key and its range: `grasp2f schema` (JSON Schema) or "
-                  "https://github.com/grasp2f/grasp2f/blob/main/docs/config.md;\n"
-                  "# validate with `grasp2f check FILE`.\n\n")
+                  "# Every key, its unit and its range: `grasp2f schema` (JSON Schema, a description per key);\n"
+                  "# validate with `grasp2f check FILE`; options: `grasp2f COMMAND --help`.\n\n")
         if str(path) == "-":
             sys.stdout.write(header + tomli_w.dumps(doc))
             return
