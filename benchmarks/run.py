@@ -112,25 +112,50 @@ def bench_evaluate(sizes):
         th = rng.uniform(1, 179, n)
         lam = rng.uniform(0, 3, n)
         al = rng.uniform(0, 360, n)
-        t_ev = timeit(lambda: grasp2f.evaluate(spec, th, lam, al), repeat=3)
-        t_sin = timeit(lambda: np.sin(th), repeat=5)
-        t_sq = timeit(lambda: grasp2f.squeeze_range(spec, th, al), repeat=3)
-        rows.append(dict(n=n, evaluate_s=t_ev, grasps_per_s=n / t_ev, vs_sin=t_ev / t_sin, squeeze_range_s=t_sq))
+        r = {"ev": [], "sq": [], "sin": []}
+        for _ in range(rounds):  # interleaved: each ratio from timings taken side by side
+            r["sin"].append(timeit(lambda th=th: np.sin(th), repeat=3))
+            r["ev"].append(timeit(lambda th=th, lam=lam, al=al: grasp2f.evaluate(spec, th, lam, al), repeat=1))
+            r["sq"].append(timeit(lambda th=th, al=al: grasp2f.squeeze_range(spec, th, al), repeat=1))
+        ev, sq = statistics.median(r["ev"]), statistics.median(r["sq"])
+        rows.append(dict(n=n, evaluate_s=ev, grasps_per_s=n / ev, squeeze_range_s=sq,
+                         vs_sin=statistics.median(e / s for e, s in zip(r["ev"], r["sin"])),
+                         sq_vs_sin=statistics.median(q / s for q, s in zip(r["sq"], r["sin"]))))
     return rows
 
 
-def bench_startup(repeat):
-    def run(cmd):
+def bench_optimize(rounds):
+    """``grasp2f optimize`` CLI wall time (fresh process, median) for the default index and alpha_band."""
+    out = {}
+    for index in ("disturbance_radius", "alpha_band"):
+        cmd = [sys.executable, "-m", "grasp2f", "optimize", str(CFG), "--index", index, "--json"]
         ts = []
-        for _ in range(repeat):
+        for _ in range(rounds):
             t = time.perf_counter()
             subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
             ts.append(time.perf_counter() - t)
-        return statistics.median(ts)
+        out[index] = statistics.median(ts)
+    return out
 
-    bare = run([sys.executable, "-c", "import numpy, typer, pydantic, rich"])
-    cli = run([sys.executable, "-m", "grasp2f", "feasible", str(CFG), "--json"])
-    return dict(bare_s=bare, cli_s=cli, ratio=cli / bare)
+
+def bench_startup(repeat):
+    """CLI start-up against B = importing its four dependencies: paired and interleaved.
+
+    Each round runs B then the CLI back to back (so both see the same machine
+    load); the ratio is the median of the per-round ratios, the times the
+    medians.  One warm-up round first (bytecode caches).
+    """
+    def once(cmd):
+        t = time.perf_counter()
+        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+        return time.perf_counter() - t
+
+    bare_cmd = [sys.executable, "-c", "import numpy, typer, pydantic, rich"]
+    cli_cmd = [sys.executable, "-m", "grasp2f", "feasible", str(CFG), "--json"]
+    once(bare_cmd), once(cli_cmd)
+    pairs = [(once(bare_cmd), once(cli_cmd)) for _ in range(repeat)]
+    return dict(bare_s=statistics.median(b for b, _ in pairs), cli_s=statistics.median(c for _, c in pairs),
+                ratio=statistics.median(c / b for b, c in pairs))
 
 
 def bench_sweep(sizes):
