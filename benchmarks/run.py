@@ -82,29 +82,152 @@ def timeit(fn, repeat=5):
     return min(ts)
 
 
-def bench_lp(n):
+class HighsSqueezeLP:
+    """The Kerr–Roth LP over C as one persistent HiGHS model (``highspy``), the fastest LP loop we know.
+
+    Built once per problem; per grasp only the θ-dependent coefficients (grasp
+    matrix, torque map), the equality bounds (the load) and the cost change,
+    and the model is re-solved (warm start).  The pose check (reach and
+    clearance) is grasp2f's, as in :func:`lp_squeeze`.
+    """
+
+    def __init__(self, problem):
+        import highspy
+
+        self.hs, self.problem = highspy, problem
+        h = self.h = highspy.Highs()
+        h.setOptionValue("output_flag", False)
+        h.setOptionValue("presolve", "off")  # an unbounded LP is reported as unbounded, not "or infeasible"
+        inf = highspy.kHighsInf
+        h.addVars(4, np.full(4, -inf), np.full(4, inf))
+        cols = np.arange(4, dtype=np.int32)
+        for _ in range(3):  # W C = −F_ext
+            h.addRow(0.0, 0.0, 4, cols, np.ones(4))
+        for i in range(2):
+            mu, crush = problem.friction[i], (problem.crush[i] if problem.crush is not None else inf)
+            for (cn, ct), up in (((-1.0, 0.0), 0.0), ((-mu, 1.0), 0.0), ((-mu, -1.0), 0.0), ((1.0, 0.0), crush)):
+                h.addRow(-inf, up, 2, np.array([2 * i, 2 * i + 1], np.int32), np.array([cn, ct]))
+        self.n_torque = 0 if problem.torque is None else 4
+        for j in range(self.n_torque):  # −τmax ≤ T_j C ≤ τmax
+            h.addRow(-problem.torque[j], problem.torque[j], 4, cols, np.ones(4))
+
+    def prepare(self, theta_deg):
+        """The θ-dependent data of every grasp, vectorised (not part of the LP's timed cost)."""
+        from grasp2f.constraints import margin_model
+
+        p = self.problem
+        th = np.radians(np.asarray(theta_deg, float))
+        self.pose_ok = margin_model(p, th).geometry_ok() if p.hand is not None else np.ones(th.shape, bool)
+        self.W = grasp_matrix(th, 1.0)
+        if self.n_torque:
+            self.T = torque_map(p.hand, th, inverse_kinematics(p.hand, p.radius, th).joints)
+        s, c = np.sin(th), np.cos(th)
+        self.cost = np.stack([s, c, s, -c], -1) / 2.0  # λ' = n̂·C / |n̂|²
+        return self
+
+    def interval(self, k, alpha_deg, force, moment):
+        """(λ'min, λ'max) of prepared grasp k by two LP solves; (nan, nan) when infeasible; inf when unbounded."""
+        hs, h = self.hs, self.h
+        if not self.pose_ok[k]:
+            return math.nan, math.nan
+        W = self.W[k]
+        a = math.radians(alpha_deg)
+        fext = (-force * math.sin(a), force * math.cos(a), moment)
+        for r in range(3):
+            for c in range(4):
+                h.changeCoeff(r, c, float(W[r, c]))
+            h.changeRowBounds(r, -fext[r], -fext[r])
+        if self.n_torque:
+            T = self.T[k]
+            for j in range(4):
+                for c in range(4):
+                    h.changeCoeff(11 + j, c, float(T[j, c]))
+        h.changeColsCost(4, np.arange(4, dtype=np.int32), self.cost[k])
+        out = []
+        for sense in (hs.ObjSense.kMinimize, hs.ObjSense.kMaximize):
+            h.changeObjectiveSense(sense)
+            h.run()
+            st = h.getModelStatus()
+            if st == hs.HighsModelStatus.kInfeasible:
+                return math.nan, math.nan
+            if st == hs.HighsModelStatus.kUnbounded:
+                out.append(-math.inf if sense == hs.ObjSense.kMinimize else math.inf)
+            else:
+                out.append(h.getInfo().objective_function_value)
+        lo, hi = max(out[0], 0.0), out[1]
+        return (lo, hi) if lo <= hi + 1e-9 * max(1.0, abs(hi)) else (math.nan, math.nan)
+
+
+def _lp_cases(rng, n, per_problem=500):
+    """n random grasps over random problems: full limits, no crush/torque limit (λ'max unbounded), no hand."""
+    cases = []
+    for k in range(0, n, per_problem):
+        p = random_problem(rng)
+        if k // per_problem % 3 == 1:
+            p = GraspProblem(p.radius, p.friction, None, None, p.hand)
+        elif k // per_problem % 3 == 2:
+            p = GraspProblem(p.radius, p.friction, p.crush)
+        m = min(per_problem, n - k)
+        cases.append((p, rng.uniform(20, 160, m), rng.uniform(150, 210, m), rng.uniform(0.0, 1.5, m),
+                      rng.uniform(-0.2, 0.2, m)))
+    return cases
+
+
+def _same(x, y, rtol=1e-6):
+    """Both nan, both inf, or close (LP tolerances are ~1e-9)."""
+    if math.isnan(x) or math.isnan(y):
+        return math.isnan(x) and math.isnan(y)
+    if math.isinf(x) or math.isinf(y):
+        return x == y
+    return abs(x - y) <= rtol * max(1.0, abs(x))
+
+
+def bench_lp(n, rounds):
+    """Closed form vs LP: agreement on n random grasps, then paired timings (medians over rounds).
+
+    Per round, on the same grasps: the batch ``squeeze_range`` (per grasp), one
+    scalar ``squeeze_interval`` call per grasp, the persistent-highspy loop
+    (two LP solves per interval) and the scipy ``linprog`` loop.
+    """
     rng = np.random.default_rng(1)
-    problem = random_problem(rng)
-    th = rng.uniform(60, 150, n)
-    al = rng.uniform(150, 210, n)
-    mo = rng.uniform(-0.2, 0.2, n)
-    t = time.perf_counter()
-    ref = np.array([lp_squeeze(problem, th[k], al[k], 1.0, mo[k]) for k in range(n)])
-    t_lp = (time.perf_counter() - t) / n
-    lo, hi = grasp2f.squeeze_range(problem, th, al, 1.0, mo)
-    # per-grasp cost of the closed form on a batch: the same grasps, tiled 100×
-    big = [np.tile(v, 100) for v in (th, al, mo)]
-    t_cf = timeit(lambda: grasp2f.squeeze_range(problem, big[0], big[1], 1.0, big[2])) / (100 * n)
-    t_one = timeit(lambda: [grasp2f.squeeze_range(problem, th[k], al[k], 1.0, mo[k]) for k in range(100)], 3) / 100
-    both = ~np.isnan(ref[:, 0]) & ~np.isnan(lo)
-    agree_nan = np.array_equal(np.isnan(ref[:, 0]), np.isnan(lo))
-    err = float(np.max(np.abs(np.stack([lo, hi], 1)[both] - ref[both]))) if both.any() else 0.0
-    return dict(n=n, feasible=int(both.sum()), same_feasibility=agree_nan, max_abs_diff=err,
-                lp_us=t_lp * 1e6, closed_us=t_cf * 1e6, speedup=t_lp / t_cf, one_us=t_one * 1e6,
-                speedup_one=t_lp / t_one)
+    cases = _lp_cases(rng, n)
+    bad = unbounded = feasible = 0
+    for p, th, al, f, mo in cases:
+        lo, hi = grasp2f.squeeze_range(p, th, al, f, mo)
+        lp = HighsSqueezeLP(p).prepare(th)
+        for k in range(len(th)):
+            ref = lp.interval(k, al[k], f[k], mo[k])
+            one = grasp2f.squeeze_interval(p, float(th[k]), grasp2f.Load(float(al[k]), float(f[k]), float(mo[k])))
+            olo, ohi = (one.lo, one.hi) if one.holds else (math.nan, math.nan)
+            ok = _same(lo[k], ref[0]) and _same(hi[k], ref[1]) and _same(olo, lo[k], 1e-12) and _same(ohi, hi[k], 1e-12)
+            bad += not ok
+            feasible += not math.isnan(lo[k])
+            unbounded += math.isinf(hi[k])
+    p, th, al, f, mo = cases[0]  # full limits: torque rows, reach, clearance
+    m = 200
+    loads = [grasp2f.Load(float(al[k]), float(f[k]), float(mo[k])) for k in range(m)]
+    big = [np.tile(v, 50) for v in (th, al, f, mo)]
+    lp = HighsSqueezeLP(p).prepare(th)
+    t = {"batch": [], "scalar": [], "highs": [], "linprog": []}
+    for _ in range(rounds):
+        t["batch"].append(timeit(lambda: grasp2f.squeeze_range(p, *big), 1) / big[0].size)
+        t["scalar"].append(timeit(lambda: [grasp2f.squeeze_interval(p, float(th[k]), loads[k]) for k in range(m)],
+                                  1) / m)
+        t["highs"].append(timeit(lambda: [lp.interval(k, al[k], f[k], mo[k]) for k in range(m)], 1) / m)
+        t["linprog"].append(timeit(lambda: [lp_squeeze(p, th[k], al[k], f[k], mo[k]) for k in range(50)], 1) / 50)
+    med = {k: statistics.median(v) for k, v in t.items()}
+    best_lp = min(med["highs"], med["linprog"])
+    return dict(n=n, problems=len(cases), feasible=feasible, unbounded=unbounded, disagreements=bad,
+                us={k: v * 1e6 for k, v in med.items()},
+                batch_vs_best_lp=statistics.median(min(h, lg) / b
+                                                   for b, h, lg in zip(t["batch"], t["highs"], t["linprog"])),
+                scalar_vs_one_lp=statistics.median(h / 2 / sc for sc, h in zip(t["scalar"], t["highs"])),
+                scalar_vs_interval_lp=statistics.median(h / sc for sc, h in zip(t["scalar"], t["highs"])),
+                highs_vs_linprog=med["linprog"] / med["highs"], best_lp_us=best_lp * 1e6)
 
 
-def bench_evaluate(sizes):
+def bench_evaluate(sizes, rounds):
+    """evaluate and squeeze_range over one np.sin of the same batch (thesis config, clearance on): paired medians."""
     spec = grasp2f.load_config(CFG)
     rng = np.random.default_rng(2)
     rows = []
@@ -193,12 +316,13 @@ def bench_feasible_scaling(quick):
                                                    grid_points=G)
     scaling = []
     for S in (10, 100, 300) + (() if quick else (1000,)):
-        dt = timeit(lambda: run(S), repeat=3 if S <= 100 else 1)
-        scaling.append(dict(S=S, seconds=dt, peak_mib=_peak_mib(lambda: run(S))))
-    limits = [("1 squeeze × 10⁶ grid cells", 1, 10**6)] + ([] if quick else [("10 squeezes × 10⁶ grid cells", 10, 10**6)])
+        dt = timeit(lambda S=S: run(S), repeat=3 if S <= 100 else 1)
+        scaling.append(dict(S=S, seconds=dt, peak_mib=_peak_mib(lambda S=S: run(S))))
+    limits = [("1 squeeze × 10⁶ grid cells", 1, 10**6)]
+    limits += [] if quick else [("10 squeezes × 10⁶ grid cells", 10, 10**6)]
     lim = []
     for name, S, G in limits:
-        dt, peak = timeit(lambda: run(S, G), repeat=1), _peak_mib(lambda: run(S, G))
+        dt, peak = timeit(lambda S=S, G=G: run(S, G), repeat=1), _peak_mib(lambda S=S, G=G: run(S, G))
         lim.append(dict(limit=name, seconds=f"{dt:.1f}", peak_mib=f"{peak:.1f}"))
     try:
         run(1000, 10**6)
@@ -234,20 +358,36 @@ def main():
     quick = args.quick
     print(f"# grasp2f benchmarks — {time.strftime('%Y-%m-%d')} — {platform.machine()}, "
           f"{platform.python_implementation()} {platform.python_version()}, numpy {np.__version__}")
-    lp = bench_lp(200 if quick else 1000)
-    print("\n## squeeze_range vs Kerr–Roth LP (scipy linprog, HiGHS)\n")
-    print("| grasps | feasible | same feasibility | max abs diff | LP µs/grasp | closed form µs/grasp (batch) "
-          "| speed-up | closed form µs (one call per grasp) | speed-up |")
-    print("|---|---|---|---|---|---|---|---|---|")
-    print(f"| {lp['n']} | {lp['feasible']} | {lp['same_feasibility']} | {lp['max_abs_diff']:.1e} | {lp['lp_us']:.0f} | "
-          f"{lp['closed_us']:.2f} | {lp['speedup']:.0f}× | {lp['one_us']:.0f} | {lp['speedup_one']:.0f}× |")
+    lp = bench_lp(2000 if quick else 10**4, 3 if quick else 7)
+    print("\n## squeeze_range vs the Kerr–Roth LP\n")
+    print(f"Agreement on {lp['n']:,} random grasps over {lp['problems']} random problems (a third without crush or "
+          f"torque limits: λ'max unbounded; a third without a hand): {lp['feasible']:,} feasible, {lp['unbounded']:,} "
+          f"unbounded, **{lp['disagreements']} disagreements** (batch, scalar path and a persistent HiGHS model).\n")
+    print("Per-grasp cost, paired medians (full limits: torque rows, reach, clearance):\n")
+    print("| batch squeeze_range | scalar squeeze_interval | LP: persistent highspy (2 solves) | LP: scipy linprog "
+          "(2 solves) |")
+    print("|---|---|---|---|")
+    u = lp["us"]
+    print(f"| {u['batch']:.2f} µs | {u['scalar']:.1f} µs | {u['highs']:.0f} µs | {u['linprog']:.0f} µs |")
+    print("\n| measure | ratio |")
+    print("|---|---|")
+    print(f"| batch squeeze_range vs the best LP loop | {lp['batch_vs_best_lp']:.0f}× |")
+    print(f"| one scalar squeeze_interval vs one LP solve (persistent highspy) | {lp['scalar_vs_one_lp']:.1f}× |")
+    print(f"| one scalar squeeze_interval vs the interval by LP (two highspy solves) | "
+          f"{lp['scalar_vs_interval_lp']:.1f}× |")
+    print(f"| persistent highspy vs scipy linprog | {lp['highs_vs_linprog']:.1f}× |")
     sizes = [10**3, 10**4, 10**5] + ([] if quick else [10**6])
-    print("\n## evaluate throughput and scaling\n")
-    print("| batch | evaluate s | grasps/s | evaluate / np.sin | squeeze_range s |")
-    print("|---|---|---|---|---|")
-    for r in bench_evaluate(sizes):
-        print(f"| {r['n']:,} | {r['evaluate_s']:.4f} | {r['grasps_per_s']:.3g} | {r['vs_sin']:.0f}× | "
-              f"{r['squeeze_range_s']:.4f} |")
+    print("\n## evaluate and squeeze_range throughput (configs/whalen1988.toml, clearance on; paired medians)\n")
+    print("| batch | evaluate s | grasps/s | evaluate / np.sin | squeeze_range s | squeeze_range / np.sin |")
+    print("|---|---|---|---|---|---|")
+    for r in bench_evaluate(sizes, 3 if quick else 7):
+        print(f"| {r['n']:,} | {r['evaluate_s']:.4f} | {r['grasps_per_s']:.3g} | {r['vs_sin']:.1f}× | "
+              f"{r['squeeze_range_s']:.4f} | {r['sq_vs_sin']:.1f}× |")
+    op = bench_optimize(3 if quick else 7)
+    print("\n## optimize (CLI, fresh process, median)\n")
+    print("| grasp2f optimize configs/whalen1988.toml --json | --index alpha_band |")
+    print("|---|---|")
+    print(f"| {op['disturbance_radius']:.2f} s | {op['alpha_band']:.2f} s |")
     st = bench_startup(5 if quick else 15)
     print("\n## CLI start-up (median)\n")
     print("| python -c 'import numpy, typer, pydantic, rich' | grasp2f feasible configs/whalen1988.toml --json | ratio |")
@@ -313,7 +453,8 @@ def bench_motion(sizes):
                 out = subprocess.run([sys.executable, "-c", probe, sys.executable, "-m", "grasp2f", "motion", str(cfg),
                                       str(csv), mode], check=True, stdout=subprocess.PIPE, text=True).stdout.split()
                 dt, rss, lines, rc = float(out[0]), int(out[1]), int(out[2]), int(out[3])
-                assert rc == 0 and (mode == "--json" or lines == n)
+                assert rc == 0
+                assert mode == "--json" or lines == n
                 row[mode] = (dt, rss / 1024)
             rows.append(row)
     return rows
