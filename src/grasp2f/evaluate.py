@@ -133,6 +133,16 @@ def evaluate(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, fo
     ModelError
         θ closer to 0° or 180° than 1e-9°, λ' or F* negative, a non-finite
         input, or ``block`` < 1.
+
+    Examples
+    --------
+    The thesis grasp θ = 135°, λ' = 1 under the nominal load (F* = 1 along
+    −y): each normal force is λ' sin θ + 1/(2√2) = 3/(2√2):
+
+    >>> from grasp2f import evaluate, load_config
+    >>> ev = evaluate(load_config("configs/whalen1988.toml"), 135.0, 1.0)
+    >>> bool(ev.holds), ev.forces.round(6).tolist()
+    (True, [1.06066, -0.353553, 1.06066, 0.353553])
     """
     problem = as_problem(problem)
     raw = [np.asarray(v, float) for v in (angle_deg, squeeze, load_angle_deg, force, moment)]

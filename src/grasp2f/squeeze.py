@@ -114,6 +114,13 @@ def squeeze_range(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=
     -------
     (lo, hi) : ndarray, each of the broadcast shape
         The interval, nan where no squeeze holds; hi is inf when unbounded.
+
+    Examples
+    --------
+    >>> from grasp2f import load_config, squeeze_range
+    >>> lo, hi = squeeze_range(load_config("configs/whalen1988.toml"), [100.0, 135.0, 170.0])
+    >>> lo.round(6).tolist(), hi.round(6).tolist()
+    ([0.350104, 0.0, nan], [1.099238, 1.62132, nan])
     """
     problem = as_problem(problem)
     check_grasp_angle(angle_deg, "angle_deg")
@@ -218,6 +225,20 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
         Relative size below which a λ'-coefficient counts as zero.
     tie_rtol : float
         Relative tolerance under which two bounds tie (both are named).
+
+    Returns
+    -------
+    SqueezeInterval
+
+    Examples
+    --------
+    At the thesis grasp θ = 135° the crush limit C'max = 1.5 caps the squeeze
+    at λ' sin θ + 1/(2√2) = 1.5, i.e. λ'max = 3/√2 − 1/2:
+
+    >>> from grasp2f import load_config, squeeze_interval
+    >>> si = squeeze_interval(load_config("configs/whalen1988.toml"), 135.0)
+    >>> si.lo, round(si.hi, 12), si.hi_binding
+    (0.0, 1.62132034356, ('crush contact 1', 'crush contact 2'))
     """
     problem = as_problem(problem)
     if not (type(angle_deg) is float and THETA_EDGE_DEG <= angle_deg <= 180.0 - THETA_EDGE_DEG):
