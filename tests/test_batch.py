@@ -48,7 +48,8 @@ def test_parse_set(text, key, values):
 
 
 def test_sweep_fast_path_equals_evaluate():
-    sets = [parse_set("grasp.angle_deg=60:170:10"), parse_set("grasp.squeeze=0:2:0.5"), parse_set("limits.friction=0.6,1")]
+    sets = [parse_set("grasp.angle_deg=60:170:10"), parse_set("grasp.squeeze=0:2:0.5"),
+            parse_set("limits.friction=0.6,1")]
     recs = list(sweep(CFG, sets, "evaluate"))
     assert len(recs) == 12 * 5 * 2
     for rec in recs[::7]:

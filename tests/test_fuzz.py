@@ -58,7 +58,8 @@ LINE = re.compile(r"^error: (<stdin>|--[a-z-]+( \([^)]*\))?|[^:]+\.toml): \S.*$"
 
 
 @settings(max_examples=250, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(doc=documents(), cmd=st.sampled_from(["feasible", "tolerance", "evaluate", "check", "squeeze", "envelope", "withstand"]), js=st.booleans())
+@given(doc=documents(), js=st.booleans(),
+       cmd=st.sampled_from(["feasible", "tolerance", "evaluate", "check", "squeeze", "envelope", "withstand"]))
 def test_cli_survives_any_document(tmp_path_factory, doc, cmd, js):
     path = tmp_path_factory.mktemp("fz") / "c.toml"
     try:

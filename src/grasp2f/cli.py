@@ -35,10 +35,10 @@ os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
-import typer
-from typer.core import TyperGroup
+import typer  # noqa: E402 (after the environment above, which numpy and pydantic read on import)
+from typer.core import TyperGroup  # noqa: E402
 
-from . import __version__
+from . import __version__  # noqa: E402
 
 
 class ExitCode(IntEnum):
@@ -157,7 +157,7 @@ def _run(group, args, prog_name, complete_var, extra) -> int:
             try:
                 with group.make_context(prog_name, list(args), **extra) as ctx:
                     group.invoke(ctx)
-                code = ExitCode.OK
+                code: int = ExitCode.OK
             except typer.Exit as exc:
                 code = exc.exit_code
             sys.stdout.flush()  # here, not at interpreter exit, so a write error is ours to report
@@ -507,7 +507,8 @@ def _need_grasp(spec, command: str):
 
     if spec.grasp_angle_deg is None:
         raise ConfigError(spec.source, [ConfigProblem(
-            "grasp", f"required by `{command}`: add a [grasp] section (angle_deg, squeeze) or pass --angle and --squeeze")])
+            "grasp", f"required by `{command}`: add a [grasp] section (angle_deg, squeeze) "
+                     "or pass --angle and --squeeze")])
 
 
 def _write_whole(text: str) -> None:
@@ -586,7 +587,8 @@ def _emit_csv(items) -> None:
 @app.callback(invoke_without_command=True)
 def _main(
     ctx: typer.Context,
-    traceback: Annotated[bool, typer.Option("--traceback", help="Show the Python traceback of internal errors.")] = False,
+    traceback: Annotated[bool, typer.Option(
+        "--traceback", help="Show the Python traceback of internal errors.")] = False,
     version: Annotated[bool, typer.Option("--version", help="Print the version and exit.")] = False,
 ):
     """grasp2f: where may I grasp, how hard may I squeeze, and how much load variation does it take?"""
@@ -940,9 +942,9 @@ def _with_progress(run):
 
     def cb(done, total):
         if state["bar"] is None and time.monotonic() - start > 1.0:
-            state["bar"] = Progress(console=_stderr(), transient=True)
-            state["bar"].start()
-            state["task"] = state["bar"].add_task("searching", total=total)
+            bar = state["bar"] = Progress(console=_stderr(), transient=True)
+            bar.start()
+            state["task"] = bar.add_task("searching", total=total)
         if state["bar"] is not None:
             state["bar"].update(state["task"], completed=done)
 
@@ -997,7 +999,8 @@ PLOT_KINDS = ("friction", "normal", "torque", "alpha", "force", "moment", "grasp
 @app.command()
 def plot(
     config: Annotated[str | None, typer.Argument(
-        metavar="[CONFIG]", show_default=False, help="TOML config file, or - for stdin (default: ./grasp2f.toml).")] = None,
+        metavar="[CONFIG]", show_default=False,
+        help="TOML config file, or - for stdin (default: ./grasp2f.toml).")] = None,
     kind: Annotated[str | None, typer.Argument(
         metavar="KIND", show_default=False,
         help="friction, normal, torque, alpha, force, moment, grasp, envelope or quality.")] = None,
@@ -1018,7 +1021,8 @@ def plot(
         _fail("KIND: required argument missing (see `grasp2f plot --help`)")
     if output is None:
         _fail("--output: required option missing (see `grasp2f plot --help`)")
-    assert kind is not None and output is not None
+    assert kind is not None
+    assert output is not None
     (config,) = _configs(config)
     over, names = _overrides([("grasp", "angle_deg", "--angle", angle),
                               ("feasible", "squeeze", "--squeeze", list(squeeze) if squeeze else None)])
@@ -1056,8 +1060,8 @@ def plot(
         except ValueError as exc:  # matplotlib parses $…$ mathtext only when it draws
             if title is None or "$" not in title:
                 raise
-            why = [ln for ln in str(exc).splitlines() if ln.strip()]
-            why = why[-1].split(": ", 1)[-1] if why else "invalid mathtext"
+            lines = [ln for ln in str(exc).splitlines() if ln.strip()]
+            why = lines[-1].split(": ", 1)[-1] if lines else "invalid mathtext"
             raise ModelError(f"--title: matplotlib cannot typeset '{title}': {why}") from None
         _error(f"wrote {output}")
 
@@ -1153,7 +1157,8 @@ def _atomic_write(path: Path, text: str) -> None:
 
 
 @app.command()
-def schema(json_out: Annotated[bool, typer.Option("--json", help="Accepted for symmetry: the schema is JSON.")] = False):
+def schema(json_out: Annotated[bool, typer.Option(
+        "--json", help="Accepted for symmetry: the schema is JSON.")] = False):
     """Print the JSON Schema of the config file (for editor validation and completion)."""
     with _guard():
         from .config import config_json_schema
@@ -1170,10 +1175,15 @@ def report(
     angle: AngleOpt = None,
     squeeze: SqueezeOpt = None,
     trajectory: Annotated[str | None, typer.Option(
-        "--trajectory", metavar="MOVE.csv", help="Add the motion summary of this trajectory (as `grasp2f motion`).")] = None,
-    title: Annotated[str | None, typer.Option("--title", help="Report title (default: from the config's file name).")] = None,
+        "--trajectory", metavar="MOVE.csv",
+        help="Add the motion summary of this trajectory (as `grasp2f motion`).")] = None,
+    title: Annotated[str | None, typer.Option(
+        "--title", help="Report title (default: from the config's file name).")] = None,
 ):
-    """One self-contained HTML file to share: verdict, tables, figures, config, provenance (needs jinja2, matplotlib)."""
+    """One self-contained HTML file to share: verdict, tables, figures, config, provenance.
+
+    Needs jinja2 and matplotlib (the [report] extra).
+    """
     (config,) = _configs(config)
     over, names = _grasp_load(angle, squeeze)
     with _guard(names):
@@ -1206,7 +1216,8 @@ def report(
 def motion(
     config: ConfigArg = None,
     trajectory: Annotated[str | None, typer.Argument(
-        metavar="TRAJECTORY", show_default=False, help="Trajectory CSV: a header, then t,ax,ay,hand_deg,alpha_dd,fx,fy,mz rows "
+        metavar="TRAJECTORY", show_default=False,
+        help="Trajectory CSV: a header, then t,ax,ay,hand_deg,alpha_dd,fx,fy,mz rows "
         "(SI; all but t optional); - reads it from stdin.")] = None,
     angle: AngleOpt = None,
     squeeze: SqueezeOpt = None,
@@ -1220,7 +1231,7 @@ def motion(
         "matplotlib).")] = None,
     block: Annotated[int, typer.Option("--block", min=1, max=10**7, help="Samples per vectorised block.")] = 65536,
 ):
-    """Does the grasp hold along a move, where does it fail first, which squeeze keeps it, how much faster could it go?"""
+    """Does the grasp hold along a move, where does it fail first, which squeeze keeps it, how much faster?"""
     if trajectory is None and config is not None:
         config, trajectory = None, config  # `grasp2f motion move.csv` in a folder with grasp2f.toml
     if trajectory is None:
@@ -1288,7 +1299,8 @@ def _check_output(output: Path, kind: str) -> None:
     from .errors import ModelError
 
     if output.is_dir():
-        raise ModelError(f"--output: {output} is a folder; give a file name, e.g. {output / (kind + (output.suffix or '.png'))}")
+        example = output / (kind + (output.suffix or ".png"))
+        raise ModelError(f"--output: {output} is a folder; give a file name, e.g. {example}")
     parent = output.parent
     if not parent.exists():
         raise ModelError(f"--output: folder {parent} does not exist")

@@ -166,7 +166,8 @@ class LimitsSection(BaseModel):
 
     model_config = _STRICT
     friction: list[float] = Field(description="μ ≥ 0, or [μ1, μ2] per contact")
-    crush: list[float] | None = Field(None, description="C'n,max > 0 (N in SI), or [contact1, contact2]; absent: no limit")
+    crush: list[float] | None = Field(
+        None, description="C'n,max > 0 (N in SI), or [contact1, contact2]; absent: no limit")
     torque: list[float] | None = Field(
         None, description="τ'max > 0 (N·m in SI), or [joint1, joint2, joint4, joint5]; needs [hand]")
 
@@ -238,7 +239,8 @@ class OptimizeSection(BaseModel):
     """``[optimize]``: what ``grasp2f optimize`` searches."""
 
     model_config = _STRICT
-    squeeze_max: float | None = Field(None, ge=0, description="largest λ' (N in si) to consider; default the largest [feasible] squeeze")
+    squeeze_max: float | None = Field(
+        None, ge=0, description="largest λ' (N in si) to consider; default the largest [feasible] squeeze")
     index: Literal["disturbance_radius", "epsilon_l1", "alpha_band", "force_band", "moment_band"] = Field(
         "disturbance_radius", description="quality index to maximise")
 
@@ -283,7 +285,8 @@ def _cross_problems(data: Any) -> list[tuple[str, str]]:
         out.append(("limits.torque", "needs a [hand] section (joint torques depend on the finger pose)"))
     if system == "si":
         if load.get("force") is None and load.get("mass") is None:
-            out.append(("load.force", "required with units.system = 'si' (the nominal load in N, or give load.mass in kg)"))
+            out.append(("load.force",
+                        "required with units.system = 'si' (the nominal load in N, or give load.mass in kg)"))
         if load.get("force") is not None and load.get("mass") is not None:
             out.append(("load.mass", "give load.force or load.mass, not both"))
         if load.get("gravity") is not None and load.get("mass") is None:
@@ -291,7 +294,8 @@ def _cross_problems(data: Any) -> list[tuple[str, str]]:
     elif system == "normalized":
         for key in ("force", "mass", "gravity"):
             if load.get(key) is not None:
-                out.append((f"load.{key}", "only with units.system = 'si' (normalized loads have F* = 1 by definition)"))
+                out.append((f"load.{key}",
+                            "only with units.system = 'si' (normalized loads have F* = 1 by definition)"))
     return out
 
 

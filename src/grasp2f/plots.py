@@ -78,6 +78,7 @@ def _theta_family(spec, squeezes, kind, fig):
                 ax.plot(THETA, C[:, 2 * i], color=col, label=f"λ' = {lam:g}")
         else:
             ev = evaluate(p, THETA, lam, load.angle_deg, load.force, load.moment)
+            assert ev.torques is not None  # kind "torque" needs a hand (checked by make_figure)
             for j, ax in enumerate(axes):
                 ax.plot(THETA, ev.torques[:, j], color=col, label=f"λ' = {lam:g}")
         for ax in axes:
@@ -279,7 +280,8 @@ def _quality(spec, fig, n_theta=180, n_lam=61):
     ax.plot([], [], color="w", lw=1.5, label="feasible region boundary")
     best = optimize(p, "disturbance_radius", load, squeeze_max=lam_max).best
     if best is not None:
-        ax.plot(best.angle_deg, best.squeeze, "r*", ms=14, label=f"optimum θ = {best.angle_deg:.2f}°, λ' = {best.squeeze:.3f}")
+        ax.plot(best.angle_deg, best.squeeze, "r*", ms=14,
+                label=f"optimum θ = {best.angle_deg:.2f}°, λ' = {best.squeeze:.3f}")
     if spec.grasp_angle_deg is not None:
         ax.plot(spec.grasp_angle_deg, spec.grasp_squeeze, "wx", ms=10, label="candidate grasp")
     ax.set_xlabel("grasp angle θ (degrees)")

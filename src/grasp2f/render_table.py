@@ -12,6 +12,7 @@ __all__ = ["feasible_tables", "tolerance_tables", "evaluate_tables", "squeeze_ta
 
 import math
 import re
+from typing import TYPE_CHECKING, cast
 
 from rich import box
 from rich.table import Table
@@ -19,6 +20,8 @@ from rich.text import Text
 
 from .constraints import FAMILIES as _FAMILY_ORDER
 
+if TYPE_CHECKING:
+    from rich.console import JustifyMethod
 
 _LAM0 = "λ' ≥ 0"
 
@@ -33,6 +36,11 @@ def _load_text(spec, alpha: float, force: float, moment: float) -> str:
     if spec.is_si:
         return f"α = {alpha:g}°, F = {_val(spec.force_N(force))} N, M = {_val(spec.moment_Nm(moment))} N·m"
     return f"α = {alpha:g}°, F* = {force:g}, M* = {moment:g}"
+
+
+def _just(j: str) -> JustifyMethod:
+    """A column's justification (``left``/``right``) as rich's type."""
+    return cast("JustifyMethod", j)
 
 
 def _deg(v: float) -> str:
@@ -58,7 +66,7 @@ def _bind(b, domain_text: str) -> str:
         m = _NUMBERED.match(name)
         key = (m.group(1), m.group(2), m.group(4)) if m else (name, "", "")
         groups.setdefault(key, []).append(m.group(3) if m else "")
-    out = []
+    out: list = []
     for (head, what, tail), nums in groups.items():
         if not what:
             out.append(head)
@@ -94,7 +102,7 @@ def _rows(t: Table, label: str, s, fmt, lo_dom: str, hi_dom: str, style: str | N
 
 def feasible_tables(spec, results) -> list:
     """One table per squeeze: the feasible θ-ranges, then each family."""
-    out = []
+    out: list = []
     load = results[0].load if results else spec.load
     for r in results:
         title = (f"Feasible grasp angles θ, {_squeeze_text(spec, r.squeeze)} — load "
@@ -110,7 +118,7 @@ def feasible_tables(spec, results) -> list:
 
 def tolerance_tables(spec, res) -> list:
     """A heading line and one table per load variable."""
-    out = []
+    out: list = []
     head = (f"Grasp θ = {res.angle_deg:g}°, {_squeeze_text(spec, res.squeeze)}; nominal load "
             f"{_load_text(spec, res.load.angle_deg, res.load.force, res.load.moment)}")
     if not res.reachable:
@@ -149,7 +157,7 @@ def tolerance_tables(spec, res) -> list:
 
 def evaluate_tables(spec, ev, problem, quality=None) -> list:
     """Joint angles, contact forces, torques and every margin of one grasp."""
-    out = []
+    out: list = []
     verdict = Text("holds" if bool(ev.holds) else "FAILS", style="bold green" if bool(ev.holds) else "bold red")
     out.append(Text.assemble(
         (f"Grasp θ = {float(ev.angle_deg):g}°, {_squeeze_text(spec, float(ev.squeeze))} under "
@@ -221,12 +229,13 @@ def squeeze_tables(spec, items, sweep: bool) -> list:
                          style="bold red")]
         return [Text(f"θ = {si.angle_deg:g}° under α = {load.angle_deg:g}°, M* = {load.moment:g}: squeeze λ' "
                      f"at least {_sq(spec, si.lo)} ({_bind(si.lo_binding, _LAM0)}), "
-                     f"at most {_sq(spec, si.hi)} ({_bind(si.hi_binding, 'unbounded' if math.isinf(si.hi) else 'squeeze max')})")]
+                     f"at most {_sq(spec, si.hi)} "
+                     f"({_bind(si.hi_binding, 'unbounded' if math.isinf(si.hi) else 'squeeze max')})")]
     t = Table(title=f"Feasible squeeze λ' by grasp angle — load α = {load.angle_deg:g}°, M* = {load.moment:g}",
               box=box.SIMPLE_HEAVY, title_justify="left")
     for c, j in (("θ", "right"), (f"λ' min ({unit})", "right"), ("bound by", "left"), (f"λ' max ({unit})", "right"),
                  ("bound by", "left")):
-        t.add_column(c, justify=j)
+        t.add_column(c, justify=_just(j))
     for si in items:
         if si.holds:
             t.add_row(_deg(si.angle_deg), _sq(spec, si.lo), _bind(si.lo_binding, _LAM0), _sq(spec, si.hi),
@@ -240,7 +249,7 @@ def envelope_tables(spec, angle_deg, squeeze, directions) -> list:
     t = Table(title=f"Load capacity envelope of θ = {angle_deg:g}°, λ' = {squeeze:g}: tolerable F* by direction α",
               box=box.SIMPLE_HEAVY, title_justify="left")
     for c, j in (("α", "right"), ("F* from", "right"), ("bound by", "left"), ("F* to", "right"), ("bound by", "left")):
-        t.add_column(c, justify=j)
+        t.add_column(c, justify=_just(j))
     for alpha, band in directions:
         if band.is_empty:
             t.add_row(_deg(alpha), Text("none", style="red"), "", "", "")
@@ -254,14 +263,14 @@ def withstand_tables(spec, res) -> list:
     head = (f"θ = {res.angle_deg:g}°, λ' = {res.squeeze:g} over α ∈ [{res.alpha[0]:g}°, {res.alpha[1]:g}°], "
             f"F* ∈ [{res.force[0]:g}, {res.force[1]:g}], M* ∈ [{res.moment[0]:g}, {res.moment[1]:g}]: ")
     verdict = Text("HOLDS for every load" if res.holds else "FAILS", style="bold green" if res.holds else "bold red")
-    out = [Text.assemble((head, "bold"), verdict)]
+    out: list = [Text.assemble((head, "bold"), verdict)]
     if res.unreachable:
         out.append(Text("the hand cannot take this pose: " + ", ".join(res.unreachable), style="red"))
         return out
     t = Table(title="Worst case of each constraint over the box", box=box.SIMPLE_HEAVY, title_justify="left")
     for c, j in (("constraint", "left"), ("min margin", "right"), ("at α", "right"), ("F*", "right"),
                  ("M*", "right")):
-        t.add_column(c, justify=j)
+        t.add_column(c, justify=_just(j))
     for r in sorted(res.rows, key=lambda r: r.margin):
         t.add_row(r.name, Text(_val(r.margin), style="red" if r.margin < 0 else ""), _deg(r.angle_deg), _val(r.force),
                   _val(r.moment))
@@ -275,7 +284,7 @@ def optimize_tables(spec, res) -> list:
     t = Table(title=f"Best grasps by {res.index} (λ' ≤ {res.squeeze_max:g})", box=box.SIMPLE_HEAVY,
               title_justify="left")
     for c, j in (("", "left"), ("θ", "right"), ("λ'", "right"), (res.index, "right"), ("active constraints", "left")):
-        t.add_column(c, justify=j)
+        t.add_column(c, justify=_just(j))
     for n, o in enumerate([res.best] + list(res.others)):
         t.add_row("best" if n == 0 else f"local {n}", _deg(o.angle_deg), _sq(spec, o.squeeze), _val(o.value),
                   _bind(o.active, "—"), style="green" if n == 0 else None)
@@ -288,12 +297,12 @@ def adaptive_tables(spec, bands, squeeze_max) -> list:
               title_justify="left")
     for c, j in (("variable", "left"), ("from", "right"), ("bound by", "left"), ("to", "right"), ("bound by", "left"),
                  ("λ' needed at the ends", "left")):
-        t.add_column(c, justify=j)
+        t.add_column(c, justify=_just(j))
     for var, b in bands.items():
         fmt = _deg if var == "alpha" else _val
         need = {x: (lo, hi) for x, lo, hi in b.end_squeeze}
 
-        def at(x):
+        def at(x, need=need, fmt=fmt):
             if x not in need:
                 return ""
             lo, hi = need[x]
@@ -344,7 +353,7 @@ def motion_speed_sentence(res) -> str:
 
 def motion_tables(spec, res) -> list:
     """Verdict, load range, closest approach of each constraint, failing intervals, squeeze window, speed."""
-    out = []
+    out: list = []
     sq = f"λ' = {res.squeeze:.4g}"
     if spec.is_si:
         sq = f"λ = {_val(spec.force_N(res.squeeze))} N ({sq})"
@@ -360,9 +369,15 @@ def motion_tables(spec, res) -> list:
 
     t = Table(title="Load along the move (object frame)", box=box.SIMPLE_HEAVY, title_justify="left")
     for c, j in (("quantity", "left"), ("min", "right"), ("at t", "right"), ("max", "right"), ("at t", "right")):
-        t.add_column(c, justify=j)
-    rows = (("force", "F* = |F_ext| / (m g)", (lambda v: f"{_val(v)} ({_val(spec.force_N(v))} N)") if spec.is_si else _val),
-            ("moment", "M* = M / (r m g)", (lambda v: f"{_val(v)} ({_val(spec.moment_Nm(v))} N·m)") if spec.is_si else _val),
+        t.add_column(c, justify=_just(j))
+    def in_n(v):
+        return f"{_val(v)} ({_val(spec.force_N(v))} N)"
+
+    def in_nm(v):
+        return f"{_val(v)} ({_val(spec.moment_Nm(v))} N·m)"
+
+    rows = (("force", "F* = |F_ext| / (m g)", in_n if spec.is_si else _val),
+            ("moment", "M* = M / (r m g)", in_nm if spec.is_si else _val),
             ("deviation_deg", "α − 180° (load direction)", lambda v: f"{v:+.3f}°"))
     for key, label, fmt in rows:
         (lo, lo_t), (hi, hi_t) = res.load_range[key]
@@ -372,9 +387,9 @@ def motion_tables(spec, res) -> list:
     t = Table(title="Closest approach of each constraint (smallest margin along the move; ≥ 0 holds)",
               box=box.SIMPLE_HEAVY, title_justify="left")
     for c, j in (("constraint", "left"), ("min margin", "right"), ("at t", "right"), ("holds", "left")):
-        t.add_column(c, justify=j)
+        t.add_column(c, justify=_just(j))
 
-    def key(r):
+    def order(r):
         geo = r[0].split(" ")[0] in ("reach", "clearance")
         return (geo, -math.inf if math.isnan(r[1]) else r[1] if not geo else 0.0)
 
@@ -388,7 +403,7 @@ def motion_tables(spec, res) -> list:
             return f"{_val(m)} ({_val(spec.torque_Nm(m))} N·m)"
         return _val(m)
 
-    for name, m, at in sorted(res.worst, key=key):
+    for name, m, at in sorted(res.worst, key=order):
         ok = math.isfinite(m) and m >= 0
         geo = name.split(" ")[0] in ("reach", "clearance")
         t.add_row(name, margin(name, m), "θ only" if geo else _t(at),
@@ -399,7 +414,7 @@ def motion_tables(spec, res) -> list:
         t = Table(title="Where it fails (runs of consecutive failing samples)", box=box.SIMPLE_HEAVY,
                   title_justify="left")
         for c, j in (("from t", "right"), ("to t", "right"), ("violated", "left")):
-            t.add_column(c, justify=j)
+            t.add_column(c, justify=_just(j))
         shown = 20
         for a, z, names in res.failing[:shown]:
             t.add_row(_t(a), _t(z), _bind(names, ""))

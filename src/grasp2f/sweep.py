@@ -348,6 +348,8 @@ def _slow_record(spec, command, base):
     if spec.grasp_angle_deg is None:
         raise ModelError("tolerance needs a grasp: add [grasp] or --set grasp.angle_deg=... and grasp.squeeze=...")
     t = load_tolerance(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, spec.load)
-    assert t.alpha is not None and t.force is not None and t.moment is not None  # all three were asked for
+    assert t.alpha is not None  # all three were asked for
+    assert t.force is not None
+    assert t.moment is not None
     return {"set": base, "alpha_deg": t.alpha.band.as_lists(), "force": t.force.band.as_lists(),
             "moment": t.moment.band.as_lists()}
