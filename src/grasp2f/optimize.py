@@ -37,7 +37,7 @@ from .constraints import margin_model
 from .contact import load_vector
 from .errors import ModelError
 from .problem import NOMINAL_LOAD, THETA_EDGE_DEG, GraspProblem, Load, as_problem
-from .roots import golden_min
+from .roots import GOLD, golden_min
 
 THETA_LO, THETA_HI = THETA_EDGE_DEG, 180.0 - THETA_EDGE_DEG
 """The searched θ-domain (degrees): the singular ends 0°, 180° are never reported."""
@@ -91,6 +91,7 @@ class _Search:
     refine_iterations: int
     max_evaluations: int
     progress: Callable[[int, int], None] | None
+    pattern_tol_deg: float = 1e-3
 
     def theta_grid(self, spacing: float) -> np.ndarray:
         n = max(8, round(180.0 / spacing))
@@ -231,7 +232,7 @@ def _search_band(s: _Search, var: str) -> tuple[list[tuple[float, float, float]]
     opts = []
     for v, i, j in flat[:s.n_optima]:
         x, y, h = float(th2[i]), float(lam2[j]), 1.0
-        while h * dt > s.xtol_deg and len(seen) < s.max_evaluations:
+        while h * dt > s.pattern_tol_deg and len(seen) < s.max_evaluations:
             for ddx, ddy in steps:
                 cand = width(x + ddx * h * dt, y + ddy * h * dl)
                 if cand > v:
@@ -239,8 +240,63 @@ def _search_band(s: _Search, var: str) -> tuple[list[tuple[float, float, float]]
                     break
             else:
                 h /= 2
-        opts.append((v, x, y))
+        opts.append(_ridge_max(s, width, x, y, v, dt, dl))
     return opts, len(seen)
+
+
+def _golden_scalar_max(f, a: float, b: float, tol: float) -> tuple[float, float]:
+    """max of f on [a, b] by golden section (:func:`~grasp2f.roots.golden_min`) to a bracket ≤ tol: (x, f(x))."""
+    if not b - a > tol:
+        return 0.5 * (a + b), f(0.5 * (a + b))
+    n = max(1, math.ceil(math.log(tol / (b - a)) / math.log(GOLD)))
+    lo, hi = golden_min(lambda x, _: np.array([-f(float(t)) for t in x]), np.array([a]), np.array([b]), n)
+    x = 0.5 * float(lo[0] + hi[0])
+    return x, f(x)
+
+
+def _walking_max(f, x0: float, half: float, lo: float, hi: float, tol: float) -> tuple[float, float]:
+    """Golden-section max of f in [x0 − half, x0 + half] ∩ [lo, hi], the bracket walking on while the max is at its end.
+
+    A maximum found within a few ``tol`` of a bracket end that is not a
+    domain end lies (for a unimodal f) beyond it: the bracket moves by
+    ``half`` that way and the search repeats.  Returns (x, f(x)).
+    """
+    c = x0
+    x, v = _golden_scalar_max(f, max(lo, c - half), min(hi, c + half), tol)
+    while True:
+        a, b = max(lo, c - half), min(hi, c + half)
+        step = half if (x > b - 4 * tol and b < hi) else -half if (x < a + 4 * tol and a > lo) else 0.0
+        if step == 0.0:
+            return x, v
+        c += step
+        x2, v2 = _golden_scalar_max(f, max(lo, c - half), min(hi, c + half), tol)
+        if not v2 > v:
+            return x, v
+        x, v = x2, v2
+
+
+def _ridge_max(s: _Search, width, x: float, y: float, v: float, dt: float, dl: float):
+    """Refine a band optimum in both variables: max over θ of (max over λ' of the width).
+
+    The maximum of a band usually sits on a ridge where constraints binding
+    the two ends balance, oblique to both axes, where axis and diagonal
+    steps stall short of it.  Nested golden sections (λ' inside, θ outside),
+    each over a grid cell either side that walks on while the maximum sits
+    at its end, find it to ``xtol_deg`` in θ and the same relative step in
+    λ'.  Returns (value, θ, λ').
+    """
+    lam_tol = s.xtol_deg * dl / dt
+    best: dict[float, float] = {}
+
+    def over_lambda(t: float) -> float:
+        lam, val = _walking_max(lambda u: width(t, u), best.get(t, y), dl, 0.0, s.squeeze_max, lam_tol)
+        best[t] = lam
+        return val
+
+    t, val = _walking_max(over_lambda, x, dt, THETA_LO, THETA_HI, s.xtol_deg)
+    if val >= v:
+        return val, t, best[t]
+    return v, x, y  # the cell holds a better point than its ridge (a non-unimodal cell): keep the search's
 
 
 _SEARCHES: dict[str, Callable[[_Search], tuple[list[tuple[float, float, float]], int]]] = {
