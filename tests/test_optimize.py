@@ -18,7 +18,9 @@ def test_optimize_beats_a_dense_grid(thesis):
     check, _ = disturbance_radius(thesis, res.best.angle_deg, res.best.squeeze)
     assert_allclose(float(check), res.best.value, rtol=1e-9)
     d, _ = load_distances(thesis, res.best.angle_deg, res.best.squeeze)
-    assert len(res.best.active) >= 2  # a maximin optimum balances several constraints
+    nearest = np.sort(d)[:2]
+    assert_allclose(nearest, res.best.value, rtol=1e-9)  # a maximin optimum balances several constraints
+    assert len(res.best.active) >= 2
     assert res.best.value > float(disturbance_radius(thesis, 135.0, 1.0)[0])  # beats the thesis's choice
 
 
