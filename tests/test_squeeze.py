@@ -56,7 +56,7 @@ def _lp_squeeze(r, theta_deg, load):
                       bounds=[(None, None)] * 4, method="highs")
         if res.status == 2:
             return None
-        out.append(sign * res.fun if res.status == 0 else sign * math.inf)
+        out.append(sign * res.fun if res.status == 0 else -sign * math.inf)  # unbounded: min → −inf, max → +inf
     return max(out[0], 0.0), out[1]
 
 
@@ -112,3 +112,25 @@ def test_thesis_squeeze_at_90_is_half_to_one(thesis):
     assert set(si.hi_binding) == {"torque joint 1", "torque joint 4"}
     none = squeeze_interval(thesis, 60.0)
     assert not none.holds and none.conflict
+
+
+def test_unbounded_squeeze_matches_lp_and_the_scalar_path():
+    """No crush and no torque limit: λ'max often unbounded (LP: unbounded); scalar path = batch = LP, 16 × 25 grasps."""
+    unbounded = 0
+    for seed in range(16):
+        problem, r, _ = random_case(seed, crush=False, torque=False)
+        rng = np.random.default_rng(seed + 101)
+        th, al, mo = rng.uniform(20, 160, 25), rng.uniform(120, 240, 25), rng.uniform(-0.3, 0.3, 25)
+        lo, hi = squeeze_range(problem, th, al, 1.0, mo)
+        for k in range(25):
+            load = Load(float(al[k]), 1.0, float(mo[k]))
+            si = squeeze_interval(problem, float(th[k]), load)
+            lp = _lp_squeeze(r, float(th[k]), load)
+            if lp is None or lp[0] > lp[1] + 1e-9:
+                assert not si.holds and np.isnan(lo[k]) and np.isnan(hi[k]), (seed, k, si)
+                continue
+            assert si.holds, (seed, k, lp, si.conflict)
+            assert (si.lo, si.hi) == (lo[k], hi[k])  # the scalar path on Python floats rounds like the arrays
+            assert_allclose([si.lo, si.hi], lp, atol=1e-6, rtol=1e-6)  # inf == inf included
+            unbounded += si.hi == math.inf
+    assert unbounded >= 20
