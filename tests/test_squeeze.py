@@ -41,7 +41,8 @@ def _lp_squeeze(r, theta_deg, load):
         q = ref.ik_thesis(r["hand"], r["r"], np.array(th))
         if not np.all(np.isfinite(q)):
             return None
-        if r["hand"].get("clearance", True) and not all(bool(v) for v in ref.clearance(r["hand"], r["r"], np.array(th), q).values()):
+        clear = ref.clearance(r["hand"], r["r"], np.array(th), q).values()
+        if r["hand"].get("clearance", True) and not all(bool(v) for v in clear):
             return None  # the hand cannot take the pose: no squeeze holds
         if r["torque"] is not None:
             T = np.stack([ref.torques_fd(r["hand"], np.array(th), q, e) for e in np.eye(4)], -1)  # τ = T C
