@@ -284,7 +284,7 @@ def bench_startup(repeat):
 def bench_sweep(sizes):
     rows = []
     for n in sizes:
-        k = int(round(math.sqrt(n)))
+        k = round(math.sqrt(n))
         args = [sys.executable, "-m", "grasp2f", "sweep", str(CFG), "--set", f"grasp.angle_deg=1:179:{178 / (k - 1)}",
                 "--set", f"grasp.squeeze=0:3:{3 / (k - 1)}", "--command", "squeeze"]
         t = time.perf_counter()
@@ -390,7 +390,8 @@ def main():
     print(f"| {op['disturbance_radius']:.2f} s | {op['alpha_band']:.2f} s |")
     st = bench_startup(5 if quick else 15)
     print("\n## CLI start-up (median)\n")
-    print("| python -c 'import numpy, typer, pydantic, rich' | grasp2f feasible configs/whalen1988.toml --json | ratio |")
+    print("| python -c 'import numpy, typer, pydantic, rich' | grasp2f feasible configs/whalen1988.toml --json "
+          "| ratio |")
     print("|---|---|---|")
     print(f"| {st['bare_s'] * 1000:.0f} ms | {st['cli_s'] * 1000:.0f} ms | {st['ratio']:.2f}× |")
     sc, lim, steps = bench_feasible_scaling(quick)
@@ -464,7 +465,8 @@ def _main_with_motion():
     main()
     quick = "--quick" in sys.argv[1:]
     print("\n## motion (configs/can_si.toml, pick and place, fresh process: wall time and peak RSS)\n")
-    print("| samples | CSV MB | --json s | µs/sample | peak RSS MiB | --jsonl s (to a pipe) | µs/sample | peak RSS MiB |")
+    print("| samples | CSV MB | --json s | µs/sample | peak RSS MiB | --jsonl s (to a pipe) | µs/sample "
+          "| peak RSS MiB |")
     print("|---|---|---|---|---|---|---|---|")
     for r in bench_motion([10**4, 10**5] + ([] if quick else [10**6])):
         (tj, mj), (tl, ml) = r["--json"], r["--jsonl"]
