@@ -253,7 +253,7 @@ def bench_optimize(rounds):
     for index in ("disturbance_radius", "alpha_band"):
         cmd = [sys.executable, "-m", "grasp2f", "optimize", str(CFG), "--index", index, "--json"]
         ts = []
-        for _ in range(rounds):
+        for _ in range(rounds if index == "disturbance_radius" else max(1, rounds // 3)):  # the band search is slow
             t = time.perf_counter()
             subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
             ts.append(time.perf_counter() - t)
