@@ -287,7 +287,10 @@ def optimize_tables(spec, res) -> list:
         t.add_column(c, justify=_just(j))
     for n, o in enumerate([res.best] + list(res.others)):
         t.add_row("best" if n == 0 else f"local {n}", _deg(o.angle_deg), _sq(spec, o.squeeze), _val(o.value),
-                  _bind(o.active, "—"), style="green" if n == 0 else None)
+                  _bind(o.active, "none"), style="green" if n == 0 else None)
+    t.caption = ("active constraints: those at their limit at that grasp, which bound the index "
+                 "(none: no constraint is at its limit there)")
+    t.caption_justify = "left"
     return [t]
 
 
