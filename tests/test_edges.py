@@ -195,11 +195,26 @@ OUT_OF_RANGE = [
     ("si-moment-huge", _si({("load", "moment"): 1e305}), "load.moment", "normalises"),
     ("palm-width-5e-324", _si({("hand", "palm_width"): 5e-324}), "hand.palm_width", "within a factor"),
     ("palm-width-1e300", _norm({("hand", "palm_width"): 1e300}), "hand.palm_width", "within a factor"),
-    ("radius-tiny", _norm({("object", "radius"): 1e-300}), "hand.palm_width", "within a factor"),
+    ("radius-tiny", _norm({("object", "radius"): 1e-300}), "object.radius", "between 1e-06 and 1e+06"),
     ("sunk-object", _norm({("hand", "object_height"): 0.4}), "hand.object_height", "cut the palm"),
     ("object-on-palm", _norm({("hand", "object_height"): 0.5}), "hand.object_height", "cut the palm"),
     ("norm-squeeze-1e308", _norm({("grasp", "squeeze"): 1e308}), "grasp.squeeze", "normalises"),
+    ("radius-1e-160", _norm({("object", "radius"): 1e-160}), "object.radius", "between 1e-06 and 1e+06"),
+    ("radius-1e200", _norm({("object", "radius"): 1e200}), "object.radius", "between 1e-06 and 1e+06"),
+    ("si-crush-huge-small-force", _si({("limits", "crush"): 1e308, ("load", "mass"): 0.01}), "limits.crush",
+     "normalises"),
 ]
+
+
+@pytest.mark.parametrize("key", ["crush", "torque"])
+def test_the_largest_finite_limit_in_a_config_is_no_limit(key):
+    """Issue 10: a config limit of 1e308 (normalised) gives the answer without that limit."""
+    d = _norm({("limits", key): 1e308})
+    none = thesis_example()
+    none["limits"].pop(key)
+    got = feasible_angles_many(load_config(d).problem, SQUEEZES)
+    want = feasible_angles_many(load_config(none).problem, SQUEEZES)
+    _assert_same_sets(_ends(got), _ends(want))
 
 
 @pytest.mark.parametrize("doc, field, words", [c[1:] for c in OUT_OF_RANGE], ids=[c[0] for c in OUT_OF_RANGE])

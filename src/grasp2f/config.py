@@ -56,6 +56,10 @@ from .problem import THETA_EDGE_DEG, GraspProblem, Hand, Load
 
 STANDARD_GRAVITY = 9.80665
 
+RADIUS_RANGE = (1e-6, 1e6)
+"""object.radius, in the config's length unit: with every other length within LENGTH_RATIO_MAX of it,
+every length lies in [1e-14, 1e14] and the squares and products of the geometry stay exact."""
+
 LENGTH_RATIO_MAX = 1e8
 """Every length (palm width, object height, link lengths) within this factor of the radius."""
 
@@ -270,7 +274,11 @@ def _cross_problems(data: Any) -> list[tuple[str, str]]:
     if _is_num(h) and _is_num(r) and 0 < h <= r:
         out.append(("hand.object_height", f"must be > object.radius = {_fmt(r)} (got {_fmt(h)}): "
                     "the object would cut the palm"))
-    if _is_num(r) and r > 0:
+    lo_r, hi_r = RADIUS_RANGE
+    if _is_num(r) and r > 0 and not (lo_r <= r <= hi_r):
+        out.append(("object.radius", f"must be between {lo_r:g} and {hi_r:g} (any length unit; got {_fmt(r)}): "
+                    "squared lengths of the kinematics would overflow or underflow"))
+    elif _is_num(r) and r > 0:
         lengths = [("hand.palm_width", hand.get("palm_width")), ("hand.object_height", h)]
         for name in ("finger1", "finger2"):
             links = hand.get(name)
@@ -412,23 +420,27 @@ def _normalised_problems(cfg: GraspConfig, f: float, spec: Spec) -> list[ConfigP
         got = _fmt(cfg.load.force if cfg.load.force is not None else cfg.load.mass)
         return [ConfigProblem(field, f"gives F_nom = {f:.6g} N; allowed: {lo:g} N to {hi:g} N (got {got})")]
     p, lim = spec.problem, cfg.limits
-    checks = [("limits.crush", lim.crush, p.crush, "C'max = C/F_nom"),
-              ("limits.torque", lim.torque, p.torque, "τ'max = τ/(a F_nom)"),
-              ("feasible.squeeze", cfg.feasible.squeeze, spec.feasible_squeezes, "λ' = λ/F_nom")]
+    # limits may be as large as any finite float (the rows are scaled by max(1, limit)): only
+    # overflow to inf or underflow to 0 is refused; load-like values stay within NORMALISED_MAX
+    checks = [("limits.crush", lim.crush, p.crush, "C'max = C/F_nom", math.inf),
+              ("limits.torque", lim.torque, p.torque, "τ'max = τ/(a F_nom)", math.inf),
+              ("feasible.squeeze", cfg.feasible.squeeze, spec.feasible_squeezes, "λ' = λ/F_nom", NORMALISED_MAX)]
     if cfg.grasp is not None:
-        checks.append(("grasp.squeeze", [cfg.grasp.squeeze], [spec.grasp_squeeze], "λ' = λ/F_nom"))
-    checks.append(("load.moment", [cfg.load.moment], [spec.load.moment], "M* = M/(r F_nom)"))
+        checks.append(("grasp.squeeze", [cfg.grasp.squeeze], [spec.grasp_squeeze], "λ' = λ/F_nom",
+                       NORMALISED_MAX))
+    checks.append(("load.moment", [cfg.load.moment], [spec.load.moment], "M* = M/(r F_nom)", NORMALISED_MAX))
     if cfg.optimize.squeeze_max is not None:
         checks.append(("optimize.squeeze_max", [cfg.optimize.squeeze_max], [spec.optimize_squeeze_max],
-                       "λ' = λ/F_nom"))
-    for name, given, norm, what in checks:
+                       "λ' = λ/F_nom", NORMALISED_MAX))
+    for name, given, norm, what, most in checks:
         if given is None:
             continue
         for x, y in zip(given, norm):
-            if not (math.isfinite(y) and abs(y) <= NORMALISED_MAX) or (x != 0 and y == 0):
+            if not (math.isfinite(y) and abs(y) <= most) or (x != 0 and y == 0):
                 how = f" with F_nom = {f:.6g} N" if cfg.units.system == "si" else ""
+                bound = "finite" if most == math.inf else f"at most {most:g}"
                 out.append(ConfigProblem(name, f"{_fmt(x)} normalises to {what} = {y:.6g}{how}: "
-                                               f"out of range (at most {NORMALISED_MAX:g} and not 0)"))
+                                               f"out of range ({bound} and not 0)"))
                 break
     return out
 
