@@ -10,7 +10,7 @@ M* = M/(r F_nom) (5.27).  Lengths are in any one consistent unit.
 from __future__ import annotations
 
 __all__ = ["Hand", "GraspProblem", "Load", "NOMINAL_LOAD", "THETA_EDGE_DEG", "as_problem", "check_grasp_angle",
-           "check_count"]
+           "check_count", "VERDICT_RTOL"]
 
 from dataclasses import dataclass
 
@@ -124,6 +124,16 @@ The model divides by sin θ (Eq. 3.39): every command accepts θ in
 [1e-9°, 180° − 1e-9°], where sin θ ≥ 1.7e-11 and every margin is evaluated
 to full precision, and rejects anything closer (``feasible`` searches the
 same closed interval and reports a set that reaches it as reaching 0°/180°).
+"""
+
+
+VERDICT_RTOL = 1e-15
+"""Rounding allowance of a holds/fails verdict computed from a sum of terms (tolerance, withstand).
+
+A margin counts as holding when it is ≥ −VERDICT_RTOL × (the sum of the sizes of
+the terms it is made of): a few units in the last place, so that the verdicts of
+``tolerance`` and ``withstand`` differ from ``evaluate``'s exact sign only where a
+margin is zero to rounding (at a boundary, within ~1e-14° of an endpoint).
 """
 
 

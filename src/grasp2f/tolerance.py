@@ -44,7 +44,7 @@ import numpy as np
 from .constraints import GEOMETRIC, constraints_of, group_sets, margin_model
 from .errors import ModelError
 from .intervals import Interval, IntervalSet
-from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem, check_grasp_angle
+from .problem import NOMINAL_LOAD, VERDICT_RTOL, GraspProblem, Load, as_problem, check_grasp_angle
 
 VARIABLES = ("alpha", "force", "moment")
 ALPHA_DOMAIN = (0.0, 360.0)
@@ -263,6 +263,7 @@ def load_tolerance(
     *,
     zero_rtol: float = 1e-12,
     merge_tol: float = 1e-9,
+    verdict_rtol: float = VERDICT_RTOL,
 ) -> ToleranceResult:
     """Exact α, F* and M* bands of the grasp (θ, λ') around ``load``.
 
@@ -282,6 +283,9 @@ def load_tolerance(
         counts as an exact zero (default 1e-12).
     merge_tol : float
         Relative tolerance for merging coincident ends.
+    verdict_rtol : float
+        Rounding allowance of the verdict at the nominal load (``violated``):
+        :data:`~grasp2f.problem.VERDICT_RTOL`.
 
     Returns
     -------
@@ -313,7 +317,7 @@ def load_tolerance(
         angle_deg=float(angle_deg), squeeze=lam, load=load,
         reachable=all(bool(m >= 0) for row, m in geo if row.family == "reach"),
         clear=all(bool(m >= 0) for row, m in geo if row.family == "clearance"),
-        violated=_violated(rows, mm, lam, load, zero_rtol), alpha=bands.get("alpha"), force=bands.get("force"),
+        violated=_violated(rows, mm, lam, load, verdict_rtol), alpha=bands.get("alpha"), force=bands.get("force"),
         moment=bands.get("moment"),
     )
 
@@ -343,7 +347,7 @@ def _band(var: str, rows, mm, lam: float, load: Load, zero_rtol: float, merge_to
     return LoadBand(var, nominal, combined, by_family, by_name, dev)
 
 
-def _violated(rows, mm, lam: float, load: Load, zero_rtol: float) -> tuple[str, ...]:
+def _violated(rows, mm, lam: float, load: Load, verdict_rtol: float) -> tuple[str, ...]:
     """The constraints that fail under ``load`` itself (within rounding of their summands)."""
     from .contact import load_vector
 
@@ -354,7 +358,7 @@ def _violated(rows, mm, lam: float, load: Load, zero_rtol: float) -> tuple[str, 
     for k, row in enumerate(rows):
         val = scaled[k]
         # within rounding of the summands (see row_set); geometric rows are exact
-        tol = zero_rtol * float(np.sum(np.abs(mm.coefficients[k] * q1))) if k < mm.n_load else 0.0
+        tol = verdict_rtol * float(np.sum(np.abs(mm.coefficients[k] * q1))) if k < mm.n_load else 0.0
         if not (np.isfinite(val) and val >= -tol) and row.name not in out:
             out.append(row.name)
     return tuple(out)

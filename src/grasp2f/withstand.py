@@ -23,7 +23,7 @@ import numpy as np
 
 from .constraints import margin_model
 from .errors import ModelError
-from .problem import GraspProblem, as_problem, check_grasp_angle
+from .problem import VERDICT_RTOL, GraspProblem, as_problem, check_grasp_angle
 
 
 @dataclass(frozen=True)
@@ -82,7 +82,7 @@ def _arc_min(A, B, start, length):
 
 
 def withstand(problem: GraspProblem, angle_deg: float, squeeze: float, alpha=(180.0, 180.0),
-              force=(1.0, 1.0), moment=(0.0, 0.0), *, zero_rtol: float = 1e-12) -> WithstandResult:
+              force=(1.0, 1.0), moment=(0.0, 0.0), *, zero_rtol: float = VERDICT_RTOL) -> WithstandResult:
     """Exact worst case of every constraint over a box of loads.
 
     Parameters
@@ -99,7 +99,8 @@ def withstand(problem: GraspProblem, angle_deg: float, squeeze: float, alpha=(18
     moment : (float, float)
         M* range, lo ≤ hi.
     zero_rtol : float
-        Margins above −zero_rtol × (row scale) count as holding (rounding).
+        Margins above −zero_rtol × (the sum of the sizes of their terms) count
+        as holding: rounding, :data:`~grasp2f.problem.VERDICT_RTOL` by default.
 
     Returns
     -------
@@ -173,6 +174,5 @@ def _row_worst(row, name: str, lam: float, box: Box, to_margin: float, zero_rtol
     mw = m_lo if cm >= 0 else m_hi
     val = c0 + cl * lam + fw * gmin + cm * mw
     # within rounding of the summands
-    tol = zero_rtol * max(abs(c0), abs(cl * lam), abs(cx) * f_hi, abs(cy) * f_hi,
-                          abs(cm) * max(abs(m_lo), abs(m_hi)), 1e-300)
+    tol = zero_rtol * (abs(c0) + abs(cl * lam) + (abs(cx) + abs(cy)) * fw + abs(cm * mw))
     return RowWorst(name, val * to_margin, ag, fw, mw), val >= -tol
