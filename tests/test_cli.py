@@ -337,6 +337,7 @@ def test_withstand_alpha_through_zero_is_an_arc():
     a = json.loads(run("withstand", CFG, "--alpha", "350:360", "--json").stdout)
     b = json.loads(run("withstand", CFG, "--alpha", "0:10", "--json").stdout)
     assert whole["holds"] == (a["holds"] and b["holds"])
+    assert "α ∈ [350°, 10°] (through 0°)" in run("withstand", CFG, "--alpha", "350:10").stdout
     worst = {r["constraint"]: r["margin"] for r in whole["constraints"]}
     assert len(worst) >= 10  # unisense, friction, crush, torque, reach: every constraint of the box
     for name, m in worst.items():

@@ -260,7 +260,10 @@ def envelope_tables(spec, angle_deg, squeeze, directions) -> list:
 
 
 def withstand_tables(spec, res) -> list:
-    head = (f"θ = {res.angle_deg:g}°, λ' = {res.squeeze:g} over α ∈ [{res.alpha[0]:g}°, {res.alpha[1]:g}°], "
+    lo, hi = res.alpha
+    arc = (f"[{lo:g}°, {hi - 360:g}°] (through 0°)" if hi > 360 and hi - 360 < lo else  # an arc past 360°
+           f"[{lo:g}°, {hi:g}°]")
+    head = (f"θ = {res.angle_deg:g}°, λ' = {res.squeeze:g} over α ∈ {arc}, "
             f"F* ∈ [{res.force[0]:g}, {res.force[1]:g}], M* ∈ [{res.moment[0]:g}, {res.moment[1]:g}]: ")
     verdict = Text("HOLDS for every load" if res.holds else "FAILS", style="bold green" if res.holds else "bold red")
     out: list = [Text.assemble((head, "bold"), verdict)]
