@@ -82,6 +82,21 @@ def timeit(fn, repeat=5):
     return min(ts)
 
 
+def _quiet(make):
+    """``make()`` with the C-level stdout silenced (HiGHS prints a banner when a model is created)."""
+    import os
+
+    sys.stdout.flush()
+    saved, null = os.dup(1), os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 1)
+        return make()
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(null)
+
+
 class HighsSqueezeLP:
     """The Kerr–Roth LP over C as one persistent HiGHS model (``highspy``), the fastest LP loop we know.
 
@@ -95,7 +110,7 @@ class HighsSqueezeLP:
         import highspy
 
         self.hs, self.problem = highspy, problem
-        h = self.h = highspy.Highs()
+        h = self.h = _quiet(highspy.Highs)
         h.setOptionValue("output_flag", False)
         h.setOptionValue("presolve", "off")  # an unbounded LP is reported as unbounded, not "or infeasible"
         inf = highspy.kHighsInf
@@ -148,6 +163,16 @@ class HighsSqueezeLP:
             h.changeObjectiveSense(sense)
             h.run()
             st = h.getModelStatus()
+            if st not in (hs.HighsModelStatus.kOptimal, hs.HighsModelStatus.kInfeasible,
+                          hs.HighsModelStatus.kUnbounded):
+                # the simplex could not classify an unbounded ray (kUnknown): solve again with presolve, which
+                # tells "unbounded or infeasible" — unbounded, as the minimum (solved first) exists
+                h.setOptionValue("presolve", "on")
+                h.run()
+                st = h.getModelStatus()
+                h.setOptionValue("presolve", "off")
+                if out and st == hs.HighsModelStatus.kUnboundedOrInfeasible:
+                    st = hs.HighsModelStatus.kUnbounded
             if st == hs.HighsModelStatus.kInfeasible:
                 return math.nan, math.nan
             if st == hs.HighsModelStatus.kUnbounded:
@@ -238,8 +263,8 @@ def bench_evaluate(sizes, rounds):
         r = {"ev": [], "sq": [], "sin": []}
         for _ in range(rounds):  # interleaved: each ratio from timings taken side by side
             r["sin"].append(timeit(lambda th=th: np.sin(th), repeat=3))
-            r["ev"].append(timeit(lambda th=th, lam=lam, al=al: grasp2f.evaluate(spec, th, lam, al), repeat=1))
-            r["sq"].append(timeit(lambda th=th, al=al: grasp2f.squeeze_range(spec, th, al), repeat=1))
+            r["ev"].append(timeit(lambda th=th, lam=lam, al=al: grasp2f.evaluate(spec, th, lam, al), repeat=3))
+            r["sq"].append(timeit(lambda th=th, al=al: grasp2f.squeeze_range(spec, th, al), repeat=3))
         ev, sq = statistics.median(r["ev"]), statistics.median(r["sq"])
         rows.append(dict(n=n, evaluate_s=ev, grasps_per_s=n / ev, squeeze_range_s=sq,
                          vs_sin=statistics.median(e / s for e, s in zip(r["ev"], r["sin"])),
