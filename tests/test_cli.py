@@ -349,3 +349,36 @@ def test_withstand_without_a_box_says_it_checks_the_nominal_load():
     r = run("withstand", CFG)
     assert r.exit_code == 0 and "checking the nominal load only" in r.stderr
     assert "note:" not in run("withstand", CFG, "--alpha", "170:190").stderr
+
+
+def test_si_tables_are_in_newtons_and_newton_metres():
+    """parallel_jaw_si.toml: F_nom = 1 kg × 9.80665 m/s², a = 0.08 m; the SI table shows C·F_nom and τ'·a·F_nom."""
+    import csv
+    import io
+
+    cfg = str(ROOT / "configs" / "parallel_jaw_si.toml")
+    doc = json.loads(run("evaluate", cfg, "--json").stdout)
+    blocks = [list(csv.reader(io.StringIO(b))) for b in run("evaluate", cfg, "--csv").stdout.split("\n\n")]
+    tables = {rows[0][1]: rows for rows in blocks if rows}
+    f_nom, a = 1.0 * 9.80665, 0.08
+    forces = tables["Cn (N)"]
+    assert forces[0][:3] == ["contact", "Cn (N)", "Ct (N)"]
+    for row, c in zip(forces[1:], doc["contacts"]):
+        assert float(row[1]) == pytest.approx(c["normal"] * f_nom, rel=1e-5)
+        assert float(row[2]) == pytest.approx(c["tangential"] * f_nom, rel=1e-5)
+    torques = tables["τ (N·m)"]
+    assert torques[0] == ["joint", "τ (N·m)", "limit τmax (N·m)"]
+    for row in torques[1:]:
+        assert float(row[1]) == pytest.approx(doc["torques"][f"joint{row[0]}"] * a * f_nom, rel=1e-5)
+        assert float(row[2]) == pytest.approx(2.0)  # [limits] torque = 2.0 N·m, as written
+    head = run("evaluate", cfg).stdout.splitlines()[0]
+    assert "λ = 10 N" in head and "F = 9.80665 N" in head and "M = 0 N·m" in head
+
+
+def test_tables_fit_80_columns_without_trailing_blanks():
+    for cmd in DATA_COMMANDS:
+        out = run(cmd, str(ROOT / "configs" / "can_si.toml"), env={"COLUMNS": "80"}).stdout
+        lines = out.splitlines()
+        assert lines and max(len(ln) for ln in lines) <= 80, cmd
+        assert not any(ln != ln.rstrip() for ln in lines), cmd
+        assert "λ′" not in out and "open end" not in out and "−" not in out, cmd

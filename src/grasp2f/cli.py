@@ -19,6 +19,7 @@ from __future__ import annotations
 import errno
 import math
 import os
+import re
 import sys
 from contextlib import contextmanager
 from enum import IntEnum, StrEnum
@@ -556,6 +557,9 @@ def _emit_tables(items) -> None:
         sys.stdout.write("\n".join(re.sub(r"[ \t]+((?:\x1b\[[0-9;]*m)*)$", r"\1", ln) for ln in text.split("\n")))
 
 
+_DEGREES = re.compile(r"^-?\d+(\.\d+)?°$")
+
+
 def _emit_csv(items) -> None:
     """Every rich table of ``items`` as CSV: header row, data rows, a blank line between tables.
 
@@ -578,10 +582,15 @@ def _emit_csv(items) -> None:
         if not first:
             sys.stdout.write("\n")
         first = False
-        w.writerow([plain(c.header) for c in it.columns])
-        cols = [list(c.cells) for c in it.columns]
+        heads = [plain(c.header) for c in it.columns]
+        cols = [[plain(cell) for cell in c.cells] for c in it.columns]
+        for j, col in enumerate(cols):  # angles: bare numbers, the degree sign moves to the header
+            if any(col) and all(_DEGREES.match(cell) for cell in col if cell):
+                cols[j] = [cell.removesuffix("°") for cell in col]
+                heads[j] += " (°)"
+        w.writerow(heads)
         for row in zip(*cols):
-            w.writerow([plain(c) for c in row])
+            w.writerow(row)
 
 
 @app.callback(invoke_without_command=True)
