@@ -45,7 +45,6 @@ from .errors import ModelError
 
 GOLD = (math.sqrt(5.0) - 1.0) / 2.0
 """The golden ratio's inverse, 0.618…: the bracket shrink per golden-section step."""
-_GOLD = GOLD
 
 
 @dataclass(frozen=True)
@@ -119,8 +118,8 @@ def golden_min(f, a, b, iterations: int):
     ea, eb = np.asarray(a, float).copy(), np.asarray(b, float).copy()
     m = len(ea)
     idx = np.arange(m)
-    c = eb - _GOLD * (eb - ea)
-    d = ea + _GOLD * (eb - ea)
+    c = eb - GOLD * (eb - ea)
+    d = ea + GOLD * (eb - ea)
     fcd = f(np.concatenate([c, d]), np.concatenate([idx, idx]))
     fc, fd = fcd[:m], fcd[m:]
     for it in range(iterations):
@@ -129,7 +128,7 @@ def golden_min(f, a, b, iterations: int):
         if it == iterations - 1:
             break
         keep, fkeep = np.where(left, c, d), np.where(left, fc, fd)
-        new = np.where(left, eb - _GOLD * (eb - ea), ea + _GOLD * (eb - ea))
+        new = np.where(left, eb - GOLD * (eb - ea), ea + GOLD * (eb - ea))
         fnew = f(new, idx)
         c, fc = np.where(left, new, keep), np.where(left, fnew, fkeep)
         d, fd = np.where(left, keep, new), np.where(left, fkeep, fnew)

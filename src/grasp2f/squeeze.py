@@ -176,6 +176,33 @@ def _build_scalar_table(problem: GraspProblem):
     return tuple(c.name for c in table.constraints), geo, columns
 
 
+def _classify(names, a, b, zero_rtol: float):
+    """Split rows a_k + b_k λ' ≥ 0 into lower bounds, upper bounds (−a/b, name) and rows that never hold."""
+    lows, highs, never = [], [], []
+    for k, name in enumerate(names):
+        ak, bk = a[k], b[k]
+        tk, tb = abs(ak), abs(bk)
+        tk = zero_rtol * (tb if tb > tk else tk) if tk > 1.0 or tb > 1.0 else zero_rtol  # zero_rtol·max(1, |a|, |b|)
+        if ak - ak != 0.0 or bk - bk != 0.0:  # inf or nan
+            never.append(name)
+        elif bk > tk:
+            lows.append((-ak / bk, name))
+        elif bk < -tk:
+            highs.append((-ak / bk, name))
+        elif ak < -tk:
+            never.append(name)
+    return lows, highs, never
+
+
+def _pick(items, best, tie_rtol: float):
+    """The binding bound among (value, name) pairs and the names tied with it; (None, ()) without any."""
+    if not items:
+        return None, ()
+    v = best(x for x, _ in items)
+    tol = tie_rtol * max(1.0, abs(v))
+    return v, tuple(dict.fromkeys(n for x, n in items if abs(x - v) <= tol))
+
+
 @dataclass(frozen=True)
 class SqueezeInterval:
     """The feasible squeeze at one grasp angle and load.
@@ -254,32 +281,11 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
             # a nan clearance row belongs to an unreachable finger: its reach row is named
             bad = tuple(dict.fromkeys(n for n, g in zip(geo_names, geom) if g == g and g < 0))
             return SqueezeInterval(angle_deg, load, None, None, (), (), bad)
-    lows, highs, never = [], [], []
-    for k, name in enumerate(names):
-        ak, bk = a[k], b[k]
-        tk, tb = abs(ak), abs(bk)
-        tk = zero_rtol * (tb if tb > tk else tk) if tk > 1.0 or tb > 1.0 else zero_rtol  # zero_rtol·max(1, |a|, |b|)
-        if ak - ak != 0.0 or bk - bk != 0.0:  # inf or nan
-            never.append(name)
-        elif bk > tk:
-            lows.append((-ak / bk, name))
-        elif bk < -tk:
-            highs.append((-ak / bk, name))
-        elif ak < -tk:
-            never.append(name)
+    lows, highs, never = _classify(names, a, b, zero_rtol)
     if never:
         return SqueezeInterval(float(angle_deg), load, None, None, (), (), tuple(dict.fromkeys(never)))
-
-    def pick(items, best):
-        if not items:
-            return None, ()
-        v = best(x for x, _ in items)
-        tol = tie_rtol * max(1.0, abs(v))
-        tied = tuple(dict.fromkeys(n for x, n in items if abs(x - v) <= tol))
-        return v, tied
-
-    lo, lo_b = pick(lows, max)
-    hi, hi_b = pick(highs, min)
+    lo, lo_b = _pick(lows, max, tie_rtol)
+    hi, hi_b = _pick(highs, min, tie_rtol)
     if lo is None or lo <= tie_rtol:
         lo_b = lo_b if lo is not None and abs(lo) <= tie_rtol else ()
         lo = 0.0
