@@ -65,7 +65,8 @@ def test_thesis_hand_knuckles_out_is_clear_between_the_two_tangencies():
     assert len(fam) == 1
     assert_allclose(fam.as_lists()[0], [CLEAR_LO, CLEAR_HI], atol=1e-9)
     iv = fam.intervals[0]
-    assert set(iv.lo_binding) == set(iv.hi_binding) == {"clearance finger 1 distal link", "clearance finger 2 distal link"}
+    distal = {"clearance finger 1 distal link", "clearance finger 2 distal link"}
+    assert set(iv.lo_binding) == set(iv.hi_binding) == distal
 
 
 def test_thesis_combined_ranges_with_clearance():

@@ -12,6 +12,7 @@ at each documented limit of ``feasible`` under tracemalloc.
 
 from __future__ import annotations
 
+import itertools
 import math
 import tracemalloc
 
@@ -44,7 +45,7 @@ def test_grid_blocks_are_the_linspace_grid_bit_for_bit(G):
     lo, hi = 1e-9, 180 - 1e-9
     full = np.linspace(lo, hi, G + 1)
     cuts = sorted({0, G + 1, *np.linspace(0, G + 1, 6).astype(int).tolist()})
-    parts = np.concatenate([grid_points_of(lo, hi, G, a, b) for a, b in zip(cuts[:-1], cuts[1:])])
+    parts = np.concatenate([grid_points_of(lo, hi, G, a, b) for a, b in itertools.pairwise(cuts)])
     assert np.array_equal(parts, full)
 
 
@@ -243,7 +244,7 @@ def test_limit_1000_squeezes_is_within_the_memory_bound():
     """[feasible] squeeze allows 1000 values: the scan's working memory is the same as for 300."""
     # friction and unisense rows only (fast to build); the blocking is the same code path for any rows
     problem = GraspProblem(0.5, (1.0, 1.0))
-    res, peak, held = _peak(lambda: feasible_angles_many(problem, np.linspace(0, 5, 1000)))
+    res, peak, _held = _peak(lambda: feasible_angles_many(problem, np.linspace(0, 5, 1000)))
     assert len(res) == 1000
     assert peak < 48 * MiB < MEMORY_BOUND
 

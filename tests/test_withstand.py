@@ -14,7 +14,7 @@ from .conftest import random_case
 
 @pytest.mark.parametrize("seed", range(16))
 def test_withstand_matches_dense_sampling(seed):
-    problem, r, lam = random_case(seed)
+    problem, _r, lam = random_case(seed)
     rng = np.random.default_rng(50 + seed)
     theta = float(rng.uniform(60, 150))
     a0 = float(rng.uniform(140, 200))

@@ -44,14 +44,15 @@ import math
 import re
 import sys
 import tomllib
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal, TypeGuard
+from typing import Any, Literal, NoReturn, TypeGuard
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 from pydantic_core import PydanticCustomError
 
-from .errors import ConfigError, ConfigProblem
+from .errors import ConfigError, ConfigProblem, ModelError
 from .problem import THETA_EDGE_DEG, GraspProblem, Hand, Load
 
 STANDARD_GRAVITY = 9.80665
@@ -376,17 +377,24 @@ class Spec:
     def is_si(self) -> bool:
         return self.system == "si"
 
+    def _newtons(self) -> float:
+        if self.force_scale is None:
+            raise ModelError(f"{self.source}: not an SI config: there is no F_nom in newtons to convert with")
+        return self.force_scale
+
     def force_N(self, x: float) -> float:
-        """F* (or λ', C') → newtons."""
-        return x * self.force_scale
+        """F* (or λ', C') → newtons (SI configs)."""
+        return x * self._newtons()
 
     def moment_Nm(self, m_star: float) -> float:
-        """M* → N·m (M = M* r F_nom)."""
-        return m_star * self.problem.radius * self.force_scale
+        """M* → N·m (M = M* r F_nom; SI configs)."""
+        return m_star * self.problem.radius * self._newtons()
 
     def torque_Nm(self, tau: float) -> float:
-        """τ' → N·m (τ = τ' a F_nom)."""
-        return tau * self.problem.hand.palm_width * self.force_scale
+        """τ' → N·m (τ = τ' a F_nom; SI configs with a hand)."""
+        if self.problem.hand is None:
+            raise ModelError(f"{self.source}: no [hand], so no joint torques")
+        return tau * self.problem.hand.palm_width * self._newtons()
 
     def normalized_dict(self) -> dict:
         """The resolved config as a normalised TOML-ready dict."""
@@ -420,6 +428,7 @@ def _normalised_problems(cfg: GraspConfig, f: float, spec: Spec) -> list[ConfigP
         got = _fmt(cfg.load.force if cfg.load.force is not None else cfg.load.mass)
         return [ConfigProblem(field, f"gives F_nom = {f:.6g} N; allowed: {lo:g} N to {hi:g} N (got {got})")]
     p, lim = spec.problem, cfg.limits
+    checks: list[tuple[str, Sequence[float] | None, Sequence[float | None] | None, str, float]]
     # limits may be as large as any finite float (the rows are scaled by max(1, limit)): only
     # overflow to inf or underflow to 0 is refused; load-like values stay within NORMALISED_MAX
     checks = [("limits.crush", lim.crush, p.crush, "C'max = C/F_nom", math.inf),
@@ -435,8 +444,8 @@ def _normalised_problems(cfg: GraspConfig, f: float, spec: Spec) -> list[ConfigP
     for name, given, norm, what, most in checks:
         if given is None:
             continue
-        for x, y in zip(given, norm):
-            if not (math.isfinite(y) and abs(y) <= most) or (x != 0 and y == 0):
+        for x, y in zip(given, norm or ()):
+            if y is None or not (math.isfinite(y) and abs(y) <= most) or (x != 0 and y == 0):
                 how = f" with F_nom = {f:.6g} N" if cfg.units.system == "si" else ""
                 bound = "finite" if most == math.inf else f"at most {most:g}"
                 out.append(ConfigProblem(name, f"{_fmt(x)} normalises to {what} = {y:.6g}{how}: "
@@ -447,10 +456,11 @@ def _normalised_problems(cfg: GraspConfig, f: float, spec: Spec) -> list[ConfigP
 
 def _resolve(cfg: GraspConfig, source: str) -> Spec:
     si = cfg.units.system == "si"
-    if si:
-        f = cfg.load.force if cfg.load.force is not None else cfg.load.mass * (cfg.load.gravity or STANDARD_GRAVITY)
-    else:
-        f = 1.0
+    f = 1.0
+    if si and cfg.load.force is not None:
+        f = cfg.load.force
+    elif si and cfg.load.mass is not None:  # the cross-section rules ensure one of them in SI
+        f = cfg.load.mass * (cfg.load.gravity or STANDARD_GRAVITY)
     spec = _build_spec(cfg, source, si, f)  # Python floats overflow to inf quietly: checked next
     problems = _normalised_problems(cfg, f, spec)
     if problems:
@@ -458,18 +468,27 @@ def _resolve(cfg: GraspConfig, source: str) -> Spec:
     return spec
 
 
+def _pair(values: Sequence[float]) -> tuple[float, float]:
+    a, b = values  # validated lists of two
+    return (float(a), float(b))
+
+
 def _build_spec(cfg: GraspConfig, source: str, si: bool, f: float) -> Spec:
     r = cfg.object.radius
     hand = None
     if cfg.hand is not None:
         h = cfg.hand
-        hand = Hand(h.palm_width, h.object_height, tuple(h.finger1), tuple(h.finger2), h.tilt_deg, h.knuckles,
+        hand = Hand(h.palm_width, h.object_height, _pair(h.finger1), _pair(h.finger2), h.tilt_deg, h.knuckles,
                     h.clearance)
     lim = cfg.limits
-    crush = None if lim.crush is None else tuple(c / f for c in lim.crush)
+    crush = None if lim.crush is None else _pair([c / f for c in lim.crush])
     # normalised configs give τ'max = τmax/(a F_nom) directly (SPEC §2); only SI torques are divided
-    torque = None if lim.torque is None else tuple(t / (hand.palm_width * f) if si else t for t in lim.torque)
-    problem = GraspProblem(r, tuple(lim.friction), crush, torque, hand)
+    torque = None
+    if lim.torque is not None:
+        a = hand.palm_width if hand is not None else 1.0  # a torque limit needs a hand (cross-section rule)
+        t1, t2, t4, t5 = (t / (a * f) if si else t for t in lim.torque)
+        torque = (t1, t2, t4, t5)
+    problem = GraspProblem(r, _pair(lim.friction), crush, torque, hand)
     load = Load(cfg.load.angle_deg % 360.0, 1.0, cfg.load.moment / (r * f) if si else cfg.load.moment)
     g = cfg.grasp
     return Spec(
@@ -576,7 +595,7 @@ def parse_config(data: Any, source: str = "<dict>") -> Spec:
     except ValidationError as exc:
         problems, seen = [], set()
         for err in exc.errors(include_url=False):
-            field, msg = _message(err)
+            field, msg = _message(dict(err))
             if (field, msg) not in seen:
                 seen.add((field, msg))
                 problems.append(ConfigProblem(field, msg))
@@ -621,7 +640,7 @@ def _int_text(v: int) -> str:
 def _structure_problems(data: dict) -> list[ConfigProblem]:
     """Nesting deeper than CONFIG_MAX_DEPTH and integers beyond ±CONFIG_MAX_INT (iterative, no recursion)."""
     problems: list[ConfigProblem] = []
-    stack = [(data, [], 0)]
+    stack: list[tuple[Any, list[str | int], int]] = [(data, [], 0)]
     big = 0
     while stack:
         value, path, depth = stack.pop()
@@ -668,7 +687,7 @@ def read_toml(path: str | Path, stdin=None) -> tuple[dict, str]:
     if not source:
         raise ConfigError("CONFIG", [ConfigProblem("", "the file name is empty")])
 
-    def fail(msg):
+    def fail(msg: str) -> NoReturn:
         raise ConfigError(source, [ConfigProblem("", msg)])
 
     if str(path) == "-":
@@ -677,11 +696,10 @@ def read_toml(path: str | Path, stdin=None) -> tuple[dict, str]:
             raise StreamError("cannot read the config from stdin: stdin is closed")
         stream = getattr(stream, "buffer", stream)
         try:
-            raw = stream.read(cap + 1)
+            got = stream.read(cap + 1)
         except OSError as exc:
             raise StreamError(f"cannot read the config from stdin: {exc.strerror or exc}") from None
-        if isinstance(raw, str):
-            raw = raw.encode()
+        raw: bytes = got.encode() if isinstance(got, str) else bytes(got)
     else:
         try:
             with open(path, "rb") as fh:
