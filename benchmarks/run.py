@@ -383,7 +383,16 @@ def main():
     quick = args.quick
     print(f"# grasp2f benchmarks — {time.strftime('%Y-%m-%d')} — {platform.machine()}, "
           f"{platform.python_implementation()} {platform.python_version()}, numpy {np.__version__}")
-    lp = bench_lp(2000 if quick else 10**4, 3 if quick else 7)
+    try:
+        import highspy  # noqa: F401 -- optional: the persistent LP model of the comparison
+    except ImportError:
+        print("\n## squeeze_range vs the Kerr–Roth LP\n\nskipped: `pip install highspy` for the LP rows")
+    else:
+        _print_lp(bench_lp(2000 if quick else 10**4, 3 if quick else 7))
+    _print_throughput(quick)
+
+
+def _print_lp(lp):
     print("\n## squeeze_range vs the Kerr–Roth LP\n")
     print(f"Agreement on {lp['n']:,} random grasps over {lp['problems']} random problems (a third without crush or "
           f"torque limits: λ'max unbounded; a third without a hand): {lp['feasible']:,} feasible, {lp['unbounded']:,} "
@@ -401,6 +410,9 @@ def main():
     print(f"| one scalar squeeze_interval vs the interval by LP (two highspy solves) | "
           f"{lp['scalar_vs_interval_lp']:.1f}× |")
     print(f"| persistent highspy vs scipy linprog | {lp['highs_vs_linprog']:.1f}× |")
+
+
+def _print_throughput(quick):
     sizes = [10**3, 10**4, 10**5] + ([] if quick else [10**6])
     print("\n## evaluate and squeeze_range throughput (configs/whalen1988.toml, clearance on; paired medians)\n")
     print("| batch | evaluate s | grasps/s | evaluate / np.sin | squeeze_range s | squeeze_range / np.sin |")
