@@ -255,3 +255,19 @@ def test_adaptive_bands_with_a_huge_squeeze_max_are_the_unbounded_ones(squeeze_m
     for var in ("alpha", "force", "moment"):
         assert_allclose(np.array(big[var].band.as_lists(), float), np.array(free[var].band.as_lists(), float),
                         rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("offset", [-1e-9, -1e-11, -1e-12, 1e-12, 1e-11, 1e-9], ids=lambda d: f"{d:+g}")
+@pytest.mark.parametrize("end, lam", [(135 + math.degrees(math.atan(0.5)), 1.0), (135.0, 0.0)],
+                         ids=["friction-end-lam1", "friction-start-lam0"])
+def test_commands_agree_right_next_to_an_exact_endpoint(end, lam, offset):
+    """Within 1e-12° of an endpoint known in closed form every command gives the same verdict;
+    only closer than rounding (~1e-14°) may they differ (VERDICT_RTOL)."""
+    p = _thesis()
+    theta = end + offset
+    e = bool(evaluate(p, theta, lam).holds)
+    t = load_tolerance(p, theta, lam).holds_at_nominal
+    s = squeeze_interval(p, theta)
+    w = withstand(p, theta, lam).holds
+    inside = (offset < 0) if lam == 1.0 else (offset > 0)
+    assert e == t == w == (s.holds and s.lo <= lam <= s.hi) == inside, (theta, e, t, w, s)

@@ -23,7 +23,7 @@ from .contact import contact_components
 from .errors import ModelError
 from .evaluate import _RAD, BLOCK, flat_block
 from .kinematics import MATH_OPS, NUMPY_OPS, finger_poses, pose_torques, tip_forces
-from .problem import NOMINAL_LOAD, THETA_EDGE_DEG, GraspProblem, Load, as_problem, check_grasp_angle
+from .problem import NOMINAL_LOAD, THETA_EDGE_DEG, VERDICT_RTOL, GraspProblem, Load, as_problem, check_grasp_angle
 
 
 def _ab_rows(problem: GraspProblem, s, c, lx, ly, m, ops, columns):
@@ -84,7 +84,7 @@ def _range_block(problem, table, th, al, f, m, squeeze_max, zero_rtol, tie_rtol)
             never &= a < -tol
             ok &= np.isfinite(a)  # b is finite wherever the pose exists (C'_h is bounded)
             ok &= ~never
-        lo[lo <= tie_rtol] = 0.0
+        lo[lo <= VERDICT_RTOL] = 0.0  # λ'min is 0 only to rounding: a λ'min of 1e-10 is a real bound
         ok &= lo <= hi + tie_rtol * np.maximum(1.0, np.abs(hi))
         lo[~ok] = np.nan
         np.maximum(lo, hi, out=hi)
@@ -286,8 +286,8 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
         return SqueezeInterval(float(angle_deg), load, None, None, (), (), tuple(dict.fromkeys(never)))
     lo, lo_b = _pick(lows, max, tie_rtol)
     hi, hi_b = _pick(highs, min, tie_rtol)
-    if lo is None or lo <= tie_rtol:
-        lo_b = lo_b if lo is not None and abs(lo) <= tie_rtol else ()
+    if lo is None or lo <= VERDICT_RTOL:  # 0 only to rounding: a λ'min of 1e-10 is a real bound
+        lo_b = lo_b if lo is not None and abs(lo) <= VERDICT_RTOL else ()
         lo = 0.0
     if hi is None or hi >= squeeze_max:
         hi_b = hi_b if hi is not None and abs(hi - squeeze_max) <= tie_rtol * max(1.0, abs(hi)) else ()
