@@ -382,3 +382,12 @@ def test_tables_fit_80_columns_without_trailing_blanks():
         assert lines and max(len(ln) for ln in lines) <= 80, cmd
         assert not any(ln != ln.rstrip() for ln in lines), cmd
         assert "λ′" not in out and "open end" not in out and "−" not in out, cmd
+
+
+def test_squeeze_angles_never_go_past_hi():
+    """--angles LO:HI:STEP: LO + k·STEP rounded past HI is HI itself (not 50° for 10:49.9999999999:10)."""
+    doc = json.loads(run("squeeze", CFG, "--angles", "10:49.9999999999:10", "--json").stdout)
+    angles = [item["angle_deg"] for item in doc["sweep"]]
+    assert angles == [10.0, 20.0, 30.0, 40.0, 49.9999999999]
+    r = run("squeeze", CFG, "--angles", "1e-9:179.999999999:10", "--json")
+    assert r.exit_code == 0 and max(i["angle_deg"] for i in json.loads(r.stdout)["sweep"]) <= 179.999999999

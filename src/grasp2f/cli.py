@@ -825,10 +825,13 @@ def squeeze(
         lam_max = _squeeze_max(spec, squeeze_max, default=float("inf"))
         if angles is not None:
             lo, hi, step = _range(angles, "--angles", (), n=3)
-            if not (0 < lo and hi < 180):
-                raise ModelError(f"--angles: θ must stay inside (0°, 180°) (got {angles!r})")
+            from .problem import THETA_EDGE_DEG
+
+            if not (THETA_EDGE_DEG <= lo and hi <= 180.0 - THETA_EDGE_DEG):
+                raise ModelError(f"--angles: θ must stay inside [{THETA_EDGE_DEG:g}°, 180° − {THETA_EDGE_DEG:g}°] "
+                                 f"(got {angles!r})")
             n = math.floor((hi - lo) / step + 1e-9) + 1
-            thetas = [lo + k * step for k in range(n)]
+            thetas = [min(lo + k * step, hi) for k in range(n)]  # never past HI (rounding of k·STEP)
         elif spec.grasp_angle_deg is None:
             raise ConfigError(spec.source, [ConfigProblem(
                 "grasp.angle_deg", "required by `squeeze`: add [grasp] angle_deg or pass --angle or --angles")])
