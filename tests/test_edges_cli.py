@@ -478,3 +478,19 @@ def test_ctrl_c_during_a_sweep():
     assert out.endswith(b"\n")  # whole lines only
     assert all(json.loads(line)["command"] == "evaluate" for line in out.splitlines())
 
+
+
+@pytest.mark.parametrize("delay", [0.02, 0.1, 0.3], ids=lambda d: f"{d}s")
+def test_ctrl_c_while_starting_up_is_one_line_and_130(delay):
+    """A Ctrl-C while the command line is still being imported ends like one during a run."""
+    import signal
+    import subprocess
+    import time
+
+    p = subprocess.Popen([sys.executable, "-m", "grasp2f", "sweep", CFG, "--set", "grasp.angle_deg=1:179:0.0001"],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    time.sleep(delay)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 130
+    assert "Traceback" not in err.decode() and err.decode().strip() == "interrupted"

@@ -1,5 +1,5 @@
 """``python -m grasp2f``."""
 
-from .cli import main
+from ._entry import main
 
 main()
