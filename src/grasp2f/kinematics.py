@@ -38,10 +38,10 @@ from typing import Any
 
 import numpy as np
 
-from .problem import Hand
-
-JOINTS = (1, 2, 4, 5)
-"""Joint numbers in the order used by every joint-indexed array."""
+from .problem import (
+    JOINTS,
+    Hand,
+)
 
 
 def contact_points(hand: Hand, radius: float, theta_rad) -> np.ndarray:

@@ -24,12 +24,11 @@ from .contact import contact_forces, friction_angles, load_vector
 from .errors import ModelError
 from .evaluate import evaluate
 from .feasible import feasible_angles
-from .kinematics import contact_frames, contact_points, inverse_kinematics
+from .kinematics import JOINTS, contact_frames, contact_points, inverse_kinematics
 from .tolerance import load_envelope, load_tolerance
 
 KINDS = ("friction", "normal", "torque", "alpha", "force", "moment", "grasp", "envelope", "quality")
 THETA = np.linspace(0.25, 179.75, 1437)
-_JOINTS = (1, 2, 4, 5)
 
 
 def _shade(ax, band, color="tab:green", label="feasible"):
@@ -106,8 +105,8 @@ def _theta_family(spec, squeezes, kind, fig):
             if p.torque is not None:
                 ax.axhline(p.torque[j], color="tab:red", ls="--", lw=1, label="±τ'max")
                 ax.axhline(-p.torque[j], color="tab:red", ls="--", lw=1)
-            ax.set_title(f"Joint {_JOINTS[j]} (Fig. 4.{4 + j})")
-            ax.set_ylabel(f"τ'{_JOINTS[j]} = τ / (a F_nom)")
+            ax.set_title(f"Joint {JOINTS[j]} (Fig. 4.{4 + j})")
+            ax.set_ylabel(f"τ'{JOINTS[j]} = τ / (a F_nom)")
     for ax in axes:
         ax.set_xlabel("grasp angle θ (degrees)")
         ax.grid(alpha=0.3)
@@ -146,7 +145,7 @@ def _load_family(spec, kind, fig):
         axes[1].axhline(max(p.crush), color="tab:red", ls="--", lw=1, label="crush limit")
     if ev.torques is not None:
         for j in range(4):
-            axes[2].plot(xs, ev.torques[:, j], label=f"τ'{_JOINTS[j]}")
+            axes[2].plot(xs, ev.torques[:, j], label=f"τ'{JOINTS[j]}")
         if p.torque is not None:
             axes[2].axhline(max(p.torque), color="tab:red", ls="--", lw=1, label="±τ'max")
             axes[2].axhline(-max(p.torque), color="tab:red", ls="--", lw=1)

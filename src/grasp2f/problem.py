@@ -9,8 +9,8 @@ M* = M/(r F_nom) (5.27).  Lengths are in any one consistent unit.
 
 from __future__ import annotations
 
-__all__ = ["Hand", "GraspProblem", "Load", "NOMINAL_LOAD", "THETA_EDGE_DEG", "as_problem", "check_grasp_angle",
-           "check_count", "VERDICT_RTOL"]
+__all__ = ["JOINTS", "Hand", "GraspProblem", "Load", "NOMINAL_LOAD", "THETA_EDGE_DEG", "VERDICT_RTOL", "as_problem",
+           "check_grasp_angle", "check_count"]
 
 from dataclasses import dataclass
 
@@ -116,6 +116,9 @@ NOMINAL_LOAD = Load()
 """The thesis's nominal load: α = 180°, F* = 1, M* = 0 (Ch. IV)."""
 
 
+
+JOINTS = (1, 2, 4, 5)
+"""Joint numbers (thesis Fig. 3.10) in the order of every joint-indexed array."""
 
 THETA_EDGE_DEG = 1e-9
 """How close to the singular ends θ = 0°, 180° a grasp angle may be, degrees.

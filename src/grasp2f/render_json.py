@@ -27,6 +27,8 @@ __all__ = [
 import json
 import math
 
+from .problem import JOINTS
+
 FEASIBLE_SCHEMA = "grasp2f.feasible/1"
 TOLERANCE_SCHEMA = "grasp2f.tolerance/1"
 EVALUATE_SCHEMA = "grasp2f.evaluate/1"
@@ -229,10 +231,10 @@ def evaluate_doc(spec, ev, problem, quality=None) -> dict:
         doc["reachable"] = bool(all(math.isfinite(v) for v in j))
         doc["joints_deg"] = {"phi1": _num(j[0]), "phi2": _num(j[1]), "phi4": _num(j[2]), "phi5": _num(j[3])}
         doc["zeta_deg"] = {"zeta1": _num(z[0]), "zeta12": _num(z[1]), "zeta4": _num(z[2]), "zeta45": _num(z[3])}
-        doc["torques"] = {f"joint{n}": _num(v) for n, v in zip((1, 2, 4, 5), ev.torques)}
+        doc["torques"] = {f"joint{n}": _num(v) for n, v in zip(JOINTS, ev.torques)}
         if spec.is_si:
             doc["torques_Nm"] = {f"joint{n}": _num(None if not math.isfinite(v) else spec.torque_Nm(v))
-                                 for n, v in zip((1, 2, 4, 5), ev.torques)}
+                                 for n, v in zip(JOINTS, ev.torques)}
     if quality is not None:
         doc["quality"] = {"force_closure": quality.force_closure, "epsilon_l1": quality.epsilon_l1,
                           "disturbance_radius": _num(quality.disturbance_radius),

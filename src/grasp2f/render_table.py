@@ -19,6 +19,7 @@ from rich.table import Table
 from rich.text import Text
 
 from .constraints import FAMILIES as _FAMILY_ORDER
+from .problem import JOINTS
 
 if TYPE_CHECKING:
     from rich.console import JustifyMethod
@@ -167,7 +168,7 @@ def evaluate_tables(spec, ev, problem, quality=None) -> list:
         for c in ("joint", "φ", "ζ = φ - ψ (link)"):
             t.add_column(c, justify="right")
         zeta_names = ("ζ1", "ζ12", "ζ4", "ζ45")
-        for n, (j, phi, z) in enumerate(zip((1, 2, 4, 5), ev.joints_deg, ev.zeta_deg)):
+        for n, (j, phi, z) in enumerate(zip(JOINTS, ev.joints_deg, ev.zeta_deg)):
             t.add_row(str(j), _deg(phi) if math.isfinite(phi) else "unreachable",
                       f"{zeta_names[n]} = {_deg(z)}" if math.isfinite(z) else "unreachable")
         out.append(t)
@@ -189,7 +190,7 @@ def evaluate_tables(spec, ev, problem, quality=None) -> list:
                   title_justify="left")
         for c in ("joint", "τ (N·m)" if si else "τ'", "limit τmax (N·m)" if si else "limit τ'max"):
             t.add_column(c, justify="right")
-        for n, (j, v) in enumerate(zip((1, 2, 4, 5), ev.torques)):
+        for n, (j, v) in enumerate(zip(JOINTS, ev.torques)):
             lim = "none" if problem.torque is None else _val(tq(problem.torque[n]))
             t.add_row(str(j), _val(tq(v)) if math.isfinite(v) else "unreachable", lim)
         out.append(t)
