@@ -214,27 +214,65 @@ def superlevel_sets(
     n = int(n_columns)
     if n < 1:
         return []
+    # the four steps of the module docstring, each a function below
+    hold0, br, ex = _scan_grid(scan, lo, hi, G, n, block_elements, block_points, column_group, extremum_screen)
+    br, points = _split_hidden_extrema(at, lo, hi, G, br, ex, tangency_atol, extremum_iterations, block_points)
+    _refine(at, br, xtol, block_points)
+    nan_side = np.isnan(_batched(at, np.where(br.ha, br.b, br.a), br.cols, block_points)) if len(br.a) else \
+        np.zeros(0, bool)
+    return _assemble(lo, hi, n, hold0, br, nan_side, points)
 
-    # -- 1. grid scan in blocks -------------------------------------------------
-    # Row chunks [r0, r1) partition the G cells; a chunk evaluates rows
-    # e0 = max(r0 − 1, 0) … r1, so every pair (i, i+1) with r0 ≤ i < r1 and every
-    # interior extremum at i (needing i − 1 … i + 1) is seen by exactly one chunk.
-    # rows per chunk: as many as fit the block with all columns, but at least
-    # block_points / 4 (the part ``scan`` shares between columns, e.g. the
-    # kinematics, is then built for few, long chunks) and at most block_points;
-    # columns in blocks of whole column groups where the block allows
+
+@dataclass
+class _Brackets:
+    """Brackets [a, b] of column ``cols`` with values fa, fb; ``ha``: the column holds at a."""
+
+    a: np.ndarray
+    b: np.ndarray
+    fa: np.ndarray
+    fb: np.ndarray
+    cols: np.ndarray
+    ha: np.ndarray
+
+
+@dataclass
+class _Extrema:
+    """Interior grid rows whose neighbours agree in sign but whose slope turns (candidates)."""
+
+    i: np.ndarray
+    cols: np.ndarray
+    dip: np.ndarray  # a local minimum of a holding stretch (else a maximum of a failing one)
+    f0: np.ndarray  # values at the neighbours i − 1 and i + 1
+    f2: np.ndarray
+
+
+def _cat(parts, dtype) -> np.ndarray:
+    return np.concatenate(parts).astype(dtype, copy=False) if parts else np.zeros(0, dtype)
+
+
+def _scan_grid(scan, lo, hi, G: int, n: int, block_elements: int, block_points: int, column_group: int,
+               extremum_screen: float) -> tuple[np.ndarray, _Brackets, _Extrema]:
+    """Step 1–2: evaluate the grid in blocks; keep sign changes (brackets) and extremum candidates.
+
+    Row chunks [r0, r1) partition the G cells; a chunk evaluates rows
+    e0 = max(r0 − 1, 0) … r1, so every pair (i, i+1) with r0 ≤ i < r1 and every
+    interior extremum at i (needing i − 1 … i + 1) is seen by exactly one chunk.
+    Rows per chunk: as many as fit the block with all columns, but at least
+    block_points / 4 (the part ``scan`` shares between columns, e.g. the
+    kinematics, is then built for few, long chunks) and at most block_points;
+    columns in blocks of whole column groups where the block allows.
+    """
     rows = max(1, min(block_points, max(block_points // 4, block_elements // n - 2)))
     g = max(1, int(column_group))
     width = block_elements // (rows + 2)
     width = n if width >= n else max(1, width // g * g if width >= g else width)
     hold0 = np.zeros(n, bool)
-    br_i, br_k, br_h, br_fa, br_fb = [], [], [], [], []  # grid brackets: cell, column, holds at left, values
-    ex_i, ex_k, ex_dip, ex_f0, ex_f2 = [], [], [], [], []  # extremum candidates: centre row, column, dip, neighbours
+    br: list[list[np.ndarray]] = [[], [], [], [], []]  # cell, column, holds at left, value left, value right
+    ex: list[list[np.ndarray]] = [[], [], [], [], []]  # centre row, column, dip, neighbour values
     for r0 in range(0, G, rows):
         r1 = min(r0 + rows, G)
         e0 = max(r0 - 1, 0)
-        x = grid_points_of(lo, hi, G, e0, r1 + 1)
-        block = scan(x)
+        block = scan(grid_points_of(lo, hi, G, e0, r1 + 1))
         off = r0 - e0
         for c0 in range(0, n, width):
             c1 = min(c0 + width, n)
@@ -244,125 +282,131 @@ def superlevel_sets(
             if r0 == 0:
                 hold0[c0:c1] = hold[0]
             hp = hold[off:]
-            change = hp[:-1] != hp[1:]  # cell i (row off + i) changes the predicate
-            ci, kk = _nonzero2(change)
+            ci, kk = _nonzero2(hp[:-1] != hp[1:])  # cell i (row off + i) changes the predicate
             if len(ci):
-                br_i.append(ci + r0)
-                br_k.append(kk + c0)
-                br_h.append(hp[ci, kk])
-                br_fa.append(v[ci + off, kk])
-                br_fb.append(v[ci + off + 1, kk])
-            # hidden extrema: interior grid row i with neighbours of the same
-            # sign; a cheap dense screen for a strict turn of the discrete slope
-            # (a local min of a holding stretch, a local max of a failing one;
-            # nan never passes), then the rest on the few candidates
-            i_lo = max(r0, 1)
-            if i_lo < r1:
-                j0, j1 = i_lo - e0, r1 - e0  # local rows of the centres
-                with np.errstate(invalid="ignore"):
-                    d = np.diff(v[j0 - 1:j1 + 1], axis=0)
-                    d1, d2 = d[:-1], d[1:]
-                    turn = np.where(hold[j0:j1], (d1 < 0) & (d2 > 0), (d1 > 0) & (d2 < 0))
-                ii, kk2 = _nonzero2(turn)
-                if len(ii):
-                    v0, v1, v2 = v[ii + j0 - 1, kk2], v[ii + j0, kk2], v[ii + j0 + 1, kk2]
-                    h0, h1, h2 = hold[ii + j0 - 1, kk2], hold[ii + j0, kk2], hold[ii + j0 + 1, kk2]
-                    with np.errstate(invalid="ignore"):
-                        same = (h0 == h1) & (h1 == h2) & np.isfinite(v0) & np.isfinite(v1) & np.isfinite(v2)
-                        near = np.abs(v1) <= extremum_screen * np.maximum(np.abs(v1 - v0), np.abs(v2 - v1))
-                    keep = np.nonzero(same & near)[0]
-                    ex_i.append(ii[keep] + i_lo)
-                    ex_k.append(kk2[keep] + c0)
-                    ex_dip.append(h1[keep])
-                    ex_f0.append(v0[keep])
-                    ex_f2.append(v2[keep])
-            del v, hold
+                for part, val in zip(br, (ci + r0, kk + c0, hp[ci, kk], v[ci + off, kk], v[ci + off + 1, kk])):
+                    part.append(val)
+            found = _screen_extrema(v, hold, r0, r1, e0, extremum_screen)
+            if found is not None:
+                i, k, dip, f0, f2 = found
+                for part, val in zip(ex, (i, k + c0, dip, f0, f2)):
+                    part.append(val)
+    ci = _cat(br[0], int)
+    brackets = _Brackets(_grid_at(lo, hi, G, ci), _grid_at(lo, hi, G, ci + 1), _cat(br[3], float),
+                         _cat(br[4], float), _cat(br[1], int), _cat(br[2], bool))
+    extrema = _Extrema(_cat(ex[0], int), _cat(ex[1], int), _cat(ex[2], bool), _cat(ex[3], float),
+                       _cat(ex[4], float))
+    return hold0, brackets, extrema
 
-    def cat(parts, dtype):
-        return np.concatenate(parts).astype(dtype, copy=False) if parts else np.zeros(0, dtype)
 
-    ci, cols, ha = cat(br_i, int), cat(br_k, int), cat(br_h, bool)
-    a, b = _grid_at(lo, hi, G, ci), _grid_at(lo, hi, G, ci + 1)
-    fa, fb = cat(br_fa, float), cat(br_fb, float)
+def _screen_extrema(v, hold, r0: int, r1: int, e0: int, screen: float):
+    """Hidden-extremum candidates of one block: interior rows whose neighbours share their sign.
 
-    # -- 3. hidden double crossings --------------------------------------------
+    A cheap dense screen for a strict turn of the discrete slope (a local min
+    of a holding stretch, a local max of a failing one; nan never passes),
+    then the rest on the few candidates.  Returns (row, local column, dip,
+    value at row − 1, value at row + 1) or None.
+    """
+    i_lo = max(r0, 1)
+    if i_lo >= r1:
+        return None
+    j0, j1 = i_lo - e0, r1 - e0  # local rows of the centres
+    with np.errstate(invalid="ignore"):
+        d = np.diff(v[j0 - 1:j1 + 1], axis=0)
+        d1, d2 = d[:-1], d[1:]
+        turn = np.where(hold[j0:j1], (d1 < 0) & (d2 > 0), (d1 > 0) & (d2 < 0))
+    ii, kk = _nonzero2(turn)
+    if not len(ii):
+        return None
+    v0, v1, v2 = v[ii + j0 - 1, kk], v[ii + j0, kk], v[ii + j0 + 1, kk]
+    h0, h1, h2 = hold[ii + j0 - 1, kk], hold[ii + j0, kk], hold[ii + j0 + 1, kk]
+    with np.errstate(invalid="ignore"):
+        same = (h0 == h1) & (h1 == h2) & np.isfinite(v0) & np.isfinite(v1) & np.isfinite(v2)
+        near = np.abs(v1) <= screen * np.maximum(np.abs(v1 - v0), np.abs(v2 - v1))
+    keep = np.nonzero(same & near)[0]
+    return ii[keep] + i_lo, kk[keep], h1[keep], v0[keep], v2[keep]
+
+
+def _split_hidden_extrema(at, lo, hi, G: int, br: _Brackets, ex: _Extrema, tangency_atol: float,
+                          iterations: int, block_points: int) -> tuple[_Brackets, list[tuple[int, float]]]:
+    """Step 3: locate each candidate extremum; one of the other sign splits its cell into two brackets.
+
+    Returns the brackets with the new ones appended and the tangencies
+    (isolated feasible points) as (column, x).
+    """
     points: list[tuple[int, float]] = []
-    ii, kk2, is_dip = cat(ex_i, int), cat(ex_k, int), cat(ex_dip, bool)
-    if len(ii):
-        sign = np.where(is_dip, 1.0, -1.0)  # minimise sign*f
-        xa, xb = _grid_at(lo, hi, G, ii - 1), _grid_at(lo, hi, G, ii + 1)
-        # golden section: one new evaluation per step and candidate
-        ea, eb = golden_min(lambda x, idx: sign[idx] * _batched(at, x, kk2[idx], block_points), xa, xb,
-                            extremum_iterations)
-        xs = 0.5 * (ea + eb)
-        fx = _batched(at, xs, kk2, block_points)
-        split = np.where(is_dip, fx < -tangency_atol, fx >= 0.0)
-        touch = ~is_dip & (fx < 0.0) & (fx >= -tangency_atol)
-        for m in np.nonzero(touch)[0]:
-            points.append((int(kk2[m]), float(xs[m])))
-        s = np.nonzero(split)[0]
-        if len(s):
-            # two brackets: [x_{i-1}, x*] and [x*, x_{i+1}]
-            fl, fr = cat(ex_f0, float)[s], cat(ex_f2, float)[s]
-            a = np.concatenate([a, xa[s], xs[s]])
-            b = np.concatenate([b, xs[s], xb[s]])
-            fa = np.concatenate([fa, fl, fx[s]])
-            fb = np.concatenate([fb, fx[s], fr])
-            cols = np.concatenate([cols, kk2[s], kk2[s]])
-            ha = np.concatenate([ha, is_dip[s], ~is_dip[s]])
+    if not len(ex.i):
+        return br, points
+    sign = np.where(ex.dip, 1.0, -1.0)  # minimise sign*f
+    xa, xb = _grid_at(lo, hi, G, ex.i - 1), _grid_at(lo, hi, G, ex.i + 1)
+    # golden section: one new evaluation per step and candidate
+    ea, eb = golden_min(lambda x, idx: sign[idx] * _batched(at, x, ex.cols[idx], block_points), xa, xb, iterations)
+    xs = 0.5 * (ea + eb)
+    fx = _batched(at, xs, ex.cols, block_points)
+    split = np.where(ex.dip, fx < -tangency_atol, fx >= 0.0)
+    touch = ~ex.dip & (fx < 0.0) & (fx >= -tangency_atol)
+    for m in np.nonzero(touch)[0]:
+        points.append((int(ex.cols[m]), float(xs[m])))
+    s = np.nonzero(split)[0]
+    if not len(s):
+        return br, points
+    # two brackets: [x_{i-1}, x*] and [x*, x_{i+1}]
+    k = ex.cols[s]
+    return _Brackets(np.concatenate([br.a, xa[s], xs[s]]), np.concatenate([br.b, xs[s], xb[s]]),
+                     np.concatenate([br.fa, ex.f0[s], fx[s]]), np.concatenate([br.fb, fx[s], ex.f2[s]]),
+                     np.concatenate([br.cols, k, k]), np.concatenate([br.ha, ex.dip[s], ~ex.dip[s]])), points
 
-    # -- 4. refinement -----------------------------------------------------------
-    if len(a):
-        # Illinois (regula falsi) where both ends have finite values, bisection
-        # where an end is nan; the bracket always keeps one end on each side.
-        # Only the brackets still wider than xtol are evaluated.
-        side = np.zeros(len(a), int)  # which end moved last: −1 left, +1 right
-        max_iter = 2 * (max(0, math.ceil(math.log2(max(float(np.max(b - a)), xtol) / xtol))) + 2)
-        act = np.nonzero((b - a) > xtol)[0]
-        for _ in range(max_iter):
-            if not len(act):
-                break
-            A, B, FA, FB = a[act], b[act], fa[act], fb[act]
-            fin = np.isfinite(FA) & np.isfinite(FB) & (FA != FB)
-            with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-                sec = B - FB * (B - A) / (FB - FA)
-            mid = 0.5 * (A + B)
-            # a secant step that rounds onto an end (a root at, or within rounding
-            # of, that end) is kept: the clip below then tests half a tolerance
-            # inside, which closes the bracket in one step instead of bisecting
-            ok = fin & (sec >= A) & (sec <= B)
-            x = np.where(ok, sec, mid)
-            # stay a little inside the bracket: half a tolerance from an end, so a
-            # root near that end is bracketed within xtol by the next step
-            x = np.clip(x, A + 0.5 * xtol, B - 0.5 * xtol)
-            fx = _batched(at, x, cols[act], block_points)
-            with np.errstate(invalid="ignore"):
-                hx = fx >= 0.0
-            left = hx == ha[act]  # x is on a's side
-            right = ~left
-            sd = side[act]
-            # Illinois: halve the value of the end that stays put twice in a row
-            FB = np.where(left & (sd == -1), 0.5 * FB, FB)
-            FA = np.where(right & (sd == 1), 0.5 * FA, FA)
-            a[act] = np.where(left, x, A)
-            fa[act] = np.where(left, fx, FA)
-            b[act] = np.where(right, x, B)
-            fb[act] = np.where(right, fx, FB)
-            side[act] = np.where(left, -1, 1)
-            act = act[(b[act] - a[act]) > xtol]
 
-    nan_side = np.zeros(len(a), bool)
-    if len(a):
-        fail_x = np.where(ha, b, a)
-        nan_side = np.isnan(_batched(at, fail_x, cols, block_points))
+def _refine(at, br: _Brackets, xtol: float, block_points: int) -> None:
+    """Step 4, in place: Illinois (regula falsi) where both ends have finite values, bisection
+    where an end is nan; a bracket always keeps one end on each side.  Only the brackets still
+    wider than xtol are evaluated."""
+    a, b, fa, fb, cols, ha = br.a, br.b, br.fa, br.fb, br.cols, br.ha
+    if not len(a):
+        return
+    side = np.zeros(len(a), int)  # which end moved last: −1 left, +1 right
+    max_iter = 2 * (max(0, math.ceil(math.log2(max(float(np.max(b - a)), xtol) / xtol))) + 2)
+    act = np.nonzero((b - a) > xtol)[0]
+    for _ in range(max_iter):
+        if not len(act):
+            break
+        A, B, FA, FB = a[act], b[act], fa[act], fb[act]
+        fin = np.isfinite(FA) & np.isfinite(FB) & (FA != FB)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            sec = B - FB * (B - A) / (FB - FA)
+        mid = 0.5 * (A + B)
+        # a secant step that rounds onto an end (a root at, or within rounding
+        # of, that end) is kept: the clip below then tests half a tolerance
+        # inside, which closes the bracket in one step instead of bisecting
+        ok = fin & (sec >= A) & (sec <= B)
+        # stay a little inside the bracket: half a tolerance from an end, so a
+        # root near that end is bracketed within xtol by the next step
+        x = np.clip(np.where(ok, sec, mid), A + 0.5 * xtol, B - 0.5 * xtol)
+        fx = _batched(at, x, cols[act], block_points)
+        with np.errstate(invalid="ignore"):
+            hx = fx >= 0.0
+        left = hx == ha[act]  # x is on a's side
+        right = ~left
+        sd = side[act]
+        # Illinois: halve the value of the end that stays put twice in a row
+        FB = np.where(left & (sd == -1), 0.5 * FB, FB)
+        FA = np.where(right & (sd == 1), 0.5 * FA, FA)
+        a[act] = np.where(left, x, A)
+        fa[act] = np.where(left, fx, FA)
+        b[act] = np.where(right, x, B)
+        fb[act] = np.where(right, fx, FB)
+        side[act] = np.where(left, -1, 1)
+        act = act[(b[act] - a[act]) > xtol]
 
+
+def _assemble(lo, hi, n: int, hold0, br: _Brackets, nan_side, points) -> list[list[Piece]]:
+    """Step 5: per column, sweep the bracket ends and tangencies in order into pieces."""
     events: list[list[tuple[float, int, bool]]] = [[] for _ in range(n)]
-    for ai, bi, k, h, nn in zip(a.tolist(), b.tolist(), cols.tolist(), ha.tolist(), nan_side.tolist()):
+    for ai, bi, k, h, nn in zip(br.a.tolist(), br.b.tolist(), br.cols.tolist(), br.ha.tolist(), nan_side.tolist()):
         # h: holds at the left end, so a piece ends at ai; else one starts at bi
         events[k].append((ai, 1, nn) if h else (bi, 0, nn))
     for k, p in points:
         events[k].append((p, 2, False))
-
     out: list[list[Piece]] = []
     for k in range(n):
         pieces: list[Piece] = []
