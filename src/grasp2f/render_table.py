@@ -360,7 +360,15 @@ def motion_speed_sentence(res) -> str:
 
 def motion_tables(spec, res) -> list:
     """Verdict, load range, closest approach of each constraint, failing intervals, squeeze window, speed."""
-    out: list = []
+    out: list = [_motion_verdict(spec, res), _motion_loads(spec, res), _motion_margins(spec, res)]
+    if res.failing:
+        out.append(_motion_failing(res))
+    out.append(_motion_window(spec, res))
+    out.append(Text.assemble(("How much faster? ", "bold"), motion_speed_sentence(res)))
+    return out
+
+
+def _motion_verdict(spec, res) -> Text:
     sq = f"λ' = {res.squeeze:.4g}"
     if spec.is_si:
         sq = f"λ = {_val(spec.force_N(res.squeeze))} N ({sq})"
@@ -372,11 +380,14 @@ def motion_tables(spec, res) -> list:
         t0, names = res.first_failure
         verdict = Text(f"FAILS at {res.failures} sample{'s' if res.failures != 1 else ''}, first at t = {_t(t0)}: "
                        + _bind(names, ""), style="bold red")
-    out.append(Text.assemble((head, "bold"), verdict))
+    return Text.assemble((head, "bold"), verdict)
 
+
+def _motion_loads(spec, res) -> Table:
     t = Table(title="Load along the move (object frame)", box=box.SIMPLE_HEAVY, title_justify="left")
     for c, j in (("quantity", "left"), ("min", "right"), ("at t", "right"), ("max", "right"), ("at t", "right")):
         t.add_column(c, justify=_just(j))
+
     def in_n(v):
         return f"{_val(v)} ({_val(spec.force_N(v))} N)"
 
@@ -389,8 +400,10 @@ def motion_tables(spec, res) -> list:
     for key, label, fmt in rows:
         (lo, lo_t), (hi, hi_t) = res.load_range[key]
         t.add_row(label, fmt(lo), _t(lo_t), fmt(hi), _t(hi_t))
-    out.append(t)
+    return t
 
+
+def _motion_margins(spec, res) -> Table:
     t = Table(title="Closest approach of each constraint (smallest margin along the move; ≥ 0 holds)",
               box=box.SIMPLE_HEAVY, title_justify="left")
     for c, j in (("constraint", "left"), ("min margin", "right"), ("at t", "right"), ("holds", "left")):
@@ -415,35 +428,34 @@ def motion_tables(spec, res) -> list:
         geo = name.split(" ")[0] in ("reach", "clearance")
         t.add_row(name, margin(name, m), "θ only" if geo else _t(at),
                   Text("yes", style="green") if ok else Text("NO", style="bold red"))
-    out.append(t)
+    return t
 
-    if res.failing:
-        t = Table(title="Where it fails (runs of consecutive failing samples)", box=box.SIMPLE_HEAVY,
-                  title_justify="left")
-        for c, j in (("from t", "right"), ("to t", "right"), ("violated", "left")):
-            t.add_column(c, justify=_just(j))
-        shown = 20
-        for a, z, names in res.failing[:shown]:
-            t.add_row(_t(a), _t(z), _bind(names, ""))
-        if len(res.failing) > shown:
-            t.caption = f"… and {len(res.failing) - shown} more runs (all of them in --json)"
-            t.caption_justify = "left"
-        out.append(t)
 
+def _motion_failing(res) -> Table:
+    t = Table(title="Where it fails (runs of consecutive failing samples)", box=box.SIMPLE_HEAVY,
+              title_justify="left")
+    for c, j in (("from t", "right"), ("to t", "right"), ("violated", "left")):
+        t.add_column(c, justify=_just(j))
+    shown = 20
+    for a, z, names in res.failing[:shown]:
+        t.add_row(_t(a), _t(z), _bind(names, ""))
+    if len(res.failing) > shown:
+        t.caption = f"… and {len(res.failing) - shown} more runs (all of them in --json)"
+        t.caption_justify = "left"
+    return t
+
+
+def _motion_window(spec, res) -> Text:
     w = res.squeeze_window
+    a, z = res.window_t
     if w is None:
-        a, z = res.window_t
         why = (f"no squeeze at all holds at t = {_t(a)}" if a == z else
                f"the squeeze needed at t = {_t(a)} exceeds the largest allowed at t = {_t(z)}")
-        out.append(Text(f"Constant squeeze: none holds at every sample — {why}", style="red"))
-    else:
-        a, z = res.window_t
-        lo_why = f"needed at t = {_t(a)}" if a is not None else "squeeze ≥ 0"
-        hi_why = f"at t = {_t(z)}" if z is not None else "unbounded"
-        inside = w[0] <= res.squeeze <= w[1]
-        out.append(Text.assemble(
-            f"Constant squeeze that holds at every sample: {_motion_sq(spec, w[0])} ({lo_why}) … "
-            f"{_motion_sq(spec, w[1])} ({hi_why}); the chosen {_motion_sq(spec, res.squeeze)} is ",
-            ("inside", "green") if inside else ("outside", "bold red")))
-    out.append(Text.assemble(("How much faster? ", "bold"), motion_speed_sentence(res)))
-    return out
+        return Text(f"Constant squeeze: none holds at every sample — {why}", style="red")
+    lo_why = f"needed at t = {_t(a)}" if a is not None else "squeeze ≥ 0"
+    hi_why = f"at t = {_t(z)}" if z is not None else "unbounded"
+    inside = w[0] <= res.squeeze <= w[1]
+    return Text.assemble(
+        f"Constant squeeze that holds at every sample: {_motion_sq(spec, w[0])} ({lo_why}) … "
+        f"{_motion_sq(spec, w[1])} ({hi_why}); the chosen {_motion_sq(spec, res.squeeze)} is ",
+        ("inside", "green") if inside else ("outside", "bold red"))
