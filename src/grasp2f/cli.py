@@ -1137,35 +1137,11 @@ def init(
         _error(f"wrote {path}")
 
 
-_UMASK: list = []
-
-
 def _atomic_write(path: Path, text: str) -> None:
-    """Write ``text`` (UTF-8) to ``path`` atomically.
+    """Write ``text`` (UTF-8) to ``path`` atomically (:func:`grasp2f.files.atomic_write_text`)."""
+    from .files import atomic_write_text
 
-    A uniquely named temporary file in the same folder (``tempfile.mkstemp``, so
-    concurrent writers never share one), then ``os.replace``: a reader sees the
-    old file or the new one, never a part, and an interrupted write leaves
-    nothing behind.  The file gets the ordinary permissions (0666 & ~umask).
-    """
-    import tempfile
-
-    if not _UMASK:  # read once: os.umask can only be read by setting it
-        mask = os.umask(0o022)
-        os.umask(mask)
-        _UMASK.append(mask)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=str(path.parent))
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.chmod(tmp, 0o666 & ~_UMASK[0])
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        raise
+    atomic_write_text(path, text)
 
 
 @app.command()
@@ -1308,18 +1284,9 @@ def motion(
 
 def _check_output(output: Path, kind: str) -> None:
     """Refuse an output path that cannot be written, before any work is done."""
-    from .errors import ModelError
+    from .files import check_output_path
 
-    if output.is_dir():
-        example = output / (kind + (output.suffix or ".png"))
-        raise ModelError(f"--output: {output} is a folder; give a file name, e.g. {example}")
-    parent = output.parent
-    if not parent.exists():
-        raise ModelError(f"--output: folder {parent} does not exist")
-    if not parent.is_dir():
-        raise ModelError(f"--output: {parent} is not a folder")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise ModelError(f"--output: folder {parent} is not writable")
+    check_output_path(output, "--output", kind + (output.suffix or ".png"))
 
 
 def _only_invoked(args: list[str]) -> typer.Typer:

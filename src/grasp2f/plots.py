@@ -11,7 +11,6 @@ __all__ = ["KINDS", "make_figure", "save_figure"]
 
 import math
 import os
-import tempfile
 
 import matplotlib
 
@@ -24,6 +23,7 @@ from .contact import contact_forces, friction_angles, load_vector
 from .errors import ModelError
 from .evaluate import evaluate
 from .feasible import feasible_angles
+from .files import atomic_write
 from .kinematics import JOINTS, contact_frames, contact_points, inverse_kinematics
 from .tolerance import load_envelope, load_tolerance
 
@@ -317,21 +317,9 @@ def make_figure(spec, kind: str, squeezes=None, size=(10.0, 5.0), title: str | N
 
 
 def save_figure(fig, path: str, dpi: int = 150) -> None:
-    """Write atomically: a temp file in the same folder, then rename."""
-    path = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(path))
-    suffix = os.path.splitext(path)[1]
-    fd, tmp = tempfile.mkstemp(prefix=".grasp2f-", suffix=suffix, dir=folder)
-    os.close(fd)
+    """Write atomically (:func:`grasp2f.files.atomic_write`); the format from the suffix."""
+    fmt = os.path.splitext(os.fspath(path))[1].lstrip(".").lower()
     try:
-        fig.savefig(tmp, dpi=dpi, format=suffix.lstrip(".").lower())
-        mask = os.umask(0)
-        os.umask(mask)
-        os.chmod(tmp, 0o666 & ~mask)  # mkstemp makes 0600; give the file ordinary permissions
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+        atomic_write(path, lambda tmp: fig.savefig(tmp, dpi=dpi, format=fmt))
     finally:
         plt.close(fig)

@@ -29,12 +29,13 @@ import os
 import re
 import shlex
 import sys
-import tempfile
 import warnings
 from collections.abc import Iterable, Sequence
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any, NotRequired, TypeAlias, TypedDict
+
+from .files import atomic_write_text, check_output_path
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -212,18 +213,7 @@ def read_config(config: str, overrides: Overrides | None = None,
 
 def check_output(path: str) -> None:
     """Refuse an ``-o`` path that cannot be written, before any work is done (ModelError)."""
-    from .errors import ModelError
-
-    p = Path(path)
-    if p.is_dir():
-        raise ModelError(f"-o: {path} is a folder; give a file name, e.g. {p / 'report.html'}")
-    parent = p.parent
-    if not parent.exists():
-        raise ModelError(f"-o: folder {parent} does not exist")
-    if not parent.is_dir():
-        raise ModelError(f"-o: {parent} is not a folder")
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise ModelError(f"-o: folder {parent} is not writable")
+    check_output_path(path, "-o", "report.html")
 
 
 def default_output(source: str) -> str:
@@ -235,20 +225,7 @@ def default_output(source: str) -> str:
 
 def write_report(text: str, path: str) -> None:
     """Write atomically: a temp file in the target folder, then :func:`os.replace`."""
-    path = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".grasp2f-report-", suffix=".html", dir=folder)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
-        mask = os.umask(0)
-        os.umask(mask)
-        os.chmod(tmp, 0o666 & ~mask)  # mkstemp makes 0600; give the file ordinary permissions
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    atomic_write_text(path, text)
 
 
 # ------------------------------------------------------------- computation
