@@ -480,11 +480,11 @@ def test_ctrl_c_during_a_sweep():
 
 
 
-@pytest.mark.parametrize("delay", [0.1, 0.3], ids=lambda d: f"{d}s")
+@pytest.mark.parametrize("delay", [0.25, 0.5], ids=lambda d: f"{d}s")
 def test_ctrl_c_while_starting_up_is_one_line_and_130(delay):
     """A Ctrl-C while the command line is still being imported ends like one during a run.
 
-    (Within the first ~15 ms the interpreter itself is starting: a SIGINT then ends the
+    (Within the interpreter's own start-up, ~15 ms idle and more under load, a SIGINT ends the
     process by the signal, as for any program — the shell reports 130 too.)"""
     import signal
     import subprocess

@@ -1004,8 +1004,7 @@ def sweep(
         sys.stdout.flush()
 
 
-PLOT_KINDS = ("friction", "normal", "torque", "alpha", "force", "moment", "grasp", "envelope", "quality",
-              "motion")
+from .names import PLOT_KINDS  # noqa: E402  (the one list, dependency-free)
 
 
 @app.command()

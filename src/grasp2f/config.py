@@ -53,6 +53,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from pydantic_core import PydanticCustomError
 
 from .errors import ConfigError, ConfigProblem, ModelError
+from .names import OPTIMIZE_INDICES
 from .problem import THETA_EDGE_DEG, GraspProblem, Hand, Load
 
 STANDARD_GRAVITY = 9.80665
@@ -246,8 +247,18 @@ class OptimizeSection(BaseModel):
     model_config = _STRICT
     squeeze_max: float | None = Field(
         None, ge=0, description="largest λ' (N in si) to consider; default the largest [feasible] squeeze")
-    index: Literal["disturbance_radius", "epsilon_l1", "alpha_band", "force_band", "moment_band"] = Field(
-        "disturbance_radius", description="quality index to maximise")
+    index: str = Field("disturbance_radius", description="quality index to maximise",
+                       json_schema_extra={"enum": list(OPTIMIZE_INDICES)})
+
+    @field_validator("index")
+    @classmethod
+    def _index(cls, v: str) -> str:
+        if v not in OPTIMIZE_INDICES:
+            close = difflib.get_close_matches(v, OPTIMIZE_INDICES, n=1, cutoff=0.6)
+            hint = f" (did you mean '{close[0]}'?)" if close else ""
+            raise PydanticCustomError("grasp2f", "must be one of {allowed} (got {got}){hint}",
+                                      {"allowed": ", ".join(OPTIMIZE_INDICES), "got": _fmt(v), "hint": hint})
+        return v
 
 
 def _is_num(v: Any) -> TypeGuard[float]:

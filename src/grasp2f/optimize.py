@@ -36,6 +36,7 @@ import numpy as np
 from .constraints import margin_model
 from .contact import load_vector
 from .errors import ModelError
+from .names import OPTIMIZE_INDICES
 from .problem import NOMINAL_LOAD, THETA_EDGE_DEG, GraspProblem, Load, as_problem
 from .roots import GOLD, golden_min
 
@@ -308,8 +309,9 @@ _SEARCHES: dict[str, Callable[[_Search], tuple[list[tuple[float, float, float]],
 }
 """One search per index."""
 
-INDICES = tuple(_SEARCHES)
-"""The quality indices :func:`optimize` maximises (the one list)."""
+INDICES = OPTIMIZE_INDICES
+"""The quality indices :func:`optimize` maximises (:data:`grasp2f.names.OPTIMIZE_INDICES`)."""
+assert tuple(_SEARCHES) == INDICES, "one search per index, in the order of the one list"
 
 
 def optimize(problem: GraspProblem, index: str = "disturbance_radius", load: Load = NOMINAL_LOAD, *,

@@ -25,9 +25,10 @@ from .evaluate import evaluate
 from .feasible import feasible_angles
 from .files import atomic_write
 from .kinematics import JOINTS, contact_frames, contact_points, inverse_kinematics
+from .names import PLOT_KINDS
 from .tolerance import load_envelope, load_tolerance
 
-KINDS = ("friction", "normal", "torque", "alpha", "force", "moment", "grasp", "envelope", "quality")
+KINDS = PLOT_KINDS
 THETA = np.linspace(0.25, 179.75, 1437)
 
 
