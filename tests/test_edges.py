@@ -271,3 +271,17 @@ def test_commands_agree_right_next_to_an_exact_endpoint(end, lam, offset):
     w = withstand(p, theta, lam).holds
     inside = (offset < 0) if lam == 1.0 else (offset > 0)
     assert e == t == w == (s.holds and s.lo <= lam <= s.hi) == inside, (theta, e, t, w, s)
+
+
+@pytest.mark.parametrize("theta", [180 - THETA_EDGE_DEG, 180 - 1e-7, THETA_EDGE_DEG, 1e-7], ids=repr)
+def test_the_nominal_load_is_exactly_symmetric_near_the_singular_ends(theta):
+    """α = 180° has sin α = 0 exactly (not sin π = 1.2e-16, which divided by sin θ ≈ 1.7e-11 was
+    a 7e-6 error): with ψ = 0 the two contacts carry mirror-image forces, and at θ → 180° the
+    grasp of the review (λ' = 0.3, F* = 0.6) holds in every command, as the closed form says."""
+    p = _thesis(hand=replace(THESIS_HAND, clearance=False))
+    ev = evaluate(p, theta, 0.3, 180.0, 0.6)
+    c1n, c1t, c2n, c2t = ev.forces
+    assert c1n == c2n and c1t == -c2t
+    if theta > 90:
+        assert bool(ev.holds) and load_tolerance(p, theta, 0.3, Load(180.0, 0.6, 0.0)).holds_at_nominal
+        assert withstand(p, theta, 0.3, (180.0, 180.0), (0.6, 0.6)).holds

@@ -25,6 +25,8 @@ from __future__ import annotations
 
 __all__ = [
     "LOAD_TERMS",
+    "sincos_deg",
+    "sincos_deg_scalar",
     "contact_numerators",
     "contact_forces",
     "contact_components",
@@ -33,10 +35,46 @@ __all__ = [
     "friction_angles",
 ]
 
+import math
+
 import numpy as np
 
 LOAD_TERMS = ("squeeze", "Lx", "Ly", "moment")
 """Names of the components of the load vector q = (λ', L_x, L_y, M*)."""
+
+
+def sincos_deg(angle_deg) -> tuple[np.ndarray, np.ndarray]:
+    """(sin α, cos α) of angles in degrees, exact at every multiple of 90°.
+
+    np.sin(π) is 1.2e-16, not 0: divided by sin θ near θ → 180° that rounding
+    becomes a visible error in the contact forces of Eq. (3.39) (7e-6 at
+    θ = 180° − 1e-9° for the nominal α = 180°).  The angle is reduced modulo
+    360° first and the quadrant points are set exactly.
+
+    Returns
+    -------
+    (ndarray, ndarray), each of the shape of ``angle_deg``
+    """
+    r = np.mod(np.asarray(angle_deg, float), 360.0)
+    x = r * (math.pi / 180.0)
+    s, c = np.sin(x), np.cos(x)
+    s = np.where((r == 0.0) | (r == 180.0), 0.0, np.where(r == 90.0, 1.0, np.where(r == 270.0, -1.0, s)))
+    c = np.where((r == 90.0) | (r == 270.0), 0.0, np.where(r == 0.0, 1.0, np.where(r == 180.0, -1.0, c)))
+    return s, c
+
+
+_QUADRANT = {0.0: (0.0, 1.0), 90.0: (1.0, 0.0), 180.0: (0.0, -1.0), 270.0: (-1.0, 0.0)}
+
+
+def sincos_deg_scalar(angle_deg: float) -> tuple[float, float]:
+    """:func:`sincos_deg` for one Python float (the scalar paths)."""
+    r = math.fmod(float(angle_deg), 360.0)
+    r = r + 360.0 if r < 0 else r
+    exact = _QUADRANT.get(r)
+    if exact is not None:
+        return exact
+    x = r * (math.pi / 180.0)
+    return math.sin(x), math.cos(x)
 
 
 def load_vector(squeeze, load_angle_deg=180.0, force=1.0, moment=0.0) -> np.ndarray:
@@ -59,10 +97,11 @@ def load_vector(squeeze, load_angle_deg=180.0, force=1.0, moment=0.0) -> np.ndar
         The inputs broadcast together, components on the last axis.
     """
     lam, a, f, m = np.broadcast_arrays(
-        np.asarray(squeeze, float), np.deg2rad(np.asarray(load_angle_deg, float)),
+        np.asarray(squeeze, float), np.asarray(load_angle_deg, float),
         np.asarray(force, float), np.asarray(moment, float),
     )
-    return np.stack([lam, -f * np.sin(a), f * np.cos(a), m], axis=-1)
+    sa, ca = sincos_deg(a)
+    return np.stack([lam, -f * sa, f * ca, m], axis=-1)
 
 
 def contact_numerators(theta_rad) -> np.ndarray:

@@ -15,7 +15,7 @@ import numpy as np
 
 from .clearance import pose_clearance
 from .constraints import constraints_of, row_table
-from .contact import contact_components
+from .contact import contact_components, sincos_deg
 from .errors import ModelError
 from .kinematics import finger_poses, pose_angles, pose_torques, tip_forces
 from .problem import GraspProblem, as_problem, check_grasp_angle
@@ -183,8 +183,8 @@ def _kernel(problem: GraspProblem, table, groups, inputs, out) -> None:
     th, lam, al, f, m = inputs
     t = th * _RAD
     s, c = np.sin(t), np.cos(t)
-    a = al * _RAD
-    lx, ly = -f * np.sin(a), f * np.cos(a)
+    sa, ca = sincos_deg(al)  # exact at multiples of 90°: α = 180° has sin α = 0, not 1.2e-16
+    lx, ly = -f * sa, f * ca
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         forces = contact_components(s, c, lam, lx, ly, m)  # Eq. (3.39)
         for k in range(4):

@@ -19,7 +19,7 @@ import numpy as np
 
 from .clearance import pose_clearance
 from .constraints import GEOMETRIC, constraints_of, row_table
-from .contact import contact_components
+from .contact import contact_components, sincos_deg, sincos_deg_scalar
 from .errors import ModelError
 from .evaluate import _RAD, BLOCK, flat_block
 from .kinematics import MATH_OPS, NUMPY_OPS, finger_poses, pose_torques, tip_forces
@@ -62,8 +62,8 @@ def _range_block(problem, table, th, al, f, m, squeeze_max, zero_rtol, tie_rtol)
     """:func:`squeeze_range` on one block of flat arrays: (lo, hi), each shape (n,)."""
     t = th * _RAD
     s, c = np.sin(t), np.cos(t)
-    a = al * _RAD
-    lx, ly = -f * np.sin(a), f * np.cos(a)
+    sa, ca = sincos_deg(al)  # exact at multiples of 90°
+    lx, ly = -f * sa, f * ca
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         a_list, b_list, geom = _ab_rows(problem, s, c, lx, ly, m, NUMPY_OPS,
                                         lambda xs, const: table.columns(xs, const, scaled=True))
@@ -273,8 +273,8 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
     angle_deg = float(angle_deg)
     names, geo_names, columns = _scalar_table(problem)
     t = math.radians(angle_deg)
-    al = math.radians(load.angle_deg)
-    a, b, geom = _ab_rows(problem, math.sin(t), math.cos(t), -load.force * math.sin(al), load.force * math.cos(al),
+    sal, cal = sincos_deg_scalar(load.angle_deg)
+    a, b, geom = _ab_rows(problem, math.sin(t), math.cos(t), -load.force * sal, load.force * cal,
                           load.moment, MATH_OPS, columns)
     for g in geom:
         if not g >= 0:  # nan (a finger cannot reach) fails too

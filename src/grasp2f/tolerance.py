@@ -42,6 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .constraints import GEOMETRIC, constraints_of, group_sets, margin_model
+from .contact import sincos_deg, sincos_deg_scalar
 from .errors import ModelError
 from .intervals import Interval, IntervalSet
 from .problem import NOMINAL_LOAD, VERDICT_RTOL, GraspProblem, Load, as_problem, check_grasp_angle
@@ -161,8 +162,7 @@ def row_set(var: str, row, name, squeeze: float, load: Load, *, zero_rtol: float
     load : Load
         Values of the variables not varied.
     """
-    a0 = math.radians(load.angle_deg)
-    sa, ca = math.sin(a0), math.cos(a0)
+    sa, ca = sincos_deg_scalar(load.angle_deg)  # exact at multiples of 90°
     f0, m0 = float(load.force), float(load.moment)
     big = max(1.0, abs(squeeze), abs(f0), abs(m0))
     c0, cl, cx, cy, cm = (float(v) for v in row)
@@ -586,12 +586,12 @@ def _force_bounds(coef, lam: float, m0: float, alphas, zero_rtol: float, merge_t
     :meth:`IntervalSet.intersection` does.
     """
     c0, cl, cx, cy, cm = (coef[:, j] for j in range(5))
-    a = np.deg2rad(alphas)[:, None]
+    sin_a, cos_a = sincos_deg(alphas)
     big = max(1.0, abs(lam), 1.0, abs(m0))
     slope = zero_rtol * big * np.maximum(np.abs(cx), np.maximum(np.abs(cy), np.abs(cm)))
     u = c0 + cl * lam + cm * m0
     tol = zero_rtol * (np.abs(c0) + np.abs(cl * lam) + np.abs(cm * m0))
-    v = -cx * np.sin(a) + cy * np.cos(a)  # (n_alpha, K)
+    v = -cx * sin_a[:, None] + cy * cos_a[:, None]  # (n_alpha, K)
     finite = np.isfinite(u) & np.isfinite(v)
     flat = finite & (np.abs(v) <= slope)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
