@@ -38,6 +38,7 @@ from .contact import load_vector
 from .errors import ModelError
 from .names import OPTIMIZE_INDICES
 from .problem import NOMINAL_LOAD, THETA_EDGE_DEG, GraspProblem, Load, as_problem
+from .quality import distance_lines
 from .roots import GOLD, golden_min
 
 THETA_LO, THETA_HI = THETA_EDGE_DEG, 180.0 - THETA_EDGE_DEG
@@ -107,17 +108,8 @@ def _radius_best_squeeze(problem, theta_deg, load, squeeze_max):
     """
     th = np.deg2rad(np.asarray(theta_deg, float))
     mm = margin_model(problem, th)
-    q = load_vector(0.0, load.angle_deg, load.force, load.moment)
-    coef = mm.coefficients  # (N, K, 5)
-    a = coef @ np.concatenate([[1.0], q])  # (N, K) at λ' = 0
-    b = coef[..., 1]
-    g = np.linalg.norm(coef[..., 2:], axis=-1)
-    ok_g = g > 1e-12 * np.max(np.abs(coef), axis=-1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        A = np.where(ok_g, a / g, np.where(a >= 0, np.inf, -np.inf))  # ratio = A + B λ'
-        B = np.where(ok_g, b / g, 0.0)
-    A = np.where(np.isnan(A), -np.inf, A)
-    B = np.where(np.isnan(B), 0.0, B)
+    q0 = load_vector(0.0, load.angle_deg, load.force, load.moment)
+    A, B = distance_lines(mm.coefficients, np.broadcast_to(q0, th.shape + (4,)))  # distance = A + B λ'
     i, j = np.triu_indices(A.shape[-1], 1)
     with np.errstate(divide="ignore", invalid="ignore"):
         x = (A[..., j] - A[..., i]) / (B[..., i] - B[..., j])  # (N, pairs)

@@ -19,8 +19,8 @@
 
 from __future__ import annotations
 
-__all__ = ["force_closure", "edge_wrenches", "epsilon_l1", "load_distances", "disturbance_radius", "GraspQuality",
-           "grasp_quality"]
+__all__ = ["force_closure", "edge_wrenches", "epsilon_l1", "distance_lines", "load_distances", "disturbance_radius",
+           "GraspQuality", "grasp_quality"]
 
 from dataclasses import dataclass
 from itertools import combinations
@@ -97,27 +97,50 @@ def epsilon_l1(problem: GraspProblem, angle_deg, *, flat_tol: float = 1e-12) -> 
     return np.where(ok, eps, 0.0)
 
 
+def distance_lines(coef, q0) -> tuple[np.ndarray, np.ndarray]:
+    """Each row's signed load-space distance as a line in λ': distance_k = A_k + B_k λ'.
+
+    Parameters
+    ----------
+    coef : ndarray, shape (..., K, 5)
+        :attr:`~grasp2f.constraints.MarginModel.coefficients` over (1, λ', L_x, L_y, M*).
+    q0 : ndarray, shape (..., 4)
+        The load vector at λ' = 0, (0, L_x, L_y, M*).
+
+    Returns
+    -------
+    (A, B) : ndarray, each shape (..., K)
+        margin_k / ‖∂margin_k/∂(L_x, L_y, M*)‖ = A_k + B_k λ'; a load-independent
+        row is ±inf (+ where it holds) with B = 0; an undefined row −inf.
+    """
+    q1 = np.concatenate([np.ones(np.shape(q0)[:-1] + (1,)), q0], -1)
+    a = (coef @ q1[..., :, None])[..., 0]  # at λ' = 0
+    b = coef[..., 1]
+    g = np.linalg.norm(coef[..., 2:], axis=-1)
+    ok_g = g > 1e-12 * np.max(np.abs(coef), axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        A = np.where(ok_g, a / g, np.where(a >= 0, np.inf, -np.inf))
+        B = np.where(ok_g, b / g, 0.0)
+    return np.where(np.isnan(A), -np.inf, A), np.where(np.isnan(B), 0.0, B)
+
+
 def load_distances(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, force=1.0, moment=0.0):
     """Signed distance of the nominal load to each row's boundary in load space.
 
     Returns
     -------
     (distances, reach_ok) : ndarray (..., n_load), ndarray of bool (...)
-        margin_k / ‖∂margin_k/∂(L_x, L_y, M*)‖; ±inf for load-independent rows
-        (+ if holding), −inf for undefined rows.
+        margin_k / ‖∂margin_k/∂(L_x, L_y, M*)‖ (:func:`distance_lines` at λ');
+        ±inf for load-independent rows (+ if holding), −inf for undefined rows.
     """
     shape = np.broadcast_shapes(*(np.shape(v) for v in (angle_deg, squeeze, load_angle_deg, force, moment)))
     th = np.deg2rad(np.broadcast_to(np.asarray(angle_deg, float), shape))
     mm = margin_model(problem, th)
-    q = load_vector(squeeze, load_angle_deg, force, moment)
-    q1 = np.concatenate([np.ones(q.shape[:-1] + (1,)), q], -1)
-    coef = mm.coefficients
-    m = (coef @ np.broadcast_to(q1, shape + (5,))[..., :, None])[..., 0]
-    g = np.linalg.norm(coef[..., 2:], axis=-1)
-    tiny = 1e-12 * np.max(np.abs(coef), axis=-1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.where(g > tiny, m / g, np.where(m >= 0, np.inf, -np.inf))
-    ratio = np.where(np.isnan(ratio), -np.inf, ratio)
+    q0 = np.broadcast_to(load_vector(0.0, load_angle_deg, force, moment), shape + (4,))
+    A, B = distance_lines(mm.coefficients, q0)
+    lam = np.broadcast_to(np.asarray(squeeze, float), shape)[..., None]
+    with np.errstate(invalid="ignore"):
+        ratio = np.where(np.isinf(A), A, A + B * lam)
     reach_ok = np.broadcast_to(mm.geometry_ok(), shape)  # reach and clearance
     return ratio, reach_ok
 
