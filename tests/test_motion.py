@@ -304,7 +304,7 @@ def test_running_the_path_faster_scales_accelerations_by_k_squared(can):
         return Trajectory.from_arrays(t, ax=minimum_jerk(t, T / k, D))
 
     k_star = motion(can, move(1.0), can.grasp_angle_deg, lam).speed_factor
-    assert 1.0 < k_star < 10.0
+    assert 10.0 > k_star > 1.0  # a real speed-up limit on this move
     # sample times scale with 1/k, so the samples are the same points of the path
     assert holds_from_scratch(can, move(k_star * (1 - 1e-6)), can.grasp_angle_deg, lam).all()
     assert not holds_from_scratch(can, move(k_star * (1 + 1e-6)), can.grasp_angle_deg, lam).all()
