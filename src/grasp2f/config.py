@@ -53,6 +53,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from pydantic_core import PydanticCustomError
 
 from .errors import ConfigError, ConfigProblem, ModelError
+from .files import read_error
 from .names import OPTIMIZE_INDICES
 from .problem import THETA_EDGE_DEG, GraspProblem, Hand, Load
 
@@ -715,14 +716,8 @@ def read_toml(path: str | Path, stdin=None) -> tuple[dict, str]:
         try:
             with open(path, "rb") as fh:
                 raw = fh.read(cap + 1)
-        except FileNotFoundError:
-            fail("no such file")
-        except IsADirectoryError:
-            fail("is a directory, not a TOML file")
-        except PermissionError:
-            fail("permission denied")
         except OSError as exc:
-            fail(f"cannot read: {exc.strerror or exc}")
+            fail(read_error(exc, "a TOML file"))
     if len(raw) > cap:
         fail(f"larger than {cap // 2**20} MiB, the limit for a config file (is this the right file?)")
     if raw.startswith(_UTF8_BOM):

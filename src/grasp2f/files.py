@@ -8,7 +8,7 @@ behind.  The file gets the ordinary permissions (0666 & ~umask).
 
 from __future__ import annotations
 
-__all__ = ["check_output_path", "atomic_write", "atomic_write_text"]
+__all__ = ["check_output_path", "atomic_write", "atomic_write_text", "read_error"]
 
 import os
 import tempfile
@@ -74,3 +74,17 @@ def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
             fh.write(text)
 
     atomic_write(path, write)
+
+
+def read_error(exc: OSError, kind: str) -> str:
+    """The one-line reason an input file could not be opened (configs, trajectories).
+
+    ``kind`` names what a file should be, e.g. ``"a TOML file"``.
+    """
+    if isinstance(exc, FileNotFoundError):
+        return "no such file"
+    if isinstance(exc, IsADirectoryError):
+        return f"is a directory, not {kind}"
+    if isinstance(exc, PermissionError):
+        return "permission denied"
+    return f"cannot read: {exc.strerror or exc}"

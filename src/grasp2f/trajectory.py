@@ -50,6 +50,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from .errors import ConfigError, ConfigProblem, StreamError
+from .files import read_error
 
 COLUMNS = ("t", "ax", "ay", "hand_deg", "alpha_dd", "fx", "fy", "mz")
 """The trajectory columns, in their canonical order."""
@@ -155,14 +156,8 @@ def _open(source: Source, stdin: Stdin | None) -> tuple[io.TextIOBase | TextIO, 
 
     try:
         return open(Path(source), encoding="utf-8", errors="surrogateescape", newline=None), name
-    except FileNotFoundError:
-        fail("no such file")
-    except IsADirectoryError:
-        fail("is a directory, not a trajectory CSV file")
-    except PermissionError:
-        fail("permission denied")
     except OSError as exc:
-        fail(f"cannot read: {exc.strerror or exc}")
+        fail(read_error(exc, "a trajectory CSV file"))
 
 
 def _fail(name: str, line: int, column: str, message: str) -> NoReturn:
