@@ -14,7 +14,7 @@ from typer.testing import CliRunner
 
 import grasp2f
 from grasp2f.cli import app
-from grasp2f.sweep import parse_set, sweep
+from grasp2f.cli.sweep import parse_set, sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 CFG = str(ROOT / "configs" / "whalen1988.toml")
@@ -119,7 +119,7 @@ OPEN = str(ROOT / "configs" / "per_contact_friction.toml")  # no crush limit: so
 ])
 def test_sweep_jsonl_is_byte_identical_to_json_dumps_of_each_record(cfg, command, sets):
     """The fast writer (templates, one encoder, batched lines) prints exactly what json.dumps prints per record."""
-    from grasp2f.sweep import sweep_jsonl
+    from grasp2f.cli.sweep import sweep_jsonl
 
     parsed = [parse_set(t) for t in sets]
     head = {"schema": "grasp2f.sweep/1", "command": command}

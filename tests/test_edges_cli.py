@@ -308,7 +308,7 @@ def test_plot_interrupted_leaves_no_file(tmp_path, monkeypatch):
 # 13: concurrent writers of one file never collide
 
 def test_concurrent_atomic_writes(tmp_path):
-    from grasp2f.cli import _atomic_write
+    from grasp2f.files import atomic_write_text as _atomic_write
 
     target = tmp_path / "grasp2f.toml"
     texts = [f"# writer {i}\n" + "x = 1\n" * (2000 + i) for i in range(36)]

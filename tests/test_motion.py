@@ -502,7 +502,7 @@ def test_cli_plot(tmp_path):
 
 def test_motion_figure_lines_are_the_samples(can):
     pytest.importorskip("matplotlib")
-    from grasp2f.plots_motion import make_motion_figure
+    from grasp2f.cli.plots_motion import make_motion_figure
 
     res = motion(can, read_trajectory(MOVE))
     fig = make_motion_figure(can, res)

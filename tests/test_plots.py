@@ -22,7 +22,7 @@ CFG = str(ROOT / "configs" / "whalen1988.toml")
 KINDS = ["friction", "normal", "torque", "alpha", "force", "moment", "grasp", "envelope", "quality"]
 runner = CliRunner()
 
-plots = pytest.importorskip("grasp2f.plots", reason="the [plot] extra (matplotlib) is part of [test]")
+plots = pytest.importorskip("grasp2f.cli.plots", reason="the [plot] extra (matplotlib) is part of [test]")
 
 
 def _png_size(path):
@@ -89,7 +89,7 @@ def test_missing_matplotlib_is_a_clear_error(tmp_path, monkeypatch):
     import grasp2f
 
     monkeypatch.setitem(sys.modules, "matplotlib", None)  # as if not installed
-    monkeypatch.delitem(sys.modules, "grasp2f.plots")
+    monkeypatch.delitem(sys.modules, "grasp2f.cli.plots")
     monkeypatch.delattr(grasp2f, "plots", raising=False)
     r = runner.invoke(app, ["plot", CFG, "grasp", "-o", str(tmp_path / "g.png")])
     assert r.exit_code == 2 and "pip install 'grasp2f[plot]'" in r.stderr and "Traceback" not in r.stderr

@@ -394,7 +394,7 @@ def test_needs_a_grasp_and_a_writable_target(tmp_path):
 
 
 def test_default_name_and_atomic_write(tmp_path, monkeypatch):
-    from grasp2f import report
+    from grasp2f.cli import report
 
     assert report.default_output("configs/whalen1988.toml") == "whalen1988-report.html"
     assert report.default_output("<stdin>") == "grasp2f-report.html"

@@ -18,15 +18,15 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .clearance import CLEARANCE_ROWS, clearance_margins, link_points
-from .contact import contact_forces, friction_angles, load_vector
-from .errors import ModelError
-from .evaluate import evaluate
-from .feasible import feasible_angles
-from .files import atomic_write
-from .kinematics import JOINTS, contact_frames, contact_points, inverse_kinematics
-from .names import PLOT_KINDS
-from .tolerance import load_envelope, load_tolerance
+from ..clearance import CLEARANCE_ROWS, clearance_margins, link_points
+from ..contact import contact_forces, friction_angles, load_vector
+from ..errors import ModelError
+from ..evaluate import evaluate
+from ..feasible import feasible_angles
+from ..files import atomic_write
+from ..kinematics import JOINTS, contact_frames, contact_points, inverse_kinematics
+from ..names import PLOT_KINDS
+from ..tolerance import load_envelope, load_tolerance
 
 KINDS = PLOT_KINDS
 THETA = np.linspace(0.25, 179.75, 1437)
@@ -261,8 +261,8 @@ def _envelope(spec, fig, step=2.0):
 
 
 def _quality(spec, fig, n_theta=180, n_lam=61):
-    from .optimize import optimize
-    from .quality import disturbance_radius
+    from ..optimize import optimize
+    from ..quality import disturbance_radius
 
     p, load = spec.problem, spec.load
     lam_max = spec.optimize_squeeze_max or 1.0
@@ -309,7 +309,7 @@ def make_figure(spec, kind: str, squeezes=None, size=(10.0, 5.0), title: str | N
     elif kind == "quality":
         _quality(spec, fig)
     elif kind == "motion":
-        __import__("grasp2f.plots_motion", fromlist=["motion_figure"]).motion_figure(spec, fig)
+        __import__("grasp2f.cli.plots_motion", fromlist=["motion_figure"]).motion_figure(spec, fig)
     else:
         raise ModelError(f"unknown plot kind {kind!r}: use one of {', '.join(KINDS)}")
     if title:

@@ -22,14 +22,14 @@ from typing import TYPE_CHECKING, TypeAlias
 
 import numpy as np
 
-from .errors import ModelError
+from ..errors import ModelError
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-    from .config import Spec
-    from .motion import MotionBlock, MotionResult
+    from ..config import Spec
+    from ..motion import MotionBlock, MotionResult
 
 Band: TypeAlias = list[list[float | None]]
 """One sample's tolerable intervals ``[[lo, hi], ...]`` (None: unbounded), as :meth:`IntervalSet.as_lists`."""
@@ -81,8 +81,8 @@ def motion_figure(spec: Spec, fig: Figure, result: MotionResult | None = None, *
 
 def _tolerance_bands(spec: Spec, result: MotionResult, s: MotionBlock, idx: np.ndarray) -> dict[str, list[Band]]:
     """Per load variable, the exact tolerable band (:func:`~grasp2f.load_tolerance`) at each sample in ``idx``."""
-    from .problem import Load
-    from .tolerance import load_tolerance
+    from ..problem import Load
+    from ..tolerance import load_tolerance
 
     bands: dict[str, list[Band]] = {"alpha": [], "force": [], "moment": []}
     for j in idx:

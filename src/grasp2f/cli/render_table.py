@@ -18,8 +18,8 @@ from rich import box
 from rich.table import Table
 from rich.text import Text
 
-from .constraints import FAMILIES as _FAMILY_ORDER
-from .problem import JOINTS
+from ..constraints import FAMILIES as _FAMILY_ORDER
+from ..problem import JOINTS
 
 if TYPE_CHECKING:
     from rich.console import JustifyMethod

@@ -18,8 +18,8 @@ import math
 
 import numpy as np
 
-from .config import CONFIG_MAX_INT, load_config, read_toml
-from .errors import ConfigError, ConfigProblem, ModelError
+from ..config import CONFIG_MAX_INT, load_config, read_toml
+from ..errors import ConfigError, ConfigProblem, ModelError
 
 FAST_KEYS = ("grasp.angle_deg", "grasp.squeeze", "load.angle_deg", "load.moment")
 COMMANDS = ("evaluate", "squeeze", "tolerance", "feasible")
@@ -307,8 +307,8 @@ class _Block:
 
 
 def _fast(spec, command, fast, base, n_fast, chunk):
-    from .evaluate import evaluate
-    from .squeeze import squeeze_range
+    from ..evaluate import evaluate
+    from ..squeeze import squeeze_range
 
     if spec.grasp_angle_deg is None and "grasp.angle_deg" not in dict(fast):
         raise ModelError(f"{command} needs a grasp angle: add [grasp] or --set grasp.angle_deg=...")
@@ -339,8 +339,8 @@ def _fast(spec, command, fast, base, n_fast, chunk):
 
 
 def _slow_record(spec, command, base):
-    from .feasible import feasible_angles
-    from .tolerance import load_tolerance
+    from ..feasible import feasible_angles
+    from ..tolerance import load_tolerance
 
     if command == "feasible":
         res = [feasible_angles(spec.problem, lam, spec.load) for lam in spec.feasible_squeezes]

@@ -27,7 +27,7 @@ __all__ = [
 import json
 import math
 
-from .problem import JOINTS
+from ..problem import JOINTS
 
 FEASIBLE_SCHEMA = "grasp2f.feasible/1"
 TOLERANCE_SCHEMA = "grasp2f.tolerance/1"
@@ -207,7 +207,7 @@ def optimize_doc(spec, res) -> dict:
 
 def evaluate_doc(spec, ev, problem, quality=None) -> dict:
     """``grasp2f.evaluate/1`` for a scalar :class:`~grasp2f.Evaluation`."""
-    from .constraints import constraints_of
+    from ..constraints import constraints_of
 
     doc = _head(EVALUATE_SCHEMA, spec)
     doc["grasp"] = {"angle_deg": float(ev.angle_deg), "squeeze": float(ev.squeeze)}

@@ -35,16 +35,16 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any, NotRequired, TypeAlias, TypedDict
 
-from .files import atomic_write_text, check_output_path
+from ..files import atomic_write_text, check_output_path
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-    from .config import Spec
-    from .feasible import FeasibleResult
-    from .intervals import IntervalSet
-    from .motion import MotionResult
-    from .tolerance import ToleranceResult
+    from ..config import Spec
+    from ..feasible import FeasibleResult
+    from ..intervals import IntervalSet
+    from ..motion import MotionResult
+    from ..tolerance import ToleranceResult
 
 #: ``grasp2f squeeze --angles`` sweep of the squeeze-interval section (LO, HI, STEP in degrees).
 SQUEEZE_ANGLES = (1.0, 179.0, 1.0)
@@ -141,7 +141,7 @@ class Table(TypedDict):
 # ------------------------------------------------------------------ set-up
 def require_extras() -> None:
     """Raise :class:`~grasp2f.errors.ModelError` naming the install command if jinja2 or matplotlib is missing."""
-    from .errors import ModelError
+    from ..errors import ModelError
 
     missing = []
     for name in ("jinja2", "matplotlib"):
@@ -191,8 +191,8 @@ def read_config(config: str, overrides: Overrides | None = None,
     StreamError
         ``-`` with stdin closed or unreadable.
     """
-    from .config import load_config
-    from .errors import ConfigError, ConfigProblem
+    from ..config import load_config
+    from ..errors import ConfigError, ConfigProblem
 
     if config == "-":
         stream = stdin if stdin is not None else sys.stdin
@@ -303,10 +303,10 @@ def collect(spec: Spec, raw: bytes, overrides: Overrides | None = None, *, angle
         ``spec_opt`` (the spec at the optimum, or None), ``trajectory``
         (source, sha256 and size of the trajectory file, or None).
     """
-    from .feasible import feasible_angles_many
-    from .optimize import optimize as _optimize
+    from ..feasible import feasible_angles_many
+    from ..optimize import optimize as _optimize
     from .render_json import envelope_doc, feasible_doc, optimize_doc
-    from .tolerance import load_envelope
+    from ..tolerance import load_envelope
 
     docs: dict[str, JSONDoc] = {}
     objs: ReportObjects = {}
@@ -346,7 +346,7 @@ def collect(spec: Spec, raw: bytes, overrides: Overrides | None = None, *, angle
 
 def _candidate(s: Spec) -> tuple[float, float]:
     """The spec's candidate grasp (θ, λ'); ConfigError when it has none (as every grasp command says)."""
-    from .errors import ConfigError, ConfigProblem
+    from ..errors import ConfigError, ConfigProblem
 
     if s.grasp_angle_deg is None or s.grasp_squeeze is None:
         raise ConfigError(s.source, [ConfigProblem(
@@ -356,10 +356,10 @@ def _candidate(s: Spec) -> tuple[float, float]:
 
 def _tolerance_and_state(s: Spec) -> tuple[JSONDoc, JSONDoc, ToleranceResult]:
     """``grasp2f tolerance`` and ``grasp2f evaluate`` at the spec's grasp: their documents, and the bands."""
-    from .evaluate import evaluate as _evaluate
-    from .quality import grasp_quality
+    from ..evaluate import evaluate as _evaluate
+    from ..quality import grasp_quality
     from .render_json import evaluate_doc, tolerance_doc
-    from .tolerance import VARIABLES, load_tolerance
+    from ..tolerance import VARIABLES, load_tolerance
 
     theta, lam = _candidate(s)
     res = load_tolerance(s.problem, theta, lam, s.load, VARIABLES)
@@ -373,7 +373,7 @@ def _squeeze_sweep(spec: Spec) -> JSONDoc:
     import numpy as np
 
     from .render_json import squeeze_doc
-    from .squeeze import squeeze_interval
+    from ..squeeze import squeeze_interval
 
     lo, hi, step = SQUEEZE_ANGLES
     thetas = list(np.arange(lo, hi + step * 1e-9, step))
@@ -384,7 +384,7 @@ def _squeeze_sweep(spec: Spec) -> JSONDoc:
 def _optimum_spec(spec: Spec, raw: bytes, overrides: Overrides | None,
                   best: JSONDoc | None) -> tuple[Spec | None, list[str] | None]:
     """The config re-read at the optimum ``best`` (from the optimize doc) and its ``--angle/--squeeze`` options."""
-    from .config import load_config
+    from ..config import load_config
 
     if best is None:
         return None, None
@@ -412,13 +412,13 @@ def _motion_command(spec: Spec, trajectory: str, angle: float | None, squeeze: f
 
 def _motion(spec: Spec, trajectory: str) -> _MotionRun:
     """``grasp2f motion CONFIG TRAJECTORY --json``: the same calls, keeping the samples for the plot."""
-    from .errors import ModelError
+    from ..errors import ModelError
 
     try:
-        from .motion import body_of
-        from .motion import motion as run_motion
+        from ..motion import body_of
+        from ..motion import motion as run_motion
         from .render_json import motion_doc
-        from .trajectory import DEFAULT_BLOCK, iter_trajectory
+        from ..trajectory import DEFAULT_BLOCK, iter_trajectory
     except ImportError:
         raise ModelError("--trajectory: this version of grasp2f has no motion feature (`grasp2f motion`)") from None
     if spec.source == "<stdin>" and trajectory == "-":
@@ -448,7 +448,7 @@ def _read_stdin_trajectory() -> bytes | None:
     try:
         data = getattr(sys.stdin, "buffer", sys.stdin).read()
     except OSError as exc:
-        from .errors import StreamError
+        from ..errors import StreamError
 
         raise StreamError(f"cannot read the trajectory from stdin: {exc.strerror or exc}") from None
     return data.encode() if isinstance(data, str) else data
@@ -1118,7 +1118,7 @@ def _strip_none(d: Any) -> Any:  # JSON in, the same JSON without null-valued ke
 def _template() -> str:
     from importlib.resources import files
 
-    return (files("grasp2f") / "templates" / "report.html.j2").read_text(encoding="utf-8")
+    return (files("grasp2f.cli") / "templates" / "report.html.j2").read_text(encoding="utf-8")
 
 
 def render(context: dict[str, Any]) -> str:
@@ -1161,7 +1161,7 @@ def build_report(spec: Spec, raw: bytes, overrides: Overrides | None = None, *, 
     import matplotlib
     import numpy as np
 
-    from . import __version__
+    from .. import __version__
 
     data = collect(spec, raw, overrides, angle=angle, squeeze=squeeze, trajectory=trajectory)
     figs = figures(spec, data)

@@ -39,7 +39,7 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 import typer  # noqa: E402 (after the environment above, which numpy and pydantic read on import)
 from typer.core import TyperGroup  # noqa: E402
 
-from . import __version__  # noqa: E402
+from .. import __version__  # noqa: E402
 
 
 class ExitCode(IntEnum):
@@ -361,7 +361,7 @@ def _error(msg: str) -> None:
     escaped, so each problem is exactly one inert line; the write is plain, never
     wrapped or styled.  A stderr that cannot be written is given up on silently.
     """
-    from .errors import printable
+    from ..errors import printable
 
     try:
         sys.stderr.write(printable(msg.rstrip("\n")) + "\n")
@@ -383,7 +383,7 @@ def _guard(option_of: dict | None = None):
     Config problems are written by the format :class:`~grasp2f.errors.ConfigError`
     carries (``error: FILE: FIELD: MESSAGE``); a field set by an option names the option.
     """
-    from .errors import ConfigError, ModelError, StreamError
+    from ..errors import ConfigError, ModelError, StreamError
 
     try:
         yield
@@ -441,7 +441,7 @@ def _configs(given) -> list[str]:
 
 
 def _load(config: str, overrides: dict):
-    from .config import load_config
+    from ..config import load_config
 
     return load_config(config, overrides)
 
@@ -472,7 +472,7 @@ def _range(text: str | None, option: str, default: tuple, n: int = 2, arc: bool 
     """
     import math
 
-    from .errors import ModelError
+    from ..errors import ModelError
 
     if text is None:
         return default
@@ -504,7 +504,7 @@ def _range(text: str | None, option: str, default: tuple, n: int = 2, arc: bool 
 
 
 def _need_grasp(spec, command: str):
-    from .errors import ConfigError, ConfigProblem
+    from ..errors import ConfigError, ConfigProblem
 
     if spec.grasp_angle_deg is None:
         raise ConfigError(spec.source, [ConfigProblem(
@@ -662,7 +662,7 @@ def _run_many(configs, over: dict, names: dict, work, json_out: bool = False, js
                     if len(configs) > 1:
                         from rich.text import Text
 
-                        from .errors import printable
+                        from ..errors import printable
 
                         _stdout().rule(Text(printable(spec.source)))
                     _emit_tables(out.tables())
@@ -711,7 +711,7 @@ def feasible(
         names["feasible.squeeze"] = "--squeeze"
 
     def work(spec):
-        from .feasible import feasible_angles_many
+        from ..feasible import feasible_angles_many
 
         results = feasible_angles_many(spec.problem, spec.feasible_squeezes, spec.load, grid_points=grid_points)
         return _Out(_doc("feasible_doc", spec, results), _tables("feasible_tables", spec, results))
@@ -740,7 +740,7 @@ def tolerance(
     over, names = _grasp_load(angle, squeeze, load_angle, moment)
 
     def work(spec):
-        from .tolerance import VARIABLES, adaptive_tolerance, load_tolerance
+        from ..tolerance import VARIABLES, adaptive_tolerance, load_tolerance
 
         _need_grasp(spec, "tolerance")
         which = VARIABLES if vary is Vary.all else (vary.value,)
@@ -774,9 +774,9 @@ def evaluate(
     over, names = _grasp_load(angle, squeeze, load_angle, moment)
 
     def work(spec):
-        from .errors import ModelError
-        from .evaluate import evaluate as _evaluate
-        from .quality import grasp_quality
+        from ..errors import ModelError
+        from ..evaluate import evaluate as _evaluate
+        from ..quality import grasp_quality
 
         _need_grasp(spec, "evaluate")
         f = 1.0 if force_ratio is None else force_ratio
@@ -791,7 +791,7 @@ def evaluate(
 
 
 def _squeeze_max(spec, value, default):
-    from .errors import ModelError
+    from ..errors import ModelError
 
     if value is None:
         return default
@@ -819,13 +819,13 @@ def squeeze(
     over, names = _grasp_load(angle=angle, load_angle=load_angle, moment=moment)
 
     def work(spec):
-        from .errors import ConfigError, ConfigProblem, ModelError
-        from .squeeze import squeeze_interval
+        from ..errors import ConfigError, ConfigProblem, ModelError
+        from ..squeeze import squeeze_interval
 
         lam_max = _squeeze_max(spec, squeeze_max, default=float("inf"))
         if angles is not None:
             lo, hi, step = _range(angles, "--angles", (), n=3)
-            from .problem import THETA_EDGE_DEG
+            from ..problem import THETA_EDGE_DEG
 
             if not (THETA_EDGE_DEG <= lo and hi <= 180.0 - THETA_EDGE_DEG):
                 raise ModelError(f"--angles: θ must stay inside [{THETA_EDGE_DEG:g}°, 180° − {THETA_EDGE_DEG:g}°] "
@@ -861,7 +861,7 @@ def envelope(
     over, names = _grasp_load(angle, squeeze, moment=moment)
 
     def work(spec):
-        from .tolerance import load_envelope
+        from ..tolerance import load_envelope
 
         _need_grasp(spec, "envelope")
         dirs = load_envelope(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, step_deg=step,
@@ -895,7 +895,7 @@ def withstand(
     over, names = _grasp_load(angle, squeeze)
 
     def work(spec):
-        from .withstand import withstand as _withstand
+        from ..withstand import withstand as _withstand
 
         _need_grasp(spec, "withstand")
         a = _range(alpha, "--alpha", (spec.load.angle_deg, spec.load.angle_deg), arc=True)
@@ -931,7 +931,7 @@ def optimize(
         names["optimize.index"] = "--index"
 
     def work(spec):
-        from .optimize import optimize as _optimize
+        from ..optimize import optimize as _optimize
 
         lam_max = _squeeze_max(spec, squeeze_max, default=spec.optimize_squeeze_max)
         res = _with_progress(lambda cb: _optimize(spec.problem, spec.optimize_index, spec.load,
@@ -1004,7 +1004,7 @@ def sweep(
         sys.stdout.flush()
 
 
-from .names import PLOT_KINDS  # noqa: E402  (the one list, dependency-free)
+from ..names import PLOT_KINDS  # noqa: E402  (the one list, dependency-free)
 
 
 @app.command()
@@ -1038,7 +1038,7 @@ def plot(
     over, names = _overrides([("grasp", "angle_deg", "--angle", angle),
                               ("feasible", "squeeze", "--squeeze", list(squeeze) if squeeze else None)])
     with _guard(names):
-        from .errors import ModelError
+        from ..errors import ModelError
 
         if kind not in PLOT_KINDS:
             raise ModelError(f"KIND: unknown plot kind {kind!r}; allowed: {', '.join(PLOT_KINDS)}")
@@ -1060,7 +1060,7 @@ def plot(
         try:
             import importlib
 
-            plots = importlib.import_module("grasp2f.plots")
+            plots = importlib.import_module("grasp2f.cli.plots")
         except ImportError:
             raise ModelError("plotting needs matplotlib: pip install 'grasp2f[plot]'") from None
         try:
@@ -1110,7 +1110,7 @@ def init(
     with _guard():
         import tomli_w
 
-        from .config import parse_config, si_example, thesis_example
+        from ..config import parse_config, si_example, thesis_example
 
         doc = si_example() if si else thesis_example()
         parse_config(doc, "<template>")  # the template itself must validate
@@ -1138,7 +1138,7 @@ def init(
 
 def _atomic_write(path: Path, text: str) -> None:
     """Write ``text`` (UTF-8) to ``path`` atomically (:func:`grasp2f.files.atomic_write_text`)."""
-    from .files import atomic_write_text
+    from ..files import atomic_write_text
 
     atomic_write_text(path, text)
 
@@ -1148,7 +1148,7 @@ def schema(json_out: Annotated[bool, typer.Option(
         "--json", help="Accepted for symmetry: the schema is JSON.")] = False):
     """Print the JSON Schema of the config file (for editor validation and completion)."""
     with _guard():
-        from .config import config_json_schema
+        from ..config import config_json_schema
 
         _emit_json(config_json_schema())
 
@@ -1176,9 +1176,9 @@ def report(
     with _guard(names):
         import importlib
 
-        from .errors import ModelError
+        from ..errors import ModelError
 
-        rep = importlib.import_module("grasp2f.report")
+        rep = importlib.import_module("grasp2f.cli.report")
         rep.require_extras()
         if output not in (None, "-"):
             rep.check_output(output)
@@ -1227,10 +1227,10 @@ def motion(
     (config,) = _configs(config)
     over, names = _grasp_load(angle, squeeze)
     with _guard(names):
-        from .errors import ModelError
-        from .motion import body_of
-        from .motion import motion as _motion
-        from .trajectory import iter_trajectory, spool_trajectory
+        from ..errors import ModelError
+        from ..motion import body_of
+        from ..motion import motion as _motion
+        from ..trajectory import iter_trajectory, spool_trajectory
 
         if config == "-" and trajectory == "-":
             raise ModelError("TRAJECTORY: cannot be - when CONFIG is - too (standard input can be read only once)")
@@ -1267,8 +1267,8 @@ def motion(
             try:
                 import importlib
 
-                pm = importlib.import_module("grasp2f.plots_motion")
-                plots = importlib.import_module("grasp2f.plots")
+                pm = importlib.import_module("grasp2f.cli.plots_motion")
+                plots = importlib.import_module("grasp2f.cli.plots")
             except ImportError:
                 raise ModelError("--plot needs matplotlib: pip install 'grasp2f[plot]'") from None
             fig = pm.make_motion_figure(spec, res)
@@ -1283,7 +1283,7 @@ def motion(
 
 def _check_output(output: Path, kind: str) -> None:
     """Refuse an output path that cannot be written, before any work is done."""
-    from .files import check_output_path
+    from ..files import check_output_path
 
     check_output_path(output, "--output", kind + (output.suffix or ".png"))
 
