@@ -217,8 +217,8 @@ def test_clearance_switch_in_the_config_and_check():
 
 
 def test_grasp_plot_names_the_failing_row(tmp_path):
-    from grasp2f.config import thesis_example
     from grasp2f.cli.plots import make_figure
+    from grasp2f.config import thesis_example
 
     d = thesis_example()
     d["hand"]["knuckles"] = "in"

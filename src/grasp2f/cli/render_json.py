@@ -18,6 +18,7 @@ __all__ = [
     "envelope_doc",
     "withstand_doc",
     "optimize_doc",
+    "check_doc",
     "dumps",
     "MOTION_SCHEMA",
     "motion_doc",
@@ -245,6 +246,12 @@ def evaluate_doc(spec, ev, problem, quality=None) -> dict:
         for n, m in zip(ev.names, ev.margins.tolist())
     ]
     return doc
+
+
+def check_doc(spec) -> dict:
+    """``grasp2f.check/1``: the config resolved to the normalised form."""
+    return {"schema": CHECK_SCHEMA, "source": spec.source, "valid": True, "units": spec.system,
+            "force_scale_N": spec.force_scale, "config": spec.normalized_dict()}
 
 
 def dumps(doc) -> str:

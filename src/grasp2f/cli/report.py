@@ -305,8 +305,8 @@ def collect(spec: Spec, raw: bytes, overrides: Overrides | None = None, *, angle
     """
     from ..feasible import feasible_angles_many
     from ..optimize import optimize as _optimize
-    from .render_json import envelope_doc, feasible_doc, optimize_doc
     from ..tolerance import load_envelope
+    from .render_json import check_doc, envelope_doc, feasible_doc, optimize_doc
 
     docs: dict[str, JSONDoc] = {}
     objs: ReportObjects = {}
@@ -334,7 +334,7 @@ def collect(spec: Spec, raw: bytes, overrides: Overrides | None = None, *, angle
     dirs = load_envelope(spec.problem, theta, lam, step_deg=ENVELOPE_STEP, moment=spec.load.moment)
     docs["envelope"] = envelope_doc(spec, theta, lam, ENVELOPE_STEP, dirs)
     # grasp2f check CONFIG --json (the resolved config)
-    docs["check"] = _check_doc(spec)
+    docs["check"] = check_doc(spec)
     commands = _commands(spec.source, _grasp_opts(spec, angle, squeeze), opt_grasp)
     if traj is not None and trajectory is not None:
         commands["motion"] = _motion_command(spec, trajectory, angle, squeeze) + " --json"
@@ -358,8 +358,8 @@ def _tolerance_and_state(s: Spec) -> tuple[JSONDoc, JSONDoc, ToleranceResult]:
     """``grasp2f tolerance`` and ``grasp2f evaluate`` at the spec's grasp: their documents, and the bands."""
     from ..evaluate import evaluate as _evaluate
     from ..quality import grasp_quality
-    from .render_json import evaluate_doc, tolerance_doc
     from ..tolerance import VARIABLES, load_tolerance
+    from .render_json import evaluate_doc, tolerance_doc
 
     theta, lam = _candidate(s)
     res = load_tolerance(s.problem, theta, lam, s.load, VARIABLES)
@@ -372,8 +372,8 @@ def _squeeze_sweep(spec: Spec) -> JSONDoc:
     """``grasp2f squeeze CONFIG --angles LO:HI:STEP --json`` over :data:`SQUEEZE_ANGLES`."""
     import numpy as np
 
-    from .render_json import squeeze_doc
     from ..squeeze import squeeze_interval
+    from .render_json import squeeze_doc
 
     lo, hi, step = SQUEEZE_ANGLES
     thetas = list(np.arange(lo, hi + step * 1e-9, step))
@@ -396,14 +396,6 @@ def _optimum_spec(spec: Spec, raw: bytes, overrides: Overrides | None,
     return spec_opt, opt_grasp
 
 
-def _check_doc(spec: Spec) -> JSONDoc:
-    """``grasp2f check CONFIG --json``: the resolved config."""
-    from .render_json import CHECK_SCHEMA
-
-    return {"schema": CHECK_SCHEMA, "source": spec.source, "valid": True, "units": spec.system,
-            "force_scale_N": spec.force_scale, "config": spec.normalized_dict()}
-
-
 def _motion_command(spec: Spec, trajectory: str, angle: float | None, squeeze: float | None) -> str:
     """The ``grasp2f motion`` command line of the motion document."""
     g = "".join(f" {o}" for o in _grasp_opts(spec, angle, squeeze))
@@ -417,8 +409,8 @@ def _motion(spec: Spec, trajectory: str) -> _MotionRun:
     try:
         from ..motion import body_of
         from ..motion import motion as run_motion
-        from .render_json import motion_doc
         from ..trajectory import DEFAULT_BLOCK, iter_trajectory
+        from .render_json import motion_doc
     except ImportError:
         raise ModelError("--trajectory: this version of grasp2f has no motion feature (`grasp2f motion`)") from None
     if spec.source == "<stdin>" and trajectory == "-":

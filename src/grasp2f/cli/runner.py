@@ -1,0 +1,374 @@
+"""The one body every command runs through: guard → load → compute → render.
+
+A command parses its options, builds a ``work(spec) -> Out`` closure and calls
+:func:`run`.  :func:`run` finds the configs (the default one when none is
+given), loads each under :func:`~grasp2f.cli.exits.guard`, calls ``work``,
+and renders the :class:`Out`: JSON (one document, or a list for several
+configs), JSON Lines, CSV or rich tables; raw text (TOML, HTML) as it is; a
+note on stderr once stdout is out.  The helpers shared by several commands
+(option overrides, ``LO:HI[:STEP]`` ranges, progress bars, figures) live here
+too, each once.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import sys
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
+from typing import Any, NamedTuple
+
+import typer
+
+from .exits import ExitCode, error, fail, guard
+from .streams import stdout_console, write_whole
+
+__all__ = ["DEFAULT_CONFIG", "Out", "Output", "default_configs", "grasp_overrides", "need_grasp", "overrides",
+           "parse_range", "progress", "run", "save_figure", "squeeze_max_of", "check_image_path"]
+
+DEFAULT_CONFIG = "grasp2f.toml"
+
+
+@dataclass(frozen=True, slots=True)
+class Out:
+    """What one config's run produced.
+
+    ``doc`` is its JSON document, ``tables`` makes its rich renderables (only
+    when tables or CSV are asked for: rich is imported then), ``text`` is raw
+    stdout (a TOML or HTML document), ``note`` one line for stderr after the
+    output, ``code`` its exit code.
+    """
+
+    doc: dict | None = None
+    tables: Callable[[], list] | None = None
+    text: str | None = None
+    note: str | None = None
+    code: int = ExitCode.OK
+
+
+class Output(NamedTuple):
+    """The output format asked for on the command line (at most one of them)."""
+
+    json: bool = False
+    jsonl: bool = False
+    csv: bool = False
+
+    def check(self) -> None:
+        given = [o for o, on in (("--json", self.json), ("--jsonl", self.jsonl), ("--csv", self.csv)) if on]
+        if len(given) > 1:
+            fail(f"{' and '.join(given)}: give one output format")
+
+
+def _stdin_is_pipe() -> bool:
+    import stat
+
+    try:
+        return stat.S_ISFIFO(os.fstat(sys.stdin.fileno()).st_mode)
+    except (AttributeError, OSError, ValueError):
+        return False
+
+
+def default_configs(given: str | Sequence[str] | None) -> list[str]:
+    """The CONFIG arguments, or the default: ./grasp2f.toml, else stdin when it is a pipe.
+
+    A file in the current folder wins over a pipe on stdin that may be meant
+    for something else (``while read …; do grasp2f evaluate; done``); with
+    neither, one line naming ``grasp2f init``, exit 2.
+    """
+    if given:
+        return [given] if isinstance(given, str) else list(given)
+    if os.path.isfile(DEFAULT_CONFIG):
+        return [DEFAULT_CONFIG]
+    if _stdin_is_pipe():
+        return ["-"]
+    fail(f"no CONFIG given and no ./{DEFAULT_CONFIG} here (create one with grasp2f init)")
+
+
+def run(configs: Sequence[Any] | None, work: Callable[[Any], Out], output: Output | None = None, *,
+        opts: tuple[dict, dict] = ({}, {}), load: bool = True, prepare: Callable[[], None] | None = None) -> None:
+    """Run ``work`` on every config and render what it returns; exit with the worst code seen.
+
+    Parameters
+    ----------
+    configs
+        The CONFIG arguments (``None`` or empty: :func:`default_configs`); with
+        ``load=False`` the items themselves are passed to ``work`` as given.
+    work
+        ``work(spec) -> Out`` for one loaded :class:`~grasp2f.config.Spec`.
+    output
+        The output format.
+    opts
+        ``(overrides, option_of)`` from :func:`overrides`: values set by options,
+        and which option set each field (named in error messages).
+    prepare
+        Checks of the command line made once, before any config is read.
+
+    A bad config is reported and the others still run.  The exit code is 2 if
+    any config was bad input, 1 for an internal error, else the largest code
+    ``work`` returned (3 for a failed ``--check``).
+    """
+    over, names = opts
+    output = output or Output()
+    output.check()
+    if prepare is not None:
+        with guard(names):
+            prepare()
+    items = default_configs(configs) if load else list(configs or [None])
+    worst = ExitCode.OK
+    docs: list[dict] = []
+    for item in items:
+        try:
+            with guard(names):
+                if load:
+                    from ..config import load_config
+
+                    item = load_config(item, over)
+                out = work(item)
+            with guard(names):
+                title = getattr(item, "source", None) if load and len(items) > 1 and not output.csv else None
+                _render(out, output, docs, title)
+        except typer.Exit as exc:
+            worst = max(worst, ExitCode(exc.exit_code))
+            continue
+        if out.code > worst and worst not in (ExitCode.BAD_INPUT, ExitCode.INTERNAL):
+            worst = ExitCode(out.code)
+    if output.json and docs:
+        _emit_json(docs[0] if len(items) == 1 else docs)
+    if worst != ExitCode.OK:
+        raise typer.Exit(worst)
+
+
+def _render(out: Out, output: Output, docs: list, title: str | None) -> None:
+    import json
+
+    if out.text is not None:
+        sys.stdout.write(out.text)
+    elif out.doc is not None and output.jsonl:
+        write_whole(json.dumps(out.doc, ensure_ascii=False, allow_nan=False, separators=(",", ":")) + "\n")
+    elif out.doc is not None and output.json:
+        docs.append(out.doc)
+    elif out.tables is not None and output.csv:
+        _emit_csv(out.tables())
+    elif out.tables is not None:
+        if title is not None:
+            from rich.text import Text
+
+            from ..errors import printable
+
+            stdout_console().rule(Text(printable(title)))
+        _emit_tables(out.tables())
+    if out.note:
+        sys.stdout.flush()  # the note ("wrote …", "ok: …") only once the output is out
+        error(out.note)
+
+
+def _emit_json(doc) -> None:
+    from .render_json import dumps
+
+    sys.stdout.write(dumps(doc) + "\n")
+
+
+def _emit_tables(items) -> None:
+    """Print rich renderables; every line without trailing whitespace (styles kept on a terminal)."""
+    from rich.table import Table
+
+    con = stdout_console()
+    for it in items:
+        if isinstance(it, Table):  # numbers and units are never broken over lines; text columns wrap
+            for col in it.columns:
+                col.no_wrap = col.no_wrap or col.justify == "right"
+        with con.capture() as cap:
+            con.print(it)
+        text = cap.get()
+        sys.stdout.write("\n".join(re.sub(r"[ \t]+((?:\x1b\[[0-9;]*m)*)$", r"\1", ln) for ln in text.split("\n")))
+
+
+_DEGREES = re.compile(r"^-?\d+(\.\d+)?°$")
+
+
+def _emit_csv(items) -> None:
+    """Every rich table of ``items`` as CSV: header row, data rows, a blank line between tables.
+
+    Cells are the table's text (units in the headers, no styling); the one-line
+    summaries between tables are left out (they are in the JSON).
+    """
+    import csv
+
+    from rich.table import Table
+    from rich.text import Text
+
+    def plain(cell) -> str:
+        return cell.plain if isinstance(cell, Text) else str(cell)
+
+    w = csv.writer(sys.stdout, lineterminator="\n")
+    first = True
+    for it in items:
+        if not isinstance(it, Table):
+            continue
+        if not first:
+            sys.stdout.write("\n")
+        first = False
+        heads = [plain(c.header) for c in it.columns]
+        cols = [[plain(cell) for cell in c.cells] for c in it.columns]
+        for j, col in enumerate(cols):  # angles: bare numbers, the degree sign moves to the header
+            if any(col) and all(_DEGREES.match(cell) for cell in col if cell):
+                cols[j] = [cell.removesuffix("°") for cell in col]
+                heads[j] += " (°)"
+        w.writerow(heads)
+        for row in zip(*cols):
+            w.writerow(row)
+
+
+def overrides(*pairs: tuple[str, str, str, Any]) -> tuple[dict, dict]:
+    """``(section, key, option, value)`` pairs → (nested config overrides, field → option); ``None`` values skipped."""
+    over: dict = {}
+    names: dict = {}
+    for section, key, option, value in pairs:
+        if value is None:
+            continue
+        over.setdefault(section, {})[key] = value
+        names[f"{section}.{key}"] = option
+    return over, names
+
+
+def grasp_overrides(angle=None, squeeze=None, load_angle=None, moment=None, *more) -> tuple[dict, dict]:
+    """The overrides of the options the grasp commands share (``--angle``, ``--squeeze``, ``--load-angle``,
+    ``--moment``), plus ``more`` pairs."""
+    return overrides(("grasp", "angle_deg", "--angle", angle), ("grasp", "squeeze", "--squeeze", squeeze),
+                     ("load", "angle_deg", "--load-angle", load_angle), ("load", "moment", "--moment", moment),
+                     *more)
+
+
+def need_grasp(spec, command: str) -> None:
+    """A command that evaluates one grasp needs θ and λ' (a [grasp] section or the options)."""
+    from ..errors import ConfigError, ConfigProblem
+
+    if spec.grasp_angle_deg is None:
+        raise ConfigError(spec.source, [ConfigProblem(
+            "grasp", f"required by `{command}`: add a [grasp] section (angle_deg, squeeze) "
+                     "or pass --angle and --squeeze")])
+
+
+def squeeze_max_of(spec, value: float | None, default: float) -> float:
+    """``--squeeze-max`` in λ' (an SI config's value is in newtons), or ``default``."""
+    from ..errors import ModelError
+
+    if value is None:
+        return default
+    if not (value >= 0 and value < float("inf")):
+        raise ModelError(f"--squeeze-max: must be a finite number ≥ 0 (got {value})")
+    return value / (spec.force_scale or 1.0)
+
+
+def parse_range(text: str | None, option: str, default: tuple, n: int = 2, arc: bool = False,
+                max_points: int = 100_000) -> tuple:
+    """Parse ``LO:HI`` (or ``LO:HI:STEP`` with n=3; with n=2 a single ``V`` means V:V).
+
+    ``arc``: an angle range, counter-clockwise from LO to HI; HI < LO is the
+    arc through 0° (``350:10`` is the 20° around 0°).  A ``STEP`` may give at
+    most ``max_points`` points.
+    """
+    import math
+
+    from ..errors import ModelError
+
+    if text is None:
+        return default
+    form = "LO:HI:STEP" if n == 3 else "LO:HI"
+    parts = text.split(":")
+    if len(parts) == 1 and n == 2:
+        parts = parts * 2
+    if len(parts) != n:
+        raise ModelError(f"{option}: expected {form} (got '{text}')")
+    vals = []
+    for name, part in zip(("LO", "HI", "STEP"), parts):
+        try:
+            v = float(part)
+        except ValueError:
+            raise ModelError(f"{option}: {name} '{part.strip()}' is not a number (in '{text}')") from None
+        if not math.isfinite(v):
+            raise ModelError(f"{option}: {name} must be a finite number (got {part.strip()} in '{text}')")
+        vals.append(v)
+    if vals[1] < vals[0] and not arc:
+        raise ModelError(f"{option}: LO must not exceed HI (got '{text}')")
+    if n == 3:
+        if vals[2] <= 0:
+            raise ModelError(f"{option}: STEP must be > 0 (got {parts[2].strip()} in '{text}')")
+        count = (vals[1] - vals[0]) / vals[2]
+        if not count <= max_points:
+            raise ModelError(f"{option}: STEP {parts[2].strip()} gives {count:.3g} points, at most {max_points} "
+                             f"are allowed (use STEP ≥ {(vals[1] - vals[0]) / max_points:.3g})")
+    return tuple(vals)
+
+
+@contextmanager
+def progress(label: str, delay_s: float = 1.0) -> Iterator[Callable[[int, int | None], None] | None]:
+    """A ``callback(done, total)`` drawing a transient rich progress bar on stderr.
+
+    Yields ``None`` (no bar, no cost) when stderr is not a terminal; on a
+    terminal the bar appears only once the work has taken ``delay_s`` seconds.
+    """
+    import time
+
+    if not sys.stderr.isatty():
+        yield None
+        return
+    from rich.progress import Progress
+
+    from .streams import stderr_console
+
+    start = time.monotonic()
+    state: dict = {"bar": None, "task": None}
+
+    def cb(done: int, total: int | None) -> None:
+        if state["bar"] is None and time.monotonic() - start > delay_s:
+            bar = state["bar"] = Progress(console=stderr_console(), transient=True)
+            bar.start()
+            state["task"] = bar.add_task(label, total=total)
+        if state["bar"] is not None:
+            state["bar"].update(state["task"], completed=done, total=total)
+
+    try:
+        yield cb
+    finally:
+        if state["bar"] is not None:
+            state["bar"].stop()
+
+
+IMAGE_SUFFIXES = (".png", ".svg", ".pdf")
+
+
+def check_image_path(path, option: str, stem: str) -> None:
+    """Refuse an image path the figure cannot be written to, before any work is done.
+
+    A folder is answered with a file name in it (``stem`` and the suffix given, or .png).
+    """
+    from ..errors import ModelError
+    from ..files import check_output_path
+
+    check_output_path(path, option, stem + (path.suffix or ".png"))
+    if path.suffix.lower() not in IMAGE_SUFFIXES:
+        raise ModelError(f"{option}: {path}: the suffix must be .png, .svg or .pdf")
+
+
+def save_figure(make: Callable[[Any], Any], path, dpi: int, option: str) -> str:
+    """Draw ``make(plots_module)`` and save it to ``path``; returns the "wrote …" note.
+
+    matplotlib is imported here, only when a figure is drawn (the [plot] extra).
+    """
+    import importlib
+
+    from ..errors import ModelError
+
+    try:
+        plots = importlib.import_module("grasp2f.cli.plots")
+    except ImportError:
+        raise ModelError(f"{option} needs matplotlib: pip install 'grasp2f[plot]'") from None
+    fig = make(plots)
+    try:
+        plots.save_figure(fig, str(path), dpi)
+    except OSError as exc:
+        raise ModelError(f"{option}: {path}: cannot write: {exc.strerror or exc}") from None
+    return f"wrote {path}"
