@@ -1,7 +1,7 @@
 """Exceptions raised by the numeric core and the config loader.
 
-The core never prints or exits; ``cli.py`` translates these exceptions into
-messages on stderr and exit codes (see :class:`grasp2f.cli.ExitCode`).
+The core never prints or exits; :mod:`grasp2f.cli.exits` translates these exceptions into
+messages on stderr and exit codes (see :class:`grasp2f.cli.exits.ExitCode`).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """The names the command line, the config and the core share, in one dependency-free place.
 
-(Importing :mod:`grasp2f.plots` pulls in matplotlib and :mod:`grasp2f.optimize`
+(Importing :mod:`grasp2f.cli.plots` pulls in matplotlib and :mod:`grasp2f.optimize`
 numpy; the config and the CLI's help need only these names.)
 """
 
@@ -9,7 +9,7 @@ from __future__ import annotations
 __all__ = ["PLOT_KINDS", "OPTIMIZE_INDICES"]
 
 PLOT_KINDS = ("friction", "normal", "torque", "alpha", "force", "moment", "grasp", "envelope", "quality", "motion")
-"""Every figure ``grasp2f plot`` draws (:func:`grasp2f.plots.make_figure`)."""
+"""Every figure ``grasp2f plot`` draws (:func:`grasp2f.cli.plots.make_figure`)."""
 
 OPTIMIZE_INDICES = ("disturbance_radius", "epsilon_l1", "alpha_band", "force_band", "moment_band")
 """The quality indices :func:`grasp2f.optimize` maximises (its search table has one entry each)."""

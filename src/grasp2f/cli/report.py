@@ -1,11 +1,11 @@
 """``grasp2f report``: one self-contained HTML file to hand to a colleague.
 
-Renderer layer, like :mod:`grasp2f.plots`: it needs the ``report`` extra
+Renderer layer, like :mod:`grasp2f.cli.plots`: it needs the ``report`` extra
 (jinja2, matplotlib) and is imported only by the ``report`` command.  It adds
 no computation of its own: every number comes from the same core calls and
-the same :mod:`grasp2f.render_json` documents as the commands whose
+the same :mod:`grasp2f.cli.render_json` documents as the commands whose
 ``--json`` output it cites (:data:`COMMANDS` names them), and every figure
-from :func:`grasp2f.plots.make_figure`, inlined as SVG.  The page carries no
+from :func:`grasp2f.cli.plots.make_figure`, inlined as SVG.  The page carries no
 script and fetches nothing (a Content-Security-Policy says so to the browser),
 so it opens offline, and prints with one section per page.
 
