@@ -24,6 +24,7 @@ from .errors import ModelError
 from .evaluate import _RAD, BLOCK, flat_block
 from .kinematics import MATH_OPS, NUMPY_OPS, finger_poses, pose_torques, tip_forces
 from .problem import NOMINAL_LOAD, THETA_EDGE_DEG, VERDICT_RTOL, GraspProblem, Load, as_problem, check_grasp_angle
+from .squeeze_scalar import compile_kernel
 
 
 def _ab_rows(problem: GraspProblem, s, c, lx, ly, m, ops, columns):
@@ -135,6 +136,41 @@ def squeeze_range(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=
         th, al, f, m = (flat_block(v, start, stop) for v in arrays)
         lo[start:stop], hi[start:stop] = _range_block(problem, table, th, al, f, m, squeeze_max, zero_rtol, tie_rtol)
     return lo.reshape(arrays[0].shape), hi.reshape(arrays[0].shape)
+
+
+COMPILE_AFTER = 200
+"""Calls of :func:`squeeze_interval` on one problem before its kernel is compiled.
+
+Compiling (:func:`~grasp2f.squeeze_scalar.compile_kernel`) costs about as much
+as this many calls of the generic scalar path, so a problem asked about only a
+few times never pays for it and one asked about often pays at most twice.
+"""
+
+_KERNELS: dict[int, list] = {}
+
+
+def _tier(problem: GraspProblem) -> list:
+    """``[problem, calls so far, compiled interval or None]``, cached by identity (hashing costs more).
+
+    A GraspProblem is frozen: its rows, hence its kernel, never change.  The
+    entry keeps the problem itself, so that its id cannot be reused while the
+    entry lives; the cache is emptied when it reaches 64 problems.
+    """
+    hit = _KERNELS.get(id(problem))
+    if hit is not None and hit[0] is problem:
+        return hit
+    if len(_KERNELS) >= 64:
+        _KERNELS.clear()
+    hit = _KERNELS[id(problem)] = [problem, 0, None]
+    return hit
+
+
+def _compiled(problem: GraspProblem):
+    """The problem's compiled ``interval(theta, load, squeeze_max, zero_rtol, tie_rtol)`` (compiled now if need be)."""
+    entry = _tier(problem)
+    if entry[2] is None:
+        entry[2] = compile_kernel(problem, _generic).interval
+    return entry[2]
 
 
 _SCALAR_TABLES: dict[int, tuple] = {}
@@ -267,23 +303,64 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
     >>> si.lo, round(si.hi, 12), si.hi_binding
     (0.0, 1.62132034356, ('crush contact 1', 'crush contact 2'))
     """
-    problem = as_problem(problem)
+    if type(problem) is not GraspProblem:
+        problem = as_problem(problem)
     if not (type(angle_deg) is float and THETA_EDGE_DEG <= angle_deg <= 180.0 - THETA_EDGE_DEG):
         check_grasp_angle(angle_deg, "angle_deg")
-    angle_deg = float(angle_deg)
+        angle_deg = float(angle_deg)
+    entry = _KERNELS.get(id(problem))
+    if entry is None or entry[0] is not problem or entry[2] is None:
+        entry = _tier(problem)
+        entry[1] += 1
+        if entry[1] < COMPILE_AFTER:
+            return _generic(problem, angle_deg, load, squeeze_max, zero_rtol, tie_rtol)
+        entry[2] = compile_kernel(problem, _generic).interval
+    return entry[2](angle_deg, load, squeeze_max, zero_rtol, tie_rtol)
+
+
+def _generic(problem: GraspProblem, angle_deg: float, load: Load, squeeze_max, zero_rtol, tie_rtol) -> SqueezeInterval:
+    """:func:`squeeze_interval` by the generic scalar path: :func:`_ab_rows` on floats, then every row classified.
+
+    Also the compiled kernel's answer in its rare cases (a coefficient zero to
+    ``zero_rtol``, a non-finite one, ``zero_rtol`` outside [0, 1)).
+    """
     names, geo_names, columns = _scalar_table(problem)
     t = math.radians(angle_deg)
     sal, cal = sincos_deg_scalar(load.angle_deg)
     a, b, geom = _ab_rows(problem, math.sin(t), math.cos(t), -load.force * sal, load.force * cal,
                           load.moment, MATH_OPS, columns)
+    return _interval_from_rows(angle_deg, load, names, geo_names, a, b, geom, squeeze_max, zero_rtol, tie_rtol)
+
+
+_SET_DICT = vars(SqueezeInterval)["__dict__"].__set__
+
+
+def _new(angle_deg, load, lo, hi, lo_b, hi_b, conflict, _make=object.__new__, _set=_SET_DICT) -> SqueezeInterval:
+    """``SqueezeInterval(...)`` at half the cost: the same fields, set at once (it has no ``__post_init__``)."""
+    si = _make(SqueezeInterval)
+    _set(si, {"angle_deg": angle_deg, "load": load, "lo": lo, "hi": hi, "lo_binding": lo_b, "hi_binding": hi_b,
+              "conflict": conflict})
+    return si
+
+
+def _pose_fails(angle_deg, load, geo_names, geom) -> SqueezeInterval:
+    """No squeeze holds: the hand cannot take the pose.  The failing geometric rows are named.
+
+    A nan row belongs to an unreachable finger; its reach row (negative) is named instead.
+    """
+    bad = [n for n, g in zip(geo_names, geom) if g < 0]  # nan < 0 is False
+    return _new(angle_deg, load, None, None, (), (), tuple(dict.fromkeys(bad)) if len(bad) > 1 else tuple(bad))
+
+
+def _interval_from_rows(angle_deg, load, names, geo_names, a, b, geom, squeeze_max, zero_rtol: float,
+                        tie_rtol: float) -> SqueezeInterval:
+    """The squeeze interval from every row a_k + b_k λ' ≥ 0 and the geometric margins (the generic decision)."""
     for g in geom:
         if not g >= 0:  # nan (a finger cannot reach) fails too
-            # a nan clearance row belongs to an unreachable finger: its reach row is named
-            bad = tuple(dict.fromkeys(n for n, g in zip(geo_names, geom) if g == g and g < 0))
-            return SqueezeInterval(angle_deg, load, None, None, (), (), bad)
+            return _pose_fails(angle_deg, load, geo_names, geom)
     lows, highs, never = _classify(names, a, b, zero_rtol)
     if never:
-        return SqueezeInterval(float(angle_deg), load, None, None, (), (), tuple(dict.fromkeys(never)))
+        return SqueezeInterval(angle_deg, load, None, None, (), (), tuple(dict.fromkeys(never)))
     lo, lo_b = _pick(lows, max, tie_rtol)
     hi, hi_b = _pick(highs, min, tie_rtol)
     if lo is None or lo <= VERDICT_RTOL:  # 0 only to rounding: a λ'min of 1e-10 is a real bound
@@ -294,5 +371,5 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
         hi = squeeze_max
     if lo > hi + tie_rtol * max(1.0, abs(hi)):
         conflict = (lo_b or ("squeeze ≥ 0",)) + (hi_b or ("squeeze ≤ max",))
-        return SqueezeInterval(float(angle_deg), load, None, None, (), (), tuple(dict.fromkeys(conflict)))
-    return SqueezeInterval(float(angle_deg), load, lo, max(lo, hi), lo_b, hi_b, ())
+        return SqueezeInterval(angle_deg, load, None, None, (), (), tuple(dict.fromkeys(conflict)))
+    return SqueezeInterval(angle_deg, load, lo, max(lo, hi), lo_b, hi_b, ())

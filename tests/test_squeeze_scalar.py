@@ -1,0 +1,209 @@
+"""The compiled scalar squeeze interval equals the generic scalar path and the batch squeeze_range.
+
+The compiled kernel (:mod:`grasp2f.squeeze_scalar`) is the one formula of every
+row traced into straight-line code, plus an unrolled decision.  Here, on
+thousands of random problems and grasps — no hand, no crush or torque limit
+(λ'max unbounded), clearance off, knuckles in, per-contact friction including
+μ = 0, huge limits, θ at the edges, loads at multiples of 90°, a finite
+squeeze_max, symmetric grasps where bounds tie — it must give
+
+* exactly the generic path's result (:func:`grasp2f.squeeze._generic`:
+  ``_ab_rows`` on Python floats, every row classified by ``_classify`` and
+  ``_pick``): the same floats bit for bit and the same binding names, and
+* the batch :func:`~grasp2f.squeeze_range`'s interval to 1e-12 (relative).
+
+Both the kernel's fast decision and its hand-offs to the generic path occur
+(counted), so each is checked.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from grasp2f import GraspProblem, Hand, Load, load_config
+from grasp2f import squeeze as sq
+from grasp2f.squeeze_scalar import TRACE_OPS, Tape, compile_kernel
+
+
+def _problem(rng) -> GraspProblem:
+    """A random problem: each limit family present or not, the hand in every variant."""
+    kind = rng.integers(0, 6)
+    mu = tuple(float(v) for v in rng.choice([0.0, 0.3, 1.0, 1.7], 2)) if rng.random() < 0.2 else \
+        tuple(float(v) for v in rng.uniform(0.1, 1.6, 2))
+    crush = None if kind in (1, 4) else tuple(float(v) for v in rng.uniform(0.6, 3.0, 2))
+    if rng.random() < 0.05 and crush is not None:
+        crush = (1e308, float(rng.uniform(0.6, 3.0)))
+    if kind == 2:
+        return GraspProblem(float(rng.uniform(0.2, 0.8)), mu, crush)  # no hand
+    h = float(rng.uniform(0.6, 1.8))
+    r = float(rng.uniform(0.2, min(0.8, h - 0.05)))
+    hand = Hand(float(rng.uniform(0.5, 2.0)), h, tuple(float(v) for v in rng.uniform(0.5, 1.6, 2)),
+                tuple(float(v) for v in rng.uniform(0.5, 1.6, 2)),
+                0.0 if rng.random() < 0.3 else float(rng.uniform(-25, 25)),
+                "in" if rng.random() < 0.25 else "out", clearance=kind != 3)
+    torque = None if kind in (4, 5) else tuple(float(v) for v in rng.uniform(0.3, 2.0, 4))
+    return GraspProblem(r, mu, crush, torque, hand)
+
+
+def _grasps(rng, n):
+    """θ (with the edges), α (a third at multiples of 90°), F* (some 0), M*."""
+    th = rng.uniform(1.0, 179.0, n)
+    th[: n // 10] = rng.choice([1e-9, 1e-6, 0.5, 90.0, 179.5, 180.0 - 1e-6, 180.0 - 1e-9], n // 10)
+    al = np.where(rng.random(n) < 0.3, rng.integers(0, 4, n) * 90.0, rng.uniform(0.0, 360.0, n))
+    f = np.where(rng.random(n) < 0.1, 0.0, rng.uniform(0.0, 1.5, n))
+    m = np.where(rng.random(n) < 0.5, 0.0, rng.uniform(-0.3, 0.3, n))
+    return th, al, f, m
+
+
+def _counting(kernel_fn):
+    """Wrap the generic hand-off of a compiled kernel to count its calls."""
+    g = kernel_fn.__globals__
+    inner = g["_general"]
+    count = [0]
+
+    def general(*args):
+        count[0] += 1
+        return inner(*args)
+
+    g["_general"] = general
+    return count
+
+
+def _same_float(x, y) -> bool:
+    return (x is None and y is None) or (x is not None and y is not None and
+                                         (x == y or (math.isnan(x) and math.isnan(y))))
+
+
+def _assert_equal(fast: sq.SqueezeInterval, slow: sq.SqueezeInterval):
+    assert _same_float(fast.lo, slow.lo) and _same_float(fast.hi, slow.hi), (fast, slow)
+    assert (fast.lo_binding, fast.hi_binding, fast.conflict) == (slow.lo_binding, slow.hi_binding, slow.conflict), \
+        (fast, slow)
+    assert fast == slow
+
+
+def _close(x, y, rtol=1e-12) -> bool:
+    if math.isnan(x) or math.isnan(y):
+        return math.isnan(x) and math.isnan(y)
+    if math.isinf(x) or math.isinf(y):
+        return x == y
+    return abs(x - y) <= rtol * max(1.0, abs(x))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_compiled_equals_generic_and_batch(seed):
+    rng = np.random.default_rng(seed)
+    fast_calls = handed_off = holds = unbounded = pose_fails = 0
+    for _ in range(60):
+        p = _problem(rng)
+        kernel = compile_kernel(p, sq._generic).interval
+        count = _counting(kernel)
+        th, al, f, m = _grasps(rng, 25)
+        smax = math.inf if rng.random() < 0.7 else float(rng.uniform(0.2, 3.0))
+        lo, hi = sq.squeeze_range(p, th, al, f, m, squeeze_max=smax)
+        for k in range(len(th)):
+            load = Load(float(al[k]), float(f[k]), float(m[k]))
+            before = count[0]
+            fast = kernel(float(th[k]), load, smax, 1e-12, 1e-9)
+            slow = sq._generic(p, float(th[k]), load, smax, 1e-12, 1e-9)
+            _assert_equal(fast, slow)
+            blo, bhi = (fast.lo, fast.hi) if fast.holds else (math.nan, math.nan)
+            assert _close(blo, lo[k]) and _close(bhi, hi[k]), (p, th[k], load, fast, lo[k], hi[k])
+            handed_off += count[0] > before
+            fast_calls += count[0] == before
+            holds += fast.holds
+            unbounded += fast.holds and math.isinf(fast.hi)
+            pose_fails += any(n.startswith(("reach", "clearance")) for n in fast.conflict)
+    # every kind of answer occurred, nearly all by the fast decision; the hand-offs are θ within 1e-6° of the
+    # edges (|a/b| ≥ K) and the crush limit 1e308 (its row's b is zero to zero_rtol: it always holds)
+    assert holds > 200 and unbounded > 10 and pose_fails > 500 and 1500 - holds - pose_fails > 50
+    assert fast_calls > 1400 and handed_off > 10
+
+
+def test_ties_name_every_binding_row():
+    """A symmetric grasp: contacts 1 and 2 bind together (the tie pass of the fast decision, not the hand-off)."""
+    p = load_config("configs/whalen1988.toml").problem
+    kernel = compile_kernel(p, sq._generic).interval
+    count = _counting(kernel)
+    rng = np.random.default_rng(7)
+    tied = 0
+    for th in rng.uniform(60.0, 175.0, 300):
+        for load in (Load(), Load(180.0, 0.5), Load(90.0, 0.3), Load(180.0, 1.0, 0.1)):
+            fast = kernel(float(th), load, math.inf, 1e-12, 1e-9)
+            _assert_equal(fast, sq._generic(p, float(th), load, math.inf, 1e-12, 1e-9))
+            tied += len(fast.lo_binding) > 1 or len(fast.hi_binding) > 1
+    assert tied > 300
+    assert count[0] == 0
+    # round angles, where a friction row's λ'-coefficient μ sin θ + cos θ is 0 to rounding (135°): handed off
+    for th in (90.0, 100.0, 120.0, 135.0, 150.0, 161.565051177073):
+        for load in (Load(), Load(180.0, 0.5), Load(90.0, 0.3)):
+            _assert_equal(kernel(th, load, math.inf, 1e-12, 1e-9), sq._generic(p, th, load, math.inf, 1e-12, 1e-9))
+    assert count[0] > 0
+    # the thesis example: both crush contacts cap the squeeze at 3/√2 − 1/2
+    si = kernel(135.0, Load(), math.inf, 1e-12, 1e-9)
+    assert si.hi_binding == ("crush contact 1", "crush contact 2")
+    assert abs(si.hi - (3 / math.sqrt(2) - 0.5)) <= 1e-15
+
+
+def test_squeeze_max_and_tolerances():
+    """A finite squeeze_max (binding and not), a loose tie_rtol, zero_rtol 0 and ≥ 1 (handed off), ties at the cap."""
+    p = load_config("configs/whalen1988.toml").problem
+    kernel = compile_kernel(p, sq._generic).interval
+    count = _counting(kernel)
+    for th in np.linspace(80.0, 165.0, 171):
+        full = kernel(float(th), Load(), math.inf, 1e-12, 1e-9)
+        caps = [0.1, 1.0, 5.0] + ([full.hi, full.hi * (1 + 1e-10)] if full.holds else [])
+        for smax in caps:
+            for zr, tr in ((1e-12, 1e-9), (1e-12, 1e-7), (1e-12, 0.0), (0.0, 1e-9), (1.0, 1e-9), (0.5, 1e-9)):
+                load = Load(180.0, 0.7)
+                _assert_equal(kernel(float(th), load, smax, zr, tr), sq._generic(p, float(th), load, smax, zr, tr))
+    assert count[0] > 0  # zero_rtol ≥ 1 is handed off
+
+
+def test_zero_coefficient_and_overflow_are_handed_off():
+    """A row whose λ'-coefficient vanishes (μ sin θ = cos θ) and loads that overflow: the generic path decides."""
+    p = GraspProblem(0.5, (1.0, 1.0), (1.5, 1.5))
+    kernel = compile_kernel(p, sq._generic).interval
+    count = _counting(kernel)
+    for th, load in ((45.0, Load()), (45.0, Load(0.0, 0.0)), (1e-9, Load(90.0, 1e300)), (90.0, Load(180.0, math.inf)),
+                     (90.0, Load(180.0, math.nan))):
+        _assert_equal(kernel(th, load, math.inf, 1e-12, 1e-9), sq._generic(p, th, load, math.inf, 1e-12, 1e-9))
+    assert count[0] >= 3
+
+
+def test_public_function_compiles_after_a_while():
+    """squeeze_interval answers by the generic path first, then compiles; the answers agree throughout."""
+    p = load_config("configs/whalen1988.toml").problem
+    p = GraspProblem(p.radius, p.friction, p.crush, p.torque, p.hand)  # a fresh problem: not cached yet
+    thetas = np.linspace(60.0, 170.0, sq.COMPILE_AFTER + 50)
+    for k, th in enumerate(thetas):
+        si = sq.squeeze_interval(p, float(th))
+        compiled = sq._KERNELS[id(p)][2] is not None
+        assert compiled == (k + 1 >= sq.COMPILE_AFTER)
+        _assert_equal(si, sq._generic(p, float(th), Load(), math.inf, 1e-12, 1e-9))
+
+
+def test_the_trace_is_the_formula():
+    """The tracer folds only exact identities, and refuses a formula that branches on data."""
+    tape = Tape()
+    x, y = tape.input("x"), tape.input("y")
+    assert (x * 1.0) is x and (1.0 * x) is x and (x / 1.0) is x and (x - 0.0) is x
+    assert x * 2.0 is tape.node("*", x, 2.0)  # each value recorded once
+    assert 2.0 * 3.0 + 0.0 == 6.0 and tape.node("+", 2.0, 3.0) == 5.0
+    with pytest.raises(TypeError):
+        bool(x > y)
+    with pytest.raises(TypeError):
+        _ = x == y
+    z = TRACE_OPS.clip(x, -1.0, 1.0)
+    (lines,) = tape.render([[z, TRACE_OPS.sqrt(y), TRACE_OPS.maximum(x, y), TRACE_OPS.nan_unless(x >= 0.0, y)]])
+    env = {"_sqrt": math.sqrt, "nan": math.nan}
+    for xv, yv in ((0.3, 4.0), (-2.0, -1.0), (2.0, math.nan), (math.nan, 0.0)):
+        loc = {"x": xv, "y": yv}
+        exec("\n".join(lines), env, loc)  # the rendered statements of the trace
+        vals = [loc[v.name] for v in (z, TRACE_OPS.sqrt(y), TRACE_OPS.maximum(x, y),
+                                      TRACE_OPS.nan_unless(x >= 0.0, y))]
+        want = [min(max(xv, -1.0), 1.0), math.sqrt(yv) if yv >= 0 else math.nan,
+                xv if xv >= yv or yv != yv else yv, yv if xv >= 0.0 else math.nan]
+        assert all(_same_float(u, w) for u, w in zip(vals, want)), (vals, want)
