@@ -179,7 +179,10 @@ def superlevel_sets(
     tangency_atol : float
         |f| at a located extremum below which it counts as touching zero.
     extremum_iterations : int
-        Golden-section steps per hidden extremum (0.618^64 ≈ 4e-14 of a cell).
+        Most golden-section steps per hidden extremum (0.618^64 ≈ 4e-14 of a
+        cell); a search ends as soon as its outcome is known (a sample
+        crosses zero, or the samples' curvature cannot bring the extremum
+        across), so only possible tangencies take all of them.
     extremum_screen : float
         A discrete extremum is searched only if its value is within
         ``extremum_screen`` times the larger neighbouring step of zero: a smooth
@@ -327,6 +330,66 @@ def _screen_extrema(v, hold, r0: int, r1: int, e0: int, screen: float):
     return ii[keep] + i_lo, kk[keep], h1[keep], v0[keep], v2[keep]
 
 
+def _locate_extrema(g, a, b, ga, gb, dip, tol: float, iterations: int, min_steps: int = 8,
+                    safety: float = 4.0) -> tuple[np.ndarray, np.ndarray]:
+    """Golden-section search for the minimum of g = ±f on each candidate's cell, ending early once decided.
+
+    A candidate's outcome is known before its extremum is pinned down to
+    rounding (``iterations`` steps): as soon as a sample crosses (a dip with
+    g < −tol, a bump with g ≤ 0: the cell splits there); or, after
+    ``min_steps`` steps, when even ``safety`` times the curvature the samples
+    show cannot bring the minimum across (g_best − safety·k·w² above −tol for
+    a dip, above tol for a bump, with k the largest second divided difference
+    of the four points and w the bracket width).  Only a possible tangency (a
+    bump whose maximum may lie in [−tol, 0)) runs all ``iterations`` steps,
+    since its location is reported.
+
+    Returns (x, g(x)): the crossing sample, the best sample of a decided
+    candidate, or the midpoint of a finished bracket.
+    """
+    ea, eb = np.asarray(a, float).copy(), np.asarray(b, float).copy()
+    gea, geb = np.asarray(ga, float).copy(), np.asarray(gb, float).copy()
+    m = len(ea)
+    c, d = eb - GOLD * (eb - ea), ea + GOLD * (eb - ea)
+    gcd = g(np.concatenate([c, d]), np.concatenate([np.arange(m)] * 2))
+    gc, gd = gcd[:m], gcd[m:]
+    xs, gs = np.full(m, np.nan), np.full(m, np.nan)
+    act = np.arange(m)
+    for it in range(iterations):
+        C, D, GC, GD = c[act], d[act], gc[act], gd[act]
+        best = np.minimum(GC, GD)
+        xbest = np.where(GC < GD, C, D)
+        crossed = np.where(dip[act], best < -tol, best <= 0.0)
+        decided = crossed
+        if it >= min_steps:
+            A, B, GA, GB = ea[act], eb[act], gea[act], geb[act]
+            with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+                k = np.maximum(np.abs(((GD - GC) / (D - C) - (GC - GA) / (C - A)) / (D - A)),
+                               np.abs(((GB - GD) / (B - D) - (GD - GC) / (D - C)) / (B - C)))
+                low = best - safety * k * (B - A) ** 2
+            decided = crossed | (np.isfinite(low) & np.where(dip[act], low >= -tol, low > tol))
+        done = act[decided]
+        xs[done], gs[done] = xbest[decided], best[decided]
+        act = act[~decided]
+        if not len(act):
+            return xs, gs
+        left = gc[act] < gd[act]  # the minimum is in [ea, d]
+        A, B = ea[act], eb[act]
+        ea[act], gea[act] = np.where(left, A, c[act]), np.where(left, gea[act], gc[act])
+        eb[act], geb[act] = np.where(left, d[act], B), np.where(left, gd[act], geb[act])
+        if it == iterations - 1:
+            break
+        A, B = ea[act], eb[act]
+        keep, gkeep = np.where(left, c[act], d[act]), np.where(left, gc[act], gd[act])
+        new = np.where(left, B - GOLD * (B - A), A + GOLD * (B - A))
+        gnew = g(new, act)
+        c[act], gc[act] = np.where(left, new, keep), np.where(left, gnew, gkeep)
+        d[act], gd[act] = np.where(left, keep, new), np.where(left, gkeep, gnew)
+    mid = 0.5 * (ea[act] + eb[act])
+    xs[act], gs[act] = mid, g(mid, act)
+    return xs, gs
+
+
 def _split_hidden_extrema(at, lo, hi, G: int, br: _Brackets, ex: _Extrema, tangency_atol: float,
                           iterations: int, block_points: int) -> tuple[_Brackets, list[tuple[int, float]]]:
     """Step 3: locate each candidate extremum; one of the other sign splits its cell into two brackets.
@@ -339,10 +402,9 @@ def _split_hidden_extrema(at, lo, hi, G: int, br: _Brackets, ex: _Extrema, tange
         return br, points
     sign = np.where(ex.dip, 1.0, -1.0)  # minimise sign*f
     xa, xb = _grid_at(lo, hi, G, ex.i - 1), _grid_at(lo, hi, G, ex.i + 1)
-    # golden section: one new evaluation per step and candidate
-    ea, eb = golden_min(lambda x, idx: sign[idx] * _batched(at, x, ex.cols[idx], block_points), xa, xb, iterations)
-    xs = 0.5 * (ea + eb)
-    fx = _batched(at, xs, ex.cols, block_points)
+    xs, fx = _locate_extrema(lambda x, idx: sign[idx] * _batched(at, x, ex.cols[idx], block_points), xa, xb,
+                             sign * ex.f0, sign * ex.f2, ex.dip, tangency_atol, iterations)
+    fx = sign * fx
     split = np.where(ex.dip, fx < -tangency_atol, fx >= 0.0)
     touch = ~ex.dip & (fx < 0.0) & (fx >= -tangency_atol)
     for m in np.nonzero(touch)[0]:
