@@ -34,8 +34,8 @@ def _problem(rng) -> GraspProblem:
     mu = tuple(float(v) for v in rng.choice([0.0, 0.3, 1.0, 1.7], 2)) if rng.random() < 0.2 else \
         tuple(float(v) for v in rng.uniform(0.1, 1.6, 2))
     crush = None if kind in (1, 4) else tuple(float(v) for v in rng.uniform(0.6, 3.0, 2))
-    if rng.random() < 0.05 and crush is not None:
-        crush = (1e308, float(rng.uniform(0.6, 3.0)))
+    if rng.random() < 0.1 and crush is not None:  # no limit, or limits whose rows have |a/b| ≈ 1/zero_rtol
+        crush = (float(rng.choice([1e308, 1e11, 3e11, 1e12, 1e13])), float(rng.uniform(0.6, 3.0)))
     if kind == 2:
         return GraspProblem(float(rng.uniform(0.2, 0.8)), mu, crush)  # no hand
     h = float(rng.uniform(0.6, 1.8))
@@ -45,6 +45,8 @@ def _problem(rng) -> GraspProblem:
                 0.0 if rng.random() < 0.3 else float(rng.uniform(-25, 25)),
                 "in" if rng.random() < 0.25 else "out", clearance=kind != 3)
     torque = None if kind in (4, 5) else tuple(float(v) for v in rng.uniform(0.3, 2.0, 4))
+    if torque is not None and rng.random() < 0.1:
+        torque = (float(rng.choice([1e11, 5e11, 1e12])),) + torque[1:]
     return GraspProblem(r, mu, crush, torque, hand)
 
 
@@ -116,10 +118,10 @@ def test_compiled_equals_generic_and_batch(seed):
             holds += fast.holds
             unbounded += fast.holds and math.isinf(fast.hi)
             pose_fails += any(n.startswith(("reach", "clearance")) for n in fast.conflict)
-    # every kind of answer occurred, nearly all by the fast decision; the hand-offs are θ within 1e-6° of the
-    # edges (|a/b| ≥ K) and the crush limit 1e308 (its row's b is zero to zero_rtol: it always holds)
+    # every kind of answer occurred, most by the fast decision; the hand-offs are θ within 1e-6° of the edges
+    # and the limits 1e11…1e308, whose rows have b zero to zero_rtol or |a/b| near 1/zero_rtol
     assert holds > 200 and unbounded > 10 and pose_fails > 500 and 1500 - holds - pose_fails > 50
-    assert fast_calls > 1400 and handed_off > 10
+    assert fast_calls > 1200 and handed_off > 30
 
 
 def test_ties_name_every_binding_row():

@@ -305,7 +305,7 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
     """
     if type(problem) is not GraspProblem:
         problem = as_problem(problem)
-    if not (type(angle_deg) is float and THETA_EDGE_DEG <= angle_deg <= 180.0 - THETA_EDGE_DEG):
+    if not (type(angle_deg) is float and THETA_EDGE_DEG <= angle_deg <= _THETA_MAX):
         check_grasp_angle(angle_deg, "angle_deg")
         angle_deg = float(angle_deg)
     entry = _KERNELS.get(id(problem))
@@ -333,6 +333,7 @@ def _generic(problem: GraspProblem, angle_deg: float, load: Load, squeeze_max, z
 
 
 _SET_DICT = vars(SqueezeInterval)["__dict__"].__set__
+_THETA_MAX = 180.0 - THETA_EDGE_DEG
 
 
 def _new(angle_deg, load, lo, hi, lo_b, hi_b, conflict, _make=object.__new__, _set=_SET_DICT) -> SqueezeInterval:

@@ -87,28 +87,32 @@ class Tape:
             self.ops.append((hit.name, op, tuple(a.name if isinstance(a, Sym) else a for a in args)))
         return hit
 
-    def render(self, stages) -> list[list[str]]:
+    def render(self, stages, local=()) -> list[list[str]]:
         """Python statements computing each stage's outputs: one list of lines per stage.
 
         Parameters
         ----------
         stages : sequence of sequence of (Sym or constant)
             The values each stage needs (each stage may use the earlier ones').
+        local : collection of int
+            Stages that may not run (a branch): later stages do not rely on
+            what they compute.
 
         Returns
         -------
         list of list of str
             Per stage, the assignments of the recorded values it needs and no
-            earlier stage computed, in recording order.  A value used once (not
-            an output) is written into its user's expression instead of a
-            variable of its own: Python evaluates the nested expression in the
-            same order, with the same roundings.
+            earlier (non-local) stage computed, in recording order.  A value
+            used once (not an output) is written into its user's expression
+            instead of a variable of its own: Python evaluates the nested
+            expression in the same order, with the same roundings.
         """
         table = {name: (op, args) for name, op, args in self.ops}
         order = {name: k for k, (name, _, _) in enumerate(self.ops)}
         seen: set[str] = set()
+        every: set[str] = set()
         per_stage = []
-        for outs in stages:
+        for k, outs in enumerate(stages):
             need = {o.name for o in outs if isinstance(o, Sym) and o.name in table} - seen
             stack = list(need)
             while stack:
@@ -116,16 +120,18 @@ class Tape:
                     if isinstance(arg, str) and arg in table and arg not in seen and arg not in need:
                         need.add(arg)
                         stack.append(arg)
-            seen |= need
+            if k not in local:
+                seen |= need
+            every |= need
             per_stage.append(sorted(need, key=order.__getitem__))
         uses: dict[str, int] = {}
-        for name in seen:
+        for name in every:
             op, args = table[name]
             for arg, times in zip(args, _OCCURS.get(op, (1, 1, 1))):
                 if isinstance(arg, str):
                     uses[arg] = uses.get(arg, 0) + times
         pinned = {o.name for outs in stages for o in outs if isinstance(o, Sym)}
-        inline = {n for n in seen if uses.get(n, 0) == 1 and n not in pinned}
+        inline = {n for n in every if uses.get(n, 0) == 1 and n not in pinned}
 
         def text(arg):
             if isinstance(arg, str) and arg in inline:
@@ -326,24 +332,51 @@ def compile_kernel(problem: GraspProblem, generic: Callable[..., Any]) -> Scalar
     a, b, geom = sq._ab_rows(problem, s, c, lx, ly, m, TRACE_OPS, columns)
     b = _unshifted(b)
     names = tuple(r.name for r in table.constraints)
-    g_stage, ab_stage = tape.render([geom, list(a) + b + xh_torques])
+    geo_names = tuple(r.name for r in constraints_of(problem) if r.family in GEOMETRIC)
+    # the pose checks, cheapest first: reach, then the other rows (a pair row by its u alone, see _sufficient),
+    # then the pair rows in full where their u did not decide; every failure names all failing rows
+    early = [_sufficient(v) for v in geom]
+    reach = [v for v, n in zip(geom, geo_names) if n.startswith("reach")]
+    sure = [v for v, u, n in zip(geom, early, geo_names) if u is None and not n.startswith("reach")]
+    us = [u for u in early if u is not None]
+    lazy = [v for v, u in zip(geom, early) if u is not None]
+    g_reach, g_all1, g_sure, g_all2, g_lazy, ab_stage = tape.render(
+        [reach, geom, sure + us, geom, lazy, list(a) + b + xh_torques], local={1, 3, 4})
     body = ["sal, cal = _sincos(load.angle_deg)", "f = load.force", "lx = -f * sal", "ly = f * cal",
             "m = load.moment", "t = theta * " + repr(_RAD), "s = _sin(t)", "c = _cos(t)"]
-    body += g_stage
-    if geom:
-        g = _out(geom)
-        body += [f"if not ({' and '.join(f'{v} >= 0' for v in g)}):",
-                 f"    return _fails(theta, load, GEO, ({', '.join(g)},))"]
+    fails = f"return _fails(theta, load, ({', '.join(f'{v} < 0' for v in _out(geom))},))"
+    for rows_, lines, all_lines in ((reach, g_reach, g_all1), (sure + us, g_sure, g_all2)):
+        body += lines
+        if rows_:
+            checked = _out(rows_[: len(rows_) - (len(us) if rows_ is not reach else 0)])
+            if checked:
+                body += [f"if not ({' and '.join(f'{v} >= 0' for v in checked)}):", *_indent(all_lines, 1),
+                         "    " + fails]
+    if lazy:
+        body += [f"if not ({' and '.join(f'{v} >= 0' for v in _out(us))}):", *_indent(g_lazy, 1),
+                 f"    if not ({' and '.join(f'{v} >= 0' for v in _out(lazy))}):", "        " + fails]
     body += ab_stage + _classification(_out(a), _out(b), [_out(xh_torques)] if xh_torques else [])
     body += _decision(_out(a), _out(b))
     src = _function("interval", "theta, load, smax, zr, tr", body)
     env: dict[str, Any] = {"_sin": math.sin, "_cos": math.cos, "_sqrt": math.sqrt, "nan": math.nan, "inf": math.inf,
-           "_sincos": sincos_deg_scalar, "_fails": sq._pose_fails, "_new": sq._new,
+           "_sincos": sincos_deg_scalar, "_fails": _failing(sq._pose_fails, sq._new, geo_names), "_new": sq._new,
            "_general": lambda theta, load, smax, zr, tr: generic(problem, theta, load, smax, zr, tr),
-           "NAMES": names, "ONE": tuple((n,) for n in names), "GEO": tuple(
-               r.name for r in constraints_of(problem) if r.family in GEOMETRIC), "VR": sq.VERDICT_RTOL}
+           "NAMES": names, "ONE": tuple((n,) for n in names), "GEO": geo_names, "VR": sq.VERDICT_RTOL}
     exec(compile(src, f"<grasp2f squeeze kernel {id(problem):#x}>", "exec"), env)  # the source is built above
     return ScalarKernel(env["interval"], src)
+
+
+def _failing(pose_fails, new, geo_names):
+    """``fails(theta, load, mask)``: the pose-failure result, its names cached per mask (which rows are < 0)."""
+    cache: dict[tuple, tuple] = {}
+
+    def fails(theta, load, mask):
+        bad = cache.get(mask)
+        if bad is None:
+            bad = cache[mask] = pose_fails(theta, load, geo_names, [-1.0 if b else 0.0 for b in mask]).conflict
+        return new(theta, load, None, None, (), (), bad)
+
+    return fails
 
 
 _GENERAL = "return _general(theta, load, smax, zr, tr)"
@@ -353,41 +386,48 @@ def _classification(a: list[str], b: list[str], torques: list[list[str]]) -> lis
     """Lines sorting each row a_k + b_k λ' ≥ 0 into a lower or an upper bound, keeping the two best of each.
 
     The generic path (:func:`~grasp2f.squeeze._classify`) calls a row a lower
-    bound when b > tol = zr·max(1, |a|, |b|) and takes −a/b.  Here, with
-    0 ≤ zr < 1, b > zr and |a/b| < K = 0.5/zr: then zr·|a| < b, so b > tol
-    (and b > zr·|b| holds for b > 0), the same verdict; likewise b < −zr for an
-    upper bound.  The bound −a/b is kept as q = a/b (−(a/b) = (−a)/b exactly):
-    the smallest two q of the lower bounds (m1 ≤ m2, row ln) and the largest two
-    of the upper bounds (M1 ≥ M2, row hn).  Anything else — |b| ≤ zr, |a/b| ≥ K,
-    nan, inf — is left to the generic path.
+    bound when b > tol = zr·max(1, |a|, |b|), an upper bound when b < −tol,
+    else (|b| ≤ tol) a row that always holds (a ≥ −tol) or never; a non-finite
+    a or b never holds.  The bound is −a/b, kept here as q = a/b (−(a/b) =
+    (−a)/b exactly): the two smallest q of the lower bounds (m1 ≤ m2, row ln),
+    the two largest of the upper bounds (M1 ≥ M2, row hn).
+
+    With 0 ≤ zr < 1, b > zr and |q| < K = 0.5/zr give zr·|a| < b, so b > tol
+    (b > zr·|b| holds for b > 0): the generic verdict; likewise for b < −zr.
+    A row with |b| > zr but |q| ≥ K (the generic path may call it a zero
+    coefficient) is only ever a *loose* bound or an *extreme* one: a lower bound
+    q ≥ K (λ' ≥ −K) cannot raise λ'min above 0 unless every lower bound is that
+    loose, which gives λ'min = 0 with no binding name either way; the extreme
+    cases — m1 ≤ −K, M1 ≥ K, M1 ≤ −K — and ties that reach |q| ≥ K (see
+    :func:`_ties`) go to the generic path, as do |b| ≤ zr, a non-finite a (their
+    sum is not finite) and a non-finite b (b of a force row is at most 2 in size;
+    the torques are checked once).
     """
-    out = ["if not 0.0 <= zr < 1.0:", "    " + _GENERAL, "nzr = -zr", "K = 0.5 / zr if zr > 0.0 else inf"]
-    for tq in torques:  # a force row's b is at most 2 in size; a torque row's: check once that none overflowed
+    out = ["if not 0.0 <= zr < 1.0:", "    " + _GENERAL, "nzr = -zr", "K = 0.5 / zr if zr > 0.0 else inf", "nK = -K"]
+    for tq in torques:
         out += [f"tb = {' + '.join(tq)}", "if tb - tb != 0.0:", "    " + _GENERAL]
+    out += [f"ta = {' + '.join(a)}", "if ta - ta != 0.0:", "    " + _GENERAL]
     out.append("m1 = m2 = inf; M1 = M2 = -inf; ln = hn = -1")
     for k, (ak, bk) in enumerate(zip(a, b)):
         out += [f"if {bk} > zr:",
-                f"    x = {ak} / {bk}",
-                "    if not -K < x < K:",
-                "        " + _GENERAL,
-                f"    if x < m1: m2 = m1; m1 = x; ln = {k}",
+                f"    if (x := {ak} / {bk}) < m1: m2 = m1; m1 = x; ln = {k}",
                 "    elif x < m2: m2 = x",
                 f"elif {bk} < nzr:",
-                f"    x = {ak} / {bk}",
-                "    if not -K < x < K:",
-                "        " + _GENERAL,
-                f"    if x > M1: M2 = M1; M1 = x; hn = {k}",
+                f"    if (x := {ak} / {bk}) > M1: M2 = M1; M1 = x; hn = {k}",
                 "    elif x > M2: M2 = x",
                 "else:",
                 "    " + _GENERAL]
+    out += ["if m1 <= nK or M1 >= K or (hn >= 0 and M1 <= nK):", "    " + _GENERAL]
     return out
 
 
 def _ties(a: list[str], b: list[str], side: str, best: str) -> list[str]:
     """Lines naming every row of one side within tr·max(1, |bound|) of the bound (the generic ``_pick``)."""
     test = "> zr" if side == "lo" else "< nzr"
-    out = [f"T = tr * ({best} if {best} > 1.0 else -{best} if {best} < -1.0 else 1.0)", "tie = []"]
     q = "m1" if side == "lo" else "M1"
+    out = [f"T = tr * ({best} if {best} > 1.0 else -{best} if {best} < -1.0 else 1.0)", "tie = []",
+           "if not m1 + T < K:" if side == "lo" else "if not M1 - T > nK:",  # a tied row might have |q| ≥ K
+           "    " + _GENERAL]
     for k, (ak, bk) in enumerate(zip(a, b)):
         out.append(f"if {bk} {test} and -T <= {ak} / {bk} - {q} <= T: tie.append(NAMES[{k}])")
     out.append(f"{side}_b = tuple(dict.fromkeys(tie))")
@@ -435,6 +475,22 @@ def _decision(a: list[str], b: list[str]) -> list[str]:
         " + (hi_b or ('squeeze ≤ max',)))))",
         "return _new(theta, load, lo, hi if hi > lo else lo, lo_b, hi_b, ())",
     ]
+
+
+def _indent(lines: list[str], n: int) -> list[str]:
+    return ["    " * n + line for line in lines]
+
+
+def _sufficient(v):
+    """For a geometric row ``maximum(u, w) / k`` (k > 0): u, whose u ≥ 0 already makes the row hold; else None."""
+    rec = v.tape.ops[int(v.name[1:])] if isinstance(v, Sym) and v.name[0] == "v" else None
+    if rec is None or rec[1] != "/" or not (type(rec[2][1]) is float and rec[2][1] > 0.0):
+        return None
+    num = rec[2][0]
+    inner = v.tape.ops[int(num[1:])] if isinstance(num, str) and num[0] == "v" else None
+    if inner is None or inner[1] != "maximum" or not isinstance(inner[2][0], str):
+        return None
+    return Sym(v.tape, inner[2][0])
 
 
 def _unshifted(values) -> list:
