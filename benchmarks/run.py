@@ -298,6 +298,13 @@ def bench_startup(repeat):
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
         return time.perf_counter() - t
 
+    # As installed: pip byte-compiles a package it installs, as it did numpy, typer, pydantic
+    # and rich.  An editable install under PYTHONDONTWRITEBYTECODE=1 (this machine's default)
+    # would otherwise recompile every grasp2f module on every start (~60 ms here).
+    import compileall
+
+    compileall.compile_dir(str(Path(grasp2f.__file__).parent), quiet=1)
+
     bare_cmd = [sys.executable, "-c", "import numpy, typer, pydantic, rich"]
     cli_cmd = [sys.executable, "-m", "grasp2f", "feasible", str(CFG), "--json"]
     once(bare_cmd), once(cli_cmd)
