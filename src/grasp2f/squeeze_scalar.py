@@ -344,24 +344,25 @@ def compile_kernel(problem: GraspProblem, generic: Callable[..., Any]) -> Scalar
         [reach, geom, sure + us, geom, lazy, list(a) + b + xh_torques], local={1, 3, 4})
     body = ["sal, cal = _sincos(load.angle_deg)", "f = load.force", "lx = -f * sal", "ly = f * cal",
             "m = load.moment", "t = theta * " + repr(_RAD), "s = _sin(t)", "c = _cos(t)"]
-    fails = f"return _fails(theta, load, ({', '.join(f'{v} < 0' for v in _out(geom))},))"
+    fails = f"return _fails(theta, load, ({', '.join(f'{v} < 0.0' for v in _out(geom))},))"
     for rows_, lines, all_lines in ((reach, g_reach, g_all1), (sure + us, g_sure, g_all2)):
         body += lines
         if rows_:
             checked = _out(rows_[: len(rows_) - (len(us) if rows_ is not reach else 0)])
             if checked:
-                body += [f"if not ({' and '.join(f'{v} >= 0' for v in checked)}):", *_indent(all_lines, 1),
+                body += [f"if not ({' and '.join(f'{v} >= 0.0' for v in checked)}):", *_indent(all_lines, 1),
                          "    " + fails]
     if lazy:
-        body += [f"if not ({' and '.join(f'{v} >= 0' for v in _out(us))}):", *_indent(g_lazy, 1),
-                 f"    if not ({' and '.join(f'{v} >= 0' for v in _out(lazy))}):", "        " + fails]
-    body += ab_stage + _classification(_out(a), _out(b), [_out(xh_torques)] if xh_torques else [])
+        body += [f"if not ({' and '.join(f'{v} >= 0.0' for v in _out(us))}):", *_indent(g_lazy, 1),
+                 f"    if not ({' and '.join(f'{v} >= 0.0' for v in _out(lazy))}):", "        " + fails]
+    body += ab_stage + _classification(_out(a), _out(b), [_out(xh_torques)] if xh_torques else [], _negations(b))
     body += _decision(_out(a), _out(b))
     src = _function("interval", "theta, load, smax, zr, tr", body)
     env: dict[str, Any] = {"_sin": math.sin, "_cos": math.cos, "_sqrt": math.sqrt, "nan": math.nan, "inf": math.inf,
            "_sincos": sincos_deg_scalar, "_fails": _failing(sq._pose_fails, sq._new, geo_names), "_new": sq._new,
            "_general": lambda theta, load, smax, zr, tr: generic(problem, theta, load, smax, zr, tr),
-           "NAMES": names, "ONE": tuple((n,) for n in names), "GEO": geo_names, "VR": sq.VERDICT_RTOL}
+           "NAMES": names, "ONE": tuple((n,) for n in names), "GEO": geo_names, "VR": sq.VERDICT_RTOL,
+           "_make": object.__new__, "SI": sq.SqueezeInterval, "_set": sq._SET_DICT}
     exec(compile(src, f"<grasp2f squeeze kernel {id(problem):#x}>", "exec"), env)  # the source is built above
     return ScalarKernel(env["interval"], src)
 
@@ -382,7 +383,7 @@ def _failing(pose_fails, new, geo_names):
 _GENERAL = "return _general(theta, load, smax, zr, tr)"
 
 
-def _classification(a: list[str], b: list[str], torques: list[list[str]]) -> list[str]:
+def _classification(a: list[str], b: list[str], torques: list[list[str]], pairs: dict[int, int]) -> list[str]:
     """Lines sorting each row a_k + b_k λ' ≥ 0 into a lower or an upper bound, keeping the two best of each.
 
     The generic path (:func:`~grasp2f.squeeze._classify`) calls a row a lower
@@ -408,15 +409,22 @@ def _classification(a: list[str], b: list[str], torques: list[list[str]]) -> lis
         out += [f"tb = {' + '.join(tq)}", "if tb - tb != 0.0:", "    " + _GENERAL]
     out += [f"ta = {' + '.join(a)}", "if ta - ta != 0.0:", "    " + _GENERAL]
     out.append("m1 = m2 = inf; M1 = M2 = -inf; ln = hn = -1")
-    for k, (ak, bk) in enumerate(zip(a, b)):
-        out += [f"if {bk} > zr:",
-                f"    if (x := {ak} / {bk}) < m1: m2 = m1; m1 = x; ln = {k}",
-                "    elif x < m2: m2 = x",
-                f"elif {bk} < nzr:",
-                f"    if (x := {ak} / {bk}) > M1: M2 = M1; M1 = x; hn = {k}",
-                "    elif x > M2: M2 = x",
-                "else:",
-                "    " + _GENERAL]
+
+    def low(k):
+        return [f"if (x := {a[k]} / {b[k]}) < m1: m2 = m1; m1 = x; ln = {k}", "elif x < m2: m2 = x"]
+
+    def high(k):
+        return [f"if (x := {a[k]} / {b[k]}) > M1: M2 = M1; M1 = x; hn = {k}", "elif x > M2: M2 = x"]
+
+    done: set[int] = set()
+    for k in range(len(a)):
+        if k in done:
+            continue
+        j = pairs.get(k)  # b_j = −b_k exactly: b_k > zr ⟺ b_j < −zr
+        out += [f"if {b[k]} > zr:", *_indent(low(k) + (high(j) if j is not None else []), 1),
+                f"elif {b[k]} < nzr:", *_indent(high(k) + (low(j) if j is not None else []), 1),
+                "else:", "    " + _GENERAL]
+        done |= {k} if j is None else {k, j}
     out += ["if m1 <= nK or M1 >= K or (hn >= 0 and M1 <= nK):", "    " + _GENERAL]
     return out
 
@@ -473,8 +481,38 @@ def _decision(a: list[str], b: list[str]) -> list[str]:
         "if lo > hi + tr * (hi if hi > 1.0 else -hi if hi < -1.0 else 1.0):",
         "    return _new(theta, load, None, None, (), (), tuple(dict.fromkeys((lo_b or ('squeeze ≥ 0',))"
         " + (hi_b or ('squeeze ≤ max',)))))",
-        "return _new(theta, load, lo, hi if hi > lo else lo, lo_b, hi_b, ())",
+        "si = _make(SI)  # SqueezeInterval(theta, load, lo, max(lo, hi), lo_b, hi_b, ()), see squeeze._new",
+        "_set(si, {'angle_deg': theta, 'load': load, 'lo': lo, 'hi': hi if hi > lo else lo, 'lo_binding': lo_b,"
+        " 'hi_binding': hi_b, 'conflict': ()})",
+        "return si",
     ]
+
+
+def _negations(b: list) -> dict[int, int]:
+    """Rows whose b is exactly the other's negated: k → j for b_k = −x, b_j = x or b_k = c·x, b_j = (−c)·x.
+
+    The two sides of a joint's torque limit are such pairs; one test of b_k's sign classifies both.
+    """
+    def form(v):
+        rec = v.tape.ops[int(v.name[1:])] if isinstance(v, Sym) and v.name[0] == "v" else None
+        if rec is not None and rec[1] == "neg":
+            return ("neg", rec[2][0])
+        if rec is not None and rec[1] == "*" and type(rec[2][0]) is float and isinstance(rec[2][1], str):
+            return ("mul", rec[2][0], rec[2][1])
+        return ("is", v.name) if isinstance(v, Sym) else None
+
+    forms = [form(v) for v in b]
+    out: dict[int, int] = {}
+    used: set[int] = set()
+    for k, fk in enumerate(forms):
+        for j, fj in enumerate(forms):
+            if k in used or j in used or j == k or fk is None or fj is None:
+                continue
+            if (fk[0] == "neg" and fj == ("is", fk[1])) or (fk[0] == "mul" and fj[0] == "mul" and fj[2] == fk[2]
+                                                            and fj[1] == -fk[1] and fk[1] != 0.0):
+                out[k] = j
+                used |= {k, j}
+    return out
 
 
 def _indent(lines: list[str], n: int) -> list[str]:
@@ -512,5 +550,5 @@ def _out(values) -> list[str]:
 
 def _function(name: str, args: str, body: list[str]) -> str:
     defaults = ", ".join(f"{k}={k}" for k in ("_sin", "_cos", "_sqrt", "nan", "inf", "_sincos", "_fails", "_new",
-                                                "NAMES", "ONE", "GEO", "VR"))
+                                                "NAMES", "ONE", "GEO", "VR", "_make", "SI", "_set"))
     return f"def {name}({args}, {defaults}):\n" + "".join(f"    {line}\n" for line in body)
