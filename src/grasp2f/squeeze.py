@@ -138,12 +138,13 @@ def squeeze_range(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=
     return lo.reshape(arrays[0].shape), hi.reshape(arrays[0].shape)
 
 
-COMPILE_AFTER = 200
+COMPILE_AFTER = 400
 """Calls of :func:`squeeze_interval` on one problem before its kernel is compiled.
 
-Compiling (:func:`~grasp2f.squeeze_scalar.compile_kernel`) costs about as much
-as this many calls of the generic scalar path, so a problem asked about only a
-few times never pays for it and one asked about often pays at most twice.
+Compiling (:func:`~grasp2f.squeeze_scalar.compile_kernel`, 10–20 ms) costs
+about as much as this many calls of the generic scalar path (~30 µs each,
+the compiled kernel ~6 µs), so a problem asked about only a few times never
+pays for it, and none pays more than about twice the best of the two paths.
 """
 
 _KERNELS: dict[int, list] = {}
@@ -292,6 +293,13 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
     Returns
     -------
     SqueezeInterval
+
+    Notes
+    -----
+    The first :data:`COMPILE_AFTER` calls on a problem take the generic scalar
+    path (:func:`_generic`, ~30 µs); then the problem's rows are compiled to
+    straight-line Python (:mod:`grasp2f.squeeze_scalar`, ~6 µs a call), which
+    gives the same result bit for bit.
 
     Examples
     --------

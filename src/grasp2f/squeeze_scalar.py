@@ -20,19 +20,28 @@ removes that overhead without writing any formula a second time:
    only simplifications are exact in IEEE arithmetic: operations on two
    constants are done once at compile time, ``x·1 → x``, ``x·(−1) → −x``,
    ``x/1 → x``, ``x − 0 → x``.
-3. **Decide.**  The compiled function also classifies each row
-   a_k + b_k λ' ≥ 0 unrolled (lower bound, upper bound) and keeps the two
-   largest lower and the two smallest upper bounds.  Every rare case — a
-   coefficient zero to ``zero_rtol`` (a row that always or never holds), a
-   non-finite coefficient, two bounds tied within ``tie_rtol`` (several
-   binding names), ``zero_rtol`` outside [0, 1) — returns None, and the
-   caller answers with the generic path.  So the result is always the
-   generic path's result (values bit for bit, binding names equal);
-   ``tests/test_squeeze_scalar.py`` checks this, and the batch
-   :func:`~grasp2f.squeeze_range`, on thousands of random problems.
+3. **Decide.**  The same function checks the pose (reach first; a pair
+   clearance row max(u, v)/r by u ≥ 0 alone where that suffices, v only
+   where it does not) and classifies each row a_k + b_k λ' ≥ 0, unrolled, as a
+   lower or an upper bound, keeping the two best of each side (the two sides
+   of a torque limit, whose b are exact negatives, by one sign test).  Binding
+   names come from the best row, or from one more pass over the rows when the
+   runner-up is within ``tie_rtol`` (symmetric grasps).  The verdicts are the
+   generic ones, exactly (:func:`_classification`); the rare cases — a
+   coefficient zero to ``zero_rtol`` (a row that always or never holds), one
+   near it (|a/b| ≥ 0.5/zero_rtol) where it could decide, a non-finite
+   value, ``zero_rtol`` outside [0, 1) — are handed to the generic path.
 
-The compiled function is cached per problem (a GraspProblem is frozen, so
-its rows never change); compiling costs about a millisecond.
+So the result is the generic path's result, bit for bit, binding names
+included; ``tests/test_squeeze_scalar.py`` checks this, and agreement with
+the batch :func:`~grasp2f.squeeze_range` to 1e-12, on thousands of random
+problems and grasps.
+
+Compiling costs 10–20 ms per problem (the trace, then Python's own
+``compile`` of ~450 lines), about 400 calls of the generic path, so
+:func:`~grasp2f.squeeze_interval` compiles a problem's kernel only on its
+:data:`~grasp2f.squeeze.COMPILE_AFTER`-th call and caches it by identity (a
+GraspProblem is frozen, so its rows never change).
 """
 
 from __future__ import annotations
