@@ -391,3 +391,14 @@ def test_squeeze_angles_never_go_past_hi():
     assert angles == [10.0, 20.0, 30.0, 40.0, 49.9999999999]
     r = run("squeeze", CFG, "--angles", "1e-9:179.999999999:10", "--json")
     assert r.exit_code == 0 and max(i["angle_deg"] for i in json.loads(r.stdout)["sweep"]) <= 179.999999999
+
+
+def test_squeeze_angles_are_the_decimals_written_as_in_sweep():
+    """One range parser: --angles and sweep --set give LO + k·STEP rounded to the places written."""
+    doc = json.loads(run("squeeze", CFG, "--angles", "100.1:101:0.1", "--json").stdout)
+    angles = [item["angle_deg"] for item in doc["sweep"]]
+    assert angles == [float(f"{100.1 + k / 10:.1f}") for k in range(10)]  # 100.3 is 100.3, not 100.30000000000001
+    lines = run("sweep", CFG, "--set", "grasp.angle_deg=100.1:101:0.1", "--command", "squeeze").stdout.splitlines()
+    assert [json.loads(x)["set"]["grasp.angle_deg"] for x in lines] == angles
+    for bad in (["squeeze", CFG, "--angles", "2:1:1"], ["sweep", CFG, "--set", "grasp.angle_deg=2:1:1"]):
+        assert run(*bad).stderr.endswith(": LO must not exceed HI (got LO 2, HI 1)\n")

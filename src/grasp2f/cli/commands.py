@@ -18,6 +18,7 @@ from .. import __version__
 from ..names import OPTIMIZE_INDICES, PLOT_KINDS
 from .app import app
 from .exits import ExitCode, error, fail, show_tracebacks
+from .ranges import parse_range, range_values
 from .runner import (
     Out,
     Output,
@@ -26,7 +27,6 @@ from .runner import (
     grasp_overrides,
     need_grasp,
     overrides,
-    parse_range,
     progress,
     run,
     save_figure,
@@ -204,12 +204,10 @@ def squeeze(
 
         if angles is None:
             return
-        lo, hi, step = parse_range(angles, "--angles", (), n=3)
-        if not (THETA_EDGE_DEG <= lo and hi <= 180.0 - THETA_EDGE_DEG):
-            raise ModelError(f"--angles: θ must stay inside [{THETA_EDGE_DEG:g}°, 180° − {THETA_EDGE_DEG:g}°] "
-                             f"(got {angles!r})")
-        n = math.floor((hi - lo) / step + 1e-9) + 1
-        thetas.extend(min(lo + k * step, hi) for k in range(n))  # never past HI (rounding of k·STEP)
+        where = f"--angles '{angles}'"
+        thetas.extend(range_values(angles, where))
+        if not (THETA_EDGE_DEG <= thetas[0] and thetas[-1] <= 180.0 - THETA_EDGE_DEG):
+            raise ModelError(f"{where}: θ must stay inside [{THETA_EDGE_DEG:g}°, 180° − {THETA_EDGE_DEG:g}°]")
 
     def work(spec):
         from ..errors import ConfigError, ConfigProblem
@@ -272,9 +270,9 @@ def withstand(
         from ..withstand import withstand as _withstand
 
         need_grasp(spec, "withstand")
-        a = parse_range(alpha, "--alpha", (spec.load.angle_deg, spec.load.angle_deg), arc=True)
-        f = parse_range(force, "--force", (1.0, 1.0))
-        m = parse_range(moment_range, "--moment", (spec.load.moment, spec.load.moment))
+        a = _box_side(alpha, "--alpha", spec.load.angle_deg, arc=True)
+        f = _box_side(force, "--force", 1.0)
+        m = _box_side(moment_range, "--moment", spec.load.moment)
         if moment_range is not None and spec.is_si:
             m = tuple(v / (spec.problem.radius * spec.force_scale) for v in m)
         res = _withstand(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, a, f, m)
@@ -283,6 +281,10 @@ def withstand(
         return _out("withstand", spec, res, code=ExitCode.CHECK_FAILED if check_ and not res.holds else ExitCode.OK)
 
     run(configs, work, Output(json_out, jsonl, csv_out), opts=grasp_overrides(angle, squeeze))
+
+
+def _box_side(text: str | None, option: str, nominal: float, arc: bool = False) -> tuple[float, ...]:
+    return (nominal, nominal) if text is None else parse_range(text, f"{option} '{text}'", arc=arc)
 
 
 @app.command()

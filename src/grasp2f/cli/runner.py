@@ -26,7 +26,7 @@ from .exits import ExitCode, error, fail, guard
 from .streams import stdout_console, write_whole
 
 __all__ = ["DEFAULT_CONFIG", "Out", "Output", "default_configs", "grasp_overrides", "need_grasp", "overrides",
-           "parse_range", "progress", "run", "save_figure", "squeeze_max_of", "check_image_path"]
+           "progress", "run", "save_figure", "squeeze_max_of", "check_image_path"]
 
 DEFAULT_CONFIG = "grasp2f.toml"
 
@@ -260,47 +260,6 @@ def squeeze_max_of(spec, value: float | None, default: float) -> float:
     if not (value >= 0 and value < float("inf")):
         raise ModelError(f"--squeeze-max: must be a finite number ≥ 0 (got {value})")
     return value / (spec.force_scale or 1.0)
-
-
-def parse_range(text: str | None, option: str, default: tuple, n: int = 2, arc: bool = False,
-                max_points: int = 100_000) -> tuple:
-    """Parse ``LO:HI`` (or ``LO:HI:STEP`` with n=3; with n=2 a single ``V`` means V:V).
-
-    ``arc``: an angle range, counter-clockwise from LO to HI; HI < LO is the
-    arc through 0° (``350:10`` is the 20° around 0°).  A ``STEP`` may give at
-    most ``max_points`` points.
-    """
-    import math
-
-    from ..errors import ModelError
-
-    if text is None:
-        return default
-    form = "LO:HI:STEP" if n == 3 else "LO:HI"
-    parts = text.split(":")
-    if len(parts) == 1 and n == 2:
-        parts = parts * 2
-    if len(parts) != n:
-        raise ModelError(f"{option}: expected {form} (got '{text}')")
-    vals = []
-    for name, part in zip(("LO", "HI", "STEP"), parts):
-        try:
-            v = float(part)
-        except ValueError:
-            raise ModelError(f"{option}: {name} '{part.strip()}' is not a number (in '{text}')") from None
-        if not math.isfinite(v):
-            raise ModelError(f"{option}: {name} must be a finite number (got {part.strip()} in '{text}')")
-        vals.append(v)
-    if vals[1] < vals[0] and not arc:
-        raise ModelError(f"{option}: LO must not exceed HI (got '{text}')")
-    if n == 3:
-        if vals[2] <= 0:
-            raise ModelError(f"{option}: STEP must be > 0 (got {parts[2].strip()} in '{text}')")
-        count = (vals[1] - vals[0]) / vals[2]
-        if not count <= max_points:
-            raise ModelError(f"{option}: STEP {parts[2].strip()} gives {count:.3g} points, at most {max_points} "
-                             f"are allowed (use STEP ≥ {(vals[1] - vals[0]) / max_points:.3g})")
-    return tuple(vals)
 
 
 @contextmanager

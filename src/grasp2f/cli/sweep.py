@@ -49,52 +49,15 @@ def parse_set(text: str) -> tuple[str, list]:
             return v.strip("'\"")  # strings (e.g. hand.knuckles=out,in) go to validation as strings
 
     if ":" in spec:
-        parts = [p.strip() for p in spec.split(":")]
-        if len(parts) != 3:
+        from .ranges import range_values
+
+        if spec.count(":") != 2:
             raise ModelError(f"--set {shown}: a range is LO:HI:STEP, e.g. {key}=0:1:0.25")
-        nums = []
-        for name, part in zip(("LO", "HI", "STEP"), parts):
-            try:
-                v = float(part)
-            except ValueError:
-                raise ModelError(f"--set {shown}: {name} '{part}' is not a number") from None
-            if not math.isfinite(v):
-                raise ModelError(f"--set {shown}: {name} must be a finite number (got {part})")
-            nums.append(v)
-        lo, hi, step = nums
-        if hi < lo:
-            raise ModelError(f"--set {shown}: LO must not exceed HI (got LO {parts[0]}, HI {parts[1]})")
-        if step <= 0:
-            raise ModelError(f"--set {shown}: STEP must be > 0 (got {parts[2]})")
-        count = (hi - lo) / step  # a float: a tiny STEP must not become a 300-digit integer
-        if not count < MAX_POINTS:
-            if not math.isfinite(count):
-                raise ModelError(f"--set {shown}: HI − LO is larger than the largest float; narrow the range")
-            raise ModelError(f"--set {shown}: STEP {parts[2]} gives {count + 1:.3g} values, at most {MAX_POINTS} "
-                             f"are allowed (use STEP ≥ {(hi - lo) / (MAX_POINTS - 1):.3g})")
-        n = math.floor(count + 1e-9) + 1
-        places = max(_decimals(p) for p in parts)
-        return key, [round(lo + k * step, places) for k in range(n)]
+        return key, range_values(spec, f"--set {shown}", max_points=MAX_POINTS)
     vals = [num(v) for v in spec.split(",") if v.strip()]
     if not vals:
         raise ModelError(f"--set {shown}: no values")
     return key, vals
-
-
-def _decimals(text: str) -> int:
-    """Decimal places of a number as written: '0.25' → 2, '1e-3' → 3, '10' → 0.
-
-    Grid values LO + k·STEP are rounded to the most places any of LO, HI, STEP
-    was written with, so ``0.2:1.5:0.1`` gives 0.3, not 0.30000000000000004
-    (the float nearest the decimal the user means; equal to what ``0.3`` parses to).
-    """
-    from decimal import Decimal, InvalidOperation
-
-    try:
-        exp = Decimal(text.strip()).as_tuple().exponent
-    except InvalidOperation:
-        return 0
-    return max(0, -exp) if isinstance(exp, int) else 0
 
 
 def _nest(key, value):
