@@ -159,7 +159,8 @@ def test_forces_balance_the_load_in_every_block():
     w = grasp_matrix(np.radians(th))
     a = np.radians(al)
     load = np.stack([-f * np.sin(a), f * np.cos(a), m], -1)
-    np.testing.assert_allclose(np.einsum("nij,nj->ni", w, ev.forces), -load, rtol=0, atol=1e-13 * np.abs(ev.forces).max())
+    scale = np.abs(ev.forces).max()
+    np.testing.assert_allclose(np.einsum("nij,nj->ni", w, ev.forces), -load, rtol=0, atol=1e-13 * scale)
 
 
 @pytest.mark.parametrize("block", [0, -3, 2.5, "8"])
