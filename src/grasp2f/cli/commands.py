@@ -16,7 +16,9 @@ import typer
 
 from .. import __version__
 from ..names import OPTIMIZE_INDICES, PLOT_KINDS
+from . import documents
 from .app import app
+from .documents import need_grasp
 from .exits import ExitCode, error, fail, show_tracebacks
 from .ranges import parse_range, range_values
 from .runner import (
@@ -25,7 +27,6 @@ from .runner import (
     check_image_path,
     default_configs,
     grasp_overrides,
-    need_grasp,
     overrides,
     progress,
     run,
@@ -72,23 +73,6 @@ SqueezeMaxOpt = Annotated[float | None, typer.Option(
 CheckOpt = Annotated[bool, typer.Option("--check", help="Exit 3 when the grasp fails somewhere.")]
 
 
-def _tables(name: str, *args):
-    """A lazy call of ``render_table.<name>(*args)`` (rich is imported only for tables)."""
-    def make():
-        from . import render_table
-
-        return getattr(render_table, name)(*args)
-
-    return make
-
-
-def _out(name: str, *args, code: int = ExitCode.OK) -> Out:
-    """The :class:`Out` of ``render_json.<name>_doc(*args)`` and ``render_table.<name>_tables(*args)``."""
-    from . import render_json
-
-    return Out(getattr(render_json, f"{name}_doc")(*args), _tables(f"{name}_tables", *args), code=code)
-
-
 @app.callback(invoke_without_command=True)
 def _main(
     ctx: typer.Context,
@@ -117,14 +101,9 @@ def feasible(
     json_out: JsonOpt = False, jsonl: JsonlOpt = False, csv_out: CsvOpt = False,
 ):
     """θ-ranges where each constraint holds, for each squeeze, with the binding constraint at every end."""
-    def work(spec):
-        from ..feasible import feasible_angles_many
-
-        results = feasible_angles_many(spec.problem, spec.feasible_squeezes, spec.load, grid_points=grid_points)
-        return _out("feasible", spec, results)
-
-    run(configs, work, Output(json_out, jsonl, csv_out), opts=grasp_overrides(
-        None, None, load_angle, moment, ("feasible", "squeeze", "--squeeze", list(squeeze) if squeeze else None)))
+    sq = ("feasible", "squeeze", "--squeeze", list(squeeze) if squeeze else None)
+    run(configs, lambda spec: documents.feasible(spec, grid_points=grid_points), Output(json_out, jsonl, csv_out),
+        opts=grasp_overrides(None, None, load_angle, moment, sq))
 
 
 @app.command()
@@ -142,20 +121,9 @@ def tolerance(
         fail("--squeeze-max: only used with --adaptive (the bands at the fixed squeeze do not depend on it)")
 
     def work(spec):
-        from ..tolerance import VARIABLES, adaptive_tolerance, load_tolerance
-
-        need_grasp(spec, "tolerance")
-        which = VARIABLES if vary is Vary.all else (vary.value,)
-        res = load_tolerance(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, spec.load, which)
-        if not adaptive:
-            return _out("tolerance", spec, res)
-        from .render_json import adaptive_doc, tolerance_doc
-
         lam_max = squeeze_max_of(spec, squeeze_max, default=math.inf)
-        bands = adaptive_tolerance(spec.problem, spec.grasp_angle_deg, spec.load, which, squeeze_max=lam_max)
-        fixed, free = _tables("tolerance_tables", spec, res), _tables("adaptive_tables", spec, bands, lam_max)
-        return Out({**tolerance_doc(spec, res), "adaptive": adaptive_doc(spec, bands, lam_max)},
-                   lambda: fixed() + free())
+        return documents.tolerance(spec, None if vary is Vary.all else (vary.value,), adaptive=adaptive,
+                                   squeeze_max=lam_max)
 
     run(configs, work, Output(json_out, jsonl, csv_out), opts=grasp_overrides(angle, squeeze, load_angle, moment))
 
@@ -169,19 +137,8 @@ def evaluate(
     json_out: JsonOpt = False, jsonl: JsonlOpt = False, csv_out: CsvOpt = False,
 ):
     """The whole state of one grasp: joint angles, contact forces, friction angles, torques, margins, quality."""
-    def work(spec):
-        from ..errors import ModelError
-        from ..evaluate import evaluate as _evaluate
-        from ..quality import grasp_quality
-
-        need_grasp(spec, "evaluate")
-        f = 1.0 if force_ratio is None else force_ratio
-        if not (f >= 0 and f < math.inf):
-            raise ModelError(f"--force-ratio: must be a finite number ≥ 0 (got {force_ratio})")
-        args = (spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, spec.load.angle_deg, f, spec.load.moment)
-        return _out("evaluate", spec, _evaluate(*args), spec.problem, grasp_quality(*args))
-
-    run(configs, work, Output(json_out, jsonl, csv_out), opts=grasp_overrides(angle, squeeze, load_angle, moment))
+    run(configs, lambda spec: documents.evaluate(spec, force_ratio), Output(json_out, jsonl, csv_out),
+        opts=grasp_overrides(angle, squeeze, load_angle, moment))
 
 
 @app.command()
@@ -210,20 +167,8 @@ def squeeze(
             raise ModelError(f"{where}: θ must stay inside [{THETA_EDGE_DEG:g}°, 180° − {THETA_EDGE_DEG:g}°]")
 
     def work(spec):
-        from ..errors import ConfigError, ConfigProblem
-        from ..squeeze import squeeze_interval
-
-        lam_max = squeeze_max_of(spec, squeeze_max, default=math.inf)
-        if angles is None and spec.grasp_angle_deg is None:
-            raise ConfigError(spec.source, [ConfigProblem(
-                "grasp.angle_deg", "required by `squeeze`: add [grasp] angle_deg or pass --angle or --angles")])
-        items = [squeeze_interval(spec.problem, float(t), spec.load, squeeze_max=lam_max)
-                 for t in (thetas if angles is not None else [spec.grasp_angle_deg])]
-        from .render_json import squeeze_doc
-
-        sweep = angles is not None
-        return Out(squeeze_doc(spec, items, lam_max, sweep),
-                   _tables("squeeze_tables", spec, items, sweep or csv_out))  # CSV: always the table
+        return documents.squeeze(spec, thetas if angles is not None else None,
+                                 squeeze_max=squeeze_max_of(spec, squeeze_max, default=math.inf), table=csv_out)
 
     run(configs, work, Output(json_out, jsonl, csv_out), opts=grasp_overrides(angle, None, load_angle, moment),
         prepare=prepare)
@@ -238,16 +183,8 @@ def envelope(
     json_out: JsonOpt = False, jsonl: JsonlOpt = False, csv_out: CsvOpt = False,
 ):
     """Load capacity envelope: the exact tolerable F* band for each load direction α."""
-    def work(spec):
-        from ..tolerance import load_envelope
-        from .render_json import envelope_doc
-
-        need_grasp(spec, "envelope")
-        g = (spec, spec.grasp_angle_deg, spec.grasp_squeeze)
-        dirs = load_envelope(spec.problem, *g[1:], step_deg=step, moment=spec.load.moment)
-        return Out(envelope_doc(*g, step, dirs), _tables("envelope_tables", *g, dirs))
-
-    run(configs, work, Output(json_out, jsonl, csv_out), opts=grasp_overrides(angle, squeeze, None, moment))
+    run(configs, lambda spec: documents.envelope(spec, step), Output(json_out, jsonl, csv_out),
+        opts=grasp_overrides(angle, squeeze, None, moment))
 
 
 @app.command()
@@ -267,24 +204,18 @@ def withstand(
     With no --alpha, --force or --moment the box is the nominal load alone (a note on stderr says so).
     """
     def work(spec):
-        from ..withstand import withstand as _withstand
-
-        need_grasp(spec, "withstand")
-        a = _box_side(alpha, "--alpha", spec.load.angle_deg, arc=True)
-        f = _box_side(force, "--force", 1.0)
-        m = _box_side(moment_range, "--moment", spec.load.moment)
-        if moment_range is not None and spec.is_si:
-            m = tuple(v / (spec.problem.radius * spec.force_scale) for v in m)
-        res = _withstand(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, a, f, m)
+        box = (_box_side(alpha, "--alpha", arc=True), _box_side(force, "--force"), _box_side(moment_range, "--moment"))
+        out = documents.withstand(spec, *box, check=check_)
         if alpha is None and force is None and moment_range is None:
             error("note: no --alpha, --force or --moment given: checking the nominal load only")
-        return _out("withstand", spec, res, code=ExitCode.CHECK_FAILED if check_ and not res.holds else ExitCode.OK)
+        return out
 
     run(configs, work, Output(json_out, jsonl, csv_out), opts=grasp_overrides(angle, squeeze))
 
 
-def _box_side(text: str | None, option: str, nominal: float, arc: bool = False) -> tuple[float, ...]:
-    return (nominal, nominal) if text is None else parse_range(text, f"{option} '{text}'", arc=arc)
+def _box_side(text: str | None, option: str, arc: bool = False) -> tuple[float, ...] | None:
+    """One side of a ``withstand`` box; None: the nominal value."""
+    return None if text is None else parse_range(text, f"{option} '{text}'", arc=arc)
 
 
 @app.command()
@@ -297,12 +228,8 @@ def optimize(
 ):
     """Choose the grasp: maximise a quality index over θ and λ' (global grid, then local refinement)."""
     def work(spec):
-        from ..optimize import optimize as _optimize
-
-        lam_max = squeeze_max_of(spec, squeeze_max, default=spec.optimize_squeeze_max)
         with progress("searching") as cb:
-            res = _optimize(spec.problem, spec.optimize_index, spec.load, squeeze_max=lam_max, progress=cb)
-        return _out("optimize", spec, res)
+            return documents.optimize(spec, squeeze_max_of(spec, squeeze_max, spec.optimize_squeeze_max), progress=cb)
 
     run(configs, work, Output(json_out, jsonl, csv_out),
         opts=grasp_overrides(None, None, load_angle, moment, ("optimize", "index", "--index", index)))
@@ -577,7 +504,7 @@ def motion(
             out = Out()
         else:
             res = _motion(spec, iter_trajectory(trajectory, block=block), body=body, block=block, keep_samples=keep)
-            out = _out("motion", spec, res)
+            out = documents.of("motion", res, spec, res)
         code = ExitCode.CHECK_FAILED if check_ and not res.holds else ExitCode.OK
         note = None if plot_out is None else save_figure(
             lambda _: importlib.import_module("grasp2f.cli.plots_motion").make_motion_figure(spec, res),

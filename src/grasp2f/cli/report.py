@@ -24,7 +24,6 @@ import dataclasses
 import hashlib
 import io
 import json
-import math
 import os
 import re
 import shlex
@@ -46,8 +45,8 @@ if TYPE_CHECKING:
     from ..motion import MotionResult
     from ..tolerance import ToleranceResult
 
-#: ``grasp2f squeeze --angles`` sweep of the squeeze-interval section (LO, HI, STEP in degrees).
-SQUEEZE_ANGLES = (1.0, 179.0, 1.0)
+#: ``grasp2f squeeze --angles`` sweep of the squeeze-interval section (LO:HI:STEP in degrees, as cited).
+SQUEEZE_ANGLES = "1:179:1"
 #: θ step of the rows shown in the squeeze table (every row is in the figure and the cited JSON).
 SQUEEZE_TABLE_EVERY = 10.0
 #: ``grasp2f envelope --step``: the command's default.
@@ -247,12 +246,11 @@ def _commands(source: str, grasp_opts: list[str], opt_grasp: list[str] | None) -
     """The command line that prints each cited JSON document."""
     cfg = _cfg_arg(source)
     g = "".join(f" {o}" for o in grasp_opts)
-    lo, hi, st = SQUEEZE_ANGLES
     cmds = {
         "feasible": f"grasp2f feasible {cfg} --json",
         "tolerance": f"grasp2f tolerance {cfg}{g} --json",
         "evaluate": f"grasp2f evaluate {cfg}{g} --json",
-        "squeeze": f"grasp2f squeeze {cfg} --angles {lo:g}:{hi:g}:{st:g} --json",
+        "squeeze": f"grasp2f squeeze {cfg} --angles {SQUEEZE_ANGLES} --json",
         "optimize": f"grasp2f optimize {cfg} --json",
         "envelope": f"grasp2f envelope {cfg}{g} --json",
         "check": f"grasp2f check {cfg}{g} --json",
@@ -303,10 +301,9 @@ def collect(spec: Spec, raw: bytes, overrides: Overrides | None = None, *, angle
         ``spec_opt`` (the spec at the optimum, or None), ``trajectory``
         (source, sha256 and size of the trajectory file, or None).
     """
-    from ..feasible import feasible_angles_many
-    from ..optimize import optimize as _optimize
-    from ..tolerance import load_envelope
-    from .render_json import check_doc, envelope_doc, feasible_doc, optimize_doc
+    from . import documents
+    from .ranges import range_values
+    from .render_json import check_doc
 
     docs: dict[str, JSONDoc] = {}
     objs: ReportObjects = {}
@@ -315,24 +312,22 @@ def collect(spec: Spec, raw: bytes, overrides: Overrides | None = None, *, angle
     if trajectory is not None:
         traj = _motion(spec, trajectory)
         docs["motion"], objs["motion"] = traj["doc"], traj["result"]
+    documents.need_grasp(spec, "report")
     # grasp2f feasible CONFIG --json
-    results = feasible_angles_many(spec.problem, spec.feasible_squeezes, spec.load, grid_points=GRID_POINTS)
-    docs["feasible"], objs["feasible"] = feasible_doc(spec, results), results
+    out = documents.feasible(spec, grid_points=GRID_POINTS)
+    docs["feasible"], objs["feasible"] = out.document, out.result
     # grasp2f tolerance / evaluate CONFIG [--angle --squeeze] --json
     docs["tolerance"], docs["evaluate"], objs["tolerance"] = _tolerance_and_state(spec)
     # grasp2f squeeze CONFIG --angles LO:HI:STEP --json
-    docs["squeeze"] = _squeeze_sweep(spec)
+    docs["squeeze"] = documents.squeeze(spec, range_values(SQUEEZE_ANGLES, "--angles")).document
     # grasp2f optimize CONFIG --json
-    opt = _optimize(spec.problem, spec.optimize_index, spec.load, squeeze_max=spec.optimize_squeeze_max)
-    docs["optimize"] = optimize_doc(spec, opt)
+    docs["optimize"] = documents.optimize(spec).document
     # the optimum, re-read from the same bytes with --angle/--squeeze as the cited command gives them
     spec_opt, opt_grasp = _optimum_spec(spec, raw, overrides, docs["optimize"]["best"])
     if spec_opt is not None:
         docs["tolerance_opt"], docs["evaluate_opt"], objs["tolerance_opt"] = _tolerance_and_state(spec_opt)
     # grasp2f envelope CONFIG [--angle --squeeze] --json
-    theta, lam = _candidate(spec)
-    dirs = load_envelope(spec.problem, theta, lam, step_deg=ENVELOPE_STEP, moment=spec.load.moment)
-    docs["envelope"] = envelope_doc(spec, theta, lam, ENVELOPE_STEP, dirs)
+    docs["envelope"] = documents.envelope(spec, ENVELOPE_STEP, command="report").document
     # grasp2f check CONFIG --json (the resolved config)
     docs["check"] = check_doc(spec)
     commands = _commands(spec.source, _grasp_opts(spec, angle, squeeze), opt_grasp)
@@ -344,41 +339,12 @@ def collect(spec: Spec, raw: bytes, overrides: Overrides | None = None, *, angle
     return {"docs": docs, "objects": objs, "commands": commands, "spec_opt": spec_opt, "trajectory": info}
 
 
-def _candidate(s: Spec) -> tuple[float, float]:
-    """The spec's candidate grasp (θ, λ'); ConfigError when it has none (as every grasp command says)."""
-    from ..errors import ConfigError, ConfigProblem
-
-    if s.grasp_angle_deg is None or s.grasp_squeeze is None:
-        raise ConfigError(s.source, [ConfigProblem(
-            "grasp", "required by `report`: add a [grasp] section (angle_deg, squeeze) or pass --angle and --squeeze")])
-    return s.grasp_angle_deg, s.grasp_squeeze
-
-
 def _tolerance_and_state(s: Spec) -> tuple[JSONDoc, JSONDoc, ToleranceResult]:
     """``grasp2f tolerance`` and ``grasp2f evaluate`` at the spec's grasp: their documents, and the bands."""
-    from ..evaluate import evaluate as _evaluate
-    from ..quality import grasp_quality
-    from ..tolerance import VARIABLES, load_tolerance
-    from .render_json import evaluate_doc, tolerance_doc
+    from . import documents
 
-    theta, lam = _candidate(s)
-    res = load_tolerance(s.problem, theta, lam, s.load, VARIABLES)
-    ev = _evaluate(s.problem, theta, lam, s.load.angle_deg, 1.0, s.load.moment)
-    qual = grasp_quality(s.problem, theta, lam, s.load.angle_deg, 1.0, s.load.moment)
-    return tolerance_doc(s, res), evaluate_doc(s, ev, s.problem, qual), res
-
-
-def _squeeze_sweep(spec: Spec) -> JSONDoc:
-    """``grasp2f squeeze CONFIG --angles LO:HI:STEP --json`` over :data:`SQUEEZE_ANGLES`."""
-    import numpy as np
-
-    from ..squeeze import squeeze_interval
-    from .render_json import squeeze_doc
-
-    lo, hi, step = SQUEEZE_ANGLES
-    thetas = list(np.arange(lo, hi + step * 1e-9, step))
-    items = [squeeze_interval(spec.problem, float(t), spec.load, squeeze_max=math.inf) for t in thetas]
-    return squeeze_doc(spec, items, math.inf, True)
+    tol = documents.tolerance(s, command="report")
+    return tol.document, documents.evaluate(s, command="report").document, tol.result
 
 
 def _optimum_spec(spec: Spec, raw: bytes, overrides: Overrides | None,
@@ -1192,7 +1158,7 @@ def build_report(spec: Spec, raw: bytes, overrides: Overrides | None = None, *, 
         "to redraw these figures.",
         "report_cmd": _report_command(spec, angle, squeeze, trajectory, title, output),
         "stdin": spec.source == "<stdin>",
-        "squeeze_angles": "{:g}:{:g}:{:g}".format(*SQUEEZE_ANGLES),
+        "squeeze_angles": SQUEEZE_ANGLES,
     }
     return render(context)
 

@@ -25,7 +25,7 @@ import typer
 from .exits import ExitCode, error, fail, guard
 from .streams import stdout_console, write_whole
 
-__all__ = ["DEFAULT_CONFIG", "Out", "Output", "default_configs", "grasp_overrides", "need_grasp", "overrides",
+__all__ = ["DEFAULT_CONFIG", "Out", "Output", "default_configs", "grasp_overrides", "overrides",
            "progress", "run", "save_figure", "squeeze_max_of", "check_image_path"]
 
 DEFAULT_CONFIG = "grasp2f.toml"
@@ -38,7 +38,8 @@ class Out:
     ``doc`` is its JSON document, ``tables`` makes its rich renderables (only
     when tables or CSV are asked for: rich is imported then), ``text`` is raw
     stdout (a TOML or HTML document), ``note`` one line for stderr after the
-    output, ``code`` its exit code.
+    output, ``code`` its exit code; ``result`` the core's result object (for
+    the report and for tests), never rendered.
     """
 
     doc: dict | None = None
@@ -46,6 +47,14 @@ class Out:
     text: str | None = None
     note: str | None = None
     code: int = ExitCode.OK
+    result: Any = None
+
+    @property
+    def document(self) -> dict:
+        """``doc``, which a data command's :class:`Out` always has."""
+        if self.doc is None:
+            raise ValueError("this output has no JSON document")
+        return self.doc
 
 
 class Output(NamedTuple):
@@ -239,16 +248,6 @@ def grasp_overrides(angle=None, squeeze=None, load_angle=None, moment=None, *mor
     return overrides(("grasp", "angle_deg", "--angle", angle), ("grasp", "squeeze", "--squeeze", squeeze),
                      ("load", "angle_deg", "--load-angle", load_angle), ("load", "moment", "--moment", moment),
                      *more)
-
-
-def need_grasp(spec, command: str) -> None:
-    """A command that evaluates one grasp needs θ and λ' (a [grasp] section or the options)."""
-    from ..errors import ConfigError, ConfigProblem
-
-    if spec.grasp_angle_deg is None:
-        raise ConfigError(spec.source, [ConfigProblem(
-            "grasp", f"required by `{command}`: add a [grasp] section (angle_deg, squeeze) "
-                     "or pass --angle and --squeeze")])
 
 
 def squeeze_max_of(spec, value: float | None, default: float) -> float:

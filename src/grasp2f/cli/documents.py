@@ -1,0 +1,143 @@
+"""What each data command computes for one config: its result, JSON document and tables, written once.
+
+The commands (:mod:`.commands`) and the report (:mod:`.report`, which cites
+``grasp2f feasible CONFIG --json`` and the like) both call these, so a cited
+document is the command's own by construction.  Each returns an
+:class:`~.runner.Out` whose ``result`` is the core's result object.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+
+from ..errors import ConfigError, ConfigProblem, ModelError
+from .exits import ExitCode
+from .runner import Out
+
+__all__ = ["envelope", "evaluate", "feasible", "need_grasp", "of", "optimize", "squeeze", "tolerance", "withstand"]
+
+
+def _tables(name: str, *args) -> Callable[[], list]:
+    """A lazy call of ``render_table.<name>(*args)`` (rich is imported only for tables)."""
+    def make():
+        from . import render_table
+
+        return getattr(render_table, name)(*args)
+
+    return make
+
+
+def of(name: str, result, *args, code: int = ExitCode.OK) -> Out:
+    """``render_json.<name>_doc(*args)`` and ``render_table.<name>_tables(*args)`` for ``result``."""
+    from . import render_json
+
+    return Out(getattr(render_json, f"{name}_doc")(*args), _tables(f"{name}_tables", *args), code=code, result=result)
+
+
+def need_grasp(spec, command: str) -> tuple[float, float]:
+    """(θ, λ') of the candidate grasp, which a one-grasp command needs (a [grasp] section or the options)."""
+    if spec.grasp_angle_deg is None or spec.grasp_squeeze is None:
+        raise ConfigError(spec.source, [ConfigProblem(
+            "grasp", f"required by `{command}`: add a [grasp] section (angle_deg, squeeze) "
+                     "or pass --angle and --squeeze")])
+    return spec.grasp_angle_deg, spec.grasp_squeeze
+
+
+def feasible(spec, *, grid_points: int = 3600) -> Out:
+    """``grasp2f feasible``: θ-ranges for each of the spec's squeezes."""
+    from ..feasible import feasible_angles_many
+
+    results = feasible_angles_many(spec.problem, spec.feasible_squeezes, spec.load, grid_points=grid_points)
+    return of("feasible", results, spec, results)
+
+
+def tolerance(spec, which: Sequence[str] | None = None, *, adaptive: bool = False, squeeze_max: float = math.inf,
+              command: str = "tolerance") -> Out:
+    """``grasp2f tolerance``: the α, F*, M* bands at the candidate grasp (and ``--adaptive`` ones)."""
+    from ..tolerance import VARIABLES, adaptive_tolerance, load_tolerance
+
+    theta, lam = need_grasp(spec, command)
+    which = VARIABLES if which is None else tuple(which)
+    res = load_tolerance(spec.problem, theta, lam, spec.load, which)
+    if not adaptive:
+        return of("tolerance", res, spec, res)
+    from .render_json import adaptive_doc, tolerance_doc
+
+    bands = adaptive_tolerance(spec.problem, theta, spec.load, which, squeeze_max=squeeze_max)
+    fixed, free = _tables("tolerance_tables", spec, res), _tables("adaptive_tables", spec, bands, squeeze_max)
+    return Out({**tolerance_doc(spec, res), "adaptive": adaptive_doc(spec, bands, squeeze_max)},
+               lambda: fixed() + free(), result=res)
+
+
+def evaluate(spec, force_ratio: float | None = None, *, command: str = "evaluate") -> Out:
+    """``grasp2f evaluate``: the whole state of the candidate grasp, and its quality."""
+    from ..evaluate import evaluate as _evaluate
+    from ..quality import grasp_quality
+
+    theta, lam = need_grasp(spec, command)
+    f = 1.0 if force_ratio is None else force_ratio
+    if not (f >= 0 and f < math.inf):
+        raise ModelError(f"--force-ratio: must be a finite number ≥ 0 (got {force_ratio})")
+    args = (spec.problem, theta, lam, spec.load.angle_deg, f, spec.load.moment)
+    ev = _evaluate(*args)
+    return of("evaluate", ev, spec, ev, spec.problem, grasp_quality(*args))
+
+
+def squeeze(spec, thetas: Sequence[float] | None = None, *, squeeze_max: float = math.inf,
+            table: bool = False) -> Out:
+    """``grasp2f squeeze``: [λ'min, λ'max] at the spec's θ, or over ``thetas`` (``--angles``).
+
+    ``table``: tables as one table even for one θ (for CSV).
+    """
+    from ..squeeze import squeeze_interval
+    from .render_json import squeeze_doc
+
+    sweep = thetas is not None
+    if thetas is None:
+        if spec.grasp_angle_deg is None:
+            raise ConfigError(spec.source, [ConfigProblem(
+                "grasp.angle_deg", "required by `squeeze`: add [grasp] angle_deg or pass --angle or --angles")])
+        thetas = [spec.grasp_angle_deg]
+    items = [squeeze_interval(spec.problem, float(t), spec.load, squeeze_max=squeeze_max) for t in thetas]
+    return Out(squeeze_doc(spec, items, squeeze_max, sweep), _tables("squeeze_tables", spec, items, sweep or table),
+               result=items)
+
+
+def envelope(spec, step_deg: float = 15.0, *, command: str = "envelope") -> Out:
+    """``grasp2f envelope``: the tolerable F* band for each load direction."""
+    from ..tolerance import load_envelope
+    from .render_json import envelope_doc
+
+    theta, lam = need_grasp(spec, command)
+    dirs = load_envelope(spec.problem, theta, lam, step_deg=step_deg, moment=spec.load.moment)
+    return Out(envelope_doc(spec, theta, lam, step_deg, dirs), _tables("envelope_tables", spec, theta, lam, dirs),
+               result=dirs)
+
+
+def withstand(spec, alpha: tuple[float, ...] | None = None, force: tuple[float, ...] | None = None,
+              moment: tuple[float, ...] | None = None, *, check: bool = False) -> Out:
+    """``grasp2f withstand``: the exact worst case over a box of loads (None: the nominal value).
+
+    ``moment`` is in the config's units (N·m for an SI config).  ``check``:
+    exit code 3 when the grasp fails somewhere in the box.
+    """
+    from ..withstand import withstand as _withstand
+
+    theta, lam = need_grasp(spec, "withstand")
+    a = alpha or (spec.load.angle_deg,) * 2
+    f = force or (1.0, 1.0)
+    m = (spec.load.moment,) * 2 if moment is None else moment
+    if moment is not None and spec.is_si:
+        m = tuple(v / (spec.problem.radius * spec.force_scale) for v in m)
+    res = _withstand(spec.problem, theta, lam, a, f, m)
+    return of("withstand", res, spec, res, code=ExitCode.CHECK_FAILED if check and not res.holds else ExitCode.OK)
+
+
+def optimize(spec, squeeze_max: float | None = None, *, progress=None) -> Out:
+    """``grasp2f optimize``: the best grasp by the spec's index (``squeeze_max`` in λ'; None: the spec's)."""
+    from ..optimize import optimize as _optimize
+
+    lam_max = spec.optimize_squeeze_max if squeeze_max is None else squeeze_max
+    res = _optimize(spec.problem, spec.optimize_index, spec.load, squeeze_max=lam_max, progress=progress)
+    return of("optimize", res, spec, res)
