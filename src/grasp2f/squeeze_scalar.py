@@ -207,7 +207,15 @@ def _fold(op: str, args: tuple):
 
 
 def _identity(op: str, args: tuple):
-    """x·1 → x, x·(−1) → −x, x/1 → x, x − 0 → x: exact in IEEE arithmetic (else None)."""
+    """x·1 → x, x·(−1) → −x, x/1 → x, x − 0 → x, x + (−y) → x − y: exact in IEEE arithmetic (else None).
+
+    (IEEE 754 defines x − y as x + (−y), and addition commutes exactly.)
+    """
+    if op == "+":
+        for x, y in (args, args[::-1]):
+            neg = _negated(y)
+            if isinstance(x, Sym) and neg is not None:
+                return x.tape.node("-", x, neg)
     if op == "*":
         for x, k in (args, args[::-1]):
             if isinstance(x, Sym) and type(k) is float and k == 1.0:
@@ -219,6 +227,14 @@ def _identity(op: str, args: tuple):
     if op == "-" and type(args[1]) is float and args[1] == 0.0 and math.copysign(1.0, args[1]) > 0:
         return args[0]
     return None
+
+
+def _negated(v):
+    """y for a recorded −y, else None."""
+    if not (isinstance(v, Sym) and v.name[0] == "v"):
+        return None
+    _, op, args = v.tape.ops[int(v.name[1:])]
+    return Sym(v.tape, args[0]) if op == "neg" and isinstance(args[0], str) else None
 
 
 _UNARY: dict[str, Callable[..., Any]] = {
