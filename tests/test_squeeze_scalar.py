@@ -150,15 +150,16 @@ def test_ties_name_every_binding_row():
 
 
 def test_squeeze_max_and_tolerances():
-    """A finite squeeze_max (binding and not), a loose tie_rtol, zero_rtol 0 and ≥ 1 (handed off), ties at the cap."""
+    """squeeze_max binding or not (and 0, < 0, nan), ties at the cap, any tie_rtol and zero_rtol (odd ones handed off)."""
     p = load_config("configs/whalen1988.toml").problem
     kernel = compile_kernel(p, sq._generic).interval
     count = _counting(kernel)
     for th in np.linspace(80.0, 165.0, 171):
         full = kernel(float(th), Load(), math.inf, 1e-12, 1e-9)
-        caps = [0.1, 1.0, 5.0] + ([full.hi, full.hi * (1 + 1e-10)] if full.holds else [])
+        caps = [0.1, 1.0, 5.0, 0.0, -1.0, math.nan] + ([full.hi, full.hi * (1 + 1e-10)] if full.holds else [])
         for smax in caps:
-            for zr, tr in ((1e-12, 1e-9), (1e-12, 1e-7), (1e-12, 0.0), (0.0, 1e-9), (1.0, 1e-9), (0.5, 1e-9)):
+            for zr, tr in ((1e-12, 1e-9), (1e-12, 1e-7), (1e-12, 0.0), (0.0, 1e-9), (1.0, 1e-9), (0.5, 1e-9),
+                           (1e-12, math.inf), (1e-12, -1e-9), (1e-12, math.nan), (-1e-12, 1e-9), (math.nan, 1e-9)):
                 load = Load(180.0, 0.7)
                 _assert_equal(kernel(float(th), load, smax, zr, tr), sq._generic(p, float(th), load, smax, zr, tr))
     assert count[0] > 0  # zero_rtol ≥ 1 is handed off

@@ -30,7 +30,8 @@ removes that overhead without writing any formula a second time:
    generic ones, exactly (:func:`_classification`); the rare cases — a
    coefficient zero to ``zero_rtol`` (a row that always or never holds), one
    near it (|a/b| ≥ 0.5/zero_rtol) where it could decide, a non-finite
-   value, ``zero_rtol`` outside [0, 1) — are handed to the generic path.
+   value, ``zero_rtol`` outside [0, 1), a negative or nan ``tie_rtol`` — are
+   handed to the generic path.
 
 So the result is the generic path's result, bit for bit, binding names
 included; ``tests/test_squeeze_scalar.py`` checks this, and agreement with
@@ -429,7 +430,7 @@ def _classification(a: list[str], b: list[str], torques: list[list[str]], pairs:
     sum is not finite) and a non-finite b (b of a force row is at most 2 in size;
     the torques are checked once).
     """
-    out = ["if not 0.0 <= zr < 1.0:", "    " + _GENERAL, "nzr = -zr", "K = 0.5 / zr if zr > 0.0 else inf", "nK = -K"]
+    out = ["if not (0.0 <= zr < 1.0 and tr >= 0.0):", "    " + _GENERAL, "nzr = -zr", "K = 0.5 / zr if zr > 0.0 else inf", "nK = -K"]
     for tq in torques:
         out += [f"tb = {' + '.join(tq)}", "if tb - tb != 0.0:", "    " + _GENERAL]
     out += [f"ta = {' + '.join(a)}", "if ta - ta != 0.0:", "    " + _GENERAL]
