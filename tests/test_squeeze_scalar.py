@@ -150,7 +150,7 @@ def test_ties_name_every_binding_row():
 
 
 def test_squeeze_max_and_tolerances():
-    """squeeze_max binding or not (and 0, < 0, nan), ties at the cap, any tie_rtol and zero_rtol (odd ones handed off)."""
+    """squeeze_max binding or not (and 0, < 0, nan), ties at the cap, any tie_rtol and zero_rtol (odd ones: generic)."""
     p = load_config("configs/whalen1988.toml").problem
     kernel = compile_kernel(p, sq._generic).interval
     count = _counting(kernel)

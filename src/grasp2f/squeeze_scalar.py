@@ -430,7 +430,8 @@ def _classification(a: list[str], b: list[str], torques: list[list[str]], pairs:
     sum is not finite) and a non-finite b (b of a force row is at most 2 in size;
     the torques are checked once).
     """
-    out = ["if not (0.0 <= zr < 1.0 and tr >= 0.0):", "    " + _GENERAL, "nzr = -zr", "K = 0.5 / zr if zr > 0.0 else inf", "nK = -K"]
+    out = ["if not (0.0 <= zr < 1.0 and tr >= 0.0):", "    " + _GENERAL,
+           "nzr = -zr", "K = 0.5 / zr if zr > 0.0 else inf", "nK = -K"]
     for tq in torques:
         out += [f"tb = {' + '.join(tq)}", "if tb - tb != 0.0:", "    " + _GENERAL]
     out += [f"ta = {' + '.join(a)}", "if ta - ta != 0.0:", "    " + _GENERAL]
