@@ -81,6 +81,21 @@ def _groups(problem: GraspProblem) -> tuple[tuple[str, ...], list[list[int]]]:
     return tuple(index), list(index.values())
 
 
+_LAST: list = []  # [(problem, layout)] of the last call: a frozen problem's rows never change
+
+
+def _layout(problem: GraspProblem) -> tuple:
+    """(names, groups, (n_basis, row plan)) of ``problem``, the last one kept by identity (hashing costs more)."""
+    last = _LAST[0] if _LAST else None
+    if last is not None and last[0] is problem:
+        return last[1]
+    names, groups = _groups(problem)
+    table = row_table(problem)
+    layout = (names, groups, (table.n_basis, _row_plan(table)))
+    _LAST[:] = [(problem, layout)]
+    return layout
+
+
 _RAD = math.pi / 180.0  # np.radians multiplies by this constant: the same bits, without its slow loop
 _DEG = 180.0 / math.pi
 
@@ -88,7 +103,7 @@ BLOCK = 16384
 """Grasps per block of the vectorised kernels: temporaries stay in cache and their peak is flat."""
 
 EVALUATE_BLOCK = 8192
-"""Default grasps per block of :func:`evaluate`: its ≈ 115 work arrays (8 bytes a grasp each, 7 MiB) stay in
+"""Default grasps per block of :func:`evaluate`: its ≈ 75 work arrays (8 bytes a grasp each, 4.5 MiB) stay in
 L3, and the ≈ 400 ufunc calls per block cost ≈ 40 ns a grasp (measured: 4096 is 15 % slower, 16384 no faster)."""
 
 
@@ -115,8 +130,8 @@ def evaluate(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, fo
 
     The batch is processed in blocks of ``block`` grasps.  Every block reuses
     one set of work arrays (ufuncs with ``out=``), so the work memory is
-    ≈ 115 arrays of ``min(block, n)`` floats whatever the batch size, and no
-    operation allocates; one idle set (≤ 7 MiB, only for ``block`` ≤
+    ≈ 75 arrays of ``min(block, n)`` floats whatever the batch size, and no
+    operation allocates; one idle set (≤ 4.5 MiB, only for ``block`` ≤
     :data:`EVALUATE_BLOCK`) is kept for the next call, which then touches no
     fresh memory.  Each quantity is computed once per grasp:
     sin and cos of θ and of α once (θ ± ψ by angle addition), the inverse
@@ -141,7 +156,7 @@ def evaluate(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, fo
     block : int
         Grasps per block of the kernel, ≥ 1 (default :data:`EVALUATE_BLOCK`).
         Speed and peak memory only: the results are bit-identical for every
-        block size.  The work arrays take about 115 · 8 · min(block, n)
+        block size.  The work arrays take about 75 · 8 · min(block, n)
         bytes.
 
     Returns
@@ -172,15 +187,13 @@ def evaluate(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, fo
     if not (isinstance(block, (int, np.integer)) and block >= 1):
         raise ModelError(f"block must be an integer ≥ 1 (got {block!r})")
     th, lam, al, f, m = np.broadcast_arrays(*raw)
-    names, groups = _groups(problem)
+    names, groups, plan = _layout(problem)
     n, hand = th.size, problem.hand
     out = {"forces": np.empty((n, 4)), "beta": np.empty((n, 2)), "margins": np.empty((n, len(names))),
            "holds": np.empty(n, bool)}
     if hand is not None:
         out.update(joints=np.empty((n, 4)), zeta=np.empty((n, 4)), torques=np.empty((n, 4)))
     if n:
-        table = row_table(problem)
-        plan = (table.n_basis, _row_plan(table))
         # size-1 inputs as Python floats (their broadcast value): no copies, and the sin/cos of a scalar α once
         scalar = [None] + [float(v.reshape(-1)[0]) if v.size == 1 else None for v in raw[1:]]
         sincos = None
@@ -210,8 +223,10 @@ class _Work:
     One idle set is kept between calls (:meth:`take`, :meth:`give_back`) when
     its length is at most :data:`EVALUATE_BLOCK`: fresh memory costs a page
     fault per 4 KiB on first touch, more than the arithmetic on it.  That
-    bounds what stays allocated to about 110 · 8 · EVALUATE_BLOCK bytes
-    (7 MiB); a larger ``block`` allocates per call and keeps nothing.
+    bounds what stays allocated to about 75 · 8 · EVALUATE_BLOCK bytes
+    (4.5 MiB); a larger ``block`` allocates per call and keeps nothing.
+    Quantities that die within one phase of the kernel share arrays
+    (:data:`_SHARED`).
     """
 
     __slots__ = ("_n", "_size", "_store", "_views")
@@ -246,6 +261,7 @@ class _Work:
             self._n, self._views = n, {}
 
     def __call__(self, name: str, dtype=float) -> np.ndarray:
+        name = _SHARED.get(name, name)
         v = self._views.get(name)
         if v is None:
             base = self._store.get(name)
@@ -253,6 +269,30 @@ class _Work:
                 base = self._store[name] = np.empty(self._size, dtype)
             v = self._views[name] = base[: self._n]
         return v
+
+
+def _shared_names() -> dict:
+    """Work arrays of quantities that die within one phase of :func:`_kernel` share the slots ``p0, p1, …``.
+
+    Phases in kernel order; every quantity of a phase is dead before the
+    next phase writes its slots (outputs that live on — contact forces,
+    finger poses, tips, torques, geometric rows — keep their own arrays).
+    """
+    phases = [
+        # sin/cos of θ and α, the load, the factors of Eq. (3.39)
+        ["t", "al_mod", "al_rad", "sa", "ca", "nf", "lx", "ly", "two_lam", "cf_a", "cf_b", "cf_d", "cf_inv",
+         "cf_mc", "cf_ms"],
+        ["f1x", "f1d2", "f2x", "f2d2"] + [""] * 4,  # the IK's base-to-tip vectors; then the tip forces
+        [""] * 4 + ["fx1", "fy1", "fx2", "fy2"],
+        [""] * 8 + ["q0", "q1", "q2", "q3", "z1", "z4", "z12", "z45"],  # joint angles and ζ
+        [f"f{i}u{k}{c}" for i in (1, 2) for k in (0, 1) for c in "xy"]  # clearance: link directions, sides
+        + [f"side{i}{k}{q}" for i in range(2) for k in range(2) for q in range(3)],
+        [f"row{k}" for k in range(16)] + ["row_term"],  # the load rows (≤ 16: unisense, friction, crush, torque)
+    ]
+    return {name: f"p{slot}" for names in phases for slot, name in enumerate(names) if name}
+
+
+_SHARED = _shared_names()
 
 
 def _row_plan(table) -> list:
