@@ -474,7 +474,11 @@ def _clearance(work, hand, r: float, poses, diffs) -> list:
 
 
 def _wrap_into(z, mask, dst) -> None:
-    """:func:`_wrap_deg` of ``z`` in place (no work where nothing wraps), then copied to ``dst``."""
+    """ζ into [−180°, 180°) in place, then copied to ``dst``; for z in [−540°, 540°).
+
+    ``where(z ≥ 180, z − 360, z)``, then ``where(z < −180, z + 360, z)``: two
+    compares instead of a floating mod, and no work where nothing wraps.
+    """
     if np.greater_equal(z, 180.0, out=mask).any():
         np.subtract(z, 360.0, out=z, where=mask)
     if np.less(z, -180.0, out=mask).any():
