@@ -31,7 +31,7 @@ def _sets(funcs, lo=0.0, hi=10.0, grid_points=10, full=False):
 
     saved = R._locate_extrema.__defaults__
     if full:
-        R._locate_extrema.__defaults__ = (10**9, saved[1])
+        R._locate_extrema.__defaults__ = (10**9, saved[1], 10**9)
     try:
         pieces = R.superlevel_sets(scan, at, lo, hi, len(funcs), grid_points=grid_points)
     finally:
@@ -87,7 +87,7 @@ def test_random_grasps_have_the_same_sets_as_with_full_searches():
         p, _, lam = random_case(seed, crush=seed % 3 != 0, torque=seed % 2 == 0)
         load = Load(float(rng.uniform(0, 360)), float(rng.uniform(0, 2)), float(rng.uniform(-1, 1)))
         saved = R._locate_extrema.__defaults__
-        R._locate_extrema.__defaults__ = (10**9, saved[1])
+        R._locate_extrema.__defaults__ = (10**9, saved[1], 10**9)
         try:
             full = feasible_angles_many(p, [0.0, lam], load, grid_points=600)
         finally:
@@ -115,8 +115,8 @@ def test_the_early_end_saves_evaluations_on_the_thesis_hand():
     finally:
         R._batched = real
     # the thesis hand's one hidden extremum (fingers 1–2 touching at 143.13°, a double zero) is decided
-    # long before the 64 golden steps a full search makes
-    assert calls["n"] < 40
+    # by its parabolic probes within a few steps, long before the 64 golden steps a full search makes
+    assert calls["n"] < 15
 
 
 def test_touching_from_outside_still_gives_the_point_exactly():

@@ -330,19 +330,33 @@ def _screen_extrema(v, hold, r0: int, r1: int, e0: int, screen: float):
     return ii[keep] + i_lo, kk[keep], h1[keep], v0[keep], v2[keep]
 
 
+def _vertex(x1, g1, x2, g2, x3, g3):
+    """x of the vertex of the parabola through three points (nan when they are collinear or coincide)."""
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        p, q = (x2 - x1) * (g2 - g3), (x2 - x3) * (g2 - g1)
+        return x2 - 0.5 * ((x2 - x1) * p - (x2 - x3) * q) / (p - q)
+
+
 def _locate_extrema(g, a, b, ga, gb, dip, tol: float, iterations: int, min_steps: int = 8,
-                    safety: float = 4.0) -> tuple[np.ndarray, np.ndarray]:
+                    safety: float = 4.0, probe_steps: int = 3) -> tuple[np.ndarray, np.ndarray]:
     """Golden-section search for the minimum of g = ±f on each candidate's cell, ending early once decided.
 
     A candidate's outcome is known before its extremum is pinned down to
     rounding (``iterations`` steps): as soon as a sample crosses (a dip with
-    g < −tol, a bump with g ≤ 0: the cell splits there); or, after
-    ``min_steps`` steps, when even ``safety`` times the curvature the samples
-    show cannot bring the minimum across (g_best − safety·k·w² above −tol for
-    a dip, above tol for a bump, with k the largest second divided difference
-    of the four points and w the bracket width).  Only a possible tangency (a
-    bump whose maximum may lie in [−tol, 0)) runs all ``iterations`` steps,
-    since its location is reported.
+    g < −tol, a bump with g ≤ 0: the cell splits there); or when even
+    ``safety`` times the curvature the samples show cannot bring the minimum
+    across (a lower bound above −tol for a dip, above tol for a bump).  The
+    bound is g_best − safety·k·δ², with k the largest second divided
+    difference of the golden points and δ either the bracket width (after
+    ``min_steps`` steps) or, after ``probe_steps`` steps, the distance
+    between the last two parabolic estimates of the extremum when it is
+    below 1e-3 of the width.  Each step evaluates, in the same call as the
+    golden point, a probe at the vertex of the parabola through the best
+    three points, which converges superlinearly on a smooth extremum; the
+    probes never steer the golden bracket, so a candidate that is not decided
+    early (a possible tangency: a bump whose maximum may lie in [−tol, 0),
+    whose location is reported) ends exactly where the plain golden search
+    of ``iterations`` steps ends.
 
     Returns (x, g(x)): the crossing sample, the best sample of a decided
     candidate, or the midpoint of a finished bracket.
@@ -353,21 +367,28 @@ def _locate_extrema(g, a, b, ga, gb, dip, tol: float, iterations: int, min_steps
     c, d = eb - GOLD * (eb - ea), ea + GOLD * (eb - ea)
     gcd = g(np.concatenate([c, d]), np.concatenate([np.arange(m)] * 2))
     gc, gd = gcd[:m], gcd[m:]
+    xp, gp, xp_prev = np.full(m, np.nan), np.full(m, np.nan), np.full(m, np.nan)  # parabolic probes
     xs, gs = np.full(m, np.nan), np.full(m, np.nan)
     act = np.arange(m)
     for it in range(iterations):
-        C, D, GC, GD = c[act], d[act], gc[act], gd[act]
-        best = np.minimum(GC, GD)
-        xbest = np.where(GC < GD, C, D)
-        crossed = np.where(dip[act], best < -tol, best <= 0.0)
-        decided = crossed
-        if it >= min_steps:
-            A, B, GA, GB = ea[act], eb[act], gea[act], geb[act]
+        C, D, GC, GD, A, B = c[act], d[act], gc[act], gd[act], ea[act], eb[act]
+        GP = gp[act]
+        probe_best = GP < np.minimum(GC, GD)  # nan: False
+        best = np.where(probe_best, GP, np.minimum(GC, GD))
+        xbest = np.where(probe_best, xp[act], np.where(GC < GD, C, D))
+        decided = np.where(dip[act], best < -tol, best <= 0.0)  # crossed
+        if it >= min(min_steps, probe_steps):
+            GA, GB = gea[act], geb[act]
             with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
                 k = np.maximum(np.abs(((GD - GC) / (D - C) - (GC - GA) / (C - A)) / (D - A)),
                                np.abs(((GB - GD) / (B - D) - (GD - GC) / (D - C)) / (B - C)))
-                low = best - safety * k * (B - A) ** 2
-            decided = crossed | (np.isfinite(low) & np.where(dip[act], low >= -tol, low > tol))
+                w = B - A
+                shift = np.abs(xp[act] - xp_prev[act])
+                delta = np.where(shift <= 1e-3 * w, shift, np.inf) if it >= probe_steps else np.full(len(act), np.inf)
+                if it >= min_steps:
+                    delta = np.minimum(delta, w)
+                low = best - safety * k * delta ** 2
+            decided |= np.isfinite(low) & np.where(dip[act], low >= -tol, low > tol)
         done = act[decided]
         xs[done], gs[done] = xbest[decided], best[decided]
         act = act[~decided]
@@ -379,10 +400,16 @@ def _locate_extrema(g, a, b, ga, gb, dip, tol: float, iterations: int, min_steps
         eb[act], geb[act] = np.where(left, d[act], B), np.where(left, gd[act], geb[act])
         if it == iterations - 1:
             break
-        A, B = ea[act], eb[act]
+        A, B, GA, GB = ea[act], eb[act], gea[act], geb[act]
         keep, gkeep = np.where(left, c[act], d[act]), np.where(left, gc[act], gd[act])
         new = np.where(left, B - GOLD * (B - A), A + GOLD * (B - A))
-        gnew = g(new, act)
+        probe = _vertex(A, GA, keep, gkeep, B, GB)
+        probe = np.where((probe > A) & (probe < B), probe, np.nan)  # outside the bracket (or nan): no probe
+        has = np.nonzero(np.isfinite(probe))[0]
+        vals = g(np.concatenate([new, probe[has]]), np.concatenate([act, act[has]]))
+        gnew = vals[:len(act)]
+        xp_prev[act], xp[act], gp[act] = xp[act], probe, np.nan
+        gp[act[has]] = vals[len(act):]
         c[act], gc[act] = np.where(left, new, keep), np.where(left, gnew, gkeep)
         d[act], gd[act] = np.where(left, keep, new), np.where(left, gkeep, gnew)
     mid = 0.5 * (ea[act] + eb[act])
