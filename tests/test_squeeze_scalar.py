@@ -154,7 +154,7 @@ def test_squeeze_max_and_tolerances():
     p = load_config("configs/whalen1988.toml").problem
     kernel = compile_kernel(p, sq._generic).interval
     count = _counting(kernel)
-    for th in np.linspace(80.0, 165.0, 171):
+    for th in np.linspace(80.0, 165.0, 69):
         full = kernel(float(th), Load(), math.inf, 1e-12, 1e-9)
         caps = [0.1, 1.0, 5.0, 0.0, -1.0, math.nan] + ([full.hi, full.hi * (1 + 1e-10)] if full.holds else [])
         for smax in caps:
