@@ -236,9 +236,10 @@ def bench_lp(n, rounds):
     t = {"batch": [], "scalar": [], "highs": [], "linprog": []}
     for _ in range(rounds):
         t["batch"].append(timeit(lambda: grasp2f.squeeze_range(p, *big), 1) / big[0].size)
+        # both loops: the best of 3 back-to-back passes (warm, the same for both sides)
         t["scalar"].append(timeit(lambda: [grasp2f.squeeze_interval(p, float(th[k]), loads[k]) for k in range(m)],
-                                  1) / m)
-        t["highs"].append(timeit(lambda: [lp.interval(k, al[k], f[k], mo[k]) for k in range(m)], 1) / m)
+                                  3) / m)
+        t["highs"].append(timeit(lambda: [lp.interval(k, al[k], f[k], mo[k]) for k in range(m)], 3) / m)
         t["linprog"].append(timeit(lambda: [lp_squeeze(p, th[k], al[k], f[k], mo[k]) for k in range(50)], 1) / 50)
     med = {k: statistics.median(v) for k, v in t.items()}
     best_lp = min(med["highs"], med["linprog"])
@@ -404,7 +405,10 @@ def _print_lp(lp):
     print(f"Agreement on {lp['n']:,} random grasps over {lp['problems']} random problems (a third without crush or "
           f"torque limits: λ'max unbounded; a third without a hand): {lp['feasible']:,} feasible, {lp['unbounded']:,} "
           f"unbounded, **{lp['disagreements']} disagreements** (batch, scalar path and a persistent HiGHS model).\n")
-    print("Per-grasp cost, paired medians (full limits: torque rows, reach, clearance):\n")
+    print("Per-grasp cost, paired medians (full limits: torque rows, reach, clearance). Both loops are warm and "
+          "timed the same way (best of 3 back-to-back passes per round): the LP model is built and its θ data "
+          "prepared per problem outside the timing, and the scalar path runs the problem's compiled kernel "
+          "(compiled once per problem, on its 400th call, in 10–20 ms: about 100 HiGHS solves).\n")
     print("| batch squeeze_range | scalar squeeze_interval | LP: persistent highspy (2 solves) | LP: scipy linprog "
           "(2 solves) |")
     print("|---|---|---|---|")
