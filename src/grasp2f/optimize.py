@@ -13,14 +13,20 @@ Indices (:data:`INDICES`; see :mod:`grasp2f.quality` and :mod:`grasp2f.tolerance
     squeeze interval.
 ``alpha_band``, ``force_band``, ``moment_band``
     Width of the tolerable band around the nominal load at fixed λ'
-    (degrees of α, F*, M*); a two-dimensional search.
+    (degrees of α, F*, M*).  For fixed θ every constraint row is affine in
+    λ', so the width is a piecewise-smooth function of λ' whose pieces are
+    closed forms (lines for F* and M*; arccos of lines for α): its maximum
+    over λ' ∈ [0, λ'max] is found exactly among finitely many closed-form
+    candidates (:func:`_band_best_squeeze`), all θ and all candidates in one
+    vectorised pass (:func:`~grasp2f.tolerance.band_widths`).  What remains
+    is, again, a one-dimensional search over θ.
 
-Globally: a vectorised coarse grid, every grid-local maximum refined
-(golden section in θ, all candidates at once, for the one-dimensional
-indices; a pattern search in (θ, λ') along the axes and the diagonals for the
-bands), the best reported with the next-best distinct local optima.  Every
-point searched lies in the open θ-domain [1e-9°, 180° − 1e-9°]
-(:data:`~grasp2f.problem.THETA_EDGE_DEG`) and in λ' ∈ [0, λ'max].
+Globally: a vectorised grid in θ, every grid-local maximum refined by golden
+section in θ (all candidates at once), the best reported with the next-best
+distinct local optima.  Every point searched lies in the open θ-domain
+[1e-9°, 180° − 1e-9°] (:data:`~grasp2f.problem.THETA_EDGE_DEG`) and in
+λ' ∈ [0, λ'max].  A band's reported value is :func:`~grasp2f.load_tolerance`'s
+at the reported (θ, λ').
 """
 
 from __future__ import annotations
@@ -39,7 +45,7 @@ from .errors import ModelError
 from .names import OPTIMIZE_INDICES
 from .problem import NOMINAL_LOAD, THETA_EDGE_DEG, GraspProblem, Load, as_problem
 from .quality import distance_lines
-from .roots import GOLD, golden_min
+from .roots import golden_min
 
 THETA_LO, THETA_HI = THETA_EDGE_DEG, 180.0 - THETA_EDGE_DEG
 """The searched θ-domain (degrees): the singular ends 0°, 180° are never reported."""
@@ -54,7 +60,8 @@ class Optimum:
     angle_deg, squeeze : float
         θ (degrees) and λ'.
     value : float
-        The index there (≤ 0 for the radius: the nominal load fails).
+        The index there (≤ 0 for the radius: the nominal load fails; +inf
+        for a band that nothing bounds, e.g. F* without a crush limit).
     active : tuple of str
         Constraints that bind there: for the radius, the rows nearest the
         nominal load and those at zero margin; for a band, the constraints at
@@ -69,7 +76,11 @@ class Optimum:
 
 @dataclass(frozen=True)
 class OptimizeResult:
-    """The best grasp and the runner-up local optima (best first), distinct in θ."""
+    """The best grasp and the runner-up local optima (best first), distinct in θ.
+
+    ``evaluations`` counts the grasp angles θ at which the index was
+    evaluated (each maximised over λ').
+    """
 
     index: str
     squeeze_max: float
@@ -87,13 +98,9 @@ class _Search:
     load: Load
     squeeze_max: float
     grid_deg: float
-    squeeze_steps: int
     n_optima: int
-    xtol_deg: float
     refine_iterations: int
-    max_evaluations: int
     progress: Callable[[int, int], None] | None
-    pattern_tol_deg: float = 1e-3
 
     def theta_grid(self, spacing: float) -> np.ndarray:
         n = max(8, round(180.0 / spacing))
@@ -133,11 +140,14 @@ def _epsilon_best_squeeze(problem, theta_deg, load, squeeze_max):
 
 
 def _local_maxima(vals, k_max):
-    """Indices of the grid-local maxima of ``vals`` (finite, not on a plateau's inside), best first."""
-    v = np.where(np.isfinite(vals), vals, -np.inf)
+    """Indices of the grid-local maxima of ``vals`` (> −inf, not on a plateau's inside), best first.
+
+    +inf (an unbounded band) is a value like any other: the largest.
+    """
+    v = np.where(np.isnan(vals), -np.inf, vals)
     left = np.concatenate([[-np.inf], v[:-1]])
     right = np.concatenate([v[1:], [-np.inf]])
-    idx = np.nonzero(np.isfinite(v) & (v >= left) & (v >= right) & ((v > left) | (v > right)))[0]
+    idx = np.nonzero((v > -np.inf) & (v >= left) & (v >= right) & ((v > left) | (v > right)))[0]
     return idx[np.argsort(-v[idx], kind="stable")][:k_max]
 
 
@@ -146,9 +156,14 @@ def _search_1d(s: _Search, best_squeeze) -> tuple[list[tuple[float, float, float
 
     ``best_squeeze(problem, θ, load, λ'max)`` returns (value, λ') per θ.
     The brackets of maxima at the grid's ends reach to the domain's ends.
+    The refined point is the final bracket's middle; where that is worse
+    than the grid point (the maximum sits at a jump, e.g. where the nominal
+    load stops holding, and the middle fell on the wrong side; or the cells
+    were not unimodal), the better of the bracket's ends, else the grid
+    point, is kept.
     """
     theta = s.theta_grid(s.grid_deg)
-    vals, _ = best_squeeze(s.problem, theta, s.load, s.squeeze_max)
+    vals, lams = best_squeeze(s.problem, theta, s.load, s.squeeze_max)
     if s.progress is not None:
         s.progress(len(theta), len(theta))
     idx = _local_maxima(vals, s.n_optima)
@@ -165,11 +180,22 @@ def _search_1d(s: _Search, best_squeeze) -> tuple[list[tuple[float, float, float
     a, b = golden_min(neg, lo, hi, s.refine_iterations)
     x = 0.5 * (a + b)
     v, lam = best_squeeze(s.problem, x, s.load, s.squeeze_max)
-    return [(float(v[k]), float(x[k]), float(lam[k])) for k in range(len(x))], count[0] + len(x)
+    n = len(x)
+    worse = np.nonzero(~(v >= vals[idx]))[0]
+    if len(worse):
+        ends = np.concatenate([a[worse], b[worse]])
+        ve, le = best_squeeze(s.problem, ends, s.load, s.squeeze_max)
+        n += len(ends)
+        for k, r in enumerate(worse):
+            for xc, vc, lc in ((ends[k], ve[k], le[k]), (ends[k + len(worse)], ve[k + len(worse)], le[k + len(worse)]),
+                               (theta[idx[r]], vals[idx[r]], lams[idx[r]])):
+                if vc > v[r] or not v[r] > -np.inf:
+                    x[r], v[r], lam[r] = xc, vc, lc
+    return [(float(v[k]), float(x[k]), float(lam[k])) for k in range(len(x))], count[0] + n
 
 
 def _band_of(s: _Search, var: str, t: float, lam: float):
-    """The band component of ``var`` around the nominal load at (θ, λ'), or None (the load fails)."""
+    """The band component of ``var`` around the nominal load at (θ, λ') by :func:`~grasp2f.load_tolerance`, or None."""
     from .tolerance import load_tolerance
 
     b = getattr(load_tolerance(s.problem, t, lam, s.load, (var,)), var)
@@ -178,118 +204,155 @@ def _band_of(s: _Search, var: str, t: float, lam: float):
     return b.band.component(b.nominal, tol=1e-12)
 
 
-def _interval(si) -> tuple[float, float]:
-    """(λ'min, λ'max) of a :class:`~grasp2f.squeeze.SqueezeInterval`, nan when no squeeze holds."""
-    return (si.lo, si.hi) if si.holds else (math.nan, math.nan)
+def _pairs(k: int) -> tuple[np.ndarray, np.ndarray]:
+    return np.triu_indices(k, 1)
+
+
+def _linear_crossings(a, b):
+    """λ' where two lines a_i + b_i λ' and a_j + b_j λ' cross, every pair i < j: shape (N, pairs)."""
+    i, j = _pairs(a.shape[-1])
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        return (a[..., j] - a[..., i]) / (b[..., i] - b[..., j])
+
+
+def _quadratic_roots(qa, qb, qc):
+    """Both real roots of qa x² + qb x + qc = 0 (stable form), the vertex −qb/(2 qa), and the linear root −qc/qb.
+
+    Extra values are harmless candidates (each is evaluated); a near-double
+    root whose discriminant rounds below zero is the vertex.
+    """
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        disc = np.sqrt(np.maximum(qb * qb - 4.0 * qa * qc, 0.0))
+        q = -0.5 * (qb + np.where(qb >= 0, disc, -disc))
+        return [q / qa, qc / q, -qb / (2.0 * qa), -qc / qb]
+
+
+def _alpha_candidates(t):
+    """λ' where the α-band width's maximum over λ' can be (besides the domain and nominal-load ends).
+
+    For fixed θ row k's arc is |α − φ_k| ≤ δ_k with cos δ_k = x_k = p_k + q_k λ'
+    (:func:`~grasp2f.tolerance.band_widths`), so the width
+    min_k (c_k + δ_k) − max_k (c_k − δ_k) is smooth between
+
+    * kinks, where two upper ends (or two lower ends) cross:
+      δ_a − δ_b = ±(c_b − c_a), i.e. x_a² + x_b² − 2 cos Δ x_a x_b = sin² Δ
+      (Δ = c_b − c_a), a quadratic in λ';
+    * the points where an arc becomes the whole circle, x_k = −1 (the width
+      jumps up there; the point, and the point where x_k = −1 − 2
+      :data:`~grasp2f.tolerance.FULL_RTOL`, just on the whole-circle side);
+
+    and inside a smooth piece U_a − L_b = c_a − c_b + δ_a + δ_b is stationary
+    where q_a/√(1 − x_a²) = −q_b/√(1 − x_b²): squared, the λ'² terms
+    cancel and λ' = (q_a² − q_b² − q_a² p_b² + q_b² p_a²) / (2 q_a q_b (q_a p_b − q_b p_a)).
+    """
+    A, B = t["cy"], -t["cx"]  # F*0 > 0 scales R and C alike: x is independent of it
+    f0, m0 = t["f0"], t["m0"]
+    R = np.hypot(f0 * A, f0 * B)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        p = -(t["c0"] + t["cm"] * m0) / R
+        q = -t["cl"] / R
+        c = np.deg2rad(np.mod(np.degrees(np.arctan2(B, A)) - t["a0"] + 180.0, 360.0) - 180.0)
+        full = (-1.0 - p) / q
+        nudge = (-1.0 - 2.0 * t["full_rtol"] - p) / q  # just on the whole-circle side, as band_widths counts it
+        i, j = _pairs(p.shape[-1])
+        pa, pb, qa_, qb_ = p[..., i], p[..., j], q[..., i], q[..., j]
+        cd = np.cos(c[..., j] - c[..., i])
+        sd2 = np.sin(c[..., j] - c[..., i]) ** 2
+        kinks = _quadratic_roots(qa_ * qa_ + qb_ * qb_ - 2.0 * cd * qa_ * qb_,
+                                 2.0 * (pa * qa_ + pb * qb_ - cd * (pa * qb_ + pb * qa_)),
+                                 pa * pa + pb * pb - 2.0 * cd * pa * pb - sd2)
+        stat = (qa_ * qa_ - qb_ * qb_ - qa_ * qa_ * pb * pb + qb_ * qb_ * pa * pa) / (
+            2.0 * qa_ * qb_ * (qa_ * pb - qb_ * pa))
+    return [nudge, full, *kinks, stat]  # the nudged point first: it wins a tie (robustly on the full side)
+
+
+def _linear_candidates(t, var: str):
+    """λ' where the F* (M*) band width's maximum over λ' can be (besides the ends).
+
+    For fixed θ each row bounds the variable at −u_k/v_k, a line in λ'
+    (u_k affine in λ', v_k constant), so the width — min of the upper bounds
+    minus max of the lower bounds (and of F* ≥ 0) — is concave and piecewise
+    linear: its maximum is at a crossing of two bounds or at an end.
+    """
+    if var == "force":
+        u0, v = t["c0"] + t["cm"] * t["m0"], t["v"]
+    else:
+        u0, v = t["c0"] + t["fx"], t["cm"]
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        a, b = -u0 / v, -t["cl"] / v  # the bound a + b λ'
+        out = [_linear_crossings(a, b)]
+        if var == "force":
+            out.append(-a / b)  # a lower bound crossing F* = 0
+    return out
+
+
+def _band_best_squeeze(var: str, nudge_rtol: float = 1e-12, block: int = 64):
+    """``best_squeeze`` of a band index for :func:`_search_1d`: the exact max over λ' per θ.
+
+    For fixed θ every row is affine in λ' (§5.1–§5.3), so the band width as a
+    function of λ' is piecewise smooth with closed-form pieces; its maximum
+    over λ' ∈ [0, λ'max] is at one of finitely many candidates, all computed
+    at once (:func:`_alpha_candidates`, :func:`_linear_candidates`, plus
+    λ' = 0, λ'max and the ends of the nominal load's squeeze interval, each
+    also moved by ``nudge_rtol`` (relative) either way so that an end that
+    rounds to the failing side still yields the point just inside it).
+    Every candidate is evaluated by :func:`~grasp2f.tolerance.band_widths`
+    and the best kept; an unbounded band (nothing limits F* or M* on one
+    side) is +inf, the largest value.  Grasp angles are taken
+    ``block`` at a time (memory only: O(block × K³) candidates × rows).
+    """
+    from .tolerance import FULL_RTOL, _load_terms, band_widths
+
+    def best(problem, theta_deg, load, squeeze_max):
+        th = np.deg2rad(np.asarray(theta_deg, float))
+        value, squeeze = np.full(th.shape[0], -np.inf), np.zeros(th.shape[0])
+        for start in range(0, th.shape[0], block):
+            value[start:start + block], squeeze[start:start + block] = block_best(problem, th[start:start + block],
+                                                                                 load, squeeze_max)
+        return value, squeeze
+
+    def block_best(problem, th, load, squeeze_max):
+        n = th.shape[0]
+        mm = margin_model(problem, th)
+        coef = mm.coefficients
+        t = _load_terms(coef, load)
+        t.update(f0=float(load.force), m0=float(load.moment), a0=float(load.angle_deg), full_rtol=FULL_RTOL)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            ends = -t["nominal"] / t["cl"]  # the nominal load's rows cross zero
+            step = nudge_rtol * np.maximum(1.0, np.abs(ends))
+            # the nominal load's squeeze interval, widened by the nudge: where candidates are worth evaluating
+            lo = np.max(np.where(t["cl"] > 0, ends - 2 * step, -np.inf), axis=-1, initial=0.0)
+            hi = np.min(np.where(t["cl"] < 0, ends + 2 * step, np.inf), axis=-1, initial=squeeze_max)
+            never = np.any((t["cl"] == 0) & ~(t["nominal"] >= 0), axis=-1) | ~mm.geometry_ok()
+        live = np.nonzero((lo <= hi) & ~never)[0]
+        value, squeeze = np.full(n, -np.inf), np.zeros(n)
+        if not len(live):
+            return value, squeeze
+        t = {k: (v[live] if isinstance(v, np.ndarray) else v) for k, v in t.items()}
+        ends, step, lo, hi = ends[live], step[live], lo[live], hi[live]
+        cands = [ends, ends - step, ends + step]
+        cands += _alpha_candidates(t) if var == "alpha" else _linear_candidates(t, var)
+        m = len(live)
+        lam = np.concatenate([np.zeros((m, 1)), np.full((m, 1), squeeze_max)] + [c.reshape(m, -1) for c in cands],
+                             axis=-1)
+        with np.errstate(invalid="ignore"):
+            keep = (lam >= np.maximum(lo, 0.0)[:, None]) & (lam <= np.minimum(hi, squeeze_max)[:, None])
+        row, col = np.nonzero(keep)  # row-major: grouped by grasp angle
+        x = lam[row, col]
+        w = band_widths(coef[live][row], np.ones(len(row), bool), x[:, None], load, var)[:, 0]
+        w = np.where(np.isnan(w), -np.inf, w)
+        order = np.lexsort((-w, row))  # per grasp angle, the widest first
+        first = order[np.r_[True, row[order][1:] != row[order][:-1]]] if len(order) else order
+        value[live[row[first]]] = w[first]
+        squeeze[live[row[first]]] = x[first]
+        return value, squeeze
+
+    return best
 
 
 def _search_band(s: _Search, var: str) -> tuple[list[tuple[float, float, float]], int]:
-    """Band width: a (θ, λ') grid, then a pattern search from each grid-local maximum.
-
-    The pattern search tries the four axis steps, then the four diagonal
-    steps (a maximum on a ridge where two constraints balance is reached
-    along the ridge), halving the step when none improves, until the θ-step
-    is below ``xtol_deg``; λ' is refined with it at the same relative step.
-    """
-    from .squeeze import squeeze_interval, squeeze_range
-
-    seen: dict[tuple[float, float], float] = {}
-    slack = 1e-9  # screen: a band exists only where the nominal load holds, λ' in the squeeze interval
-
-    def width(t: float, lam: float, interval=None) -> float:
-        if not (THETA_LO <= t <= THETA_HI) or not (0.0 <= lam <= s.squeeze_max):
-            return -math.inf
-        key = (t, lam)
-        if key not in seen:
-            lo, hi = interval if interval is not None else _interval(squeeze_interval(s.problem, t, s.load))
-            if not (lo - slack * max(1.0, abs(lo)) <= lam <= hi + slack * max(1.0, abs(hi))):
-                return -math.inf  # the nominal load fails: no band (not counted: no band computed)
-            comp = _band_of(s, var, t, lam)
-            seen[key] = -math.inf if comp is None else comp.width
-        return seen[key]
-
-    th2 = s.theta_grid(max(s.grid_deg, 2.0))
-    lam2 = np.linspace(0.0, s.squeeze_max, max(2, s.squeeze_steps))
-    grid = np.full((len(th2), len(lam2)), -np.inf)
-    lo2, hi2 = squeeze_range(s.problem, th2, s.load.angle_deg, s.load.force, s.load.moment)
-    for i, t in enumerate(th2):
-        for j, lam in enumerate(lam2):
-            grid[i, j] = width(float(t), float(lam), (lo2[i], hi2[i]))
-        if s.progress is not None:
-            s.progress((i + 1) * len(lam2), grid.size)
-    flat = [(grid[i, j], i, j) for i in range(len(th2)) for j in range(len(lam2)) if np.isfinite(grid[i, j])
-            and grid[i, j] >= np.max(grid[max(i - 1, 0):i + 2, max(j - 1, 0):j + 2])]
-    flat.sort(reverse=True)
-    dt, dl = th2[1] - th2[0], lam2[1] - lam2[0]
-    steps = ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (-1, -1), (1, -1), (-1, 1))
-    opts = []
-    for v, i, j in flat[:s.n_optima]:
-        x, y, h = float(th2[i]), float(lam2[j]), 1.0
-        while h * dt > s.pattern_tol_deg and len(seen) < s.max_evaluations:
-            for ddx, ddy in steps:
-                cand = width(x + ddx * h * dt, y + ddy * h * dl)
-                if cand > v:
-                    x, y, v = x + ddx * h * dt, y + ddy * h * dl, cand
-                    break
-            else:
-                h /= 2
-        opts.append(_ridge_max(s, width, x, y, v, dt, dl))
-    return opts, len(seen)
-
-
-def _golden_scalar_max(f, a: float, b: float, tol: float) -> tuple[float, float]:
-    """max of f on [a, b] by golden section (:func:`~grasp2f.roots.golden_min`) to a bracket ≤ tol: (x, f(x))."""
-    if not b - a > tol:
-        return 0.5 * (a + b), f(0.5 * (a + b))
-    n = max(1, math.ceil(math.log(tol / (b - a)) / math.log(GOLD)))
-    lo, hi = golden_min(lambda x, _: np.array([-f(float(t)) for t in x]), np.array([a]), np.array([b]), n)
-    x = 0.5 * float(lo[0] + hi[0])
-    return x, f(x)
-
-
-def _walking_max(f, x0: float, half: float, lo: float, hi: float, tol: float) -> tuple[float, float]:
-    """Golden-section max of f in [x0 − half, x0 + half] ∩ [lo, hi], the bracket walking on while the max is at its end.
-
-    A maximum found within a few ``tol`` of a bracket end that is not a
-    domain end lies (for a unimodal f) beyond it: the bracket moves by
-    ``half`` that way and the search repeats.  Returns (x, f(x)).
-    """
-    c = x0
-    x, v = _golden_scalar_max(f, max(lo, c - half), min(hi, c + half), tol)
-    while True:
-        a, b = max(lo, c - half), min(hi, c + half)
-        step = half if (x > b - 4 * tol and b < hi) else -half if (x < a + 4 * tol and a > lo) else 0.0
-        if step == 0.0:
-            return x, v
-        c += step
-        x2, v2 = _golden_scalar_max(f, max(lo, c - half), min(hi, c + half), tol)
-        if not v2 > v:
-            return x, v
-        x, v = x2, v2
-
-
-def _ridge_max(s: _Search, width, x: float, y: float, v: float, dt: float, dl: float):
-    """Refine a band optimum in both variables: max over θ of (max over λ' of the width).
-
-    The maximum of a band usually sits on a ridge where constraints binding
-    the two ends balance, oblique to both axes, where axis and diagonal
-    steps stall short of it.  Nested golden sections (λ' inside, θ outside),
-    each over a grid cell either side that walks on while the maximum sits
-    at its end, find it to ``xtol_deg`` in θ and the same relative step in
-    λ'.  Returns (value, θ, λ').
-    """
-    lam_tol = s.xtol_deg * dl / dt
-    best: dict[float, float] = {}
-
-    def over_lambda(t: float) -> float:
-        lam, val = _walking_max(lambda u: width(t, u), best.get(t, y), dl, 0.0, s.squeeze_max, lam_tol)
-        best[t] = lam
-        return val
-
-    t, val = _walking_max(over_lambda, x, dt, THETA_LO, THETA_HI, s.xtol_deg)
-    if val >= v:
-        return val, t, best[t]
-    return v, x, y  # the cell holds a better point than its ridge (a non-unimodal cell): keep the search's
+    """Band width: max over λ' exact per θ (:func:`_band_best_squeeze`), then the θ search of :func:`_search_1d`."""
+    return _search_1d(s, _band_best_squeeze(var))
 
 
 _SEARCHES: dict[str, Callable[[_Search], tuple[list[tuple[float, float, float]], int]]] = {
@@ -307,8 +370,7 @@ assert tuple(_SEARCHES) == INDICES, "one search per index, in the order of the o
 
 
 def optimize(problem: GraspProblem, index: str = "disturbance_radius", load: Load = NOMINAL_LOAD, *,
-             squeeze_max: float = 5.0, grid_deg: float = 0.5, squeeze_steps: int = 21, n_optima: int = 4,
-             xtol_deg: float = 1e-9, refine_iterations: int = 80, max_evaluations: int = 200_000,
+             squeeze_max: float = 5.0, grid_deg: float = 0.5, n_optima: int = 4, refine_iterations: int = 80,
              progress=None) -> OptimizeResult:
     """Globally maximise a grasp quality index.
 
@@ -322,18 +384,13 @@ def optimize(problem: GraspProblem, index: str = "disturbance_radius", load: Loa
     squeeze_max : float
         λ' ∈ [0, squeeze_max].
     grid_deg : float
-        Coarse θ grid spacing (degrees); the band indices use at least 2°.
-    squeeze_steps : int
-        Coarse λ' grid points (two-dimensional indices).
+        Coarse θ grid spacing (degrees).  λ' needs no grid: every index is
+        maximised over λ' exactly at each θ.
     n_optima : int
         How many distinct local optima to refine and report.
-    xtol_deg : float
-        Final θ step of the pattern search (two-dimensional indices).
     refine_iterations : int
-        Golden-section steps per local optimum (one-dimensional indices):
-        0.618^80 ≈ 2e-17 of two grid cells.
-    max_evaluations : int
-        Budget of band evaluations for the pattern search.
+        Golden-section steps in θ per local optimum: 0.618^80 ≈ 2e-17 of two
+        grid cells.
     progress : callable, optional
         ``progress(done, total)`` called during the coarse grid.
 
@@ -354,34 +411,37 @@ def optimize(problem: GraspProblem, index: str = "disturbance_radius", load: Loa
     >>> res = optimize(spec.problem, "disturbance_radius", spec.load, squeeze_max=5.0)
     >>> round(res.best.angle_deg, 3), round(res.best.squeeze, 3), round(res.best.value, 3)
     (110.893, 0.748, 0.992)
+
+    The widest band of load directions α (176.65°, against the thesis
+    grasp's 90°) is found where the squeeze has just made one side of each
+    friction cone hold in every direction:
+
+    >>> res = optimize(spec.problem, "alpha_band", spec.load, squeeze_max=5.0)
+    >>> round(res.best.angle_deg, 3), round(res.best.squeeze, 4), round(res.best.value, 3)
+    (98.408, 0.5796, 176.65)
     """
     problem = as_problem(problem)
     if index not in _SEARCHES:
         raise ModelError(f"index: unknown index {index!r}: use one of {', '.join(INDICES)}")
     if not (squeeze_max >= 0 and math.isfinite(squeeze_max)):
         raise ModelError(f"squeeze_max must be a finite number ≥ 0 (got {squeeze_max})")
-    for name, v in (("grid_deg", grid_deg), ("xtol_deg", xtol_deg)):
-        if not (math.isfinite(v) and v > 0):
-            raise ModelError(f"{name} must be a finite number > 0 (got {v!r})")
-    for name, n in (("squeeze_steps", squeeze_steps), ("n_optima", n_optima), ("refine_iterations", refine_iterations)):
+    if not (math.isfinite(grid_deg) and grid_deg > 0):
+        raise ModelError(f"grid_deg must be a finite number > 0 (got {grid_deg!r})")
+    for name, n in (("n_optima", n_optima), ("refine_iterations", refine_iterations)):
         if not (isinstance(n, (int, np.integer)) and n >= 1):
             raise ModelError(f"{name} must be an integer ≥ 1 (got {n!r})")
-    s = _Search(problem, load, float(squeeze_max), float(grid_deg), int(squeeze_steps), int(n_optima),
-                float(xtol_deg), int(refine_iterations), int(max_evaluations), progress)
+    s = _Search(problem, load, float(squeeze_max), float(grid_deg), int(n_optima), int(refine_iterations), progress)
     opts, evals = _SEARCHES[index](s)
     return _finish(s, index, opts, evals)
 
 
 def _active(s: _Search, index: str, x: float, y: float, v: float) -> tuple[str, ...]:
-    """The constraints that bind at an optimum (see :class:`Optimum`)."""
+    """The constraints that bind at a radius optimum (see :class:`Optimum`); () for ε."""
     from .constraints import GEOMETRIC, constraints_of
     from .evaluate import evaluate
     from .quality import load_distances
 
     load = s.load
-    if index.endswith("_band"):
-        comp = _band_of(s, index.split("_")[0], x, y)
-        return () if comp is None else tuple(dict.fromkeys(comp.lo_binding + comp.hi_binding))
     if index != "disturbance_radius":
         return ()
     ev = evaluate(s.problem, x, y, load.angle_deg, load.force, load.moment)
@@ -394,11 +454,26 @@ def _active(s: _Search, index: str, x: float, y: float, v: float) -> tuple[str, 
 
 
 def _finish(s: _Search, index: str, opts, evals: int) -> OptimizeResult:
-    """Sort, keep the optima distinct in θ, name what binds."""
-    opts = sorted((o for o in opts if np.isfinite(o[0])), key=lambda o: -o[0])
+    """Sort, keep the optima distinct in θ, name what binds.
+
+    A band optimum's value and bindings are :func:`~grasp2f.load_tolerance`'s
+    at its (θ, λ') (:func:`_band_of`; one call per optimum).
+    """
+    opts = [o for o in opts if o[0] > -math.inf]  # nan and −inf: nothing holds there
+    binds: dict[tuple[float, float], tuple[str, ...]] = {}
+    if index.endswith("_band"):
+        confirmed = []
+        for _, x, y in opts:
+            comp = _band_of(s, index.split("_")[0], x, y)
+            if comp is not None:
+                confirmed.append((comp.width, x, y))
+                binds[(x, y)] = tuple(dict.fromkeys(comp.lo_binding + comp.hi_binding))
+        opts = confirmed
+    opts.sort(key=lambda o: -o[0])
     distinct: list[tuple[float, float, float]] = []
     for v, x, y in opts:
         if all(abs(x - d[1]) > 1e-3 for d in distinct):
             distinct.append((v, x, y))
-    out = [Optimum(float(x), float(y), float(v), _active(s, index, x, y, v)) for v, x, y in distinct]
+    out = [Optimum(float(x), float(y), float(v), binds[(x, y)] if (x, y) in binds else _active(s, index, x, y, v))
+           for v, x, y in distinct]
     return OptimizeResult(index, s.squeeze_max, s.load, out[0] if out else None, out[1:], evals)

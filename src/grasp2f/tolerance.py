@@ -364,6 +364,150 @@ def _violated(rows, mm, lam: float, load: Load, verdict_rtol: float) -> tuple[st
     return tuple(out)
 
 
+# ------------------------------------------------- band widths, vectorised
+FULL_RTOL = 1e-13
+"""How far past −C/R = −1 a row's arc must be to count as the whole circle in :func:`band_widths`."""
+
+
+def _load_terms(coef, load: Load):
+    """Per row the load-independent parts at the nominal load, for :func:`band_widths` and optimize.
+
+    Parameters
+    ----------
+    coef : ndarray, shape (..., K, 5)
+        :attr:`~grasp2f.constraints.MarginModel.coefficients` over (1, λ', L_x, L_y, M*).
+    load : Load
+
+    Returns
+    -------
+    dict of ndarray, each shape (..., K)
+        ``c0``, ``cl``, ``cx``, ``cy``, ``cm`` (the columns); ``v`` =
+        −c_x sin α0 + c_y cos α0 (the coefficient of F*); ``fx`` = F*0 v (the
+        nominal force's term); ``nominal`` = c0 + fx + cm M*0 (the row at the
+        nominal load and λ' = 0: the row there is ``nominal + cl λ'``).
+    """
+    sa, ca = sincos_deg_scalar(load.angle_deg)  # exact at multiples of 90°, as in row_set
+    f0, m0 = float(load.force), float(load.moment)
+    c0, cl, cx, cy, cm = (coef[..., j] for j in range(5))
+    with np.errstate(invalid="ignore", over="ignore"):
+        v = -cx * sa + cy * ca
+        fx = f0 * v
+        return dict(c0=c0, cl=cl, cx=cx, cy=cy, cm=cm, v=v, fx=fx, nominal=c0 + fx + cm * m0)
+
+
+def band_widths(coef, geometry_ok, squeeze, load: Load, var: str, *, zero_rtol: float = 1e-12,
+                verdict_rtol: float = VERDICT_RTOL, full_rtol: float = FULL_RTOL) -> np.ndarray:
+    """Width of the band of ``var`` around the nominal load, for many (θ, λ') at once.
+
+    The same band as ``load_tolerance(problem, θ, λ', load, (var,))`` — the
+    component that holds the nominal value (``deviation`` for α) — from the
+    same closed forms (§5.1–§5.3), as arrays instead of interval sets: every
+    row's set is one interval of the variable (a half-line in F* or M*, an
+    arc |α − φ_k| ≤ δ_k in α, or everything / nothing), so the band around
+    the nominal value is [max of the lower ends, min of the upper ends].
+    For α the arcs are written as deviations from α0: with
+    c_k = φ_k − α0 wrapped into [−180°, 180°] the band is
+    [max_k (c_k − δ_k), min_k (c_k + δ_k)] over the rows whose arc is not
+    the whole circle (R_k ≤ −C_k: a row that holds in every direction).
+
+    Parameters
+    ----------
+    coef : ndarray, shape (N, K, 5)
+        :attr:`~grasp2f.constraints.MarginModel.coefficients` at N grasp angles.
+    geometry_ok : ndarray of bool, shape (N,)
+        Reach and clearance hold (:meth:`~grasp2f.constraints.MarginModel.geometry_ok`).
+    squeeze : ndarray, shape (N, P)
+        P values of λ' per grasp angle.
+    load : Load
+        The nominal load (α0, F*0, M*0).
+    var : {"alpha", "force", "moment"}
+    zero_rtol : float
+        As in :func:`load_tolerance` (a coefficient below ``zero_rtol``
+        times the row's terms is an exact zero).
+    verdict_rtol : float
+        Rounding allowance of "the nominal load holds": a row at the nominal
+        load counts as holding when ≥ −verdict_rtol × the sum of its terms'
+        sizes (:data:`~grasp2f.problem.VERDICT_RTOL`).
+    full_rtol : float
+        α only: a row holds in every direction when −C_k/R_k ≤ −1 − full_rtol
+        (:data:`FULL_RTOL`).  Exactly at −1 rounding decides whether a gap of
+        ~1e-6° remains (:func:`load_tolerance` may see one), so there the
+        width is the smaller, gapped one: every width returned is one
+        :func:`load_tolerance` confirms (or exceeds, by its merging of ends
+        within ``merge_tol``).
+
+    Returns
+    -------
+    ndarray, shape (N, P)
+        The width (degrees of α — 360 when every direction holds — or units
+        of F*, M*); −inf where the pose fails or the nominal load fails;
+        +inf where nothing bounds F* (M*) above or below.
+
+    Examples
+    --------
+    The thesis grasp θ = 135°, λ' = 1 tolerates α ∈ 180° ± 45° (as
+    :func:`load_tolerance` says):
+
+    >>> import numpy as np
+    >>> from grasp2f import NOMINAL_LOAD, load_config
+    >>> from grasp2f.constraints import margin_model
+    >>> mm = margin_model(load_config("configs/whalen1988.toml").problem, np.radians([135.0]))
+    >>> band_widths(mm.coefficients, mm.geometry_ok(), [[1.0]], NOMINAL_LOAD, "alpha").round(9).tolist()
+    [[90.0]]
+    """
+    if var not in VARIABLES:
+        raise ModelError(f"var: unknown load variable {var!r}; use one of {', '.join(VARIABLES)}")
+    coef = np.asarray(coef, float)
+    t = _load_terms(coef[:, None, :, :], load)  # (N, 1, K)
+    lam = np.asarray(squeeze, float)[..., None]  # (N, P, 1)
+    f0, m0 = float(load.force), float(load.moment)
+    c0, cl, cx, cy, cm = t["c0"], t["cl"], t["cx"], t["cy"], t["cm"]
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        cll = cl * lam
+        # the nominal load holds (within rounding of the summands, as load_tolerance's ``violated``)
+        sa, ca = sincos_deg_scalar(load.angle_deg)
+        size = np.abs(c0) + np.abs(cll) + np.abs(cx * (-f0 * sa)) + np.abs(cy * (f0 * ca)) + np.abs(cm * m0)
+        holds = np.all(t["nominal"] + cll >= -verdict_rtol * size, axis=-1)
+        big = np.maximum(np.maximum(1.0, np.abs(lam)), max(abs(f0), abs(m0)))
+        slope = zero_rtol * big * np.maximum(np.abs(cx), np.maximum(np.abs(cy), np.abs(cm)))
+        if var == "alpha":
+            width = _alpha_widths(t, lam, load, slope, zero_rtol, full_rtol)
+        else:
+            if var == "force":
+                u = c0 + cll + cm * m0
+                v = t["v"]
+            else:
+                u = c0 + cll + t["fx"]
+                v = cm
+            v = np.broadcast_to(v, u.shape)
+            bound = -u / v
+            lo = np.max(np.where(v > slope, bound, -np.inf), axis=-1)
+            hi = np.min(np.where(v < -slope, bound, np.inf), axis=-1)
+            if var == "force":
+                lo = np.maximum(lo, 0.0)  # F* ≥ 0
+            width = np.maximum(hi - lo, 0.0)
+    ok = holds & np.asarray(geometry_ok, bool)[:, None]
+    return np.where(ok & ~np.isnan(width), width, -np.inf)
+
+
+def _alpha_widths(t, lam, load: Load, slope, zero_rtol: float, full_rtol: float):
+    """α-band widths (degrees) for :func:`band_widths`; rows as in :func:`row_set` (A cos α + B sin α + C)."""
+    f0, m0 = float(load.force), float(load.moment)
+    A, B = f0 * t["cy"], -f0 * t["cx"]
+    R = np.hypot(A, B)
+    C = t["c0"] + t["cl"] * lam + t["cm"] * m0
+    tol = zero_rtol * (np.abs(t["c0"]) + np.abs(t["cl"] * lam) + np.abs(t["cm"] * m0))
+    flat = R <= slope  # α-independent: everywhere or nowhere (nowhere fails the nominal verdict too)
+    x = -C / R
+    full = (flat & (C >= -tol)) | (~flat & (x <= -1.0 - full_rtol))
+    delta = np.degrees(np.arccos(np.clip(x, -1.0, 1.0)))
+    c = np.mod(np.degrees(np.arctan2(B, A)) - float(load.angle_deg) + 180.0, 360.0) - 180.0
+    hi = np.min(np.where(full, np.inf, c + delta), axis=-1)
+    lo = np.max(np.where(full, -np.inf, c - delta), axis=-1)
+    every = np.all(full, axis=-1)
+    return np.where(every, 360.0, np.clip(hi - lo, 0.0, 360.0))
+
+
 # ----------------------------------------------------------- adaptive squeeze
 SQUEEZE_MIN = "squeeze ≥ 0"
 SQUEEZE_MAX = "squeeze ≤ max"
