@@ -402,3 +402,24 @@ def test_squeeze_angles_are_the_decimals_written_as_in_sweep():
     assert [json.loads(x)["set"]["grasp.angle_deg"] for x in lines] == angles
     for bad in (["squeeze", CFG, "--angles", "2:1:1"], ["sweep", CFG, "--set", "grasp.angle_deg=2:1:1"]):
         assert run(*bad).stderr.endswith(": LO must not exceed HI (got LO 2, HI 1)\n")
+
+
+def test_check_takes_several_configs(tmp_path):
+    """Like every data command: JSON a list in argument order, TOML one headed document each, ok per file."""
+    import tomllib
+
+    other = tmp_path / "si.toml"
+    assert run("init", str(other), "--si").exit_code == 0
+    r = run("check", CFG, str(other), "--json")
+    docs = json.loads(r.stdout)
+    assert r.exit_code == 0 and [d["source"] for d in docs] == [CFG, str(other)]
+    assert [d["units"] for d in docs] == ["normalized", "si"]
+    assert r.stderr.splitlines() == [f"ok: {CFG} is valid", f"ok: {other} is valid"]
+    r = run("check", CFG, str(other))
+    parts = r.stdout.split(f"# {other}\n")
+    assert r.exit_code == 0 and parts[0].startswith(f"# {CFG}\n") and len(parts) == 2
+    assert tomllib.loads(parts[0]) == docs[0]["config"] and tomllib.loads(parts[1]) == docs[1]["config"]
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[object]\nradius = -1\n")
+    r = run("check", CFG, str(bad))
+    assert r.exit_code == 2 and f"ok: {CFG} is valid" in r.stderr and f"error: {bad}" in r.stderr
