@@ -245,9 +245,9 @@ def _alpha_candidates(t):
     where q_a/√(1 − x_a²) = −q_b/√(1 − x_b²): squared, the λ'² terms
     cancel and λ' = (q_a² − q_b² − q_a² p_b² + q_b² p_a²) / (2 q_a q_b (q_a p_b − q_b p_a)).
     """
-    A, B = t["cy"], -t["cx"]  # F*0 > 0 scales R and C alike: x is independent of it
+    A, B = t["cy"], -t["cx"]  # the row is F*0 (A cos α + B sin α) + C (row_set)
     f0, m0 = t["f0"], t["m0"]
-    R = np.hypot(f0 * A, f0 * B)
+    R = np.hypot(f0 * A, f0 * B)  # F*0 = 0: R = 0, no finite candidate (the band is all or nothing)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         p = -(t["c0"] + t["cm"] * m0) / R
         q = -t["cl"] / R
@@ -293,9 +293,10 @@ def _band_best_squeeze(var: str, nudge_rtol: float = 1e-12, block: int = 64):
     function of λ' is piecewise smooth with closed-form pieces; its maximum
     over λ' ∈ [0, λ'max] is at one of finitely many candidates, all computed
     at once (:func:`_alpha_candidates`, :func:`_linear_candidates`, plus
-    λ' = 0, λ'max and the ends of the nominal load's squeeze interval, each
-    also moved by ``nudge_rtol`` (relative) either way so that an end that
-    rounds to the failing side still yields the point just inside it).
+    λ' = 0, λ'max and every row's zero under the nominal load — the squeeze
+    interval's ends among them — each also moved by ``nudge_rtol``
+    (relative) either way so that an end that rounds to the failing side
+    still yields the point just inside it).
     Every candidate is evaluated by :func:`~grasp2f.tolerance.band_widths`
     and the best kept; an unbounded band (nothing limits F* or M* on one
     side) is +inf, the largest value.  Grasp angles are taken

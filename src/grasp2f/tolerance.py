@@ -15,6 +15,9 @@ A cos α + B sin α + C in α (§5.1).  Each row's set is solved exactly:
 
 Domains: α ∈ [0°, 360°] (a band through 0° is two intervals), F* ∈ [0, ∞),
 M* ∈ (−∞, ∞).
+
+:func:`band_widths` is the same band's width around the nominal load, for
+many (θ, λ') at once, as arrays (what :func:`grasp2f.optimize` searches).
 """
 
 from __future__ import annotations
