@@ -213,29 +213,29 @@ def evaluate(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, fo
                       shaped.get("torques"), names, shaped["margins"], shaped["holds"])
 
 
-class _Work:
+class _Work(dict):
     """Named work arrays of one block length, allocated on first use and reused by every block.
 
-    ``work(name)`` is the array ``name`` (length of the current block; bool
-    with ``dtype=bool``).  A name is one quantity at a time: the kernel writes
-    each with ``out=`` and reads it before the name is written again.
+    ``work[name]`` is the array ``name``, of the length of the current block
+    (a name ending in ``?`` is bool).  A name is one quantity at a time: the
+    kernel writes each with ``out=`` and reads it before the name is written
+    again.  Quantities that die within one phase of the kernel share arrays
+    (:data:`_SHARED`).  The dict holds the views of the current block length
+    (a C-level lookup); the full-length arrays live in ``store``.
 
     One idle set is kept between calls (:meth:`take`, :meth:`give_back`) when
     its length is at most :data:`EVALUATE_BLOCK`: fresh memory costs a page
     fault per 4 KiB on first touch, more than the arithmetic on it.  That
     bounds what stays allocated to about 75 · 8 · EVALUATE_BLOCK bytes
     (4.5 MiB); a larger ``block`` allocates per call and keeps nothing.
-    Quantities that die within one phase of the kernel share arrays
-    (:data:`_SHARED`).
     """
 
-    __slots__ = ("_n", "_size", "_store", "_views")
     _idle: list = []  # at most one spare set (list.pop/append are atomic: a concurrent call makes its own)
 
     def __init__(self, size: int):
-        self._store: dict = {}
-        self._views: dict = {}
-        self._size = self._n = size
+        super().__init__()
+        self.store: dict = {}
+        self.size = self.n = size
 
     @classmethod
     def take(cls, size: int) -> _Work:
@@ -244,30 +244,30 @@ class _Work:
             work = cls._idle.pop()
         except IndexError:
             return cls(size)
-        if work._size < size:
+        if work.size < size:
             return cls(size)
-        work._n, work._views = -1, {}
+        work.n = -1
+        work.clear()
         return work
 
     def give_back(self) -> None:
         """Keep this set for the next call if it is at most :data:`EVALUATE_BLOCK` long and none is kept."""
-        if self._size <= EVALUATE_BLOCK and not _Work._idle:
-            self._views = {}
+        if self.size <= EVALUATE_BLOCK and not _Work._idle:
+            self.clear()
             _Work._idle.append(self)
 
     def start(self, n: int) -> None:
         """Begin a block of ``n`` ≤ size grasps (the last block may be shorter)."""
-        if n != self._n:
-            self._n, self._views = n, {}
+        if n != self.n:
+            self.n = n
+            self.clear()
 
-    def __call__(self, name: str, dtype=float) -> np.ndarray:
-        name = _SHARED.get(name, name)
-        v = self._views.get(name)
-        if v is None:
-            base = self._store.get(name)
-            if base is None:
-                base = self._store[name] = np.empty(self._size, dtype)
-            v = self._views[name] = base[: self._n]
+    def __missing__(self, name: str) -> np.ndarray:
+        slot = _SHARED.get(name, name)
+        base = self.store.get(slot)
+        if base is None:
+            base = self.store[slot] = np.empty(self.size, bool if slot.endswith("?") else float)
+        v = self[name] = base[: self.n]
         return v
 
 
@@ -315,24 +315,24 @@ def _load_rows(plan, xs, work) -> list:
         if a == 1.0 or a == -1.0:
             sign, acc = a, xs[j]  # the value is sign · acc
         else:
-            sign, acc = 1.0, np.multiply(xs[j], a, out=work(r))
+            sign, acc = 1.0, np.multiply(xs[j], a, out=work[r])
         for j, a in terms[1:]:
             x = xs[j]
             if a != 1.0 and a != -1.0:
-                x = np.multiply(x, a, out=work("row_term"))
+                x = np.multiply(x, a, out=work["row_term"])
                 a = 1.0
             if sign == 1.0:
-                acc = (np.add if a == 1.0 else np.subtract)(acc, x, out=work(r))
+                acc = (np.add if a == 1.0 else np.subtract)(acc, x, out=work[r])
             elif a == 1.0:
-                acc = np.subtract(x, acc, out=work(r))  # (−acc) + x
+                acc = np.subtract(x, acc, out=work[r])  # (−acc) + x
             else:  # (−acc) + (−x); −(acc + x) would turn +0 into −0
-                acc = np.subtract(np.negative(acc, out=work(r)), x, out=work(r))
+                acc = np.subtract(np.negative(acc, out=work[r]), x, out=work[r])
             sign = 1.0
         if limit != 0.0:
-            acc = np.add(acc, limit, out=work(r)) if sign == 1.0 else np.subtract(limit, acc, out=work(r))
+            acc = np.add(acc, limit, out=work[r]) if sign == 1.0 else np.subtract(limit, acc, out=work[r])
             sign = 1.0
         if sign == -1.0:
-            acc = np.negative(acc, out=work(r))
+            acc = np.negative(acc, out=work[r])
         rows.append(acc)
     return rows
 
@@ -347,10 +347,10 @@ def _sincos_deg_block(al, work):
     if al.min() >= 0.0 and al.max() < 360.0:
         r = al
     else:
-        r = np.mod(al, 360.0, out=work("al_mod"))
-    x = np.multiply(r, _RAD, out=work("al_rad"))
-    s, c = np.sin(x, out=work("sa")), np.cos(x, out=work("ca"))
-    zs, zc, b = work("al_zs", bool), work("al_zc", bool), work("al_b", bool)
+        r = np.mod(al, 360.0, out=work["al_mod"])
+    x = np.multiply(r, _RAD, out=work["al_rad"])
+    s, c = np.sin(x, out=work["sa"]), np.cos(x, out=work["ca"])
+    zs, zc, b = work["al_zs?"], work["al_zc?"], work["al_b?"]
     np.logical_or(np.equal(r, 0.0, out=zs), np.equal(r, 180.0, out=b), out=zs)
     np.logical_or(np.equal(r, 90.0, out=zc), np.equal(r, 270.0, out=b), out=zc)
     if zs.any() or zc.any():  # the formulas of sincos_deg
@@ -376,56 +376,56 @@ def _minus(a, b, out):
 def _contact_forces(work, s, c, lam, lx, ly, m):
     """:func:`~grasp2f.contact.contact_components` into work arrays (Eq. 3.39), common factors once."""
     mul, add, sub = np.multiply, np.add, np.subtract
-    two_lam = _times(lam, 2.0, work("two_lam"))
-    a = mul(mul(two_lam, s, out=work("cf_a")), s, out=work("cf_a"))
-    a = add(a, mul(mul(ly, c, out=work("t1")), s, out=work("t1")), out=a)  # 2λ's s s + L_y c s
-    b = mul(mul(two_lam, c, out=work("cf_b")), s, out=work("cf_b"))  # 2λ' c s
-    d = mul(mul(ly, s, out=work("cf_d")), s, out=work("cf_d"))  # L_y s s
-    inv = np.true_divide(1.0, mul(s, 2.0, out=work("cf_inv")), out=work("cf_inv"))
-    mc, ms = mul(m, c, out=work("cf_mc")), mul(m, s, out=work("cf_ms"))
-    c1n = mul(sub(sub(a, lx, out=work("c1n")), mc, out=work("c1n")), inv, out=work("c1n"))
-    c1t = mul(add(sub(b, d, out=work("c1t")), ms, out=work("c1t")), inv, out=work("c1t"))
-    c2n = mul(add(add(a, lx, out=work("c2n")), mc, out=work("c2n")), inv, out=work("c2n"))
-    c2t = mul(add(sub(d, b, out=work("c2t")), ms, out=work("c2t")), inv, out=work("c2t"))  # (−b) + d = d − b
+    two_lam = _times(lam, 2.0, work["two_lam"])
+    a = mul(mul(two_lam, s, out=work["cf_a"]), s, out=work["cf_a"])
+    a = add(a, mul(mul(ly, c, out=work["t1"]), s, out=work["t1"]), out=a)  # 2λ's s s + L_y c s
+    b = mul(mul(two_lam, c, out=work["cf_b"]), s, out=work["cf_b"])  # 2λ' c s
+    d = mul(mul(ly, s, out=work["cf_d"]), s, out=work["cf_d"])  # L_y s s
+    inv = np.true_divide(1.0, mul(s, 2.0, out=work["cf_inv"]), out=work["cf_inv"])
+    mc, ms = mul(m, c, out=work["cf_mc"]), mul(m, s, out=work["cf_ms"])
+    c1n = mul(sub(sub(a, lx, out=work["c1n"]), mc, out=work["c1n"]), inv, out=work["c1n"])
+    c1t = mul(add(sub(b, d, out=work["c1t"]), ms, out=work["c1t"]), inv, out=work["c1t"])
+    c2n = mul(add(add(a, lx, out=work["c2n"]), mc, out=work["c2n"]), inv, out=work["c2n"])
+    c2t = mul(add(sub(d, b, out=work["c2t"]), ms, out=work["c2t"]), inv, out=work["c2t"])  # (−b) + d = d − b
     return c1n, c1t, c2n, c2t
 
 
 def _pose(work, tag, base_x, tip_x, tip_y, l1, l2, elbow_sign) -> FingerPose:
     """:func:`~grasp2f.kinematics.finger_poses` of one finger (its ``_finger_pose``) into work arrays."""
     mul, add, sub, div = np.multiply, np.add, np.subtract, np.true_divide
-    x = sub(tip_x, base_x, out=work(tag + "x"))
+    x = sub(tip_x, base_x, out=work[tag + "x"])
     y = tip_y
-    d2 = add(mul(x, x, out=work(tag + "d2")), mul(y, y, out=work("t1")), out=work(tag + "d2"))
-    d = np.sqrt(d2, out=work("t2"))
-    far = sub(l1 + l2, d, out=work(tag + "far"))
-    near = sub(d, abs(l1 - l2), out=work(tag + "near"))
-    ok = np.bitwise_and(np.greater_equal(far, 0, out=work(tag + "ok", bool)),
-                        np.greater_equal(near, 0, out=work("b1", bool)), out=work(tag + "ok", bool))
-    cos2 = work(tag + "cos2")
+    d2 = add(mul(x, x, out=work[tag + "d2"]), mul(y, y, out=work["t1"]), out=work[tag + "d2"])
+    d = np.sqrt(d2, out=work["t2"])
+    far = sub(l1 + l2, d, out=work[tag + "far"])
+    near = sub(d, abs(l1 - l2), out=work[tag + "near"])
+    ok = np.bitwise_and(np.greater_equal(far, 0, out=work[tag + "ok?"]),
+                        np.greater_equal(near, 0, out=work["b1?"]), out=work[tag + "ok?"])
+    cos2 = work[tag + "cos2"]
     div(sub(sub(d2, l1 * l1, out=cos2), l2 * l2, out=cos2), 2 * l1 * l2, out=cos2)
     np.clip(cos2, -1.0, 1.0, out=cos2)
     add(cos2, 0.0, out=cos2)  # + where(ok, 0, nan) of finger_poses
-    bad = np.logical_not(ok, out=work("b1", bool))
+    bad = np.logical_not(ok, out=work["b1?"])
     if bad.any():
         np.copyto(cos2, np.nan, where=bad)
-    sin2 = work(tag + "sin2")
-    mul(sub(1.0, cos2, out=sin2), add(cos2, 1.0, out=work("t1")), out=sin2)
+    sin2 = work[tag + "sin2"]
+    mul(sub(1.0, cos2, out=sin2), add(cos2, 1.0, out=work["t1"]), out=sin2)
     mul(np.sqrt(sin2, out=sin2), float(elbow_sign), out=sin2)
-    kc = add(mul(cos2, l2, out=work("t1")), l1, out=work("t1"))
-    ks = mul(sin2, l2, out=work("t2"))
-    cos1 = div(add(mul(x, kc, out=work(tag + "cos1")), mul(y, ks, out=work("t3")), out=work(tag + "cos1")), d2,
-               out=work(tag + "cos1"))
-    sin1 = div(sub(mul(y, kc, out=work(tag + "sin1")), mul(x, ks, out=work("t3")), out=work(tag + "sin1")), d2,
-               out=work(tag + "sin1"))
-    jx = add(mul(cos1, l1, out=work(tag + "jx")), base_x, out=work(tag + "jx"))
-    jy = mul(sin1, l1, out=work(tag + "jy"))
+    kc = add(mul(cos2, l2, out=work["t1"]), l1, out=work["t1"])
+    ks = mul(sin2, l2, out=work["t2"])
+    cos1 = div(add(mul(x, kc, out=work[tag + "cos1"]), mul(y, ks, out=work["t3"]), out=work[tag + "cos1"]), d2,
+               out=work[tag + "cos1"])
+    sin1 = div(sub(mul(y, kc, out=work[tag + "sin1"]), mul(x, ks, out=work["t3"]), out=work[tag + "sin1"]), d2,
+               out=work[tag + "sin1"])
+    jx = add(mul(cos1, l1, out=work[tag + "jx"]), base_x, out=work[tag + "jx"])
+    jy = mul(sin1, l1, out=work[tag + "jy"])
     return FingerPose(base_x, x, y, far, near, ok, cos2, sin2, cos1, sin1, jx, jy, tip_x, tip_y)
 
 
 def _side(work, name, line, p):
-    """``clearance._side``: signed distance of p from a line (point, unit direction) into ``work(name)``."""
+    """``clearance._side``: signed distance of p from a line (point, unit direction) into ``work[name]``."""
     ax, ay, ux, uy = line
-    r, t = work(name), work("t_side")
+    r, t = work[name], work["t_side"]
     exact = not isinstance(ay, np.ndarray) and ay == 0.0 and math.copysign(1.0, ay) > 0
     dy = p[1] if exact and isinstance(p[1], np.ndarray) else _minus(p[1], ay, r)  # x − (+0) = x exactly
     np.multiply(ux, dy, out=r)
@@ -443,15 +443,15 @@ def _clearance(work, hand, r: float, poses, diffs) -> list:
         jx, jy, px, py = f.joint_x, f.joint_y, f.tip_x, f.tip_y
         # _seg_dist(B, J; C): a = B = (base_x, 0), b = J, p = C = (0, h); J − B is abx, jy − 0 is jy
         aby, apx, apy = jy, 0.0 - f.base_x, h - 0.0
-        t1, t2, t3 = work("t1"), work("t2"), work("t3")
+        t1, t2, t3 = work["t1"], work["t2"], work["t3"]
         sp = add(mul(abx, apx, out=t1), mul(aby, apy, out=t2), out=t1)
         den = add(mul(abx, abx, out=t2), mul(aby, aby, out=t3), out=t2)
         sp = np.clip(div(sp, den, out=t1), 0.0, 1.0, out=t1)
         ex = sub(apx, mul(sp, abx, out=t2), out=t2)
         ey = sub(apy, mul(sp, aby, out=t3), out=t3)
         dist = np.sqrt(add(mul(ex, ex, out=t2), mul(ey, ey, out=t3), out=t2), out=t2)
-        prox = sub(dist, r, out=work(tag + "prox"))
-        distal = work(tag + "distal")
+        prox = sub(dist, r, out=work[tag + "prox"])
+        distal = work[tag + "distal"]
         mul(sub(jx, px, out=distal), px, out=distal)
         add(distal, mul(sub(jy, py, out=t2), sub(py, h, out=t3), out=t2), out=distal)
         div(distal, l2, out=distal)
@@ -459,17 +459,17 @@ def _clearance(work, hand, r: float, poses, diffs) -> list:
     lines, pts = [], []
     for tag, f, (l1, l2), (bx, dx, dy) in (("f1", poses[0], hand.finger1, diffs[0]),
                                            ("f2", poses[1], hand.finger2, diffs[1])):
-        lines.append([(f.base_x, 0.0, div(bx, l1, out=work(tag + "u0x")), div(f.joint_y, l1, out=work(tag + "u0y"))),
-                      (f.joint_x, f.joint_y, div(dx, l2, out=work(tag + "u1x")), div(dy, l2, out=work(tag + "u1y")))])
+        lines.append([(f.base_x, 0.0, div(bx, l1, out=work[tag + "u0x"]), div(f.joint_y, l1, out=work[tag + "u0y"])),
+                      (f.joint_x, f.joint_y, div(dx, l2, out=work[tag + "u1x"]), div(dy, l2, out=work[tag + "u1y"]))])
         pts.append([(f.base_x, 0.0), (f.joint_x, f.joint_y), (f.tip_x, f.tip_y)])
     # side[i][k][q]: point q of the other finger against link k of finger i
     side = [[[_side(work, f"side{i}{k}{q}", lines[i][k], pts[1 - i][q]) for q in range(3)] for k in range(2)]
             for i in range(2)]
     for k1 in (0, 1):  # proximal, distal link of finger 1
         for k2 in (0, 1):  # … of finger 2
-            u = mul(side[0][k1][k2], side[0][k1][k2 + 1], out=work("t1"))
-            v = mul(side[1][k2][k1], side[1][k2][k1 + 1], out=work("t2"))
-            out.append(div(np.maximum(u, v, out=work(f"pair{k1}{k2}")), r, out=work(f"pair{k1}{k2}")))
+            u = mul(side[0][k1][k2], side[0][k1][k2 + 1], out=work["t1"])
+            v = mul(side[1][k2][k1], side[1][k2][k1 + 1], out=work["t2"])
+            out.append(div(np.maximum(u, v, out=work[f"pair{k1}{k2}"]), r, out=work[f"pair{k1}{k2}"]))
     return out
 
 
@@ -500,16 +500,16 @@ def _kernel(problem: GraspProblem, plan, groups, inputs, sincos, out, work) -> N
     mul, add, sub, div = np.multiply, np.add, np.subtract, np.true_divide
     n_basis, row_plan = plan
     th, lam, al, f, m = inputs
-    t = mul(th, _RAD, out=work("t"))
-    s, c = np.sin(t, out=work("s")), np.cos(t, out=work("c"))
+    t = mul(th, _RAD, out=work["t"])
+    s, c = np.sin(t, out=work["s"]), np.cos(t, out=work["c"])
     sa, ca = sincos if sincos is not None else _sincos_deg_block(al, work)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        nf = -f if not isinstance(f, np.ndarray) else np.negative(f, out=work("nf"))
-        lx, ly = _times(nf, sa, work("lx")), _times(f, ca, work("ly"))  # (−F* sin α, F* cos α)
+        nf = -f if not isinstance(f, np.ndarray) else np.negative(f, out=work["nf"])
+        lx, ly = _times(nf, sa, work["lx"]), _times(f, ca, work["ly"])  # (−F* sin α, F* cos α)
         forces = _contact_forces(work, s, c, lam, lx, ly, m)  # Eq. (3.39)
         for k in range(4):
             np.copyto(out["forces"][:, k], forces[k])
-        tmp = work("t1")
+        tmp = work["t1"]
         mul(np.arctan2(forces[1], forces[0], out=tmp), _DEG, out=out["beta"][:, 0])  # Eqs. (4.4)–(4.5)
         mul(np.arctan2(forces[3], forces[2], out=tmp), _DEG, out=out["beta"][:, 1])
         xs = list(forces)
@@ -522,30 +522,30 @@ def _kernel(problem: GraspProblem, plan, groups, inputs, sincos, out, work) -> N
                 s1, c1, s2, c2 = s, c, s, c
             else:
                 sp, cp = math.sin(psi), math.cos(psi)
-                s1 = add(mul(s, cp, out=work("s1")), mul(c, sp, out=tmp), out=work("s1"))
-                c1 = sub(mul(c, cp, out=work("c1")), mul(s, sp, out=tmp), out=work("c1"))
-                s2 = sub(mul(s, cp, out=work("s2")), mul(c, sp, out=tmp), out=work("s2"))
-                c2 = add(mul(c, cp, out=work("c2")), mul(s, sp, out=tmp), out=work("c2"))
+                s1 = add(mul(s, cp, out=work["s1"]), mul(c, sp, out=tmp), out=work["s1"])
+                c1 = sub(mul(c, cp, out=work["c1"]), mul(s, sp, out=tmp), out=work["c1"])
+                s2 = sub(mul(s, cp, out=work["s2"]), mul(c, sp, out=tmp), out=work["s2"])
+                c2 = add(mul(c, cp, out=work["c2"]), mul(s, sp, out=tmp), out=work["c2"])
             a, h, k = hand.palm_width, hand.object_height, hand.knuckle_sign
-            tip1 = (mul(s1, -r, out=work("tx1")), add(mul(c1, r, out=work("ty1")), h, out=work("ty1")))
-            tip2 = (mul(s2, r, out=work("tx2")), add(mul(c2, r, out=work("ty2")), h, out=work("ty2")))
+            tip1 = (mul(s1, -r, out=work["tx1"]), add(mul(c1, r, out=work["ty1"]), h, out=work["ty1"]))
+            tip2 = (mul(s2, r, out=work["tx2"]), add(mul(c2, r, out=work["ty2"]), h, out=work["ty2"]))
             f1 = _pose(work, "f1", -a / 2, *tip1, *hand.finger1, k)
             f2 = _pose(work, "f2", a / 2, *tip2, *hand.finger2, -k)
             # tip_forces: f_i = C_in û_in + C_it û_it ((−p)·q = −(p·q), x + (−y) = x − y: the same bits)
             c1n, c1t, c2n, c2t = forces
-            f1x = add(mul(c1n, s1, out=work("fx1")), mul(c1t, c1, out=tmp), out=work("fx1"))
-            f1y = sub(mul(c1t, s1, out=work("fy1")), mul(c1n, c1, out=tmp), out=work("fy1"))
-            f2x = sub(mul(c2t, c2, out=work("fx2")), mul(c2n, s2, out=tmp), out=work("fx2"))
-            f2y = sub(np.negative(mul(c2n, c2, out=work("fy2")), out=work("fy2")), mul(c2t, s2, out=tmp),
-                      out=work("fy2"))
+            f1x = add(mul(c1n, s1, out=work["fx1"]), mul(c1t, c1, out=tmp), out=work["fx1"])
+            f1y = sub(mul(c1t, s1, out=work["fy1"]), mul(c1n, c1, out=tmp), out=work["fy1"])
+            f2x = sub(mul(c2t, c2, out=work["fx2"]), mul(c2n, s2, out=tmp), out=work["fx2"])
+            f2y = sub(np.negative(mul(c2n, c2, out=work["fy2"]), out=work["fy2"]), mul(c2t, s2, out=tmp),
+                      out=work["fy2"])
             tau, diffs = [], []
             for tag, pose, fx, fy in (("f1", f1, f1x, f1y), ("f2", f2, f2x, f2y)):
                 # pose_torques: τ_elbow = (P − J) × f, τ_base = (J − B) × f + τ_elbow, over a
-                bx = sub(pose.joint_x, pose.base_x, out=work(tag + "bx"))
-                dx = sub(pose.tip_x, pose.joint_x, out=work(tag + "dx"))
-                dy = sub(pose.tip_y, pose.joint_y, out=work(tag + "dy"))
-                te = sub(mul(dx, fy, out=work(tag + "te")), mul(dy, fx, out=tmp), out=work(tag + "te"))
-                tb = sub(mul(bx, fy, out=work(tag + "tb")), mul(pose.joint_y, fx, out=tmp), out=work(tag + "tb"))
+                bx = sub(pose.joint_x, pose.base_x, out=work[tag + "bx"])
+                dx = sub(pose.tip_x, pose.joint_x, out=work[tag + "dx"])
+                dy = sub(pose.tip_y, pose.joint_y, out=work[tag + "dy"])
+                te = sub(mul(dx, fy, out=work[tag + "te"]), mul(dy, fx, out=tmp), out=work[tag + "te"])
+                tb = sub(mul(bx, fy, out=work[tag + "tb"]), mul(pose.joint_y, fx, out=tmp), out=work[tag + "tb"])
                 add(tb, te, out=tb)
                 tau += [div(tb, a, out=tb), div(te, a, out=te)]
                 diffs.append((bx, dx, dy))
@@ -554,16 +554,16 @@ def _kernel(problem: GraspProblem, plan, groups, inputs, sincos, out, work) -> N
             for j, (sn, cs) in enumerate(((f1.sin1, f1.cos1), (f1.sin2, f1.cos2), (f2.sin1, f2.cos1),
                                           (f2.sin2, f2.cos2))):
                 np.copyto(out["torques"][:, j], tau[j])
-                q = mul(np.arctan2(sn, cs, out=work(f"q{j}")), _DEG, out=work(f"q{j}"))  # pose_angles, degrees
+                q = mul(np.arctan2(sn, cs, out=work[f"q{j}"]), _DEG, out=work[f"q{j}"])  # pose_angles, degrees
                 np.copyto(out["joints"][:, j], q)
                 joints.append(q)
             # ζ, Eqs. (3.144)–(3.147); x − (+0) = x, so ψ = 0 subtracts nothing
             if psi_deg == 0.0 and math.copysign(1.0, psi_deg) > 0:
                 z1, z4 = joints[0], joints[2]
             else:
-                z1, z4 = sub(joints[0], psi_deg, out=work("z1")), sub(joints[2], psi_deg, out=work("z4"))
-            z12, z45 = add(z1, joints[1], out=work("z12")), add(z4, joints[3], out=work("z45"))
-            mask = work("b1", bool)
+                z1, z4 = sub(joints[0], psi_deg, out=work["z1"]), sub(joints[2], psi_deg, out=work["z4"])
+            z12, z45 = add(z1, joints[1], out=work["z12"]), add(z4, joints[3], out=work["z45"])
+            mask = work["b1?"]
             for j, z in enumerate((z1, z12, z4, z45)):
                 _wrap_into(z, mask, out["zeta"][:, j])
             if n_basis == 8:  # the table has torque rows
@@ -575,12 +575,12 @@ def _kernel(problem: GraspProblem, plan, groups, inputs, sincos, out, work) -> N
         # per constraint the smallest margin of its rows (the two sides of a cone, of a torque, of reach; the
         # four link pairs of the fingers); nan (undefined) propagates and fails.  Every constraint holds
         # exactly when the smallest margin of all is ≥ 0 (np.minimum propagates nan).
-        least = work("least")
+        least = work["least"]
         margins = out["margins"]
         for g, idx in enumerate(groups):
             acc = rows[idx[0]]
             if len(idx) > 1:
-                acc = np.minimum(acc, rows[idx[1]], out=work("group"))
+                acc = np.minimum(acc, rows[idx[1]], out=work["group"])
                 for i in idx[2:]:
                     np.minimum(acc, rows[i], out=acc)
             np.copyto(margins[:, g], acc)
