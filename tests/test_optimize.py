@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from grasp2f import NOMINAL_LOAD, GraspProblem, Load
+from grasp2f import NOMINAL_LOAD, GraspProblem, Load, load_config
 from grasp2f.optimize import optimize
 from grasp2f.quality import disturbance_radius, load_distances
 
@@ -298,3 +298,32 @@ def test_optimize_epsilon_beats_a_dense_brute_force(thesis):
     grid = [_epsilon_reference(thesis, t) for t in np.arange(0.5, 180.0, 0.5)[ok]]
     assert res.best.value >= max(grid) - 1e-12
     assert_allclose(res.best.value, _epsilon_reference(thesis, res.best.angle_deg), rtol=1e-9)
+
+
+def test_a_plateau_is_one_optimum_at_its_middle():
+    from grasp2f.optimize import _local_maxima
+
+    inf = np.inf
+    v = np.array([0.0, 1.0, 3.0, 3.0, 3.0, 3.0, 2.0, 5.0, np.nan, inf, inf, inf])
+    # the ∞ plateau runs into the domain end: its middle (10), not its edges (9, 11); then 3's plateau (3), then 5
+    assert list(_local_maxima(v, 10)) == [10, 7, 3]
+    assert list(_local_maxima(np.full(5, 2.0), 10)) == [2]
+    assert list(_local_maxima(np.array([-inf, np.nan]), 10)) == []
+
+
+def test_an_unbounded_band_is_reported_inside_its_region_not_at_a_domain_end():
+    """No crush limit, no hand: at λ' = 0 the forces scale with F*, so wherever the nominal load holds every F* does.
+
+    The optimum is +inf (null in JSON), at a grasp well inside that region (not on the singular end θ → 180°).
+    """
+    from grasp2f.problem import THETA_EDGE_DEG
+    from grasp2f.tolerance import load_tolerance
+
+    spec = load_config("configs/per_contact_friction.toml")
+    res = optimize(spec.problem, "force_band", spec.load, squeeze_max=spec.optimize_squeeze_max)
+    assert res.best.value == np.inf
+    assert THETA_EDGE_DEG + 1.0 < res.best.angle_deg < 180.0 - 1.0
+    for dt in (-1.0, 0.0, 1.0):  # the neighbourhood is unbounded too: not a plateau's edge
+        f = load_tolerance(spec.problem, res.best.angle_deg + dt, res.best.squeeze, spec.load, ("force",)).force
+        assert f.band.component(f.nominal, tol=1e-12).hi == np.inf
+    assert all(o.angle_deg < 180.0 - 1.0 for o in res.others)

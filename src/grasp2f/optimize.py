@@ -140,14 +140,23 @@ def _epsilon_best_squeeze(problem, theta_deg, load, squeeze_max):
 
 
 def _local_maxima(vals, k_max):
-    """Indices of the grid-local maxima of ``vals`` (> −inf, not on a plateau's inside), best first.
+    """Indices of the grid-local maxima of ``vals`` (> −inf), best first; a plateau is one maximum, at its middle.
 
-    +inf (an unbounded band) is a value like any other: the largest.
+    +inf (an unbounded band) is a value like any other: the largest.  A run of
+    equal values higher than both its neighbours (or the domain's ends) is one
+    optimum: its middle grid point, the grasp farthest from where the value
+    drops (never a plateau's edge, nor a domain end the plateau runs into).
     """
     v = np.where(np.isnan(vals), -np.inf, vals)
-    left = np.concatenate([[-np.inf], v[:-1]])
-    right = np.concatenate([v[1:], [-np.inf]])
-    idx = np.nonzero((v > -np.inf) & (v >= left) & (v >= right) & ((v > left) | (v > right)))[0]
+    if not len(v):
+        return np.zeros(0, int)
+    starts = np.concatenate([[0], np.nonzero(v[1:] != v[:-1])[0] + 1])  # runs of equal values
+    stops = np.concatenate([starts[1:], [len(v)]]) - 1
+    rv = v[starts]
+    left = np.concatenate([[-np.inf], rv[:-1]])
+    right = np.concatenate([rv[1:], [-np.inf]])
+    keep = (rv > -np.inf) & (rv > left) & (rv > right)
+    idx = (starts[keep] + stops[keep]) // 2
     return idx[np.argsort(-v[idx], kind="stable")][:k_max]
 
 
