@@ -204,7 +204,7 @@ def evaluate(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, fo
         for start in range(0, n, block):
             stop = min(n, start + block)
             work.start(stop - start)
-            inputs = [flat_block(th, start, stop)]
+            inputs: list[float | np.ndarray] = [flat_block(th, start, stop)]
             inputs += [s if s is not None else flat_block(v, start, stop) for s, v in zip(scalar[1:], (lam, al, f, m))]
             _kernel(problem, plan, groups, inputs, sincos, {k: v[start:stop] for k, v in out.items()}, work)
         work.give_back()
