@@ -308,10 +308,36 @@ def bench_startup(repeat):
 
     bare_cmd = [sys.executable, "-c", "import numpy, typer, pydantic, rich"]
     cli_cmd = [sys.executable, "-m", "grasp2f", "feasible", str(CFG), "--json"]
-    once(bare_cmd), once(cli_cmd)
-    pairs = [(once(bare_cmd), once(cli_cmd)) for _ in range(repeat)]
-    return dict(bare_s=statistics.median(b for b, _ in pairs), cli_s=statistics.median(c for _, c in pairs),
-                ratio=statistics.median(c / b for b, c in pairs))
+    # the floor: a no-op typer command (two options) that validates one pydantic model, with numpy and rich
+    # imported, as the issue defines it; typer builds a pydantic TypeAdapter per option, which imports
+    # pydantic's schema machinery and its plugin loader (importlib.metadata) — costs B does not contain
+    floor_cmd = [sys.executable, "-c", FLOOR, "x"]
+    for cmd in (bare_cmd, floor_cmd, cli_cmd):
+        once(cmd)
+    rows = [(once(bare_cmd), once(floor_cmd), once(cli_cmd)) for _ in range(repeat)]
+    return dict(bare_s=statistics.median(r[0] for r in rows), floor_s=statistics.median(r[1] for r in rows),
+                cli_s=statistics.median(r[2] for r in rows), ratio=statistics.median(r[2] / r[0] for r in rows),
+                floor_ratio=statistics.median(r[1] / r[0] for r in rows),
+                over_floor=statistics.median(r[2] / r[1] for r in rows))
+
+
+FLOOR = """
+import os
+os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
+import numpy, rich, typer
+from pydantic import BaseModel
+
+class M(BaseModel):
+    x: float
+
+app = typer.Typer()
+
+@app.command()
+def main(path: str, json_out: bool = typer.Option(False, "--json")):
+    print(M(x=1.0).x)
+
+app()
+"""
 
 
 def bench_sweep(sizes):
@@ -438,10 +464,11 @@ def _print_throughput(quick):
     print(f"| {op['disturbance_radius']:.2f} s | {op['alpha_band']:.2f} s |")
     st = bench_startup(5 if quick else 15)
     print("\n## CLI start-up (median)\n")
-    print("| python -c 'import numpy, typer, pydantic, rich' | grasp2f feasible configs/whalen1988.toml --json "
-          "| ratio |")
-    print("|---|---|---|")
-    print(f"| {st['bare_s'] * 1000:.0f} ms | {st['cli_s'] * 1000:.0f} ms | {st['ratio']:.2f}× |")
+    print("| B = python -c 'import numpy, typer, pydantic, rich' | floor: a no-op typer command validating one "
+          "pydantic model | grasp2f feasible configs/whalen1988.toml --json | CLI / B | floor / B | CLI / floor |")
+    print("|---|---|---|---|---|---|")
+    print(f"| {st['bare_s'] * 1000:.0f} ms | {st['floor_s'] * 1000:.0f} ms | {st['cli_s'] * 1000:.0f} ms "
+          f"| {st['ratio']:.2f}× | {st['floor_ratio']:.2f}× | {st['over_floor']:.2f}× |")
     sc, lim, steps = bench_feasible_scaling(quick)
     print("\n## feasible over S squeezes (configs/whalen1988.toml, 3600 grid cells)\n")
     print("| squeezes | seconds | tracemalloc peak MiB |")
@@ -458,7 +485,8 @@ def _print_throughput(quick):
     print("\n## feasible: evaluation passes after the grid scan\n")
     print("Each pass evaluates one (θ, squeeze, row) per open bracket.  Refinement by bisection alone would take 33 "
           "passes (0.05° cell to 1e-11°); one pass classifies the failing ends; where the grid shows a hidden "
-          "extremum (thesis config) the golden-section search adds 65.\n")
+          "extremum (thesis config: fingers 1–2 touching at 143.13°), its search ends as soon as the outcome is "
+          "known (a few golden steps with parabolic probes; up to 64 steps only for a possible tangency).\n")
     print("| problem | λ' | passes | points evaluated |")
     print("|---|---|---|---|")
     for r in steps:
