@@ -14,7 +14,8 @@ import sys
 import typer
 from typer.core import TyperGroup
 
-from .exits import ExitCode, error, usage_message
+from .exits import ExitCode, begin_run, error, reported, usage_message
+from .runner import worst_code
 from .streams import ClosedStdout, GuardedStdout, OutputFailed, mute, output_failed
 
 __all__ = ["Grasp2fGroup", "app", "main"]
@@ -24,6 +25,7 @@ def _run(group, args, prog_name, complete_var, extra) -> int:
     """Run one command line; return its exit code.  Nothing escapes but SystemExit."""
     from typer._click.exceptions import NoArgsIsHelpError, UsageError
 
+    begin_run()
     saved = sys.stdout
     sys.stdout = GuardedStdout(saved if saved is not None else ClosedStdout())
     try:
@@ -48,7 +50,9 @@ def _run(group, args, prog_name, complete_var, extra) -> int:
             error(msg)
             return ExitCode.BAD_INPUT
         except OutputFailed as exc:
-            return output_failed(saved, exc.error)
+            code = output_failed(saved, exc.error)
+            # the reader left (`| head`): quiet, but not over problems already reported on stderr
+            return worst_code(reported()) if code == ExitCode.OK else code
         except OSError as exc:  # outside the commands' guards only output is done (click writing help bytes)
             return output_failed(saved, exc)
         except (KeyboardInterrupt, typer.Abort):

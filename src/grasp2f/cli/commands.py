@@ -6,6 +6,7 @@ line each (:mod:`.exits`); the exit path of every run is :mod:`.app`'s.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from enum import StrEnum
@@ -19,7 +20,7 @@ from ..names import OPTIMIZE_INDICES, PLOT_KINDS
 from . import documents
 from .app import app
 from .documents import need_grasp
-from .exits import ExitCode, error, fail, show_tracebacks
+from .exits import ExitCode, fail, guard, show_tracebacks
 from .ranges import parse_range, range_values
 from .runner import (
     Out,
@@ -203,26 +204,43 @@ def withstand(
 
     With no --alpha, --force or --moment the box is the nominal load alone (a note on stderr says so).
     """
+    box = (_box_side(alpha, "--alpha", arc=True), _box_side(force, "--force"), _box_side(moment_range, "--moment"))
+    nominal = alpha is None and force is None and moment_range is None
+    said: list[bool] = []
+
     def work(spec):
-        box = (_box_side(alpha, "--alpha", arc=True), _box_side(force, "--force"), _box_side(moment_range, "--moment"))
         out = documents.withstand(spec, *box, check=check_)
-        if alpha is None and force is None and moment_range is None:
-            error("note: no --alpha, --force or --moment given: checking the nominal load only")
+        if nominal and not said:  # once, after the first output
+            said.append(True)
+            return dataclasses.replace(out, note="note: no --alpha, --force or --moment given: "
+                                                  "checking the nominal load only")
         return out
 
     run(configs, work, Output(json_out, jsonl, csv_out), opts=grasp_overrides(angle, squeeze))
 
 
 def _box_side(text: str | None, option: str, arc: bool = False) -> tuple[float, ...] | None:
-    """One side of a ``withstand`` box; None: the nominal value."""
-    return None if text is None else parse_range(text, f"{option} '{text}'", arc=arc)
+    """One side of a ``withstand`` box; None: the nominal value.  Bad ranges exit 2 naming the option."""
+    if text is None:
+        return None
+    from ..errors import ModelError
+
+    where = f"{option} '{text}'"
+    with guard():
+        lo, hi = parse_range(text, where, arc=arc)
+        if arc and hi - lo > 360.0:
+            raise ModelError(f"{where}: an arc spans at most 360° (HI − LO = {hi - lo:g}°)")
+        if option == "--force" and lo < 0:
+            raise ModelError(f"{where}: F* must be ≥ 0 (got LO {text.split(':')[0].strip()})")
+    return lo, hi
 
 
 @app.command()
 def optimize(
     configs: ConfigsArg = None,
     index: Annotated[str | None, typer.Option(
-        "--index", help=f"{', '.join(OPTIMIZE_INDICES)} (default: [optimize] index, else the first).")] = None,
+        "--index", metavar="INDEX",
+        help=f"{', '.join(OPTIMIZE_INDICES)} (default: [optimize] index, else the first).")] = None,
     squeeze_max: SqueezeMaxOpt = None, load_angle: LoadAngleOpt = None, moment: MomentOpt = None,
     json_out: JsonOpt = False, jsonl: JsonlOpt = False, csv_out: CsvOpt = False,
 ):
@@ -241,9 +259,12 @@ def sweep(
     set_: Annotated[list[str] | None, typer.Option(
         "--set", metavar="KEY=LO:HI:STEP|V1,V2",
         help="A config key and its values (repeatable); the grid is their product.")] = None,
-    command: Annotated[str, typer.Option("--command", help="evaluate, squeeze, tolerance or feasible.")] = "evaluate",
+    command: Annotated[str, typer.Option("--command", metavar="COMMAND",
+                                         help="evaluate, squeeze, tolerance or feasible.")] = "evaluate",
     chunk: Annotated[int, typer.Option("--chunk", metavar="N", min=1, max=10**7,
                                        help="Points per vectorised batch.")] = 65536,
+    jsonl: Annotated[bool, typer.Option(
+        "--jsonl", help="JSON Lines: the only format (accepted for symmetry).")] = False,
 ):
     """Run a command over a grid of config overrides; stream JSONL (one object per point)."""
     if not set_:
@@ -253,6 +274,13 @@ def sweep(
         from .sweep import parse_set, sweep_jsonl
 
         sets = [parse_set(t) for t in set_ or ()]
+        keys = [k for k, _ in sets]
+        twice = sorted({k for k in keys if keys.count(k) > 1})
+        if twice:
+            from ..errors import ModelError
+
+            raise ModelError(f"--set: {', '.join(twice)} given more than once (give all its values in one --set, "
+                             "e.g. KEY=V1,V2)")
         head = {"schema": "grasp2f.sweep/1", "command": command}
         with progress("sweep", delay_s=0.0) as cb:
             for text in sweep_jsonl(cfg, sets, command, head=head, chunk=chunk, progress=cb):
@@ -268,14 +296,15 @@ def plot(
         metavar="[CONFIG]", show_default=False,
         help="TOML config file, or - for stdin (default: ./grasp2f.toml).")] = None,
     kind: Annotated[str | None, typer.Argument(
-        metavar="KIND", show_default=False, help=f"{', '.join(PLOT_KINDS[:-1])} or {PLOT_KINDS[-1]}.")] = None,
+        metavar="KIND", show_default=False,
+        help=f"{', '.join(k for k in PLOT_KINDS if k != 'motion')} (a move: `grasp2f motion … --plot`).")] = None,
     output: Annotated[Path | None, typer.Option(
         "-o", "--output", metavar="FILE", help="Image file; format from the suffix (.png, .svg, .pdf).")] = None,
     squeeze: SqueezesOpt = None,
     angle: AngleOpt = None,
     dpi: Annotated[int, typer.Option("--dpi", metavar="N", min=20, max=1200, help="Raster resolution.")] = 150,
     size: Annotated[str, typer.Option("--size", metavar="W,H", help="Figure size in inches.")] = "10,5",
-    title: Annotated[str | None, typer.Option("--title", help="Figure title.")] = None,
+    title: Annotated[str | None, typer.Option("--title", metavar="TEXT", help="Figure title.")] = None,
 ):
     """Draw the thesis's figures from the exact core (needs the [plot] extra: matplotlib)."""
     if kind is None and config is not None and config in PLOT_KINDS and not os.path.exists(config):
@@ -325,7 +354,11 @@ def plot(
 
 
 @app.command()
-def check(configs: ConfigsArg = None, json_out: JsonOpt = False):
+def check(
+    configs: ConfigsArg = None,
+    json_out: Annotated[bool, typer.Option("--json", help="Print JSON (stdout only) instead of TOML.")] = False,
+    jsonl: JsonlOpt = False,
+):
     """Validate CONFIG(s) and print each resolved to the normalised form (TOML, or --json)."""
     many = len(configs or ()) > 1
 
@@ -333,7 +366,7 @@ def check(configs: ConfigsArg = None, json_out: JsonOpt = False):
         from .render_json import check_doc
 
         doc, ok = check_doc(spec), f"ok: {spec.source} is valid"
-        if json_out:
+        if json_out or jsonl:
             return Out(doc, note=ok)
         import tomli_w
 
@@ -342,7 +375,7 @@ def check(configs: ConfigsArg = None, json_out: JsonOpt = False):
         head = f"# {printable(spec.source)}\n" if many else ""  # several files: one TOML document each
         return Out(text=head + tomli_w.dumps(doc["config"]), note=ok)
 
-    run(configs, work, Output(json_out))
+    run(configs, work, Output(json_out, jsonl))
 
 
 _INIT_HEADER = ("# grasp2f configuration ({units}).\n"
@@ -365,6 +398,8 @@ def init(
 
         if str(path) == "-":
             return
+        if path.is_dir():
+            raise ModelError(f"{path}: is a folder; give a file name, e.g. {path / 'grasp2f.toml'}")
         check_output_path(path, str(path), "grasp2f.toml")
         if path.exists() and not force:
             raise ModelError(f"{path}: exists; pass --force to overwrite")
@@ -415,7 +450,7 @@ def report(
         "--trajectory", metavar="MOVE.csv",
         help="Add the motion summary of this trajectory (as `grasp2f motion`).")] = None,
     title: Annotated[str | None, typer.Option(
-        "--title", help="Report title (default: from the config's file name).")] = None,
+        "--title", metavar="TEXT", help="Report title (default: from the config's file name).")] = None,
 ):
     """One self-contained HTML file to share: verdict, tables, figures, config, provenance.
 
@@ -470,12 +505,13 @@ def motion(
     plot_out: Annotated[Path | None, typer.Option(
         "--plot", metavar="FILE", help="Also draw α, F*, M* and the squeeze over time (.png, .svg, .pdf; needs "
         "matplotlib).")] = None,
-    block: Annotated[int, typer.Option("--block", min=1, max=10**7, help="Samples per vectorised block.")] = 65536,
+    block: Annotated[int, typer.Option("--block", metavar="N", min=1, max=10**7,
+                                       help="Samples per vectorised block.")] = 65536,
 ):
     """Does the grasp hold along a move, where does it fail first, which squeeze keeps it, how much faster?"""
     import importlib
 
-    if trajectory is None and config is not None:
+    if trajectory is None and config is not None and not config.lower().endswith(".toml"):
         config, trajectory = None, config  # `grasp2f motion move.csv` in a folder with grasp2f.toml
     if trajectory is None:
         fail("TRAJECTORY: required argument missing (see `grasp2f motion --help`)")

@@ -22,7 +22,7 @@ from typing import NoReturn
 
 import typer
 
-__all__ = ["ExitCode", "error", "fail", "guard", "show_tracebacks", "usage_message"]
+__all__ = ["ExitCode", "begin_run", "error", "fail", "guard", "reported", "show_tracebacks", "usage_message"]
 
 
 class ExitCode(IntEnum):
@@ -35,12 +35,28 @@ class ExitCode(IntEnum):
     INTERRUPTED = 130  # Ctrl-C (SIGINT), the shell's 128 + 2
 
 
-_state = {"traceback": False}
+_state: dict = {"traceback": False, "reported": []}
+
+
+def reported() -> list[int]:
+    """The exit codes of the problems reported so far in this run (a closed pipe must not hide them)."""
+    return list(_state["reported"])
+
+
+def _exit(code: int) -> typer.Exit:
+    _state["reported"].append(code)
+    return typer.Exit(code)
 
 
 def show_tracebacks(on: bool) -> None:
     """``--traceback``: print the Python traceback of internal errors instead of one line."""
     _state["traceback"] = on
+
+
+def begin_run() -> None:
+    """Forget what earlier runs in this process reported (CliRunner runs many)."""
+    _state["traceback"] = False
+    _state["reported"] = []
 
 
 def error(msg: str) -> None:
@@ -62,7 +78,7 @@ def error(msg: str) -> None:
 def fail(msg: str) -> NoReturn:
     """Report a bad command line (``msg`` without the ``error:`` prefix) and exit 2."""
     error(f"error: {msg}")
-    raise typer.Exit(ExitCode.BAD_INPUT)
+    raise _exit(ExitCode.BAD_INPUT)
 
 
 @contextmanager
@@ -78,7 +94,7 @@ def guard(option_of: dict | None = None) -> Iterator[None]:
         yield
     except StreamError as exc:
         error(f"error: {exc}")
-        raise typer.Exit(ExitCode.INTERNAL) from None
+        raise _exit(ExitCode.INTERNAL) from None
     except ConfigError as exc:
         option_of = option_of or {}
         for p in exc.problems:
@@ -87,10 +103,10 @@ def guard(option_of: dict | None = None) -> Iterator[None]:
             else:
                 where = f"{exc.source}: {p.field}" if p.field else exc.source
                 error(f"error: {where}: {p.message}")
-        raise typer.Exit(ExitCode.BAD_INPUT) from None
+        raise _exit(ExitCode.BAD_INPUT) from None
     except ModelError as exc:
         error(f"error: {exc}")
-        raise typer.Exit(ExitCode.BAD_INPUT) from None
+        raise _exit(ExitCode.BAD_INPUT) from None
     except (typer.Exit, typer.Abort, KeyboardInterrupt):
         raise
     except Exception as exc:
@@ -100,7 +116,7 @@ def guard(option_of: dict | None = None) -> Iterator[None]:
             traceback.print_exc()
         else:
             error(f"error: internal error: {type(exc).__name__}: {exc} (rerun with --traceback for details)")
-        raise typer.Exit(ExitCode.INTERNAL) from None
+        raise _exit(ExitCode.INTERNAL) from None
 
 
 def _option_name(param) -> str:

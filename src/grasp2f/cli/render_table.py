@@ -262,8 +262,10 @@ def envelope_tables(spec, angle_deg, squeeze, directions) -> list:
 
 def withstand_tables(spec, res) -> list:
     lo, hi = res.alpha
-    arc = (f"[{lo:g}°, {hi - 360:g}°] (through 0°)" if hi > 360 and hi - 360 < lo else  # an arc past 360°
-           f"[{lo:g}°, {hi:g}°]")
+    width = hi - lo
+    lo = lo % 360.0  # the arc as the user means it: 400:410 is [40°, 50°], -10:10 and 350:10 pass through 0°
+    hi = lo + width
+    arc = (f"[{lo:g}°, {hi - 360:g}°] (through 0°)" if hi > 360 and width < 360 else f"[{lo:g}°, {hi:g}°]")
     head = (f"θ = {res.angle_deg:g}°, λ' = {res.squeeze:g} over α ∈ {arc}, "
             f"F* ∈ [{res.force[0]:g}, {res.force[1]:g}], M* ∈ [{res.moment[0]:g}, {res.moment[1]:g}]: ")
     verdict = Text("HOLDS for every load" if res.holds else "FAILS", style="bold green" if res.holds else "bold red")

@@ -125,8 +125,9 @@ def run(configs: Sequence[Any] | None, work: Callable[[Any], Out], output: Outpu
         with guard(names):
             prepare()
     items = default_configs(configs) if load else list(configs or [None])
-    worst = ExitCode.OK
+    codes: list[int] = []
     docs: list[dict] = []
+    notes: list[str] = []  # with --json the document comes last: its notes ("ok: …") after it
     for item in items:
         try:
             with guard(names):
@@ -138,15 +139,33 @@ def run(configs: Sequence[Any] | None, work: Callable[[Any], Out], output: Outpu
             with guard(names):
                 title = getattr(item, "source", None) if load and len(items) > 1 and not output.csv else None
                 _render(out, output, docs, title)
+                if out.note and output.json and out.doc is not None:
+                    notes.append(out.note)
+                elif out.note:
+                    sys.stdout.flush()  # the note ("wrote …", "ok: …") only once the output is out
+                    error(out.note)
         except typer.Exit as exc:
-            worst = max(worst, ExitCode(exc.exit_code))
+            codes.append(exc.exit_code)
             continue
-        if out.code > worst and worst not in (ExitCode.BAD_INPUT, ExitCode.INTERNAL):
-            worst = ExitCode(out.code)
+        codes.append(out.code)
     if output.json and docs:
-        _emit_json(docs[0] if len(items) == 1 else docs)
+        with guard(names):
+            _emit_json(docs[0] if len(items) == 1 else docs)
+            sys.stdout.flush()
+        for note in notes:
+            error(note)
+    worst = worst_code(codes)
     if worst != ExitCode.OK:
         raise typer.Exit(worst)
+
+
+def worst_code(codes: Sequence[int]) -> int:
+    """The exit code of a run over several configs: 2 if any was bad input, else 1 for an internal error,
+    else the largest (3 for a failed ``--check``), whatever their order."""
+    for code in (ExitCode.BAD_INPUT, ExitCode.INTERNAL):
+        if code in codes:
+            return code
+    return max(codes, default=ExitCode.OK)
 
 
 def _render(out: Out, output: Output, docs: list, title: str | None) -> None:
@@ -168,9 +187,6 @@ def _render(out: Out, output: Output, docs: list, title: str | None) -> None:
 
             stdout_console().rule(Text(printable(title)))
         _emit_tables(out.tables())
-    if out.note:
-        sys.stdout.flush()  # the note ("wrote …", "ok: …") only once the output is out
-        error(out.note)
 
 
 def _emit_json(doc) -> None:
@@ -191,7 +207,17 @@ def _emit_tables(items) -> None:
         with con.capture() as cap:
             con.print(it)
         text = cap.get()
-        sys.stdout.write("\n".join(re.sub(r"[ \t]+((?:\x1b\[[0-9;]*m)*)$", r"\1", ln) for ln in text.split("\n")))
+        sys.stdout.write("\n".join(_rstrip_styled(ln) for ln in text.split("\n")))
+
+
+_TAIL = re.compile(r"(?:[ \t]|\x1b\[[0-9;]*m)+$")
+_STYLE = re.compile(r"\x1b\[[0-9;]*m")
+
+
+def _rstrip_styled(line: str) -> str:
+    """``line`` without trailing blanks, even between the colour codes a terminal gets (the codes are kept)."""
+    m = _TAIL.search(line)
+    return line if m is None else line[:m.start()] + "".join(_STYLE.findall(m.group(0)))
 
 
 _DEGREES = re.compile(r"^-?\d+(\.\d+)?°$")

@@ -54,7 +54,10 @@ def parse_set(text: str) -> tuple[str, list]:
         if spec.count(":") != 2:
             raise ModelError(f"--set {shown}: a range is LO:HI:STEP, e.g. {key}=0:1:0.25")
         return key, range_values(spec, f"--set {shown}", max_points=MAX_POINTS)
-    vals = [num(v) for v in spec.split(",") if v.strip()]
+    items = spec.split(",")
+    if any(not v.strip() for v in items) and len(items) > 1:
+        raise ModelError(f"--set {shown}: an empty value in the list (write V1,V2,…)")
+    vals = [num(v) for v in items if v.strip()]
     if not vals:
         raise ModelError(f"--set {shown}: no values")
     return key, vals
@@ -148,7 +151,11 @@ def sweep_jsonl(source, sets, command: str = "evaluate", *, head: dict | None = 
 def _blocks(source, sets, command, chunk, stdin, progress):
     """Slow-path records (dicts) and fast-path :class:`_Block` s, in grid order."""
     if command not in COMMANDS:
-        raise ModelError(f"--command: use one of {', '.join(COMMANDS)} (got {command!r})")
+        import difflib
+
+        near = difflib.get_close_matches(str(command), COMMANDS, n=1)
+        hint = f" (did you mean '{near[0]}'?)" if near else ""
+        raise ModelError(f"--command: '{command}' is not one of {', '.join(COMMANDS)}{hint}")
     raw, name = read_toml(source, stdin=stdin)
     # validate every value of every axis once, naming the option on failure
     for key, values in sets:

@@ -1,0 +1,139 @@
+"""The one runner every command goes through (grasp2f.cli.runner.run): semantics a review of issue 13 asked for.
+
+Exit codes do not depend on the order of the configs; a closed pipe never hides
+a problem already reported; notes come after the output they are about; every
+range error names its option; the help shows plain metavars.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from grasp2f.cli import ExitCode, app
+
+ROOT = Path(__file__).resolve().parents[1]
+CFG = str(ROOT / "configs" / "whalen1988.toml")
+KNUCKLES_IN = str(ROOT / "configs" / "whalen1988-knuckles-in.toml")  # never clear: withstand fails
+runner = CliRunner()
+
+
+def run(*args, input=None):
+    return runner.invoke(app, list(args), input=input)
+
+
+@pytest.fixture
+def bad(tmp_path):
+    f = tmp_path / "bad.toml"
+    f.write_text("[object]\nradius = -1\n")
+    return str(f)
+
+
+@pytest.mark.parametrize("order", ["bad-first", "bad-last"])
+def test_the_exit_code_does_not_depend_on_the_order_of_the_configs(bad, order):
+    cfgs = [bad, KNUCKLES_IN] if order == "bad-first" else [KNUCKLES_IN, bad]
+    r = run("withstand", *cfgs, "--check", "--json")
+    assert r.exit_code == ExitCode.BAD_INPUT  # any bad config: 2, even when another one fails its check (3)
+    errors = [ln for ln in r.stderr.splitlines() if ln.startswith("error: ")]
+    assert errors and all(ln.startswith(f"error: {bad}: ") for ln in errors)
+    r = run("withstand", CFG, KNUCKLES_IN, "--check", "--json")
+    assert r.exit_code == ExitCode.CHECK_FAILED
+
+
+def test_a_closed_pipe_does_not_hide_an_error_already_reported(bad):
+    cmd = (f"{sys.executable} -m grasp2f squeeze {bad} {CFG} --angles 1:179:0.01 | head -1 >/dev/null; "
+           "echo ${PIPESTATUS[0]}")
+    out = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, timeout=60)
+    assert out.stdout.strip() == str(int(ExitCode.BAD_INPUT)), out
+    assert out.stderr.startswith(f"error: {bad}: ") and "Traceback" not in out.stderr
+    # and without an error the reader leaving is no failure
+    cmd = f"{sys.executable} -m grasp2f squeeze {CFG} --angles 1:179:0.01 | head -1 >/dev/null; echo ${{PIPESTATUS[0]}}"
+    out = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, timeout=60)
+    assert out.stdout.strip() == "0" and out.stderr == ""
+
+
+def test_notes_come_after_the_output():
+    """One merged stream, as a terminal shows it: the data first, then the note about it."""
+    for args, note in ((["withstand", CFG], "note: no --alpha"), (["check", CFG, CFG, "--json"], "ok: ")):
+        out = subprocess.run([sys.executable, "-m", "grasp2f", *args], stdout=subprocess.PIPE,
+                             stderr=subprocess.STDOUT, text=True, timeout=60)
+        lines = out.stdout.rstrip("\n").split("\n")
+        first = next(i for i, ln in enumerate(lines) if ln.startswith(note))
+        assert first > 0 and all(ln.startswith(note) for ln in lines[first:]), lines
+    r = run("withstand", CFG, CFG)
+    assert r.stderr.count("note: ") == 1  # once, not once per config
+
+
+@pytest.mark.parametrize(("given", "same_as", "shown"), [
+    ("400:410", "40:50", "[40°, 50°]"),
+    ("-10:10", "350:10", "[350°, 10°] (through 0°)"),
+    ("350:370", "350:10", "[350°, 10°] (through 0°)"),
+])
+def test_an_arc_is_the_same_however_it_is_written(given, same_as, shown):
+    a = json.loads(run("withstand", CFG, "--alpha", given, "--json").stdout)
+    b = json.loads(run("withstand", CFG, "--alpha", same_as, "--json").stdout)
+    assert a["holds"] == b["holds"] and a["worst"]["margin"] == pytest.approx(b["worst"]["margin"], abs=1e-12)
+    assert f"α ∈ {shown}" in run("withstand", CFG, "--alpha", given).stdout
+
+
+@pytest.mark.parametrize(("args", "line"), [
+    (["withstand", CFG, "--alpha", "0:720"], "error: --alpha '0:720': an arc spans at most 360° (HI − LO = 720°)"),
+    (["withstand", CFG, "--force", "-1:1"], "error: --force '-1:1': F* must be ≥ 0 (got LO -1)"),
+    (["sweep", CFG, "--set", "grasp.squeeze=1,,2"],
+     "error: --set 'grasp.squeeze=1,,2': an empty value in the list (write V1,V2,…)"),
+    (["sweep", CFG, "--set", "grasp.squeeze=1", "--set", "grasp.squeeze=2"],
+     "error: --set: grasp.squeeze given more than once (give all its values in one --set, e.g. KEY=V1,V2)"),
+    (["sweep", CFG, "--set", "grasp.squeeze=1", "--command", "evaluat"],
+     "error: --command: 'evaluat' is not one of evaluate, squeeze, tolerance, feasible (did you mean 'evaluate'?)"),
+    (["motion", CFG], "error: TRAJECTORY: required argument missing (see `grasp2f motion --help`)"),
+])
+def test_command_line_mistakes_are_one_line_naming_the_option(args, line):
+    r = run(*args)
+    assert r.exit_code == ExitCode.BAD_INPUT and r.stdout == "" and r.stderr == line + "\n"
+
+
+def test_init_names_a_folder_once(tmp_path):
+    r = run("init", str(tmp_path))
+    assert r.exit_code == 2 and r.stderr == f"error: {tmp_path}: is a folder; give a file name, e.g. " \
+                                            f"{tmp_path / 'grasp2f.toml'}\n"
+
+
+def test_jsonl_is_accepted_wherever_json_lines_come_out():
+    r = run("check", CFG, CFG, "--jsonl")
+    docs = [json.loads(x) for x in r.stdout.splitlines()]
+    assert r.exit_code == 0 and [d["schema"] for d in docs] == ["grasp2f.check/1"] * 2
+    r = run("sweep", CFG, "--set", "grasp.squeeze=0,1", "--jsonl")
+    assert r.exit_code == 0 and len(r.stdout.splitlines()) == 2
+
+
+def test_a_document_that_cannot_be_written_is_one_internal_error(monkeypatch):
+    import grasp2f.cli.render_json as rj
+
+    def broken(doc):
+        raise ValueError("Out of range float values are not JSON compliant")
+
+    monkeypatch.setattr(rj, "dumps", broken)
+    r = run("feasible", CFG, "--json")
+    assert r.exit_code == ExitCode.INTERNAL and r.stdout == "" and "Traceback" not in r.stderr
+    assert r.stderr.startswith("error: internal error: ValueError")
+
+
+def test_help_shows_plain_metavars():
+    for cmd in ("feasible", "tolerance", "evaluate", "squeeze", "envelope", "withstand", "optimize", "sweep", "plot",
+                "check", "init", "schema", "report", "motion"):
+        text = run(cmd, "--help").stdout
+        for typer_metavar in ("<str>", "<int", "<float", "<path>", "<list"):
+            assert typer_metavar not in text, (cmd, typer_metavar)
+
+
+def test_trailing_blanks_go_even_between_colour_codes():
+    from grasp2f.cli.runner import _rstrip_styled
+
+    assert _rstrip_styled("ab \x1b[0m \x1b[1m \x1b[0m") == "ab\x1b[0m\x1b[1m\x1b[0m"
+    assert _rstrip_styled("x \t ") == "x" and _rstrip_styled("plain") == "plain"
+    assert _rstrip_styled("\x1b[1mθ\x1b[0m") == "\x1b[1mθ\x1b[0m"
