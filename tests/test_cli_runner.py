@@ -137,3 +137,26 @@ def test_trailing_blanks_go_even_between_colour_codes():
     assert _rstrip_styled("ab \x1b[0m \x1b[1m \x1b[0m") == "ab\x1b[0m\x1b[1m\x1b[0m"
     assert _rstrip_styled("x \t ") == "x" and _rstrip_styled("plain") == "plain"
     assert _rstrip_styled("\x1b[1mθ\x1b[0m") == "\x1b[1mθ\x1b[0m"
+
+
+@pytest.mark.parametrize("args", [
+    ["motion", str(ROOT / "configs" / "can_si.toml"), str(ROOT / "configs" / "pick_place.csv")],
+    ["evaluate", str(ROOT / "configs" / "can_si.toml")],
+    ["tolerance", str(ROOT / "configs" / "can_si.toml")],
+    ["withstand", str(ROOT / "configs" / "can_si.toml"), "--alpha", "170:190", "--force", "0.5:1.5"],
+], ids=["motion", "evaluate", "tolerance", "withstand"])
+def test_80_columns_wrap_but_never_cut_a_number(args):
+    """A table too wide for 80 columns wraps at spaces; every number of the wide table is still there whole."""
+    import re
+
+    number = re.compile(r"[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
+
+    def numbers(columns):
+        out = subprocess.run([sys.executable, "-m", "grasp2f", *args], capture_output=True, text=True, timeout=60,
+                             env={**__import__("os").environ, "COLUMNS": columns})
+        assert out.returncode == 0, out.stderr
+        lines = out.stdout.splitlines()
+        assert max(len(ln) for ln in lines) <= int(columns)
+        return sorted(number.findall(out.stdout))
+
+    assert numbers("80") == numbers("250")

@@ -197,13 +197,18 @@ def _emit_json(doc) -> None:
 
 def _emit_tables(items) -> None:
     """Print rich renderables; every line without trailing whitespace (styles kept on a terminal)."""
+    from rich.measure import Measurement
     from rich.table import Table
 
     con = stdout_console()
     for it in items:
-        if isinstance(it, Table):  # numbers and units are never broken over lines; text columns wrap
-            for col in it.columns:
-                col.no_wrap = col.no_wrap or col.justify == "right"
+        if isinstance(it, Table):  # numbers and units are not broken over lines; text columns wrap ...
+            forced = [col for col in it.columns if not col.no_wrap and col.justify == "right"]
+            for col in forced:
+                col.no_wrap = True
+            if Measurement.get(con, con.options.update(width=1 << 16), it).maximum > con.width:
+                for col in forced:  # ... unless the table cannot fit so: then wrapping beats cutting numbers
+                    col.no_wrap = False
         with con.capture() as cap:
             con.print(it)
         text = cap.get()
