@@ -160,3 +160,18 @@ def test_80_columns_wrap_but_never_cut_a_number(args):
         return sorted(number.findall(out.stdout))
 
     assert numbers("80") == numbers("250")
+
+
+def test_si_configs_get_newtons_in_withstand_and_envelope_too():
+    si = str(ROOT / "configs" / "can_si.toml")
+    scale = json.loads(run("check", si, "--json").stdout)["force_scale_N"]
+    env = json.loads(run("envelope", si, "--step", "90", "--json").stdout)
+    assert env["grasp"]["squeeze_N"] == pytest.approx(env["grasp"]["squeeze"] * scale, rel=1e-15)
+    ws = json.loads(run("withstand", si, "--alpha", "170:190", "--force", "0.5:1.5", "--json").stdout)
+    assert ws["box"]["force_N"] == pytest.approx([0.5 * scale, 1.5 * scale], rel=1e-15)
+    for row in ws["constraints"]:
+        assert row["force_N"] == pytest.approx(row["force"] * scale, rel=1e-15)
+    table = run("withstand", si, "--alpha", "170:190", "--force", "0.5:1.5").stdout
+    assert f"1.5 ({1.5 * scale:.6g} N)" in table and "λ = " in table and "λ' = " not in table
+    assert "(× F_nom; N)" in run("envelope", si, "--step", "90").stdout
+    assert "(× F_nom)" in run("envelope", CFG, "--step", "90").stdout  # normalised: no newtons

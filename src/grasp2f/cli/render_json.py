@@ -69,6 +69,13 @@ def _load(spec, load):
     return d
 
 
+def _grasp(spec, angle_deg, squeeze):
+    d = {"angle_deg": angle_deg, "squeeze": squeeze}
+    if spec.is_si:
+        d["squeeze_N"] = spec.force_N(squeeze)
+    return d
+
+
 def _head(schema, spec):
     return {"schema": schema, "source": spec.source, "units": spec.system}
 
@@ -161,7 +168,7 @@ def squeeze_doc(spec, items, squeeze_max, sweep: bool) -> dict:
 def envelope_doc(spec, angle_deg, squeeze, step, directions) -> dict:
     """``grasp2f.envelope/1``: the F* band for each load direction."""
     doc = _head(ENVELOPE_SCHEMA, spec)
-    doc["grasp"] = {"angle_deg": angle_deg, "squeeze": squeeze}
+    doc["grasp"] = _grasp(spec, angle_deg, squeeze)
     doc["load"] = _load(spec, spec.load)
     doc["step_deg"] = step
     doc["directions"] = []
@@ -176,14 +183,20 @@ def envelope_doc(spec, angle_deg, squeeze, step, directions) -> dict:
 def withstand_doc(spec, res) -> dict:
     """``grasp2f.withstand/1``: verdict over a load box and the worst load."""
     doc = _head(WITHSTAND_SCHEMA, spec)
-    doc["grasp"] = {"angle_deg": res.angle_deg, "squeeze": res.squeeze}
+    doc["grasp"] = _grasp(spec, res.angle_deg, res.squeeze)
     doc["box"] = {"alpha_deg": list(res.alpha), "force": list(res.force), "moment": list(res.moment)}
+    if spec.is_si:
+        doc["box"]["force_N"] = [spec.force_N(v) for v in res.force]
+        doc["box"]["moment_Nm"] = [spec.moment_Nm(v) for v in res.moment]
     doc["holds"] = res.holds
     doc["unreachable"] = list(res.unreachable)
 
     def row(r):
-        return {"constraint": r.name, "margin": _num(r.margin), "angle_deg": r.angle_deg, "force": r.force,
-                "moment": r.moment}
+        d = {"constraint": r.name, "margin": _num(r.margin), "angle_deg": r.angle_deg, "force": r.force,
+             "moment": r.moment}
+        if spec.is_si:
+            d["force_N"], d["moment_Nm"] = spec.force_N(r.force), spec.moment_Nm(r.moment)
+        return d
 
     doc["worst"] = None if res.worst is None else row(res.worst)
     doc["constraints"] = [row(r) for r in res.rows]

@@ -246,17 +246,35 @@ def squeeze_tables(spec, items, sweep: bool) -> list:
     return [t]
 
 
+def _force(spec, v: float) -> str:
+    """F* (× F_nom), and in an SI config also in newtons: ``1.2 (5.88 N)``."""
+    s = _val(v)
+    if spec.is_si and math.isfinite(v):
+        s += f" ({_val(spec.force_N(v))} N)"
+    return s
+
+
+def _moment(spec, v: float) -> str:
+    """M* (× r F_nom), and in an SI config also in N·m."""
+    s = _val(v)
+    if spec.is_si and math.isfinite(v):
+        s += f" ({_val(spec.moment_Nm(v))} N·m)"
+    return s
+
+
 def envelope_tables(spec, angle_deg, squeeze, directions) -> list:
-    t = Table(title=f"Load capacity envelope of θ = {angle_deg:g}°, λ' = {squeeze:g}: tolerable F* by direction α",
-              box=box.SIMPLE_HEAVY, title_justify="left")
-    for c, j in (("α", "right"), ("F* from", "right"), ("bound by", "left"), ("F* to", "right"), ("bound by", "left")):
+    t = Table(title=f"Load capacity envelope of θ = {angle_deg:g}°, {_squeeze_text(spec, squeeze)}: tolerable F* "
+                    "by direction α", box=box.SIMPLE_HEAVY, title_justify="left")
+    unit = " (× F_nom; N)" if spec.is_si else " (× F_nom)"
+    for c, j in (("α", "right"), ("F* from" + unit, "right"), ("bound by", "left"), ("F* to" + unit, "right"),
+                 ("bound by", "left")):
         t.add_column(c, justify=_just(j))
     for alpha, band in directions:
         if band.is_empty:
             t.add_row(_deg(alpha), Text("none", style="red"), "", "", "")
         for n, iv in enumerate(band):
-            t.add_row(_deg(alpha) if n == 0 else "", _val(iv.lo), _bind(iv.lo_binding, "F* = 0"), _val(iv.hi),
-                      _bind(iv.hi_binding, "unbounded"))
+            t.add_row(_deg(alpha) if n == 0 else "", _force(spec, iv.lo), _bind(iv.lo_binding, "F* = 0"),
+                      _force(spec, iv.hi), _bind(iv.hi_binding, "unbounded"))
     return [t]
 
 
@@ -266,20 +284,23 @@ def withstand_tables(spec, res) -> list:
     lo = lo % 360.0  # the arc as the user means it: 400:410 is [40°, 50°], -10:10 and 350:10 pass through 0°
     hi = lo + width
     arc = (f"[{lo:g}°, {hi - 360:g}°] (through 0°)" if hi > 360 and width < 360 else f"[{lo:g}°, {hi:g}°]")
-    head = (f"θ = {res.angle_deg:g}°, λ' = {res.squeeze:g} over α ∈ {arc}, "
-            f"F* ∈ [{res.force[0]:g}, {res.force[1]:g}], M* ∈ [{res.moment[0]:g}, {res.moment[1]:g}]: ")
+    f0, f1, m0, m1 = (_force(spec, res.force[0]), _force(spec, res.force[1]), _moment(spec, res.moment[0]),
+                      _moment(spec, res.moment[1]))
+    head = (f"θ = {res.angle_deg:g}°, {_squeeze_text(spec, res.squeeze)} over α ∈ {arc}, "
+            f"F* ∈ [{f0}, {f1}], M* ∈ [{m0}, {m1}]: ")
     verdict = Text("HOLDS for every load" if res.holds else "FAILS", style="bold green" if res.holds else "bold red")
     out: list = [Text.assemble((head, "bold"), verdict)]
     if res.unreachable:
         out.append(Text("the hand cannot take this pose: " + ", ".join(res.unreachable), style="red"))
         return out
     t = Table(title="Worst case of each constraint over the box", box=box.SIMPLE_HEAVY, title_justify="left")
-    for c, j in (("constraint", "left"), ("min margin", "right"), ("at α", "right"), ("F*", "right"),
-                 ("M*", "right")):
+    for c, j in (("constraint", "left"), ("min margin", "right"), ("at α", "right"),
+                 ("F* (× F_nom" + ("; N)" if spec.is_si else ")"), "right"),
+                 ("M* (× r F_nom" + ("; N·m)" if spec.is_si else ")"), "right")):
         t.add_column(c, justify=_just(j))
     for r in sorted(res.rows, key=lambda r: r.margin):
-        t.add_row(r.name, Text(_val(r.margin), style="red" if r.margin < 0 else ""), _deg(r.angle_deg), _val(r.force),
-                  _val(r.moment))
+        t.add_row(r.name, Text(_val(r.margin), style="red" if r.margin < 0 else ""), _deg(r.angle_deg),
+                  _force(spec, r.force), _moment(spec, r.moment))
     out.append(t)
     return out
 
