@@ -315,8 +315,10 @@ def test_every_data_command_takes_json_jsonl_and_csv_but_one_at_a_time(cmd):
     assert [json.loads(x) for x in lines] == [doc, doc]
     r = run(cmd, CFG, "--csv", *extra)
     assert r.exit_code == 0 and r.stdout.strip()
-    rows = [row for row in csv.reader(io.StringIO(r.stdout)) if row]
-    assert len(rows) >= 2 and all(len(row) >= 2 for row in rows)
+    for block in r.stdout.split("\n\n"):  # a title row (one cell), a header, rows as wide as the header
+        rows = [row for row in csv.reader(io.StringIO(block)) if row]
+        title, head, body = rows[0], rows[1], rows[2:]
+        assert len(title) == 1 and len(head) >= 2 and body and all(len(row) == len(head) for row in body)
     r = run(cmd, CFG, "--json", "--jsonl")
     assert r.exit_code == 2 and r.stdout == "" and r.stderr == "error: --json and --jsonl: give one output format\n"
 
@@ -359,7 +361,8 @@ def test_si_tables_are_in_newtons_and_newton_metres():
     cfg = str(ROOT / "configs" / "parallel_jaw_si.toml")
     doc = json.loads(run("evaluate", cfg, "--json").stdout)
     blocks = [list(csv.reader(io.StringIO(b))) for b in run("evaluate", cfg, "--csv").stdout.split("\n\n")]
-    tables = {rows[0][1]: rows for rows in blocks if rows}
+    assert all(len(rows[0]) == 1 for rows in blocks if rows)  # each block opens with its table's title
+    tables = {rows[1][1]: rows[1:] for rows in blocks if len(rows) > 1}
     f_nom, a = 1.0 * 9.80665, 0.08
     forces = tables["Cn (N)"]
     assert forces[0][:3] == ["contact", "Cn (N)", "Ct (N)"]

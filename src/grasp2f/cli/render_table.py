@@ -82,9 +82,9 @@ def _bind(b, domain_text: str) -> str:
 def _table(title: str, unit: str) -> Table:
     t = Table(title=title, box=box.SIMPLE_HEAVY, title_justify="left", pad_edge=False)
     t.add_column("constraint", style="bold")
-    t.add_column(f"from {unit}", justify="right")
+    t.add_column(f"from {unit}".rstrip(), justify="right")
     t.add_column("bound by", style="cyan")
-    t.add_column(f"to {unit}", justify="right")
+    t.add_column(f"to {unit}".rstrip(), justify="right")
     t.add_column("bound by", style="cyan")
     return t
 

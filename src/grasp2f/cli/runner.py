@@ -229,10 +229,12 @@ _DEGREES = re.compile(r"^-?\d+(\.\d+)?°$")
 
 
 def _emit_csv(items) -> None:
-    """Every rich table of ``items`` as CSV: header row, data rows, a blank line between tables.
+    """Every rich table of ``items`` as CSV: its title (one cell), header row, data rows; a blank line between.
 
     Cells are the table's text (units in the headers, no styling); the one-line
-    summaries between tables are left out (they are in the JSON).
+    summaries between tables are left out (they are in the JSON).  The title
+    row tells the blocks apart (feasible's one table per squeeze, tolerance's
+    α, F* and M* tables).
     """
     import csv
 
@@ -250,6 +252,8 @@ def _emit_csv(items) -> None:
         if not first:
             sys.stdout.write("\n")
         first = False
+        if it.title:
+            w.writerow([plain(it.title)])
         heads = [plain(c.header) for c in it.columns]
         cols = [[plain(cell) for cell in c.cells] for c in it.columns]
         for j, col in enumerate(cols):  # angles: bare numbers, the degree sign moves to the header
