@@ -175,3 +175,20 @@ def test_si_configs_get_newtons_in_withstand_and_envelope_too():
     assert f"1.5 ({1.5 * scale:.6g} N)" in table and "λ = " in table and "λ' = " not in table
     assert "(× F_nom; N)" in run("envelope", si, "--step", "90").stdout
     assert "(× F_nom)" in run("envelope", CFG, "--step", "90").stdout  # normalised: no newtons
+
+
+def test_motion_takes_csv_like_every_data_command():
+    import csv
+    import io
+
+    args = ["motion", str(ROOT / "configs" / "can_si.toml"), str(ROOT / "configs" / "pick_place.csv")]
+    r = run(*args, "--csv")
+    blocks = [[row for row in csv.reader(io.StringIO(b)) if row] for b in r.stdout.split("\n\n")]
+    assert r.exit_code == 0 and len(blocks) >= 2 and all(len(b[0]) == 1 and len(b) >= 3 for b in blocks)
+    doc = json.loads(run(*args, "--json").stdout)
+    margins = {b[0][0]: b for b in blocks}
+    closest = next(b for t, b in margins.items() if t.startswith("Closest approach"))
+    got = {row[0]: float(row[1].split()[0]) for row in closest[2:]}
+    want = {c["name"]: c["min_margin"] for c in doc["constraints"]}
+    assert got.keys() == want.keys() and all(got[k] == pytest.approx(want[k], rel=1e-5) for k in got)
+    assert run(*args, "--csv", "--json").exit_code == 2

@@ -502,6 +502,7 @@ def motion(
     jsonl: Annotated[bool, typer.Option(
         "--jsonl", help="One compact JSON object per sample, streamed (t, alpha_deg, force, moment, holds, violated, "
         "squeeze); the file is validated first.")] = False,
+    csv_out: CsvOpt = False,
     plot_out: Annotated[Path | None, typer.Option(
         "--plot", metavar="FILE", help="Also draw α, F*, M* and the squeeze over time (.png, .svg, .pdf; needs "
         "matplotlib).")] = None,
@@ -547,4 +548,4 @@ def motion(
             plot_out, 150, "--plot")
         return Out(out.doc, out.tables, note=note, code=code)
 
-    run(configs, work, Output(json_out, jsonl), opts=grasp_overrides(angle, squeeze), prepare=prepare)
+    run(configs, work, Output(json_out, jsonl, csv_out), opts=grasp_overrides(angle, squeeze), prepare=prepare)
