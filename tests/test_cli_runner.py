@@ -192,3 +192,22 @@ def test_motion_takes_csv_like_every_data_command():
     want = {c["name"]: c["min_margin"] for c in doc["constraints"]}
     assert got.keys() == want.keys() and all(got[k] == pytest.approx(want[k], rel=1e-5) for k in got)
     assert run(*args, "--csv", "--json").exit_code == 2
+
+
+def test_si_evaluate_gives_force_and_torque_margins_in_newtons():
+    """A force row's margin is a force (× F_nom), a torque row's a torque (× a F_nom): both also in SI."""
+    si = str(ROOT / "configs" / "parallel_jaw_si.toml")
+    doc = json.loads(run("evaluate", si, "--json").stdout)
+    scale = json.loads(run("check", si, "--json").stdout)["force_scale_N"]
+    a = 0.08  # parallel_jaw_si.toml palm width, m
+    rows = {c["name"]: c for c in doc["constraints"]}
+    for name, c in rows.items():
+        if c["family"] in ("unisense", "friction", "crush"):
+            assert c["margin_N"] == pytest.approx(c["margin"] * scale, rel=1e-12), name
+        elif c["family"] == "torque":
+            assert c["margin_Nm"] == pytest.approx(c["margin"] * a * scale, rel=1e-12), name
+        else:
+            assert "margin_N" not in c and "margin_Nm" not in c
+    crush = rows["crush contact 1"]
+    assert f"({crush['margin_N']:.6g} N)" in run("evaluate", si).stdout
+    assert "margin_N" not in json.dumps(json.loads(run("evaluate", CFG, "--json").stdout))  # normalised config

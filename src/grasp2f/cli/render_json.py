@@ -254,10 +254,14 @@ def evaluate_doc(spec, ev, problem, quality=None) -> dict:
                           "disturbance_radius": _num(quality.disturbance_radius),
                           "disturbance_binding": quality.disturbance_binding}
     fam = {c.name: c.family for c in constraints_of(problem)}
-    doc["constraints"] = [
-        {"name": n, "family": fam[n], "margin": _num(m), "holds": bool(m >= 0) if math.isfinite(m) else False}
-        for n, m in zip(ev.names, ev.margins.tolist())
-    ]
+    doc["constraints"] = []
+    for n, m in zip(ev.names, ev.margins.tolist()):
+        d = {"name": n, "family": fam[n], "margin": _num(m), "holds": bool(m >= 0) if math.isfinite(m) else False}
+        if spec.is_si and fam[n] in ("unisense", "friction", "crush"):  # a force row: its margin in N
+            d["margin_N"] = _num(spec.force_N(m) if math.isfinite(m) else None)
+        elif spec.is_si and fam[n] == "torque":
+            d["margin_Nm"] = _num(spec.torque_Nm(m) if math.isfinite(m) else None)
+        doc["constraints"].append(d)
     return doc
 
 

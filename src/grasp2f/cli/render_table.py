@@ -204,10 +204,24 @@ def evaluate_tables(spec, ev, problem, quality=None) -> list:
     t.add_column("holds")
     for name, m in zip(ev.names, ev.margins.tolist()):
         ok = math.isfinite(m) and m >= 0
-        t.add_row(name, _val(m) if math.isfinite(m) else "undefined",
-                  Text("yes", style="green") if ok else Text("NO", style="bold red"))
+        t.add_row(name, _margin(spec, name, m), Text("yes", style="green") if ok else Text("NO", style="bold red"))
     out.append(t)
     return out
+
+
+def _margin(spec, name: str, m: float) -> str:
+    """A constraint's margin; in an SI config a force row's also in N, a torque row's in N·m (geometry: as is)."""
+    if not math.isfinite(m):
+        return "undefined"
+    unit = _MARGIN_UNIT.get(name.split(" ")[0]) if spec.is_si else None
+    if unit == "N":
+        return f"{_val(m)} ({_val(spec.force_N(m))} N)"
+    if unit == "N·m":
+        return f"{_val(m)} ({_val(spec.torque_Nm(m))} N·m)"
+    return _val(m)
+
+
+_MARGIN_UNIT = {"unisense": "N", "friction": "N", "crush": "N", "torque": "N·m"}
 
 
 def _sq(spec, v):
@@ -436,20 +450,10 @@ def _motion_margins(spec, res) -> Table:
         geo = r[0].split(" ")[0] in ("reach", "clearance")
         return (geo, -math.inf if math.isnan(r[1]) else r[1] if not geo else 0.0)
 
-    def margin(name, m):
-        if not math.isfinite(m):
-            return "undefined"
-        fam = name.split(" ")[0]
-        if spec.is_si and fam in ("unisense", "friction", "crush"):
-            return f"{_val(m)} ({_val(spec.force_N(m))} N)"
-        if spec.is_si and fam == "torque":
-            return f"{_val(m)} ({_val(spec.torque_Nm(m))} N·m)"
-        return _val(m)
-
     for name, m, at in sorted(res.worst, key=order):
         ok = math.isfinite(m) and m >= 0
         geo = name.split(" ")[0] in ("reach", "clearance")
-        t.add_row(name, margin(name, m), "θ only" if geo else _t(at),
+        t.add_row(name, _margin(spec, name, m), "θ only" if geo else _t(at),
                   Text("yes", style="green") if ok else Text("NO", style="bold red"))
     return t
 
