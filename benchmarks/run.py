@@ -220,25 +220,31 @@ def bench_lp(n, rounds):
     for p, th, al, f, mo in cases:
         lo, hi = grasp2f.squeeze_range(p, th, al, f, mo)
         lp = HighsSqueezeLP(p).prepare(th)
+        at = grasp2f.squeeze_function(p)
         for k in range(len(th)):
             ref = lp.interval(k, al[k], f[k], mo[k])
-            one = grasp2f.squeeze_interval(p, float(th[k]), grasp2f.Load(float(al[k]), float(f[k]), float(mo[k])))
+            load = grasp2f.Load(float(al[k]), float(f[k]), float(mo[k]))
+            one = grasp2f.squeeze_interval(p, float(th[k]), load)
             olo, ohi = (one.lo, one.hi) if one.holds else (math.nan, math.nan)
-            ok = _same(lo[k], ref[0]) and _same(hi[k], ref[1]) and _same(olo, lo[k], 1e-12) and _same(ohi, hi[k], 1e-12)
+            ok = _same(lo[k], ref[0]) and _same(hi[k], ref[1]) and _same(olo, lo[k], 1e-12) and \
+                _same(ohi, hi[k], 1e-12) and at(float(th[k]), load) == one
             bad += not ok
             feasible += not math.isnan(lo[k])
             unbounded += math.isinf(hi[k])
     p, th, al, f, mo = cases[0]  # full limits: torque rows, reach, clearance
     m = 200
     loads = [grasp2f.Load(float(al[k]), float(f[k]), float(mo[k])) for k in range(m)]
+    angles = th[:m].tolist()  # a scalar API's arguments are Python floats
     big = [np.tile(v, 50) for v in (th, al, f, mo)]
     lp = HighsSqueezeLP(p).prepare(th)
-    t = {"batch": [], "scalar": [], "highs": [], "linprog": []}
+    at = grasp2f.squeeze_function(p)  # compiled once per problem, as the LP model is built once
+    t = {"batch": [], "scalar": [], "function": [], "highs": [], "linprog": []}
     for _ in range(rounds):
         t["batch"].append(timeit(lambda: grasp2f.squeeze_range(p, *big), 1) / big[0].size)
-        # both loops: the best of 3 back-to-back passes (warm, the same for both sides)
-        t["scalar"].append(timeit(lambda: [grasp2f.squeeze_interval(p, float(th[k]), loads[k]) for k in range(m)],
+        # the loops: the best of 3 back-to-back passes (warm, the same for every side)
+        t["scalar"].append(timeit(lambda: [grasp2f.squeeze_interval(p, angles[k], loads[k]) for k in range(m)],
                                   3) / m)
+        t["function"].append(timeit(lambda: [at(angles[k], loads[k]) for k in range(m)], 3) / m)
         t["highs"].append(timeit(lambda: [lp.interval(k, al[k], f[k], mo[k]) for k in range(m)], 3) / m)
         t["linprog"].append(timeit(lambda: [lp_squeeze(p, th[k], al[k], f[k], mo[k]) for k in range(50)], 1) / 50)
     med = {k: statistics.median(v) for k, v in t.items()}
@@ -248,6 +254,7 @@ def bench_lp(n, rounds):
                 batch_vs_best_lp=statistics.median(min(h, lg) / b
                                                    for b, h, lg in zip(t["batch"], t["highs"], t["linprog"])),
                 scalar_vs_one_lp=statistics.median(h / 2 / sc for sc, h in zip(t["scalar"], t["highs"])),
+                function_vs_one_lp=statistics.median(h / 2 / fn for fn, h in zip(t["function"], t["highs"])),
                 scalar_vs_interval_lp=statistics.median(h / sc for sc, h in zip(t["scalar"], t["highs"])),
                 highs_vs_linprog=med["linprog"] / med["highs"], best_lp_us=best_lp * 1e6)
 
@@ -431,18 +438,23 @@ def _print_lp(lp):
     print(f"Agreement on {lp['n']:,} random grasps over {lp['problems']} random problems (a third without crush or "
           f"torque limits: λ'max unbounded; a third without a hand): {lp['feasible']:,} feasible, {lp['unbounded']:,} "
           f"unbounded, **{lp['disagreements']} disagreements** (batch, scalar path and a persistent HiGHS model).\n")
-    print("Per-grasp cost, paired medians (full limits: torque rows, reach, clearance). Both loops are warm and "
-          "timed the same way (best of 3 back-to-back passes per round): the LP model is built and its θ data "
-          "prepared per problem outside the timing, and the scalar path runs the problem's compiled kernel "
-          "(compiled once per problem, on its 400th call, in 10–20 ms: about 100 HiGHS solves).\n")
-    print("| batch squeeze_range | scalar squeeze_interval | LP: persistent highspy (2 solves) | LP: scipy linprog "
-          "(2 solves) |")
-    print("|---|---|---|---|")
+    print("Per-grasp cost, paired medians (full limits: torque rows, reach, clearance). The loops are warm and "
+          "timed the same way (best of 3 back-to-back passes per round), on the same 200 grasps (θ, load as Python "
+          "floats and Loads): the LP model is built and its θ data prepared per problem outside the timing; "
+          "`squeeze_function(problem)` compiles the problem's kernel once (10–20 ms, about 100 HiGHS solves), "
+          "with squeeze_max and the tolerances as constants; `squeeze_interval` compiles the same kernel on a "
+          "problem's 400th call and checks its keywords per call.\n")
+    print("| batch squeeze_range | squeeze_function(p)(θ, load) | squeeze_interval(p, θ, load) "
+          "| LP: persistent highspy (2 solves) | LP: scipy linprog (2 solves) |")
+    print("|---|---|---|---|---|")
     u = lp["us"]
-    print(f"| {u['batch']:.2f} µs | {u['scalar']:.1f} µs | {u['highs']:.0f} µs | {u['linprog']:.0f} µs |")
+    print(f"| {u['batch']:.2f} µs | {u['function']:.2f} µs | {u['scalar']:.2f} µs | {u['highs']:.0f} µs "
+          f"| {u['linprog']:.0f} µs |")
     print("\n| measure | ratio |")
     print("|---|---|")
     print(f"| batch squeeze_range vs the best LP loop | {lp['batch_vs_best_lp']:.0f}× |")
+    print(f"| one compiled scalar call, squeeze_function, vs one LP solve (persistent highspy) | "
+          f"{lp['function_vs_one_lp']:.1f}× |")
     print(f"| one scalar squeeze_interval vs one LP solve (persistent highspy) | {lp['scalar_vs_one_lp']:.1f}× |")
     print(f"| one scalar squeeze_interval vs the interval by LP (two highspy solves) | "
           f"{lp['scalar_vs_interval_lp']:.1f}× |")

@@ -84,6 +84,37 @@ def test_readme_console_example_is_real_output(outputs, cmd, expected):
     assert matches(expected, got), f"$ {cmd}\n--- README\n" + "\n".join(expected) + "\n--- actual\n" + got
 
 
+def test_readme_python_example_runs_and_says_true(monkeypatch):
+    """The ```python block of README.md runs as written; each line ending ``# (…)`` or ``# [[…]]`` shows its value."""
+    import ast
+    import re
+
+    monkeypatch.chdir(ROOT)
+    blocks = re.findall(r"```python\n(.*?)```", README.read_text(encoding="utf-8"), re.S)
+    assert blocks
+    checked = 0
+    for block in blocks:
+        ns: dict = {}
+        for line in block.splitlines():
+            code, _, comment = line.partition("  # ")
+            exec(code, ns)  # the README's own statements, in order
+            said = comment.strip()
+            if said.startswith(("(", "[")) and "=" not in code.split("(")[0]:
+                value = eval(code.strip(), ns)
+                try:
+                    want = ast.literal_eval(said)
+                except (ValueError, SyntaxError):  # "[[90.0, 161.565...]]": the numbers to the digits shown
+                    shown = re.findall(r"-?\d+\.\d+", said)
+                    got = [float(v) for v in re.findall(r"-?\d+\.\d+(?:e-?\d+)?", repr(value))]
+                    assert len(shown) == len(got) and all(
+                        abs(g - float(w)) <= 10.0 ** -len(w.split(".")[1]) for g, w in zip(got, shown)), \
+                        (code, value, said)
+                else:
+                    assert value == want, (code, value, said)
+                checked += 1
+    assert checked >= 4
+
+
 def _commands() -> list[str]:
     from grasp2f.cli import app
 

@@ -23,6 +23,7 @@ import math
 import numpy as np
 import pytest
 
+import grasp2f
 from grasp2f import GraspProblem, Hand, Load, load_config
 from grasp2f import squeeze as sq
 from grasp2f.squeeze_scalar import TRACE_OPS, Tape, compile_kernel
@@ -210,3 +211,87 @@ def test_the_trace_is_the_formula():
         want = [min(max(xv, -1.0), 1.0), math.sqrt(yv) if yv >= 0 else math.nan,
                 xv if xv >= yv or yv != yv else yv, yv if xv >= 0.0 else math.nan]
         assert all(_same_float(u, w) for u, w in zip(vals, want)), (vals, want)
+
+
+@pytest.mark.parametrize("seed", range(2))
+def test_squeeze_function_equals_squeeze_interval(seed):
+    """squeeze_function(problem, ...)(θ, load) is squeeze_interval(problem, θ, load, ...), bit for bit.
+
+    Its kernel has squeeze_max, zero_rtol and tie_rtol compiled in (and the
+    sign of each λ'-coefficient that the constant zero_rtol decides), so it is
+    checked with odd constants too: 0, ≥ 1 and nan tolerances, a cap of 0 or < 0.
+    """
+    rng = np.random.default_rng(100 + seed)
+    holds = pose_fails = 0
+    for _ in range(40):
+        p = _problem(rng)
+        smax = [math.inf, float(rng.uniform(0.2, 3.0)), 0.0, -1.0][int(rng.integers(0, 4)) if rng.random() < 0.3 else 0]
+        zr, tr = [(1e-12, 1e-9), (0.0, 1e-9), (1e-12, 0.0), (1.0, 1e-9), (1e-3, 1e-6), (math.nan, 1e-9),
+                  (1e-12, math.nan)][int(rng.integers(0, 7)) if rng.random() < 0.3 else 0]
+        at = grasp2f.squeeze_function(p, squeeze_max=smax, zero_rtol=zr, tie_rtol=tr)
+        th, al, f, m = _grasps(rng, 25)
+        for k in range(len(th)):
+            load = Load(float(al[k]), float(f[k]), float(m[k]))
+            got = at(float(th[k]), load)
+            _assert_equal(got, sq._generic(p, float(th[k]), load, smax, zr, tr))
+            _assert_equal(got, grasp2f.squeeze_interval(p, float(th[k]), load, squeeze_max=smax, zero_rtol=zr,
+                                                        tie_rtol=tr))
+            holds += got.holds
+            pose_fails += any(n.startswith(("reach", "clearance")) for n in got.conflict)
+    assert holds > 120 and pose_fails > 150
+
+
+def test_squeeze_function_checks_its_arguments():
+    p = load_config("configs/whalen1988.toml")
+    at = grasp2f.squeeze_function(p)
+    assert at(135) == at(135.0) == at(np.float64(135.0)) == grasp2f.squeeze_interval(p, 135.0)
+    assert at(135.0) == at(135.0, Load())
+    for bad in (0.0, 180.0, -5.0, math.nan, math.inf, 1e-10):
+        with pytest.raises(grasp2f.ModelError, match="angle_deg must be a grasp angle"):
+            at(bad)
+    for bad_load in ((180.0, 1.0, 0.0), None, "180"):
+        with pytest.raises(grasp2f.ModelError, match=r"load must be a grasp2f\.Load"):
+            at(135.0, bad_load)
+        with pytest.raises(grasp2f.ModelError, match=r"load must be a grasp2f\.Load"):
+            grasp2f.squeeze_interval(p, 135.0, bad_load)
+    with pytest.raises(grasp2f.ModelError, match="squeeze_max must be a number"):
+        grasp2f.squeeze_function(p, squeeze_max="lots")
+    with pytest.raises(grasp2f.ModelError, match="expected a GraspProblem"):
+        grasp2f.squeeze_function("configs/whalen1988.toml")
+    assert at.__name__ == "squeeze_at" and "squeeze_function" in at.__doc__
+
+
+def test_value_ranges_of_the_trace_are_sound():
+    """Every recorded value lies in the range the tracer proved for it (or is nan), on random inputs.
+
+    The ranges drop math.sqrt's guard where the operand is never negative and
+    fix a λ'-coefficient's sign at compile time, so an unsound range would be
+    a wrong answer (or a ValueError from math.sqrt) on some grasp.
+    """
+    from grasp2f.squeeze_scalar import _BIN, _UNARY, trace
+
+    rng = np.random.default_rng(5)
+    checked = unguarded = 0
+    for _ in range(30):
+        p = _problem(rng)
+        tape = trace(p)[0]
+        for th in np.concatenate([rng.uniform(1e-9, 180.0 - 1e-9, 40), [1e-9, 180.0 - 1e-9, 90.0, 1e-6]]):
+            t = float(th) * 0.017453292519943295
+            env = {"s": math.sin(t), "c": math.cos(t)}
+            env.update(zip(("lx", "ly", "m"), (float(v) for v in rng.normal(0.0, [1.0, 1.0, 0.3]) *
+                                               (1e6 if rng.random() < 0.1 else 1.0))))
+            for name in ("s", "c"):
+                lo, hi = tape.ranges[name]
+                assert lo <= env[name] <= hi
+            for name, op, args in tape.ops:
+                vals = tuple(env[a] if isinstance(a, str) else a for a in args)
+                if op == "sqrt+":
+                    assert not vals[0] < 0.0, (p, th, name)  # math.sqrt would raise
+                    unguarded += 1
+                v = _BIN[op](*vals) if op in _BIN else _UNARY[op](*vals)
+                env[name] = v
+                if name in tape.ranges and not isinstance(v, bool) and v == v:
+                    lo, hi = tape.ranges[name]
+                    assert lo <= v <= hi, (p, th, name, op, v, lo, hi)
+                    checked += 1
+    assert checked > 100_000 and unguarded > 1000

@@ -6,7 +6,7 @@ The public API (everything else is private):
 * config: :func:`load_config` → :class:`Spec`, :func:`parse_config`
 * answers: :func:`feasible_angles`, :func:`feasible_angles_many`,
   :func:`load_tolerance`, :func:`adaptive_tolerance`, :func:`evaluate`,
-  :func:`squeeze_range`, :func:`squeeze_interval`, :func:`withstand`,
+  :func:`squeeze_range`, :func:`squeeze_interval`, :func:`squeeze_function`, :func:`withstand`,
   :func:`optimize`, :func:`motion` (with :func:`read_trajectory`, :class:`Body`)
 * quality: :func:`force_closure`, :func:`epsilon_l1`, :func:`disturbance_radius`
 * building blocks: :func:`contact_forces`, :func:`inverse_kinematics`,
@@ -39,7 +39,7 @@ _WHERE = {
     "optimize": ("OptimizeResult", "optimize"),
     "problem": ("NOMINAL_LOAD", "GraspProblem", "Hand", "Load", "as_problem"),
     "quality": ("GraspQuality", "disturbance_radius", "epsilon_l1", "force_closure", "grasp_quality"),
-    "squeeze": ("SqueezeInterval", "squeeze_interval", "squeeze_range"),
+    "squeeze": ("SqueezeInterval", "squeeze_function", "squeeze_interval", "squeeze_range"),
     "tolerance": ("AdaptiveBand", "LoadBand", "ToleranceResult", "adaptive_tolerance", "load_envelope",
                   "load_tolerance"),
     "trajectory": ("Trajectory", "iter_trajectory", "read_trajectory", "spool_trajectory"),
@@ -55,7 +55,7 @@ __all__ = [
     "feasible_angles", "feasible_angles_many", "FeasibleResult",
     "load_tolerance", "ToleranceResult", "LoadBand", "adaptive_tolerance", "AdaptiveBand", "load_envelope",
     "evaluate", "Evaluation",
-    "squeeze_range", "squeeze_interval", "SqueezeInterval",
+    "squeeze_range", "squeeze_interval", "squeeze_function", "SqueezeInterval",
     "withstand", "WithstandResult",
     "motion", "motion_blocks", "motion_loads", "body_of", "Body", "MotionLoads", "MotionBlock", "MotionResult",
     "Trajectory", "read_trajectory", "iter_trajectory", "spool_trajectory",
@@ -115,7 +115,7 @@ if TYPE_CHECKING:  # static checkers see the eager imports
     from .optimize import OptimizeResult, optimize
     from .problem import NOMINAL_LOAD, GraspProblem, Hand, Load, as_problem
     from .quality import GraspQuality, disturbance_radius, epsilon_l1, force_closure, grasp_quality
-    from .squeeze import SqueezeInterval, squeeze_interval, squeeze_range
+    from .squeeze import SqueezeInterval, squeeze_function, squeeze_interval, squeeze_range
     from .tolerance import AdaptiveBand, LoadBand, ToleranceResult, adaptive_tolerance, load_envelope, load_tolerance
     from .trajectory import Trajectory, iter_trajectory, read_trajectory, spool_trajectory
     from .withstand import WithstandResult, withstand

@@ -10,7 +10,7 @@ set is convex.
 
 from __future__ import annotations
 
-__all__ = ["SqueezeInterval", "squeeze_interval", "squeeze_range"]
+__all__ = ["SqueezeInterval", "squeeze_function", "squeeze_interval", "squeeze_range"]
 
 import math
 from dataclasses import dataclass
@@ -298,8 +298,10 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
     -----
     The first :data:`COMPILE_AFTER` calls on a problem take the generic scalar
     path (:func:`_generic`, ~30 µs); then the problem's rows are compiled to
-    straight-line Python (:mod:`grasp2f.squeeze_scalar`, ~6 µs a call), which
-    gives the same result bit for bit.
+    straight-line Python (:mod:`grasp2f.squeeze_scalar`, ~5.5 µs a call), which
+    gives the same result bit for bit.  For many calls on one problem,
+    :func:`squeeze_function` compiles at once and skips the per-call checks
+    of the keywords.
 
     Examples
     --------
@@ -314,8 +316,9 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
     if type(problem) is not GraspProblem:
         problem = as_problem(problem)
     if not (type(angle_deg) is float and THETA_EDGE_DEG <= angle_deg <= _THETA_MAX):
-        check_grasp_angle(angle_deg, "angle_deg")
-        angle_deg = float(angle_deg)
+        angle_deg = _checked_angle(angle_deg)
+    if type(load) is not Load:
+        load = _checked_load(load)
     entry = _KERNELS.get(id(problem))
     if entry is None or entry[0] is not problem or entry[2] is None:
         entry = _tier(problem)
@@ -324,6 +327,68 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
             return _generic(problem, angle_deg, load, squeeze_max, zero_rtol, tie_rtol)
         entry[2] = compile_kernel(problem, _generic).interval
     return entry[2](angle_deg, load, squeeze_max, zero_rtol, tie_rtol)
+
+
+def squeeze_function(problem: GraspProblem, *, squeeze_max: float = math.inf, zero_rtol: float = 1e-12,
+                     tie_rtol: float = 1e-9):
+    """The problem's scalar squeeze interval as one compiled function: compile once, call many times.
+
+    Parameters
+    ----------
+    problem : GraspProblem
+    squeeze_max, zero_rtol, tie_rtol : float
+        As in :func:`squeeze_interval`, fixed for every call.
+
+    Returns
+    -------
+    callable
+        ``squeeze_at(angle_deg, load=NOMINAL_LOAD) -> SqueezeInterval``: the
+        result of ``squeeze_interval(problem, angle_deg, load, ...)``, bit for
+        bit, binding names included.  It checks its arguments as
+        :func:`squeeze_interval` does (θ within the edge bound, ``load`` a
+        :class:`Load`) and raises :class:`~grasp2f.ModelError` otherwise.
+
+    Notes
+    -----
+    The problem's rows are traced and compiled now (10–20 ms; see
+    :mod:`grasp2f.squeeze_scalar`), with the three constants above written
+    into the code, so a call skips what :func:`squeeze_interval` does per call
+    (the argument checks of every keyword, the kernel cache look-up).  This is
+    the counterpart of an LP model built once per problem and re-solved per
+    grasp: use it for many grasps of one problem, e.g. a controller's loop.
+
+    Examples
+    --------
+    >>> from grasp2f import Load, load_config, squeeze_function
+    >>> at = squeeze_function(load_config("configs/whalen1988.toml"))
+    >>> si = at(135.0, Load(180.0, 1.0))
+    >>> round(si.hi, 12), si.hi_binding
+    (1.62132034356, ('crush contact 1', 'crush contact 2'))
+    """
+    problem = as_problem(problem)
+    fixed = []
+    for name, value in (("squeeze_max", squeeze_max), ("zero_rtol", zero_rtol), ("tie_rtol", tie_rtol)):
+        try:
+            fixed.append(float(value))
+        except (TypeError, ValueError):
+            raise ModelError(f"{name} must be a number (got {value!r})") from None
+    at = compile_kernel(problem, _generic, fixed=(fixed[0], fixed[1], fixed[2])).interval
+    at.__qualname__ = at.__name__ = "squeeze_at"
+    at.__doc__ = "The squeeze interval of this problem at (angle_deg, load): see grasp2f.squeeze_function."
+    return at
+
+
+def _checked_angle(angle_deg) -> float:
+    """θ as a float, or :class:`ModelError` (the scalar paths' slow branch)."""
+    check_grasp_angle(angle_deg, "angle_deg")
+    return float(angle_deg)
+
+
+def _checked_load(load) -> Load:
+    """``load`` when it is a :class:`Load`, else :class:`ModelError`."""
+    if isinstance(load, Load):
+        return load
+    raise ModelError(f"load must be a grasp2f.Load (got {type(load).__name__}: {load!r})")
 
 
 def _generic(problem: GraspProblem, angle_deg: float, load: Load, squeeze_max, zero_rtol, tie_rtol) -> SqueezeInterval:

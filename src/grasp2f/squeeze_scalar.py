@@ -19,12 +19,20 @@ removes that overhead without writing any formula a second time:
    code, so every value is bit-identical to the generic scalar path.  The
    only simplifications are exact in IEEE arithmetic: operations on two
    constants are done once at compile time, ``x·1 → x``, ``x·(−1) → −x``,
-   ``x/1 → x``, ``x − 0 → x``.
+   ``x/1 → x``, ``x − 0 → x``.  Two more use facts, not identities: each
+   recorded value carries a range it provably lies in (:func:`_bounds`,
+   from sin θ ∈ [sin 1e-9°/2, 1], cos θ ∈ [−1, 1]), so ``math.sqrt`` of a
+   value that is never negative (a sum of squares, 1 − cos² of a clipped
+   cosine) needs no guard; and past the reach check, a value that is nan
+   where a finger cannot reach (``nan_unless(reach holds, v)``) is ``v``.
 3. **Decide.**  The same function checks the pose (reach first; a pair
    clearance row max(u, v)/r by u ≥ 0 alone where that suffices, v only
-   where it does not) and classifies each row a_k + b_k λ' ≥ 0, unrolled, as a
+   where it does not — also when naming the failing rows of a pose that
+   fails) and classifies each row a_k + b_k λ' ≥ 0, unrolled, as a
    lower or an upper bound, keeping the two best of each side (the two sides
-   of a torque limit, whose b are exact negatives, by one sign test).  Binding
+   of a torque limit, whose b are exact negatives, by one sign test; with
+   zero_rtol a constant, :func:`~grasp2f.squeeze_function`, a b whose range
+   lies beyond ±zero_rtol — b = sin θ, say — by none).  Binding
    names come from the best row, or from one more pass over the rows when the
    runner-up is within ``tie_rtol`` (symmetric grasps).  The verdicts are the
    generic ones, exactly (:func:`_classification`); the rare cases — a
@@ -42,12 +50,14 @@ Compiling costs 10–20 ms per problem (the trace, then Python's own
 ``compile`` of ~450 lines), about 400 calls of the generic path, so
 :func:`~grasp2f.squeeze_interval` compiles a problem's kernel only on its
 :data:`~grasp2f.squeeze.COMPILE_AFTER`-th call and caches it by identity (a
-GraspProblem is frozen, so its rows never change).
+GraspProblem is frozen, so its rows never change);
+:func:`~grasp2f.squeeze_function` compiles at once and returns the kernel
+itself (~5 µs a call).
 """
 
 from __future__ import annotations
 
-__all__ = ["Sym", "Tape", "TRACE_OPS", "ScalarKernel", "compile_kernel"]
+__all__ = ["Sym", "Tape", "TRACE_OPS", "ScalarKernel", "compile_kernel", "trace"]
 
 import math
 import operator
@@ -58,7 +68,7 @@ from typing import Any
 import numpy as np
 
 from .constraints import GEOMETRIC, constraints_of, row_table
-from .problem import GraspProblem
+from .problem import THETA_EDGE_DEG, GraspProblem
 
 _BIN = {"+": operator.add, "-": operator.sub, "*": operator.mul, "/": operator.truediv,
         ">=": operator.ge, ">": operator.gt, "<=": operator.le, "<": operator.lt, "&": operator.and_}
@@ -76,11 +86,22 @@ class Tape:
 
     def __init__(self) -> None:
         self.ops: list[tuple[str, str, tuple]] = []
+        self.ranges: dict[str, tuple[float, float]] = {}
+        self.assigned: list[set[str]] = []  # by render(): the names each stage assigns
         self._memo: dict[tuple, Sym] = {}
 
-    def input(self, name: str) -> Sym:
-        """A named argument of the compiled function."""
+    def input(self, name: str, lo: float = -math.inf, hi: float = math.inf) -> Sym:
+        """A named argument of the compiled function, known to lie in [lo, hi] (or be nan)."""
+        self.ranges[name] = (float(lo), float(hi))
         return Sym(self, name)
+
+    def range_of(self, a) -> tuple[float, float]:
+        """[lo, hi] containing every value of ``a`` that is not nan (a name, a Sym or a constant)."""
+        if isinstance(a, Sym):
+            a = a.name
+        if isinstance(a, str):
+            return self.ranges.get(a, _ANY)
+        return (a, a) if isinstance(a, float) and a == a else _ANY
 
     def node(self, op: str, *args):
         """The value of ``op`` on ``args``: folded when every operand is a constant, else recorded once."""
@@ -90,14 +111,44 @@ class Tape:
         simple = _identity(op, args)
         if simple is not None:
             return simple
+        if op == "sqrt" and self.range_of(args[0])[0] >= 0.0:
+            op = "sqrt+"  # never negative: math.sqrt needs no guard (nan stays nan)
         key = (op,) + tuple(a.name if isinstance(a, Sym) else ("k", repr(a)) for a in args)
         hit = self._memo.get(key)
         if hit is None:
             hit = self._memo[key] = Sym(self, f"v{len(self.ops)}")
             self.ops.append((hit.name, op, tuple(a.name if isinstance(a, Sym) else a for a in args)))
+            bounds = _bounds(op, [self.range_of(a) for a in args], args)
+            if bounds is not None:
+                self.ranges[hit.name] = bounds
         return hit
 
-    def render(self, stages, local=()) -> list[list[str]]:
+    def true_given(self, rows) -> set[str]:
+        """Recorded comparisons and conjunctions that are True wherever every one of ``rows`` is ≥ 0."""
+        true: set[str] = set()
+        names = {r.name for r in rows if isinstance(r, Sym)}
+        for name, op, args in self.ops:
+            if (op == ">=" and args[0] in names and type(args[1]) is float and args[1] <= 0.0) or \
+                    (op == "&" and all(a is True or a in true for a in args)):
+                true.add(name)
+        return true
+
+    def inline(self, v, available) -> str:
+        """The expression of ``v`` written out whole, down to the names in ``available`` (no assignments)."""
+        table = {name: (op, args) for name, op, args in self.ops}
+
+        def text(arg):
+            if isinstance(arg, str) and arg in table and arg not in available:
+                op, args = table[arg]
+                x = tuple(text(a) for a in args)
+                if op == "maximum":  # its second operand once, by name (the same value, the same order)
+                    return f"({x[0]} if {x[0]} >= (m{arg} := {x[1]}) or m{arg} != m{arg} else m{arg})"
+                return f"({_expr(op, x, arg)})"
+            return _lit(arg)
+
+        return text(v.name if isinstance(v, Sym) else v)
+
+    def render(self, stages, local=(), known=frozenset(), known_from=0) -> list[list[str]]:
         """Python statements computing each stage's outputs: one list of lines per stage.
 
         Parameters
@@ -107,6 +158,11 @@ class Tape:
         local : collection of int
             Stages that may not run (a branch): later stages do not rely on
             what they compute.
+        known : set of str
+            Recorded conditions that are True in the stages from
+            ``known_from`` on (they run only after a check of them): there a
+            ``cond(ok, v)`` with ``ok`` known is written as ``v``.
+        known_from : int
 
         Returns
         -------
@@ -118,39 +174,44 @@ class Tape:
             expression in the same order, with the same roundings.
         """
         table = {name: (op, args) for name, op, args in self.ops}
+        plain = {name: ("id", (args[1],)) for name, (op, args) in table.items()
+                 if op == "cond" and args[0] in known}  # cond(True, v) is v
+        tables = [dict(table, **plain) if k >= known_from and plain else table for k in range(len(stages))]
         order = {name: k for k, (name, _, _) in enumerate(self.ops)}
         seen: set[str] = set()
-        every: set[str] = set()
         per_stage = []
+        uses: dict[str, int] = {}
+        counted: set[tuple] = set()
         for k, outs in enumerate(stages):
-            need = {o.name for o in outs if isinstance(o, Sym) and o.name in table} - seen
+            tk = tables[k]
+            need = {o.name for o in outs if isinstance(o, Sym) and o.name in tk} - seen
             stack = list(need)
             while stack:
-                for arg in table[stack.pop()][1]:
-                    if isinstance(arg, str) and arg in table and arg not in seen and arg not in need:
+                for arg in tk[stack.pop()][1]:
+                    if isinstance(arg, str) and arg in tk and arg not in seen and arg not in need:
                         need.add(arg)
                         stack.append(arg)
             if k not in local:
                 seen |= need
-            every |= need
+            for name in need - {n for n in need if (n, tk[n]) in counted}:  # each form of a value once
+                counted.add((name, tk[name]))
+                op, args = tk[name]
+                for arg, times in zip(args, _OCCURS.get(op, (1, 1, 1))):
+                    if isinstance(arg, str):
+                        uses[arg] = uses.get(arg, 0) + times
             per_stage.append(sorted(need, key=order.__getitem__))
-        uses: dict[str, int] = {}
-        for name in every:
-            op, args = table[name]
-            for arg, times in zip(args, _OCCURS.get(op, (1, 1, 1))):
-                if isinstance(arg, str):
-                    uses[arg] = uses.get(arg, 0) + times
         pinned = {o.name for outs in stages for o in outs if isinstance(o, Sym)}
-        inline = {n for n in every if uses.get(n, 0) == 1 and n not in pinned}
+        inline = {n for n in uses if uses[n] == 1 and n not in pinned}
+        self.assigned = [{n for n in names if n not in inline} for names in per_stage]
 
-        def text(arg):
+        def text(arg, tk):
             if isinstance(arg, str) and arg in inline:
-                op, args = table[arg]
-                return f"({_expr(op, tuple(text(a) for a in args), arg)})"
+                op, args = tk[arg]
+                return f"({_expr(op, tuple(text(a, tk) for a in args), arg)})"
             return _lit(arg)
 
-        return [[f"{n} = {_expr(*table[n][:1], tuple(text(a) for a in table[n][1]), n)}" for n in names
-                 if n not in inline] for names in per_stage]
+        return [[f"{n} = {_expr(tables[k][n][0], tuple(text(a, tables[k]) for a in tables[k][n][1]), n)}"
+                 for n in names if n not in inline] for k, names in enumerate(per_stage)]
 
 
 class Sym:
@@ -238,9 +299,58 @@ def _negated(v):
     return Sym(v.tape, args[0]) if op == "neg" and isinstance(args[0], str) else None
 
 
+_ANY = (-math.inf, math.inf)
+
+
+def _bounds(op: str, ranges: list[tuple[float, float]], args: tuple) -> tuple[float, float] | None:
+    """[lo, hi] containing every non-nan result of ``op`` on operands in ``ranges`` (None: not a number).
+
+    Each bound is the operation on the operands' bounds in float arithmetic:
+    a correctly rounded +, −, ·, /, √ is monotone in each operand (for a
+    product or quotient, on each side of 0), so the rounded results lie
+    between the rounded corner values.  Used only to prove a value never
+    negative (:func:`math.sqrt` needs no guard) or of one sign (a row's
+    λ'-coefficient is classified once, at compile time).
+    """
+    def ok(lo, hi):
+        return (lo, hi) if lo == lo and hi == hi else _ANY
+
+    if op in ("+", "-", "*", "/"):
+        (a, b), (c, d) = ranges
+        if op == "+":
+            return ok(a + c, b + d)
+        if op == "-":
+            return ok(a - d, b - c)
+        if op == "*" and isinstance(args[0], Sym) and isinstance(args[1], Sym) and args[0].name == args[1].name:
+            lo = 0.0 if a <= 0.0 <= b else min(a * a, b * b)
+            return ok(lo, max(a * a, b * b))
+        if op == "/" and not (c > 0.0 or d < 0.0):
+            return _ANY
+        f = operator.mul if op == "*" else operator.truediv
+        corners = [f(x, y) for x in (a, b) for y in (c, d)]
+        return _ANY if any(v != v for v in corners) else (min(corners), max(corners))
+    if op == "neg":
+        return (-ranges[0][1], -ranges[0][0])
+    if op in ("sqrt", "sqrt+"):
+        lo, hi = ranges[0]
+        return (math.sqrt(max(lo, 0.0)), math.sqrt(hi)) if hi >= 0.0 else _ANY
+    if op == "clip":
+        (lo, hi), k_lo, k_hi = ranges[0], args[1], args[2]
+        if type(k_lo) is float and type(k_hi) is float:
+            return (min(max(lo, k_lo), k_hi), min(max(hi, k_lo), k_hi))
+        return _ANY
+    if op == "maximum":
+        (a, b), (c, d) = ranges
+        return (min(a, c), max(b, d))
+    if op == "cond":
+        return ranges[1]
+    return None
+
+
 _UNARY: dict[str, Callable[..., Any]] = {
     "neg": operator.neg,
     "sqrt": lambda v: math.sqrt(v) if v >= 0 else math.nan,
+    "sqrt+": math.sqrt,
     "clip": lambda v, lo, hi: min(max(v, lo), hi),
     "maximum": lambda u, v: u if u >= v or v != v else v,
     "cond": lambda ok, v: v if ok else math.nan,
@@ -259,7 +369,7 @@ def _lit(a) -> str:
     return f"({a!r})" if a < 0 or (a == 0 and math.copysign(1.0, a) < 0) else repr(a)
 
 
-_OCCURS = {"sqrt": (2,), "clip": (2, 2, 2), "maximum": (2, 4)}
+_OCCURS = {"sqrt": (2,), "clip": (2, 2, 2), "maximum": (2, 4), "cond": (1, 1)}
 """How often :func:`_expr` writes each operand of these operations (a value written twice is not inlined)."""
 
 
@@ -271,6 +381,10 @@ def _expr(op: str, x: tuple, name: str) -> str:
         return f"-{x[0]}"
     if op == "sqrt":
         return f"_sqrt({x[0]}) if {x[0]} >= 0.0 else nan"
+    if op == "sqrt+":
+        return f"_sqrt({x[0]})"
+    if op == "id":
+        return x[0]
     if op == "clip":  # min(max(v, lo), hi) as Python's max and min decide it
         v, lo, hi = x
         return f"{hi} if {hi} < (w{name} := ({lo} if {lo} > {v} else {v})) else w{name}"
@@ -331,22 +445,23 @@ class ScalarKernel:
     source: str
 
 
-def compile_kernel(problem: GraspProblem, generic: Callable[..., Any]) -> ScalarKernel:
-    """Trace :func:`~grasp2f.squeeze._ab_rows` for ``problem`` and compile the scalar interval.
+def trace(problem: GraspProblem):
+    """The problem's rows recorded on one :class:`Tape`: ``(tape, a, b, geom, torques)``.
 
-    Parameters
-    ----------
-    problem : GraspProblem
-    generic : callable
-        ``generic(problem, theta_deg, load, squeeze_max, zero_rtol, tie_rtol)``,
-        the generic scalar path, which answers the rare cases.
+    Inputs of the tape: ``s``, ``c`` (sin θ, cos θ, with θ within the edge
+    bound: s ≥ sin(1e-9°)/2, −1 ≤ c ≤ 1) and the load ``lx``, ``ly``, ``m``.
+    ``a``, ``b``: each constraint row's a_k + b_k λ' (b with a trailing
+    ``+ 0`` dropped); ``geom``: the pose rows (reach, clearance);
+    ``torques``: the torque rows' b before scaling, checked for finiteness.
     """
     from . import squeeze as sq
-    from .contact import sincos_deg_scalar
     from .evaluate import _RAD
 
     tape = Tape()
-    s, c, lx, ly, m = (tape.input(n) for n in ("s", "c", "lx", "ly", "m"))
+    # θ within the edge bound: sin θ ≥ sin(1e-9°) ≈ 1.7e-11 (half that, to be safe of rounding near 180°)
+    s = tape.input("s", 0.5 * math.sin(THETA_EDGE_DEG * _RAD), 1.0)
+    c = tape.input("c", -1.0, 1.0)
+    lx, ly, m = (tape.input(n) for n in ("lx", "ly", "m"))
     table = row_table(problem)
     xh_torques: list = []
 
@@ -356,8 +471,32 @@ def compile_kernel(problem: GraspProblem, generic: Callable[..., Any]) -> Scalar
         return [v.item() if isinstance(v, np.ndarray) else v for v in table.columns(xs, const, scaled=True)]
 
     a, b, geom = sq._ab_rows(problem, s, c, lx, ly, m, TRACE_OPS, columns)
-    b = _unshifted(b)
-    names = tuple(r.name for r in table.constraints)
+    return tape, a, _unshifted(b), geom, xh_torques
+
+
+def compile_kernel(problem: GraspProblem, generic: Callable[..., Any],
+                   fixed: tuple[float, float, float] | None = None) -> ScalarKernel:
+    """Trace :func:`~grasp2f.squeeze._ab_rows` for ``problem`` and compile the scalar interval.
+
+    Parameters
+    ----------
+    problem : GraspProblem
+    generic : callable
+        ``generic(problem, theta_deg, load, squeeze_max, zero_rtol, tie_rtol)``,
+        the generic scalar path, which answers the rare cases.
+    fixed : (squeeze_max, zero_rtol, tie_rtol) or None
+        None: ``interval(theta_deg, load, squeeze_max, zero_rtol, tie_rtol)``
+        with the arguments already checked (:func:`~grasp2f.squeeze_interval`).
+        Else these three are compiled in as constants and ``interval`` is
+        ``squeeze_at(angle_deg, load=NOMINAL_LOAD)``, which checks its own
+        arguments (:func:`~grasp2f.squeeze_function`).
+    """
+    from . import squeeze as sq
+    from .contact import sincos_deg_scalar
+    from .evaluate import _RAD
+
+    tape, a, b, geom, xh_torques = trace(problem)
+    names = tuple(r.name for r in row_table(problem).constraints)
     geo_names = tuple(r.name for r in constraints_of(problem) if r.family in GEOMETRIC)
     # the pose checks, cheapest first: reach, then the other rows (a pair row by its u alone, see _sufficient),
     # then the pair rows in full where their u did not decide; every failure names all failing rows
@@ -366,31 +505,51 @@ def compile_kernel(problem: GraspProblem, generic: Callable[..., Any]) -> Scalar
     sure = [v for v, u, n in zip(geom, early, geo_names) if u is None and not n.startswith("reach")]
     us = [u for u in early if u is not None]
     lazy = [v for v, u in zip(geom, early) if u is not None]
+    # past the reach check, reach-guarded values (nan where a finger cannot reach) are the values themselves
+    plain = [v for v, u in zip(geom, early) if u is None]
     g_reach, g_all1, g_sure, g_all2, g_lazy, ab_stage = tape.render(
-        [reach, geom, sure + us, geom, lazy, list(a) + b + xh_torques], local={1, 3, 4})
+        [reach, plain + us, sure + us, plain, lazy, list(a) + b + xh_torques], local={1, 3, 4},
+        known=tape.true_given(reach), known_from=2)
+    done = tape.assigned
     body = ["sal, cal = _sincos(load.angle_deg)", "f = load.force", "lx = -f * sal", "ly = f * cal",
             "m = load.moment", "t = theta * " + repr(_RAD), "s = _sin(t)", "c = _cos(t)"]
-    fails = f"return _fails(theta, load, ({', '.join(f'{v} < 0.0' for v in _out(geom))},))"
-    for rows_, lines, all_lines in ((reach, g_reach, g_all1), (sure + us, g_sure, g_all2)):
+
+    def fails(available):
+        # a pair row max(u, w)/k fails only where u does not hold: w is written out (and computed) only there
+        tests = [f"{_lit(v.name)} < 0.0" if u is None else
+                 f"(not {_lit(u.name)} >= 0.0 and {tape.inline(v, available)} < 0.0)" for v, u in zip(geom, early)]
+        return f"return _fails(theta, load, ({', '.join(tests)},))"
+
+    for rows_, lines, all_lines, available in ((reach, g_reach, g_all1, done[0] | done[1]),
+                                               (sure + us, g_sure, g_all2, done[0] | done[2] | done[3])):
         body += lines
         if rows_:
             checked = _out(rows_[: len(rows_) - (len(us) if rows_ is not reach else 0)])
             if checked:
                 body += [f"if not ({' and '.join(f'{v} >= 0.0' for v in checked)}):", *_indent(all_lines, 1),
-                         "    " + fails]
+                         "    " + fails(available)]
     if lazy:
         body += [f"if not ({' and '.join(f'{v} >= 0.0' for v in _out(us))}):", *_indent(g_lazy, 1),
-                 f"    if not ({' and '.join(f'{v} >= 0.0' for v in _out(lazy))}):", "        " + fails]
-    body += ab_stage + _classification(_out(a), _out(b), [_out(xh_torques)] if xh_torques else [], _negations(b))
-    body += _decision(_out(a), _out(b))
-    src = _function("interval", "theta, load, smax, zr, tr", body)
+                 f"    if not ({' and '.join(f'{v} >= 0.0' for v in _out(lazy))}):",
+                 "        " + fails(done[0] | done[2] | done[4])]
+    # with zero_rtol fixed, a λ'-coefficient whose range lies beyond ±zr has its sign known (b = sin θ, say)
+    signs = [0] * len(b) if fixed is None or not 0.0 <= fixed[1] < 1.0 else \
+        [1 if tape.range_of(v)[0] > fixed[1] else -1 if tape.range_of(v)[1] < -fixed[1] else 0 for v in b]
+    body += ab_stage + _classification(_out(a), _out(b), [_out(xh_torques)] if xh_torques else [], _negations(b),
+                                       fixed=fixed, signs=signs)
+    body += _decision(_out(a), _out(b), signs)
+    if fixed is None:
+        src = _function("interval", "theta, load, smax, zr, tr", body)
+    else:
+        src = _closure("squeeze_at", "theta, load=NOMINAL", _checks(fixed) + body)
     env: dict[str, Any] = {"_sin": math.sin, "_cos": math.cos, "_sqrt": math.sqrt, "nan": math.nan, "inf": math.inf,
            "_sincos": sincos_deg_scalar, "_fails": _failing(sq._pose_fails, sq._new, geo_names), "_new": sq._new,
            "_general": lambda theta, load, smax, zr, tr: generic(problem, theta, load, smax, zr, tr),
            "NAMES": names, "ONE": tuple((n,) for n in names), "GEO": geo_names, "VR": sq.VERDICT_RTOL,
-           "_make": object.__new__, "SI": sq.SqueezeInterval, "_set": sq._SET_DICT}
+           "_make": object.__new__, "SI": sq.SqueezeInterval, "_set": sq._SET_DICT,
+           "NOMINAL": sq.NOMINAL_LOAD, "Load": sq.Load, "_angle": sq._checked_angle, "_load": sq._checked_load}
     exec(compile(src, f"<grasp2f squeeze kernel {id(problem):#x}>", "exec"), env)  # the source is built above
-    return ScalarKernel(env["interval"], src)
+    return ScalarKernel(env["interval"] if fixed is None else env["_make_squeeze_at"](env), src)
 
 
 def _failing(pose_fails, new, geo_names):
@@ -409,7 +568,8 @@ def _failing(pose_fails, new, geo_names):
 _GENERAL = "return _general(theta, load, smax, zr, tr)"
 
 
-def _classification(a: list[str], b: list[str], torques: list[list[str]], pairs: dict[int, int]) -> list[str]:
+def _classification(a: list[str], b: list[str], torques: list[list[str]], pairs: dict[int, int],
+                    fixed: tuple[float, float, float] | None = None, signs: list[int] | None = None) -> list[str]:
     """Lines sorting each row a_k + b_k λ' ≥ 0 into a lower or an upper bound, keeping the two best of each.
 
     The generic path (:func:`~grasp2f.squeeze._classify`) calls a row a lower
@@ -430,8 +590,15 @@ def _classification(a: list[str], b: list[str], torques: list[list[str]], pairs:
     sum is not finite) and a non-finite b (b of a force row is at most 2 in size;
     the torques are checked once).
     """
-    out = ["if not (0.0 <= zr < 1.0 and tr >= 0.0):", "    " + _GENERAL,
-           "nzr = -zr", "K = 0.5 / zr if zr > 0.0 else inf", "nK = -K"]
+    if fixed is None:
+        out = ["if not (0.0 <= zr < 1.0 and tr >= 0.0):", "    " + _GENERAL,
+               "nzr = -zr", "K = 0.5 / zr if zr > 0.0 else inf", "nK = -K"]
+    else:  # zero_rtol and tie_rtol are constants: the same test and the same K, done once here
+        zr, tr = fixed[1], fixed[2]
+        if not (0.0 <= zr < 1.0 and tr >= 0.0):
+            return [_GENERAL]
+        K = 0.5 / zr if zr > 0.0 else math.inf
+        out = [f"nzr = {_lit(-zr)}", f"K = {_lit(K)}", f"nK = {_lit(-K)}"]
     for tq in torques:
         out += [f"tb = {' + '.join(tq)}", "if tb - tb != 0.0:", "    " + _GENERAL]
     out += [f"ta = {' + '.join(a)}", "if ta - ta != 0.0:", "    " + _GENERAL]
@@ -448,28 +615,39 @@ def _classification(a: list[str], b: list[str], torques: list[list[str]], pairs:
         if k in done:
             continue
         j = pairs.get(k)  # b_j = −b_k exactly: b_k > zr ⟺ b_j < −zr
-        out += [f"if {b[k]} > zr:", *_indent(low(k) + (high(j) if j is not None else []), 1),
-                f"elif {b[k]} < nzr:", *_indent(high(k) + (low(j) if j is not None else []), 1),
-                "else:", "    " + _GENERAL]
+        sign = signs[k] if signs else 0
+        if sign > 0:  # b_k > zr for every θ: a lower bound (and b_j an upper one)
+            out += low(k) + (high(j) if j is not None else [])
+        elif sign < 0:
+            out += high(k) + (low(j) if j is not None else [])
+        else:
+            out += [f"if {b[k]} > zr:", *_indent(low(k) + (high(j) if j is not None else []), 1),
+                    f"elif {b[k]} < nzr:", *_indent(high(k) + (low(j) if j is not None else []), 1),
+                    "else:", "    " + _GENERAL]
         done |= {k} if j is None else {k, j}
     out += ["if m1 <= nK or M1 >= K or (hn >= 0 and M1 <= nK):", "    " + _GENERAL]
     return out
 
 
-def _ties(a: list[str], b: list[str], side: str, best: str) -> list[str]:
+def _ties(a: list[str], b: list[str], side: str, best: str, signs: list[int] | None = None) -> list[str]:
     """Lines naming every row of one side within tr·max(1, |bound|) of the bound (the generic ``_pick``)."""
     test = "> zr" if side == "lo" else "< nzr"
     q = "m1" if side == "lo" else "M1"
     out = [f"T = tr * ({best} if {best} > 1.0 else -{best} if {best} < -1.0 else 1.0)", "tie = []",
            "if not m1 + T < K:" if side == "lo" else "if not M1 - T > nK:",  # a tied row might have |q| ≥ K
            "    " + _GENERAL]
+    want = 1 if side == "lo" else -1
     for k, (ak, bk) in enumerate(zip(a, b)):
-        out.append(f"if {bk} {test} and -T <= {ak} / {bk} - {q} <= T: tie.append(NAMES[{k}])")
+        sign = signs[k] if signs else 0
+        if sign == -want:
+            continue  # on the other side for every θ
+        pre = "" if sign == want else f"{bk} {test} and "
+        out.append(f"if {pre}-T <= {ak} / {bk} - {q} <= T: tie.append(NAMES[{k}])")
     out.append(f"{side}_b = tuple(dict.fromkeys(tie))")
     return out
 
 
-def _decision(a: list[str], b: list[str]) -> list[str]:
+def _decision(a: list[str], b: list[str], signs: list[int] | None = None) -> list[str]:
     """Lines of :func:`~grasp2f.squeeze._interval_from_rows` from the two best bounds of each side.
 
     |x − v| ≤ tol of the generic ``_pick`` is −tol ≤ q − q1 ≤ tol here (the
@@ -479,7 +657,7 @@ def _decision(a: list[str], b: list[str]) -> list[str]:
     def indent(lines, n):
         return ["    " * n + line for line in lines]
 
-    lo_tie, hi_tie = _ties(a, b, "lo", "lo1"), _ties(a, b, "hi", "hi1")
+    lo_tie, hi_tie = _ties(a, b, "lo", "lo1", signs), _ties(a, b, "hi", "hi1", signs)
     return [
         "lo1 = -m1; lo2 = -m2; hi1 = -M1; hi2 = -M2",
         "lo_b = hi_b = ()",
@@ -573,6 +751,22 @@ def _unshifted(values) -> list:
 
 def _out(values) -> list[str]:
     return [_lit(v.name if isinstance(v, Sym) else v) for v in values]
+
+
+def _checks(fixed: tuple[float, float, float]) -> list[str]:
+    """The argument checks of a :func:`~grasp2f.squeeze_function` callable, and its three constants."""
+    smax, zr, tr = (_lit(v) for v in fixed)
+    lo, hi = _lit(THETA_EDGE_DEG), _lit(180.0 - THETA_EDGE_DEG)
+    return [f"if type(theta) is not float or not ({lo} <= theta <= {hi}):", "    theta = _angle(theta)",
+            "if type(load) is not Load:", "    load = _load(load)", f"smax = {smax}", f"zr = {zr}", f"tr = {tr}"]
+
+
+def _closure(name: str, args: str, body: list[str]) -> str:
+    """``_make_{name}(env)``: the function ``name`` with every helper a closure variable (no extra parameters)."""
+    free = ("_sin", "_cos", "_sqrt", "nan", "inf", "_sincos", "_fails", "_new", "NAMES", "ONE", "GEO", "VR", "_make",
+            "SI", "_set", "NOMINAL", "Load", "_angle", "_load", "_general")
+    return (f"def _make_{name}(env):\n" + "".join(f"    {k} = env[{k!r}]\n" for k in free)
+            + f"    def {name}({args}):\n" + "".join(f"        {line}\n" for line in body) + f"    return {name}\n")
 
 
 def _function(name: str, args: str, body: list[str]) -> str:
