@@ -334,6 +334,31 @@ def test_concurrent_atomic_writes(tmp_path):
     assert target.stat().st_mode & 0o777 == 0o666 & ~_umask()
 
 
+def test_atomic_write_goes_through_symlinks_and_keeps_the_mode(tmp_path):
+    """Writing a file that is a symlink replaces its target and keeps the link; an existing file keeps its mode."""
+    from grasp2f.files import atomic_write_text
+
+    real = tmp_path / "real" / "out.json"
+    real.parent.mkdir()
+    real.write_text("old")
+    real.chmod(0o640)
+    link = tmp_path / "out.json"
+    link.symlink_to(real)
+    atomic_write_text(link, "new")
+    assert link.is_symlink() and os.readlink(link) == str(real)
+    assert real.read_text() == "new" and real.stat().st_mode & 0o777 == 0o640
+    assert sorted(p.name for p in real.parent.iterdir()) == ["out.json"]  # no temporary file left
+    dangling = tmp_path / "later.json"
+    dangling.symlink_to(tmp_path / "real" / "later.json")
+    atomic_write_text(dangling, "made")
+    assert dangling.is_symlink() and (tmp_path / "real" / "later.json").read_text() == "made"
+    # through the command line: `init --force` onto a linked config rewrites the target
+    from typer.testing import CliRunner
+
+    r = CliRunner().invoke(app, ["init", str(link), "--force"])
+    assert r.exit_code == 0 and link.is_symlink() and "[object]" in real.read_text()
+
+
 def _umask():
     m = os.umask(0)
     os.umask(m)

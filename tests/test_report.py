@@ -393,6 +393,16 @@ def test_needs_a_grasp_and_a_writable_target(tmp_path):
     assert not (tmp_path / "x.html").exists()
 
 
+def test_output_must_be_named_as_html(tmp_path):
+    """`-o x.pdf` is refused before any work (the report is HTML only), naming the option and what is allowed."""
+    for name in ("x.pdf", "x.png", "x", "x.html.bak"):
+        r = cli(["report", str(CFG), "-o", str(tmp_path / name)])
+        assert r.exit_code == 2 and r.stdout == "" and r.stderr.count("\n") == 1, (name, r.stderr)
+        assert r.stderr.startswith(f"error: -o: {tmp_path / name}: the report is one HTML file") and \
+            ".html or .htm" in r.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_default_name_and_atomic_write(tmp_path, monkeypatch):
     from grasp2f.cli import report
 

@@ -48,15 +48,24 @@ def check_output_path(path: str | os.PathLike[str], option: str, example: str) -
 
 
 def atomic_write(path: str | os.PathLike[str], write: Callable[[str], None]) -> None:
-    """Call ``write(tmp)`` to fill a temporary file next to ``path``, then move it into place."""
-    target = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(target))
+    """Call ``write(tmp)`` to fill a temporary file next to ``path``, then move it into place.
+
+    A symbolic link is written through (its target replaced, the link kept), as
+    ``open(path, "w")`` would; an existing file keeps its permission bits, a new
+    one gets 0666 less the umask.
+    """
+    target = os.path.realpath(os.fspath(path))
+    folder = os.path.dirname(target)
     name = os.path.basename(target)
+    try:
+        mode = os.stat(target).st_mode & 0o7777
+    except OSError:
+        mode = 0o666 & ~_umask()
     fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=folder)
     os.close(fd)
     try:
         write(tmp)
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600
+        os.chmod(tmp, mode)  # mkstemp makes 0600
         os.replace(tmp, target)
     except BaseException:
         try:

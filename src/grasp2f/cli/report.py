@@ -211,8 +211,13 @@ def read_config(config: str, overrides: Overrides | None = None,
 
 
 def check_output(path: str) -> None:
-    """Refuse an ``-o`` path that cannot be written, before any work is done (ModelError)."""
+    """Refuse an ``-o`` path that cannot be written, or is not named as HTML, before any work is done (ModelError)."""
+    from ..errors import ModelError
+
     check_output_path(path, "-o", "report.html")
+    if Path(path).suffix.lower() not in (".html", ".htm"):
+        raise ModelError(f"-o: {path}: the report is one HTML file; give a name ending in .html or .htm "
+                         "(or - for stdout)")
 
 
 def default_output(source: str) -> str:
