@@ -294,6 +294,11 @@ def bench_optimize(rounds):
     return out
 
 
+def _spinning(n):
+    """n processes that keep a core busy each (killed by the caller)."""
+    return [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(n)]
+
+
 def bench_startup(repeat):
     """CLI start-up against B = importing its four dependencies: paired and interleaved.
 
@@ -475,12 +480,20 @@ def _print_throughput(quick):
     print("|---|---|")
     print(f"| {op['disturbance_radius']:.2f} s | {op['alpha_band']:.2f} s |")
     st = bench_startup(5 if quick else 15)
+    busy = _spinning(2)  # the issue measured on "2 loaded cores": the same pairs with both cores kept busy
+    try:
+        st_busy = bench_startup(5 if quick else 9)
+    finally:
+        for proc in busy:
+            proc.kill()
     print("\n## CLI start-up (median)\n")
-    print("| B = python -c 'import numpy, typer, pydantic, rich' | floor: a no-op typer command validating one "
-          "pydantic model | grasp2f feasible configs/whalen1988.toml --json | CLI / B | floor / B | CLI / floor |")
-    print("|---|---|---|---|---|---|")
-    print(f"| {st['bare_s'] * 1000:.0f} ms | {st['floor_s'] * 1000:.0f} ms | {st['cli_s'] * 1000:.0f} ms "
-          f"| {st['ratio']:.2f}× | {st['floor_ratio']:.2f}× | {st['over_floor']:.2f}× |")
+    print("| machine | B = python -c 'import numpy, typer, pydantic, rich' | floor: a no-op typer command "
+          "validating one pydantic model | grasp2f feasible configs/whalen1988.toml --json | CLI / B | floor / B "
+          "| CLI / floor |")
+    print("|---|---|---|---|---|---|---|")
+    for label, r in (("idle", st), ("both cores busy", st_busy)):
+        print(f"| {label} | {r['bare_s'] * 1000:.0f} ms | {r['floor_s'] * 1000:.0f} ms | {r['cli_s'] * 1000:.0f} ms "
+              f"| {r['ratio']:.2f}× | {r['floor_ratio']:.2f}× | {r['over_floor']:.2f}× |")
     sc, lim, steps = bench_feasible_scaling(quick)
     print("\n## feasible over S squeezes (configs/whalen1988.toml, 3600 grid cells)\n")
     print("| squeezes | seconds | tracemalloc peak MiB |")

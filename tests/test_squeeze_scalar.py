@@ -184,9 +184,21 @@ def test_public_function_compiles_after_a_while():
     thetas = np.linspace(60.0, 170.0, sq.COMPILE_AFTER + 50)
     for k, th in enumerate(thetas):
         si = sq.squeeze_interval(p, float(th))
-        compiled = sq._KERNELS[id(p)][2] is not None
-        assert compiled == (k + 1 >= sq.COMPILE_AFTER)
+        entry = sq._KERNELS[id(p)]
+        assert (entry[3] is not None) == (k + 1 >= sq.COMPILE_AFTER) and entry[2] is None  # the defaults' kernel
         _assert_equal(si, sq._generic(p, float(th), Load(), math.inf, 1e-12, 1e-9))
+    # other keywords: the general kernel, compiled on its first call now that the problem has had its 400
+    for th in thetas[:20]:
+        for kw in ({"squeeze_max": 1.2}, {"tie_rtol": 1e-7}, {"squeeze_max": float("inf")}, {"zero_rtol": 1e-12}):
+            si = sq.squeeze_interval(p, float(th), Load(170.0, 0.8), **kw)
+            assert sq._KERNELS[id(p)][2] is not None
+            args = {"squeeze_max": math.inf, "zero_rtol": 1e-12, "tie_rtol": 1e-9, **kw}
+            _assert_equal(si, sq._generic(p, float(th), Load(170.0, 0.8), args["squeeze_max"], args["zero_rtol"],
+                                          args["tie_rtol"]))
+    with pytest.raises(grasp2f.ModelError):  # the compiled paths check θ and load as the slow path does
+        sq.squeeze_interval(p, 0.0)
+    with pytest.raises(grasp2f.ModelError):
+        sq.squeeze_interval(p, 90.0, (180.0, 1.0, 0.0), squeeze_max=2.0)
 
 
 def test_the_trace_is_the_formula():

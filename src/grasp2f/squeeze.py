@@ -151,27 +151,24 @@ _KERNELS: dict[int, list] = {}
 
 
 def _tier(problem: GraspProblem) -> list:
-    """``[problem, calls so far, compiled interval or None]``, cached by identity (hashing costs more).
+    """``[problem, calls so far, general kernel or None, kernel of the default keywords or None]``, by identity.
 
-    A GraspProblem is frozen: its rows, hence its kernel, never change.  The
-    entry keeps the problem itself, so that its id cannot be reused while the
-    entry lives; the cache is emptied when it reaches 64 problems.
+    Identity, because hashing costs more.  A GraspProblem is frozen: its rows,
+    hence its kernels, never change.  The entry keeps the problem itself, so
+    that its id cannot be reused while the entry lives; the cache is emptied
+    when it reaches 64 problems.
     """
     hit = _KERNELS.get(id(problem))
     if hit is not None and hit[0] is problem:
         return hit
     if len(_KERNELS) >= 64:
         _KERNELS.clear()
-    hit = _KERNELS[id(problem)] = [problem, 0, None]
+    hit = _KERNELS[id(problem)] = [problem, 0, None, None]
     return hit
 
 
-def _compiled(problem: GraspProblem):
-    """The problem's compiled ``interval(theta, load, squeeze_max, zero_rtol, tie_rtol)`` (compiled now if need be)."""
-    entry = _tier(problem)
-    if entry[2] is None:
-        entry[2] = compile_kernel(problem, _generic).interval
-    return entry[2]
+_INF, _ZERO_RTOL, _TIE_RTOL = math.inf, 1e-12, 1e-9
+"""squeeze_interval's defaults, as objects: a call that leaves them out passes these very objects."""
 
 
 _SCALAR_TABLES: dict[int, tuple] = {}
@@ -273,8 +270,8 @@ class SqueezeInterval:
 
 
 def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMINAL_LOAD, *,
-                     squeeze_max: float = math.inf, zero_rtol: float = 1e-12,
-                     tie_rtol: float = 1e-9) -> SqueezeInterval:
+                     squeeze_max: float = _INF, zero_rtol: float = _ZERO_RTOL,
+                     tie_rtol: float = _TIE_RTOL) -> SqueezeInterval:
     """Closed-form feasible squeeze interval with the binding constraints.
 
     Parameters
@@ -299,9 +296,9 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
     The first :data:`COMPILE_AFTER` calls on a problem take the generic scalar
     path (:func:`_generic`, ~30 µs); then the problem's rows are compiled to
     straight-line Python (:mod:`grasp2f.squeeze_scalar`, ~5.5 µs a call), which
-    gives the same result bit for bit.  For many calls on one problem,
-    :func:`squeeze_function` compiles at once and skips the per-call checks
-    of the keywords.
+    gives the same result bit for bit; a call with the default keywords runs
+    the kernel with them compiled in (that of :func:`squeeze_function`).  For
+    many calls on one problem, :func:`squeeze_function` compiles at once.
 
     Examples
     --------
@@ -313,19 +310,33 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
     >>> si.lo, round(si.hi, 12), si.hi_binding
     (0.0, 1.62132034356, ('crush contact 1', 'crush contact 2'))
     """
+    entry = _KERNELS.get(id(problem))
+    if entry is not None and entry[0] is problem:
+        kernel = entry[3]
+        if kernel is not None and squeeze_max is _INF and zero_rtol is _ZERO_RTOL and tie_rtol is _TIE_RTOL:
+            return kernel(angle_deg, load)  # the defaults compiled in (as squeeze_function); it checks θ and load
+        kernel = entry[2]
+        if kernel is not None and type(angle_deg) is float and THETA_EDGE_DEG <= angle_deg <= _THETA_MAX \
+                and type(load) is Load:
+            return kernel(angle_deg, load, squeeze_max, zero_rtol, tie_rtol)
+    defaults = squeeze_max is _INF and zero_rtol is _ZERO_RTOL and tie_rtol is _TIE_RTOL
     if type(problem) is not GraspProblem:
         problem = as_problem(problem)
     if not (type(angle_deg) is float and THETA_EDGE_DEG <= angle_deg <= _THETA_MAX):
         angle_deg = _checked_angle(angle_deg)
     if type(load) is not Load:
         load = _checked_load(load)
-    entry = _KERNELS.get(id(problem))
-    if entry is None or entry[0] is not problem or entry[2] is None:
-        entry = _tier(problem)
+    entry = _tier(problem)
+    if entry[3 if defaults else 2] is None:
         entry[1] += 1
         if entry[1] < COMPILE_AFTER:
             return _generic(problem, angle_deg, load, squeeze_max, zero_rtol, tie_rtol)
-        entry[2] = compile_kernel(problem, _generic).interval
+        if defaults:
+            entry[3] = compile_kernel(problem, _generic, fixed=(_INF, _ZERO_RTOL, _TIE_RTOL)).interval
+        else:
+            entry[2] = compile_kernel(problem, _generic).interval
+    if defaults:
+        return entry[3](angle_deg, load)
     return entry[2](angle_deg, load, squeeze_max, zero_rtol, tie_rtol)
 
 
