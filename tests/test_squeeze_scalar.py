@@ -307,3 +307,21 @@ def test_value_ranges_of_the_trace_are_sound():
                     assert lo <= v <= hi, (p, th, name, op, v, lo, hi)
                     checked += 1
     assert checked > 100_000 and unguarded > 1000
+
+
+def test_alternating_problems_get_their_own_kernels():
+    """The last-problem shortcut of squeeze_interval never answers for another problem (same grasps, two hands)."""
+    base = load_config("configs/whalen1988.toml").problem
+    one = GraspProblem(base.radius, base.friction, base.crush, base.torque, base.hand)
+    two = GraspProblem(base.radius, (0.3, 0.3), base.crush, base.torque, base.hand)
+    for p in (one, two):
+        for th in np.linspace(60.0, 170.0, sq.COMPILE_AFTER):
+            sq.squeeze_interval(p, float(th))
+    assert sq._KERNELS[id(one)][3] is not None and sq._KERNELS[id(two)][3] is not None
+    differ = 0
+    for th in np.linspace(80.0, 165.0, 40):
+        a, b = sq.squeeze_interval(one, float(th)), sq.squeeze_interval(two, float(th))
+        _assert_equal(a, sq._generic(one, float(th), Load(), math.inf, 1e-12, 1e-9))
+        _assert_equal(b, sq._generic(two, float(th), Load(), math.inf, 1e-12, 1e-9))
+        differ += a != b
+    assert differ > 30

@@ -163,12 +163,16 @@ def _tier(problem: GraspProblem) -> list:
         return hit
     if len(_KERNELS) >= 64:
         _KERNELS.clear()
+        _LAST[0] = _LAST[1] = None
     hit = _KERNELS[id(problem)] = [problem, 0, None, None]
     return hit
 
 
 _INF, _ZERO_RTOL, _TIE_RTOL = math.inf, 1e-12, 1e-9
 """squeeze_interval's defaults, as objects: a call that leaves them out passes these very objects."""
+
+_LAST: list = [None, None]
+"""The problem last asked with the default keywords and its compiled kernel (a loop over one problem's grasps)."""
 
 
 _SCALAR_TABLES: dict[int, tuple] = {}
@@ -310,11 +314,15 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
     >>> si.lo, round(si.hi, 12), si.hi_binding
     (0.0, 1.62132034356, ('crush contact 1', 'crush contact 2'))
     """
+    last = _LAST
+    if problem is last[0] and squeeze_max is _INF and zero_rtol is _ZERO_RTOL and tie_rtol is _TIE_RTOL:
+        return last[1](angle_deg, load)  # the defaults compiled in (as squeeze_function); it checks θ and load
     entry = _KERNELS.get(id(problem))
     if entry is not None and entry[0] is problem:
         kernel = entry[3]
         if kernel is not None and squeeze_max is _INF and zero_rtol is _ZERO_RTOL and tie_rtol is _TIE_RTOL:
-            return kernel(angle_deg, load)  # the defaults compiled in (as squeeze_function); it checks θ and load
+            last[0], last[1] = problem, kernel
+            return kernel(angle_deg, load)
         kernel = entry[2]
         if kernel is not None and type(angle_deg) is float and THETA_EDGE_DEG <= angle_deg <= _THETA_MAX \
                 and type(load) is Load:
