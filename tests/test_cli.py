@@ -296,6 +296,26 @@ def test_help_shows_bracketed_sections_and_plain_metavars():
     assert "--install-completion" in run("--help").stdout  # shell completion enabled
 
 
+@pytest.mark.parametrize("words, want", [
+    ("grasp2f optimize --index ", ["disturbance_radius", "epsilon_l1", "alpha_band", "force_band", "moment_band"]),
+    ("grasp2f optimize --index a", ["alpha_band"]),
+    ("grasp2f sweep --command t", ["tolerance"]),
+    ("grasp2f plot configs/whalen1988.toml f", ["friction", "force"]),
+    ("grasp2f tolerance --vary m", ["moment"]),
+])
+def test_shell_completion_offers_the_allowed_words(words, want):
+    """Tab completion (bash) of the options and arguments with a fixed set of values: only those, as typed."""
+    from typer.testing import CliRunner
+
+    from grasp2f.cli import app
+    from grasp2f.names import OPTIMIZE_INDICES, PLOT_KINDS, SWEEP_COMMANDS
+
+    env = {"_GRASP2F_COMPLETE": "complete_bash", "COMP_WORDS": words, "COMP_CWORD": str(len(words.split(" ")) - 1)}
+    r = CliRunner().invoke(app, [], env=env, prog_name="grasp2f")
+    assert r.exit_code == 0 and r.stdout.split() == want
+    assert set(want) <= set(OPTIMIZE_INDICES) | set(PLOT_KINDS) | set(SWEEP_COMMANDS) | {"alpha", "force", "moment"}
+
+
 def test_option_value_errors_name_the_value():
     r = run("feasible", CFG, "-s", "abc")
     assert r.exit_code == 2 and r.stderr == "error: --squeeze: 'abc' is not a number\n"

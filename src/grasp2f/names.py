@@ -6,10 +6,21 @@ numpy; the config and the CLI's help need only these names.)
 
 from __future__ import annotations
 
-__all__ = ["PLOT_KINDS", "OPTIMIZE_INDICES"]
+__all__ = ["PLOT_KINDS", "OPTIMIZE_INDICES", "SWEEP_COMMANDS", "completer"]
 
 PLOT_KINDS = ("friction", "normal", "torque", "alpha", "force", "moment", "grasp", "envelope", "quality", "motion")
 """Every figure ``grasp2f plot`` draws (:func:`grasp2f.cli.plots.make_figure`)."""
 
 OPTIMIZE_INDICES = ("disturbance_radius", "epsilon_l1", "alpha_band", "force_band", "moment_band")
 """The quality indices :func:`grasp2f.optimize` maximises (its search table has one entry each)."""
+
+SWEEP_COMMANDS = ("evaluate", "squeeze", "tolerance", "feasible")
+"""The commands ``grasp2f sweep --command`` runs per grid point."""
+
+
+def completer(words):
+    """Shell completion of one of ``words`` (typer's ``autocompletion=``): those that start as typed."""
+    def complete(incomplete: str):
+        return [w for w in words if w.startswith(incomplete)]
+
+    return complete

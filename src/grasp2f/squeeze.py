@@ -143,7 +143,7 @@ COMPILE_AFTER = 400
 
 Compiling (:func:`~grasp2f.squeeze_scalar.compile_kernel`, 10–20 ms) costs
 about as much as this many calls of the generic scalar path (~30 µs each,
-the compiled kernel ~6 µs), so a problem asked about only a few times never
+the compiled kernel ~5.5 µs), so a problem asked about only a few times never
 pays for it, and none pays more than about twice the best of the two paths.
 """
 

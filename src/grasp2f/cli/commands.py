@@ -16,7 +16,7 @@ from typing import Annotated
 import typer
 
 from .. import __version__
-from ..names import OPTIMIZE_INDICES, PLOT_KINDS
+from ..names import OPTIMIZE_INDICES, PLOT_KINDS, SWEEP_COMMANDS, completer
 from . import documents
 from .app import app
 from .documents import need_grasp
@@ -239,7 +239,7 @@ def _box_side(text: str | None, option: str, arc: bool = False) -> tuple[float, 
 def optimize(
     configs: ConfigsArg = None,
     index: Annotated[str | None, typer.Option(
-        "--index", metavar="INDEX",
+        "--index", metavar="INDEX", autocompletion=completer(OPTIMIZE_INDICES),
         help=f"{', '.join(OPTIMIZE_INDICES)} (default: [optimize] index, else the first).")] = None,
     squeeze_max: SqueezeMaxOpt = None, load_angle: LoadAngleOpt = None, moment: MomentOpt = None,
     json_out: JsonOpt = False, jsonl: JsonlOpt = False, csv_out: CsvOpt = False,
@@ -259,7 +259,7 @@ def sweep(
     set_: Annotated[list[str] | None, typer.Option(
         "--set", metavar="KEY=LO:HI:STEP|V1,V2",
         help="A config key and its values (repeatable); the grid is their product.")] = None,
-    command: Annotated[str, typer.Option("--command", metavar="COMMAND",
+    command: Annotated[str, typer.Option("--command", metavar="COMMAND", autocompletion=completer(SWEEP_COMMANDS),
                                          help="evaluate, squeeze, tolerance or feasible.")] = "evaluate",
     chunk: Annotated[int, typer.Option("--chunk", metavar="N", min=1, max=10**7,
                                        help="Points per vectorised batch.")] = 65536,
@@ -296,7 +296,7 @@ def plot(
         metavar="[CONFIG]", show_default=False,
         help="TOML config file, or - for stdin (default: ./grasp2f.toml).")] = None,
     kind: Annotated[str | None, typer.Argument(
-        metavar="KIND", show_default=False,
+        metavar="KIND", show_default=False, autocompletion=completer([k for k in PLOT_KINDS if k != "motion"]),
         help=f"{', '.join(k for k in PLOT_KINDS if k != 'motion')} (a move: `grasp2f motion … --plot`).")] = None,
     output: Annotated[Path | None, typer.Option(
         "-o", "--output", metavar="FILE", help="Image file; format from the suffix (.png, .svg, .pdf).")] = None,

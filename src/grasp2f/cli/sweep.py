@@ -20,9 +20,10 @@ import numpy as np
 
 from ..config import CONFIG_MAX_INT, load_config, read_toml
 from ..errors import ConfigError, ConfigProblem, ModelError
+from ..names import SWEEP_COMMANDS
 
 FAST_KEYS = ("grasp.angle_deg", "grasp.squeeze", "load.angle_deg", "load.moment")
-COMMANDS = ("evaluate", "squeeze", "tolerance", "feasible")
+COMMANDS = SWEEP_COMMANDS
 MAX_POINTS = 10**7
 
 
