@@ -15,12 +15,15 @@ from numpy.testing import assert_allclose
 
 from grasp2f import (
     GraspProblem,
+    Hand,
     Load,
     evaluate,
     feasible_angles_many,
     load_config,
     load_tolerance,
+    squeeze_function,
     squeeze_interval,
+    squeeze_range,
     withstand,
 )
 from grasp2f.config import si_example, thesis_example
@@ -285,3 +288,56 @@ def test_the_nominal_load_is_exactly_symmetric_near_the_singular_ends(theta):
     if theta > 90:
         assert bool(ev.holds) and load_tolerance(p, theta, 0.3, Load(180.0, 0.6, 0.0)).holds_at_nominal
         assert withstand(p, theta, 0.3, (180.0, 180.0), (0.6, 0.6)).holds
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# The core's own objects refuse what the config refuses: no NameError, ZeroDivisionError or silent nan later
+
+HAND_ARGS = dict(palm_width=1.0, object_height=1.0, finger1=(1.0, 1.0), finger2=(1.0, 1.0))
+
+
+@pytest.mark.parametrize("field, value", [
+    ("palm_width", 0.0), ("palm_width", -1.0), ("palm_width", math.inf), ("object_height", math.nan),
+    ("finger1", (1.0, 0.0)), ("finger2", (1.0,)), ("finger1", (1.0, math.inf)), ("tilt_deg", math.nan),
+    ("finger2", "ab"), ("palm_width", True),
+])
+def test_a_hand_with_a_non_finite_or_non_positive_size_is_refused(field, value):
+    with pytest.raises(ModelError, match=f"^{field} must be"):
+        Hand(**{**HAND_ARGS, field: value})
+
+
+@pytest.mark.parametrize("field, value", [
+    ("radius", 0.0), ("radius", math.nan), ("friction", (math.inf, 1.0)), ("friction", (-0.1, 1.0)),
+    ("crush", (math.inf, 1.5)), ("crush", (0.0, 1.5)), ("crush", (1.5,)), ("torque", (math.inf, 1.0, 1.0, 1.0)),
+    ("torque", (1.0, 1.0, 1.0, -1.0)), ("torque", (1.0, 1.0)),
+])
+def test_a_problem_with_a_non_finite_or_non_positive_limit_is_refused(field, value):
+    """An infinite limit is None (no limit), as in a config; μ = 0 and 1e308 stay allowed."""
+    base = dict(radius=0.5, friction=(1.0, 1.0), crush=(1.5, 1.5), torque=(1.0, 1.0, 1.0, 1.0), hand=Hand(**HAND_ARGS))
+    with pytest.raises(ModelError, match=f"^{field} must be"):
+        GraspProblem(**{**base, field: value})
+    GraspProblem(**{**base, "friction": (0.0, 0.0), "crush": (1e308, 1e308), "torque": None})
+
+
+def test_a_non_finite_load_angle_is_no_grasp_on_every_path():
+    """α = ±inf or nan: no squeeze holds (numpy's sin is nan), the same from the scalar, compiled and batch paths."""
+    from grasp2f import squeeze as sq
+
+    p = load_config(thesis_example()).problem
+    at = squeeze_function(p)
+    for alpha in (math.inf, -math.inf, math.nan):
+        load = Load(alpha, 1.0, 0.0)
+        a, b = squeeze_interval(p, 135.0, load), at(135.0, load)
+        assert a == b == sq._generic(p, 135.0, load, math.inf, 1e-12, 1e-9) and not a.holds
+        with np.errstate(invalid="ignore"):
+            lo, hi = squeeze_range(p, 135.0, alpha)
+        assert np.isnan(lo) and np.isnan(hi)
+
+
+@pytest.mark.parametrize("bad", ["1.5", None, True, 10**400, [1.0]], ids=["str", "None", "bool", "1e400", "list"])
+@pytest.mark.parametrize("keyword", ["squeeze_max", "zero_rtol", "tie_rtol"])
+def test_scalar_paths_refuse_a_keyword_that_is_not_a_number_alike(keyword, bad):
+    p = load_config(thesis_example()).problem
+    for call in (lambda: squeeze_function(p, **{keyword: bad}), lambda: squeeze_interval(p, 135.0, **{keyword: bad})):
+        with pytest.raises(ModelError, match=f"^{keyword} must be a number"):
+            call()

@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import os
 import signal
+import stat
 import subprocess
 import sys
 import threading
@@ -523,3 +524,29 @@ def test_ctrl_c_while_starting_up_is_one_line_and_130(delay):
     _, err = p.communicate(timeout=60)
     assert p.returncode == 130
     assert "Traceback" not in err.decode() and err.decode().strip() == "interrupted"
+
+
+def test_atomic_write_into_a_fifo_or_a_link_loop_is_what_open_would_do(tmp_path):
+    """A target that is not a regular file is written in place (never replaced); a loop of links is an OSError."""
+    import errno
+
+    from grasp2f.errors import ModelError
+    from grasp2f.files import atomic_write_text, check_output_path
+
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    link = tmp_path / "out.html"
+    link.symlink_to(fifo)
+    got = []
+    reader = threading.Thread(target=lambda: got.append(fifo.read_text()))
+    reader.start()
+    atomic_write_text(link, "through the pipe")
+    reader.join(timeout=10)
+    assert got == ["through the pipe"] and stat.S_ISFIFO(os.stat(fifo).st_mode) and link.is_symlink()
+    loop = tmp_path / "loop.html"
+    loop.symlink_to(loop)
+    with pytest.raises(OSError) as exc:
+        atomic_write_text(loop, "x")
+    assert exc.value.errno == errno.ELOOP and loop.is_symlink()
+    with pytest.raises(ModelError, match="does not exist"):  # "x.html/" names a folder
+        check_output_path(str(tmp_path / "x.html") + "/", "-o", "report.html")

@@ -431,7 +431,30 @@ class Spec:
         return d
 
 
-def _normalised_problems(cfg: GraspConfig, f: float, spec: Spec) -> list[ConfigProblem]:
+def _normalised(cfg: GraspConfig, si: bool, f: float) -> dict:
+    """The config's values in the thesis's normalised form (SPEC §2), before any is checked or used.
+
+    Python floats overflow to inf and underflow to 0 quietly: :func:`_normalised_problems` checks these.
+    """
+    lim, r = cfg.limits, cfg.object.radius
+    torque = None
+    if lim.torque is not None:
+        # normalised configs give τ'max = τmax/(a F_nom) directly; only SI torques are divided
+        a = cfg.hand.palm_width if cfg.hand is not None else 1.0  # a torque limit needs a hand (cross-section rule)
+        t1, t2, t4, t5 = (t / (a * f) if si else t for t in lim.torque)
+        torque = (t1, t2, t4, t5)
+    return {
+        "crush": None if lim.crush is None else _pair([c / f for c in lim.crush]),
+        "torque": torque,
+        "moment": cfg.load.moment / (r * f) if si else cfg.load.moment,
+        "grasp_squeeze": None if cfg.grasp is None else cfg.grasp.squeeze / f,
+        "feasible_squeezes": tuple(s / f for s in cfg.feasible.squeeze),
+        "optimize_squeeze_max": (max(cfg.feasible.squeeze) if cfg.optimize.squeeze_max is None
+                                 else cfg.optimize.squeeze_max) / f,
+    }
+
+
+def _normalised_problems(cfg: GraspConfig, f: float, norm: dict) -> list[ConfigProblem]:
     """Values that the normalisation sends out of range, named by field."""
     out = []
     field = "load.force" if cfg.load.force is not None else "load.mass"
@@ -439,24 +462,25 @@ def _normalised_problems(cfg: GraspConfig, f: float, spec: Spec) -> list[ConfigP
     if cfg.units.system == "si" and not (lo <= f <= hi):
         got = _fmt(cfg.load.force if cfg.load.force is not None else cfg.load.mass)
         return [ConfigProblem(field, f"gives F_nom = {f:.6g} N; allowed: {lo:g} N to {hi:g} N (got {got})")]
-    p, lim = spec.problem, cfg.limits
+    lim = cfg.limits
     checks: list[tuple[str, Sequence[float] | None, Sequence[float | None] | None, str, float]]
     # limits may be as large as any finite float (the rows are scaled by max(1, limit)): only
     # overflow to inf or underflow to 0 is refused; load-like values stay within NORMALISED_MAX
-    checks = [("limits.crush", lim.crush, p.crush, "C'max = C/F_nom", math.inf),
-              ("limits.torque", lim.torque, p.torque, "τ'max = τ/(a F_nom)", math.inf),
-              ("feasible.squeeze", cfg.feasible.squeeze, spec.feasible_squeezes, "λ' = λ/F_nom", NORMALISED_MAX)]
+    checks = [("limits.crush", lim.crush, norm["crush"], "C'max = C/F_nom", math.inf),
+              ("limits.torque", lim.torque, norm["torque"], "τ'max = τ/(a F_nom)", math.inf),
+              ("feasible.squeeze", cfg.feasible.squeeze, norm["feasible_squeezes"], "λ' = λ/F_nom",
+               NORMALISED_MAX)]
     if cfg.grasp is not None:
-        checks.append(("grasp.squeeze", [cfg.grasp.squeeze], [spec.grasp_squeeze], "λ' = λ/F_nom",
+        checks.append(("grasp.squeeze", [cfg.grasp.squeeze], [norm["grasp_squeeze"]], "λ' = λ/F_nom",
                        NORMALISED_MAX))
-    checks.append(("load.moment", [cfg.load.moment], [spec.load.moment], "M* = M/(r F_nom)", NORMALISED_MAX))
+    checks.append(("load.moment", [cfg.load.moment], [norm["moment"]], "M* = M/(r F_nom)", NORMALISED_MAX))
     if cfg.optimize.squeeze_max is not None:
-        checks.append(("optimize.squeeze_max", [cfg.optimize.squeeze_max], [spec.optimize_squeeze_max],
+        checks.append(("optimize.squeeze_max", [cfg.optimize.squeeze_max], [norm["optimize_squeeze_max"]],
                        "λ' = λ/F_nom", NORMALISED_MAX))
-    for name, given, norm, what, most in checks:
+    for name, given, values, what, most in checks:
         if given is None:
             continue
-        for x, y in zip(given, norm or ()):
+        for x, y in zip(given, values or ()):
             if y is None or not (math.isfinite(y) and abs(y) <= most) or (x != 0 and y == 0):
                 how = f" with F_nom = {f:.6g} N" if cfg.units.system == "si" else ""
                 bound = "finite" if most == math.inf else f"at most {most:g}"
@@ -473,11 +497,11 @@ def _resolve(cfg: GraspConfig, source: str) -> Spec:
         f = cfg.load.force
     elif si and cfg.load.mass is not None:  # the cross-section rules ensure one of them in SI
         f = cfg.load.mass * (cfg.load.gravity or STANDARD_GRAVITY)
-    spec = _build_spec(cfg, source, si, f)  # Python floats overflow to inf quietly: checked next
-    problems = _normalised_problems(cfg, f, spec)
+    norm = _normalised(cfg, si, f)
+    problems = _normalised_problems(cfg, f, norm)
     if problems:
         raise ConfigError(source, problems)
-    return spec
+    return _build_spec(cfg, source, si, f, norm)
 
 
 def _pair(values: Sequence[float]) -> tuple[float, float]:
@@ -485,31 +509,22 @@ def _pair(values: Sequence[float]) -> tuple[float, float]:
     return (float(a), float(b))
 
 
-def _build_spec(cfg: GraspConfig, source: str, si: bool, f: float) -> Spec:
+def _build_spec(cfg: GraspConfig, source: str, si: bool, f: float, norm: dict) -> Spec:
     r = cfg.object.radius
     hand = None
     if cfg.hand is not None:
         h = cfg.hand
         hand = Hand(h.palm_width, h.object_height, _pair(h.finger1), _pair(h.finger2), h.tilt_deg, h.knuckles,
                     h.clearance)
-    lim = cfg.limits
-    crush = None if lim.crush is None else _pair([c / f for c in lim.crush])
-    # normalised configs give τ'max = τmax/(a F_nom) directly (SPEC §2); only SI torques are divided
-    torque = None
-    if lim.torque is not None:
-        a = hand.palm_width if hand is not None else 1.0  # a torque limit needs a hand (cross-section rule)
-        t1, t2, t4, t5 = (t / (a * f) if si else t for t in lim.torque)
-        torque = (t1, t2, t4, t5)
-    problem = GraspProblem(r, _pair(lim.friction), crush, torque, hand)
-    load = Load(cfg.load.angle_deg % 360.0, 1.0, cfg.load.moment / (r * f) if si else cfg.load.moment)
+    problem = GraspProblem(r, _pair(cfg.limits.friction), norm["crush"], norm["torque"], hand)
+    load = Load(cfg.load.angle_deg % 360.0, 1.0, norm["moment"])
     g = cfg.grasp
     return Spec(
         problem=problem, load=load,
         grasp_angle_deg=None if g is None else g.angle_deg,
-        grasp_squeeze=None if g is None else g.squeeze / f,
-        feasible_squeezes=tuple(s / f for s in cfg.feasible.squeeze),
-        optimize_squeeze_max=(max(cfg.feasible.squeeze) if cfg.optimize.squeeze_max is None
-                              else cfg.optimize.squeeze_max) / f,
+        grasp_squeeze=norm["grasp_squeeze"],
+        feasible_squeezes=norm["feasible_squeezes"],
+        optimize_squeeze_max=norm["optimize_squeeze_max"],
         optimize_index=cfg.optimize.index,
         system=cfg.units.system, force_scale=f if si else None, source=source,
         mass_kg=cfg.load.mass if si else None,

@@ -67,8 +67,11 @@ _QUADRANT = {0.0: (0.0, 1.0), 90.0: (1.0, 0.0), 180.0: (0.0, -1.0), 270.0: (-1.0
 
 
 def sincos_deg_scalar(angle_deg: float) -> tuple[float, float]:
-    """:func:`sincos_deg` for one Python float (the scalar paths)."""
-    r = math.fmod(float(angle_deg), 360.0)
+    """:func:`sincos_deg` for one Python float (the scalar paths); nan for a non-finite angle, as numpy gives."""
+    try:
+        r = math.fmod(float(angle_deg), 360.0)
+    except ValueError:  # ±inf
+        return math.nan, math.nan
     r = r + 360.0 if r < 0 else r
     exact = _QUADRANT.get(r)
     if exact is not None:

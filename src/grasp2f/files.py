@@ -3,14 +3,17 @@
 A uniquely named temporary file in the target folder (``tempfile.mkstemp``, so
 concurrent writers never share one), then ``os.replace``: a reader sees the old
 file or the new one, never a part, and an interrupted write leaves nothing
-behind.  The file gets the ordinary permissions (0666 & ~umask).
+behind.  A new file gets the ordinary permissions (0666 & ~umask), a
+rewritten one keeps its own; symlinks are written through.
 """
 
 from __future__ import annotations
 
 __all__ = ["check_output_path", "atomic_write", "atomic_write_text", "read_error"]
 
+import errno
 import os
+import stat
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -38,6 +41,8 @@ def check_output_path(path: str | os.PathLike[str], option: str, example: str) -
     p = Path(path)
     if p.is_dir():
         raise ModelError(f"{option}: {p} is a folder; give a file name, e.g. {p / example}")
+    if os.fspath(path).endswith(("/", os.sep)):  # "out.html/" names a folder, which does not exist
+        raise ModelError(f"{option}: folder {os.fspath(path)} does not exist")
     parent = p.parent
     if not parent.exists():
         raise ModelError(f"{option}: folder {parent} does not exist")
@@ -50,17 +55,26 @@ def check_output_path(path: str | os.PathLike[str], option: str, example: str) -
 def atomic_write(path: str | os.PathLike[str], write: Callable[[str], None]) -> None:
     """Call ``write(tmp)`` to fill a temporary file next to ``path``, then move it into place.
 
-    A symbolic link is written through (its target replaced, the link kept), as
-    ``open(path, "w")`` would; an existing file keeps its permission bits, a new
-    one gets 0666 less the umask.
+    As ``open(path, "w")`` would: a symbolic link is written through (its
+    target replaced, the link kept; a loop of links is an ``OSError``), and a
+    target that is not a regular file (``/dev/null``, a FIFO) is written in
+    place, not replaced.  An existing file keeps its permission bits (not
+    set-id bits); a new one gets 0666 less the umask.
     """
     target = os.path.realpath(os.fspath(path))
-    folder = os.path.dirname(target)
-    name = os.path.basename(target)
+    if os.path.islink(target):  # realpath stops inside a loop of links
+        raise OSError(errno.ELOOP, os.strerror(errno.ELOOP), os.fspath(path))
     try:
-        mode = os.stat(target).st_mode & 0o7777
+        st = os.stat(target)
     except OSError:
         mode = 0o666 & ~_umask()
+    else:
+        if not stat.S_ISREG(st.st_mode):
+            write(target)
+            return
+        mode = st.st_mode & 0o777
+    folder = os.path.dirname(target)
+    name = os.path.basename(target)
     fd, tmp = tempfile.mkstemp(prefix=f".{name}.", suffix=".tmp", dir=folder)
     os.close(fd)
     try:

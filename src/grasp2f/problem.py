@@ -41,6 +41,13 @@ class Hand:
         Impose the clearance family (links outside the object, middle joints
         above the palm, fingers apart; :mod:`grasp2f.clearance`).  False is
         the thesis's model, literally.
+
+    Raises
+    ------
+    ModelError
+        A size that is not a finite number > 0, a tilt that is not finite, or
+        knuckles other than "out"/"in" (a config's values are checked the same
+        way before they get here, with the field named).
     """
 
     palm_width: float
@@ -54,6 +61,11 @@ class Hand:
     def __post_init__(self) -> None:
         if self.knuckles not in ("out", "in"):
             raise ModelError(f"knuckles must be 'out' or 'in' (got {self.knuckles!r})")
+        _check_numbers("palm_width", (self.palm_width,), 1, positive=True)
+        _check_numbers("object_height", (self.object_height,), 1, positive=True)
+        _check_numbers("finger1", self.finger1, 2, positive=True)
+        _check_numbers("finger2", self.finger2, 2, positive=True)
+        _check_numbers("tilt_deg", (self.tilt_deg,), 1)
 
     @property
     def knuckle_sign(self) -> int:
@@ -79,6 +91,13 @@ class GraspProblem:
         limits, Eq. (4.26); two-sided |τ'_j| ≤ τ'_max,j.  Needs a hand.
     hand : Hand or None
         The gripper; None: no reach or torque constraints.
+
+    Raises
+    ------
+    ModelError
+        A radius or limit that is not a finite number > 0 (an infinite limit
+        is None), a friction coefficient that is not finite and ≥ 0, or a
+        torque limit without a hand.
     """
 
     radius: float
@@ -88,6 +107,12 @@ class GraspProblem:
     hand: Hand | None = None
 
     def __post_init__(self) -> None:
+        _check_numbers("radius", (self.radius,), 1, positive=True)
+        _check_numbers("friction", self.friction, 2, nonnegative=True)
+        if self.crush is not None:
+            _check_numbers("crush", self.crush, 2, positive=True, none_ok=True)
+        if self.torque is not None:
+            _check_numbers("torque", self.torque, 4, positive=True, none_ok=True)
         if self.torque is not None and self.hand is None:
             raise ModelError("a torque limit needs a hand (joint torques depend on the finger pose)")
 
@@ -110,6 +135,27 @@ class Load:
     force: float = 1.0
     moment: float = 0.0
 
+
+
+def _check_numbers(name: str, values, n: int, *, positive: bool = False, nonnegative: bool = False,
+                   none_ok: bool = False) -> None:
+    """Raise :class:`ModelError` unless ``values`` is ``n`` finite numbers (> 0 or ≥ 0 when asked)."""
+    import math
+
+    try:
+        ok = len(values) == n and all(not isinstance(v, bool) and math.isfinite(float(v)) for v in values)
+    except (TypeError, ValueError, OverflowError):
+        ok = False
+    if ok and positive:
+        ok = all(float(v) > 0.0 for v in values)
+    if ok and nonnegative:
+        ok = all(float(v) >= 0.0 for v in values)
+    if not ok:
+        what = "a number" if n == 1 else f"{n} numbers"
+        sign = " > 0" if positive else " ≥ 0" if nonnegative else ""
+        shown = values[0] if n == 1 and isinstance(values, tuple) and len(values) == 1 else values
+        raise ModelError(f"{name} must be {what}, finite{sign}{' (None: no limit)' if none_ok else ''} "
+                         f"(got {shown!r})")
 
 
 NOMINAL_LOAD = Load()

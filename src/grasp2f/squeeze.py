@@ -13,6 +13,7 @@ from __future__ import annotations
 __all__ = ["SqueezeInterval", "squeeze_function", "squeeze_interval", "squeeze_range"]
 
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -161,9 +162,10 @@ def _tier(problem: GraspProblem) -> list:
     hit = _KERNELS.get(id(problem))
     if hit is not None and hit[0] is problem:
         return hit
+    global _LAST
     if len(_KERNELS) >= 64:
         _KERNELS.clear()
-        _LAST[0] = _LAST[1] = None
+        _LAST = (None, None)
     hit = _KERNELS[id(problem)] = [problem, 0, None, None]
     return hit
 
@@ -171,8 +173,11 @@ def _tier(problem: GraspProblem) -> list:
 _INF, _ZERO_RTOL, _TIE_RTOL = math.inf, 1e-12, 1e-9
 """squeeze_interval's defaults, as objects: a call that leaves them out passes these very objects."""
 
-_LAST: list = [None, None]
-"""The problem last asked with the default keywords and its compiled kernel (a loop over one problem's grasps)."""
+_LAST: tuple = (None, None)
+"""The problem last asked with the default keywords and its compiled kernel (a loop over one problem's grasps).
+
+One tuple, read once and rebound whole, so that a thread never pairs one
+problem with another's kernel."""
 
 
 _SCALAR_TABLES: dict[int, tuple] = {}
@@ -321,13 +326,16 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
     if entry is not None and entry[0] is problem:
         kernel = entry[3]
         if kernel is not None and squeeze_max is _INF and zero_rtol is _ZERO_RTOL and tie_rtol is _TIE_RTOL:
-            last[0], last[1] = problem, kernel
+            _remember(problem, kernel)
             return kernel(angle_deg, load)
         kernel = entry[2]
         if kernel is not None and type(angle_deg) is float and THETA_EDGE_DEG <= angle_deg <= _THETA_MAX \
-                and type(load) is Load:
+                and type(load) is Load and type(squeeze_max) is float and type(zero_rtol) is float \
+                and type(tie_rtol) is float:
             return kernel(angle_deg, load, squeeze_max, zero_rtol, tie_rtol)
     defaults = squeeze_max is _INF and zero_rtol is _ZERO_RTOL and tie_rtol is _TIE_RTOL
+    if not defaults:
+        squeeze_max, zero_rtol, tie_rtol = _checked_keywords(squeeze_max, zero_rtol, tie_rtol)
     if type(problem) is not GraspProblem:
         problem = as_problem(problem)
     if not (type(angle_deg) is float and THETA_EDGE_DEG <= angle_deg <= _THETA_MAX):
@@ -385,16 +393,30 @@ def squeeze_function(problem: GraspProblem, *, squeeze_max: float = math.inf, ze
     (1.62132034356, ('crush contact 1', 'crush contact 2'))
     """
     problem = as_problem(problem)
-    fixed = []
-    for name, value in (("squeeze_max", squeeze_max), ("zero_rtol", zero_rtol), ("tie_rtol", tie_rtol)):
-        try:
-            fixed.append(float(value))
-        except (TypeError, ValueError):
-            raise ModelError(f"{name} must be a number (got {value!r})") from None
-    at = compile_kernel(problem, _generic, fixed=(fixed[0], fixed[1], fixed[2])).interval
+    at = compile_kernel(problem, _generic, fixed=_checked_keywords(squeeze_max, zero_rtol, tie_rtol)).interval
     at.__qualname__ = at.__name__ = "squeeze_at"
     at.__doc__ = "The squeeze interval of this problem at (angle_deg, load): see grasp2f.squeeze_function."
     return at
+
+
+def _checked_keywords(squeeze_max, zero_rtol, tie_rtol) -> tuple[float, float, float]:
+    """The three keywords of the scalar paths as floats, or :class:`ModelError` naming the one that is not a number."""
+    out = []
+    for name, value in (("squeeze_max", squeeze_max), ("zero_rtol", zero_rtol), ("tie_rtol", tie_rtol)):
+        if type(value) is not float:
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise ModelError(f"{name} must be a number (got {value!r})")
+            try:
+                value = float(value)
+            except OverflowError:
+                raise ModelError(f"{name} must be a number within the float range (got {value!r})") from None
+        out.append(value)
+    return out[0], out[1], out[2]
+
+
+def _remember(problem: GraspProblem, kernel) -> None:
+    global _LAST
+    _LAST = (problem, kernel)
 
 
 def _checked_angle(angle_deg) -> float:

@@ -215,7 +215,7 @@ def check_output(path: str) -> None:
     from ..errors import ModelError
 
     check_output_path(path, "-o", "report.html")
-    if Path(path).suffix.lower() not in (".html", ".htm"):
+    if not Path(path).name.lower().endswith((".html", ".htm")):
         raise ModelError(f"-o: {path}: the report is one HTML file; give a name ending in .html or .htm "
                          "(or - for stdout)")
 
