@@ -74,11 +74,20 @@ def lp_squeeze(problem, theta_deg, alpha_deg, force, moment):
 
 
 def timeit(fn, repeat=5):
+    """The best of ``repeat`` timings of ``fn()``, with the cyclic GC off while timing (as :mod:`timeit` does)."""
+    import gc
+
     ts = []
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t)
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        for _ in range(repeat):
+            t = time.perf_counter()
+            fn()
+            ts.append(time.perf_counter() - t)
+    finally:
+        if enabled:
+            gc.enable()
     return min(ts)
 
 
@@ -238,13 +247,16 @@ def bench_lp(n, rounds):
     big = [np.tile(v, 50) for v in (th, al, f, mo)]
     lp = HighsSqueezeLP(p).prepare(th)
     at = grasp2f.squeeze_function(p)  # compiled once per problem, as the LP model is built once
+    interval = grasp2f.squeeze_interval  # as `from grasp2f import squeeze_interval` binds it
     t = {"batch": [], "scalar": [], "function": [], "highs": [], "linprog": []}
     for _ in range(rounds):
-        t["batch"].append(timeit(lambda: grasp2f.squeeze_range(p, *big), 1) / big[0].size)
-        # the loops: the best of 3 back-to-back passes (warm, the same for every side)
-        t["scalar"].append(timeit(lambda: [grasp2f.squeeze_interval(p, angles[k], loads[k]) for k in range(m)],
-                                  3) / m)
-        t["function"].append(timeit(lambda: [at(angles[k], loads[k]) for k in range(m)], 3) / m)
+        # every side: the best of 3 back-to-back passes (warm, the same for each)
+        t["batch"].append(timeit(lambda: grasp2f.squeeze_range(p, *big), 3) / big[0].size)
+        # a scalar pass over the 200 grasps takes ~1 ms: 10 passes per timing (as long as a few LP solves)
+        t["scalar"].append(timeit(lambda: [interval(p, angles[k], loads[k]) for _ in range(10) for k in range(m)],
+                                  3) / (10 * m))
+        t["function"].append(timeit(lambda: [at(angles[k], loads[k]) for _ in range(10) for k in range(m)], 3)
+                             / (10 * m))
         t["highs"].append(timeit(lambda: [lp.interval(k, al[k], f[k], mo[k]) for k in range(m)], 3) / m)
         t["linprog"].append(timeit(lambda: [lp_squeeze(p, th[k], al[k], f[k], mo[k]) for k in range(50)], 1) / 50)
     med = {k: statistics.median(v) for k, v in t.items()}
@@ -443,9 +455,11 @@ def _print_lp(lp):
     print(f"Agreement on {lp['n']:,} random grasps over {lp['problems']} random problems (a third without crush or "
           f"torque limits: λ'max unbounded; a third without a hand): {lp['feasible']:,} feasible, {lp['unbounded']:,} "
           f"unbounded, **{lp['disagreements']} disagreements** (batch, scalar path and a persistent HiGHS model).\n")
-    print("Per-grasp cost, paired medians (full limits: torque rows, reach, clearance). The loops are warm and "
-          "timed the same way (best of 3 back-to-back passes per round), on the same 200 grasps (θ, load as Python "
-          "floats and Loads): the LP model is built and its θ data prepared per problem outside the timing; "
+    print("Per-grasp cost, paired medians (full limits: torque rows, reach, clearance). Every side is warm and "
+          "timed the same way (best of 3 back-to-back timings per round; a scalar timing is 10 passes), "
+          "the loops on the same 200 grasps "
+          "(θ, load as Python floats and Loads): the LP model is built and its θ data prepared per problem "
+          "outside the timing; "
           "`squeeze_function(problem)` compiles the problem's kernel once (10–20 ms, about 100 HiGHS solves), "
           "with squeeze_max and the tolerances as constants; `squeeze_interval` compiles the same kernel on a "
           "problem's 400th call and checks its keywords per call.\n")
