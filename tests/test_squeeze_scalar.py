@@ -270,6 +270,9 @@ def test_squeeze_function_checks_its_arguments():
         grasp2f.squeeze_function(p, squeeze_max="lots")
     with pytest.raises(grasp2f.ModelError, match="expected a GraspProblem"):
         grasp2f.squeeze_function("configs/whalen1988.toml")
+    for not_a_problem in (None, "configs/whalen1988.toml", 3):  # also before any problem was asked (no shortcut)
+        with pytest.raises(grasp2f.ModelError, match="expected a GraspProblem"):
+            grasp2f.squeeze_interval(not_a_problem, 135.0)
     assert at.__name__ == "squeeze_at" and "squeeze_function" in at.__doc__
 
 

@@ -165,7 +165,7 @@ def _tier(problem: GraspProblem) -> list:
     global _LAST
     if len(_KERNELS) >= 64:
         _KERNELS.clear()
-        _LAST = (None, None)
+        _LAST = (_NOBODY, None)
     hit = _KERNELS[id(problem)] = [problem, 0, None, None]
     return hit
 
@@ -173,7 +173,8 @@ def _tier(problem: GraspProblem) -> list:
 _INF, _ZERO_RTOL, _TIE_RTOL = math.inf, 1e-12, 1e-9
 """squeeze_interval's defaults, as objects: a call that leaves them out passes these very objects."""
 
-_LAST: tuple = (None, None)
+_NOBODY = object()  # matches no argument (not even None)
+_LAST: tuple = (_NOBODY, None)
 """The problem last asked with the default keywords and its compiled kernel (a loop over one problem's grasps).
 
 One tuple, read once and rebound whole, so that a thread never pairs one
