@@ -357,8 +357,8 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
     return entry[2](angle_deg, load, squeeze_max, zero_rtol, tie_rtol)
 
 
-def squeeze_function(problem: GraspProblem, *, squeeze_max: float = math.inf, zero_rtol: float = 1e-12,
-                     tie_rtol: float = 1e-9):
+def squeeze_function(problem: GraspProblem, *, squeeze_max: float = _INF, zero_rtol: float = _ZERO_RTOL,
+                     tie_rtol: float = _TIE_RTOL):
     """The problem's scalar squeeze interval as one compiled function: compile once, call many times.
 
     Parameters
