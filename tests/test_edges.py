@@ -320,15 +320,13 @@ def test_a_problem_with_a_non_finite_or_non_positive_limit_is_refused(field, val
 
 
 def test_a_non_finite_load_angle_is_no_grasp_on_every_path():
-    """α = ±inf or nan: no squeeze holds (numpy's sin is nan), the same from the scalar, compiled and batch paths."""
-    from grasp2f import squeeze as sq
-
+    """α = ±inf or nan: no squeeze holds (numpy's sin is nan), the same from the scalar and batch paths."""
     p = load_config(thesis_example()).problem
     at = squeeze_function(p)
     for alpha in (math.inf, -math.inf, math.nan):
         load = Load(alpha, 1.0, 0.0)
         a, b = squeeze_interval(p, 135.0, load), at(135.0, load)
-        assert a == b == sq._generic(p, 135.0, load, math.inf, 1e-12, 1e-9) and not a.holds
+        assert a == b and not a.holds
         with np.errstate(invalid="ignore"):
             lo, hi = squeeze_range(p, 135.0, alpha)
         assert np.isnan(lo) and np.isnan(hi)

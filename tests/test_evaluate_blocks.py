@@ -1,13 +1,13 @@
-"""evaluate in blocks with reused work arrays: the same numbers as the shared formulas, for every block size.
+"""evaluate in blocks: bit-identical for every block size, and the same numbers as the shared formulas.
 
-The reference below evaluates the whole batch at once (no blocks, no work
-arrays) by composing the shared one-formula functions that the kernel of
-:func:`grasp2f.evaluate` restates with ``out=``: contact forces (Eq. 3.39),
-finger poses, tip forces, joint torques (virtual work), joint angles, the
-clearance rows and the load-row table.  Every output must agree to 1e-14
-relative (they agree bit for bit: the kernel performs the same IEEE
-operations), whatever the block size, the batch shape and which inputs are
-scalars.
+The reference below evaluates the whole batch at once by composing the
+one-formula functions directly at the squeeze λ' (not through the rows'
+a + b λ' split that :func:`grasp2f.evaluate` uses): contact forces
+(Eq. 3.39), finger poses, tip forces, joint torques (virtual work), joint
+angles, the clearance rows and the load-row table.  Every output must agree
+to rounding (1e-12 of the row's size), whatever the block size, the batch
+shape and which inputs are scalars; the verdicts agree wherever the smallest
+margin is not zero to rounding; and every block size gives the same bits.
 """
 
 from __future__ import annotations
@@ -80,9 +80,21 @@ def assert_same(ev, ref: dict) -> None:
             assert got is None, name
             continue
         assert got.shape == ref[name].shape, name
-        np.testing.assert_allclose(got, ref[name], rtol=1e-14, atol=0.0, equal_nan=True, err_msg=name)
+        atol = 1e-12 * max(1.0, float(np.nanmax(np.abs(ref[name]), initial=0.0)))
+        np.testing.assert_allclose(got, ref[name], rtol=1e-12, atol=atol, equal_nan=True, err_msg=name)
     assert ev.holds.shape == ref["holds"].shape
-    assert np.array_equal(ev.holds, ref["holds"])
+    with np.errstate(invalid="ignore"):
+        decided = ~(np.abs(np.nanmin(ref["margins"], axis=-1, initial=np.inf)) <= 1e-11) if ref["margins"].size \
+            else np.ones(ev.holds.shape, bool)
+    assert np.array_equal(ev.holds[decided], ref["holds"][decided])
+
+
+def assert_bits(ev, other) -> None:
+    for name in (*FIELDS, "holds"):
+        a, b = getattr(ev, name), getattr(other, name)
+        assert (a is None) == (b is None), name
+        if a is not None:
+            assert a.shape == b.shape and np.array_equal(a, b, equal_nan=True), name
 
 
 def problems():
@@ -121,8 +133,10 @@ def test_blocked_equals_whole_batch_formulas(k):
         for args in ((th, lam, al, f, m), (th, lam, in_range, 1.0, 0.0), (th, 1.0, 180.0, 1.0, 0.0),
                      (th, lam, 90.0, f, -0.0)):
             ref = reference(problem, *args)
+            whole = evaluate(problem, *args)
+            assert_same(whole, ref)
             for block in blocks:
-                assert_same(evaluate(problem, *args, block=block), ref)
+                assert_bits(evaluate(problem, *args, block=block), whole)
 
 
 @pytest.mark.parametrize("k", [0, 1, 4])
@@ -138,13 +152,14 @@ def test_leading_batch_dims_and_scalars(k):
         for block in (1, 7, EVALUATE_BLOCK):
             ev = evaluate(problem, *args, block=block)
             assert_same(ev, ref)
+            assert_bits(ev, evaluate(problem, *args))
             assert ev.margins.shape == ev.holds.shape + (len(ev.names),)
             assert ev.forces.shape == np.broadcast_shapes(*(np.shape(a) for a in args)) + (4,)
     assert evaluate(problem, 135.0, 1.0).holds.shape == ()
 
 
-def test_reused_work_arrays_carry_nothing_between_calls():
-    """The idle work set of one call serves the next (longer, shorter, other problem) without leaking state."""
+def test_calls_carry_nothing_between_them():
+    """One call's problem, batch size or block leaves nothing behind for the next."""
     ps = problems()
     for problem, n in ((ps[0], 3000), (ps[1], 5), (ps[4], 3000), (ps[5], 20000), (ps[0], 3000), (ps[1], 1)):
         args = batch(n, n)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from grasp2f import NOMINAL_LOAD, GraspProblem, Load, load_config
+from grasp2f import NOMINAL_LOAD, GraspProblem, Load, evaluate, load_config
 from grasp2f.optimize import optimize
 from grasp2f.quality import disturbance_radius, load_distances
 
@@ -68,13 +68,30 @@ def test_band_optimum_is_refined_in_both_variables(thesis):
             assert _band_width(thesis, "force", t + dt, lam + dl) <= v + 1e-9
 
 
+@pytest.mark.parametrize("seed", range(6))
+def test_every_reported_optimum_holds(seed):
+    """The best grasp and every runner-up hold by evaluate's verdict, for every index (one verdict)."""
+    p, _, _ = random_case(seed)
+    for index in ("disturbance_radius", "epsilon_l1", "alpha_band"):
+        res = optimize(p, index, NOMINAL_LOAD, squeeze_max=3.0, grid_deg=2.0)
+        for o in ([res.best] if res.best else []) + list(res.others):
+            assert evaluate(p, o.angle_deg, o.squeeze).holds, (seed, index, o)
+
+
 def test_radius_runner_ups_are_local_maxima(thesis):
-    """`others` holds the other local maxima of the λ'-optimal radius over θ (here one where the load fails)."""
+    """`others` holds the other local maxima of the λ'-optimal radius over θ where the grasp holds.
+
+    The radius's other local maximum of the thesis hand lies where the load fails (a negative radius): it is
+    no grasp, so it is not listed.
+    """
     from grasp2f.optimize import _radius_best_squeeze
 
     res = optimize(thesis, "disturbance_radius", NOMINAL_LOAD, squeeze_max=5.0)
-    assert res.others
+    theta = np.linspace(1.0, 179.0, 357)
+    v, _ = _radius_best_squeeze(thesis, theta, NOMINAL_LOAD, 5.0)
+    assert np.any(v < 0)  # the failing maximum exists
     for o in [res.best, *res.others]:
+        assert o.value >= 0
         x = np.array([o.angle_deg - 1e-4, o.angle_deg, o.angle_deg + 1e-4])
         v, _ = _radius_best_squeeze(thesis, x, NOMINAL_LOAD, 5.0)
         assert v[1] >= max(v[0], v[2]) - 1e-12

@@ -32,16 +32,26 @@ from __future__ import annotations
 
 __all__ = [
     "FAMILIES", "GEOMETRIC", "BASIS", "Constraint", "MarginModel", "RowTable",
-    "constraints_of", "row_table", "margin_model", "geometry_margins", "geometry_columns", "group_sets",
+    "constraints_of", "row_table", "RowValues", "row_values", "margin_model", "geometry_margins", "geometry_columns",
+    "group_sets",
 ]
 
 from dataclasses import dataclass
 
 import numpy as np
 
-from .clearance import CLEARANCE_ROWS, clearance_columns
-from .contact import contact_numerators
-from .kinematics import JOINTS, inverse_kinematics, torque_map
+from .clearance import CLEARANCE_ROWS, clearance_columns, pose_clearance
+from .contact import contact_components, contact_numerators
+from .kinematics import (
+    JOINTS,
+    NUMPY_OPS,
+    FingerPose,
+    finger_poses,
+    inverse_kinematics,
+    pose_torques,
+    tip_forces,
+    torque_map,
+)
 from .problem import GraspProblem
 
 FAMILIES = ("unisense", "friction", "crush", "torque", "reach", "clearance")
@@ -266,24 +276,34 @@ class RowTable:
         w_k = max(1, largest |coefficient| of the row): dividing a row by it
         keeps every scaled coefficient ≤ 1 in size, so that no limit up to the
         largest float can overflow (a positive factor: no sign changes).
+    plans : (tuple, tuple)
+        The (unscaled, scaled) rows as Python floats: per row ((quantity,
+        coefficient), …) and the limit, the coefficients divided by 1 or by
+        w_k.  :meth:`columns` follows them, for floats and arrays alike.
     """
 
     constraints: tuple[Constraint, ...]
     limit: np.ndarray
     basis: np.ndarray
     weights: np.ndarray
+    plans: tuple = ((), ())
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """The rows' constraint names, in order."""
+        return tuple(c.name for c in self.constraints)
 
     @property
     def n_basis(self) -> int:
         return self.basis.shape[1]
 
-    def columns(self, xs, const=1.0, *, scaled: bool = False) -> list[np.ndarray]:
-        """Per row, ``const · limit + basis · X``: a list of K arrays.
+    def columns(self, xs, const=1.0, *, scaled: bool = False) -> list:
+        """Per row, ``const · limit + basis · X``: a list of K values.
 
         Parameters
         ----------
-        xs : sequence of ndarray
-            The :data:`BASIS` quantities as ``n_basis`` arrays of one shape
+        xs : sequence of float or ndarray
+            The :data:`BASIS` quantities as ``n_basis`` values of one shape
             (...): C'1n, C'1t, C'2n, C'2t, then τ'1, τ'2, τ'4, τ'5 when the
             table has torque rows.  Each row reads only the quantities it
             names, so a nan torque (its finger cannot reach) makes only that
@@ -296,20 +316,21 @@ class RowTable:
 
         Returns
         -------
-        list of ndarray, each of shape (...)
-            Contiguous arrays (fast on big batches).
+        list of float or ndarray, each of shape (...)
+            The same operations in the same order for Python floats and for
+            arrays (one plan, :attr:`plans`), so both give the same bits.
+            Arrays: call it under ``np.errstate`` where overflow or nan is
+            expected (huge limits, unreachable poses).
         """
-        w = self.weights if scaled else np.ones_like(self.weights)
-        out: list[np.ndarray] = []
-        with np.errstate(over="ignore", invalid="ignore"):
-            for k in range(len(self.limit)):
-                terms = [(self.basis[k, j] / w[k]) * xs[j] for j in np.nonzero(self.basis[k])[0]]
-                acc = terms[0]  # every row names at least one quantity
-                for term in terms[1:]:
-                    acc = acc + term
-                if self.limit[k] != 0.0:
-                    acc = acc + const * (self.limit[k] / w[k])
-                out.append(np.asarray(acc))
+        out: list = []
+        for terms, lim in self.plans[1 if scaled else 0]:
+            j, coef = terms[0]  # every row names at least one quantity
+            acc = coef * xs[j]
+            for j, coef in terms[1:]:
+                acc = acc + coef * xs[j]
+            if lim != 0.0:
+                acc = acc + const * lim
+            out.append(acc)
         return out
 
     def apply(self, x_forces, x_torques=None, const=1.0, *, scaled: bool = False) -> np.ndarray:
@@ -319,7 +340,8 @@ class RowTable:
         if self.n_basis == 8:
             xt = np.asarray(x_torques, float)
             xs += [xt[..., j] for j in range(4)]
-        cols = self.columns(xs, const, scaled=scaled)
+        with np.errstate(over="ignore", invalid="ignore"):
+            cols = self.columns(xs, const, scaled=scaled)
         shape = np.broadcast_shapes(*(np.shape(c) for c in cols))
         return np.stack([np.broadcast_to(c, shape) for c in cols], axis=-1)
 
@@ -357,7 +379,102 @@ def row_table(problem: GraspProblem) -> RowTable:
             limit[k] = problem.torque[j]
             basis[k, 4 + j] = -1.0 if c.side == "+" else 1.0
     weights = np.maximum(1.0, np.maximum(np.abs(limit), np.max(np.abs(basis), axis=1, initial=0.0)))
-    return RowTable(rows, limit, basis, weights)
+    plans = tuple(
+        tuple((tuple((int(j), float(basis[k, j] / w)) for j in np.nonzero(basis[k])[0]), float(limit[k] / w))
+              for k, w in enumerate(ws))
+        for ws in (np.ones_like(weights), weights))
+    return RowTable(rows, limit, basis, weights, plans)
+
+
+@dataclass(frozen=True)
+class RowValues:
+    """Every constraint row at a batch of grasp angles and loads, as a function of the squeeze.
+
+    This is the verdict of grasp2f, written once: a grasp (θ, λ', load)
+    holds exactly when every geometric margin is ≥ 0 (nan, an unreachable
+    finger, fails) and every load row's ``a_k + b_k · λ'`` is ≥ 0, computed
+    in floating point as written.  :func:`grasp2f.evaluate` reports these
+    numbers; every set a command reports is checked against them at its ends
+    (:mod:`grasp2f.certify`), so what a command says holds, ``evaluate``
+    says holds.
+
+    Attributes (float or ndarray, shape (...))
+    ----------
+    a, b : list
+        Per load row of the :class:`RowTable` (scaled: divided by its weight
+        w_k ≥ 1): the margin at λ' = 0 and its λ'-coefficient, so that
+        margin_k / w_k = a_k + b_k λ' (F_nom units; τ' for torque rows).
+    geom : list
+        The geometric margins (reach far/near of each finger, then the
+        clearance rows of :mod:`grasp2f.clearance`), length units; nan where
+        a finger cannot reach.
+    xp, xh : list
+        The :data:`BASIS` quantities at λ' = 0 and per unit λ': the contact
+        forces C' = C'_p + λ' C'_h (Eq. 3.39, C'_h = (sin θ, cos θ, sin θ,
+        −cos θ), Eq. 3.24), then the joint torques τ'_p, τ'_h (Eq. 3.132)
+        when computed.
+    poses : (FingerPose, FingerPose) or None
+        The fingers at their contacts; None without a hand.
+    """
+
+    a: list
+    b: list
+    geom: list
+    xp: list
+    xh: list
+    poses: tuple[FingerPose, FingerPose] | None
+
+    def load_margins(self, squeeze) -> list:
+        """a_k + b_k λ' per load row (scaled by 1/w_k), the verdict's numbers."""
+        return [a + b * squeeze for a, b in zip(self.a, self.b)]
+
+
+def row_values(problem: GraspProblem, table: RowTable, s, c, lx, ly, m, ops=NUMPY_OPS, *,
+               torques: bool = False) -> RowValues:
+    """Every row of ``problem`` at (θ, load) as a + b λ' and the geometric margins: the one formula.
+
+    Parameters
+    ----------
+    problem : GraspProblem
+    table : RowTable
+        ``row_table(problem)``.
+    s, c : float or ndarray, shape (...)
+        sin θ, cos θ (θ the grasp angle).
+    lx, ly, m : float or ndarray, shape (...)
+        The load in the object frame: L_x = −F* sin α, L_y = F* cos α, M*.
+    ops : NUMPY_OPS or MATH_OPS
+        Arrays or Python floats: the same operations in the same order, so
+        the same bits (the scalar squeeze path and :func:`grasp2f.evaluate`
+        agree exactly).
+    torques : bool
+        Compute the joint torques even without torque rows (for display).
+
+    Returns
+    -------
+    RowValues
+    """
+    if ops is NUMPY_OPS:
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            return _row_values(problem, table, s, c, lx, ly, m, ops, torques)
+    return _row_values(problem, table, s, c, lx, ly, m, ops, torques)  # floats: no errstate (it costs more)
+
+
+def _row_values(problem, table, s, c, lx, ly, m, ops, torques: bool) -> RowValues:
+    xp = list(contact_components(s, c, 0.0, lx, ly, m))
+    xh = [s, c, s, -c]
+    geom: list = []
+    hand = problem.hand
+    poses = None
+    if hand is not None:
+        poses = f1, f2 = finger_poses(hand, problem.radius, s, c, ops)
+        geom = [f1.far, f1.near, f2.far, f2.near]
+        if hand.clearance:
+            geom += pose_clearance(hand, problem.radius, f1, f2, ops)
+        if torques or problem.torque is not None:
+            for x in (xp, xh):
+                f1x, f1y, f2x, f2y = tip_forces(hand, s, c, *x[:4])
+                x += pose_torques(f1, f1x, f1y, hand.palm_width) + pose_torques(f2, f2x, f2y, hand.palm_width)
+    return RowValues(table.columns(xp, 1.0, scaled=True), table.columns(xh, 0.0, scaled=True), geom, xp, xh, poses)
 
 
 def margin_model(problem: GraspProblem, theta_rad) -> MarginModel:

@@ -19,7 +19,7 @@ from .constraints import constraints_of, group_sets, margin_model
 from .contact import load_vector
 from .errors import ModelError
 from .intervals import Interval, IntervalSet
-from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem, check_count
+from .problem import NOMINAL_LOAD, THETA_EDGE_DEG, GraspProblem, Load, as_problem, check_count
 from .roots import superlevel_sets
 
 THETA_DOMAIN = (0.0, 180.0)
@@ -168,7 +168,8 @@ def feasible_angles_many(
         block_elements=block_elements, block_points=block_points, column_group=len(rows),
     )
     K = len(rows)
-    return [_assemble(rows, pieces[n * K:(n + 1) * K], lam, load, merge_tol) for n, lam in enumerate(squeezes)]
+    raw = [_assemble(rows, pieces[n * K:(n + 1) * K], merge_tol) for n in range(len(squeezes))]
+    return _certified(problem, rows, raw, squeezes, load, max(edge_deg, THETA_EDGE_DEG), merge_tol)
 
 
 def _check(squeezes, grid_points, scan_budget: int) -> tuple[list[float], int]:
@@ -213,8 +214,8 @@ def _margin_columns(problem: GraspProblem, q: np.ndarray, K: int):
     return scan, at
 
 
-def _assemble(rows, pieces, lam: float, load: Load, merge_tol: float) -> FeasibleResult:
-    """Per-row pieces → labelled interval sets → per constraint, per family, combined."""
+def _assemble(rows, pieces, merge_tol: float) -> dict:
+    """Per-row pieces → labelled interval sets, one per constraint name."""
     sets = []
     for row, ps in zip(rows, pieces):
         # a torque or clearance row ends where its finger stops reaching: reach binds there
@@ -231,5 +232,28 @@ def _assemble(rows, pieces, lam: float, load: Load, merge_tol: float) -> Feasibl
             for p in ps
         ]
         sets.append(IntervalSet.from_intervals(ivs, THETA_DOMAIN, merge_tol))
-    by_name, by_family, combined = group_sets(rows, sets, THETA_DOMAIN, merge_tol)
-    return FeasibleResult(lam, load, combined, by_family, by_name)
+    return group_sets(rows, sets, THETA_DOMAIN, merge_tol)[0]
+
+
+def _certified(problem: GraspProblem, rows, raw: list[dict], squeezes: list[float], load: Load, edge: float,
+               merge_tol: float) -> list[FeasibleResult]:
+    """Every set checked at its ends by :func:`~grasp2f.evaluate`'s verdict (:func:`~grasp2f.certify.certify_groups`).
+
+    A set that reaches the open domain's end (reported as 0° or 180°) is
+    checked at the search edge.
+    """
+    from .certify import certify_groups
+    from .evaluate import evaluate
+
+    lam = np.asarray(squeezes, float)
+
+    def margins_ok(group, pts):
+        ev = evaluate(problem, pts, lam[group], load.angle_deg, load.force, load.moment)
+        with np.errstate(invalid="ignore"):
+            return ev.margins >= 0.0
+
+    def checked_at(x: float) -> float:
+        return edge if x == THETA_DOMAIN[0] else 180.0 - edge if x == THETA_DOMAIN[1] else x
+
+    out = certify_groups(raw, rows, margins_ok, THETA_DOMAIN, merge_tol, checked_at=checked_at)
+    return [FeasibleResult(s, load, combined, fams, names) for s, (names, fams, combined) in zip(squeezes, out)]

@@ -78,8 +78,10 @@ class IntervalSet:
     domain : (float, float)
         The domain (−inf/inf allowed).
     tol : float
-        Relative tolerance under which two ends count as the same point
-        (their bindings are then merged), default 1e-9.
+        Relative tolerance under which two ends count as the same point for
+        their labels: the bindings are merged, default 1e-9.  It never
+        changes what the set contains (two intervals a gap apart stay apart,
+        ends that do not meet leave nothing between them).
     """
 
     intervals: tuple[Interval, ...]
@@ -103,7 +105,7 @@ class IntervalSet:
         items.sort(key=lambda iv: (iv.lo, iv.hi))
         out: list[Interval] = []
         for iv in items:
-            if out and (iv.lo <= out[-1].hi or _close(iv.lo, out[-1].hi, tol)):
+            if out and iv.lo <= out[-1].hi:  # overlapping or touching; a gap, however small, stays a gap
                 cur = out[-1]
                 hi, hb = _end(cur.hi, cur.hi_binding, iv.hi, iv.hi_binding, tol, larger=True)
                 lb = _merge(cur.lo_binding, iv.lo_binding) if _close(cur.lo, iv.lo, tol) else cur.lo_binding
@@ -134,10 +136,8 @@ class IntervalSet:
             x, y = a[i], b[j]
             lo, lb = _end(x.lo, x.lo_binding, y.lo, y.lo_binding, tol, larger=True)
             hi, hb = _end(x.hi, x.hi_binding, y.hi, y.hi_binding, tol, larger=False)
-            if lo <= hi:
+            if lo <= hi:  # ends that do not meet, however close, leave nothing between them
                 out.append(Interval(lo, hi, lb, hb))
-            elif _close(lo, hi, tol):  # touching ends: a single point
-                out.append(Interval(hi, hi, lb, hb))
             if x.hi < y.hi:
                 i += 1
             else:

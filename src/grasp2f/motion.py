@@ -187,12 +187,20 @@ def motion_loads(problem: GraspProblem | Spec, body: Body, trajectory: Trajector
         ix, iy = to_object(-trajectory.ax / g, -trajectory.ay / g)  # −m a / (m g)
         sm = trajectory.mz / rw
         im = -body.moment_of_inertia * trajectory.alpha_dd / rw
-        lx, ly, m = sx + scale * ix, sy + scale * iy, sm + scale * im
+        static, inertial = np.stack([sx, sy, sm], -1), np.stack([ix, iy, im], -1)
+        a, f, m = _scaled_loads(static, inertial, scale)
+    return MotionLoads(a, f, m, static, inertial)
+
+
+def _scaled_loads(static: np.ndarray, inertial: np.ndarray, scale) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(α in [0°, 360°), F*, M*) of the load ``static + scale · inertial`` ((..., 3) arrays over (L_x, L_y, M*))."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        lx, ly, m = (static[..., k] + scale * inertial[..., k] for k in range(3))
         f = np.hypot(lx, ly)
         a = np.degrees(np.arctan2(-lx, ly))
     a = np.where(a < 0.0, a + 360.0, a)
     a = np.where(a >= 360.0, a - 360.0, a)
-    return MotionLoads(a, f, m, np.stack([sx, sy, sm], -1), np.stack([ix, iy, im], -1))
+    return a, f, m
 
 
 @dataclass(frozen=True)
@@ -255,9 +263,12 @@ class MotionBlock:
             return ~(self.margins >= 0.0)
 
 
-def _accel_bounds(mm: MarginModel, squeeze: float, loads: MotionLoads, zero_rtol: float
+def _accel_bounds(mm: MarginModel, squeeze: float, loads: MotionLoads, zero_rtol: float, verdict=None
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, SampleRow | None, SampleRow | None]:
     """Per-sample [s_lo, s_hi] from u + s v ≥ 0 over the load rows (positive multiples of margins).
+
+    ``verdict(j, s)`` (evaluate's verdict of sample j at inertial scale s), when given, decides: the
+    static verdicts are its at s = 0, and both ends are settled by it (:func:`~grasp2f.certify.settle`).
 
     Returns (s_lo, s_hi, static, limit, static_fail): arrays of shape (n,) (nan where no s holds) and
     the block's (sample, row) of the smallest s_hi and of the first static failure (or None).
@@ -287,18 +298,46 @@ def _accel_bounds(mm: MarginModel, squeeze: float, loads: MotionLoads, zero_rtol
         empty = np.ones(n, bool)
     else:
         empty = never | ~(s_lo <= s_hi)
+    s_lo, s_hi = np.where(empty, np.nan, s_lo), np.where(empty, np.nan, s_hi)
+    if verdict is not None and geom_ok and n:
+        static = np.asarray(verdict(np.arange(n), np.zeros(n)), bool)
+        _settle_scales(verdict, s_lo, s_hi)
     limit: SampleRow | None = None
     static_fail: SampleRow | None = None
     if n and geom_ok:
-        cand = np.where(empty, np.inf, s_hi)
+        cand = np.where(np.isnan(s_hi), np.inf, s_hi)
         j = int(np.argmin(cand))
         if np.isfinite(cand[j]):
             limit = (j, int(np.argmin(np.where(neg[:, j], r[:, j], np.inf))))
     if n and not static.all():
         j = int(np.argmin(static))
-        row = (u.shape[0] + int(np.argmax(~(mm.reach >= 0.0)))) if not geom_ok else int(np.argmax(bad_u[:, j]))
+        with np.errstate(invalid="ignore"):
+            row = (u.shape[0] + int(np.argmax(~(mm.reach >= 0.0)))) if not geom_ok else int(np.nanargmin(
+                np.where(np.isnan(u[:, j]), -np.inf, u[:, j])))
         static_fail = (j, row)
-    return np.where(empty, np.nan, s_lo), np.where(empty, np.nan, s_hi), static, limit, static_fail
+    return s_lo, s_hi, static, limit, static_fail
+
+
+def _settle_scales(verdict, a_lo: np.ndarray, a_hi: np.ndarray) -> None:
+    """Each sample's inertial-scale interval [s_lo, s_hi], in place, with both ends checked by ``verdict(j, s)``.
+
+    An end where :func:`~grasp2f.evaluate` fails at the load of that scale
+    moves inward to the nearest scale that holds (:func:`~grasp2f.certify.settle`);
+    a sample with no such scale gets nan for both.
+    """
+    from .certify import settle
+
+    for x, other in ((a_lo, a_hi), (a_hi, a_lo)):
+        j = np.nonzero(np.isfinite(x))[0]
+        if len(j):
+            def at(k, s, j=j):
+                return verdict(j[k], s)
+
+            x[j] = settle(x[j], other[j], at)
+    with np.errstate(invalid="ignore"):
+        bad = ~(a_lo <= a_hi)
+    a_lo[bad] = np.nan
+    a_hi[bad] = np.nan
 
 
 def _check_finite(part: Trajectory, loads: MotionLoads) -> None:
@@ -331,8 +370,8 @@ def _blocks_of(trajectory: Trajectory | Iterable[Trajectory], block: int) -> Ite
 
 
 def motion_blocks(problem: GraspProblem | Spec, body: Body, trajectory: Trajectory | Iterable[Trajectory],
-                  angle_deg: float, squeeze: float, *, block: int = DEFAULT_BLOCK, zero_rtol: float = 1e-12,
-                  tie_rtol: float = 1e-9) -> Iterator[MotionBlock]:
+                  angle_deg: float, squeeze: float, *, block: int = DEFAULT_BLOCK, zero_rtol: float = 1e-12
+                  ) -> Iterator[MotionBlock]:
     """Per-sample results along a trajectory, one :class:`MotionBlock` per block.
 
     Parameters
@@ -351,8 +390,6 @@ def motion_blocks(problem: GraspProblem | Spec, body: Body, trajectory: Trajecto
     zero_rtol : float
         A row's inertial coefficient v counts as 0 (the row does not limit s)
         when |v| ≤ zero_rtol · Σ|terms of v|, i.e. when it is cancellation noise.
-    tie_rtol : float
-        Passed to :func:`~grasp2f.squeeze_range`.
 
     Yields
     ------
@@ -373,7 +410,7 @@ def motion_blocks(problem: GraspProblem | Spec, body: Body, trajectory: Trajecto
         _check_finite(part, loads)
         ev = evaluate(per_sample, angle_deg, squeeze, loads.alpha_deg, loads.force, loads.moment)
         lo, hi = squeeze_range(per_sample, angle_deg, loads.alpha_deg, loads.force, loads.moment,
-                               zero_rtol=zero_rtol, tie_rtol=tie_rtol)
+                               zero_rtol=zero_rtol)
         names, margins, holds = ev.names, ev.margins, np.asarray(ev.holds, bool)
         if fixed_names:
             n = margins.shape[0]
@@ -382,7 +419,12 @@ def motion_blocks(problem: GraspProblem | Spec, body: Body, trajectory: Trajecto
             holds = holds & fixed_ok
             if not fixed_ok:
                 lo, hi = np.full(n, np.nan), np.full(n, np.nan)
-        a_lo, a_hi, static, limit, static_fail = _accel_bounds(mm, squeeze, loads, zero_rtol)
+        def verdict(j, s, loads=loads):
+            a, f, m = _scaled_loads(loads.static[j], loads.inertial[j], s)
+            return evaluate(per_sample, angle_deg, squeeze, a, f, m).holds
+
+        a_lo, a_hi, static, limit, static_fail = _accel_bounds(mm, squeeze, loads, zero_rtol,
+                                                               verdict if fixed_ok else None)
         yield MotionBlock(part.t, loads.alpha_deg, loads.force, loads.moment, names, margins, holds,
                           np.asarray(lo, float), np.asarray(hi, float), a_lo, a_hi, static, limit, static_fail)
 
@@ -523,9 +565,8 @@ class _Summary:
     squeeze window, inertial scale, load ranges); :meth:`result` packages them.
     """
 
-    def __init__(self, problem: GraspProblem, tie_rtol: float) -> None:
+    def __init__(self, problem: GraspProblem) -> None:
         self.rows: list[str] = [c.name for c in constraints_of(problem)]
-        self.tie_rtol = tie_rtol
         self.n = 0
         self.t0 = self.t1 = math.nan
         self.failures = 0
@@ -652,9 +693,9 @@ class _Summary:
         hi, hi_t = self.hi
         if self.no_squeeze is not None:
             return None, (self.no_squeeze, self.no_squeeze)
-        if lo > hi + self.tie_rtol * max(1.0, abs(hi)):
+        if not lo <= hi:  # every per-sample interval's ends hold by the verdict: so does their intersection
             return None, (lo_t, hi_t)
-        return (lo, max(lo, hi)), (lo_t, hi_t)
+        return (lo, hi), (lo_t, hi_t)
 
     def _accel(self) -> tuple[float | None, tuple[float, float] | None, tuple[float, str] | None, Failure | None]:
         """``accel_scale, accel_range, accel_limit, static_failure`` of the :class:`MotionResult`."""
@@ -709,8 +750,8 @@ def _grasp_for(problem: GraspProblem | Spec, angle_deg: float | None, squeeze: f
 def motion(problem: GraspProblem | Spec, trajectory: Trajectory | Iterable[Trajectory],
            angle_deg: float | None = None, squeeze: float | None = None, *, body: Body | None = None,
            block: int = DEFAULT_BLOCK, keep_samples: bool = True,
-           on_block: Callable[[MotionBlock], object] | None = None, zero_rtol: float = 1e-12,
-           tie_rtol: float = 1e-9) -> MotionResult:
+           on_block: Callable[[MotionBlock], object] | None = None, zero_rtol: float = 1e-12
+           ) -> MotionResult:
     """Will the grasp hold along this trajectory, and how much faster could it go?
 
     Parameters
@@ -733,7 +774,7 @@ def motion(problem: GraspProblem | Spec, trajectory: Trajectory | Iterable[Traje
         stays O(block) for any length).
     on_block : callable, optional
         Called with each :class:`MotionBlock` as it is computed (streaming).
-    zero_rtol, tie_rtol : float
+    zero_rtol : float
         See :func:`motion_blocks`.
 
     Returns
@@ -772,7 +813,7 @@ def motion(problem: GraspProblem | Spec, trajectory: Trajectory | Iterable[Traje
     prob = as_problem(problem)
     body = _body_for(problem, body)
     angle, sq = _grasp_for(problem, angle_deg, squeeze)
-    summary = _Summary(prob, tie_rtol)
+    summary = _Summary(prob)
     kept: list[MotionBlock] | None = [] if keep_samples else None
     first: list[Trajectory] = []  # the first block: the trajectory's source and columns
 
@@ -782,7 +823,7 @@ def motion(problem: GraspProblem | Spec, trajectory: Trajectory | Iterable[Traje
                 first.append(part)
             yield part
 
-    for b in motion_blocks(prob, body, parts(), angle, sq, block=block, zero_rtol=zero_rtol, tie_rtol=tie_rtol):
+    for b in motion_blocks(prob, body, parts(), angle, sq, block=block, zero_rtol=zero_rtol):
         summary.add(b)
         if kept is not None:
             kept.append(b)

@@ -463,6 +463,40 @@ def _active(s: _Search, index: str, x: float, y: float, v: float) -> tuple[str, 
     return tuple(dict.fromkeys(near + at_zero))
 
 
+def _holding(s: _Search, index: str, opts):
+    """The candidates where :func:`~grasp2f.evaluate` says the grasp holds under the load.
+
+    A candidate whose λ' lies just outside its θ's squeeze interval (it was
+    picked from a crossing of two bounds, or where the load stops holding)
+    moves to the nearest end of that interval, whose ends hold by the
+    verdict (:func:`~grasp2f.squeeze_interval`), and its value is taken
+    there; a candidate where no squeeze holds, or a maximum of the radius
+    that is negative (the load fails there), is dropped.
+    """
+    from .evaluate import evaluate
+    from .quality import disturbance_radius
+    from .squeeze import squeeze_interval
+
+    if not opts:
+        return opts
+    load = s.load
+    v, x, y = (np.array(c, float) for c in zip(*opts))
+    ok = evaluate(s.problem, x, y, load.angle_deg, load.force, load.moment).holds
+    out = []
+    for k in range(len(opts)):
+        if not ok[k] and index == "disturbance_radius" and v[k] < 0:
+            continue  # a maximum of the radius where the load fails: no grasp
+        if not ok[k]:
+            si = squeeze_interval(s.problem, float(x[k]), load, squeeze_max=s.squeeze_max)
+            if si.lo is None or si.hi is None:
+                continue
+            y[k] = min(max(float(y[k]), si.lo), si.hi)
+            if index == "disturbance_radius":
+                v[k] = float(disturbance_radius(s.problem, x[k], y[k], load.angle_deg, load.force, load.moment)[0])
+        out.append((float(v[k]), float(x[k]), float(y[k])))
+    return out
+
+
 def _finish(s: _Search, index: str, opts, evals: int) -> OptimizeResult:
     """Sort, keep the optima distinct in θ, name what binds.
 
@@ -470,6 +504,7 @@ def _finish(s: _Search, index: str, opts, evals: int) -> OptimizeResult:
     at its (θ, λ') (:func:`_band_of`; one call per optimum).
     """
     opts = [o for o in opts if o[0] > -math.inf]  # nan and −inf: nothing holds there
+    opts = _holding(s, index, opts)
     binds: dict[tuple[float, float], tuple[str, ...]] = {}
     if index.endswith("_band"):
         confirmed = []

@@ -13,6 +13,7 @@ __all__ = ["JOINTS", "Hand", "GraspProblem", "Load", "NOMINAL_LOAD", "THETA_EDGE
            "check_grasp_angle", "check_count"]
 
 from dataclasses import dataclass
+from functools import cached_property
 
 from .errors import ModelError
 
@@ -115,6 +116,17 @@ class GraspProblem:
             _check_numbers("torque", self.torque, 4, positive=True, none_ok=True)
         if self.torque is not None and self.hand is None:
             raise ModelError("a torque limit needs a hand (joint torques depend on the finger pose)")
+
+    @cached_property
+    def rows(self):
+        """The problem's load rows (:func:`grasp2f.constraints.row_table`), built on first use.
+
+        A GraspProblem is frozen, so its rows never change: every analysis
+        of this problem reads this one table.
+        """
+        from .constraints import row_table
+
+        return row_table(self)
 
 
 @dataclass(frozen=True)

@@ -47,6 +47,7 @@ import numpy as np
 from .constraints import GEOMETRIC, constraints_of, group_sets, margin_model
 from .contact import sincos_deg, sincos_deg_scalar
 from .errors import ModelError
+from .evaluate import evaluate
 from .intervals import Interval, IntervalSet
 from .problem import NOMINAL_LOAD, VERDICT_RTOL, GraspProblem, Load, as_problem, check_grasp_angle
 
@@ -266,7 +267,6 @@ def load_tolerance(
     *,
     zero_rtol: float = 1e-12,
     merge_tol: float = 1e-9,
-    verdict_rtol: float = VERDICT_RTOL,
 ) -> ToleranceResult:
     """Exact α, F* and M* bands of the grasp (θ, λ') around ``load``.
 
@@ -285,14 +285,14 @@ def load_tolerance(
         A coefficient smaller than ``zero_rtol`` times the row's largest term
         counts as an exact zero (default 1e-12).
     merge_tol : float
-        Relative tolerance for merging coincident ends.
-    verdict_rtol : float
-        Rounding allowance of the verdict at the nominal load (``violated``):
-        :data:`~grasp2f.problem.VERDICT_RTOL`.
+        Relative tolerance under which coincident ends share their labels.
 
     Returns
     -------
     ToleranceResult
+        Every band's ends hold by the verdict of :func:`~grasp2f.evaluate`
+        (:mod:`grasp2f.certify`); ``violated`` is that verdict at the
+        nominal load.
 
     Examples
     --------
@@ -314,15 +314,45 @@ def load_tolerance(
     rows = constraints_of(problem)
     mm = margin_model(problem, math.radians(angle_deg))
     lam = float(squeeze)
-    bands = {var: _band(var, rows, mm, lam, load, zero_rtol, merge_tol) for var in vary}
+    raw = [_band_sets(var, rows, mm, lam, load, zero_rtol, merge_tol) for var in vary]
+    certified = _certified(problem, float(angle_deg), lam, load, vary, rows, raw, merge_tol)
+    bands = {}
+    for var, (by_name, by_family, combined) in zip(vary, certified):
+        nominal = {"alpha": load.angle_deg % 360.0, "force": float(load.force), "moment": float(load.moment)}[var]
+        dev = _alpha_deviation(combined, load.angle_deg) if var == "alpha" else None
+        bands[var] = LoadBand(var, nominal, combined, by_family, by_name, dev)
+    nominal_ev = evaluate(problem, float(angle_deg), lam, load.angle_deg, load.force, load.moment)
+    with np.errstate(invalid="ignore"):
+        violated = tuple(nm for nm, ok in zip(nominal_ev.names, nominal_ev.margins >= 0.0) if not ok)
     geo = [(row, mm.reach[k - mm.n_load]) for k, row in enumerate(rows) if row.family in GEOMETRIC]
     return ToleranceResult(
         angle_deg=float(angle_deg), squeeze=lam, load=load,
         reachable=all(bool(m >= 0) for row, m in geo if row.family == "reach"),
         clear=all(bool(m >= 0) for row, m in geo if row.family == "clearance"),
-        violated=_violated(rows, mm, lam, load, verdict_rtol), alpha=bands.get("alpha"), force=bands.get("force"),
-        moment=bands.get("moment"),
+        violated=violated, alpha=bands.get("alpha"), force=bands.get("force"), moment=bands.get("moment"),
     )
+
+
+def _loads_at(var: str, pts, load: Load) -> tuple:
+    """(α, F*, M*): the nominal ``load`` with variable ``var`` set to the array ``pts``."""
+    al, f, m = float(load.angle_deg), float(load.force), float(load.moment)
+    return (pts if var == "alpha" else al, pts if var == "force" else f, pts if var == "moment" else m)
+
+
+def _certified(problem: GraspProblem, angle_deg: float, lam: float, load: Load, vary, rows, raw, merge_tol: float):
+    """The bands checked at their ends by the verdict of :func:`~grasp2f.evaluate` (one group per variable)."""
+    from .certify import certify_groups
+
+    out = []
+    for var, sets in zip(vary, raw):  # one variable at a time: each has its own domain
+        def margins_ok(group, pts, var=var):
+            al, f, m = _loads_at(var, pts, load)
+            ev = evaluate(problem, angle_deg, lam, al, f, m)
+            with np.errstate(invalid="ignore"):
+                return ev.margins >= 0.0
+
+        out += certify_groups([sets], rows, margins_ok, DOMAINS[var], merge_tol)
+    return out
 
 
 def _check_vary(vary) -> tuple[str, ...]:
@@ -333,8 +363,8 @@ def _check_vary(vary) -> tuple[str, ...]:
     return out
 
 
-def _band(var: str, rows, mm, lam: float, load: Load, zero_rtol: float, merge_tol: float) -> LoadBand:
-    """One variable's band: each row's set (closed form), grouped by constraint and family."""
+def _band_sets(var: str, rows, mm, lam: float, load: Load, zero_rtol: float, merge_tol: float) -> dict:
+    """One variable's sets: each row's (closed form), intersected per constraint name."""
     dom = DOMAINS[var]
     sets = []
     for k, row in enumerate(rows):
@@ -344,27 +374,7 @@ def _band(var: str, rows, mm, lam: float, load: Load, zero_rtol: float, merge_to
         else:
             sets.append(row_set(var, mm.coefficients[k], row.name, lam, load, zero_rtol=zero_rtol,
                                 merge_tol=merge_tol))
-    by_name, by_family, combined = group_sets(rows, sets, dom, merge_tol)
-    nominal = {"alpha": load.angle_deg % 360.0, "force": float(load.force), "moment": float(load.moment)}[var]
-    dev = _alpha_deviation(combined, load.angle_deg) if var == "alpha" else None
-    return LoadBand(var, nominal, combined, by_family, by_name, dev)
-
-
-def _violated(rows, mm, lam: float, load: Load, verdict_rtol: float) -> tuple[str, ...]:
-    """The constraints that fail under ``load`` itself (within rounding of their summands)."""
-    from .contact import load_vector
-
-    q = load_vector(lam, load.angle_deg, float(load.force), float(load.moment))
-    scaled = mm.scaled(q)
-    q1 = np.concatenate([[1.0], q])
-    out: list[str] = []
-    for k, row in enumerate(rows):
-        val = scaled[k]
-        # within rounding of the summands (see row_set); geometric rows are exact
-        tol = verdict_rtol * float(np.sum(np.abs(mm.coefficients[k] * q1))) if k < mm.n_load else 0.0
-        if not (np.isfinite(val) and val >= -tol) and row.name not in out:
-            out.append(row.name)
-    return tuple(out)
+    return group_sets(rows, sets, dom, merge_tol)[0]
 
 
 # ------------------------------------------------- band widths, vectorised
@@ -627,7 +637,8 @@ def adaptive_tolerance(problem: GraspProblem, angle_deg: float, load: Load = NOM
     vary = _check_vary(vary)
     if not (squeeze_max >= 0):
         raise ModelError(f"squeeze_max must be a number ≥ 0 (got {squeeze_max!r})")
-    from .squeeze import squeeze_interval
+    from .certify import certify_sets
+    from .squeeze import SqueezeInterval, squeeze_interval
 
     mm = margin_model(problem, math.radians(angle_deg))
     names = [c.name for c in mm.constraints[: mm.n_load]]
@@ -639,13 +650,19 @@ def adaptive_tolerance(problem: GraspProblem, angle_deg: float, load: Load = NOM
         band = IntervalSet.full(dom, merge_tol) if reach_ok else IntervalSet.empty(dom, merge_tol)
         for row, lab in zip(rows, labels):
             band = band & row_set(var, row, lab, 0.0, load, zero_rtol=zero_rtol, merge_tol=merge_tol)
+
+        def squeeze_at(x: float, var=var) -> SqueezeInterval:
+            kw = {"alpha": "angle_deg", "force": "force", "moment": "moment"}[var]
+            at = Load(**{**{"angle_deg": load.angle_deg, "force": load.force, "moment": load.moment}, kw: x})
+            return squeeze_interval(problem, angle_deg, at, squeeze_max=squeeze_max)
+
+        # the verdict: some squeeze holds there (squeeze_interval's own ends hold by evaluate's verdict)
+        band = certify_sets([band], lambda _, pts: np.array([squeeze_at(float(x)).holds for x in pts], bool))[0]
         ends = []
         for x in band.ends():
             if not math.isfinite(x) or (var != "alpha" and x == dom[0]):
                 continue
-            kw = {"alpha": "angle_deg", "force": "force", "moment": "moment"}[var]
-            at = Load(**{**{"angle_deg": load.angle_deg, "force": load.force, "moment": load.moment}, kw: x})
-            si = squeeze_interval(problem, angle_deg, at, squeeze_max=squeeze_max, tie_rtol=1e-7)
+            si = squeeze_at(x)
             ends.append((x, si.lo, si.hi))
         out[var] = AdaptiveBand(var, band, ends)
     return out
@@ -703,7 +720,8 @@ def load_envelope(problem: GraspProblem, angle_deg: float, squeeze: float, *, st
         raise ModelError(f"squeeze must be a finite number ≥ 0 (got {squeeze!r})")
     if not math.isfinite(moment):
         raise ModelError(f"moment must be finite (got {moment!r})")
-    alphas = np.arange(0.0, 360.0 - 1e-9, step_deg)
+    alphas = np.round(np.arange(0.0, 360.0 - 1e-9, step_deg), 12)  # k·step as written: 1197 × 0.3 is 359.1
+    alphas = alphas[alphas < 360.0]
     mm = margin_model(problem, math.radians(angle_deg))
     names = [c.name for c in mm.constraints[: mm.n_load]]
     dom = FORCE_DOMAIN
@@ -719,9 +737,14 @@ def load_envelope(problem: GraspProblem, angle_deg: float, squeeze: float, *, st
         lb = tuple(dict.fromkeys(names[r] for r in np.nonzero(lo_rows[k])[0]))
         hb = tuple(dict.fromkeys(names[r] for r in np.nonzero(hi_rows[k])[0]))
         x, y = float(lo[k]), float(hi[k])
-        iv = Interval(x, y, lb, hb) if x <= y else Interval(y, y, lb, hb)  # touching: one point
-        out.append((float(a), IntervalSet((iv,), dom, merge_tol)))
-    return out
+        ivs = (Interval(x, y, lb, hb),) if x <= y else ()
+        out.append((float(a), IntervalSet(ivs, dom, merge_tol)))
+    from .certify import certify_sets
+
+    def holds(k, pts):
+        return evaluate(problem, float(angle_deg), float(squeeze), alphas[k], pts, float(moment)).holds
+
+    return list(zip((a for a, _ in out), certify_sets([b for _, b in out], holds)))
 
 
 def _force_bounds(coef, lam: float, m0: float, alphas, zero_rtol: float, merge_tol: float):

@@ -23,6 +23,7 @@ import numpy as np
 
 from .constraints import margin_model
 from .errors import ModelError
+from .evaluate import evaluate
 from .problem import VERDICT_RTOL, GraspProblem, as_problem, check_grasp_angle
 
 
@@ -99,12 +100,16 @@ def withstand(problem: GraspProblem, angle_deg: float, squeeze: float, alpha=(18
     moment : (float, float)
         M* range, lo ≤ hi.
     zero_rtol : float
-        Margins above −zero_rtol × (the sum of the sizes of their terms) count
-        as holding: rounding, :data:`~grasp2f.problem.VERDICT_RTOL` by default.
+        Rounding allowance of the closed-form minimum of each row over the box
+        (≥ −zero_rtol × the sum of the sizes of its terms; default
+        :data:`~grasp2f.problem.VERDICT_RTOL`).  The verdict itself is that of
+        :func:`~grasp2f.evaluate` at every row's worst load, with no allowance.
 
     Returns
     -------
     WithstandResult
+        ``holds`` only where evaluate holds at every worst load; each row's
+        ``margin`` is evaluate's margin of that constraint at its worst load.
 
     Examples
     --------
@@ -129,13 +134,18 @@ def withstand(problem: GraspProblem, angle_deg: float, squeeze: float, alpha=(18
     common = (float(angle_deg), float(squeeze), (a_lo, a_hi), (f_lo, f_hi), (m_lo, m_hi))
     if bad_reach:
         return WithstandResult(*common, False, None, [], bad_reach)
+    found = [_row_worst(row, c.name, float(squeeze), box, float(w / mm.scale), zero_rtol)
+             for row, c, w in zip(mm.coefficients, mm.constraints, mm.weights)]
+    # the verdict of evaluate at every row's worst load: what a user checking the answer sees there
+    ev = evaluate(problem, float(angle_deg), float(squeeze), np.array([rw.angle_deg for rw, _ in found]),
+                  np.array([rw.force for rw, _ in found]), np.array([rw.moment for rw, _ in found]))
+    col = {nm: k for k, nm in enumerate(ev.names)}
+    ok = all(holds for _, holds in found) and bool(np.all(ev.holds))
     per_name: dict[str, RowWorst] = {}
-    ok = True
-    for row, c, w in zip(mm.coefficients, mm.constraints, mm.weights):
-        rw, holds = _row_worst(row, c.name, float(squeeze), box, float(w / mm.scale), zero_rtol)
-        ok &= holds
-        if c.name not in per_name or rw.margin < per_name[c.name].margin:
-            per_name[c.name] = rw
+    for k, (rw, _) in enumerate(found):
+        rw = RowWorst(rw.name, float(ev.margins[k, col[rw.name]]), rw.angle_deg, rw.force, rw.moment)
+        if rw.name not in per_name or rw.margin < per_name[rw.name].margin:
+            per_name[rw.name] = rw
     rows = list(per_name.values())
     worst = min(rows, key=lambda r: r.margin)
     return WithstandResult(*common, ok, worst, rows, ())
