@@ -1,11 +1,15 @@
 """The report in a real browser: Debian's headless Chromium, driven by Playwright.
 
-Playwright is pointed at the system browser (``/usr/bin/chromium``, installed by ``.ci/run``); it downloads
+Playwright is pointed at the system browser (``chromium`` on ``PATH``, installed by ``.ci/run``); it downloads
 nothing.  The page is opened from a file, as from a USB stick: no console errors, no request but the file
 itself, figures laid out with real sizes, no horizontal scrolling at a phone's 390 px, light and dark
 schemes, one section a page in print.  Screenshots go to a temporary folder, or to
 ``$GRASP2F_SCREENSHOT_DIR`` (``GRASP2F_SCREENSHOT_DIR=docs/figures python -m pytest tests/test_report_browser.py``
 regenerates the README's pictures).
+
+Without a ``chromium`` on ``PATH`` these tests are skipped with that reason, so the README's test command
+passes on any machine; ``.ci/run`` installs the browser and sets ``GRASP2F_REQUIRE_BROWSER=1``, under which a
+missing browser fails the tests instead, so CI always runs them.
 """
 
 from __future__ import annotations
@@ -20,7 +24,11 @@ from playwright.sync_api import sync_playwright
 
 from tests.test_report import FIGURES, HOSTILE_TITLE, SECTIONS, built
 
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+CHROMIUM = shutil.which("chromium")
+REQUIRED = os.environ.get("GRASP2F_REQUIRE_BROWSER", "") not in ("", "0")
+INSTALL = "apt-get install -y chromium fonts-dejavu-core (as .ci/run does)"
+pytestmark = pytest.mark.skipif(CHROMIUM is None and not REQUIRED,
+                                reason=f"no chromium on PATH: {INSTALL}; GRASP2F_REQUIRE_BROWSER=1 makes this a failure")
 WIDTHS = {"desktop": (1280, 900, 1, False), "phone": (390, 844, 2, True)}
 
 
@@ -32,7 +40,7 @@ def png_size(path: Path) -> tuple[int, int]:
 
 @pytest.fixture(scope="module")
 def browser():
-    assert os.path.exists(CHROMIUM), "Debian's chromium is needed: apt-get install -y chromium (see .ci/run)"
+    assert CHROMIUM is not None, f"GRASP2F_REQUIRE_BROWSER is set and there is no chromium on PATH: {INSTALL}"
     with sync_playwright() as p:
         b = p.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox", "--disable-gpu"])
         yield b
