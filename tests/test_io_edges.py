@@ -6,15 +6,22 @@ escapes, the ``error: FILE: FIELD: MESSAGE`` format, strict JSON, matplotlib's o
 
 from __future__ import annotations
 
+import json
+import math
 import os
 import re
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
+import numpy as np
+import pytest
 from typer.testing import CliRunner
 
+from grasp2f import load_config
 from grasp2f.cli import app
+from grasp2f.motion import MotionBlock
 
 ROOT = Path(__file__).resolve().parents[1]
 CAN = ROOT / "configs" / "can_si.toml"
@@ -68,5 +75,48 @@ def test_ci_sets_the_variable_before_it_runs_the_tests():
     lines = (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
     at = lines.index("export GRASP2F_REQUIRE_BROWSER=1")
     assert at < next(k for k, ln in enumerate(lines) if "python -m pytest" in ln)
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# §4a: no infinity reaches the JSON (strict JSON, the contract's null), also per sample
+
+def test_dumps_writes_an_infinity_as_null_and_refuses_nan():
+    from grasp2f.cli.render_json import dumps
+
+    assert json.loads(dumps({"a": [1.5, math.inf], "b": {"c": -math.inf}, "d": (2.0,)})) == \
+        {"a": [1.5, None], "b": {"c": None}, "d": [2.0]}
+    with pytest.raises(ValueError, match="not JSON compliant"):
+        dumps({"a": math.nan})
+
+
+def test_motion_json_of_a_load_beyond_the_largest_float_in_newtons_is_strict_json():
+    # fx − m ax = 1.7e308 + 0.85e308 N overflows although F* = fx/(m g) − ax/g does not.  The core refuses
+    # such a sample at its line (motion._check_finite, exit 2); whatever it decides, stdout is strict JSON
+    # (no "Infinity", no internal error) and stderr is at most one `error: FILE:LINE: COLUMN:` line.
+    r = run("motion", CAN, "-", "--json", input="t,ax,fx\n0,-1.7e308,1.7e308\n")
+    assert r.exit_code in (0, 2), (r.exit_code, r.stderr)
+    if r.exit_code == 0:
+        doc = json.loads(r.stdout, parse_constant=lambda c: pytest.fail(f"{c} in the JSON"))
+        assert doc["load"]["force"]["max_N"] is None and doc["load"]["force"]["max"] > 5e307
+    else:
+        assert r.stdout == "" and re.fullmatch(r"error: <stdin>:2: (ax|fx): .*overflow.*\n", r.stderr), r.stderr
+
+
+def test_motion_jsonl_squeeze_beyond_the_largest_float_in_newtons_is_null():
+    from grasp2f.cli.render_json import motion_jsonl
+
+    spec = load_config(CAN)
+    n = 3
+    block = MotionBlock(t=np.arange(n, dtype=float), alpha_deg=np.full(n, 180.0), force=np.ones(n),
+                        moment=np.zeros(n), names=("friction contact 1",), margins=np.ones((n, 1)),
+                        holds=np.ones(n, bool), squeeze_lo=np.array([1e308, 0.5, 0.5]),
+                        squeeze_hi=np.array([1.5e308, 1e308, 2.0]), accel_lo=np.zeros(n), accel_hi=np.ones(n),
+                        static_holds=np.ones(n, bool), accel_limit=None, static_failure=None)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        text = motion_jsonl(spec, block)
+    rows = [json.loads(ln, parse_constant=lambda c: pytest.fail(f"{c} in the JSON")) for ln in text.splitlines()]
+    k = spec.force_scale
+    assert [r["squeeze"] for r in rows] == [None, [0.5 * k, None], [0.5 * k, 2.0 * k]]
 
 

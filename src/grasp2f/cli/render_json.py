@@ -271,9 +271,27 @@ def check_doc(spec) -> dict:
             "force_scale_N": spec.force_scale, "config": spec.normalized_dict()}
 
 
+def _finite(doc):
+    """``doc`` with every ±inf float as None (the contract's null); NaN is left to fail loudly."""
+    if isinstance(doc, float):
+        return None if math.isinf(doc) else doc
+    if isinstance(doc, dict):
+        return {k: _finite(v) for k, v in doc.items()}
+    if isinstance(doc, (list, tuple)):
+        return [_finite(v) for v in doc]
+    return doc
+
+
 def dumps(doc) -> str:
-    """Serialise with no NaN/Infinity tokens (strict JSON)."""
-    return json.dumps(doc, indent=2, ensure_ascii=False, allow_nan=False)
+    """Serialise with no NaN/Infinity tokens (strict JSON).
+
+    An infinity that reached the document (an SI value that overflows, say) is written as null, as the
+    documents write every infinity; a NaN is a bug and raises ValueError.
+    """
+    try:
+        return json.dumps(doc, indent=2, ensure_ascii=False, allow_nan=False)
+    except ValueError:
+        return json.dumps(_finite(doc), indent=2, ensure_ascii=False, allow_nan=False)
 
 
 # ------------------------------------------------------------------ motion
@@ -326,9 +344,9 @@ def motion_doc(spec, res) -> dict:
     for key, (lo, hi) in res.load_range.items():
         d = {"min": lo[0], "min_t": lo[1], "max": hi[0], "max_t": hi[1]}
         if spec.is_si and key == "force":
-            d["min_N"], d["max_N"] = spec.force_N(lo[0]), spec.force_N(hi[0])
+            d["min_N"], d["max_N"] = _num(spec.force_N(lo[0])), _num(spec.force_N(hi[0]))
         if spec.is_si and key == "moment":
-            d["min_Nm"], d["max_Nm"] = spec.moment_Nm(lo[0]), spec.moment_Nm(hi[0])
+            d["min_Nm"], d["max_Nm"] = _num(spec.moment_Nm(lo[0])), _num(spec.moment_Nm(hi[0]))
         load[key] = d
     doc["load"] = load
     doc["constraints"] = [{"name": n, "min_margin": _num(m), "t": t} for n, m, t in res.worst]
@@ -361,8 +379,9 @@ def motion_jsonl(spec, block) -> str:
                                      separators=(",", ":"))
                           for c in uniq], dtype=object)
         vtxt = texts[inv].tolist()
-    lo, hi = block.squeeze_lo * k, block.squeeze_hi * k
-    none = np.isnan(lo)
+    with np.errstate(over="ignore"):  # beyond the largest float in N: no squeeze / unbounded, as the summary
+        lo, hi = block.squeeze_lo * k, block.squeeze_hi * k
+    none = ~np.isfinite(lo)
     unb = np.isinf(hi)
     lo_l, hi_l = lo.tolist(), hi.tolist()
     if none.any() or unb.any():
