@@ -6,6 +6,7 @@ escapes, the ``error: FILE: FIELD: MESSAGE`` format, strict JSON, matplotlib's o
 
 from __future__ import annotations
 
+import io
 import json
 import math
 import os
@@ -21,7 +22,8 @@ from typer.testing import CliRunner
 
 from grasp2f import load_config
 from grasp2f.cli import app
-from grasp2f.motion import MotionBlock
+from grasp2f.motion import MotionBlock, motion
+from grasp2f.trajectory import Trajectory
 
 ROOT = Path(__file__).resolve().parents[1]
 CAN = ROOT / "configs" / "can_si.toml"
@@ -118,5 +120,70 @@ def test_motion_jsonl_squeeze_beyond_the_largest_float_in_newtons_is_null():
     rows = [json.loads(ln, parse_constant=lambda c: pytest.fail(f"{c} in the JSON")) for ln in text.splitlines()]
     k = spec.force_scale
     assert [r["squeeze"] for r in rows] == [None, [0.5 * k, None], [0.5 * k, 2.0 * k]]
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# §4b: the motion figure draws any finite time axis (and loads near the largest float) without a warning
+
+TIMES = {
+    "1e308…1.7e308": [1e308, 1.7e308],
+    "±1.7e308 (span overflows)": [-1.7e308, 1.7e308],
+    "the largest float": [1.7976931348623157e308],
+    "negative": [-1.7e308, -1e308],
+    "one ulp at 1e308": [1e308, float(np.nextafter(1e308, np.inf))],
+    "subnormal span": [0.0, 5e-324],
+    "ordinary": [0.0, 0.5, 1.0],
+}
+
+
+@pytest.mark.parametrize("name", list(TIMES))
+def test_motion_figure_draws_any_finite_time_axis(name):
+    pytest.importorskip("matplotlib")
+    from grasp2f.cli.plots_motion import make_motion_figure
+
+    spec = load_config(CAN)
+    t = np.array(TIMES[name])
+    res = motion(spec, Trajectory.from_arrays(t))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fig = make_motion_figure(spec, res)
+        fig.savefig(io.BytesIO(), format="png", dpi=30)
+    ax_alpha, ax_force, _, ax_sq = fig.axes[:4]
+    x = ax_alpha.lines[0].get_xdata()
+    e = 0 if max(abs(t)) < 1e100 else math.floor(math.log10(max(abs(t))))
+    assert ax_sq.get_xlabel() == ("t (s)" if e == 0 else f"t (×1e{e} s)")
+    np.testing.assert_allclose(x, t / 10.0 ** e, rtol=1e-15)
+    lo, hi = ax_alpha.get_xlim()
+    assert math.isfinite(lo) and math.isfinite(hi) and lo <= x.min() and x.max() <= hi
+    np.testing.assert_allclose(ax_force.lines[0].get_ydata(), res.sample_arrays().force)
+
+
+def test_motion_figure_draws_loads_near_the_largest_float_in_powers_of_ten():
+    pytest.importorskip("matplotlib")
+    from grasp2f.cli.plots_motion import make_motion_figure
+
+    spec = load_config(CAN)
+    res = motion(spec, Trajectory.from_arrays([0.0, 1.0], ax=[-1.7e308, 1.7e308], mz=[0.0, 1e300]))
+    s = res.sample_arrays()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        fig = make_motion_figure(spec, res)
+        fig.savefig(io.BytesIO(), format="png", dpi=30)
+    ax_force, ax_moment = fig.axes[1:3]
+    e = math.floor(math.log10(s.force.max()))
+    assert ax_force.get_ylabel() == f"F* = F/(m g) (×1e{e})"
+    np.testing.assert_allclose(ax_force.lines[0].get_ydata(), s.force / 10.0 ** e, rtol=1e-15)
+    for ax in (ax_force, ax_moment):
+        lo, hi = ax.get_ylim()
+        y = ax.lines[0].get_ydata()
+        assert math.isfinite(lo) and math.isfinite(hi) and lo <= y.min() and y.max() <= hi
+
+
+def test_motion_plot_command_with_huge_times_writes_the_png(tmp_path):
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "m.png"
+    r = run("motion", CAN, "-", "--plot", out, input="t\n1e308\n1.7e308\n")
+    assert r.exit_code == 0, r.stderr
+    assert r.stderr == f"wrote {out}\n" and out.read_bytes()[:4] == b"\x89PNG"
 
 

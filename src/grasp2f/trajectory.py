@@ -130,7 +130,7 @@ class Trajectory:
             if bad.size:
                 raise ConfigError(source, [ConfigProblem(
                     name, f"must be finite (got {float(a[bad[0]])} at sample {int(bad[0])})")])
-        step = np.flatnonzero(np.diff(tt) <= 0)
+        step = np.flatnonzero(tt[1:] <= tt[:-1])  # compared, not subtracted: −1.7e308 … 1.7e308 increases
         if step.size:
             k = step[0] + 1
             raise ConfigError(source, [ConfigProblem(
