@@ -22,6 +22,7 @@ from typer.testing import CliRunner
 
 from grasp2f import load_config
 from grasp2f.cli import app
+from grasp2f.errors import printable
 from grasp2f.motion import MotionBlock, motion
 from grasp2f.trajectory import Trajectory
 
@@ -185,5 +186,98 @@ def test_motion_plot_command_with_huge_times_writes_the_png(tmp_path):
     r = run("motion", CAN, "-", "--plot", out, input="t\n1e308\n1.7e308\n")
     assert r.exit_code == 0, r.stderr
     assert r.stderr == f"wrote {out}\n" and out.read_bytes()[:4] == b"\x89PNG"
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# §4c: control, bidirectional, zero-width characters and BOMs are shown escaped, on the terminal and in the report
+
+def test_printable_escapes_controls_bidi_zero_width_bom_and_noncharacters():
+    raw = "a" + "".join(RAW) + " ≥ λ′ é 👍 \u00a0\\n"
+    assert printable(raw) == "a" + "".join(RAW.values()) + " ≥ λ′ é 👍 \u00a0\\n"
+    assert printable("x\ny\r\n\tz\x1b\u202e", lines=True) == "x\ny\r\n\tz\\x1b\\u202e"
+    assert printable("a\nb") == "a\\nb"
+
+
+@pytest.mark.parametrize("text, shown", [
+    ("t,a\u200bx\n0,1\n", "error: {f}:1: a\\u200bx: unknown column (did you mean 'ax'?)"),
+    ("\ufeff\ufefft,ax\n0,1\n", "error: {f}:1: \\ufefft: unknown column (did you mean 't'?)"),
+    ("t,\u202eax\n0,1\n", "error: {f}:1: \\u202eax: unknown column (did you mean 'ax'?)"),
+    ("t,ax\n0,1\u200b\n", "error: {f}:2: ax: not a number (got '1\\u200b')"),
+    ("t,ax\n0,1\x1b[2J\x07\n", "error: {f}:2: ax: not a number (got '1\\x1b[2J\\x07')"),
+])
+def test_trajectory_csv_errors_show_invisible_characters_escaped(tmp_path, text, shown):
+    p = tmp_path / "m.csv"
+    p.write_text(text, encoding="utf-8")
+    r = run("motion", CAN, p)
+    assert r.exit_code == 2 and r.stdout == ""
+    assert r.stderr.startswith(shown.format(f=p)) and r.stderr.count("\n") == 1, r.stderr
+    assert not RAW_RE.search(r.stderr), repr(r.stderr)
+
+
+def test_trajectory_file_name_in_an_error_is_escaped(tmp_path):
+    p = tmp_path / "mo\u202eve\x1b[31m\u200b.csv"
+    p.write_text("t,ax\n0,x\n", encoding="utf-8")
+    r = run("motion", CAN, p)
+    assert r.exit_code == 2
+    assert r.stderr == f"error: {tmp_path}/mo\\u202eve\\x1b[31m\\u200b.csv:2: ax: not a number (got 'x')\n"
+
+
+def test_motion_summary_on_the_terminal_shows_the_trajectory_name_escaped(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)   # a short name: the verdict line is not wrapped
+    Path("mo\u202eve\x1b[31m\u200b.csv").write_text("t,ax\n0,0\n1,0\n", encoding="utf-8")
+    r = run("motion", CAN, "mo\u202eve\x1b[31m\u200b.csv")
+    assert r.exit_code == 0, r.stderr
+    assert " along mo\\u202eve\\x1b[31m\\u200b.csv: 2 samples, " in r.stdout.splitlines()[0]
+    assert not RAW_RE.search(r.stdout), repr(r.stdout)
+
+
+HOSTILE_TITLE = "T\x1b[2J\x07itle \u202eevil\u2066 x\u200b\ufeff <b>&"
+HOSTILE_NAME = "c\x1b[31m\x07an\u202e\u200b\ufeff.toml"
+HOSTILE_MOVE = "mo\u202eve\x1b]0;x\x07\u2069.csv"
+
+
+@pytest.fixture(scope="module")
+def hostile_report(tmp_path_factory):
+    """A report of the SI can under a hostile config name and title, along a hostile-named 2-sample move at
+    t = 1e308 … 1.7e308 s (the report's motion figure too)."""
+    pytest.importorskip("jinja2")
+    pytest.importorskip("matplotlib")
+    tmp = tmp_path_factory.mktemp("hostile")
+    cfg = tmp / HOSTILE_NAME
+    cfg.write_bytes(CAN.read_bytes() + "# a comment \u202e with a bidi override\n".encode())
+    move = tmp / HOSTILE_MOVE
+    move.write_text("t,ax\n1e308,0.5\n1.7e308,-0.5\n", encoding="utf-8")
+    out = tmp / "r.html"
+    r = run("report", cfg, "--trajectory", move, "--title", HOSTILE_TITLE, "-o", out)
+    assert r.exit_code == 0, r.stderr
+    return out.read_text(encoding="utf-8"), cfg, move
+
+
+def test_report_html_has_no_raw_control_or_invisible_characters(hostile_report):
+    html, _cfg, _move = hostile_report
+    assert not RAW_RE.search(html), [(m.start(), repr(m.group())) for m in RAW_RE.finditer(html)][:5]
+    # nor any other C0 control than newline and tab (HTML's forbidden characters), nor a C1 control
+    assert not re.search("[\x00-\x08\x0b-\x1f\x7f-\x9f]", html)
+
+
+def test_report_shows_title_file_names_and_config_escaped(hostile_report):
+    html, cfg, move = hostile_report
+    title = printable(HOSTILE_TITLE).replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+    assert title == "T\\x1b[2J\\x07itle \\u202eevil\\u2066 x\\u200b\\ufeff &lt;b&gt;&amp;"
+    assert f"<title>{title}</title>" in html and f"<h1>{title}</h1>" in html
+    name = f"{cfg.parent}/c\\x1b[31m\\x07an\\u202e\\u200b\\ufeff.toml"
+    assert f"Config <code>{name}</code>" in html                          # the header's prose
+    move_name = f"{move.parent}/mo\\u202eve\\x1b]0;x\\x07\\u2069.csv"
+    assert f"<h2>Motion along {move_name}</h2>" in html                    # the motion section's heading
+    assert f"<dt>trajectory</dt><dd><code>{move_name}</code>" in html      # provenance
+    # the config as given keeps its lines; its bidi override is shown, not obeyed
+    given = re.search(r'<pre class="config-given">(.*?)</pre>', html, re.S).group(1)
+    assert "# a comment \\u202e with a bidi override\n" in given and given.count("\n") >= 10
+
+
+def test_report_motion_figure_along_huge_times_is_drawn(hostile_report):
+    html, _cfg, _move = hostile_report
+    fig = re.search(r'<figure id="fig-motion".*?</figure>', html, re.S)
+    assert fig and "<svg" in fig.group(0) and 'aria-label="loads, margins and squeeze' in fig.group(0)
 
 

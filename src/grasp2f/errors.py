@@ -8,39 +8,61 @@ from __future__ import annotations
 
 __all__ = ["Grasp2fError", "ModelError", "ConfigError", "ConfigProblem", "StreamError", "printable"]
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
-# Characters that would break "one line per problem" or drive the terminal:
-# C0/C1 controls and DEL, line/paragraph separators, bidirectional overrides.
+# Characters that would break "one line per problem", drive the terminal, or hide or reorder text:
+# C0/C1 controls and DEL, line/paragraph separators, every format character (Unicode category Cf:
+# bidirectional controls, zero-width spaces and joiners, the byte-order mark U+FEFF, the soft hyphen),
+# noncharacters, and surrogates.  The same escaping serves the terminal and the HTML report.
 _NAMED = {"\n": "\\n", "\r": "\\r", "\t": "\\t"}
-_BIDI = frozenset("\u061c\u200e\u200f\u202a\u202b\u202c\u202d\u202e\u2066\u2067\u2068\u2069")
+_LAYOUT = frozenset("\n\r\t")
 
 
-def printable(text: str) -> str:
-    """``text`` with every control character escaped, so it prints as one inert line.
+def _escaped(ch: str, category: Callable[[str], str]) -> str | None:
+    """The escape of one character that :func:`printable` does not let through, else None."""
+    o = ord(ch)
+    if ch in _NAMED:
+        return _NAMED[ch]
+    if o < 0x20 or 0x7F <= o <= 0x9F:
+        return f"\\x{o:02x}"
+    if 0xDC80 <= o <= 0xDCFF:  # a file-name byte that is not UTF-8 (surrogateescape)
+        return f"\\x{o - 0xDC00:02x}"
+    cat = category(ch)
+    if cat in ("Cf", "Cs", "Zl", "Zp") or 0xFDD0 <= o <= 0xFDEF or (o & 0xFFFE) == 0xFFFE:
+        return f"\\u{o:04x}" if o <= 0xFFFF else f"\\U{o:08x}"
+    return None
+
+
+def printable(text: str, *, lines: bool = False) -> str:
+    """``text`` with every control and invisible formatting character escaped, so it shows as inert text.
 
     Newline, CR and tab become ``\\n``, ``\\r``, ``\\t``; other C0/C1 controls and
-    DEL become ``\\xNN`` (ESC is ``\\x1b``); U+2028/U+2029 and the bidirectional
-    controls become ``\\uNNNN``; a file-name byte that is not UTF-8 (decoded by
-    Python as a lone surrogate U+DC80–U+DCFF) is shown as the byte, ``\\xNN``.
-    Backslashes are left as they are (a Windows path or a TeX title stays
+    DEL become ``\\xNN`` (ESC is ``\\x1b``, BEL ``\\x07``); U+2028/U+2029, every
+    format character (the bidirectional controls U+202A–U+202E and U+2066–U+2069,
+    U+200E/U+200F, the zero-width U+200B–U+200D and U+2060, the byte-order mark
+    U+FEFF, …), noncharacters (U+FFFE, U+FFFF, …) and lone surrogates become
+    ``\\uNNNN`` (``\\UNNNNNNNN`` above U+FFFF); a file-name byte that is not UTF-8
+    (decoded by Python as a lone surrogate U+DC80–U+DCFF) is shown as the byte,
+    ``\\xNN``.  Backslashes are left as they are (a Windows path or a TeX title stays
     readable), so the escaping is for display, not reversible.
+
+    ``lines``: keep newline, CR and tab as they are (a multi-line text shown as a
+    block, such as a config file in the HTML report); everything else as above.
+    The terminal's messages (:mod:`grasp2f.cli.exits`) and the report's every text
+    (:mod:`grasp2f.cli.report`) go through this one function.
     """
     if text.isprintable():
         return text
+    from unicodedata import category
+
     out = []
     for ch in text:
-        o = ord(ch)
-        if ch in _NAMED:
-            out.append(_NAMED[ch])
-        elif o < 0x20 or 0x7F <= o <= 0x9F:
-            out.append(f"\\x{o:02x}")
-        elif 0xDC80 <= o <= 0xDCFF:
-            out.append(f"\\x{o - 0xDC00:02x}")
-        elif 0xD800 <= o <= 0xDFFF or o in (0x2028, 0x2029) or ch in _BIDI:
-            out.append(f"\\u{o:04x}")
-        else:
+        if ch.isprintable() or (lines and ch in _LAYOUT):
             out.append(ch)
+            continue
+        esc = _escaped(ch, category)
+        out.append(ch if esc is None else esc)
     return "".join(out)
 
 

@@ -19,6 +19,7 @@ from rich.table import Table
 from rich.text import Text
 
 from ..constraints import FAMILIES as _FAMILY_ORDER
+from ..errors import printable
 from ..problem import JOINTS
 
 if TYPE_CHECKING:
@@ -409,7 +410,7 @@ def _motion_verdict(spec, res) -> Text:
     sq = f"λ' = {res.squeeze:.4g}"
     if spec.is_si:
         sq = f"λ = {_val(spec.force_N(res.squeeze))} N ({sq})"
-    head = (f"Grasp θ = {res.angle_deg:g}°, {sq} along {res.source}: {res.samples} samples, "
+    head = (f"Grasp θ = {res.angle_deg:g}°, {sq} along {printable(res.source)}: {res.samples} samples, "
             f"t = {res.t_range[0]:g} … {res.t_range[1]:g} s — ")
     if res.holds:
         verdict = Text("HOLDS at every sample", style="bold green")

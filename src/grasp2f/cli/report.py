@@ -1084,12 +1084,39 @@ def _template() -> str:
     return (files("grasp2f.cli") / "templates" / "report.html.j2").read_text(encoding="utf-8")
 
 
+class Block(str):
+    """A multi-line text shown as a block (a config file): its newlines and tabs are kept, as written."""
+
+    __slots__ = ()
+
+
+def _shown(value: Any) -> Any:
+    """Every text the template outputs, as the terminal shows it (:func:`grasp2f.errors.printable`).
+
+    Control characters (ESC, BEL, …), bidirectional overrides, zero-width characters and byte-order marks
+    in a title, a file name or a config are escaped (``\\x1b``, ``\\u202e``), never written raw; a
+    :class:`Block` keeps its line breaks and tabs.  The figures (already-safe SVG) pass through.
+    Autoescaping then makes ``<``, ``&`` and quotes text.
+    """
+    from markupsafe import Markup
+
+    from ..errors import printable
+
+    if isinstance(value, Markup) or not isinstance(value, str):
+        return value
+    return printable(value, lines=isinstance(value, Block))
+
+
 def render(context: dict[str, Any]) -> str:
-    """Render the report template (Jinja2, autoescaping on, undefined names are errors)."""
+    """Render the report template (Jinja2, autoescaping on, undefined names are errors).
+
+    Every output text goes through :func:`_shown` first (Jinja2's ``finalize``): no raw control or
+    invisible formatting character reaches the page.
+    """
     import jinja2
 
     env = jinja2.Environment(autoescape=True, undefined=jinja2.StrictUndefined, trim_blocks=True,
-                             lstrip_blocks=True, keep_trailing_newline=True)
+                             lstrip_blocks=True, keep_trailing_newline=True, finalize=_shown)
     return env.from_string(_template()).render(**context)
 
 
@@ -1151,8 +1178,8 @@ def build_report(spec: Spec, raw: bytes, overrides: Overrides | None = None, *, 
         "envelope_table": _envelope_table(spec, data),
         "motion_tables": _motion_tables(spec, data) if "motion" in data["docs"] else None,
         "trajectory": data["trajectory"],
-        "config_given": _config_text(raw),
-        "config_resolved": _toml(_strip_none(spec.normalized_dict())),
+        "config_given": Block(_config_text(raw)),
+        "config_resolved": Block(_toml(_strip_none(spec.normalized_dict()))),
         "commands": [{"doc": k, "what": _DOC_TITLES.get(k, k), "cmd": v} for k, v in data["commands"].items()],
         "plot_commands": [f"grasp2f plot {cfg} {k} -o {k}.svg" + "".join(f" {o}" for o in plot_opts)
                           for k in figs if k not in ("squeeze", "motion")],
