@@ -281,3 +281,14 @@ def test_report_motion_figure_along_huge_times_is_drawn(hostile_report):
     assert fig and "<svg" in fig.group(0) and 'aria-label="loads, margins and squeeze' in fig.group(0)
 
 
+# ---------------------------------------------------------------------------------------------------------------
+# §4d: the torque plot without a hand is a config problem in the `error: FILE: FIELD: MESSAGE` format
+
+def test_torque_plot_without_a_hand_names_the_file_and_the_field(tmp_path):
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "t.png"
+    r = run("plot", NO_HAND, "torque", "-o", out)
+    assert r.exit_code == 2 and r.stdout == ""
+    assert r.stderr == (f"error: {NO_HAND}: hand: required by the torque plot (joint torques depend on the "
+                        "finger pose): add a [hand] section (palm_width, object_height, finger1, finger2)\n")
+    assert not out.exists() and list(tmp_path.iterdir()) == []

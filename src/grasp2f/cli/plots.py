@@ -20,7 +20,7 @@ import numpy as np
 
 from ..clearance import CLEARANCE_ROWS, clearance_margins, link_points
 from ..contact import contact_forces, friction_angles, load_vector
-from ..errors import ModelError
+from ..errors import ConfigError, ConfigProblem, ModelError
 from ..evaluate import evaluate
 from ..feasible import feasible_angles
 from ..files import atomic_write
@@ -294,11 +294,13 @@ def _quality(spec, fig, n_theta=180, n_lam=61):
 
 def make_figure(spec, kind: str, squeezes=None, size=(10.0, 5.0), title: str | None = None):
     """Build the figure of ``kind`` (one of :data:`KINDS`) for a Spec."""
+    if kind == "torque" and spec.problem.hand is None:  # a config problem: error: FILE: hand: …
+        raise ConfigError(spec.source, [ConfigProblem(
+            "hand", "required by the torque plot (joint torques depend on the finger pose): add a [hand] "
+                    "section (palm_width, object_height, finger1, finger2)")])
     fig = plt.figure(figsize=size, layout="constrained")
     squeezes = list(squeezes or spec.feasible_squeezes)
     if kind in ("friction", "normal", "torque"):
-        if kind == "torque" and spec.problem.hand is None:
-            raise ModelError("the torque plot needs a [hand] section")
         _theta_family(spec, squeezes, kind, fig)
     elif kind in ("alpha", "force", "moment"):
         _load_family(spec, kind, fig)
