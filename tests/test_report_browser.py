@@ -27,8 +27,9 @@ from tests.test_report import FIGURES, HOSTILE_TITLE, SECTIONS, built
 CHROMIUM = shutil.which("chromium")
 REQUIRED = os.environ.get("GRASP2F_REQUIRE_BROWSER", "") not in ("", "0")
 INSTALL = "apt-get install -y chromium fonts-dejavu-core (as .ci/run does)"
-pytestmark = pytest.mark.skipif(CHROMIUM is None and not REQUIRED,
-                                reason=f"no chromium on PATH: {INSTALL}; GRASP2F_REQUIRE_BROWSER=1 makes this a failure")
+pytestmark = pytest.mark.skipif(
+    CHROMIUM is None and not REQUIRED,
+    reason=f"no chromium on PATH: {INSTALL}; GRASP2F_REQUIRE_BROWSER=1 makes this a failure")
 WIDTHS = {"desktop": (1280, 900, 1, False), "phone": (390, 844, 2, True)}
 
 
