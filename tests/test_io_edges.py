@@ -94,15 +94,10 @@ def test_dumps_writes_an_infinity_as_null_and_refuses_nan():
 
 def test_motion_json_of_a_load_beyond_the_largest_float_in_newtons_is_strict_json():
     # fx − m ax = 1.7e308 + 0.85e308 N overflows although F* = fx/(m g) − ax/g does not.  The core refuses
-    # such a sample at its line (motion._check_finite, exit 2); whatever it decides, stdout is strict JSON
-    # (no "Infinity", no internal error) and stderr is at most one `error: FILE:LINE: COLUMN:` line.
+    # such a sample at its line (motion._check_finite): exit 2, one `error: FILE:LINE: COLUMN:` line, no output.
     r = run("motion", CAN, "-", "--json", input="t,ax,fx\n0,-1.7e308,1.7e308\n")
-    assert r.exit_code in (0, 2), (r.exit_code, r.stderr)
-    if r.exit_code == 0:
-        doc = json.loads(r.stdout, parse_constant=lambda c: pytest.fail(f"{c} in the JSON"))
-        assert doc["load"]["force"]["max_N"] is None and doc["load"]["force"]["max"] > 5e307
-    else:
-        assert r.stdout == "" and re.fullmatch(r"error: <stdin>:2: (ax|fx): .*overflow.*\n", r.stderr), r.stderr
+    assert r.exit_code == 2, (r.exit_code, r.stderr)
+    assert r.stdout == "" and re.fullmatch(r"error: <stdin>:2: (ax|fx): .*overflow.*\n", r.stderr), r.stderr
 
 
 def test_motion_jsonl_squeeze_beyond_the_largest_float_in_newtons_is_null():

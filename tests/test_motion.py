@@ -548,6 +548,7 @@ def cli_error(tmp_path, text, *extra):
     ("t,ax\n0,1\n# note\n\n2,1\n1,2\n", 6, "t", "must increase: got 1.0 after 2.0 on line 5"),
     ("t,ax\n0,1\n1,1_0\n", 3, "ax", "not a number"),
     ("t,ax,mz\n0,1,0\n1,2,1e308\n", 3, "mz", "overflow"),
+    ("t,ax,fx\n0,1,0\n1,-1.7e308,1.7e308\n", 3, "ax", "overflow"),
     (b"t,ax\n0,1\n1,\xff\n", 3, "ax", "UTF-8"),
     ("t,ax\n0,1\n".encode("utf-16"), 1, "column 1", "UTF-16 byte-order mark"),
 ])

@@ -340,10 +340,16 @@ def _settle_scales(verdict, a_lo: np.ndarray, a_hi: np.ndarray) -> None:
     a_hi[bad] = np.nan
 
 
-def _check_finite(part: Trajectory, loads: MotionLoads) -> None:
-    """A sample whose load overflows (|F_ext| or M_ext not finite) is an input error at its line."""
-    with np.errstate(invalid="ignore"):
-        ok = np.isfinite(loads.force) & np.isfinite(loads.moment) & np.isfinite(loads.alpha_deg)
+def _check_finite(part: Trajectory, loads: MotionLoads, body: Body) -> None:
+    """A sample whose load overflows is an input error at its line.
+
+    Overflow: F*, M* or α not finite, or the load in SI units not finite (|F_ext| = F* m g in N,
+    M_ext = M* r m g in N·m: fx − m ax can overflow where fx/(m g) − ax/g does not).
+    """
+    w = body.weight
+    with np.errstate(invalid="ignore", over="ignore"):
+        ok = (np.isfinite(loads.force) & np.isfinite(loads.moment) & np.isfinite(loads.alpha_deg)
+              & np.isfinite(loads.force * w) & np.isfinite(loads.moment * (body.radius * w)))
     if ok.all():
         return
     j = int(np.argmin(ok))
@@ -407,7 +413,7 @@ def motion_blocks(problem: GraspProblem | Spec, body: Body, trajectory: Trajecto
     fixed_ok = bool(np.all(fixed_margins >= 0.0))
     for part in _blocks_of(trajectory, int(block)):
         loads = motion_loads(prob, body, part)
-        _check_finite(part, loads)
+        _check_finite(part, loads, body)
         ev = evaluate(per_sample, angle_deg, squeeze, loads.alpha_deg, loads.force, loads.moment)
         lo, hi = squeeze_range(per_sample, angle_deg, loads.alpha_deg, loads.force, loads.moment,
                                zero_rtol=zero_rtol)
