@@ -276,22 +276,23 @@ class RowTable:
         w_k = max(1, largest |coefficient| of the row): dividing a row by it
         keeps every scaled coefficient ≤ 1 in size, so that no limit up to the
         largest float can overflow (a positive factor: no sign changes).
-    plans : (tuple, tuple)
+    plans : (tuple, tuple, tuple)
         The (unscaled, scaled) rows as Python floats: per row ((quantity,
         coefficient), …) and the limit, the coefficients divided by 1 or by
-        w_k.  :meth:`columns` follows them, for floats and arrays alike.
+        w_k; :meth:`columns` follows them, for floats and arrays alike.  Then
+        the rows' names (:attr:`names`).
     """
 
     constraints: tuple[Constraint, ...]
     limit: np.ndarray
     basis: np.ndarray
     weights: np.ndarray
-    plans: tuple = ((), ())
+    plans: tuple = ((), (), ())
 
     @property
     def names(self) -> tuple[str, ...]:
         """The rows' constraint names, in order."""
-        return tuple(c.name for c in self.constraints)
+        return self.plans[2]
 
     @property
     def n_basis(self) -> int:
@@ -382,7 +383,7 @@ def row_table(problem: GraspProblem) -> RowTable:
     plans = tuple(
         tuple((tuple((int(j), float(basis[k, j] / w)) for j in np.nonzero(basis[k])[0]), float(limit[k] / w))
               for k, w in enumerate(ws))
-        for ws in (np.ones_like(weights), weights))
+        for ws in (np.ones_like(weights), weights)) + (tuple(c.name for c in rows),)
     return RowTable(rows, limit, basis, weights, plans)
 
 

@@ -386,6 +386,13 @@ def _settled(v, x: float, other: float, max_steps: int) -> float:
     """``x`` if the verdict holds there, else the nearest holding λ' towards ``other`` (nan: none)."""
     if _holds_at(v, x):
         return x
+    y = x
+    for _ in range(4):  # the rounding of −a/b: an ulp or two inward decides (settle's first steps, on floats)
+        y = math.nextafter(y, other)
+        if (y - other) * (x - other) < 0:
+            break
+        if _holds_at(v, y):
+            return y
     a = [np.array([ak]) for ak in v.a]
     b = [np.array([bk]) for bk in v.b]
 
