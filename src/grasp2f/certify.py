@@ -41,8 +41,12 @@ from any bracket.  In practice an end moves by a few ulps: 1–3 steps.
 """
 
 
+GROW = 4
+"""Ulps an end that holds may move outward (:func:`settle`'s ``grow``): the outermost holding float near the root."""
+
+
 def settle(x, toward, holds: Callable[[np.ndarray, np.ndarray], np.ndarray], *,
-           max_steps: int = MAX_STEPS) -> np.ndarray:
+           max_steps: int = MAX_STEPS, beyond=None, grow: int = GROW) -> np.ndarray:
     """For each end x_i, the point nearest x_i on the way to ``toward_i`` where the verdict holds.
 
     Parameters
@@ -58,11 +62,20 @@ def settle(x, toward, holds: Callable[[np.ndarray, np.ndarray], np.ndarray], *,
     max_steps : int
         At most this many doubling steps, then bisection steps
         (:data:`MAX_STEPS` covers the float range).
+    beyond : array_like of float, shape (n,), or None
+        Where an end that holds may move outward, away from toward_i, up to
+        (the domain's end; None: it stays).  It moves one float at a time
+        while the verdict holds, at most ``grow`` floats: an end computed an
+        ulp inside the verdict's boundary (90.00000000000001° where 90° holds)
+        becomes the boundary.
+    grow : int
+        At most this many outward floats (default :data:`GROW`).
 
     Returns
     -------
     ndarray, shape (n,)
-        x_i itself where it holds; else the nearest holding point found
+        x_i itself where it holds (or the outermost holding float within
+        ``grow`` steps outward); else the nearest holding point found
         (doubling steps from x_i, then bisection between the last failing and
         the first holding point down to adjacent floats); nan where no point
         up to toward_i holds.
@@ -78,6 +91,8 @@ def settle(x, toward, holds: Callable[[np.ndarray, np.ndarray], np.ndarray], *,
     idx = np.arange(n)
     ok = np.asarray(holds(idx, x), bool)
     out[ok] = x[ok]
+    if beyond is not None and grow > 0:
+        _grow(out, np.nonzero(ok)[0], np.asarray(beyond, float).reshape(-1), holds, grow)
     todo = np.nonzero(~ok & (t != x))[0]
     if not len(todo):
         return out
@@ -117,6 +132,23 @@ def settle(x, toward, holds: Callable[[np.ndarray, np.ndarray], np.ndarray], *,
     return out
 
 
+def _grow(out: np.ndarray, g: np.ndarray, beyond: np.ndarray, holds, grow: int) -> None:
+    """Move the holding ends ``out[g]`` outward, toward ``beyond`` (not past it), a float at a time."""
+    g = g[~np.isnan(beyond[g]) & (beyond[g] != out[g])]
+    for _ in range(grow):
+        if not len(g):
+            return
+        outward = np.where(beyond[g] > out[g], np.inf, -np.inf)
+        cand = np.nextafter(out[g], outward)
+        room = np.where(outward > 0, cand <= beyond[g], cand >= beyond[g])
+        g, cand = g[room], cand[room]
+        if not len(g):
+            return
+        h = np.asarray(holds(g, cand), bool)
+        out[g[h]] = cand[h]
+        g = g[h]
+
+
 def certify_sets(sets: Sequence[IntervalSet], holds: Callable[[np.ndarray, np.ndarray], np.ndarray], *,
                  checked_at: Callable[[float], float] | None = None,
                  failing: Callable[[int, float], tuple[str, ...]] | None = None,
@@ -149,25 +181,29 @@ def certify_sets(sets: Sequence[IntervalSet], holds: Callable[[np.ndarray, np.nd
         Same domains and tolerances; an end keeps its binding labels (it
         moved by rounding only), but for a moved domain end (see ``failing``).
     """
-    ends: list[tuple[int, int, int, float, float]] = []  # (set, interval, side 0/1, point, toward)
+    def point(x: float) -> float:
+        return checked_at(x) if checked_at is not None else (x if np.isfinite(x) else np.nan)
+
+    ends: list[tuple[int, int, int, float, float, float]] = []  # (set, interval, side 0/1, point, toward, beyond)
     for s, iset in enumerate(sets):
         for i, iv in enumerate(iset.intervals):
-            for side, (e, other) in enumerate(((iv.lo, iv.hi), (iv.hi, iv.lo))):
-                p = checked_at(e) if checked_at is not None else (e if np.isfinite(e) else np.nan)
-                q = checked_at(other) if checked_at is not None else (other if np.isfinite(other) else np.nan)
+            for side, (e, other, bound) in enumerate(((iv.lo, iv.hi, iv.lo_binding), (iv.hi, iv.lo, iv.hi_binding))):
+                p, q = point(e), point(other)
                 if np.isnan(p):
                     continue
                 if np.isnan(q):
                     q = np.inf if side == 0 else -np.inf
-                ends.append((s, i, side, float(p), float(q)))
+                edge = point(iset.domain[side])  # a real end (one with a binding) may grow up to the domain's end
+                beyond = (-np.inf if side == 0 else np.inf) if np.isnan(edge) else edge
+                ends.append((s, i, side, float(p), float(q), float(beyond) if bound else float(p)))
     if not ends:
         return list(sets)
     keys = np.array([e[0] for e in ends])
     pts = np.array([e[3] for e in ends])
     tow = np.array([e[4] for e in ends])
-    got = settle(pts, tow, lambda j, x: holds(keys[j], x), max_steps=max_steps)
+    got = settle(pts, tow, lambda j, x: holds(keys[j], x), max_steps=max_steps, beyond=np.array([e[5] for e in ends]))
     moved: dict[tuple[int, int, int], float] = {}
-    for (s, i, side, p, _), g in zip(ends, got):
+    for (s, i, side, p, _, _), g in zip(ends, got):
         if not g == p:  # moved, or nan
             moved[(s, i, side)] = float(g)
     out = []
@@ -183,6 +219,9 @@ def certify_sets(sets: Sequence[IntervalSet], holds: Callable[[np.ndarray, np.nd
                 hi = moved[(s, i, 1)]
             if np.isnan(lo) or np.isnan(hi) or not lo <= hi:
                 continue  # no point of it holds: not an answer
+            if ivs and lo <= ivs[-1].hi:  # grown shut: every float of the gap was checked and holds
+                lo, lb = ivs[-1].lo, ivs[-1].lo_binding
+                ivs.pop()
             ivs.append(Interval(lo, hi, lb, hb))
         out.append(IntervalSet(tuple(ivs), iset.domain, iset.tol))
     return out

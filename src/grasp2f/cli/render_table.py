@@ -1,7 +1,10 @@
 """Result objects → rich tables for a person at a terminal.
 
-Numbers are rounded for reading (3 decimals for angles, 4 significant digits
-for ratios); the JSON output carries full precision.
+Numbers are rounded for reading (3 decimals for angles, 6 significant digits
+for ratios); the JSON output carries full precision.  An end of a reported
+set is rounded toward the inside of the set, so that a number read off a
+table and typed back (``evaluate --angle …``) is a point of the set: the
+lower end 90.0000000001° shows as 90.001°, never 90.000°.
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ __all__ = ["feasible_tables", "tolerance_tables", "evaluate_tables", "squeeze_ta
 
 import math
 import re
+from decimal import Decimal
 from typing import TYPE_CHECKING, cast
 
 from rich import box
@@ -45,14 +49,38 @@ def _just(j: str) -> JustifyMethod:
     return cast("JustifyMethod", j)
 
 
-def _deg(v: float) -> str:
-    return f"{v:.3f}°"
+def _inward(v: float, spec: str, side: int, strict: bool = False) -> str:
+    """``format(v, spec)``, moved one unit of its last digit toward the inside of a set if rounding left it.
+
+    ``side`` +1: v is a lower end (the text must be ≥ v); −1: an upper end
+    (≤ v); 0: nearest.  ``strict``: the text must lie strictly inside (a
+    value converted to other units, whose text typed back converts back
+    with a rounding of its own).
+    """
+    text = format(v, spec)
+    if not side or not math.isfinite(v):
+        return text
+    if spec.endswith("g"):  # the last significant digit, trailing zeros included: .6g of 0.5 is 5.00000e-01
+        digits = Decimal(format(v, f".{int(spec.lstrip('+.')[:-1]) - 1}e"))
+    else:
+        digits = Decimal(text)
+    exact = Decimal(v)
+    outside = (digits < exact or (strict and digits == exact)) if side > 0 else \
+        (digits > exact or (strict and digits == exact))
+    if not outside:
+        return text
+    unit = Decimal(1).scaleb(digits.as_tuple().exponent)  # type: ignore[arg-type]
+    return format(digits + unit if side > 0 else digits - unit, spec)
 
 
-def _val(v: float) -> str:
+def _deg(v: float, side: int = 0) -> str:
+    return f"{_inward(v, '.3f', side)}°"
+
+
+def _val(v: float, side: int = 0, strict: bool = False) -> str:
     if math.isinf(v):
         return "∞" if v > 0 else "-∞"
-    return f"{v:.6g}"
+    return _inward(v, ".6g", side, strict)
 
 
 _NUMBERED = re.compile(r"^(.*?) (contact|joint|finger) (\d+)(.*)$")
@@ -95,9 +123,10 @@ def _rows(t: Table, label: str, s, fmt, lo_dom: str, hi_dom: str, style: str | N
         t.add_row(label, Text("none", style="red"), "", "", "", style=style)
         return
     for n, iv in enumerate(s):
-        lo, hi = fmt(iv.lo), fmt(iv.hi)
+        a, b = int(bool(iv.lo_binding)), -int(bool(iv.hi_binding))  # a domain end is no point: nearest
+        lo, hi = fmt(iv.lo, a), fmt(iv.hi, b)
         if si is not None:
-            lo, hi = f"{lo} ({si(iv.lo)})", f"{hi} ({si(iv.hi)})"
+            lo, hi = f"{lo} ({si(iv.lo, a)})", f"{hi} ({si(iv.hi, b)})"
         t.add_row(label if n == 0 else "", lo, _bind(iv.lo_binding, lo_dom), hi, _bind(iv.hi_binding, hi_dom),
                   style=style)
 
@@ -134,9 +163,9 @@ def tolerance_tables(spec, res) -> list:
     specs = [
         ("alpha", "Load direction α (degrees, absolute)", _deg, "α = 0°", "α = 360°", None),
         ("force", "Load magnitude F* = F/F_nom", _val, "F* = 0", "unbounded",
-         (lambda v: f"{_val(spec.force_N(v))} N") if spec.is_si else None),
+         (lambda v, side: f"{_val(spec.force_N(v), side, True)} N") if spec.is_si else None),
         ("moment", "Load moment M* = M/(r F_nom)", _val, "unbounded", "unbounded",
-         (lambda v: f"{_val(spec.moment_Nm(v))} N·m") if spec.is_si else None),
+         (lambda v, side: f"{_val(spec.moment_Nm(v), side, True)} N·m") if spec.is_si else None),
     ]
     for var, title, fmt, lo_dom, hi_dom, si in specs:
         b = getattr(res, var)
@@ -147,7 +176,8 @@ def tolerance_tables(spec, res) -> list:
             d = b.deviation
             t.caption = ("the nominal direction itself fails" if d is None else "every direction holds"
                          if d.width >= 360 else
-                         f"around the nominal α = {b.nominal:g}°: {d.lo:+.3f}° … {d.hi:+.3f}°")
+                         f"around the nominal α = {b.nominal:g}°: {_inward(d.lo, '+.3f', 1)}° … "
+                         f"{_inward(d.hi, '+.3f', -1)}°")
             t.caption_justify = "left"
         _rows(t, "ALL", b.band, fmt, lo_dom, hi_dom, style="green", si=si)
         for fam in _FAMILY_ORDER:
@@ -225,12 +255,12 @@ def _margin(spec, name: str, m: float) -> str:
 _MARGIN_UNIT = {"unisense": "N", "friction": "N", "crush": "N", "torque": "N·m"}
 
 
-def _sq(spec, v):
+def _sq(spec, v, side: int = 0):
     if v is None:
         return "—"
-    s = _val(v)
+    s = _val(v, side)
     if spec.is_si and math.isfinite(v):
-        s += f" ({_val(spec.force_N(v))} N)"
+        s += f" ({_val(spec.force_N(v), side, True)} N)"
     return s
 
 
@@ -244,8 +274,8 @@ def squeeze_tables(spec, items, sweep: bool) -> list:
             return [Text(f"θ = {si.angle_deg:g}°: no squeeze holds — conflicting: {', '.join(si.conflict)}",
                          style="bold red")]
         return [Text(f"θ = {si.angle_deg:g}° under α = {load.angle_deg:g}°, M* = {load.moment:g}: squeeze λ' "
-                     f"at least {_sq(spec, si.lo)} ({_bind(si.lo_binding, _LAM0)}), "
-                     f"at most {_sq(spec, si.hi)} "
+                     f"at least {_sq(spec, si.lo, 1)} ({_bind(si.lo_binding, _LAM0)}), "
+                     f"at most {_sq(spec, si.hi, -1)} "
                      f"({_bind(si.hi_binding, 'unbounded' if math.isinf(si.hi) else 'squeeze max')})")]
     t = Table(title=f"Feasible squeeze λ' by grasp angle — load α = {load.angle_deg:g}°, M* = {load.moment:g}",
               box=box.SIMPLE_HEAVY, title_justify="left")
@@ -254,18 +284,18 @@ def squeeze_tables(spec, items, sweep: bool) -> list:
         t.add_column(c, justify=_just(j))
     for si in items:
         if si.holds:
-            t.add_row(_deg(si.angle_deg), _sq(spec, si.lo), _bind(si.lo_binding, _LAM0), _sq(spec, si.hi),
+            t.add_row(_deg(si.angle_deg), _sq(spec, si.lo, 1), _bind(si.lo_binding, _LAM0), _sq(spec, si.hi, -1),
                       _bind(si.hi_binding, "unbounded" if math.isinf(si.hi) else "squeeze max"))
         else:
             t.add_row(_deg(si.angle_deg), Text("none", style="red"), "conflict: " + _bind(si.conflict, ""), "", "")
     return [t]
 
 
-def _force(spec, v: float) -> str:
-    """F* (× F_nom), and in an SI config also in newtons: ``1.2 (5.88 N)``."""
-    s = _val(v)
+def _force(spec, v: float, side: int = 0) -> str:
+    """F* (× F_nom), and in an SI config also in newtons: ``1.2 (5.88 N)``; ``side`` as in :func:`_inward`."""
+    s = _val(v, side)
     if spec.is_si and math.isfinite(v):
-        s += f" ({_val(spec.force_N(v))} N)"
+        s += f" ({_val(spec.force_N(v), side, True)} N)"
     return s
 
 
@@ -288,8 +318,9 @@ def envelope_tables(spec, angle_deg, squeeze, directions) -> list:
         if band.is_empty:
             t.add_row(_deg(alpha), Text("none", style="red"), "", "", "")
         for n, iv in enumerate(band):
-            t.add_row(_deg(alpha) if n == 0 else "", _force(spec, iv.lo), _bind(iv.lo_binding, "F* = 0"),
-                      _force(spec, iv.hi), _bind(iv.hi_binding, "unbounded"))
+            t.add_row(_deg(alpha) if n == 0 else "", _force(spec, iv.lo, int(bool(iv.lo_binding))),
+                      _bind(iv.lo_binding, "F* = 0"), _force(spec, iv.hi, -int(bool(iv.hi_binding))),
+                      _bind(iv.hi_binding, "unbounded"))
     return [t]
 
 
@@ -351,13 +382,14 @@ def adaptive_tables(spec, bands, squeeze_max) -> list:
             if x not in need:
                 return ""
             lo, hi = need[x]
-            return "none" if lo is None else f"{fmt(x)}: [{_val(lo)}, {_val(hi)}]"
+            return "none" if lo is None else f"{fmt(x)}: [{_val(lo, 1)}, {_val(hi, -1)}]"
 
         if b.band.is_empty:
             t.add_row(var, Text("none", style="red"), "", "", "", "")
         for n, iv in enumerate(b.band):
             ends = "; ".join(e for e in (at(iv.lo), at(iv.hi)) if e)
-            t.add_row(var if n == 0 else "", fmt(iv.lo), _bind(iv.lo_binding, "domain"), fmt(iv.hi),
+            t.add_row(var if n == 0 else "", fmt(iv.lo, int(bool(iv.lo_binding))), _bind(iv.lo_binding, "domain"),
+                      fmt(iv.hi, -int(bool(iv.hi_binding))),
                       _bind(iv.hi_binding, "domain"), ends)
     return [t]
 
@@ -371,10 +403,10 @@ def _t(v) -> str:
     return "—" if v is None else f"{v:.6g} s"
 
 
-def _motion_sq(spec, v) -> str:
+def _motion_sq(spec, v, side: int = 0) -> str:
     if math.isinf(v):
         return "unbounded"
-    return f"{_val(spec.force_N(v))} N" if spec.is_si else _val(v)
+    return f"{_val(spec.force_N(v), side, True)} N" if spec.is_si else _val(v, side)
 
 
 def motion_speed_sentence(res) -> str:
@@ -484,6 +516,6 @@ def _motion_window(spec, res) -> Text:
     hi_why = f"at t = {_t(z)}" if z is not None else "unbounded"
     inside = w[0] <= res.squeeze <= w[1]
     return Text.assemble(
-        f"Constant squeeze that holds at every sample: {_motion_sq(spec, w[0])} ({lo_why}) … "
-        f"{_motion_sq(spec, w[1])} ({hi_why}); the chosen {_motion_sq(spec, res.squeeze)} is ",
+        f"Constant squeeze that holds at every sample: {_motion_sq(spec, w[0], 1)} ({lo_why}) … "
+        f"{_motion_sq(spec, w[1], -1)} ({hi_why}); the chosen {_motion_sq(spec, res.squeeze)} is ",
         ("inside", "green") if inside else ("outside", "bold red"))
