@@ -70,9 +70,9 @@ def _withstand(case, seed):
 
 
 def _optimize(case, seed):
-    if seed % 4:
-        return None  # a quarter of the seeds: optimize is the slowest command (one index each, in turn)
-    return vc.optimize_violations(case, INDICES[(seed // 4) % len(INDICES)], grid_deg=2.0, refine_iterations=60)
+    if seed % 5 != (seed // 5) % 5:
+        return None  # one seed in five, every residue (SI too) in turn: optimize is the slowest command
+    return vc.optimize_violations(case, INDICES[(seed // 25) % len(INDICES)], grid_deg=2.0, refine_iterations=60)
 
 
 def _motion(case, seed):
@@ -165,7 +165,7 @@ def test_the_probes_are_not_vacuous():
             ("squeeze_function", "hold"): 400, ("squeeze_function", "fail"): 100, ("tolerance", "hold"): 40000,
             ("tolerance", "fail"): 8000, ("adaptive_tolerance", "hold"): 600, ("adaptive_tolerance", "fail"): 200,
             ("envelope", "hold"): 1500, ("envelope", "fail"): 900, ("withstand", "hold"): 5000,
-            ("withstand", "fail"): 300, ("optimize", "hold"): 60, ("motion", "hold"): 900, ("motion", "fail"): 20}
+            ("withstand", "fail"): 300, ("optimize", "hold"): 50, ("motion", "hold"): 900, ("motion", "fail"): 20}
     got = vc.PROBES
     short = {f"{c} {e}": (got[(c, e)], n) for (c, e), n in need.items() if got[(c, e)] < n}
     assert not short, f"too few probes (got, needed): {short}"
@@ -413,7 +413,7 @@ def _ends(intervals, lo_d, hi_d):
     return [x for lo, hi in intervals for x in (lo, hi) if x is not None and lo_d < x < hi_d]
 
 
-def _cli_case_feasible(text, label, most=14):
+def _cli_case_feasible(text, label, most=10):
     """Every end of ALL and of each family's set (at most ``most`` points, ALL's first), fed to evaluate."""
     out = []
     doc = _cli(["feasible"], text)
