@@ -692,7 +692,8 @@ def motion_violations(case: Case, seed: int, angle: float | None = None, squeeze
     ev = grasp2f.evaluate(P, theta, lam, s.alpha_deg, s.force, s.moment)
     for i in np.flatnonzero(np.asarray(ev.holds, bool) != np.asarray(s.holds, bool)):
         out.append(structural(case, cmd, "per-sample verdict", "motion holds ≠ evaluate.holds",
-                              f"t={s.t[i]!r} α={s.alpha_deg[i]!r} F*={s.force[i]!r} M*={s.moment[i]!r}",
+                              f"t={float(s.t[i])!r} α={float(s.alpha_deg[i])!r} F*={float(s.force[i])!r} "
+                              f"M*={float(s.moment[i])!r}",
                               f"motion says {bool(s.holds[i])}, evaluate {bool(ev.holds[i])}"))
     for i in range(len(s.t)):
         a, f, m = float(s.alpha_deg[i]), float(s.force[i]), float(s.moment[i])
@@ -702,7 +703,7 @@ def motion_violations(case: Case, seed: int, angle: float | None = None, squeeze
         for x, end in ((lo, "lo"), (hi, "hi")):
             if math.isfinite(x):
                 probes.append(Probe(theta, x, a, f, m, "hold", cmd, "per-sample λ' interval", f"end {end}",
-                                    note=f"t={s.t[i]!r}"))
+                                    note=f"t={float(s.t[i])!r}"))
     out += judge(case, probes)
 
     def at_all(lam_x, loads, expect, what, kind, note):
@@ -714,14 +715,14 @@ def motion_violations(case: Case, seed: int, angle: float | None = None, squeeze
         if expect == "hold" and not holds.all():
             i = int(np.flatnonzero(~holds)[0])
             bad = ", ".join(f"{nm}: {v:.3g}" for nm, v in zip(e.names, e.margins[i]) if not v >= 0)
-            out.append(structural(case, cmd, what, kind, f"λ'={lam_x!r} ({note}) at t={s.t[i]!r}",
+            out.append(structural(case, cmd, what, kind, f"λ'={lam_x!r} ({note}) at t={float(s.t[i])!r}",
                                   f"expected every sample to HOLD, evaluate FAILS: {bad}", aspect="holds",
                                   size=float(np.nanmin(e.margins[i]))))
         if expect == "fail" and holds.all():
             k = np.nanargmin(np.nanmin(e.margins, axis=-1))
             out.append(structural(case, cmd, what, kind, f"λ'={lam_x!r} ({note})",
                                   f"expected some sample to FAIL 1e-9 outside, every sample HOLDS (least margin "
-                                  f"{np.nanmin(e.margins[k]):.3g} at t={s.t[k]!r})", aspect="outside",
+                                  f"{np.nanmin(e.margins[k]):.3g} at t={float(s.t[k])!r})", aspect="outside",
                                   size=float(np.nanmin(e.margins[k]))))
 
     loads = (s.alpha_deg, s.force, s.moment)
