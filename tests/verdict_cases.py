@@ -378,9 +378,10 @@ def feasible_of(case: Case):
     return hit[1]
 
 
-def si_reentered(spec, lam: float) -> float:
-    """λ' as re-entered in an SI config: the reported newtons, normalised again (config.py: λ/F_nom)."""
-    return spec.force_N(lam) / spec.force_scale
+def si_reentered(spec, lam: float, side: int = 0) -> float:
+    """λ' as re-entered in an SI config: the reported newtons (an end converted toward the inside of its set,
+    ``side`` +1 for a lower end, −1 for an upper one, as the JSON reports it), normalised again (λ/F_nom)."""
+    return spec.force_N(lam, side) / spec.force_scale
 
 
 def squeeze_violations(case: Case, *, compiled: bool = False) -> list[Violation]:
@@ -406,11 +407,11 @@ def squeeze_violations(case: Case, *, compiled: bool = False) -> list[Violation]
             probes += pr
             out += v
             if spec.is_si and si.lo is not None:
-                for x, end in ((si.lo, "lo"), (si.hi, "hi")):
+                for x, end, side in ((si.lo, "lo", 1), (si.hi, "hi", -1)):
                     if math.isfinite(x):
-                        probes.append(Probe(t, si_reentered(spec, x), load.angle_deg, load.force, load.moment,
+                        probes.append(Probe(t, si_reentered(spec, x, side), load.angle_deg, load.force, load.moment,
                                             "hold", f"squeeze_interval{tag} (SI)", "λ' interval",
-                                            f"end {end} re-entered in N", note=f"{spec.force_N(x)!r} N"))
+                                            f"end {end} re-entered in N", note=f"{spec.force_N(x, side)!r} N"))
             if at is not None:
                 sf = at(t, load)
                 pr, v = squeeze_probes(case, t, load, sf.lo, sf.hi, smax, f"squeeze_function{tag}")
@@ -733,8 +734,9 @@ def motion_violations(case: Case, seed: int, angle: float | None = None, squeeze
                 continue
             at_all(x, loads, "hold", "squeeze window", f"end {end}", "as reported")
             if spec.is_si:
-                at_all(si_reentered(spec, x), loads, "hold", "squeeze window", f"end {end} re-entered in N",
-                       f"{spec.force_N(x)!r} N")
+                side = 1 if end == "lo" else -1
+                at_all(si_reentered(spec, x, side), loads, "hold", "squeeze window", f"end {end} re-entered in N",
+                       f"{spec.force_N(x, side)!r} N")
             xo = x + sign * outside_step(x)
             if xo >= 0.0 and not (end == "lo" and x == 0.0):
                 at_all(xo, loads, "fail", "squeeze window", f"outside {end}", f"end {x!r}")

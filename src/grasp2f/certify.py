@@ -152,7 +152,7 @@ def _grow(out: np.ndarray, g: np.ndarray, beyond: np.ndarray, holds, grow: int) 
 def certify_sets(sets: Sequence[IntervalSet], holds: Callable[[np.ndarray, np.ndarray], np.ndarray], *,
                  checked_at: Callable[[float], float] | None = None,
                  failing: Callable[[int, float], tuple[str, ...]] | None = None,
-                 max_steps: int = MAX_STEPS) -> list[IntervalSet]:
+                 max_steps: int = MAX_STEPS, grow: int = GROW) -> list[IntervalSet]:
     """Each set with every end settled by the verdict (:func:`settle`); intervals with no holding point dropped.
 
     Parameters
@@ -172,8 +172,9 @@ def certify_sets(sets: Sequence[IntervalSet], holds: Callable[[np.ndarray, np.nd
         ``failing(key, point)`` → the names of the constraints that fail at
         ``point`` for set ``key``: the binding of a domain end that had to
         move (it is no longer the domain's end).  Default: keep the label.
-    max_steps : int
-        As in :func:`settle`.
+    max_steps, grow : int
+        As in :func:`settle` (a set that is an intersection of certified sets
+        takes ``grow=0``: it must not grow past them).
 
     Returns
     -------
@@ -201,7 +202,8 @@ def certify_sets(sets: Sequence[IntervalSet], holds: Callable[[np.ndarray, np.nd
     keys = np.array([e[0] for e in ends])
     pts = np.array([e[3] for e in ends])
     tow = np.array([e[4] for e in ends])
-    got = settle(pts, tow, lambda j, x: holds(keys[j], x), max_steps=max_steps, beyond=np.array([e[5] for e in ends]))
+    got = settle(pts, tow, lambda j, x: holds(keys[j], x), max_steps=max_steps,
+                 beyond=np.array([e[5] for e in ends]), grow=grow)
     moved: dict[tuple[int, int, int], float] = {}
     for (s, i, side, p, _, _), g in zip(ends, got):
         if not g == p:  # moved, or nan
@@ -271,7 +273,7 @@ def certify_groups(groups: Sequence[dict[str, IntervalSet]], rows, margins_ok: C
     members = {f: tuple(nm for nm in names if family[nm] == f) for f in fams}
     G = len(groups)
 
-    def run(sets: list[IntervalSet], keys: list[tuple[int, tuple[str, ...]]]) -> list[IntervalSet]:
+    def run(sets: list[IntervalSet], keys: list[tuple[int, tuple[str, ...]]], grow: int = 0) -> list[IntervalSet]:
         mask = np.zeros((len(keys), len(names)), bool)
         for k, (_, cols) in enumerate(keys):
             mask[k, [col[m] for m in cols]] = True
@@ -285,7 +287,7 @@ def certify_groups(groups: Sequence[dict[str, IntervalSet]], rows, margins_ok: C
             return tuple(nm for nm, g in zip(names, good) if not g)
 
         return certify_sets(sets, lambda k, x: np.all(ok(k, x), axis=-1), checked_at=checked_at, failing=failing,
-                            max_steps=max_steps)
+                            max_steps=max_steps, grow=grow)
 
     def meet(sets: list[IntervalSet]) -> IntervalSet:
         acc = IntervalSet.full(domain, merge_tol)
@@ -293,7 +295,8 @@ def certify_groups(groups: Sequence[dict[str, IntervalSet]], rows, margins_ok: C
             acc = acc & s
         return acc
 
-    flat = run([groups[g][nm] for g in range(G) for nm in names], [(g, (nm,)) for g in range(G) for nm in names])
+    flat = run([groups[g][nm] for g in range(G) for nm in names], [(g, (nm,)) for g in range(G) for nm in names],
+               grow=GROW)  # the intersections below stay inside what this round grew to
     by_name = [dict(zip(names, flat[g * len(names):(g + 1) * len(names)])) for g in range(G)]
     pairs = [(g, f) for g in range(G) for f in fams]
     flat = run([meet([by_name[g][nm] for nm in members[f]]) for g, f in pairs], [(g, members[f]) for g, f in pairs])

@@ -345,6 +345,21 @@ class GraspConfig(BaseModel):
 
 
 # --------------------------------------------------------------------- Spec
+def si_end(x: float, scale: float, side: int = 0) -> float:
+    """x · scale, the one SI conversion; with ``side`` ±1 moved by ulps so that (x · scale) / scale is ≥ x (+1) or ≤ x (−1).
+
+    The config reads an SI value v back as v / scale (λ' = λ/F_nom, M* = M/(r F_nom)).
+    """
+    y = x * scale
+    if side and math.isfinite(y):
+        for _ in range(8):  # one or two ulps suffice
+            back = y / scale
+            if (back >= x) if side > 0 else (back <= x):
+                break
+            y = math.nextafter(y, math.inf if side > 0 else -math.inf)
+    return y
+
+
 @dataclass(frozen=True)
 class Spec:
     """A validated configuration, resolved to the normalised form.
@@ -394,13 +409,19 @@ class Spec:
             raise ModelError(f"{self.source}: not an SI config: there is no F_nom in newtons to convert with")
         return self.force_scale
 
-    def force_N(self, x: float) -> float:
-        """F* (or λ', C') → newtons (SI configs)."""
-        return x * self._newtons()
+    def force_N(self, x: float, side: int = 0) -> float:
+        """F* (or λ', C') → newtons (SI configs).
 
-    def moment_Nm(self, m_star: float) -> float:
-        """M* → N·m (M = M* r F_nom; SI configs)."""
-        return m_star * self.problem.radius * self._newtons()
+        ``side`` +1 (a lower end of a set) or −1 (an upper end): the newtons
+        whose normalised value, as a config or option gives it back
+        (λ = λ_N / F_nom), is on the inside of x: a reported end typed back in
+        newtons is still a point of the set.
+        """
+        return si_end(x, self._newtons(), side)
+
+    def moment_Nm(self, m_star: float, side: int = 0) -> float:
+        """M* → N·m (M = M* r F_nom; SI configs); ``side`` as in :meth:`force_N` (M* = M / (r F_nom))."""
+        return si_end(m_star, self.problem.radius * self._newtons(), side)
 
     def torque_Nm(self, tau: float) -> float:
         """τ' → N·m (τ = τ' a F_nom; SI configs with a hand)."""

@@ -320,6 +320,8 @@ def load_tolerance(
     for var, (by_name, by_family, combined) in zip(vary, certified):
         nominal = {"alpha": load.angle_deg % 360.0, "force": float(load.force), "moment": float(load.moment)}[var]
         dev = _alpha_deviation(combined, load.angle_deg) if var == "alpha" else None
+        if dev is not None and dev.width < 360.0:
+            dev = _certified_deviation(problem, float(angle_deg), lam, load, dev)
         bands[var] = LoadBand(var, nominal, combined, by_family, by_name, dev)
     nominal_ev = evaluate(problem, float(angle_deg), lam, load.angle_deg, load.force, load.moment)
     with np.errstate(invalid="ignore"):
@@ -331,6 +333,18 @@ def load_tolerance(
         clear=all(bool(m >= 0) for row, m in geo if row.family == "clearance"),
         violated=violated, alpha=bands.get("alpha"), force=bands.get("force"), moment=bands.get("moment"),
     )
+
+
+def _certified_deviation(problem: GraspProblem, angle_deg: float, lam: float, load: Load,
+                         dev: Interval) -> Interval | None:
+    """The α deviation with its ends checked by the verdict at α0 + deviation, as a user adds them up."""
+    from .certify import certify_sets
+
+    def holds(_, d):
+        return evaluate(problem, angle_deg, lam, load.angle_deg + d, load.force, load.moment).holds
+
+    got = certify_sets([IntervalSet((dev,), (-math.inf, math.inf))], holds, grow=0)[0]
+    return got.intervals[0] if len(got) == 1 else None
 
 
 def _loads_at(var: str, pts, load: Load) -> tuple:

@@ -57,8 +57,14 @@ def _intervals(s):
     return out
 
 
-def _scaled(s, k: float):
-    return [[None if v is None else v * k for v in pair] for pair in s.as_lists()]
+def _scaled(s, convert):
+    """An IntervalSet's ``[[lo, hi], ...]`` in SI units: ``convert(x, side)`` (Spec.force_N, Spec.moment_Nm).
+
+    Each end is converted toward the inside (``side``), so that the SI number
+    typed back is a point of the set; infinite ends are null.
+    """
+    return [[None if math.isinf(iv.lo) else convert(iv.lo, 1), None if math.isinf(iv.hi) else convert(iv.hi, -1)]
+            for iv in s]
 
 
 def _load(spec, load):
@@ -106,9 +112,9 @@ def _band(spec, b, key):
         dev = b.deviation
         d["deviation_deg"] = None if dev is None else [dev.lo, dev.hi]
     if spec.is_si and b.variable == "force":
-        d["band_N"] = _scaled(b.band, spec.force_scale)
+        d["band_N"] = _scaled(b.band, spec.force_N)
     if spec.is_si and b.variable == "moment":
-        d["band_Nm"] = _scaled(b.band, spec.problem.radius * spec.force_scale)
+        d["band_Nm"] = _scaled(b.band, spec.moment_Nm)
     return d
 
 
@@ -149,7 +155,7 @@ def _squeeze_item(spec, si) -> dict:
          "interval": None if si.lo is None else [_num(si.lo), _num(si.hi)],
          "lo_binding": list(si.lo_binding), "hi_binding": list(si.hi_binding), "conflict": list(si.conflict)}
     if spec.is_si and si.lo is not None:
-        d["interval_N"] = [_num(spec.force_N(si.lo)), _num(spec.force_N(si.hi))]
+        d["interval_N"] = [_num(spec.force_N(si.lo, 1)), _num(spec.force_N(si.hi, -1))]
     return d
 
 
@@ -175,7 +181,7 @@ def envelope_doc(spec, angle_deg, squeeze, step, directions) -> dict:
     for alpha, band in directions:
         d = {"angle_deg": alpha, "force_band": band.as_lists(), "intervals": _intervals(band)}
         if spec.is_si:
-            d["force_band_N"] = _scaled(band, spec.force_scale)
+            d["force_band_N"] = _scaled(band, spec.force_N)
         doc["directions"].append(d)
     return doc
 
@@ -300,8 +306,9 @@ MOTION_SCHEMA = "grasp2f.motion/1"
 
 def _motion_squeeze(spec, lo, hi):
     """A normalised squeeze interval in the config's units (N for SI); None stays None."""
-    k = spec.force_scale if spec.is_si else 1.0
-    return [_num(lo * k), None if math.isinf(hi) else _num(hi * k)]
+    if not spec.is_si:
+        return [_num(lo), None if math.isinf(hi) else _num(hi)]
+    return [_num(spec.force_N(lo, 1)), None if math.isinf(hi) else _num(spec.force_N(hi, -1))]
 
 
 def motion_doc(spec, res) -> dict:
