@@ -49,10 +49,12 @@ class Vary(StrEnum):
 # The options several commands share, each written once.
 ConfigArg = Annotated[str | None, typer.Argument(
     metavar="[CONFIG]", show_default=False,
-    help="TOML config file, or - to read it from stdin (default: ./grasp2f.toml, or stdin when it is a pipe).")]
+    help="TOML config file, or - to read it from stdin (default: stdin when it is piped and not empty, "
+    "else ./grasp2f.toml).")]
 ConfigsArg = Annotated[list[str] | None, typer.Argument(
     metavar="[CONFIG]...", show_default=False,
-    help="TOML config file(s); - reads one from stdin (default: ./grasp2f.toml, or stdin when it is a pipe).")]
+    help="TOML config file(s); - reads one from stdin (default: stdin when it is piped and not empty, "
+    "else ./grasp2f.toml).")]
 JsonOpt = Annotated[bool, typer.Option("--json", help="Print JSON (stdout only) instead of tables.")]
 JsonlOpt = Annotated[bool, typer.Option(
     "--jsonl", help="One compact JSON object per config per line, streamed as each finishes.")]
@@ -294,7 +296,8 @@ def sweep(
 def plot(
     config: Annotated[str | None, typer.Argument(
         metavar="[CONFIG]", show_default=False,
-        help="TOML config file, or - for stdin (default: ./grasp2f.toml).")] = None,
+        help="TOML config file, or - for stdin (default: stdin when it is piped and not empty, else "
+        "./grasp2f.toml).")] = None,
     kind: Annotated[str | None, typer.Argument(
         metavar="KIND", show_default=False, autocompletion=completer([k for k in PLOT_KINDS if k != "motion"]),
         help=f"{', '.join(k for k in PLOT_KINDS if k != 'motion')} (a move: `grasp2f motion … --plot`).")] = None,
@@ -486,7 +489,7 @@ def report(
             raise ModelError(f"-o: {target}: cannot write: {exc.strerror or exc}") from None
         return Out(note=f"wrote {target}")
 
-    run(default_configs(config), work, opts=opts, load=False, prepare=prepare)
+    run(default_configs(config, stdin=trajectory != "-"), work, opts=opts, load=False, prepare=prepare)
 
 
 @app.command()
@@ -516,7 +519,7 @@ def motion(
         config, trajectory = None, config  # `grasp2f motion move.csv` in a folder with grasp2f.toml
     if trajectory is None:
         fail("TRAJECTORY: required argument missing (see `grasp2f motion --help`)")
-    configs = default_configs(config)
+    configs = default_configs(config, stdin=trajectory != "-")  # a trajectory on stdin is not the config
 
     def prepare():
         from ..errors import ModelError

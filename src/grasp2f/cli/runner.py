@@ -70,28 +70,77 @@ class Output(NamedTuple):
             fail(f"{' and '.join(given)}: give one output format")
 
 
-def _stdin_is_pipe() -> bool:
+def _stdin_has_data(waiting_note: str | None = None) -> bool:
+    """Whether stdin is piped or redirected and holds at least one byte; nothing is consumed.
+
+    A terminal is never read (no wait for typing), nor a closed or missing
+    stdin (``<&-``, some CI runners).  Otherwise the first byte is looked at
+    and left in place for :func:`~grasp2f.config.read_toml`: ``peek`` on a
+    buffered stream (the process's own stdin: a pipe, a file, ``/dev/null``),
+    read-and-seek-back on a seekable one (``CliRunner``'s ``input=``).  An
+    empty stdin (``< /dev/null``, ``printf ''``) has none.  A pipe with no byte
+    yet is waited for, as reading it would; after a second ``waiting_note`` is
+    said once on stderr.
+    """
+    stream = sys.stdin
+    try:
+        if stream is None or stream.isatty():
+            return False
+        raw = getattr(stream, "buffer", stream)
+        peek = getattr(raw, "peek", None)
+        if peek is not None:
+            if waiting_note is not None and not _ready(raw, 1.0):
+                error(waiting_note)
+            return bool(peek(1))
+        if raw.seekable():
+            pos = raw.tell()
+            first = raw.read(1)
+            raw.seek(pos)
+            return bool(first)
+    except (AttributeError, OSError, ValueError):  # closed, detached or unreadable: as if absent
+        return False
+    return False
+
+
+def _ready(raw, timeout_s: float) -> bool:
+    """Whether a pipe or socket on stdin has a byte or its end within ``timeout_s`` (anything else: True)."""
+    import select
     import stat
 
     try:
-        return stat.S_ISFIFO(os.fstat(sys.stdin.fileno()).st_mode)
+        fd = raw.fileno()
+        if not (stat.S_ISFIFO(os.fstat(fd).st_mode) or stat.S_ISSOCK(os.fstat(fd).st_mode)):
+            return True
+        return bool(select.select([fd], [], [], timeout_s)[0])
     except (AttributeError, OSError, ValueError):
-        return False
+        return True
 
 
-def default_configs(given: str | Sequence[str] | None) -> list[str]:
-    """The CONFIG arguments, or the default: ./grasp2f.toml, else stdin when it is a pipe.
+def default_configs(given: str | Sequence[str] | None, *, stdin: bool = True) -> list[str]:
+    """The CONFIG arguments, or the default: stdin when it is piped and not empty, else ./grasp2f.toml.
 
-    A file in the current folder wins over a pipe on stdin that may be meant
-    for something else (``while read …; do grasp2f evaluate; done``); with
-    neither, one line naming ``grasp2f init``, exit 2.
+    A config piped on stdin (``cat my.toml | grasp2f tolerance``) is the
+    user's explicit input: it wins over ./grasp2f.toml, and a note on stderr
+    says the file was not read.  An empty stdin (``< /dev/null``), a closed
+    one or a terminal falls back to the file; with neither, one line naming
+    ``grasp2f init``, exit 2.  ``stdin=False``: stdin is taken by something
+    else (a trajectory ``-``), only the file is a default.  ``-`` given twice
+    is refused: standard input can be read only once.
     """
     if given:
-        return [given] if isinstance(given, str) else list(given)
-    if os.path.isfile(DEFAULT_CONFIG):
-        return [DEFAULT_CONFIG]
-    if _stdin_is_pipe():
+        items = [given] if isinstance(given, str) else list(given)
+        if items.count("-") > 1:
+            fail(f"CONFIG: - given {items.count('-')} times (standard input can be read only once)")
+        return items
+    here = os.path.isfile(DEFAULT_CONFIG)
+    waiting = (f"note: waiting for the config on stdin (a pipe); ./{DEFAULT_CONFIG} is read only when stdin "
+               "is empty (end the input, or redirect < /dev/null)") if here else None
+    if stdin and _stdin_has_data(waiting):
+        if here:
+            error(f"note: the config is read from stdin; ./{DEFAULT_CONFIG} was not read")
         return ["-"]
+    if here:
+        return [DEFAULT_CONFIG]
     fail(f"no CONFIG given and no ./{DEFAULT_CONFIG} here (create one with grasp2f init)")
 
 
