@@ -142,3 +142,131 @@ def test_stdin_can_be_read_only_once():
         n = args.count("-")
         assert r.stderr == f"error: CONFIG: - given {n} times (standard input can be read only once)\n"
     assert run("evaluate", "-", str(CFG), "--json", input=CFG.read_text()).exit_code == 0
+
+
+# ------------------------------------------------- a command asks only for what it uses
+def _without(text: str, section: str) -> str:
+    """``text`` without the ``[section]`` table (up to the next one)."""
+    head, rest = text.split(f"[{section}]", 1)
+    return head + rest[rest.index("\n["):] if "\n[" in rest else head
+
+
+@pytest.fixture
+def no_grasp(tmp_path):
+    f = tmp_path / "no-grasp.toml"
+    f.write_text(_without(CFG.read_text(), "grasp"))
+    assert "[grasp]" not in f.read_text() and "[feasible]" in f.read_text()
+    return f
+
+
+def test_squeeze_with_angle_needs_no_grasp_section(no_grasp):
+    r = run("squeeze", no_grasp, "--angle", "120", "--json")
+    assert r.exit_code == 0, r.stderr
+    doc = json.loads(r.stdout)
+    assert doc["angle_deg"] == 120.0 and r.stderr == ""
+    assert doc["interval"] == json.loads(run("squeeze", CFG, "--angle", "120", "--json").stdout)["interval"]
+
+
+def test_a_grasp_section_may_give_the_angle_alone(tmp_path):
+    half = tmp_path / "half.toml"
+    half.write_text(CFG.read_text().replace("squeeze = 1.0                # λ'", ""))
+    r = run("check", half, "--json")
+    assert r.exit_code == 0, r.stderr
+    assert json.loads(r.stdout)["config"]["grasp"] == {"angle_deg": 135.0}
+    r = run("squeeze", half, "--json")
+    assert r.exit_code == 0 and json.loads(r.stdout)["angle_deg"] == 135.0
+    r = run("evaluate", half, "--json")
+    assert r.exit_code == ExitCode.BAD_INPUT and r.stdout == ""
+    assert r.stderr == (f"error: {half}: grasp.squeeze: required by `evaluate`: add squeeze to [grasp] or pass "
+                        "--squeeze\n")
+    r = run("evaluate", half, "--squeeze", "1", "--json")
+    assert r.exit_code == 0 and json.loads(r.stdout) == json.loads(run("evaluate", CFG, "--json").stdout) | {
+        "source": str(half)}
+
+
+@pytest.mark.parametrize("command", ["tolerance", "evaluate", "envelope", "withstand"])
+def test_a_missing_grasp_value_names_its_field_and_option(no_grasp, command):
+    r = run(command, no_grasp, "--json")
+    assert r.exit_code == ExitCode.BAD_INPUT and r.stdout == ""
+    assert r.stderr.splitlines() == [
+        f"error: {no_grasp}: grasp.angle_deg: required by `{command}`: add angle_deg to [grasp] or pass --angle",
+        f"error: {no_grasp}: grasp.squeeze: required by `{command}`: add squeeze to [grasp] or pass --squeeze"]
+    r = run(command, no_grasp, "--angle", "120", "--json")
+    assert r.exit_code == ExitCode.BAD_INPUT and r.stderr.splitlines() == [
+        f"error: {no_grasp}: grasp.squeeze: required by `{command}`: add squeeze to [grasp] or pass --squeeze"]
+    r = run(command, no_grasp, "--angle", "135", "--squeeze", "1", "--json")
+    assert r.exit_code == 0, r.stderr
+    assert json.loads(r.stdout) == json.loads(run(command, CFG, "--json").stdout) | {"source": str(no_grasp)}
+
+
+def test_sweep_asks_only_for_the_grasp_values_its_command_uses(no_grasp):
+    r = run("sweep", no_grasp, "--set", "grasp.angle_deg=120", "--command", "squeeze")
+    assert r.exit_code == 0, r.stderr
+    rec = json.loads(r.stdout)
+    assert rec["set"] == {"grasp.angle_deg": 120.0}
+    assert rec["interval"] == json.loads(run("squeeze", CFG, "--angle", "120", "--json").stdout)["interval"]
+    r = run("sweep", no_grasp, "--set", "grasp.angle_deg=120", "--command", "evaluate")
+    assert r.exit_code == ExitCode.BAD_INPUT and r.stdout == ""
+    assert r.stderr == (f"error: {no_grasp}: grasp.squeeze: required by `sweep --command evaluate`: add squeeze to "
+                        "[grasp] or pass --set grasp.squeeze=V1,V2,…\n")
+    r = run("sweep", no_grasp, "--set", "load.angle_deg=170", "--command", "tolerance")
+    assert r.exit_code == ExitCode.BAD_INPUT and r.stdout == ""
+    assert [ln.split(": ")[2] for ln in r.stderr.splitlines()] == ["grasp.angle_deg", "grasp.squeeze"]
+    r = run("sweep", no_grasp, "--set", "limits.friction=1", "--command", "feasible")
+    assert r.exit_code == 0, r.stderr
+    r = run("sweep", no_grasp, "--set", "grasp.angle_deg=135", "--set", "grasp.squeeze=1")
+    assert r.exit_code == 0, r.stderr
+    assert json.loads(r.stdout)["holds"] is True
+
+
+@pytest.fixture
+def drawn(monkeypatch):
+    """The (θ, λ', hand given) of every figure ``plot`` draws."""
+    plots = pytest.importorskip("grasp2f.cli.plots", reason="the [plot] extra (matplotlib) is part of [test]")
+    seen: list = []
+    make = plots.make_figure
+
+    def spy(spec, kind, *args, **kw):
+        seen.append((kind, spec.grasp_angle_deg, spec.grasp_squeeze))
+        return make(spec, kind, *args, **kw)
+
+    monkeypatch.setattr(plots, "make_figure", spy)
+    return seen
+
+
+def test_plot_grasp_with_angle_and_squeeze_needs_nothing_from_the_grasp_section(no_grasp, tmp_path, drawn):
+    png = tmp_path / "g.png"
+    r = run("plot", no_grasp, "grasp", "--angle", "120", "-s", "0.75", "-o", png)
+    assert r.exit_code == 0, r.stderr
+    assert r.stderr == f"wrote {png}\n" and png.stat().st_size > 1000
+    assert drawn == [("grasp", 120.0, 0.75)]
+    r = run("plot", CFG, "alpha", "-s", "0.75", "-o", png)  # -s is the drawn grasp's squeeze, not ignored
+    assert r.exit_code == 0 and drawn[-1] == ("alpha", 135.0, 0.75)
+    r = run("plot", no_grasp, "grasp", "--angle", "120", "-s", "1", "-s", "2", "-o", png)
+    assert r.exit_code == ExitCode.BAD_INPUT
+    assert r.stderr == "error: --squeeze: `plot grasp` draws one grasp: give one squeeze (got 2: 1, 2)\n"
+    r = run("plot", no_grasp, "envelope", "-o", png)
+    assert r.exit_code == ExitCode.BAD_INPUT and r.stderr.splitlines() == [
+        f"error: {no_grasp}: grasp.angle_deg: required by `plot envelope`: add angle_deg to [grasp] or pass --angle",
+        f"error: {no_grasp}: grasp.squeeze: required by `plot envelope`: add squeeze to [grasp] or pass --squeeze"]
+    assert len(drawn) == 2
+
+
+def test_plots_of_curve_families_need_no_grasp_and_mark_only_a_whole_one(no_grasp, tmp_path, drawn):
+    png = tmp_path / "q.png"
+    half = tmp_path / "half.toml"
+    half.write_text(CFG.read_text().replace("squeeze = 1.0                # λ'", ""))
+    for cfg, kind in ((no_grasp, "friction"), (half, "quality"), (CFG, "quality")):
+        r = run("plot", cfg, kind, "-s", "1", "-o", png)
+        assert r.exit_code == 0, r.stderr
+    assert drawn == [("friction", None, None), ("quality", None, None), ("quality", 135.0, 1.0)]
+
+
+def test_the_torque_plot_without_a_hand_names_the_file_and_section(tmp_path):
+    pytest.importorskip("grasp2f.cli.plots", reason="the [plot] extra (matplotlib) is part of [test]")
+    bare = tmp_path / "bare.toml"
+    bare.write_text(_without(CFG.read_text(), "hand").replace("torque = 1.0", ""))
+    r = run("plot", bare, "torque", "-o", tmp_path / "t.png")
+    assert r.exit_code == ExitCode.BAD_INPUT and r.stdout == "" and not (tmp_path / "t.png").exists()
+    assert r.stderr == (f"error: {bare}: hand: required by `plot torque`: joint torques need a [hand] section "
+                        "(palm_width, object_height, finger1, finger2)\n")

@@ -206,11 +206,20 @@ class LoadSection(BaseModel):
 
 
 class GraspSection(BaseModel):
-    """``[grasp]``: the candidate grasp (tolerance, evaluate)."""
+    """``[grasp]``: the candidate grasp; each key is asked for only by a command that uses it.
+
+    Both are used by tolerance, evaluate, envelope, withstand, motion, report
+    and the one-grasp plots; ``squeeze`` uses ``angle_deg`` alone.  The
+    options ``--angle`` and ``--squeeze`` give either instead.
+    """
 
     model_config = _STRICT
-    angle_deg: float = Field(description="θ in [1e-9, 180 − 1e-9] degrees (the model is singular at 0° and 180°)")
-    squeeze: float = Field(ge=0, description="λ' ≥ 0 (normalized) or λ in N (si)")
+    angle_deg: float | None = Field(
+        None, description="θ in [1e-9, 180 − 1e-9] degrees (the model is singular at 0° and 180°); "
+        "needed by the one-grasp commands and squeeze, unless --angle gives it")
+    squeeze: float | None = Field(
+        None, ge=0, description="λ' ≥ 0 (normalized) or λ in N (si); needed by the one-grasp commands, unless "
+        "--squeeze gives it")
 
     @field_validator("angle_deg", mode="before")
     @classmethod
@@ -356,7 +365,8 @@ class Spec:
     load : Load
         Nominal load (α in [0, 360), F* = 1, M* normalised).
     grasp_angle_deg, grasp_squeeze : float or None
-        Candidate grasp θ and λ' (None when the file has no [grasp]).
+        Candidate grasp θ and λ' (each None when ``[grasp]`` does not give it:
+        :meth:`need_grasp` asks for them where a command uses them).
     feasible_squeezes : tuple of float
         λ' values for ``feasible``.
     system : {"normalized", "si"}
@@ -383,6 +393,23 @@ class Spec:
     mass_kg: float | None = None
     gravity: float | None = None
     inertia: float | None = None
+
+    def need_grasp(self, command: str, *, angle: str = "--angle", squeeze: str = "--squeeze") -> tuple[float, float]:
+        """(θ, λ') of the candidate grasp, which ``command`` uses.
+
+        Raises
+        ------
+        ConfigError
+            One problem per missing value, naming its field and how to give
+            it: the ``[grasp]`` key, or ``angle`` / ``squeeze``, the command's
+            option that sets it.
+        """
+        theta, lam = self.grasp_angle_deg, self.grasp_squeeze
+        if theta is None or lam is None:
+            raise ConfigError(self.source, [
+                ConfigProblem(f"grasp.{key}", f"required by `{command}`: add {key} to [grasp] or pass {option}")
+                for key, value, option in (("angle_deg", theta, angle), ("squeeze", lam, squeeze)) if value is None])
+        return theta, lam
 
     # unit conversions back to the config's own units (SI) -----------------
     @property
@@ -424,8 +451,10 @@ class Spec:
             lim["torque"] = list(p.torque)
         d["limits"] = lim
         d["load"] = {"angle_deg": self.load.angle_deg, "moment": self.load.moment}
-        if self.grasp_angle_deg is not None:
-            d["grasp"] = {"angle_deg": self.grasp_angle_deg, "squeeze": self.grasp_squeeze}
+        grasp = {k: v for k, v in (("angle_deg", self.grasp_angle_deg), ("squeeze", self.grasp_squeeze))
+                 if v is not None}
+        if grasp:
+            d["grasp"] = grasp
         d["feasible"] = {"squeeze": list(self.feasible_squeezes)}
         d["optimize"] = {"squeeze_max": self.optimize_squeeze_max, "index": self.optimize_index}
         return d
@@ -447,7 +476,7 @@ def _normalised(cfg: GraspConfig, si: bool, f: float) -> dict:
         "crush": None if lim.crush is None else _pair([c / f for c in lim.crush]),
         "torque": torque,
         "moment": cfg.load.moment / (r * f) if si else cfg.load.moment,
-        "grasp_squeeze": None if cfg.grasp is None else cfg.grasp.squeeze / f,
+        "grasp_squeeze": None if cfg.grasp is None or cfg.grasp.squeeze is None else cfg.grasp.squeeze / f,
         "feasible_squeezes": tuple(s / f for s in cfg.feasible.squeeze),
         "optimize_squeeze_max": (max(cfg.feasible.squeeze) if cfg.optimize.squeeze_max is None
                                  else cfg.optimize.squeeze_max) / f,
@@ -470,7 +499,7 @@ def _normalised_problems(cfg: GraspConfig, f: float, norm: dict) -> list[ConfigP
               ("limits.torque", lim.torque, norm["torque"], "τ'max = τ/(a F_nom)", math.inf),
               ("feasible.squeeze", cfg.feasible.squeeze, norm["feasible_squeezes"], "λ' = λ/F_nom",
                NORMALISED_MAX)]
-    if cfg.grasp is not None:
+    if cfg.grasp is not None and cfg.grasp.squeeze is not None:
         checks.append(("grasp.squeeze", [cfg.grasp.squeeze], [norm["grasp_squeeze"]], "λ' = λ/F_nom",
                        NORMALISED_MAX))
     checks.append(("load.moment", [cfg.load.moment], [norm["moment"]], "M* = M/(r F_nom)", NORMALISED_MAX))

@@ -19,7 +19,6 @@ from .. import __version__
 from ..names import OPTIMIZE_INDICES, PLOT_KINDS, SWEEP_COMMANDS, completer
 from . import documents
 from .app import app
-from .documents import need_grasp
 from .exits import ExitCode, fail, guard, show_tracebacks
 from .ranges import parse_range, range_values
 from .runner import (
@@ -124,6 +123,7 @@ def tolerance(
         fail("--squeeze-max: only used with --adaptive (the bands at the fixed squeeze do not depend on it)")
 
     def work(spec):
+        spec.need_grasp("tolerance")
         lam_max = squeeze_max_of(spec, squeeze_max, default=math.inf)
         return documents.tolerance(spec, None if vary is Vary.all else (vary.value,), adaptive=adaptive,
                                    squeeze_max=lam_max)
@@ -140,8 +140,11 @@ def evaluate(
     json_out: JsonOpt = False, jsonl: JsonlOpt = False, csv_out: CsvOpt = False,
 ):
     """The whole state of one grasp: joint angles, contact forces, friction angles, torques, margins, quality."""
-    run(configs, lambda spec: documents.evaluate(spec, force_ratio), Output(json_out, jsonl, csv_out),
-        opts=grasp_overrides(angle, squeeze, load_angle, moment))
+    def work(spec):
+        spec.need_grasp("evaluate")
+        return documents.evaluate(spec, force_ratio)
+
+    run(configs, work, Output(json_out, jsonl, csv_out), opts=grasp_overrides(angle, squeeze, load_angle, moment))
 
 
 @app.command()
@@ -186,8 +189,11 @@ def envelope(
     json_out: JsonOpt = False, jsonl: JsonlOpt = False, csv_out: CsvOpt = False,
 ):
     """Load capacity envelope: the exact tolerable F* band for each load direction α."""
-    run(configs, lambda spec: documents.envelope(spec, step), Output(json_out, jsonl, csv_out),
-        opts=grasp_overrides(angle, squeeze, None, moment))
+    def work(spec):
+        spec.need_grasp("envelope")
+        return documents.envelope(spec, step)
+
+    run(configs, work, Output(json_out, jsonl, csv_out), opts=grasp_overrides(angle, squeeze, None, moment))
 
 
 @app.command()
@@ -211,6 +217,7 @@ def withstand(
     said: list[bool] = []
 
     def work(spec):
+        spec.need_grasp("withstand")
         out = documents.withstand(spec, *box, check=check_)
         if nominal and not said:  # once, after the first output
             said.append(True)
@@ -303,7 +310,11 @@ def plot(
         help=f"{', '.join(k for k in PLOT_KINDS if k != 'motion')} (a move: `grasp2f motion … --plot`).")] = None,
     output: Annotated[Path | None, typer.Option(
         "-o", "--output", metavar="FILE", help="Image file; format from the suffix (.png, .svg, .pdf).")] = None,
-    squeeze: SqueezesOpt = None,
+    squeeze: Annotated[list[float] | None, typer.Option(
+        "--squeeze", "-s", metavar="λ'",
+        help="Squeeze λ' (N in SI configs): of each curve of friction, normal, torque, quality (repeatable; "
+        "overrides [feasible] squeeze), or of the one grasp of alpha, force, moment, grasp, envelope "
+        "(overrides [grasp] squeeze).")] = None,
     angle: AngleOpt = None,
     dpi: Annotated[int, typer.Option("--dpi", metavar="N", min=20, max=1200, help="Raster resolution.")] = 150,
     size: Annotated[str, typer.Option("--size", metavar="W,H", help="Figure size in inches.")] = "10,5",
@@ -317,12 +328,16 @@ def plot(
     if output is None:
         fail("--output: required option missing (see `grasp2f plot --help`)")
     wh: list[float] = []
+    one_grasp = kind in _ONE_GRASP_PLOTS
 
     def prepare():
         from ..errors import ModelError
 
         if kind not in PLOT_KINDS:
             raise ModelError(f"KIND: unknown plot kind {kind!r}; allowed: {', '.join(PLOT_KINDS)}")
+        if one_grasp and squeeze and len(squeeze) > 1:
+            raise ModelError(f"--squeeze: `plot {kind}` draws one grasp: give one squeeze (got {len(squeeze)}: "
+                             f"{', '.join(f'{v:g}' for v in squeeze)})")
         check_image_path(output, "--output", kind)
         try:
             w, h = (float(v) for v in size.split(","))
@@ -336,11 +351,16 @@ def plot(
         wh.extend((w, h))
 
     def work(spec):
-        from ..errors import ModelError
+        from ..errors import ConfigError, ConfigProblem, ModelError
 
-        if kind in ("alpha", "force", "moment", "grasp", "envelope"):
-            need_grasp(spec, f"plot {kind}")
-
+        if one_grasp:
+            spec.need_grasp(f"plot {kind}")
+        elif kind == "torque" and spec.problem.hand is None:
+            raise ConfigError(spec.source, [ConfigProblem(
+                "hand", "required by `plot torque`: joint torques need a [hand] section (palm_width, "
+                "object_height, finger1, finger2)")])
+        elif spec.grasp_angle_deg is None or spec.grasp_squeeze is None:  # a marked candidate grasp is a whole one
+            spec = dataclasses.replace(spec, grasp_angle_deg=None, grasp_squeeze=None)
         try:
             return Out(note=save_figure(lambda plots: plots.make_figure(
                 spec, kind, spec.feasible_squeezes, tuple(wh), title), output, dpi, "--output"))
@@ -351,9 +371,15 @@ def plot(
             why = lines[-1].split(": ", 1)[-1] if lines else "invalid mathtext"
             raise ModelError(f"--title: matplotlib cannot typeset '{title}': {why}") from None
 
+    one = squeeze[0] if one_grasp and squeeze else None
     run([config] if config else None, work, opts=overrides(
-        ("grasp", "angle_deg", "--angle", angle),
-        ("feasible", "squeeze", "--squeeze", list(squeeze) if squeeze else None)), prepare=prepare)
+        ("grasp", "angle_deg", "--angle", angle), ("grasp", "squeeze", "--squeeze", one),
+        ("feasible", "squeeze", "--squeeze", list(squeeze) if squeeze and not one_grasp else None)),
+        prepare=prepare)
+
+
+_ONE_GRASP_PLOTS = ("alpha", "force", "moment", "grasp", "envelope")
+"""The plot kinds drawn at the one candidate grasp (θ and λ' from [grasp], --angle and -s)."""
 
 
 @app.command()
@@ -475,7 +501,7 @@ def report(
 
         rep = importlib.import_module("grasp2f.cli.report")
         spec, raw = rep.read_config(cfg, over)
-        need_grasp(spec, "report")
+        spec.need_grasp("report")
         target = output if output is not None else rep.default_output(spec.source)
         if output is None:
             rep.check_output(target)
@@ -535,7 +561,7 @@ def motion(
         from ..trajectory import iter_trajectory, spool_trajectory
         from .render_json import motion_jsonl
 
-        need_grasp(spec, "motion")
+        spec.need_grasp("motion")
         body, keep = body_of(spec), plot_out is not None
         if jsonl:  # read and validate the whole file first: a bad line leaves stdout empty
             with spool_trajectory(trajectory, block=block) as blocks:

@@ -25,6 +25,9 @@ from ..names import SWEEP_COMMANDS
 FAST_KEYS = ("grasp.angle_deg", "grasp.squeeze", "load.angle_deg", "load.moment")
 COMMANDS = SWEEP_COMMANDS
 MAX_POINTS = 10**7
+USES = {"evaluate": ("angle_deg", "squeeze"), "squeeze": ("angle_deg",), "tolerance": ("angle_deg", "squeeze"),
+        "feasible": ()}
+"""The ``[grasp]`` keys each command uses: the config or a ``--set`` axis must give them, no others."""
 
 
 def parse_set(text: str) -> tuple[str, list]:
@@ -166,6 +169,7 @@ def _blocks(source, sets, command, chunk, stdin, progress):
             except ConfigError as exc:
                 probs = [ConfigProblem(p.field, p.message) for p in exc.problems]
                 raise ConfigError(f"--set {key}={v!r} ({name})", probs) from None
+    _need_grasp(raw, [k for k, _ in sets], command, name)
     total = math.prod(len(v) for _, v in sets)
     if total > MAX_POINTS:
         raise ModelError(f"--set: the grid has {total:.3g} points (the product of the axes), at most {MAX_POINTS} "
@@ -277,12 +281,21 @@ class _Block:
         return line, np.where(sets_ok & (closed | opened | empty), 1, -1)
 
 
+def _need_grasp(raw: dict, keys, command: str, name: str) -> None:
+    """Each ``[grasp]`` key ``command`` uses (:data:`USES`) is in the config or swept, before any record."""
+    grasp = raw.get("grasp")
+    given = grasp if isinstance(grasp, dict) else {}
+    missing = [ConfigProblem(f"grasp.{key}", f"required by `sweep --command {command}`: add {key} to [grasp] or "
+                                             f"pass --set grasp.{key}=V1,V2,…")
+               for key in USES[command] if given.get(key) is None and f"grasp.{key}" not in keys]
+    if missing:
+        raise ConfigError(name, missing)
+
+
 def _fast(spec, command, fast, base, n_fast, chunk):
     from ..evaluate import evaluate
     from ..squeeze import squeeze_range
 
-    if spec.grasp_angle_deg is None and "grasp.angle_deg" not in dict(fast):
-        raise ModelError(f"{command} needs a grasp angle: add [grasp] or --set grasp.angle_deg=...")
     shape = tuple(len(v) for _, v in fast)
     axes = [np.asarray(v, float) for _, v in fast]
     keys = [k for k, _ in fast]
@@ -316,9 +329,9 @@ def _slow_record(spec, command, base):
     if command == "feasible":
         res = [feasible_angles(spec.problem, lam, spec.load) for lam in spec.feasible_squeezes]
         return {"set": base, "results": [{"squeeze": r.squeeze, "feasible_deg": r.feasible.as_lists()} for r in res]}
-    if spec.grasp_angle_deg is None:
-        raise ModelError("tolerance needs a grasp: add [grasp] or --set grasp.angle_deg=... and grasp.squeeze=...")
-    t = load_tolerance(spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, spec.load)
+    theta, lam = spec.need_grasp("sweep --command tolerance", angle="--set grasp.angle_deg=V1,V2,…",
+                                 squeeze="--set grasp.squeeze=V1,V2,…")  # checked by _need_grasp already
+    t = load_tolerance(spec.problem, theta, lam, spec.load)
     assert t.alpha is not None  # all three were asked for
     assert t.force is not None
     assert t.moment is not None
