@@ -270,3 +270,84 @@ def test_the_torque_plot_without_a_hand_names_the_file_and_section(tmp_path):
     assert r.exit_code == ExitCode.BAD_INPUT and r.stdout == "" and not (tmp_path / "t.png").exists()
     assert r.stderr == (f"error: {bare}: hand: required by `plot torque`: joint torques need a [hand] section "
                         "(palm_width, object_height, finger1, finger2)\n")
+
+
+# ------------------------------------------------------- --set: booleans and ASCII decimals
+def _records(r) -> list[dict]:
+    assert r.exit_code == 0, r.stderr
+    return [json.loads(line) for line in r.stdout.splitlines()]
+
+
+def test_booleans_sweep_like_numbers(tmp_path):
+    recs = _records(run("sweep", CFG, "--set", "hand.clearance=true,false", "--set", "grasp.angle_deg=170",
+                        "--command", "squeeze"))
+    assert [rec["set"] for rec in recs] == [{"hand.clearance": True, "grasp.angle_deg": 170.0},
+                                            {"hand.clearance": False, "grasp.angle_deg": 170.0}]
+    thesis = tmp_path / "thesis.toml"  # clearance = false: the thesis's model, literally
+    thesis.write_text(CFG.read_text().replace('knuckles = "out"', 'knuckles = "out"\nclearance = false'))
+    literally = json.loads(run("squeeze", thesis, "--angle", "170", "--json").stdout)["interval"]
+    assert recs[0]["interval"] is None and recs[1]["interval"] == literally and literally[1] > 0
+    one = _records(run("sweep", CFG, "--set", "hand.clearance=false", "--set", "grasp.angle_deg=170",
+                       "--command", "squeeze"))
+    assert one == recs[1:]
+    assert _records(run("sweep", CFG, "--set", "hand.clearance=FALSE,True", "--set", "grasp.angle_deg=170",
+                        "--command", "squeeze")) == recs[::-1]
+
+
+@pytest.mark.parametrize("value, message", [
+    ("yes", "must be true or false (got 'yes')"),
+    ("1", "must be true or false (got 1)"),
+    ("'false'", "must be true or false (got 'false')"),  # quoted: a string, as in TOML
+])
+def test_a_boolean_key_refuses_anything_but_true_and_false(value, message):
+    r = run("sweep", CFG, "--set", f"hand.clearance={value}")
+    assert r.exit_code == ExitCode.BAD_INPUT and r.stdout == ""
+    got = {"yes": "'yes'", "1": "1", "'false'": "'false'"}[value]
+    assert r.stderr == f"error: --set hand.clearance={got} ({CFG}): hand.clearance: {message}\n"
+
+
+def test_a_boolean_in_a_file_is_refused_in_the_same_words(tmp_path):
+    f = tmp_path / "c.toml"
+    f.write_text(CFG.read_text().replace('knuckles = "out"', 'knuckles = "out"\nclearance = "yes"'))
+    r = run("check", f)
+    assert r.exit_code == ExitCode.BAD_INPUT
+    assert r.stderr == f"error: {f}: hand.clearance: must be true or false (got 'yes')\n"
+
+
+@pytest.mark.parametrize("value", ["²", "¹", "①", "١", "१००", "１", "1_000", "0x10", "1e", "--1", "true"])
+def test_a_number_is_written_in_ascii_decimals(value):
+    r = run("sweep", CFG, "--set", f"grasp.squeeze={value}")
+    assert r.exit_code == ExitCode.BAD_INPUT and r.stdout == ""
+    got = "true" if value == "true" else f"'{value}'"
+    assert r.stderr == f"error: --set grasp.squeeze={got} ({CFG}): grasp.squeeze: must be a number (got {got})\n"
+
+
+@pytest.mark.parametrize("value, want", [("1", 1), ("+2", 2), ("1.", 1.0), (".5", 0.5), ("2.50", 2.5), ("1e0", 1.0),
+                                         ("25E-1", 2.5), (" 1.5 ", 1.5), ("0", 0)])
+def test_ascii_decimals_are_numbers(value, want):
+    rec, = _records(run("sweep", CFG, "--set", f"limits.friction={value}", "--command", "feasible"))
+    assert rec["set"] == {"limits.friction": want} and type(rec["set"]["limits.friction"]) is type(want)
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "-Infinity"])
+def test_non_finite_values_are_refused_by_validation(value):
+    r = run("sweep", CFG, "--set", f"load.moment={value}")
+    assert r.exit_code == ExitCode.BAD_INPUT and r.stdout == ""
+    got = value.lower().replace("infinity", "inf")
+    assert r.stderr.endswith(f": load.moment: must be a finite number (got {got})\n")
+
+
+@pytest.mark.parametrize("spec, part", [("١:١٢٠:١", "LO '١'"), ("100:1_20:10", "HI '1_20'"),
+                                        ("100:120:²", "STEP '²'")])
+def test_a_range_is_written_in_ascii_decimals_too(spec, part):
+    r = run("sweep", CFG, "--set", f"grasp.angle_deg={spec}")
+    assert r.exit_code == ExitCode.BAD_INPUT and r.stdout == ""
+    assert r.stderr == (f"error: --set 'grasp.angle_deg={spec}': {part} is not a number "
+                        "(decimal digits 0-9, e.g. 0.25)\n")
+
+
+def test_true_is_not_taken_for_1_in_a_list():
+    r = run("sweep", CFG, "--set", "limits.friction=1,true", "--command", "feasible")
+    assert r.exit_code == ExitCode.BAD_INPUT and r.stdout == ""
+    assert r.stderr.startswith(f"error: --set limits.friction=true ({CFG}): limits.friction: must be a number "
+                               "(got true)")

@@ -629,6 +629,8 @@ def _message(err: dict) -> tuple[str, str]:
         return field, f"must be one of {ctx.get('expected', '')} (got {_fmt(got)})"
     if typ in ("model_type", "model_attributes_type", "dict_type"):
         return field, f"must be a table [{field}] of keys (got {_fmt(got)})"
+    if typ in ("bool_type", "bool_parsing"):
+        return field, f"must be true or false (got {_fmt(got)})"
     if typ in ("string_type", "str_type"):
         return field, f"must be a string (got {_fmt(got)})"
     if typ == "list_type":

@@ -15,6 +15,7 @@ __all__ = ["FAST_KEYS", "COMMANDS", "parse_set", "sweep", "sweep_jsonl"]
 import itertools
 import json
 import math
+import re
 
 import numpy as np
 
@@ -30,8 +31,21 @@ USES = {"evaluate": ("angle_deg", "squeeze"), "squeeze": ("angle_deg",), "tolera
 """The ``[grasp]`` keys each command uses: the config or a ``--set`` axis must give them, no others."""
 
 
+_INTEGER = re.compile(r"[+-]?\d+", re.ASCII)
+_DECIMAL = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?", re.ASCII)
+_NONFINITE = re.compile(r"[+-]?(inf|infinity|nan)", re.ASCII | re.IGNORECASE)  # floats, refused by validation
+_BOOLEANS = {"true": True, "false": False}
+
+
 def parse_set(text: str) -> tuple[str, list]:
-    """``KEY=LO:HI:STEP`` (inclusive), ``KEY=V1,V2,…`` or ``KEY=V`` → (key, values)."""
+    """``KEY=LO:HI:STEP`` (inclusive), ``KEY=V1,V2,…`` or ``KEY=V`` → (key, values).
+
+    Each value is read as TOML would: an integer or a decimal in ASCII digits
+    (``1``, ``-0.25``, ``1e-3``; ``inf`` and ``nan`` too, for validation to
+    refuse), a boolean (``true``, ``false``, in any case), else a string (quotes
+    dropped: ``hand.knuckles=out,in``).  Validation then names the field:
+    ``²``, ``١`` or ``1_000`` are strings, never numbers.
+    """
     shown = repr(text) if len(text) <= 80 else repr(text[:60] + "…")  # a 400-digit value is not echoed whole
     if "=" not in text:
         raise ModelError(f"--set {shown}: expected KEY=LO:HI:STEP or KEY=V1,V2,...")
@@ -42,21 +56,25 @@ def parse_set(text: str) -> tuple[str, list]:
 
     def num(v):
         v = v.strip()
-        if v.lstrip("+-").isdigit():
+        if _INTEGER.fullmatch(v):
             if len(v.lstrip("+-0")) > 16 or abs(int(v)) > CONFIG_MAX_INT:  # as in a config file
                 raise ModelError(f"--set {shown}: integer out of range: at most 2^53 = {CONFIG_MAX_INT} in "
                                  "magnitude; write larger values as floats, e.g. 1e20")
             return int(v)
-        try:
+        if _DECIMAL.fullmatch(v) or _NONFINITE.fullmatch(v):
             return float(v)
-        except ValueError:
-            return v.strip("'\"")  # strings (e.g. hand.knuckles=out,in) go to validation as strings
+        if v.lower() in _BOOLEANS:
+            return _BOOLEANS[v.lower()]
+        return v.strip("'\"")  # strings (e.g. hand.knuckles=out,in) go to validation as strings
 
     if ":" in spec:
         from .ranges import range_values
 
         if spec.count(":") != 2:
             raise ModelError(f"--set {shown}: a range is LO:HI:STEP, e.g. {key}=0:1:0.25")
+        for name, part in zip(("LO", "HI", "STEP"), (p.strip() for p in spec.split(":"))):
+            if not (_DECIMAL.fullmatch(part) or _NONFINITE.fullmatch(part)):  # float() takes '١' and '1_0'
+                raise ModelError(f"--set {shown}: {name} '{part}' is not a number (decimal digits 0-9, e.g. 0.25)")
         return key, range_values(spec, f"--set {shown}", max_points=MAX_POINTS)
     items = spec.split(",")
     if any(not v.strip() for v in items) and len(items) > 1:
@@ -91,7 +109,7 @@ def _to_validate(key, values):
     if key in FAST_KEYS and values and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
         nan = [v for v in values if v != v]
         return dict.fromkeys([min(values), max(values), *nan[:1]])
-    return dict.fromkeys(values)
+    return list({(type(v), v): v for v in values}.values())  # true is not 1: each is validated
 
 
 def sweep(source, sets, command: str = "evaluate", *, chunk: int = 65536, stdin=None, progress=None):
@@ -168,7 +186,8 @@ def _blocks(source, sets, command, chunk, stdin, progress):
                 load_config(raw, _nest(key, v))
             except ConfigError as exc:
                 probs = [ConfigProblem(p.field, p.message) for p in exc.problems]
-                raise ConfigError(f"--set {key}={v!r} ({name})", probs) from None
+                shown = ("true" if v else "false") if isinstance(v, bool) else repr(v)  # as it was written
+                raise ConfigError(f"--set {key}={shown} ({name})", probs) from None
     _need_grasp(raw, [k for k, _ in sets], command, name)
     total = math.prod(len(v) for _, v in sets)
     if total > MAX_POINTS:
