@@ -109,7 +109,8 @@ def _ready(raw, timeout_s: float) -> bool:
 
     try:
         fd = raw.fileno()
-        if not (stat.S_ISFIFO(os.fstat(fd).st_mode) or stat.S_ISSOCK(os.fstat(fd).st_mode)):
+        mode = os.fstat(fd).st_mode
+        if not (stat.S_ISFIFO(mode) or stat.S_ISSOCK(mode)):
             return True
         return bool(select.select([fd], [], [], timeout_s)[0])
     except (AttributeError, OSError, ValueError):
