@@ -351,3 +351,15 @@ def test_true_is_not_taken_for_1_in_a_list():
     assert r.exit_code == ExitCode.BAD_INPUT and r.stdout == ""
     assert r.stderr.startswith(f"error: --set limits.friction=true ({CFG}): limits.friction: must be a number "
                                "(got true)")
+
+
+@pytest.mark.parametrize("command", ["motion", "report"])
+def test_motion_and_report_name_the_missing_grasp_value_too(tmp_path, command):
+    can = tmp_path / "can.toml"
+    can.write_text(_without((ROOT / "configs" / "can_si.toml").read_text(), "grasp"))
+    move = str(ROOT / "configs" / "pick_place.csv")
+    args = [can, move] if command == "motion" else [can, "-o", tmp_path / "r.html", "--trajectory", move]
+    r = run(command, *args, "--angle", "120")
+    assert r.exit_code == ExitCode.BAD_INPUT and r.stdout == "" and not (tmp_path / "r.html").exists()
+    assert r.stderr == (f"error: {can}: grasp.squeeze: required by `{command}`: add squeeze to [grasp] or pass "
+                        "--squeeze\n")
