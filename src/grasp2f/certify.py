@@ -133,8 +133,11 @@ def settle(x, toward, holds: Callable[[np.ndarray, np.ndarray], np.ndarray], *,
 
 
 def _grow(out: np.ndarray, g: np.ndarray, beyond: np.ndarray, holds, grow: int) -> None:
-    """Move the holding ends ``out[g]`` outward, toward ``beyond`` (not past it), a float at a time."""
-    g = g[~np.isnan(beyond[g]) & (beyond[g] != out[g])]
+    """Move the holding ends ``out[g]`` outward, toward ``beyond`` (not past it), a float at a time.
+
+    An end at 0 (or subnormal) stays: its next floats are rounding dust, not a boundary.
+    """
+    g = g[~np.isnan(beyond[g]) & (beyond[g] != out[g]) & (np.abs(out[g]) >= np.finfo(float).tiny)]
     for _ in range(grow):
         if not len(g):
             return
