@@ -23,7 +23,6 @@ from grasp2f import (
     load_tolerance,
     squeeze_function,
     squeeze_interval,
-    squeeze_range,
     withstand,
 )
 from grasp2f.config import si_example, thesis_example
@@ -319,19 +318,14 @@ def test_a_problem_with_a_non_finite_or_non_positive_limit_is_refused(field, val
     GraspProblem(**{**base, "friction": (0.0, 0.0), "crush": (1e308, 1e308), "torque": None})
 
 
-def test_a_non_finite_load_angle_is_no_grasp_on_every_path():
-    """α = ±inf or nan: no squeeze holds (numpy's sin is nan), the same from the scalar, compiled and batch paths."""
-    from grasp2f import squeeze as sq
+def test_a_non_finite_load_angle_is_refused():
+    """α = ±inf or nan is not a load (issue 20 §5): Load refuses it, so no path answers one.
 
-    p = load_config(thesis_example()).problem
-    at = squeeze_function(p)
+    (It was "no squeeze holds" on every path; squeeze_range's arrays: tests/test_api_validation.py.)
+    """
     for alpha in (math.inf, -math.inf, math.nan):
-        load = Load(alpha, 1.0, 0.0)
-        a, b = squeeze_interval(p, 135.0, load), at(135.0, load)
-        assert a == b == sq._generic(p, 135.0, load, math.inf, 1e-12, 1e-9) and not a.holds
-        with np.errstate(invalid="ignore"):
-            lo, hi = squeeze_range(p, 135.0, alpha)
-        assert np.isnan(lo) and np.isnan(hi)
+        with pytest.raises(ModelError, match=r"^Load\.angle_deg must be a finite number"):
+            Load(alpha, 1.0, 0.0)
 
 
 @pytest.mark.parametrize("bad", ["1.5", None, True, 10**400, [1.0]], ids=["str", "None", "bool", "1e400", "list"])

@@ -167,12 +167,15 @@ def test_squeeze_max_and_tolerances():
 
 
 def test_zero_coefficient_and_overflow_are_handed_off():
-    """A row whose λ'-coefficient vanishes (μ sin θ = cos θ) and loads that overflow: the generic path decides."""
+    """A row whose λ'-coefficient vanishes (μ sin θ = cos θ) and loads that overflow: the generic path decides.
+
+    (A non-finite load cannot be built: Load refuses it, issue 20 §5; F* = 1e300 and 1.7e308 overflow inside.)
+    """
     p = GraspProblem(0.5, (1.0, 1.0), (1.5, 1.5))
     kernel = compile_kernel(p, sq._generic).interval
     count = _counting(kernel)
-    for th, load in ((45.0, Load()), (45.0, Load(0.0, 0.0)), (1e-9, Load(90.0, 1e300)), (90.0, Load(180.0, math.inf)),
-                     (90.0, Load(180.0, math.nan))):
+    for th, load in ((45.0, Load()), (45.0, Load(0.0, 0.0)), (1e-9, Load(90.0, 1e300)), (90.0, Load(180.0, 1.7e308)),
+                     (90.0, Load(170.0, 1.7e308, -1.7e308))):
         _assert_equal(kernel(th, load, math.inf, 1e-12, 1e-9), sq._generic(p, th, load, math.inf, 1e-12, 1e-9))
     assert count[0] >= 3
 
@@ -231,15 +234,16 @@ def test_squeeze_function_equals_squeeze_interval(seed):
 
     Its kernel has squeeze_max, zero_rtol and tie_rtol compiled in (and the
     sign of each λ'-coefficient that the constant zero_rtol decides), so it is
-    checked with odd constants too: 0, ≥ 1 and nan tolerances, a cap of 0 or < 0.
+    checked with odd constants too: zero and large (0.5, 0.999) tolerances, a cap of 0 (a cap < 0 and
+    tolerances outside [0, 1) or nan are refused, issue 20 §5: tests/test_api_validation.py).
     """
     rng = np.random.default_rng(100 + seed)
     holds = pose_fails = 0
     for _ in range(40):
         p = _problem(rng)
-        smax = [math.inf, float(rng.uniform(0.2, 3.0)), 0.0, -1.0][int(rng.integers(0, 4)) if rng.random() < 0.3 else 0]
-        zr, tr = [(1e-12, 1e-9), (0.0, 1e-9), (1e-12, 0.0), (1.0, 1e-9), (1e-3, 1e-6), (math.nan, 1e-9),
-                  (1e-12, math.nan)][int(rng.integers(0, 7)) if rng.random() < 0.3 else 0]
+        smax = [math.inf, float(rng.uniform(0.2, 3.0)), 0.0, 1e-9][int(rng.integers(0, 4)) if rng.random() < 0.3 else 0]
+        zr, tr = [(1e-12, 1e-9), (0.0, 1e-9), (1e-12, 0.0), (0.999, 1e-9), (1e-3, 1e-6), (0.5, 1e-9),
+                  (1e-12, 0.5)][int(rng.integers(0, 7)) if rng.random() < 0.3 else 0]
         at = grasp2f.squeeze_function(p, squeeze_max=smax, zero_rtol=zr, tie_rtol=tr)
         th, al, f, m = _grasps(rng, 25)
         for k in range(len(th)):

@@ -39,6 +39,8 @@ import math
 
 import numpy as np
 
+from .problem import as_real_array, check_broadcast, check_load_arrays, check_real
+
 LOAD_TERMS = ("squeeze", "Lx", "Ly", "moment")
 """Names of the components of the load vector q = (λ', L_x, L_y, M*)."""
 
@@ -86,23 +88,28 @@ def load_vector(squeeze, load_angle_deg=180.0, force=1.0, moment=0.0) -> np.ndar
     Parameters
     ----------
     squeeze : array_like
-        λ', internal grasp force / F_nom.
+        λ', internal grasp force / F_nom; finite, ≥ 0.
     load_angle_deg : array_like
-        α in degrees, counter-clockwise from +y_o to the force.
+        α in degrees, counter-clockwise from +y_o to the force; finite.
     force : array_like
-        F* = F/F_nom, Eq. (5.5).
+        F* = F/F_nom, Eq. (5.5); finite, ≥ 0.
     moment : array_like
-        M* = M/(r F_nom), Eq. (5.27).
+        M* = M/(r F_nom), Eq. (5.27); finite.
 
     Returns
     -------
     ndarray, shape (..., 4)
         The inputs broadcast together, components on the last axis.
+
+    Raises
+    ------
+    ModelError
+        An argument outside its range or shapes that do not broadcast, named in the message.
     """
-    lam, a, f, m = np.broadcast_arrays(
-        np.asarray(squeeze, float), np.asarray(load_angle_deg, float),
-        np.asarray(force, float), np.asarray(moment, float),
-    )
+    squeeze = as_real_array(squeeze, "squeeze", lo=0.0)
+    load_angle_deg, force, moment = check_load_arrays(load_angle_deg, force, moment)
+    check_broadcast(squeeze=squeeze, load_angle_deg=load_angle_deg, force=force, moment=moment)
+    lam, a, f, m = np.broadcast_arrays(squeeze, load_angle_deg, force, moment)
     sa, ca = sincos_deg(a)
     return np.stack([lam, -f * sa, f * ca, m], axis=-1)
 
@@ -138,19 +145,26 @@ def contact_forces(theta_rad, q) -> np.ndarray:
     Parameters
     ----------
     theta_rad : array_like
-        θ in radians, shape (...); the domain is open, θ ∈ (0, π): at the
-        singular ends the result is ±inf or nan.
+        θ in radians, shape (...), finite; the domain is open, θ ∈ (0, π): at
+        the singular ends the result is ±inf or nan.
     q : array_like, shape (..., 4)
-        Load vector (λ', L_x, L_y, M*), see :func:`load_vector`.
+        Load vector (λ', L_x, L_y, M*), finite, see :func:`load_vector`;
+        broadcasts with θ.
 
     Returns
     -------
     ndarray, shape (..., 4)
         Normal and tangential components in the local contact frames,
         divided by F_nom.  Positive normal components push into the object.
+
+    Raises
+    ------
+    ModelError
+        A bad argument, named in the message.
     """
-    t = np.asarray(theta_rad, float)
-    q = np.asarray(q, float)
+    t = as_real_array(theta_rad, "theta_rad")
+    q = as_real_array(q, "q", last_axis=4)
+    check_broadcast(theta_rad=t, q=q[..., 0])
     with np.errstate(divide="ignore", invalid="ignore"):
         cols = contact_components(np.sin(t), np.cos(t), q[..., 0], q[..., 1], q[..., 2], q[..., 3])
     return np.stack(cols, axis=-1)
@@ -185,11 +199,19 @@ def grasp_matrix(theta_rad, radius: float = 1.0) -> np.ndarray:
     F_ext = (F_x, F_y, M) in the object frame.  With ``radius=1`` and
     normalised C' the moment row gives M* directly.
 
+    Parameters
+    ----------
+    theta_rad : array_like
+        θ in radians, shape (...), finite.
+    radius : float
+        r, finite and > 0 (default 1).
+
     Returns
     -------
     ndarray, shape (..., 3, 4)
     """
-    t = np.asarray(theta_rad, float)
+    t = as_real_array(theta_rad, "theta_rad")
+    radius = check_real(radius, "radius", lo=0.0, lo_open=True)
     s, c = np.sin(t), np.cos(t)
     z = np.zeros_like(t)
     r = np.full_like(t, -float(radius))
@@ -203,12 +225,18 @@ def friction_angles(forces) -> np.ndarray:
     Parameters
     ----------
     forces : array_like, shape (..., 4)
-        (C1n, C1t, C2n, C2t) in any common unit.
+        (C1n, C1t, C2n, C2t) in any common unit; finite, or nan (an undefined
+        force, e.g. at a singular θ), which gives nan.
 
     Returns
     -------
     ndarray, shape (..., 2)
         β1, β2 in (−180°, 180°]; |β| > 90° means the normal force pulls.
+
+    Raises
+    ------
+    ModelError
+        ``forces`` not real numbers of shape (..., 4), or an infinite one.
     """
-    f = np.asarray(forces, float)
+    f = as_real_array(forces, "forces", nan_ok=True, last_axis=4)
     return np.degrees(np.arctan2(f[..., [1, 3]], f[..., [0, 2]]))

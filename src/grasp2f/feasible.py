@@ -19,8 +19,28 @@ from .constraints import constraints_of, group_sets, margin_model
 from .contact import load_vector
 from .errors import ModelError
 from .intervals import Interval, IntervalSet
-from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem, check_count
+from .problem import (
+    NOMINAL_LOAD,
+    THETA_EDGE_DEG,
+    GraspProblem,
+    Load,
+    as_problem,
+    check_count,
+    check_load,
+    check_real,
+    check_rtol,
+    check_squeeze,
+    check_squeezes,
+)
 from .roots import superlevel_sets
+
+EDGE_MAX_DEG = 1e-3
+"""Largest ``edge_deg``: a set that holds at the edge is reported as reaching 0°/180°, so the edge is the
+error of such an end; beyond a thousandth of a degree that report would be a visible misstatement."""
+
+OPTIONS = ("grid_points", "xtol_deg", "edge_deg", "tangency_atol", "merge_tol", "scan_budget", "block_elements",
+           "block_points")
+"""The keywords of :func:`feasible_angles_many` that :func:`feasible_angles` passes on."""
 
 THETA_DOMAIN = (0.0, 180.0)
 """The (open) grasp-angle domain in degrees; ends at 0/180 are limits."""
@@ -62,7 +82,7 @@ def feasible_angles(problem: GraspProblem, squeeze: float, load: Load = NOMINAL_
     ----------
     problem : GraspProblem or Spec
     squeeze : float
-        λ' ≥ 0.
+        λ' ≥ 0, finite.
     load : Load
         External load (α, F*, M*); default the nominal load α = 180°, F* = 1.
     **options
@@ -72,6 +92,11 @@ def feasible_angles(problem: GraspProblem, squeeze: float, load: Load = NOMINAL_
     Returns
     -------
     FeasibleResult
+
+    Raises
+    ------
+    ModelError
+        Any argument outside its range (named in the message), or an unknown option.
 
     Examples
     --------
@@ -85,6 +110,10 @@ def feasible_angles(problem: GraspProblem, squeeze: float, load: Load = NOMINAL_
     >>> res.feasible.intervals[0].lo_binding
     ('torque joint 1', 'torque joint 4')
     """
+    squeeze = check_squeeze(squeeze)
+    unknown = [k for k in options if k not in OPTIONS]
+    if unknown:
+        raise ModelError(f"{unknown[0]}: unknown option of feasible_angles; use one of {', '.join(OPTIONS)}")
     return feasible_angles_many(problem, [squeeze], load, **options)[0]
 
 
@@ -108,36 +137,46 @@ def feasible_angles_many(
     ----------
     problem : GraspProblem or Spec
     squeezes : sequence of float
-        λ' values ≥ 0.
+        λ' values, each finite and ≥ 0 (a 1-D sequence, not a string).
     load : Load
     grid_points : int
-        Bracketing grid cells over (0°, 180°); a feature narrower than two
-        cells with more than one extremum could be missed (default 3600).
+        Bracketing grid cells over (0°, 180°), an integer ≥ 1; a feature
+        narrower than two cells with more than one extremum could be missed
+        (default 3600).
     xtol_deg : float
-        Root refinement tolerance in degrees (default 1e-11).
+        Root refinement tolerance in degrees, in (0, 1] (default 1e-11).
     edge_deg : float
-        The open domain is searched on [edge, 180 − edge] (default 1e-9°); a
-        set that holds at the edge is reported as reaching 0° or 180°.
+        The open domain is searched on [edge, 180 − edge], edge in
+        [:data:`~grasp2f.problem.THETA_EDGE_DEG`, :data:`EDGE_MAX_DEG`] =
+        [1e-9°, 1e-3°] (default 1e-9°); a set that holds at the edge is
+        reported as reaching 0° or 180°.
     tangency_atol : float
-        Scaled-margin magnitude at an extremum that counts as touching zero.
+        Scaled-margin magnitude at an extremum that counts as touching zero,
+        in [0, 1e-3] (the scaled margins are of order 1; default 1e-13).
     merge_tol : float
-        Relative tolerance for merging coincident ends (ties of bindings).
+        Relative tolerance for merging coincident ends (ties of bindings), in
+        [0, 1) (default 1e-9).
     scan_budget : int
-        Largest ``grid_points × len(squeezes)`` accepted (default
-        :data:`SCAN_BUDGET`).  The grid scan costs time linear in that product
-        (all constraint rows of every squeeze at every grid point); beyond the
-        budget a :class:`~grasp2f.errors.ModelError` names both numbers instead
-        of running for minutes.
+        Largest ``grid_points × len(squeezes)`` accepted, an integer ≥ 1
+        (default :data:`SCAN_BUDGET`).  The grid scan costs time linear in
+        that product (all constraint rows of every squeeze at every grid
+        point); beyond the budget a :class:`~grasp2f.errors.ModelError` names
+        both numbers instead of running for minutes.
     block_elements, block_points : int
-        Memory blocking of :func:`grasp2f.roots.superlevel_sets`: values per
-        grid-scan block and points per refinement batch.  Peak memory is
-        bounded by these, independent of ``grid_points`` and the number of
-        squeezes; the answer does not depend on them.
+        Memory blocking of :func:`grasp2f.roots.superlevel_sets`, integers
+        ≥ 1: values per grid-scan block and points per refinement batch.
+        Peak memory is bounded by these, independent of ``grid_points`` and
+        the number of squeezes; the answer does not depend on them.
 
     Returns
     -------
     list of FeasibleResult
         One per squeeze, in order.
+
+    Raises
+    ------
+    ModelError
+        Any argument outside its range, named in the message.
 
     Examples
     --------
@@ -156,6 +195,15 @@ def feasible_angles_many(
     step, and the whole computation is linear in the number of squeezes.
     """
     problem = as_problem(problem)
+    squeezes = check_squeezes(squeezes)
+    load = check_load(load)
+    xtol_deg = check_real(xtol_deg, "xtol_deg", lo=0.0, hi=1.0, lo_open=True)
+    edge_deg = check_real(edge_deg, "edge_deg", lo=THETA_EDGE_DEG, hi=EDGE_MAX_DEG)
+    tangency_atol = check_real(tangency_atol, "tangency_atol", lo=0.0, hi=1e-3)
+    merge_tol = check_rtol(merge_tol, "merge_tol")
+    scan_budget = check_count(scan_budget, "scan_budget")
+    block_elements, block_points = check_count(block_elements, "block_elements"), check_count(block_points,
+                                                                                              "block_points")
     squeezes, cells = _check(squeezes, grid_points, scan_budget)
     if not squeezes:
         return []

@@ -13,6 +13,9 @@ import math
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 
+from .errors import ModelError
+from .problem import check_real
+
 
 def _close(a: float, b: float, tol: float) -> bool:
     if a == b:
@@ -46,7 +49,11 @@ def _merge(a: tuple[str, ...], b: tuple[str, ...]) -> tuple[str, ...]:
 
 @dataclass(frozen=True)
 class Interval:
-    """The closed interval [lo, hi] (lo ≤ hi; lo = hi is a single point)."""
+    """The closed interval [lo, hi] (lo ≤ hi; lo = hi is a single point).
+
+    ``lo`` and ``hi`` are real numbers (±inf for an unbounded end, nan refused);
+    :class:`~grasp2f.ModelError` otherwise, or when lo > hi.
+    """
 
     lo: float
     hi: float
@@ -54,8 +61,12 @@ class Interval:
     hi_binding: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
-        if not self.lo <= self.hi:
-            raise ValueError(f"interval needs lo ≤ hi (got [{self.lo}, {self.hi}])")
+        lo, hi = self.lo, self.hi
+        if isinstance(lo, float) and isinstance(hi, float) and lo <= hi:  # the fast path (nan fails lo <= hi)
+            return
+        lo, hi = check_real(lo, "lo", finite=False), check_real(hi, "hi", finite=False)
+        if not lo <= hi:
+            raise ModelError(f"interval needs lo ≤ hi (got [{self.lo}, {self.hi}])")
 
     @property
     def width(self) -> float:

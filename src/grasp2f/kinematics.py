@@ -41,6 +41,10 @@ import numpy as np
 from .problem import (
     JOINTS,
     Hand,
+    as_real_array,
+    check_broadcast,
+    check_hand,
+    check_real,
 )
 
 
@@ -306,17 +310,23 @@ def inverse_kinematics(hand: Hand, radius: float, theta_rad) -> InverseKinematic
     ----------
     hand : Hand
     radius : float
-        Object radius r.
+        Object radius r, finite and > 0.
     theta_rad : array_like
-        Grasp angle θ in radians, shape (...).
+        Grasp angle θ in radians, shape (...), finite.
 
     Returns
     -------
     InverseKinematics
         Arrays of shape (..., 4) / (..., 2).  Unreachable contacts give nan
         joint angles and ``reachable = False``: never an exception.
+
+    Raises
+    ------
+    ModelError
+        A bad argument (named in the message); an unreachable contact is a result, not an error.
     """
-    t = np.asarray(theta_rad, float)
+    hand, radius = check_hand(hand), check_real(radius, "radius", lo=0.0, lo_open=True)
+    t = as_real_array(theta_rad, "theta_rad")
     f1, f2 = finger_poses(hand, radius, np.sin(t), np.cos(t))
     p1, p2 = pose_angles(f1)
     p4, p5 = pose_angles(f2)
@@ -332,15 +342,23 @@ def forward_kinematics(hand: Hand, joints) -> np.ndarray:
 
     Parameters
     ----------
+    hand : Hand
     joints : array_like, shape (..., 4)
-        (φ1, φ2, φ4, φ5) in radians.
+        (φ1, φ2, φ4, φ5) in radians; finite, or nan (an unreachable finger,
+        as :func:`inverse_kinematics` gives), which gives nan.
 
     Returns
     -------
     ndarray, shape (..., 2, 2)
         ``[..., i, :]`` is (x_p, y_p) of fingertip i+1.
+
+    Raises
+    ------
+    ModelError
+        ``hand`` not a Hand, or ``joints`` not real numbers of shape (..., 4).
     """
-    q = np.asarray(joints, float)
+    hand = check_hand(hand)
+    q = as_real_array(joints, "joints", nan_ok=True, last_axis=4)
     a = hand.palm_width
     (l11, l12), (l21, l22) = hand.finger1, hand.finger2
     q1, q12 = q[..., 0], q[..., 0] + q[..., 1]
@@ -407,15 +425,27 @@ def joint_torques(hand: Hand, radius: float, theta_rad, forces) -> np.ndarray:
 
     Parameters
     ----------
+    hand : Hand
+    radius : float
+        Object radius r, finite and > 0.
     theta_rad : array_like, shape (...)
+        θ in radians, finite.
     forces : array_like, shape (..., 4)
-        Normalised contact forces (C'1n, C'1t, C'2n, C'2t).
+        Normalised contact forces (C'1n, C'1t, C'2n, C'2t), finite; broadcasts with θ.
 
     Returns
     -------
     ndarray, shape (..., 4)
         τ' of joints (1, 2, 4, 5); nan where a finger cannot reach.
+
+    Raises
+    ------
+    ModelError
+        A bad argument, named in the message.
     """
+    forces = as_real_array(forces, "forces", last_axis=4)
+    theta_rad = as_real_array(theta_rad, "theta_rad")
+    check_broadcast(theta_rad=theta_rad, forces=forces[..., 0])
     ik = inverse_kinematics(hand, radius, theta_rad)
     return torques_at(hand, theta_rad, ik.joints, forces)
 

@@ -47,7 +47,19 @@ import numpy as np
 from .constraints import MarginModel, constraints_of, margin_model
 from .errors import ConfigError, ConfigProblem, ModelError
 from .evaluate import evaluate
-from .problem import GraspProblem, as_problem
+from .problem import (
+    GraspProblem,
+    as_problem,
+    as_real_array,
+    check_bool,
+    check_callable,
+    check_count,
+    check_instance,
+    check_real,
+    check_rtol,
+    check_squeeze,
+    check_theta,
+)
 from .squeeze import squeeze_range
 from .trajectory import DEFAULT_BLOCK, Trajectory
 
@@ -82,6 +94,12 @@ class Body:
         r > 0, m (the cylinder's radius; M* = M / (r m g)).
     inertia : float or None
         I > 0 about the cylinder axis, kg·m²; None: ½ m r² (a solid cylinder).
+
+    Raises
+    ------
+    ModelError
+        A field that is not a finite real number > 0 (bools and strings are
+        refused; inertia may be None).  The numbers are stored as floats.
     """
 
     mass: float
@@ -91,11 +109,13 @@ class Body:
 
     def __post_init__(self) -> None:
         for name in ("mass", "gravity", "radius"):
-            v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise ModelError(f"Body.{name} must be a finite number > 0 (got {v!r})")
-        if self.inertia is not None and not (math.isfinite(self.inertia) and self.inertia > 0):
-            raise ModelError(f"Body.inertia must be a finite number > 0 or None (got {self.inertia!r})")
+            object.__setattr__(self, name, check_real(getattr(self, name), f"Body.{name}", lo=0.0, lo_open=True))
+        if self.inertia is not None:
+            try:
+                inertia = check_real(self.inertia, "Body.inertia", lo=0.0, lo_open=True)
+            except ModelError:
+                raise ModelError(f"Body.inertia must be a finite number > 0 or None (got {self.inertia!r})") from None
+            object.__setattr__(self, "inertia", inertia)
 
     @property
     def weight(self) -> float:
@@ -115,7 +135,14 @@ def body_of(spec: Spec) -> Body:
     ------
     ConfigError
         The config is not SI or has no ``[load] mass`` (field ``load.mass``).
+    ModelError
+        ``spec`` is not a Spec (a GraspProblem has no mass: build a :class:`Body`).
     """
+    if isinstance(spec, GraspProblem) or not all(hasattr(spec, a) for a in ("mass_kg", "gravity", "system",
+                                                                             "problem", "inertia", "source")):
+        raise ModelError(f"spec must be a Spec from grasp2f.load_config (got {type(spec).__name__}"
+                         + ("; a GraspProblem has no mass: build a grasp2f.Body" if isinstance(spec, GraspProblem)
+                            else "") + ")")
     mass, gravity = spec.mass_kg, spec.gravity
     if spec.system != "si" or mass is None or gravity is None:  # (an SI config with a mass has a gravity)
         what = "units.system is 'normalized'" if spec.system != "si" else "[load] gives force, not mass"
@@ -157,22 +184,34 @@ def motion_loads(problem: GraspProblem | Spec, body: Body, trajectory: Trajector
 
     Parameters
     ----------
-    problem : GraspProblem
+    problem : GraspProblem or Spec
         Only ψ (``problem.hand.tilt_deg``, 0 without a hand) is used.
     body : Body
     trajectory : Trajectory
+        Its columns finite, of one length, ``t`` strictly increasing.
     scale : float
-        s ≥ 0 multiplying the inertial terms m a and I α̈ (1: the trajectory
-        as given).
+        s ≥ 0, finite, multiplying the inertial terms m a and I α̈ (1: the
+        trajectory as given).
 
     Returns
     -------
     MotionLoads
         Arrays of shape (n,) / (n, 3).
+
+    Raises
+    ------
+    ModelError
+        A bad argument, named in the message.
     """
     prob = as_problem(problem)
-    if not (math.isfinite(scale) and scale >= 0):
-        raise ModelError(f"scale must be a finite number ≥ 0 (got {scale!r})")
+    body = check_instance(body, "body", Body)
+    _check_block(check_instance(trajectory, "trajectory", Trajectory), "trajectory", None)
+    scale = check_real(scale, "scale", lo=0.0)
+    return _motion_loads(prob, body, trajectory, scale)
+
+
+def _motion_loads(prob: GraspProblem, body: Body, trajectory: Trajectory, scale: float = 1.0) -> MotionLoads:
+    """:func:`motion_loads` of checked arguments."""
     psi = prob.hand.tilt_deg if prob.hand is not None else 0.0
     w, g = body.weight, body.gravity
     rw = body.radius * w
@@ -330,6 +369,62 @@ def _blocks_of(trajectory: Trajectory | Iterable[Trajectory], block: int) -> Ite
         yield from trajectory
 
 
+_COLUMNS = ("t", "ax", "ay", "hand_deg", "alpha_dd", "fx", "fy", "mz")
+
+
+def _check_block(part: Trajectory, name: str, t_last: float | None) -> float | None:
+    """Raise :class:`ModelError` unless ``part`` is a well-formed block starting after ``t_last``; its last t.
+
+    A :class:`Trajectory` built by :meth:`~Trajectory.from_arrays` or read from a file is checked there (with
+    :class:`ConfigError` at the line); one built by hand, or a sequence of blocks, is checked here: every
+    column a finite 1-D array of one length, ``t`` strictly increasing, within the block and across blocks.
+    """
+    n = None
+    for c in _COLUMNS:
+        a = as_real_array(getattr(part, c, None), f"{name}.{c}")
+        if a.ndim != 1 or (n is not None and a.shape[0] != n):
+            raise ModelError(f"{name}.{c} must be a 1-D array of the length of {name}.t "
+                             f"(got shape {a.shape}{'' if n is None else f', t has {n} samples'})")
+        n = a.shape[0]
+    lines = getattr(part, "lines", None)
+    if getattr(lines, "shape", None) != (n,):
+        raise ModelError(f"{name}.lines must be an array of {n} line numbers (got {lines!r})")
+    if not n:
+        return t_last
+    t = part.t
+    step = np.flatnonzero(np.diff(t) <= 0)
+    if step.size:
+        k = int(step[0]) + 1
+        raise ModelError(f"{name}.t must increase (got {float(t[k])!r} after {float(t[k - 1])!r} at sample {k})")
+    if t_last is not None and not t[0] > t_last:
+        raise ModelError(f"{name}: t must increase across blocks (a block starts at t = {float(t[0])!r} after "
+                         f"t = {t_last!r}, the end of the block before)")
+    return float(t[-1])
+
+
+def _checked_blocks(blocks: Iterable, name: str = "trajectory") -> Iterator[Trajectory]:
+    """The blocks of an iterable, each checked by :func:`_check_block` when reached (t increasing across blocks)."""
+    t_last: float | None = None
+    for k, part in enumerate(blocks):
+        if not isinstance(part, Trajectory):
+            raise ModelError(f"{name} must be a grasp2f.Trajectory or an iterable of them (got "
+                             f"{type(part).__name__} as block {k})")
+        t_last = _check_block(part, f"{name} block {k}", t_last)
+        yield part
+
+
+def _checked_source(trajectory, block: int, name: str = "trajectory") -> Iterator[Trajectory]:
+    """The blocks of ``trajectory``: a whole :class:`Trajectory` is checked now and cut into blocks of ``block``
+    samples; the blocks of an iterable are checked one by one as they are reached."""
+    if isinstance(trajectory, Trajectory):
+        _check_block(trajectory, name, None)
+        return _blocks_of(trajectory, block)
+    if isinstance(trajectory, (str, bytes)) or not isinstance(trajectory, Iterable):
+        raise ModelError(f"{name} must be a grasp2f.Trajectory or an iterable of them (got "
+                         f"{type(trajectory).__name__}: {trajectory!r:.80})")
+    return _checked_blocks(trajectory, name)
+
+
 def motion_blocks(problem: GraspProblem | Spec, body: Body, trajectory: Trajectory | Iterable[Trajectory],
                   angle_deg: float, squeeze: float, *, block: int = DEFAULT_BLOCK, zero_rtol: float = 1e-12,
                   tie_rtol: float = 1e-9) -> Iterator[MotionBlock]:
@@ -337,39 +432,52 @@ def motion_blocks(problem: GraspProblem | Spec, body: Body, trajectory: Trajecto
 
     Parameters
     ----------
-    problem : GraspProblem
+    problem : GraspProblem or Spec
     body : Body
     trajectory : Trajectory or iterable of Trajectory
         A whole trajectory (cut into blocks of ``block`` samples) or blocks,
-        e.g. from :func:`~grasp2f.trajectory.iter_trajectory`.
+        e.g. from :func:`~grasp2f.trajectory.iter_trajectory`; ``t``
+        strictly increasing, within each block and across blocks, every
+        column finite.
     angle_deg : float
-        θ in (0°, 180°), the fixed grasp angle.
+        θ in [1e-9°, 180° − 1e-9°], the fixed grasp angle.
     squeeze : float
-        λ' ≥ 0 (normalised by m g).
+        λ' ≥ 0, finite (normalised by m g).
     block : int
-        Samples per block (memory is O(block)).
+        Samples per block, an integer ≥ 1 (memory is O(block)).
     zero_rtol : float
         A row's inertial coefficient v counts as 0 (the row does not limit s)
-        when |v| ≤ zero_rtol · Σ|terms of v|, i.e. when it is cancellation noise.
+        when |v| ≤ zero_rtol · Σ|terms of v|, i.e. when it is cancellation
+        noise; in [0, 1).
     tie_rtol : float
-        Passed to :func:`~grasp2f.squeeze_range`.
+        Passed to :func:`~grasp2f.squeeze_range`; in [0, 1).
 
-    Yields
+    Returns
+    -------
+    iterator of MotionBlock
+        The arguments are checked now; a block is checked when it is reached.
+
+    Raises
     ------
-    MotionBlock
+    ModelError
+        A bad argument (named in the message); a bad block when it is reached.
     """
     prob = as_problem(problem)
-    if not (math.isfinite(angle_deg) and 0.0 < angle_deg < 180.0):
-        raise ModelError(f"grasp angle must be in the open interval (0°, 180°) (got {angle_deg!r})")
-    if not (math.isfinite(squeeze) and squeeze >= 0.0):
-        raise ModelError(f"squeeze must be a finite number ≥ 0 (got {squeeze!r})")
-    if int(block) < 1:
-        raise ModelError(f"block must be ≥ 1 (got {block!r})")
+    body = check_instance(body, "body", Body)
+    angle_deg, squeeze = check_theta(angle_deg), check_squeeze(squeeze)
+    block = check_count(block, "block")
+    zero_rtol, tie_rtol = check_rtol(zero_rtol, "zero_rtol"), check_rtol(tie_rtol, "tie_rtol")
+    return _motion_blocks(prob, body, _checked_source(trajectory, block), angle_deg, squeeze, zero_rtol, tie_rtol)
+
+
+def _motion_blocks(prob: GraspProblem, body: Body, blocks: Iterable[Trajectory], angle_deg: float, squeeze: float,
+                   zero_rtol: float, tie_rtol: float) -> Iterator[MotionBlock]:
+    """:func:`motion_blocks` of checked arguments and checked blocks (a generator)."""
     mm = margin_model(prob, math.radians(angle_deg))
     per_sample, fixed_names, fixed_margins = _split_fixed_geometry(prob, angle_deg, squeeze)
     fixed_ok = bool(np.all(fixed_margins >= 0.0))
-    for part in _blocks_of(trajectory, int(block)):
-        loads = motion_loads(prob, body, part)
+    for part in blocks:
+        loads = _motion_loads(prob, body, part)
         _check_finite(part, loads)
         ev = evaluate(per_sample, angle_deg, squeeze, loads.alpha_deg, loads.force, loads.moment)
         lo, hi = squeeze_range(per_sample, angle_deg, loads.alpha_deg, loads.force, loads.moment,
@@ -686,7 +794,7 @@ class _Summary:
 def _body_for(problem: GraspProblem | Spec, body: Body | None) -> Body:
     """``body``, or the :class:`Body` of a Spec (a GraspProblem has no mass: ModelError)."""
     if body is not None:
-        return body
+        return check_instance(body, "body", Body)
     if isinstance(problem, GraspProblem):
         raise ModelError("body is required with a GraspProblem (the mass, gravity and radius of the object)")
     return body_of(problem)
@@ -695,15 +803,15 @@ def _body_for(problem: GraspProblem | Spec, body: Body | None) -> Body:
 def _grasp_for(problem: GraspProblem | Spec, angle_deg: float | None, squeeze: float | None) -> tuple[float, float]:
     """(θ, λ'): the given ones, else the Spec's ``[grasp]`` (ModelError / ConfigError when there is none)."""
     if angle_deg is not None and squeeze is not None:
-        return float(angle_deg), float(squeeze)
+        return check_theta(angle_deg), check_squeeze(squeeze)
     if isinstance(problem, GraspProblem):
         raise ModelError("angle_deg and squeeze are required with a GraspProblem")
     spec_angle, spec_squeeze = problem.grasp_angle_deg, problem.grasp_squeeze
     if spec_angle is None or spec_squeeze is None:
         raise ConfigError(problem.source, [ConfigProblem("grasp", "required by `motion`: add a [grasp] section "
                                                          "(angle_deg, squeeze) or pass --angle and --squeeze")])
-    return (float(spec_angle if angle_deg is None else angle_deg),
-            float(spec_squeeze if squeeze is None else squeeze))
+    return (check_theta(spec_angle if angle_deg is None else angle_deg),
+            check_squeeze(spec_squeeze if squeeze is None else squeeze))
 
 
 def motion(problem: GraspProblem | Spec, trajectory: Trajectory | Iterable[Trajectory],
@@ -719,22 +827,22 @@ def motion(problem: GraspProblem | Spec, trajectory: Trajectory | Iterable[Traje
         A Spec from :func:`grasp2f.load_config` (SI with ``[load] mass``)
         also supplies ``body``, ``angle_deg`` and ``squeeze`` when not given.
     trajectory : Trajectory or iterable of Trajectory
-        See :func:`motion_blocks`.
+        See :func:`motion_blocks` (``t`` strictly increasing across blocks too).
     angle_deg : float, optional
-        θ in degrees (default: the Spec's ``[grasp] angle_deg``).
+        θ in degrees, in [1e-9°, 180° − 1e-9°] (default: the Spec's ``[grasp] angle_deg``).
     squeeze : float, optional
-        λ' normalised by m g (default: the Spec's ``[grasp] squeeze``).
+        λ' ≥ 0 normalised by m g (default: the Spec's ``[grasp] squeeze``).
     body : Body, optional
         Default :func:`body_of` the Spec.
     block : int
-        Samples per block.
+        Samples per block, an integer ≥ 1.
     keep_samples : bool
         Keep the per-sample results in ``MotionResult.blocks`` (False: memory
         stays O(block) for any length).
     on_block : callable, optional
         Called with each :class:`MotionBlock` as it is computed (streaming).
     zero_rtol, tie_rtol : float
-        See :func:`motion_blocks`.
+        See :func:`motion_blocks`; each in [0, 1).
 
     Returns
     -------
@@ -745,7 +853,9 @@ def motion(problem: GraspProblem | Spec, trajectory: Trajectory | Iterable[Traje
     ConfigError
         The Spec cannot give the body (not SI, no mass) or has no grasp.
     ModelError
-        A bad grasp angle or squeeze.
+        A bad argument, named in the message: a grasp angle or squeeze out of
+        range, a trajectory whose ``t`` does not increase (within or across
+        blocks), a keyword out of its range.
 
     Examples
     --------
@@ -770,6 +880,10 @@ def motion(problem: GraspProblem | Spec, trajectory: Trajectory | Iterable[Traje
     ([135.0, 135.0], [2.0, 2.0])
     """
     prob = as_problem(problem)
+    block = check_count(block, "block")
+    blocks = _checked_source(trajectory, block)
+    keep_samples, on_block = check_bool(keep_samples, "keep_samples"), check_callable(on_block, "on_block")
+    zero_rtol, tie_rtol = check_rtol(zero_rtol, "zero_rtol"), check_rtol(tie_rtol, "tie_rtol")
     body = _body_for(problem, body)
     angle, sq = _grasp_for(problem, angle_deg, squeeze)
     summary = _Summary(prob, tie_rtol)
@@ -777,12 +891,12 @@ def motion(problem: GraspProblem | Spec, trajectory: Trajectory | Iterable[Traje
     first: list[Trajectory] = []  # the first block: the trajectory's source and columns
 
     def parts() -> Iterator[Trajectory]:
-        for part in _blocks_of(trajectory, int(block)):
+        for part in blocks:
             if not first:
                 first.append(part)
             yield part
 
-    for b in motion_blocks(prob, body, parts(), angle, sq, block=block, zero_rtol=zero_rtol, tie_rtol=tie_rtol):
+    for b in _motion_blocks(prob, body, parts(), angle, sq, zero_rtol, tie_rtol):
         summary.add(b)
         if kept is not None:
             kept.append(b)

@@ -41,9 +41,20 @@ import numpy as np
 
 from .constraints import margin_model
 from .contact import load_vector
-from .errors import ModelError
 from .names import OPTIMIZE_INDICES
-from .problem import NOMINAL_LOAD, THETA_EDGE_DEG, GraspProblem, Load, as_problem
+from .problem import (
+    NOMINAL_LOAD,
+    THETA_EDGE_DEG,
+    GraspProblem,
+    Load,
+    as_problem,
+    check_callable,
+    check_choice,
+    check_count,
+    check_load,
+    check_real,
+    check_squeeze_max,
+)
 from .quality import distance_lines
 from .roots import golden_min
 
@@ -392,15 +403,16 @@ def optimize(problem: GraspProblem, index: str = "disturbance_radius", load: Loa
     load : Load
         Nominal load.
     squeeze_max : float
-        λ' ∈ [0, squeeze_max].
+        λ' ∈ [0, squeeze_max]; finite, ≥ 0.
     grid_deg : float
-        Coarse θ grid spacing (degrees).  λ' needs no grid: every index is
-        maximised over λ' exactly at each θ.
+        Coarse θ grid spacing (degrees), in [1e-3, 180] (at most 180 000 grid
+        angles).  λ' needs no grid: every index is maximised over λ' exactly
+        at each θ.
     n_optima : int
-        How many distinct local optima to refine and report.
+        How many distinct local optima to refine and report, in [1, 1000].
     refine_iterations : int
-        Golden-section steps in θ per local optimum: 0.618^80 ≈ 2e-17 of two
-        grid cells.
+        Golden-section steps in θ per local optimum, in [1, 1000]:
+        0.618^80 ≈ 2e-17 of two grid cells (more change nothing).
     progress : callable, optional
         ``progress(done, total)`` called during the coarse grid.
 
@@ -410,6 +422,11 @@ def optimize(problem: GraspProblem, index: str = "disturbance_radius", load: Loa
         ``best`` and up to ``n_optima − 1`` runner-ups, distinct in θ by more
         than 1e-3°; a runner-up of value ≤ 0 (the radius: the nominal load
         fails there) is reported too — its value says so.
+
+    Raises
+    ------
+    ModelError
+        Any argument outside its range, named in the message.
 
     Examples
     --------
@@ -431,15 +448,12 @@ def optimize(problem: GraspProblem, index: str = "disturbance_radius", load: Loa
     (98.408, 0.5796, 176.65)
     """
     problem = as_problem(problem)
-    if index not in _SEARCHES:
-        raise ModelError(f"index: unknown index {index!r}: use one of {', '.join(INDICES)}")
-    if not (squeeze_max >= 0 and math.isfinite(squeeze_max)):
-        raise ModelError(f"squeeze_max must be a finite number ≥ 0 (got {squeeze_max})")
-    if not (math.isfinite(grid_deg) and grid_deg > 0):
-        raise ModelError(f"grid_deg must be a finite number > 0 (got {grid_deg!r})")
-    for name, n in (("n_optima", n_optima), ("refine_iterations", refine_iterations)):
-        if not (isinstance(n, (int, np.integer)) and n >= 1):
-            raise ModelError(f"{name} must be an integer ≥ 1 (got {n!r})")
+    index, load = check_choice(index, "index", INDICES), check_load(load)
+    squeeze_max = check_squeeze_max(squeeze_max, finite=True)
+    grid_deg = check_real(grid_deg, "grid_deg", lo=1e-3, hi=180.0)
+    n_optima = check_count(n_optima, "n_optima", 1, 1000)
+    refine_iterations = check_count(refine_iterations, "refine_iterations", 1, 1000)
+    progress = check_callable(progress, "progress")
     s = _Search(problem, load, float(squeeze_max), float(grid_deg), int(n_optima), int(refine_iterations), progress)
     opts, evals = _SEARCHES[index](s)
     return _finish(s, index, opts, evals)

@@ -29,12 +29,29 @@ import numpy as np
 
 from .constraints import margin_model
 from .contact import load_vector
-from .problem import GraspProblem
+from .problem import (
+    GraspProblem,
+    as_problem,
+    as_real_array,
+    check_broadcast,
+    check_grasp_angle,
+    check_load_arrays,
+    check_real,
+    check_rtol,
+    check_squeeze,
+    check_theta,
+)
 
 
 def force_closure(problem: GraspProblem, angle_deg) -> np.ndarray:
-    """Nguyen's two-contact force-closure test, Eq. (3.13); shape of θ."""
-    th = np.asarray(angle_deg, float)
+    """Nguyen's two-contact force-closure test, Eq. (3.13); shape of θ.
+
+    ``problem`` is a GraspProblem or a Spec; ``angle_deg`` (array_like) θ in
+    degrees, each in [1e-9°, 180° − 1e-9°].  Raises :class:`~grasp2f.ModelError`
+    otherwise.
+    """
+    problem = as_problem(problem)
+    th = check_grasp_angle(angle_deg)
     off = np.abs(90.0 - th)
     lim = np.degrees(np.arctan(np.asarray(problem.friction)))
     return (off < lim[0]) & (off < lim[1])
@@ -68,9 +85,14 @@ def epsilon_l1(problem: GraspProblem, angle_deg, *, flat_tol: float = 1e-12) -> 
 
     Parameters
     ----------
+    problem : GraspProblem or Spec
+    angle_deg : array_like
+        θ in degrees, each in [1e-9°, 180° − 1e-9°].
     flat_tol : float
-        Tetrahedron volume (relative) below which the hull is flat, ε = 0.
+        Tetrahedron volume (relative) below which the hull is flat, ε = 0; in [0, 1).
     """
+    problem, flat_tol = as_problem(problem), check_rtol(flat_tol, "flat_tol")
+    angle_deg = check_grasp_angle(angle_deg)
     w = edge_wrenches(problem, angle_deg)  # (..., 4, 3)
     dists = []
     inside = np.ones(w.shape[:-2], bool)
@@ -150,8 +172,10 @@ def disturbance_radius(problem: GraspProblem, angle_deg, squeeze, load_angle_deg
 
     Parameters
     ----------
+    problem : GraspProblem or Spec
     angle_deg, squeeze, load_angle_deg, force, moment : array_like
-        θ, λ', and the nominal load (α, F*, M*); broadcast together.
+        θ in [1e-9°, 180° − 1e-9°], λ' ≥ 0, and the nominal load (α, F* ≥ 0,
+        M*), all finite; broadcast together.
 
     Returns
     -------
@@ -160,7 +184,16 @@ def disturbance_radius(problem: GraspProblem, angle_deg, squeeze, load_angle_deg
         moment axis), −inf where a finger cannot reach or a load-independent
         row fails; ``row`` indexes the load rows of
         :func:`~grasp2f.constraints_of` (−1 for reach).
+
+    Raises
+    ------
+    ModelError
+        An argument outside its range or shapes that do not broadcast, named in the message.
     """
+    problem, angle_deg = as_problem(problem), check_grasp_angle(angle_deg)
+    squeeze = as_real_array(squeeze, "squeeze", lo=0.0)
+    load_angle_deg, force, moment = check_load_arrays(load_angle_deg, force, moment)
+    check_broadcast(angle_deg=angle_deg, squeeze=squeeze, load_angle_deg=load_angle_deg, force=force, moment=moment)
     ratio, reach_ok = load_distances(problem, angle_deg, squeeze, load_angle_deg, force, moment)
     k = np.argmin(ratio, axis=-1)
     r = np.take_along_axis(ratio, k[..., None], -1)[..., 0]
@@ -194,11 +227,16 @@ class GraspQuality:
 
 def grasp_quality(problem: GraspProblem, angle_deg: float, squeeze: float, load_angle_deg: float = 180.0,
                   force: float = 1.0, moment: float = 0.0) -> GraspQuality:
-    """Force closure, ε (L1) and the disturbance radius of one grasp."""
-    from .constraints import GEOMETRIC, constraints_of
-    from .problem import as_problem
+    """Force closure, ε (L1) and the disturbance radius of one grasp.
 
-    problem = as_problem(problem)
+    θ in [1e-9°, 180° − 1e-9°], λ' ≥ 0, α, F* ≥ 0 and M*: finite numbers
+    (:class:`~grasp2f.ModelError` naming the argument otherwise).
+    """
+    from .constraints import GEOMETRIC, constraints_of
+
+    problem, angle_deg, squeeze = as_problem(problem), check_theta(angle_deg), check_squeeze(squeeze)
+    load_angle_deg, force = check_real(load_angle_deg, "load_angle_deg"), check_real(force, "force", lo=0.0)
+    moment = check_real(moment, "moment")
     rad, k = disturbance_radius(problem, angle_deg, squeeze, load_angle_deg, force, moment)
     rows = [c for c in constraints_of(problem) if c.family not in GEOMETRIC]
     return GraspQuality(bool(force_closure(problem, angle_deg)), float(epsilon_l1(problem, angle_deg)), float(rad),

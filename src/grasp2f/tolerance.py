@@ -48,7 +48,20 @@ from .constraints import GEOMETRIC, constraints_of, group_sets, margin_model
 from .contact import sincos_deg, sincos_deg_scalar
 from .errors import ModelError
 from .intervals import Interval, IntervalSet
-from .problem import NOMINAL_LOAD, VERDICT_RTOL, GraspProblem, Load, as_problem, check_grasp_angle
+from .problem import (
+    NOMINAL_LOAD,
+    VERDICT_RTOL,
+    GraspProblem,
+    Load,
+    as_problem,
+    check_load,
+    check_names,
+    check_real,
+    check_rtol,
+    check_squeeze,
+    check_squeeze_max,
+    check_theta,
+)
 
 VARIABLES = ("alpha", "force", "moment")
 ALPHA_DOMAIN = (0.0, 360.0)
@@ -274,25 +287,30 @@ def load_tolerance(
     ----------
     problem : GraspProblem
     angle_deg : float
-        θ ∈ (0°, 180°).
+        θ in [1e-9°, 180° − 1e-9°] (:data:`~grasp2f.problem.THETA_EDGE_DEG`).
     squeeze : float
-        λ' ≥ 0, held fixed while the load varies (Ch. V).
+        λ' ≥ 0, finite, held fixed while the load varies (Ch. V).
     load : Load
         The nominal load (α0, F*0, M*0); each band varies one of them.
-    vary : iterable of {"alpha", "force", "moment"}
+    vary : {"alpha", "force", "moment"} or iterable of them
         Which bands to compute.
     zero_rtol : float
         A coefficient smaller than ``zero_rtol`` times the row's largest term
-        counts as an exact zero (default 1e-12).
+        counts as an exact zero, in [0, 1) (default 1e-12).
     merge_tol : float
-        Relative tolerance for merging coincident ends.
+        Relative tolerance for merging coincident ends, in [0, 1) (default 1e-9).
     verdict_rtol : float
-        Rounding allowance of the verdict at the nominal load (``violated``):
-        :data:`~grasp2f.problem.VERDICT_RTOL`.
+        Rounding allowance of the verdict at the nominal load (``violated``),
+        in [0, 1): :data:`~grasp2f.problem.VERDICT_RTOL`.
 
     Returns
     -------
     ToleranceResult
+
+    Raises
+    ------
+    ModelError
+        Any argument outside its range, named in the message.
 
     Examples
     --------
@@ -307,10 +325,10 @@ def load_tolerance(
     (2.242640687, ('crush contact 1', 'crush contact 2'))
     """
     problem = as_problem(problem)
-    vary = _check_vary(vary)
-    check_grasp_angle(angle_deg, "angle_deg")
-    if not (math.isfinite(squeeze) and squeeze >= 0):
-        raise ModelError(f"squeeze must be a finite number ≥ 0 (got {squeeze!r})")
+    vary = check_names(vary, "vary", VARIABLES, "load variable")
+    angle_deg, squeeze, load = check_theta(angle_deg), check_squeeze(squeeze), check_load(load)
+    zero_rtol, merge_tol = check_rtol(zero_rtol, "zero_rtol"), check_rtol(merge_tol, "merge_tol")
+    verdict_rtol = check_rtol(verdict_rtol, "verdict_rtol")
     rows = constraints_of(problem)
     mm = margin_model(problem, math.radians(angle_deg))
     lam = float(squeeze)
@@ -609,9 +627,27 @@ def adaptive_tolerance(problem: GraspProblem, angle_deg: float, load: Load = NOM
     θ and the joint angles stay fixed (Ch. V); λ' may take any value in
     [0, squeeze_max] for each load (see :func:`eliminate_squeeze`).
 
+    Parameters
+    ----------
+    problem : GraspProblem or Spec
+    angle_deg : float
+        θ in [1e-9°, 180° − 1e-9°].
+    load : Load
+        The nominal load.
+    vary : {"alpha", "force", "moment"} or iterable of them
+    squeeze_max : float
+        λ'max ≥ 0, or inf (default: unbounded).
+    zero_rtol, merge_tol : float
+        As in :func:`load_tolerance`, each in [0, 1).
+
     Returns
     -------
     dict of str to AdaptiveBand
+
+    Raises
+    ------
+    ModelError
+        Any argument outside its range, named in the message.
 
     Examples
     --------
@@ -623,10 +659,10 @@ def adaptive_tolerance(problem: GraspProblem, angle_deg: float, load: Load = NOM
     [[0.0, 2.2442]]
     """
     problem = as_problem(problem)
-    check_grasp_angle(angle_deg, "angle_deg")
-    vary = _check_vary(vary)
-    if not (squeeze_max >= 0):
-        raise ModelError(f"squeeze_max must be a number ≥ 0 (got {squeeze_max!r})")
+    angle_deg, load = check_theta(angle_deg), check_load(load)
+    vary = check_names(vary, "vary", VARIABLES, "load variable")
+    squeeze_max = check_squeeze_max(squeeze_max)
+    zero_rtol, merge_tol = check_rtol(zero_rtol, "zero_rtol"), check_rtol(merge_tol, "merge_tol")
     from .squeeze import squeeze_interval
 
     mm = margin_model(problem, math.radians(angle_deg))
@@ -666,13 +702,13 @@ def load_envelope(problem: GraspProblem, angle_deg: float, squeeze: float, *, st
     ----------
     problem : GraspProblem or Spec
     angle_deg, squeeze : float
-        The grasp (θ, λ'), held fixed.
+        The grasp (θ in [1e-9°, 180° − 1e-9°], λ' ≥ 0 finite), held fixed.
     step_deg : float
         Directions α = 0, step, 2 step, … < 360 (degrees), step in [1e-4, 360].
     moment : float
-        M* held at this value.
+        M* held at this value (finite).
     zero_rtol, merge_tol : float
-        As in :func:`load_tolerance`.
+        As in :func:`load_tolerance`, each in [0, 1).
 
     Returns
     -------
@@ -696,13 +732,10 @@ def load_envelope(problem: GraspProblem, angle_deg: float, squeeze: float, *, st
     ([[0.0, 0.0]], ('friction contact 2',))
     """
     problem = as_problem(problem)
-    check_grasp_angle(angle_deg, "angle_deg")
-    if not (math.isfinite(step_deg) and 1e-4 <= step_deg <= 360.0):
-        raise ModelError(f"step_deg must be a number in [1e-4, 360] degrees (got {step_deg!r})")
-    if not (math.isfinite(squeeze) and squeeze >= 0):
-        raise ModelError(f"squeeze must be a finite number ≥ 0 (got {squeeze!r})")
-    if not math.isfinite(moment):
-        raise ModelError(f"moment must be finite (got {moment!r})")
+    angle_deg, squeeze = check_theta(angle_deg), check_squeeze(squeeze)
+    step_deg = check_real(step_deg, "step_deg", lo=1e-4, hi=360.0)
+    moment = check_real(moment, "moment")
+    zero_rtol, merge_tol = check_rtol(zero_rtol, "zero_rtol"), check_rtol(merge_tol, "merge_tol")
     alphas = np.arange(0.0, 360.0 - 1e-9, step_deg)
     mm = margin_model(problem, math.radians(angle_deg))
     names = [c.name for c in mm.constraints[: mm.n_load]]

@@ -23,7 +23,7 @@ import numpy as np
 
 from .constraints import margin_model
 from .errors import ModelError
-from .problem import VERDICT_RTOL, GraspProblem, as_problem, check_grasp_angle
+from .problem import VERDICT_RTOL, GraspProblem, as_problem, check_pair, check_rtol, check_squeeze, check_theta
 
 
 @dataclass(frozen=True)
@@ -89,22 +89,28 @@ def withstand(problem: GraspProblem, angle_deg: float, squeeze: float, alpha=(18
     ----------
     problem : GraspProblem
     angle_deg, squeeze : float
-        The grasp (θ in degrees, λ'), held fixed.
+        The grasp (θ in degrees, in [1e-9°, 180° − 1e-9°]; λ' ≥ 0, finite), held fixed.
     alpha : (float, float)
         Load direction arc from ``alpha[0]`` counter-clockwise to ``alpha[1]``
-        (degrees, at most 360° long); ``alpha[1] < alpha[0]`` is an arc
+        (finite degrees, at most 360° long); ``alpha[1] < alpha[0]`` is an arc
         through 0°, e.g. (350, 10).
     force : (float, float)
-        F* range, 0 ≤ lo ≤ hi.
+        F* range, finite, 0 ≤ lo ≤ hi.
     moment : (float, float)
-        M* range, lo ≤ hi.
+        M* range, finite, lo ≤ hi.
     zero_rtol : float
         Margins above −zero_rtol × (the sum of the sizes of their terms) count
-        as holding: rounding, :data:`~grasp2f.problem.VERDICT_RTOL` by default.
+        as holding, zero_rtol in [0, 1): rounding,
+        :data:`~grasp2f.problem.VERDICT_RTOL` by default.
 
     Returns
     -------
     WithstandResult
+
+    Raises
+    ------
+    ModelError
+        Any argument outside its range, named in the message.
 
     Examples
     --------
@@ -117,10 +123,9 @@ def withstand(problem: GraspProblem, angle_deg: float, squeeze: float, alpha=(18
     (False, 'crush contact 2', 210.0, 1.5)
     """
     problem = as_problem(problem)
+    alpha, force, moment = check_pair(alpha, "alpha"), check_pair(force, "force", lo=0.0), check_pair(moment, "moment")
     box = _check_box(alpha, force, moment)
-    check_grasp_angle(angle_deg, "angle_deg")
-    if not (math.isfinite(squeeze) and squeeze >= 0):
-        raise ModelError(f"squeeze must be a finite number ≥ 0 (got {squeeze!r})")
+    angle_deg, squeeze, zero_rtol = check_theta(angle_deg), check_squeeze(squeeze), check_rtol(zero_rtol, "zero_rtol")
     (a_lo, a_hi), (f_lo, f_hi), (m_lo, m_hi) = box
     mm = margin_model(problem, math.radians(angle_deg))
     # a nan clearance row belongs to an unreachable finger, whose reach row is named
