@@ -213,7 +213,7 @@ def certify_sets(sets: Sequence[IntervalSet], holds: Callable[[np.ndarray, np.nd
             moved[(s, i, side)] = float(g)
     out = []
     for s, iset in enumerate(sets):
-        ivs = []
+        ivs: list[Interval] = []
         for i, iv in enumerate(iset.intervals):
             lo, hi, lb, hb = iv.lo, iv.hi, iv.lo_binding, iv.hi_binding
             if (s, i, 0) in moved:

@@ -355,7 +355,8 @@ class GraspConfig(BaseModel):
 
 # --------------------------------------------------------------------- Spec
 def si_end(x: float, scale: float, side: int = 0) -> float:
-    """x · scale, the one SI conversion; with ``side`` ±1 moved by ulps so that (x · scale) / scale is ≥ x (+1) or ≤ x (−1).
+    """x · scale, the one SI conversion; with ``side`` ±1 moved by ulps so that (x · scale) / scale is
+    ≥ x (+1) or ≤ x (−1).
 
     The config reads an SI value v back as v / scale (λ' = λ/F_nom, M* = M/(r F_nom)).
     """

@@ -52,7 +52,7 @@ from .kinematics import (
     tip_forces,
     torque_map,
 )
-from .problem import GraspProblem
+from .problem import GraspProblem, as_problem, as_real_array
 
 FAMILIES = ("unisense", "friction", "crush", "torque", "reach", "clearance")
 """Constraint families in reporting order."""
@@ -119,6 +119,7 @@ def constraints_of(problem: GraspProblem) -> tuple[Constraint, ...]:
     Families without a limit in the problem (no crush limit, no torque limit,
     no hand) are absent.
     """
+    problem = as_problem(problem)
     rows = [Constraint("unisense", i) for i in (1, 2)]
     rows += [Constraint("friction", i, s) for i in (1, 2) for s in ("+", "−")]
     if problem.crush is not None:
@@ -496,7 +497,8 @@ def margin_model(problem: GraspProblem, theta_rad) -> MarginModel:
     MarginModel
         Coefficients of shape (..., n_load, 5).
     """
-    t = np.asarray(theta_rad, float)
+    problem = as_problem(problem)
+    t = as_real_array(theta_rad, "theta_rad")
     table = row_table(problem)
     n = contact_numerators(t)  # (..., 4, 4): C1n, C1t, C2n, C2t over q
     xmap = np.concatenate([np.zeros(t.shape + (4, 1)), n], axis=-1)  # (..., 4, 5): 2 sin θ · C' over (1, q)

@@ -18,9 +18,16 @@ import numpy as np
 
 from .constraints import constraints_of, row_values
 from .contact import sincos_deg
-from .errors import ModelError
 from .kinematics import NUMPY_OPS, pose_angles
-from .problem import GraspProblem, as_problem, check_grasp_angle
+from .problem import (
+    GraspProblem,
+    as_problem,
+    as_real_array,
+    check_broadcast,
+    check_count,
+    check_grasp_angle,
+    check_load_arrays,
+)
 
 
 @dataclass(frozen=True)
@@ -94,16 +101,6 @@ BLOCK = 16384
 EVALUATE_BLOCK = 4096
 """Default grasps per block of :func:`evaluate`: its temporaries (≈ 150 arrays of 8 bytes a grasp, ≈ 5 MiB)
 stay near the cache, and peak memory is flat in the batch size (measured: 8192 is no faster)."""
-
-
-def _validate(raw) -> None:
-    """Finite inputs, θ within the edge bound, λ' ≥ 0 and F* ≥ 0 (before broadcasting: cheap)."""
-    for name, v in zip(("angle_deg", "squeeze", "load_angle_deg", "force", "moment"), raw):
-        if not np.all(np.isfinite(v)):
-            raise ModelError(f"{name} must be finite (got {float(v[~np.isfinite(v)].flat[0])!r})")
-    check_grasp_angle(raw[0], "angle_deg")
-    if np.any(raw[1] < 0) or np.any(raw[3] < 0):
-        raise ModelError("squeeze and force must be ≥ 0")
 
 
 def flat_block(v: np.ndarray, start: int, stop: int) -> np.ndarray:
@@ -185,10 +182,10 @@ def evaluate(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, fo
     (True, [1.06066, -0.353553, 1.06066, 0.353553])
     """
     problem = as_problem(problem)
-    raw = [np.asarray(v, float) for v in (angle_deg, squeeze, load_angle_deg, force, moment)]
-    _validate(raw)
-    if not (isinstance(block, (int, np.integer)) and not isinstance(block, bool) and block >= 1):
-        raise ModelError(f"block must be an integer ≥ 1 (got {block!r})")
+    raw = [check_grasp_angle(angle_deg, "angle_deg"), as_real_array(squeeze, "squeeze", lo=0.0),
+           *check_load_arrays(load_angle_deg, force, moment)]
+    check_broadcast(**dict(zip(("angle_deg", "squeeze", "load_angle_deg", "force", "moment"), raw)))
+    block = check_count(block, "block")
     th, lam, al, f, m = np.broadcast_arrays(*raw)
     names, groups = _groups(problem)
     n, hand = th.size, problem.hand

@@ -13,7 +13,6 @@ from __future__ import annotations
 __all__ = ["SqueezeInterval", "squeeze_function", "squeeze_interval", "squeeze_range"]
 
 import math
-import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,10 +20,23 @@ import numpy as np
 from .certify import MAX_STEPS, settle
 from .constraints import GEOMETRIC, constraints_of, row_values
 from .contact import sincos_deg, sincos_deg_scalar
-from .errors import ModelError
 from .evaluate import _RAD, BLOCK, flat_block
 from .kinematics import MATH_OPS, NUMPY_OPS
-from .problem import NOMINAL_LOAD, THETA_EDGE_DEG, VERDICT_RTOL, GraspProblem, Load, as_problem, check_grasp_angle
+from .problem import (
+    NOMINAL_LOAD,
+    THETA_EDGE_DEG,
+    VERDICT_RTOL,
+    GraspProblem,
+    Load,
+    as_problem,
+    check_broadcast,
+    check_count,
+    check_grasp_angle,
+    check_load,
+    check_load_arrays,
+    check_squeeze_keywords,
+    check_theta,
+)
 
 
 def _range_block(problem, th, al, f, m, squeeze_max, zero_rtol, max_steps):
@@ -129,11 +141,13 @@ def squeeze_range(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=
     ([0.350104, 0.0, nan], [1.099238, 1.62132, nan])
     """
     problem = as_problem(problem)
-    check_grasp_angle(angle_deg, "angle_deg")
-    if not (isinstance(block, (int, np.integer)) and not isinstance(block, bool) and block >= 1):
-        raise ModelError(f"block must be an integer ≥ 1 (got {block!r})")
-    squeeze_max, zero_rtol = _checked_keywords(squeeze_max, zero_rtol, 0.0)[:2]
-    arrays = np.broadcast_arrays(*(np.asarray(v, float) for v in (angle_deg, load_angle_deg, force, moment)))
+    angle_deg = check_grasp_angle(angle_deg, "angle_deg")
+    load_angle_deg, force, moment = check_load_arrays(load_angle_deg, force, moment)
+    check_broadcast(angle_deg=angle_deg, load_angle_deg=load_angle_deg, force=force, moment=moment)
+    block = check_count(block, "block")
+    squeeze_max, zero_rtol = check_squeeze_keywords(squeeze_max, zero_rtol, 0.0)[:2]
+    max_steps = check_count(max_steps, "max_steps")
+    arrays = np.broadcast_arrays(angle_deg, load_angle_deg, force, moment)
     n = arrays[0].size
     lo, hi = np.empty(n), np.empty(n)
     for start in range(0, n, block):
@@ -230,7 +244,7 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
         Relative size, in [0, 1), below which a λ'-coefficient counts as zero
         when the bounds are picked (the verdict at the ends decides).
     tie_rtol : float
-        Relative tolerance, ≥ 0, under which two bounds tie: both are named.
+        Relative tolerance, in [0, 1), under which two bounds tie: both are named.
         It names; it never widens the interval.
     max_steps : int
         Step cap of the end check (:func:`~grasp2f.certify.settle`).
@@ -268,11 +282,12 @@ def squeeze_interval(problem: GraspProblem, angle_deg: float, load: Load = NOMIN
     if type(problem) is not GraspProblem:
         problem = as_problem(problem)
     if not (type(angle_deg) is float and THETA_EDGE_DEG <= angle_deg <= _THETA_MAX):
-        angle_deg = _checked_angle(angle_deg)
+        angle_deg = check_theta(angle_deg)
     if type(load) is not Load:
-        load = _checked_load(load)
-    if not (type(squeeze_max) is float and type(zero_rtol) is float and type(tie_rtol) is float):
-        squeeze_max, zero_rtol, tie_rtol = _checked_keywords(squeeze_max, zero_rtol, tie_rtol)
+        load = check_load(load)
+    squeeze_max, zero_rtol, tie_rtol = check_squeeze_keywords(squeeze_max, zero_rtol, tie_rtol)
+    if type(max_steps) is not int or max_steps < 1:
+        max_steps = check_count(max_steps, "max_steps")
     t = angle_deg * _RAD
     sal, cal = sincos_deg_scalar(load.angle_deg)
     f = load.force
@@ -307,8 +322,8 @@ def squeeze_function(problem: GraspProblem, *, squeeze_max: float = math.inf, ze
     (1.62132034356, ('crush contact 1', 'crush contact 2'))
     """
     problem = as_problem(problem)
-    squeeze_max, zero_rtol, tie_rtol = _checked_keywords(squeeze_max, zero_rtol, tie_rtol)
-    steps = _checked_steps(max_steps)
+    squeeze_max, zero_rtol, tie_rtol = check_squeeze_keywords(squeeze_max, zero_rtol, tie_rtol)
+    steps = check_count(max_steps, "max_steps")
 
     def squeeze_at(angle_deg: float, load: Load = NOMINAL_LOAD) -> SqueezeInterval:
         """The squeeze interval of this problem at (angle_deg, load): see grasp2f.squeeze_function."""
@@ -316,49 +331,6 @@ def squeeze_function(problem: GraspProblem, *, squeeze_max: float = math.inf, ze
                                 tie_rtol=tie_rtol, max_steps=steps)
 
     return squeeze_at
-
-
-def _checked_keywords(squeeze_max, zero_rtol, tie_rtol) -> tuple[float, float, float]:
-    """The three keywords of the squeeze paths as floats in range, or :class:`ModelError` naming the one that is not."""
-    out = []
-    for name, value in (("squeeze_max", squeeze_max), ("zero_rtol", zero_rtol), ("tie_rtol", tie_rtol)):
-        if type(value) is not float:
-            if isinstance(value, bool) or not isinstance(value, numbers.Real):
-                raise ModelError(f"{name} must be a number (got {value!r})")
-            try:
-                value = float(value)
-            except OverflowError:
-                raise ModelError(f"{name} must be a number within the float range (got {value!r})") from None
-        out.append(value)
-    sm, zr, tr = out
-    if not sm >= 0.0:  # nan fails too
-        raise ModelError(f"squeeze_max must be a number ≥ 0, or inf for no limit (got {squeeze_max!r})")
-    if not 0.0 <= zr < 1.0:
-        raise ModelError(f"zero_rtol must be a relative tolerance in [0, 1) (got {zero_rtol!r})")
-    if not (0.0 <= tr < math.inf):
-        raise ModelError(f"tie_rtol must be a finite relative tolerance ≥ 0 (got {tie_rtol!r})")
-    return sm, zr, tr
-
-
-def _checked_steps(max_steps) -> int:
-    if not (isinstance(max_steps, (int, np.integer)) and not isinstance(max_steps, bool) and max_steps >= 1):
-        raise ModelError(f"max_steps must be an integer ≥ 1 (got {max_steps!r})")
-    return int(max_steps)
-
-
-def _checked_angle(angle_deg) -> float:
-    """θ as a float, or :class:`ModelError` (the scalar paths' slow branch)."""
-    if isinstance(angle_deg, bool) or not isinstance(angle_deg, numbers.Real):
-        raise ModelError(f"angle_deg must be a number (got {angle_deg!r})")
-    check_grasp_angle(angle_deg, "angle_deg")
-    return float(angle_deg)
-
-
-def _checked_load(load) -> Load:
-    """``load`` when it is a :class:`Load`, else :class:`ModelError`."""
-    if isinstance(load, Load):
-        return load
-    raise ModelError(f"load must be a grasp2f.Load (got {type(load).__name__}: {load!r})")
 
 
 def _geo_names(problem: GraspProblem) -> tuple[str, ...]:

@@ -138,6 +138,16 @@ class Trajectory:
         return cls(source, COLUMNS, tt, lines=np.arange(1, n + 1), **vals)
 
 
+def _checked(source, block) -> int:
+    """``block`` as an int ≥ 1, after checking that ``source`` is a path or "-" (:class:`ModelError` naming them)."""
+    from .errors import ModelError
+    from .problem import check_count
+
+    if not isinstance(source, (str, PathLike)):
+        raise ModelError(f"source must be a file path or '-' for stdin (got {type(source).__name__}: {source!r})")
+    return check_count(block, "block")
+
+
 def _open(source: Source, stdin: Stdin | None) -> tuple[io.TextIOBase | TextIO, str]:
     """(text stream, display name); text decoded as UTF-8, bad bytes kept as surrogates."""
     if str(source) == "-":
@@ -283,10 +293,7 @@ def iter_trajectory(source: Source, *, block: int = DEFAULT_BLOCK, stdin: Stdin 
     ConfigError
         At the first problem: source ``"FILE:LINE"``, field the column.
     """
-    if block < 1:
-        from .errors import ModelError
-
-        raise ModelError(f"block must be ≥ 1 (got {block})")
+    block = _checked(source, block)
     stream, name = _open(source, stdin)
     try:
         yield from _blocks(stream, name, block)
