@@ -452,31 +452,57 @@ def test_real_process_streams(procs, key):
     assert procs[key] == REAL[key][2:]
 
 
-WARN_FREE = {  # hostile but valid option values: answers, and not one RuntimeWarning
-    "tiny-angle": ["evaluate", CFG, "--angle", "1e-300"], "near-180": ["tolerance", CFG, "--angle", "179.999999999999"],
-    "huge-load-angle": ["tolerance", CFG, "--load-angle", "1e308"],
-    "huge-moment": ["tolerance", CFG, "--moment", "1e308"],
-    "huge-force-ratio": ["evaluate", CFG, "--force-ratio", "1e308"],
-    "tiny-squeeze-angle": ["squeeze", CFG, "--angle", "1e-300"],
-    "huge-force-box": ["withstand", CFG, "--force", "0:1e308"],
-    "huge-envelope-squeeze": ["envelope", CFG, "--squeeze", "1e300"],
-    "huge-feasible-squeeze": ["feasible", CFG, "-s", "1e308"],
-    "huge-negative-moment": ["evaluate", CFG, "--moment", "-1e308"],
-    "huge-squeeze": ["evaluate", CFG, "--squeeze", "1e308"],
+ANGLE_RANGE = "must be a grasp angle θ in [1e-09, 180 − 1e-09] degrees: the model is singular at 0° and 180°"
+WARN_FREE = {  # hostile option values: an answer (exit 0, empty stderr) or one error line (exit 2), never a warning
+    # at the edge of the valid range: answers
+    "tiny-angle": (["evaluate", CFG, "--angle", "1e-9"], 0, ""),
+    "near-180": (["tolerance", CFG, "--angle", "179.999999999"], 0, ""),
+    "huge-load-angle": (["tolerance", CFG, "--load-angle", "1e308"], 0, ""),
+    "huge-moment": (["tolerance", CFG, "--moment", "1e300"], 0, ""),
+    "tiny-moment": (["evaluate", CFG, "--moment", "1e-300"], 0, ""),
+    "huge-force-ratio": (["evaluate", CFG, "--force-ratio", "1e308"], 0, ""),
+    "tiny-squeeze-angle": (["squeeze", CFG, "--angle", "1e-9"], 0, ""),
+    "huge-force-box": (["withstand", CFG, "--force", "0:1e308"], 0, ""),
+    "huge-envelope-squeeze": (["envelope", CFG, "--squeeze", "1e300"], 0, ""),
+    "huge-feasible-squeeze": (["feasible", CFG, "-s", "1e300"], 0, ""),
+    "huge-negative-moment": (["evaluate", CFG, "--moment", "-1e300"], 0, ""),
+    "huge-squeeze": (["evaluate", CFG, "--squeeze", "1e300"], 0, ""),
+    # just outside it: bad input, one line naming the option
+    "angle-1e-300": (["evaluate", CFG, "--angle", "1e-300"], 2,
+                     f"error: --angle (grasp.angle_deg): {ANGLE_RANGE} (got 1e-300)\n"),
+    "angle-past-180-1e-9": (["tolerance", CFG, "--angle", "179.999999999999"], 2,
+                            f"error: --angle (grasp.angle_deg): {ANGLE_RANGE} (got 179.999999999999)\n"),
+    "squeeze-angle-1e-300": (["squeeze", CFG, "--angle", "1e-300"], 2,
+                             f"error: --angle (grasp.angle_deg): {ANGLE_RANGE} (got 1e-300)\n"),
+    "moment-1e308": (["tolerance", CFG, "--moment", "1e308"], 2,
+                     "error: --moment (load.moment): 1e+308 normalises to M* = M/(r F_nom) = 1e+308: out of range "
+                     "(at most 1e+300 and not 0)\n"),
+    "moment-minus-1e308": (["evaluate", CFG, "--moment", "-1e308"], 2,
+                           "error: --moment (load.moment): -1e+308 normalises to M* = M/(r F_nom) = -1e+308: out of "
+                           "range (at most 1e+300 and not 0)\n"),
+    "feasible-squeeze-1e308": (["feasible", CFG, "-s", "1e308"], 2,
+                               "error: --squeeze (feasible.squeeze): 1e+308 normalises to λ' = λ/F_nom = 1e+308: out "
+                               "of range (at most 1e+300 and not 0)\n"),
+    "squeeze-1e308": (["evaluate", CFG, "--squeeze", "1e308"], 2,
+                      "error: --squeeze (grasp.squeeze): 1e+308 normalises to λ' = λ/F_nom = 1e+308: out of range "
+                      "(at most 1e+300 and not 0)\n"),
 }
 
 
-@pytest.mark.parametrize("args", list(WARN_FREE.values()), ids=list(WARN_FREE))
-def test_no_warning_reaches_stderr(args):
+@pytest.mark.parametrize("args, code, stderr", list(WARN_FREE.values()), ids=list(WARN_FREE))
+def test_no_warning_reaches_stderr(args, code, stderr):
     import warnings
 
     with warnings.catch_warnings(record=True) as seen:
         warnings.simplefilter("always")
         r = run(*args, "--json")
     assert [str(w.message) for w in seen] == []
-    assert "Warning" not in r.stderr and "Traceback" not in r.stderr
+    assert (r.exit_code, r.stderr) == (code, stderr)
     assert r.exception is None or isinstance(r.exception, SystemExit)
-    assert r.exit_code == 0 or (r.exit_code == 2 and r.stderr.startswith("error: "))
+    if code == 0:
+        assert json.loads(r.stdout)["schema"] == f"grasp2f.{args[0]}/1"
+    else:
+        assert r.stdout == ""
 
 
 def test_head_one_of_a_sweep():
@@ -490,21 +516,60 @@ def test_head_one_of_a_sweep():
     assert json.loads(first)["schema"] == "grasp2f.sweep/1"
 
 
+def _sigint_as_a_terminal_sends_it():
+    """Run in the child before exec: SIGINT at its default disposition and unblocked.
+
+    An ignored signal stays ignored through exec, and a shell starts a background job (`pytest … &`,
+    `trap "" INT`) with SIGINT ignored; Python then installs no KeyboardInterrupt handler and the child
+    would never stop.  A user's grasp2f, started from a terminal, gets SIGINT at its default."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
+class _Deadline:
+    """Kill the child after ``seconds``: every read of its pipes then ends at EOF and the test fails, never hangs."""
+
+    def __init__(self, p, seconds):
+        self.p, self.seconds, self.fired = p, seconds, False
+        self.timer = threading.Timer(seconds, self._kill)
+        self.timer.daemon = True
+
+    def _kill(self):
+        self.fired = True
+        self.p.kill()
+
+    def __enter__(self):
+        self.timer.start()
+        return self
+
+    def __exit__(self, *exc):
+        self.timer.cancel()
+        if self.p.poll() is None:
+            self.p.kill()
+        self.p.wait()
+        for f in (self.p.stdout, self.p.stderr):
+            if f is not None:
+                f.close()
+        assert not self.fired, f"the child did not end within {self.seconds} s (killed)"
+
+
 def test_ctrl_c_during_a_sweep():
     """SIGINT after the output started: exit 130, one line, no traceback, only whole JSON lines on stdout."""
     p = subprocess.Popen([*PY, "sweep", CFG, "--set", "grasp.angle_deg=1:179:0.0001", "--set", "grasp.squeeze=0:2:0.5",
-                          "--chunk", "1000"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    first = p.stdout.readline()
-    assert json.loads(first)["schema"] == "grasp2f.sweep/1"
-    p.send_signal(signal.SIGINT)
-    rest = p.stdout.read()  # through the same buffered reader as `first` (communicate() would skip its buffer)
-    err = p.stderr.read()
-    assert p.wait(timeout=30) == ExitCode.INTERRUPTED == 130
+                          "--chunk", "1000"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         preexec_fn=_sigint_as_a_terminal_sends_it)
+    with _Deadline(p, 30):
+        first = p.stdout.readline()
+        assert json.loads(first)["schema"] == "grasp2f.sweep/1"
+        p.send_signal(signal.SIGINT)
+        rest = p.stdout.read()  # through the same buffered reader as `first` (communicate() would skip its buffer)
+        err = p.stderr.read()
+        code = p.wait(timeout=30)
+    assert code == ExitCode.INTERRUPTED == 130
     assert err == b"interrupted\n"
     out = first + rest
     assert out.endswith(b"\n")  # whole lines only
     assert all(json.loads(line)["command"] == "evaluate" for line in out.splitlines())
-
 
 
 @pytest.mark.parametrize("delay", [0.25, 0.5], ids=lambda d: f"{d}s")
@@ -513,15 +578,12 @@ def test_ctrl_c_while_starting_up_is_one_line_and_130(delay):
 
     (Within the interpreter's own start-up, ~15 ms idle and more under load, a SIGINT ends the
     process by the signal, as for any program — the shell reports 130 too.)"""
-    import signal
-    import subprocess
-    import time
-
-    p = subprocess.Popen([sys.executable, "-m", "grasp2f", "sweep", CFG, "--set", "grasp.angle_deg=1:179:0.0001"],
-                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    time.sleep(delay)
-    p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=60)
+    p = subprocess.Popen([*PY, "sweep", CFG, "--set", "grasp.angle_deg=1:179:0.0001"],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, preexec_fn=_sigint_as_a_terminal_sends_it)
+    with _Deadline(p, 30):
+        time.sleep(delay)
+        p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=30)
     assert p.returncode == 130
     assert "Traceback" not in err.decode() and err.decode().strip() == "interrupted"
 
