@@ -8,6 +8,7 @@ range error names its option; the help shows plain metavars.
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -45,16 +46,36 @@ def test_the_exit_code_does_not_depend_on_the_order_of_the_configs(bad, order):
     assert r.exit_code == ExitCode.CHECK_FAILED
 
 
+def _into_a_closed_pipe(*runs):
+    """Run ``python -m grasp2f ARGS`` for each ARGS of ``runs`` at once, stdout a pipe whose reader left before
+    the first byte; (exit code, stderr) of each.
+
+    Every write is EPIPE whatever the size of the output (a reader such as ``head -1`` that leaves
+    early needs more than a pipe buffer of output to be seen; this needs none)."""
+    r, w = os.pipe()
+    os.close(r)
+    try:
+        procs = [subprocess.Popen([sys.executable, "-m", "grasp2f", *args], stdout=w, stderr=subprocess.PIPE, text=True)
+                 for args in runs]
+    finally:
+        os.close(w)
+    done = []
+    for p in procs:
+        try:
+            done.append((p.communicate(timeout=60)[1], p.returncode))
+        finally:
+            p.kill()
+    return [(code, err) for err, code in done]
+
+
 def test_a_closed_pipe_does_not_hide_an_error_already_reported(bad):
-    cmd = (f"{sys.executable} -m grasp2f squeeze {bad} {CFG} --angles 1:179:0.01 | head -1 >/dev/null; "
-           "echo ${PIPESTATUS[0]}")
-    out = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, timeout=60)
-    assert out.stdout.strip() == str(int(ExitCode.BAD_INPUT)), out
-    assert out.stderr.startswith(f"error: {bad}: ") and "Traceback" not in out.stderr
-    # and without an error the reader leaving is no failure
-    cmd = f"{sys.executable} -m grasp2f squeeze {CFG} --angles 1:179:0.01 | head -1 >/dev/null; echo ${{PIPESTATUS[0]}}"
-    out = subprocess.run(["bash", "-c", cmd], capture_output=True, text=True, timeout=60)
-    assert out.stdout.strip() == "0" and out.stderr == ""
+    small = ["--angles", "60:170:10"]
+    (code, err), fine = _into_a_closed_pipe(["squeeze", bad, CFG, *small], ["squeeze", CFG, *small])
+    assert code == ExitCode.BAD_INPUT, (code, err)
+    assert err.startswith(f"error: {bad}: ") and "Traceback" not in err
+    assert all(ln.startswith("error: ") for ln in err.splitlines()), err
+    # and without an error the reader leaving is no failure: exit 0, nothing on stderr
+    assert fine == (0, "")
 
 
 def test_notes_come_after_the_output():
