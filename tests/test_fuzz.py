@@ -97,10 +97,19 @@ def test_degenerate_but_valid_inputs_are_results():
     doc["limits"]["friction"] = 0.0
     assert _run_json(doc, "feasible", "--grid-points", "200")["results"][0]["feasible_deg"] == []
     doc = thesis_example()
+    # the θ-sets of every constraint at the evaluated squeeze and load: evaluate's verdict at θ must agree
+    sets = _run_json(doc, "feasible", "-s", str(doc["grasp"]["squeeze"]))["results"][0]["by_constraint"]
     for theta in (1e-9, 180 - 1e-9):
         out = _run_json(doc, "tolerance", "--angle", str(theta))
         assert "alpha" in out
-        assert _run_json(doc, "evaluate", "--angle", str(theta))["holds"] in (True, False)
+        out = _run_json(doc, "evaluate", "--angle", str(theta))
+        rows = {c["name"]: c for c in out["constraints"]}
+        assert type(out["holds"]) is bool and out["holds"] == all(c["margin"] >= 0 for c in rows.values())
+        assert all(c["holds"] is (c["margin"] >= 0) for c in rows.values())
+        assert rows.keys() == sets.keys()
+        inside = {name: any(lo <= theta <= hi for lo, hi in sets[name]) for name in sets}
+        assert {n: c["holds"] for n, c in rows.items()} == inside, theta
+        assert out["holds"] is all(inside.values()) is False  # the thesis grasp fails this close to 0° and 180°
     out = _run_json(doc, "tolerance", "--squeeze", "1e9")
     assert out["holds_at_nominal"] is False
     doc["hand"].update(finger1=[0.01, 0.01], finger2=[0.01, 0.01])
