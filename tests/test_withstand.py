@@ -27,7 +27,17 @@ def test_withstand_matches_dense_sampling(seed):
     if res.unreachable:
         assert not res.holds and not ev.holds.any()
         return
-    assert res.holds == bool(ev.holds.all()) or (not res.holds and res.worst.margin > -1e-6)
+    # the exact verdict: withstand holds iff evaluate holds at every row's worst load (each a load of the box)
+    at_worst = [evaluate(problem, theta, lam, rw.angle_deg, rw.force, rw.moment) for rw in res.rows]
+    assert res.holds == all(bool(at.holds) for at in at_worst), [(rw, bool(at.holds)) for rw, at in
+                                                                 zip(res.rows, at_worst)]
+    for rw in res.rows:
+        assert _on_arc(rw.angle_deg, box[0]) and box[1][0] <= rw.force <= box[1][1]
+        assert box[2][0] <= rw.moment <= box[2][1]
+    if res.holds:  # no load of the box fails, sampled ones included
+        assert ev.holds.all(), (A[~ev.holds][:3], F[~ev.holds][:3], M[~ev.holds][:3])
+    else:  # the worst load is a load of the box that fails
+        assert not evaluate(problem, theta, lam, res.worst.angle_deg, res.worst.force, res.worst.moment).holds
     for rw in res.rows:
         k = ev.names.index(rw.name)
         sampled = np.nanmin(ev.margins[..., k])
@@ -39,6 +49,13 @@ def test_withstand_matches_dense_sampling(seed):
         else:  # two-sided rows: the worst side is the reported one
             assert at.margins[k] <= rw.margin + 1e-9
         assert sampled - rw.margin < 0.05  # and close to the grid's worst
+
+
+def _on_arc(a, arc):
+    """α (degrees) lies on the arc from arc[0] counter-clockwise to arc[1] (both ends included, to 1e-9°)."""
+    lo, hi = arc
+    length = (hi - lo) % 360.0 if hi != lo + 360.0 else 360.0
+    return (a - lo) % 360.0 <= length + 1e-9 or (a - lo) % 360.0 >= 360.0 - 1e-9
 
 
 def test_one_at_a_time_bands_do_not_make_a_box(thesis):
