@@ -1,4 +1,5 @@
-"""The layers stay apart: the numeric core never imports the application or input layers.
+"""The layers stay apart: the numeric core never imports the application or input layers, and no grasp2f
+module imports itself through others (no import cycle, issue 21 §1).
 
 Checked twice, independently: statically (every ``import`` statement of every
 core module, including the ones inside functions) and dynamically (a fresh
@@ -9,6 +10,7 @@ pydantic, tomli_w, matplotlib, jinja2 or ``grasp2f.cli``).
 from __future__ import annotations
 
 import ast
+import itertools
 import json
 import subprocess
 import sys
@@ -93,3 +95,146 @@ print(json.dumps(sorted(m for m in sys.modules if m.split(".")[0] in app or m.st
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     assert json.loads(out.stdout) == []
+
+
+# -- no import cycle among grasp2f's own modules ----------------------------------------------------------------
+
+def _module_name(path: Path, pkg: Path = PKG) -> str:
+    parts = ("grasp2f", *path.relative_to(pkg).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _import_graph(pkg: Path = PKG) -> dict[str, dict[str, int]]:
+    """grasp2f module → {grasp2f module it imports: line of the first such import}, from the AST of every
+    ``pkg/**/*.py``: module-level and function-level imports alike, ``if TYPE_CHECKING:`` blocks left out (they
+    never run).  ``from P import x`` is an edge to the module ``P.x`` when there is one, else to ``P``; the
+    parent packages a dotted import also runs are not edges (they are being imported already)."""
+    files = {_module_name(p, pkg): p for p in sorted(pkg.rglob("*.py"))}
+    graph: dict[str, dict[str, int]] = {}
+    for mod, path in files.items():
+        is_pkg = path.name == "__init__.py"
+        tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
+        typing_only = {id(n) for block in ast.walk(tree) if isinstance(block, ast.If)
+                       and getattr(block.test, "id", getattr(block.test, "attr", None)) == "TYPE_CHECKING"
+                       for stmt in block.body for n in ast.walk(stmt)}
+        edges: dict[str, int] = {}
+
+        def add(target: str, line: int, edges=edges) -> None:
+            while target and target not in files:  # grasp2f.x.Name → grasp2f.x
+                target = target.rpartition(".")[0]
+            if target:
+                edges.setdefault(target, line)
+
+        for node in ast.walk(tree):
+            if id(node) in typing_only:
+                continue
+            if isinstance(node, ast.Import):
+                for a in node.names:
+                    if a.name.split(".")[0] == "grasp2f":
+                        add(a.name, node.lineno)
+            elif isinstance(node, ast.ImportFrom):
+                if node.level:
+                    here = mod.split(".") if is_pkg else mod.split(".")[:-1]
+                    base = ".".join(here[:len(here) - (node.level - 1)] + ([node.module] if node.module else []))
+                else:
+                    base = node.module or ""
+                if base.split(".")[0] != "grasp2f":
+                    continue
+                for a in node.names:
+                    add(f"{base}.{a.name}" if f"{base}.{a.name}" in files else base, node.lineno)
+        graph[mod] = edges
+    return graph
+
+
+def _components(graph: dict[str, dict[str, int]]) -> list[list[str]]:
+    """The strongly connected components that hold a cycle (more than one module, or a module importing itself),
+    each sorted, by Tarjan's algorithm."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on: set[str] = set()
+    sccs: list[list[str]] = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in graph.get(v, {}):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1 or v in graph.get(v, {}):
+                sccs.append(sorted(comp))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return sorted(sccs)
+
+
+def _shortest_cycle(comp: list[str], graph: dict[str, dict[str, int]]) -> list[str]:
+    """A shortest cycle through the component's first module (first = last), by breadth-first search."""
+    start, members = comp[0], set(comp)
+    prev: dict[str, str] = {}
+    queue = [start]
+    while queue:
+        v = queue.pop(0)
+        for w in sorted(graph[v]):
+            if w == start:
+                path = [v]
+                while path[-1] != start:
+                    path.append(prev[path[-1]])
+                return [*reversed(path), start]
+            if w in members and w not in prev:
+                prev[w] = v
+                queue.append(w)
+    raise AssertionError(f"no cycle through {start}")  # a component always has one
+
+
+def _cycles(graph: dict[str, dict[str, int]]) -> list[list[str]]:
+    return [_shortest_cycle(c, graph) for c in _components(graph)]
+
+
+def _describe(cycle: list[str], graph: dict[str, dict[str, int]]) -> str:
+    return " → ".join(f"{a} (line {graph[a][b]})" for a, b in itertools.pairwise(cycle)) + f" → {cycle[-1]}"
+
+
+def test_no_import_cycle_among_grasp2f_modules():
+    """No two grasp2f modules import each other, directly or through others, at any level of the code."""
+    graph = _import_graph()
+    assert "grasp2f.cli.app" in graph and "grasp2f.evaluate" in graph["grasp2f.withstand"]
+    report = []
+    for comp in _components(graph):
+        inside = [f"    {a} → {b} (line {n})" for a in comp for b, n in sorted(graph[a].items()) if b in comp]
+        e_g = _describe(_shortest_cycle(comp, graph), graph)
+        report += [f"modules {', '.join(comp)} import each other; e.g. {e_g}", "  every import among them:", *inside]
+    assert not report, "import cycles:\n" + "\n".join(report)
+
+
+def test_the_cycle_check_sees_every_kind_of_import(tmp_path):
+    pkg = tmp_path / "grasp2f"
+    (pkg / "sub").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "a.py").write_text("def f():\n    from .b import g\n")  # a function-level import
+    (pkg / "b.py").write_text("from grasp2f.sub import c\n")  # absolute, names a submodule
+    (pkg / "sub" / "__init__.py").write_text("")
+    (pkg / "sub" / "c.py").write_text("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from .. import b\n"
+                                      "import grasp2f.a as a\n")  # the TYPE_CHECKING import is not an edge
+    (pkg / "d.py").write_text("from . import e\n")
+    (pkg / "e.py").write_text("import os\n")
+    graph = _import_graph(pkg)
+    assert graph["grasp2f.a"] == {"grasp2f.b": 2} and graph["grasp2f.sub.c"] == {"grasp2f.a": 4}
+    assert graph["grasp2f.d"] == {"grasp2f.e": 1}
+    assert _cycles(graph) == [["grasp2f.a", "grasp2f.b", "grasp2f.sub.c", "grasp2f.a"]]
+    assert _describe(_cycles(graph)[0], graph) == ("grasp2f.a (line 2) → grasp2f.b (line 1) → grasp2f.sub.c "
+                                                   "(line 4) → grasp2f.a")
