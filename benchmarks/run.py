@@ -1,18 +1,37 @@
-"""grasp2f benchmarks: closed forms vs the LP peers use, throughput, start-up, scaling.
+"""grasp2f benchmarks: the bounds of issue 21, then throughput, start-up and scaling.
 
-Run from the repository root after ``pip install '.[test]'``:
+Run from the repository root after ``pip install -e '.[test]' highspy``:
 
-    python benchmarks/run.py            # full run (a few minutes on 2 cores)
-    python benchmarks/run.py --quick    # smaller sizes
+    python benchmarks/run.py                # the bounds table, then every other section (minutes on 2 cores)
+    python benchmarks/run.py --bounds-only  # the bounds table and its details only
+    python benchmarks/run.py --quick        # smaller sizes, fewer rounds: a smoke test (ratios indicative)
 
-Every ratio is measured in this one run on this machine.  Not part of the
-test suite.
+Every ratio is measured in this one run on this machine; ratios are medians of
+ratios of timings taken side by side, so that a load that comes and goes hits
+both sides.  Not part of the test suite.
+
+The bounds (issue 21):
+
+| measure | bound |
+|---|---|
+| ``evaluate`` / one ``np.sin``, 10⁵ and 10⁶ grasps | ≤ 30× |
+| ``squeeze_range`` / one ``np.sin``, 10⁶ | ≤ 40× |
+| scalar ``squeeze_interval`` vs one warm persistent-highspy LP solve | ≥ 10× faster |
+| batch ``squeeze_range`` vs the best LP loop | ≥ 300×, 0 disagreements on 10⁴ grasps |
+| CLI start-up / a one-option typer command validating one pydantic model | ≤ 1.15× |
+
+The LP is Kerr–Roth's over the contact forces C (friction, unisense, crush and
+torque rows), built from grasp2f's public building blocks (``grasp_matrix``,
+``joint_torques``; reach and clearance from ``evaluate``): once as a persistent
+``highspy`` model re-solved warm per grasp (the fastest LP loop we know), once
+with ``scipy.optimize.linprog`` (HiGHS too, a new model per solve).
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
 import platform
 import statistics
 import subprocess
@@ -25,8 +44,6 @@ from scipy.optimize import linprog
 
 import grasp2f
 from grasp2f import GraspProblem, Hand
-from grasp2f.contact import grasp_matrix
-from grasp2f.kinematics import inverse_kinematics, torque_map
 
 ROOT = Path(__file__).resolve().parents[1]
 CFG = ROOT / "configs" / "whalen1988.toml"
@@ -39,10 +56,31 @@ def random_problem(rng):
                         tuple(rng.uniform(0.5, 2.0, 4)), hand)
 
 
+# -- the LP: data from the public API --------------------------------------------------------------------------
+
+def _pose_ok(problem, th_rad):
+    """Both fingers reach and clear (grasp2f's reach and clearance rows ≥ 0): the pose check the LP cannot do."""
+    if problem.hand is None:
+        return np.ones(np.shape(th_rad), bool)
+    ev = grasp2f.evaluate(problem, np.degrees(th_rad), 0.0)
+    geo = [k for k, name in enumerate(ev.names) if name.split()[0] in ("reach", "clearance")]
+    return np.all(ev.margins[..., geo] >= 0.0, axis=-1)  # nan (unreachable) fails
+
+
+def _torque_map(problem, th_rad):
+    """T with τ' = T C' (rows joints 1, 2, 4, 5; columns C'1n, C'1t, C'2n, C'2t), from joint_torques by linearity."""
+    th = np.asarray(th_rad, float)
+    cols = [grasp2f.joint_torques(problem.hand, problem.radius, th, np.broadcast_to(e, th.shape + (4,)))
+            for e in np.eye(4)]
+    return np.stack(cols, -1)  # (..., 4 joints, 4 force components)
+
+
 def lp_squeeze(problem, theta_deg, alpha_deg, force, moment):
-    """Kerr–Roth LP over contact forces C (friction, unisense, crush, torque rows), HiGHS."""
+    """(λ'min, λ'max) by two scipy ``linprog`` (HiGHS) solves; (nan, nan) when no squeeze holds."""
     th = math.radians(theta_deg)
-    W = grasp_matrix(th, 1.0)
+    if not _pose_ok(problem, np.array(th)):
+        return math.nan, math.nan
+    W = grasp2f.grasp_matrix(th, 1.0)
     a = math.radians(alpha_deg)
     b_eq = -np.array([-force * math.sin(a), force * math.cos(a), moment])
     A, b = [], []
@@ -52,25 +90,29 @@ def lp_squeeze(problem, theta_deg, alpha_deg, force, moment):
             r = [0.0] * 4
             r[2 * i], r[2 * i + 1] = row
             A.append(r)
-        b += [0.0, 0.0, 0.0, problem.crush[i]]
-    ik = inverse_kinematics(problem.hand, problem.radius, th)
-    if not ik.reachable.all():
-        return math.nan, math.nan
-    T = torque_map(problem.hand, th, ik.joints)
-    for j in range(4):
-        A += [list(T[j]), list(-T[j])]
-        b += [problem.torque[j], problem.torque[j]]
+        b += [0.0, 0.0, 0.0, problem.crush[i] if problem.crush is not None else math.inf]
+    if problem.torque is not None:
+        T = _torque_map(problem, np.array(th))
+        for j in range(4):
+            A += [list(T[j]), list(-T[j])]
+            b += [problem.torque[j], problem.torque[j]]
+    keep = [k for k, v in enumerate(b) if math.isfinite(v)]
+    A, b = np.array(A)[keep], np.array(b)[keep]
     s, c = math.sin(th), math.cos(th)
-    obj = np.array([s, c, s, -c]) / 2.0  # λ = n̂·C / |n̂|²
+    obj = np.array([s, c, s, -c]) / 2.0  # λ' = n̂·C / |n̂|²
     out = []
     for sign in (1.0, -1.0):
-        r = linprog(sign * obj, A_ub=np.array(A), b_ub=np.array(b), A_eq=W, b_eq=b_eq, bounds=[(None, None)] * 4,
-                    method="highs")
+        r = linprog(sign * obj, A_ub=A, b_ub=b, A_eq=W, b_eq=b_eq, bounds=[(None, None)] * 4, method="highs")
+        if r.status == 2:  # infeasible
+            return math.nan, math.nan
+        if r.status == 3:  # unbounded
+            out.append(-sign * math.inf)
+            continue
         if r.status != 0:
             return math.nan, math.nan
         out.append(sign * r.fun)
     lo, hi = max(out[0], 0.0), out[1]
-    return (lo, hi) if lo <= hi + 1e-9 else (math.nan, math.nan)
+    return (lo, hi) if lo <= hi + 1e-9 * max(1.0, abs(hi)) else (math.nan, math.nan)
 
 
 def timeit(fn, repeat=5):
@@ -112,7 +154,7 @@ class HighsSqueezeLP:
     Built once per problem; per grasp only the θ-dependent coefficients (grasp
     matrix, torque map), the equality bounds (the load) and the cost change,
     and the model is re-solved (warm start).  The pose check (reach and
-    clearance) is grasp2f's, as in :func:`lp_squeeze`.
+    clearance) is grasp2f's, prepared with the θ data outside the timing.
     """
 
     def __init__(self, problem):
@@ -137,20 +179,19 @@ class HighsSqueezeLP:
 
     def prepare(self, theta_deg):
         """The θ-dependent data of every grasp, vectorised (not part of the LP's timed cost)."""
-        from grasp2f.constraints import margin_model
-
-        p = self.problem
         th = np.radians(np.asarray(theta_deg, float))
-        self.pose_ok = margin_model(p, th).geometry_ok() if p.hand is not None else np.ones(th.shape, bool)
-        self.W = grasp_matrix(th, 1.0)
+        self.pose_ok = _pose_ok(self.problem, th)
+        self.W = grasp2f.grasp_matrix(th, 1.0)
         if self.n_torque:
-            self.T = torque_map(p.hand, th, inverse_kinematics(p.hand, p.radius, th).joints)
+            self.T = _torque_map(self.problem, th)
         s, c = np.sin(th), np.cos(th)
         self.cost = np.stack([s, c, s, -c], -1) / 2.0  # λ' = n̂·C / |n̂|²
         return self
 
-    def interval(self, k, alpha_deg, force, moment):
-        """(λ'min, λ'max) of prepared grasp k by two LP solves; (nan, nan) when infeasible; inf when unbounded."""
+    def interval(self, k, alpha_deg, force, moment, *, solves=2):
+        """(λ'min, λ'max) of prepared grasp k by two LP solves; (nan, nan) when infeasible; inf when unbounded.
+
+        ``solves=1``: the model set to grasp k and solved once (λ'min only): one warm LP of a new grasp."""
         hs, h = self.hs, self.h
         if not self.pose_ok[k]:
             return math.nan, math.nan
@@ -168,7 +209,7 @@ class HighsSqueezeLP:
                     h.changeCoeff(11 + j, c, float(T[j, c]))
         h.changeColsCost(4, np.arange(4, dtype=np.int32), self.cost[k])
         out = []
-        for sense in (hs.ObjSense.kMinimize, hs.ObjSense.kMaximize):
+        for sense in (hs.ObjSense.kMinimize, hs.ObjSense.kMaximize)[:solves]:
             h.changeObjectiveSense(sense)
             h.run()
             st = h.getModelStatus()
@@ -188,6 +229,8 @@ class HighsSqueezeLP:
                 out.append(-math.inf if sense == hs.ObjSense.kMinimize else math.inf)
             else:
                 out.append(h.getInfo().objective_function_value)
+        if solves == 1:
+            return max(out[0], 0.0), math.nan
         lo, hi = max(out[0], 0.0), out[1]
         return (lo, hi) if lo <= hi + 1e-9 * max(1.0, abs(hi)) else (math.nan, math.nan)
 
@@ -216,28 +259,50 @@ def _same(x, y, rtol=1e-6):
     return abs(x - y) <= rtol * max(1.0, abs(x))
 
 
+def _same(x, y, rtol=1e-6):
+    """Both nan, both inf, or close (LP tolerances are ~1e-9)."""
+    if math.isnan(x) or math.isnan(y):
+        return math.isnan(x) and math.isnan(y)
+    if math.isinf(x) or math.isinf(y):
+        return x == y
+    return abs(x - y) <= rtol * max(1.0, abs(x))
+
+
+def _have_highspy():
+    try:
+        import highspy  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
 def bench_lp(n, rounds):
     """Closed form vs LP: agreement on n random grasps, then paired timings (medians over rounds).
 
-    Per round, on the same grasps: the batch ``squeeze_range`` (per grasp), one
-    scalar ``squeeze_interval`` call per grasp, the persistent-highspy loop
-    (two LP solves per interval) and the scipy ``linprog`` loop.
+    Agreement: per grasp, batch ``squeeze_range``, scalar ``squeeze_interval`` and the LP (persistent highspy,
+    or scipy linprog without highspy) give the same interval.  Timings per round on the same grasps (full
+    limits: torque rows, reach, clearance): the batch (per grasp), one scalar ``squeeze_interval`` call per
+    grasp, the persistent-highspy loop (an interval = two warm solves), one warm highspy LP per grasp (the model
+    set to the grasp, one solve), and the scipy ``linprog`` loop.
     """
     rng = np.random.default_rng(1)
     cases = _lp_cases(rng, n)
-    bad = unbounded = feasible = 0
+    highs = _have_highspy()
+    bad, examples, unbounded, feasible = 0, [], 0, 0
     for p, th, al, f, mo in cases:
         lo, hi = grasp2f.squeeze_range(p, th, al, f, mo)
-        lp = HighsSqueezeLP(p).prepare(th)
-        at = grasp2f.squeeze_function(p)
+        lp = HighsSqueezeLP(p).prepare(th) if highs else None
         for k in range(len(th)):
-            ref = lp.interval(k, al[k], f[k], mo[k])
-            load = grasp2f.Load(float(al[k]), float(f[k]), float(mo[k]))
-            one = grasp2f.squeeze_interval(p, float(th[k]), load)
+            ref = lp.interval(k, al[k], f[k], mo[k]) if lp else lp_squeeze(p, th[k], al[k], f[k], mo[k])
+            one = grasp2f.squeeze_interval(p, float(th[k]), grasp2f.Load(float(al[k]), float(f[k]), float(mo[k])))
             olo, ohi = (one.lo, one.hi) if one.holds else (math.nan, math.nan)
             ok = _same(lo[k], ref[0]) and _same(hi[k], ref[1]) and _same(olo, lo[k], 1e-12) and \
-                _same(ohi, hi[k], 1e-12) and at(float(th[k]), load) == one
-            bad += not ok
+                _same(ohi, hi[k], 1e-12)
+            if not ok:
+                bad += 1
+                if len(examples) < 3:
+                    examples.append(dict(theta=th[k], alpha=al[k], force=f[k], moment=mo[k], batch=(lo[k], hi[k]),
+                                         scalar=(olo, ohi), lp=ref))
             feasible += not math.isnan(lo[k])
             unbounded += math.isinf(hi[k])
     p, th, al, f, mo = cases[0]  # full limits: torque rows, reach, clearance
@@ -245,30 +310,34 @@ def bench_lp(n, rounds):
     loads = [grasp2f.Load(float(al[k]), float(f[k]), float(mo[k])) for k in range(m)]
     angles = th[:m].tolist()  # a scalar API's arguments are Python floats
     big = [np.tile(v, 50) for v in (th, al, f, mo)]
-    lp = HighsSqueezeLP(p).prepare(th)
-    at = grasp2f.squeeze_function(p)  # compiled once per problem, as the LP model is built once
     interval = grasp2f.squeeze_interval  # as `from grasp2f import squeeze_interval` binds it
-    t = {"batch": [], "scalar": [], "function": [], "highs": [], "linprog": []}
+    t: dict[str, list[float]] = {"batch": [], "scalar": [], "highs": [], "solve": [], "linprog": []}
+    lp = HighsSqueezeLP(p).prepare(th) if highs else None
     for _ in range(rounds):
         # every side: the best of 3 back-to-back passes (warm, the same for each)
         t["batch"].append(timeit(lambda: grasp2f.squeeze_range(p, *big), 3) / big[0].size)
-        # a scalar pass over the 200 grasps takes ~1 ms: 10 passes per timing (as long as a few LP solves)
+        # a scalar pass over the 200 grasps takes a few ms: 10 passes per timing
         t["scalar"].append(timeit(lambda: [interval(p, angles[k], loads[k]) for _ in range(10) for k in range(m)],
                                   3) / (10 * m))
-        t["function"].append(timeit(lambda: [at(angles[k], loads[k]) for _ in range(10) for k in range(m)], 3)
-                             / (10 * m))
-        t["highs"].append(timeit(lambda: [lp.interval(k, al[k], f[k], mo[k]) for k in range(m)], 3) / m)
+        if lp:
+            t["highs"].append(timeit(lambda: [lp.interval(k, al[k], f[k], mo[k]) for k in range(m)], 3) / m)
+            # one warm LP of a new grasp: the model set to grasp k, one solve (λ'min)
+            t["solve"].append(timeit(lambda: [lp.interval(k, al[k], f[k], mo[k], solves=1) for k in range(m)], 3) / m)
         t["linprog"].append(timeit(lambda: [lp_squeeze(p, th[k], al[k], f[k], mo[k]) for k in range(50)], 1) / 50)
-    med = {k: statistics.median(v) for k, v in t.items()}
-    best_lp = min(med["highs"], med["linprog"])
+    med = {k: statistics.median(v) if v else math.nan for k, v in t.items()}
+    if lp:
+        best = [min(h, lg) for h, lg in zip(t["highs"], t["linprog"])]
+        one_lp = t["solve"]
+    else:
+        best = t["linprog"]
+        one_lp = [lg / 2 for lg in t["linprog"]]
     return dict(n=n, problems=len(cases), feasible=feasible, unbounded=unbounded, disagreements=bad,
-                us={k: v * 1e6 for k, v in med.items()},
-                batch_vs_best_lp=statistics.median(min(h, lg) / b
-                                                   for b, h, lg in zip(t["batch"], t["highs"], t["linprog"])),
-                scalar_vs_one_lp=statistics.median(h / 2 / sc for sc, h in zip(t["scalar"], t["highs"])),
-                function_vs_one_lp=statistics.median(h / 2 / fn for fn, h in zip(t["function"], t["highs"])),
-                scalar_vs_interval_lp=statistics.median(h / sc for sc, h in zip(t["scalar"], t["highs"])),
-                highs_vs_linprog=med["linprog"] / med["highs"], best_lp_us=best_lp * 1e6)
+                examples=examples, highspy=highs, us={k: v * 1e6 for k, v in med.items()},
+                batch_vs_best_lp=statistics.median(bl / b for b, bl in zip(t["batch"], best)),
+                scalar_vs_one_lp=statistics.median(o / sc for sc, o in zip(t["scalar"], one_lp)),
+                scalar_vs_half_interval_lp=(statistics.median(h / 2 / sc for sc, h in zip(t["scalar"], t["highs"]))
+                                            if lp else math.nan),
+                highs_vs_linprog=med["linprog"] / med["highs"] if lp else math.nan)
 
 
 def bench_evaluate(sizes, rounds):
@@ -280,16 +349,144 @@ def bench_evaluate(sizes, rounds):
         th = rng.uniform(1, 179, n)
         lam = rng.uniform(0, 3, n)
         al = rng.uniform(0, 360, n)
-        r = {"ev": [], "sq": [], "sin": []}
+        r: dict[str, list[float]] = {"ev": [], "sq": [], "sin": [], "sin2": []}
         for _ in range(rounds):  # interleaved: each ratio from timings taken side by side
             r["sin"].append(timeit(lambda th=th: np.sin(th), repeat=3))
             r["ev"].append(timeit(lambda th=th, lam=lam, al=al: grasp2f.evaluate(spec, th, lam, al), repeat=3))
+            r["sin2"].append(timeit(lambda th=th: np.sin(th), repeat=3))
             r["sq"].append(timeit(lambda th=th, al=al: grasp2f.squeeze_range(spec, th, al), repeat=3))
         ev, sq = statistics.median(r["ev"]), statistics.median(r["sq"])
         rows.append(dict(n=n, evaluate_s=ev, grasps_per_s=n / ev, squeeze_range_s=sq,
+                         sin_s=statistics.median(r["sin"] + r["sin2"]),
                          vs_sin=statistics.median(e / s for e, s in zip(r["ev"], r["sin"])),
-                         sq_vs_sin=statistics.median(q / s for q, s in zip(r["sq"], r["sin"]))))
+                         sq_vs_sin=statistics.median(q / s for q, s in zip(r["sq"], r["sin2"]))))
     return rows
+
+
+# the floor of issue 21: a one-option typer command validating one pydantic model (plugins off, as the CLI does)
+FLOOR = """
+import os
+os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
+import typer
+from pydantic import BaseModel
+
+class M(BaseModel):
+    x: float
+
+app = typer.Typer()
+
+@app.command()
+def main(json_out: bool = typer.Option(False, "--json")):
+    print(M(x=1.0).x)
+
+app()
+"""
+
+
+def bench_startup(repeat):
+    """CLI start-up against the floor (and B = importing numpy, typer, pydantic, rich): paired, interleaved.
+
+    Each round runs B, the floor, the floor with numpy imported, then the CLI back to back (so all see the
+    same machine load); a ratio is the median of the per-round ratios, a time the median.  One warm-up
+    round first (bytecode caches).
+    """
+    def once(cmd):
+        t = time.perf_counter()
+        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+        return time.perf_counter() - t
+
+    # As installed: pip byte-compiles a package it installs, as it did numpy, typer, pydantic and rich.  An
+    # editable install under PYTHONDONTWRITEBYTECODE=1 would otherwise recompile every grasp2f module per start.
+    import compileall
+
+    compileall.compile_dir(str(Path(grasp2f.__file__).parent), quiet=1)
+    cmds = {"bare": [sys.executable, "-c", "import numpy, typer, pydantic, rich"],
+            "floor": [sys.executable, "-c", FLOOR, "--json"],
+            "floor_np": [sys.executable, "-c", "import numpy\n" + FLOOR, "--json"],
+            "cli": [sys.executable, "-m", "grasp2f", "feasible", str(CFG), "--json"]}
+    for cmd in cmds.values():
+        once(cmd)
+    rows = [{k: once(c) for k, c in cmds.items()} for _ in range(repeat)]
+    med = {k: statistics.median(r[k] for r in rows) for k in cmds}
+    return dict(ms={k: v * 1000 for k, v in med.items()},
+                cli_vs_floor=statistics.median(r["cli"] / r["floor"] for r in rows),
+                cli_vs_floor_np=statistics.median(r["cli"] / r["floor_np"] for r in rows),
+                cli_vs_bare=statistics.median(r["cli"] / r["bare"] for r in rows))
+
+
+def _load_note():
+    try:
+        one, five, _ = os.getloadavg()
+    except OSError:
+        return "load average unknown"
+    return f"load average {one:.2f} (1 min), {five:.2f} (5 min) on {os.cpu_count()} CPUs"
+
+
+def bounds(quick):
+    """Measure the issue 21 bounds in one run; print the table and its details."""
+    ev_sizes = [10**4, 10**5] if quick else [10**5, 10**6]
+    rounds = 3 if quick else 7
+    n_lp = 1000 if quick else 10**4
+    ev = bench_evaluate(ev_sizes, rounds)
+    lp = bench_lp(n_lp, rounds)
+    st = bench_startup(5 if quick else 15)
+    rows = []
+    for r in ev:
+        rows.append((f"`evaluate` / one `np.sin`, {r['n']:,} grasps", r["vs_sin"], "≤ 30×", r["vs_sin"] <= 30))
+    big = ev[-1]
+    rows.append((f"`squeeze_range` / one `np.sin`, {big['n']:,} grasps", big["sq_vs_sin"], "≤ 40×",
+                 big["sq_vs_sin"] <= 40))
+    one = "one warm persistent-highspy LP solve" if lp["highspy"] else "half a scipy linprog interval (no highspy)"
+    rows.append((f"scalar `squeeze_interval` vs {one} (times faster)", lp["scalar_vs_one_lp"], "≥ 10×",
+                 lp["scalar_vs_one_lp"] >= 10))
+    rows.append(("batch `squeeze_range` vs the best LP loop (times faster)", lp["batch_vs_best_lp"], "≥ 300×",
+                 lp["batch_vs_best_lp"] >= 300))
+    rows.append((f"disagreements, batch / scalar / LP, on {lp['n']:,} grasps", lp["disagreements"], "0",
+                 lp["disagreements"] == 0))
+    rows.append(("CLI start-up / a one-option typer command validating one pydantic model", st["cli_vs_floor"],
+                 "≤ 1.15×", st["cli_vs_floor"] <= 1.15))
+    print("\n## The bounds of issue 21 (ratios measured in this run)\n")
+    print(f"Machine: {_load_note()} at the start of this section" + (" (--quick: smaller sizes)" if quick else ""))
+    print("\n| measure | value | bound | pass |")
+    print("|---|---|---|---|")
+    for name, value, bound, ok in rows:
+        shown = f"{value}" if isinstance(value, int) else f"{value:.1f}×"
+        print(f"| {name} | {shown} | {bound} | {'pass' if ok else '**FAIL**'} |")
+    print(f"\nMachine at the end: {_load_note()}.")
+    print("\n### evaluate and squeeze_range (configs/whalen1988.toml, clearance on; paired medians)\n")
+    print("| batch | np.sin s | evaluate s | grasps/s | evaluate / np.sin | squeeze_range s | squeeze_range / np.sin |")
+    print("|---|---|---|---|---|---|---|")
+    for r in ev:
+        print(f"| {r['n']:,} | {r['sin_s']:.5f} | {r['evaluate_s']:.4f} | {r['grasps_per_s']:.3g} | {r['vs_sin']:.1f}× "
+              f"| {r['squeeze_range_s']:.4f} | {r['sq_vs_sin']:.1f}× |")
+    print("\n### squeeze vs the Kerr–Roth LP\n")
+    print(f"Agreement on {lp['n']:,} random grasps over {lp['problems']} random problems (a third without crush or "
+          f"torque limits: λ'max unbounded; a third without a hand): {lp['feasible']:,} feasible, "
+          f"{lp['unbounded']:,} unbounded, **{lp['disagreements']} disagreements** (batch, scalar and "
+          f"{'a persistent HiGHS model' if lp['highspy'] else 'scipy linprog'}).")
+    for e in lp["examples"]:
+        print(f"- disagreement: {e}")
+    u = lp["us"]
+    print("\nPer-grasp cost on 200 grasps of one problem with full limits (medians; every side warm, best of 3 "
+          "back-to-back timings per round; the LP model built and its θ data prepared outside the timing):\n")
+    print("| batch squeeze_range | scalar squeeze_interval | highspy: one warm LP (set + 1 solve) "
+          "| highspy: interval (2 solves) "
+          "| scipy linprog: interval |")
+    print("|---|---|---|---|---|")
+    print(f"| {u['batch']:.2f} µs | {u['scalar']:.2f} µs | {u['solve']:.0f} µs | {u['highs']:.0f} µs "
+          f"| {u['linprog']:.0f} µs |")
+    print(f"\nscalar squeeze_interval vs half a highspy interval (update + solve): "
+          f"{lp['scalar_vs_half_interval_lp']:.1f}×; persistent highspy vs scipy linprog: "
+          f"{lp['highs_vs_linprog']:.1f}×.")
+    ms = st["ms"]
+    print("\n### CLI start-up (medians, paired and interleaved)\n")
+    print("| B = import numpy, typer, pydantic, rich | floor: one-option typer command, one pydantic model "
+          "| floor + import numpy | grasp2f feasible configs/whalen1988.toml --json | CLI / floor "
+          "| CLI / (floor + numpy) | CLI / B |")
+    print("|---|---|---|---|---|---|---|")
+    print(f"| {ms['bare']:.0f} ms | {ms['floor']:.0f} ms | {ms['floor_np']:.0f} ms | {ms['cli']:.0f} ms "
+          f"| {st['cli_vs_floor']:.2f}× | {st['cli_vs_floor_np']:.2f}× | {st['cli_vs_bare']:.2f}× |")
+    return all(ok for *_, ok in rows)
 
 
 def bench_optimize(rounds):
@@ -304,64 +501,6 @@ def bench_optimize(rounds):
             ts.append(time.perf_counter() - t)
         out[index] = statistics.median(ts)
     return out
-
-
-def _spinning(n):
-    """n processes that keep a core busy each (killed by the caller)."""
-    return [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(n)]
-
-
-def bench_startup(repeat):
-    """CLI start-up against B = importing its four dependencies: paired and interleaved.
-
-    Each round runs B then the CLI back to back (so both see the same machine
-    load); the ratio is the median of the per-round ratios, the times the
-    medians.  One warm-up round first (bytecode caches).
-    """
-    def once(cmd):
-        t = time.perf_counter()
-        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-        return time.perf_counter() - t
-
-    # As installed: pip byte-compiles a package it installs, as it did numpy, typer, pydantic
-    # and rich.  An editable install under PYTHONDONTWRITEBYTECODE=1 (this machine's default)
-    # would otherwise recompile every grasp2f module on every start (~60 ms here).
-    import compileall
-
-    compileall.compile_dir(str(Path(grasp2f.__file__).parent), quiet=1)
-
-    bare_cmd = [sys.executable, "-c", "import numpy, typer, pydantic, rich"]
-    cli_cmd = [sys.executable, "-m", "grasp2f", "feasible", str(CFG), "--json"]
-    # the floor: a no-op typer command (two options) that validates one pydantic model, with numpy and rich
-    # imported, as the issue defines it; typer builds a pydantic TypeAdapter per option, which imports
-    # pydantic's schema machinery and its plugin loader (importlib.metadata) — costs B does not contain
-    floor_cmd = [sys.executable, "-c", FLOOR, "x"]
-    for cmd in (bare_cmd, floor_cmd, cli_cmd):
-        once(cmd)
-    rows = [(once(bare_cmd), once(floor_cmd), once(cli_cmd)) for _ in range(repeat)]
-    return dict(bare_s=statistics.median(r[0] for r in rows), floor_s=statistics.median(r[1] for r in rows),
-                cli_s=statistics.median(r[2] for r in rows), ratio=statistics.median(r[2] / r[0] for r in rows),
-                floor_ratio=statistics.median(r[1] / r[0] for r in rows),
-                over_floor=statistics.median(r[2] / r[1] for r in rows))
-
-
-FLOOR = """
-import os
-os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
-import numpy, rich, typer
-from pydantic import BaseModel
-
-class M(BaseModel):
-    x: float
-
-app = typer.Typer()
-
-@app.command()
-def main(path: str, json_out: bool = typer.Option(False, "--json")):
-    print(M(x=1.0).x)
-
-app()
-"""
 
 
 def bench_sweep(sizes):
@@ -434,109 +573,6 @@ def bench_feasible_scaling(quick):
     return scaling, lim, steps
 
 
-def main():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--quick", action="store_true")
-    args = ap.parse_args()
-    quick = args.quick
-    print(f"# grasp2f benchmarks — {time.strftime('%Y-%m-%d')} — {platform.machine()}, "
-          f"{platform.python_implementation()} {platform.python_version()}, numpy {np.__version__}")
-    try:
-        import highspy  # noqa: F401 -- optional: the persistent LP model of the comparison
-    except ImportError:
-        print("\n## squeeze_range vs the Kerr–Roth LP\n\nskipped: `pip install highspy` for the LP rows")
-    else:
-        _print_lp(bench_lp(2000 if quick else 10**4, 3 if quick else 7))
-    _print_throughput(quick)
-
-
-def _print_lp(lp):
-    print("\n## squeeze_range vs the Kerr–Roth LP\n")
-    print(f"Agreement on {lp['n']:,} random grasps over {lp['problems']} random problems (a third without crush or "
-          f"torque limits: λ'max unbounded; a third without a hand): {lp['feasible']:,} feasible, {lp['unbounded']:,} "
-          f"unbounded, **{lp['disagreements']} disagreements** (batch, scalar path and a persistent HiGHS model).\n")
-    print("Per-grasp cost, paired medians (full limits: torque rows, reach, clearance). Every side is warm and "
-          "timed the same way (best of 3 back-to-back timings per round; a scalar timing is 10 passes), "
-          "the loops on the same 200 grasps "
-          "(θ, load as Python floats and Loads): the LP model is built and its θ data prepared per problem "
-          "outside the timing; "
-          "`squeeze_function(problem)` compiles the problem's kernel once (10–20 ms, about 100 HiGHS solves), "
-          "with squeeze_max and the tolerances as constants; `squeeze_interval` compiles the same kernel on a "
-          "problem's 400th call and checks its keywords per call.\n")
-    print("| batch squeeze_range | squeeze_function(p)(θ, load) | squeeze_interval(p, θ, load) "
-          "| LP: persistent highspy (2 solves) | LP: scipy linprog (2 solves) |")
-    print("|---|---|---|---|---|")
-    u = lp["us"]
-    print(f"| {u['batch']:.2f} µs | {u['function']:.2f} µs | {u['scalar']:.2f} µs | {u['highs']:.0f} µs "
-          f"| {u['linprog']:.0f} µs |")
-    print("\n| measure | ratio |")
-    print("|---|---|")
-    print(f"| batch squeeze_range vs the best LP loop | {lp['batch_vs_best_lp']:.0f}× |")
-    print(f"| one compiled scalar call, squeeze_function, vs one LP solve (persistent highspy) | "
-          f"{lp['function_vs_one_lp']:.1f}× |")
-    print(f"| one scalar squeeze_interval vs one LP solve (persistent highspy) | {lp['scalar_vs_one_lp']:.1f}× |")
-    print(f"| one scalar squeeze_interval vs the interval by LP (two highspy solves) | "
-          f"{lp['scalar_vs_interval_lp']:.1f}× |")
-    print(f"| persistent highspy vs scipy linprog | {lp['highs_vs_linprog']:.1f}× |")
-
-
-def _print_throughput(quick):
-    sizes = [10**3, 10**4, 10**5] + ([] if quick else [10**6])
-    print("\n## evaluate and squeeze_range throughput (configs/whalen1988.toml, clearance on; paired medians)\n")
-    print("| batch | evaluate s | grasps/s | evaluate / np.sin | squeeze_range s | squeeze_range / np.sin |")
-    print("|---|---|---|---|---|---|")
-    for r in bench_evaluate(sizes, 3 if quick else 7):
-        print(f"| {r['n']:,} | {r['evaluate_s']:.4f} | {r['grasps_per_s']:.3g} | {r['vs_sin']:.1f}× | "
-              f"{r['squeeze_range_s']:.4f} | {r['sq_vs_sin']:.1f}× |")
-    op = bench_optimize(3 if quick else 7)
-    print("\n## optimize (CLI, fresh process, median)\n")
-    print("| grasp2f optimize configs/whalen1988.toml --json | --index alpha_band |")
-    print("|---|---|")
-    print(f"| {op['disturbance_radius']:.2f} s | {op['alpha_band']:.2f} s |")
-    st = bench_startup(5 if quick else 15)
-    busy = _spinning(2)  # the issue measured on "2 loaded cores": the same pairs with both cores kept busy
-    try:
-        st_busy = bench_startup(5 if quick else 9)
-    finally:
-        for proc in busy:
-            proc.kill()
-    print("\n## CLI start-up (median)\n")
-    print("| machine | B = python -c 'import numpy, typer, pydantic, rich' | floor: a no-op typer command "
-          "validating one pydantic model | grasp2f feasible configs/whalen1988.toml --json | CLI / B | floor / B "
-          "| CLI / floor |")
-    print("|---|---|---|---|---|---|---|")
-    for label, r in (("idle", st), ("both cores busy", st_busy)):
-        print(f"| {label} | {r['bare_s'] * 1000:.0f} ms | {r['floor_s'] * 1000:.0f} ms | {r['cli_s'] * 1000:.0f} ms "
-              f"| {r['ratio']:.2f}× | {r['floor_ratio']:.2f}× | {r['over_floor']:.2f}× |")
-    sc, lim, steps = bench_feasible_scaling(quick)
-    print("\n## feasible over S squeezes (configs/whalen1988.toml, 3600 grid cells)\n")
-    print("| squeezes | seconds | tracemalloc peak MiB |")
-    print("|---|---|---|")
-    for r in sc:
-        print(f"| {r['S']} | {r['seconds']:.2f} | {r['peak_mib']:.1f} |")
-    t = {r["S"]: r["seconds"] for r in sc}
-    print(f"\nT(S = 300) / T(S = 10) = {t[300] / t[10]:.1f} (goal ≤ 40)")
-    print("\n## feasible at the documented limits (configs/whalen1988.toml)\n")
-    print("| limit | seconds | tracemalloc peak MiB |")
-    print("|---|---|---|")
-    for r in lim:
-        print(f"| {r['limit']} | {r['seconds']} | {r['peak_mib']} |")
-    print("\n## feasible: evaluation passes after the grid scan\n")
-    print("Each pass evaluates one (θ, squeeze, row) per open bracket.  Refinement by bisection alone would take 33 "
-          "passes (0.05° cell to 1e-11°); one pass classifies the failing ends; where the grid shows a hidden "
-          "extremum (thesis config: fingers 1–2 touching at 143.13°), its search ends as soon as the outcome is "
-          "known (a few golden steps with parabolic probes; up to 64 steps only for a possible tangency).\n")
-    print("| problem | λ' | passes | points evaluated |")
-    print("|---|---|---|---|")
-    for r in steps:
-        print(f"| {r['problem']} | {r['squeeze']:g} | {r['calls']} | {r['points']} |")
-    print("\n## sweep (squeeze, JSONL to a pipe)\n")
-    print("| points | seconds | µs/point |")
-    print("|---|---|---|")
-    for r in bench_sweep([10**3, 10**4, 10**5] + ([] if quick else [10**6])):
-        print(f"| {r['points']:,} | {r['seconds']:.2f} | {r['us_per_point']:.1f} |")
-
-
 def _pick_place_csv(path, n):
     """The pick and place of configs/pick_place.csv (closed-form minimum-jerk segments), n samples."""
     t = np.linspace(0.0, 2.0, n)
@@ -576,9 +612,36 @@ def bench_motion(sizes):
     return rows
 
 
-def _main_with_motion():
-    main()
-    quick = "--quick" in sys.argv[1:]
+def more(quick):
+    """The other sections: optimize, feasible scaling, sweep, motion."""
+    op = bench_optimize(3 if quick else 7)
+    print("\n## optimize (CLI, fresh process, median)\n")
+    print("| grasp2f optimize configs/whalen1988.toml --json | --index alpha_band |")
+    print("|---|---|")
+    print(f"| {op['disturbance_radius']:.2f} s | {op['alpha_band']:.2f} s |")
+    sc, lim, steps = bench_feasible_scaling(quick)
+    print("\n## feasible over S squeezes (configs/whalen1988.toml, 3600 grid cells)\n")
+    print("| squeezes | seconds | tracemalloc peak MiB |")
+    print("|---|---|---|")
+    for r in sc:
+        print(f"| {r['S']} | {r['seconds']:.2f} | {r['peak_mib']:.1f} |")
+    t = {r["S"]: r["seconds"] for r in sc}
+    print(f"\nT(S = 300) / T(S = 10) = {t[300] / t[10]:.1f} (goal ≤ 40)")
+    print("\n## feasible at the documented limits (configs/whalen1988.toml)\n")
+    print("| limit | seconds | tracemalloc peak MiB |")
+    print("|---|---|---|")
+    for r in lim:
+        print(f"| {r['limit']} | {r['seconds']} | {r['peak_mib']} |")
+    print("\n## feasible: evaluation passes after the grid scan\n")
+    print("| problem | λ' | passes | points evaluated |")
+    print("|---|---|---|---|")
+    for r in steps:
+        print(f"| {r['problem']} | {r['squeeze']:g} | {r['calls']} | {r['points']} |")
+    print("\n## sweep (squeeze, JSONL to a pipe)\n")
+    print("| points | seconds | µs/point |")
+    print("|---|---|---|")
+    for r in bench_sweep([10**3, 10**4, 10**5] + ([] if quick else [10**6])):
+        print(f"| {r['points']:,} | {r['seconds']:.2f} | {r['us_per_point']:.1f} |")
     print("\n## motion (configs/can_si.toml, pick and place, fresh process: wall time and peak RSS)\n")
     print("| samples | CSV MB | --json s | µs/sample | peak RSS MiB | --jsonl s (to a pipe) | µs/sample "
           "| peak RSS MiB |")
@@ -590,5 +653,26 @@ def _main_with_motion():
               f"{ml:.0f} |")
 
 
+def main(argv=None):
+    ap = argparse.ArgumentParser(description="grasp2f benchmarks (see the module docstring)")
+    ap.add_argument("--quick", action="store_true", help="smaller sizes and fewer rounds: a smoke test")
+    ap.add_argument("--bounds-only", action="store_true", help="only the issue 21 bounds and their details")
+    args = ap.parse_args(argv)
+    versions = f"numpy {np.__version__}"
+    if _have_highspy():
+        from importlib.metadata import version
+
+        versions += f", highspy {version('highspy')}"
+    else:
+        versions += ", no highspy (`pip install highspy`: the LP side falls back on scipy linprog)"
+    print(f"# grasp2f benchmarks — {time.strftime('%Y-%m-%d')} — {platform.machine()}, "
+          f"{platform.python_implementation()} {platform.python_version()}, {versions}")
+    ok = bounds(args.quick)
+    if not args.bounds_only:
+        more(args.quick)
+    print(f"\nAll bounds {'pass' if ok else 'NOT all pass'}" + (" (--quick: indicative only)" if args.quick else ""))
+    return 0
+
+
 if __name__ == "__main__":
-    _main_with_motion()
+    sys.exit(main())
