@@ -44,12 +44,26 @@ import math
 import re
 import sys
 import tomllib
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal, NoReturn, TypeGuard
+from typing import TYPE_CHECKING, Annotated, Any, Literal, NoReturn, TypeAlias, TypeGuard, get_args, get_origin
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from annotated_types import MinLen
+from pydantic import (
+    AfterValidator,
+    AllowInfNan,
+    BaseModel,
+    ConfigDict,
+    Discriminator,
+    Field,
+    Strict,
+    StrictBool,
+    Tag,
+    ValidationError,
+    model_validator,
+)
+from pydantic.fields import FieldInfo
 from pydantic_core import PydanticCustomError
 
 from .errors import ConfigError, ConfigProblem, ModelError
@@ -94,38 +108,72 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
-def _per_item(value: Any, n: int, what: str, lower: float, strict_lower: bool, list_only: bool = False) -> list[float]:
-    """Accept a number (unless ``list_only``) or a list of ``n`` numbers above ``lower``.
+# ------------------------------------------------------------------ the types
+# Each rule is declared once, on the type; pydantic checks it and :func:`_message` words its errors.
+@dataclass(frozen=True)
+class Words:
+    """How the error messages of a field say what it allows (metadata pydantic ignores; :func:`_message` reads it).
 
-    A scalar is repeated ``n`` times.  Messages name the item at fault.
+    ``allowed`` is added to a type error ("must be a number (got true); allowed: …") and is the whole message
+    of a list of the wrong length or of a value that is no list; ``out_of_range`` replaces "must be ≥ …" when
+    the range has a reason the user should be told.
     """
-    rel = ">" if strict_lower else "≥"
-    shape = f"a list of {n} {what}" if list_only else f"a number or a list of {n} numbers ({what})"
 
-    def bad(msg, **ctx):
-        raise PydanticCustomError("grasp2f", msg, ctx)
+    allowed: str = ""
+    out_of_range: str = ""
 
-    if isinstance(value, list):
-        if len(value) != n:
-            k = len(value)
-            bad("must be {shape} (got a list of {k})", shape=shape, k=f"{k} item" + ("" if k == 1 else "s"))
-        items = value
-    elif list_only:
-        bad("must be {shape} (got {got})", shape=shape, got=_fmt(value))
-    else:
-        items = [value]
-    out = []
-    for i, x in enumerate(items):
-        where = f"item {i + 1} of {n} " if isinstance(value, list) else ""
-        if isinstance(x, bool) or not isinstance(x, (int, float)):
-            bad("{where}must be a number (got {got}); allowed: {shape}", where=where, got=_fmt(x), shape=shape)
-        x = float(x)
-        if not math.isfinite(x):
-            bad("{where}must be a finite number (got {got})", where=where, got=_fmt(x))
-        if x <= lower if strict_lower else x < lower:
-            bad("{where}must be {rel} {lo} (got {got})", where=where, rel=rel, lo=f"{lower:g}", got=_fmt(x))
-        out.append(x)
-    return out * n if len(out) == 1 else out
+
+Number = Annotated[float, Strict(), AllowInfNan(False)]
+"""A finite number: an int or a float, never a bool, a string or nan/inf."""
+NonNegative = Annotated[Number, Field(ge=0)]
+Positive = Annotated[Number, Field(gt=0)]
+GraspAngle = Annotated[Number, Field(ge=THETA_EDGE_DEG, le=180.0 - THETA_EDGE_DEG), Words(out_of_range=(
+    f"must be a grasp angle θ in [{THETA_EDGE_DEG:g}, 180 − {THETA_EDGE_DEG:g}] degrees: the model is singular at "
+    "0° and 180°"))]
+
+_TAGS = ("number", "list")
+"""The two shapes of a per-item value; pydantic puts the one it took in the error's location (dropped there)."""
+
+
+def _number_or_list(v: Any) -> str:
+    return "list" if isinstance(v, list) else "number"
+
+
+def _spread(n: int) -> Callable[[Any], list[float]]:
+    """A number stands for all ``n`` items."""
+    def spread(v: Any) -> list[float]:
+        return v if isinstance(v, list) else [v] * n
+    return spread
+
+
+if TYPE_CHECKING:  # what validation returns: a list (a single number is spread over the items)
+    PerContactNonNegative: TypeAlias = list[float]
+    PerContactPositive: TypeAlias = list[float]
+    PerJointPositive: TypeAlias = list[float]
+    LinkLengths: TypeAlias = list[float]
+    Squeezes: TypeAlias = list[float]
+else:
+    PerContactNonNegative = Annotated[
+        Annotated[NonNegative, Tag("number")]
+        | Annotated[list[NonNegative], Field(min_length=2, max_length=2), Tag("list")],
+        Discriminator(_number_or_list), AfterValidator(_spread(2)),
+        Words(allowed="a number or a list of 2 numbers (per contact)")]
+    """μ ≥ 0 at both contacts, or [μ1, μ2]: validated to a list of 2."""
+    PerContactPositive = Annotated[
+        Annotated[Positive, Tag("number")] | Annotated[list[Positive], Field(min_length=2, max_length=2), Tag("list")],
+        Discriminator(_number_or_list), AfterValidator(_spread(2)),
+        Words(allowed="a number or a list of 2 numbers (per contact)")]
+    PerJointPositive = Annotated[
+        Annotated[Positive, Tag("number")] | Annotated[list[Positive], Field(min_length=4, max_length=4), Tag("list")],
+        Discriminator(_number_or_list), AfterValidator(_spread(4)),
+        Words(allowed="a number or a list of 4 numbers (per joint 1, 2, 4, 5)")]
+    LinkLengths = Annotated[list[Positive], Field(min_length=2, max_length=2),
+                            Words(allowed="a list of 2 link lengths > 0")]
+    Squeezes = Annotated[
+        Annotated[NonNegative, Tag("number")] | Annotated[list[NonNegative], Field(min_length=1, max_length=1000),
+                                                          Tag("list")],
+        Discriminator(_number_or_list), AfterValidator(_spread(1)), Words(allowed="a list of 1 to 1000 numbers ≥ 0")]
+OptimizeIndex = Literal[OPTIMIZE_INDICES]  # type: ignore[valid-type]
 
 
 class UnitsSection(BaseModel):
@@ -140,9 +188,9 @@ class ObjectSection(BaseModel):
     """``[object]``: the cylinder."""
 
     model_config = _STRICT
-    radius: float = Field(gt=0, description="r > 0, cylinder radius (same length unit as the hand)")
-    inertia: float | None = Field(
-        None, gt=0, description="si only: moment of inertia about the cylinder axis, kg·m² (default ½ m r², "
+    radius: Positive = Field(description="r > 0, cylinder radius (same length unit as the hand)")
+    inertia: Positive | None = Field(
+        None, description="si only: moment of inertia about the cylinder axis, kg·m² (default ½ m r², "
         "a solid cylinder; used by `grasp2f motion`)")
 
 
@@ -150,59 +198,38 @@ class HandSection(BaseModel):
     """``[hand]``: the two-fingered gripper; without it, no reach or torque."""
 
     model_config = _STRICT
-    palm_width: float = Field(gt=0, description="a > 0, distance between the finger base joints")
-    object_height: float = Field(gt=0, description="h > 0, object centre above the palm")
-    tilt_deg: float = Field(0.0, ge=-180, le=180, description="ψ, contact chord tilt from the palm x-axis, degrees")
+    palm_width: Positive = Field(description="a > 0, distance between the finger base joints")
+    object_height: Positive = Field(description="h > 0, object centre above the palm")
+    tilt_deg: Annotated[Number, Field(ge=-180, le=180)] = Field(
+        0.0, description="ψ, contact chord tilt from the palm x-axis, degrees")
     knuckles: Literal["out", "in"] = Field("out", description='"out" (S = −1, preferred) or "in" (S = +1)')
-    finger1: list[float] = Field(description="[l11, l12] > 0, link lengths of finger 1")
-    finger2: list[float] = Field(description="[l21, l22] > 0, link lengths of finger 2")
-    clearance: bool = Field(
+    finger1: LinkLengths = Field(description="[l11, l12] > 0, link lengths of finger 1")
+    finger2: LinkLengths = Field(description="[l21, l22] > 0, link lengths of finger 2")
+    clearance: StrictBool = Field(
         True, description="check that no link passes through the object, the palm or the other finger "
         "(false: the thesis's model, literally)")
-
-    @field_validator("finger1", "finger2", mode="before")
-    @classmethod
-    def _links(cls, v):
-        if not isinstance(v, list):
-            raise PydanticCustomError("grasp2f", "must be a list of 2 link lengths > 0 (got {got})", {"got": _fmt(v)})
-        return _per_item(v, 2, "link lengths", 0.0, True, list_only=True)
 
 
 class LimitsSection(BaseModel):
     """``[limits]``: friction, crush and torque limits."""
 
     model_config = _STRICT
-    friction: list[float] = Field(description="μ ≥ 0, or [μ1, μ2] per contact")
-    crush: list[float] | None = Field(
+    friction: PerContactNonNegative = Field(description="μ ≥ 0, or [μ1, μ2] per contact")
+    crush: PerContactPositive | None = Field(
         None, description="C'n,max > 0 (N in SI), or [contact1, contact2]; absent: no limit")
-    torque: list[float] | None = Field(
+    torque: PerJointPositive | None = Field(
         None, description="τ'max > 0 (N·m in SI), or [joint1, joint2, joint4, joint5]; needs [hand]")
-
-    @field_validator("friction", mode="before")
-    @classmethod
-    def _friction(cls, v):
-        return _per_item(v, 2, "per contact", 0.0, False)
-
-    @field_validator("crush", mode="before")
-    @classmethod
-    def _crush(cls, v):
-        return None if v is None else _per_item(v, 2, "per contact", 0.0, True)
-
-    @field_validator("torque", mode="before")
-    @classmethod
-    def _torque(cls, v):
-        return None if v is None else _per_item(v, 4, "per joint 1, 2, 4, 5", 0.0, True)
 
 
 class LoadSection(BaseModel):
     """``[load]``: the nominal external load."""
 
     model_config = _STRICT
-    angle_deg: float = Field(180.0, description="α, from +y_o counter-clockwise to the force, degrees (any real)")
-    moment: float = Field(0.0, description="M* (normalized) or M in N·m (si), counter-clockwise positive")
-    force: float | None = Field(None, gt=0, description="si only: F_nom in N (or give mass)")
-    mass: float | None = Field(None, gt=0, description="si only: object mass in kg, F_nom = mass × gravity")
-    gravity: float | None = Field(None, gt=0, description="si only, with mass: m/s², default 9.80665")
+    angle_deg: Number = Field(180.0, description="α, from +y_o counter-clockwise to the force, degrees (any real)")
+    moment: Number = Field(0.0, description="M* (normalized) or M in N·m (si), counter-clockwise positive")
+    force: Positive | None = Field(None, description="si only: F_nom in N (or give mass)")
+    mass: Positive | None = Field(None, description="si only: object mass in kg, F_nom = mass × gravity")
+    gravity: Positive | None = Field(None, description="si only, with mass: m/s², default 9.80665")
 
 
 class GraspSection(BaseModel):
@@ -214,61 +241,28 @@ class GraspSection(BaseModel):
     """
 
     model_config = _STRICT
-    angle_deg: float | None = Field(
+    angle_deg: GraspAngle | None = Field(
         None, description="θ in [1e-9, 180 − 1e-9] degrees (the model is singular at 0° and 180°); "
         "needed by the one-grasp commands and squeeze, unless --angle gives it")
-    squeeze: float | None = Field(
-        None, ge=0, description="λ' ≥ 0 (normalized) or λ in N (si); needed by the one-grasp commands, unless "
+    squeeze: NonNegative | None = Field(
+        None, description="λ' ≥ 0 (normalized) or λ in N (si); needed by the one-grasp commands, unless "
         "--squeeze gives it")
-
-    @field_validator("angle_deg", mode="before")
-    @classmethod
-    def _angle(cls, v):
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            return v  # the strict float check names it
-        x = float(v)
-        if math.isfinite(x) and not (THETA_EDGE_DEG <= x <= 180.0 - THETA_EDGE_DEG):
-            raise PydanticCustomError(
-                "grasp2f", "must be a grasp angle θ in [{lo}, 180 − {lo}] degrees: the model is singular at "
-                "0° and 180° (got {got})", {"lo": f"{THETA_EDGE_DEG:g}", "got": _fmt(v)})
-        return v
 
 
 class FeasibleSection(BaseModel):
     """``[feasible]``: what ``grasp2f feasible`` analyses."""
 
     model_config = _STRICT
-    squeeze: list[float] = Field([1.0], description="λ' values ≥ 0 (N in si), at most 1000")
-
-    @field_validator("squeeze", mode="before")
-    @classmethod
-    def _squeezes(cls, v):
-        if not isinstance(v, list):
-            v = [v]
-        if not v or len(v) > 1000:
-            raise PydanticCustomError("grasp2f", "must be a list of 1 to 1000 numbers ≥ 0 (got {got})",
-                                      {"got": f"a list of {len(v)} items"})
-        return _per_item(v, len(v), "squeezes", 0.0, False)
+    squeeze: Squeezes = Field([1.0], description="λ' values ≥ 0 (N in si), at most 1000")
 
 
 class OptimizeSection(BaseModel):
     """``[optimize]``: what ``grasp2f optimize`` searches."""
 
     model_config = _STRICT
-    squeeze_max: float | None = Field(
-        None, ge=0, description="largest λ' (N in si) to consider; default the largest [feasible] squeeze")
-    index: str = Field("disturbance_radius", description="quality index to maximise",
-                       json_schema_extra={"enum": list(OPTIMIZE_INDICES)})
-
-    @field_validator("index")
-    @classmethod
-    def _index(cls, v: str) -> str:
-        if v not in OPTIMIZE_INDICES:
-            close = difflib.get_close_matches(v, OPTIMIZE_INDICES, n=1, cutoff=0.6)
-            hint = f" (did you mean '{close[0]}'?)" if close else ""
-            raise PydanticCustomError("grasp2f", "must be one of {allowed} (got {got}){hint}",
-                                      {"allowed": ", ".join(OPTIMIZE_INDICES), "got": _fmt(v), "hint": hint})
-        return v
+    squeeze_max: NonNegative | None = Field(
+        None, description="largest λ' (N in si) to consider; default the largest [feasible] squeeze")
+    index: OptimizeIndex = Field("disturbance_radius", description="quality index to maximise")
 
 
 def _is_num(v: Any) -> TypeGuard[float]:
@@ -620,9 +614,43 @@ def _suggest(word: str, options) -> str:
     return f"unknown key{hint}; allowed: {', '.join(options)}"
 
 
+_RANGE = {"greater_than": ("gt", ">"), "greater_than_equal": ("ge", "≥"), "less_than": ("lt", "<"),
+          "less_than_equal": ("le", "≤")}
+
+
+def _annotation(loc: Sequence[Any]) -> Any:
+    """The annotation of the field at ``loc`` (section, key), or None."""
+    model = _section_model(str(loc[0])) if loc else None
+    info = model.model_fields.get(str(loc[1])) if model is not None and len(loc) > 1 else None
+    return None if info is None else info.rebuild_annotation()
+
+
+def _parts(ann: Any) -> list[Any]:
+    """``ann`` and, through unions and Annotated, every type and metadata object inside it."""
+    out, todo = [], [ann]
+    while todo:
+        t = todo.pop()
+        out.append(t)
+        todo.extend(getattr(t, "__metadata__", ()))
+        todo.extend(t.metadata if isinstance(t, FieldInfo) else get_args(t))
+    return out
+
+
+def _words(loc: Sequence[Any]) -> Words | None:
+    """The :class:`Words` declared on the type of the field at ``loc``, if any."""
+    return next((w for w in _parts(_annotation(loc)) if isinstance(w, Words)), None)
+
+
+def _literal_options(loc: Sequence[Any]) -> list[Any]:
+    return [x for t in _parts(_annotation(loc)) if get_origin(t) is Literal for x in get_args(t)]
+
+
 def _message(err: dict) -> tuple[str, str]:
-    loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and p.startswith("function-")))
+    loc = list(err["loc"])
     typ, ctx, got = err["type"], err.get("ctx") or {}, err.get("input")
+    words = _words(loc)
+    if words is not None and len(loc) > 2 and loc[2] in _TAGS:
+        del loc[2]  # the shape pydantic took ("number" or "list"): the index that follows says it
     field = _path(loc)
     if typ == "grasp2f_cross":
         return ctx["field"], ctx["msg"]
@@ -635,20 +663,26 @@ def _message(err: dict) -> tuple[str, str]:
         return field, _suggest(str(loc[-1]), list(model.model_fields) if model else [])
     if typ == "missing":
         return field, "required"
+    if words is not None and words.allowed and typ in ("too_short", "too_long"):
+        k = len(got) if isinstance(got, list) else 0
+        return field, f"must be {words.allowed} (got a list of {k} item" + ("" if k == 1 else "s") + ")"
+    if words is not None and words.allowed and typ == "list_type":
+        return field, f"must be {words.allowed} (got {_fmt(got)})"
+    if words is not None and words.out_of_range and typ in _RANGE:
+        return field, f"{words.out_of_range} (got {_fmt(got)})"
     if typ in ("float_type", "float_parsing", "int_type", "int_parsing"):
-        return field, f"must be a number (got {_fmt(got)})"
+        allowed = f"; allowed: {words.allowed}" if words is not None and words.allowed else ""
+        return field, f"must be a number (got {_fmt(got)}){allowed}"
     if typ == "finite_number":
         return field, f"must be a finite number (got {_fmt(got)})"
-    if typ == "greater_than":
-        return field, f"must be > {ctx['gt']:g} (got {_fmt(got)})"
-    if typ == "greater_than_equal":
-        return field, f"must be ≥ {ctx['ge']:g} (got {_fmt(got)})"
-    if typ == "less_than":
-        return field, f"must be < {ctx['lt']:g} (got {_fmt(got)})"
-    if typ == "less_than_equal":
-        return field, f"must be ≤ {ctx['le']:g} (got {_fmt(got)})"
+    if typ in _RANGE:
+        key, rel = _RANGE[typ]
+        return field, f"must be {rel} {ctx[key]:g} (got {_fmt(got)})"
     if typ == "literal_error":
-        return field, f"must be one of {ctx.get('expected', '')} (got {_fmt(got)})"
+        options = [str(x) for x in _literal_options(loc)]
+        close = difflib.get_close_matches(got, options, n=1, cutoff=0.6) if isinstance(got, str) else []
+        hint = f" (did you mean '{close[0]}'?)" if close else ""
+        return field, f"must be one of {ctx.get('expected', '')} (got {_fmt(got)}){hint}"
     if typ in ("model_type", "model_attributes_type", "dict_type"):
         return field, f"must be a table [{field}] of keys (got {_fmt(got)})"
     if typ in ("bool_type", "bool_parsing"):
@@ -658,6 +692,24 @@ def _message(err: dict) -> tuple[str, str]:
     if typ == "list_type":
         return field, f"must be a list (got {_fmt(got)})"
     return field, f"{err.get('msg', 'invalid')} (got {_fmt(got)})"
+
+
+def _length_first(errors: Sequence[Any], data: dict) -> list[dict]:
+    """The errors, with those of the items of a list too short for its field replaced by that one.
+
+    pydantic checks a list's minimum length only once its items are valid; a list of the wrong length
+    is the first thing to tell (its items may be meant for other places), as a list too long already is.
+    """
+    out: list[dict] = []
+    for err in map(dict, errors):
+        loc = err["loc"]
+        if (len(loc) > 3 and loc[2] in _TAGS) or (len(loc) > 2 and isinstance(loc[2], int)):
+            short = [m.min_length for m in _parts(_annotation(loc)) if isinstance(m, MinLen)]
+            raw = data.get(loc[0], {}).get(loc[1]) if isinstance(data.get(loc[0]), dict) else None
+            if short and isinstance(raw, list) and len(raw) < max(short):
+                err = {"type": "too_short", "loc": loc[:2], "input": raw}
+        out.append(err)
+    return out
 
 
 def parse_config(data: Any, source: str = "<dict>") -> Spec:
@@ -674,8 +726,8 @@ def parse_config(data: Any, source: str = "<dict>") -> Spec:
         cfg = GraspConfig.model_validate(data)
     except ValidationError as exc:
         problems, seen = [], set()
-        for err in exc.errors(include_url=False):
-            field, msg = _message(dict(err))
+        for err in _length_first(exc.errors(include_url=False), data):
+            field, msg = _message(err)
             if (field, msg) not in seen:
                 seen.add((field, msg))
                 problems.append(ConfigProblem(field, msg))
