@@ -36,18 +36,21 @@ __all__ = [
     "config_json_schema",
     "thesis_example",
     "si_example",
+    # reading a TOML file is files.py's; here for the callers that found it here
+    "read_toml",
+    "CONFIG_MAX_BYTES",
+    "CONFIG_MAX_DEPTH",
+    "CONFIG_MAX_INT",
 ]
 
 import difflib
 import json
 import math
 import re
-import sys
-import tomllib
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any, Literal, NoReturn, TypeAlias, TypeGuard, get_args, get_origin
+from typing import TYPE_CHECKING, Annotated, Any, Literal, TypeAlias, TypeGuard, get_args, get_origin
 
 from annotated_types import MinLen
 from pydantic import (
@@ -67,7 +70,7 @@ from pydantic.fields import FieldInfo
 from pydantic_core import PydanticCustomError
 
 from .errors import ConfigError, ConfigProblem, ModelError
-from .files import read_error
+from .files import CONFIG_MAX_BYTES, CONFIG_MAX_DEPTH, CONFIG_MAX_INT, read_toml
 from .names import OPTIMIZE_INDICES
 from .problem import THETA_EDGE_DEG, GraspProblem, Hand, Load
 
@@ -502,11 +505,6 @@ def _normalised(cfg: GraspConfig, si: bool, f: float) -> dict:
 def _normalised_problems(cfg: GraspConfig, f: float, norm: dict) -> list[ConfigProblem]:
     """Values that the normalisation sends out of range, named by field."""
     out = []
-    field = "load.force" if cfg.load.force is not None else "load.mass"
-    lo, hi = FORCE_RANGE_N
-    if cfg.units.system == "si" and not (lo <= f <= hi):
-        got = _fmt(cfg.load.force if cfg.load.force is not None else cfg.load.mass)
-        return [ConfigProblem(field, f"gives F_nom = {f:.6g} N; allowed: {lo:g} N to {hi:g} N (got {got})")]
     lim = cfg.limits
     checks: list[tuple[str, Sequence[float] | None, Sequence[float | None] | None, str, float]]
     # limits may be as large as any finite float (the rows are scaled by max(1, limit)): only
@@ -542,6 +540,15 @@ def _resolve(cfg: GraspConfig, source: str) -> Spec:
         f = cfg.load.force
     elif si and cfg.load.mass is not None:  # the cross-section rules ensure one of them in SI
         f = cfg.load.mass * (cfg.load.gravity or STANDARD_GRAVITY)
+    lo, hi = FORCE_RANGE_N
+    if si and not (lo <= f <= hi):  # checked first: the normalisation divides by it
+        if cfg.load.force is not None:
+            field, given = "load.force", _fmt(cfg.load.force)
+        else:
+            g = cfg.load.gravity
+            field, given = "load.mass", _fmt(cfg.load.mass) + ("" if g is None else f" × load.gravity = {_fmt(g)}")
+        raise ConfigError(source, [ConfigProblem(
+            field, f"gives F_nom = {f:.6g} N; allowed: {lo:g} N to {hi:g} N (got {given})")])
     norm = _normalised(cfg, si, f)
     problems = _normalised_problems(cfg, f, norm)
     if problems:
@@ -737,133 +744,6 @@ def parse_config(data: Any, source: str = "<dict>") -> Spec:
                 problems.append(ConfigProblem(field, msg))
         raise ConfigError(source, problems) from None
     return _resolve(cfg, source)
-
-
-CONFIG_MAX_BYTES = 1 << 20
-"""Largest config file read (1 MiB); a longer input is an error, never read whole."""
-CONFIG_MAX_DEPTH = 16
-"""Deepest nesting of tables and arrays accepted (a valid config needs 3)."""
-CONFIG_MAX_INT = 2**53
-"""Largest integer magnitude accepted (exact as a float); larger values are written as floats."""
-
-_UTF8_BOM = b"\xef\xbb\xbf"
-
-
-def _where(path: list) -> str:
-    """Dotted field path of a nested value (``a.b[2]``), shortened for messages."""
-    parts = []
-    for p in path[:6]:
-        if isinstance(p, int):
-            parts.append(f"[{p}]")
-        else:
-            k = p if len(p) <= 40 else p[:40] + "…"
-            parts.append(("." if parts else "") + k)
-    return "".join(parts) + ("…" if len(path) > 6 else "")
-
-
-def _int_text(v: int) -> str:
-    digits = len(str(abs(v))) if abs(v) < 10**100 else None
-    if digits is not None and digits <= 24:
-        return str(v)
-    approx = f"{math.log10(abs(v)):.0f}"
-    return f"an integer of about 10^{approx}"
-
-
-def _structure_problems(data: dict) -> list[ConfigProblem]:
-    """Nesting deeper than CONFIG_MAX_DEPTH and integers beyond ±CONFIG_MAX_INT (iterative, no recursion)."""
-    problems: list[ConfigProblem] = []
-    stack: list[tuple[Any, list[str | int], int]] = [(data, [], 0)]
-    big = 0
-    while stack:
-        value, path, depth = stack.pop()
-        if isinstance(value, (dict, list)):
-            if depth > CONFIG_MAX_DEPTH:
-                problems.append(ConfigProblem(_where(path), f"nested more than {CONFIG_MAX_DEPTH} levels deep "
-                                              "(tables and arrays inside each other)"))
-                continue
-            items = value.items() if isinstance(value, dict) else enumerate(value)
-            stack.extend((v, [*path, k], depth + 1) for k, v in reversed(list(items)))
-        elif isinstance(value, int) and not isinstance(value, bool) and abs(value) > CONFIG_MAX_INT:
-            big += 1
-            if big <= 20:
-                problems.append(ConfigProblem(_where(path), f"integer out of range: at most 2^53 = {CONFIG_MAX_INT} "
-                                              f"in magnitude (got {_int_text(value)}); write larger values as "
-                                              "floats, e.g. 1e20"))
-    if big > 20:
-        problems.append(ConfigProblem("", f"{big - 20} more integers out of range"))
-    return problems
-
-
-def read_toml(path: str | Path, stdin=None) -> tuple[dict, str]:
-    """Read and parse TOML from a path or ``-`` (stdin); returns (dict, source).
-
-    At most :data:`CONFIG_MAX_BYTES` (1 MiB) are read, so ``/dev/zero`` or a
-    runaway pipe is an error, not an unbounded read.  A UTF-8 byte-order mark
-    is accepted and dropped.  After parsing, nesting deeper than
-    :data:`CONFIG_MAX_DEPTH` and integers larger than :data:`CONFIG_MAX_INT`
-    in magnitude are errors (naming the field), so no later step recurses or
-    overflows on them.
-
-    Raises
-    ------
-    ConfigError
-        Missing file, directory, unreadable bytes, too large, empty file,
-        invalid TOML, too deep, integer out of range.
-    StreamError
-        ``-`` with stdin closed or unreadable.
-    """
-    from .errors import StreamError
-
-    source = "<stdin>" if str(path) == "-" else str(path)
-    cap = CONFIG_MAX_BYTES
-    if not source:
-        raise ConfigError("CONFIG", [ConfigProblem("", "the file name is empty")])
-
-    def fail(msg: str) -> NoReturn:
-        raise ConfigError(source, [ConfigProblem("", msg)])
-
-    if str(path) == "-":
-        stream = stdin if stdin is not None else sys.stdin
-        if stream is None:
-            raise StreamError("cannot read the config from stdin: stdin is closed")
-        stream = getattr(stream, "buffer", stream)
-        try:
-            got = stream.read(cap + 1)
-        except OSError as exc:
-            raise StreamError(f"cannot read the config from stdin: {exc.strerror or exc}") from None
-        raw: bytes = got.encode() if isinstance(got, str) else bytes(got)
-    else:
-        try:
-            with open(path, "rb") as fh:
-                raw = fh.read(cap + 1)
-        except OSError as exc:
-            fail(read_error(exc, "a TOML file"))
-    if len(raw) > cap:
-        fail(f"larger than {cap // 2**20} MiB, the limit for a config file (is this the right file?)")
-    if raw.startswith(_UTF8_BOM):
-        raw = raw[len(_UTF8_BOM):]
-    elif raw[:2] in (b"\xff\xfe", b"\xfe\xff"):
-        fail(f"not UTF-8 text: it starts with a UTF-16 byte-order mark ({raw[0]:02X} {raw[1]:02X}); TOML files "
-             "are UTF-8, save it as UTF-8")
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        fail(f"not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start}); TOML files are UTF-8")
-    if not text.strip():
-        fail("empty file: a config needs at least [object] radius and [limits] friction (see `grasp2f init`)")
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        fail(f"invalid TOML: {exc}")
-    except RecursionError:
-        fail(f"nested more than {CONFIG_MAX_DEPTH} levels deep (tables and arrays inside each other)")
-    except ValueError:  # Python's int-string digit limit (4300 digits), raised by tomllib as is
-        fail(f"integer out of range: an integer literal has thousands of digits; at most 2^53 = {CONFIG_MAX_INT} "
-             "in magnitude")
-    problems = _structure_problems(data)
-    if problems:
-        raise ConfigError(source, problems)
-    return data, source
 
 
 def _merge(base: dict, over: dict) -> dict:

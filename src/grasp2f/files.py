@@ -1,6 +1,10 @@
-"""Writing output files: one check of an output path and one atomic write (init, plots, the report).
+"""Files in and out: reading a config's TOML (bytes, stdin, encodings, size and nesting bounds), one check of
+an output path and one atomic write (init, plots, the report).
 
-A uniquely named temporary file in the target folder (``tempfile.mkstemp``, so
+:func:`read_toml` turns a path or ``-`` into a parsed dict or one error per problem; :mod:`grasp2f.config`
+validates the dict.
+
+Writing: a uniquely named temporary file in the target folder (``tempfile.mkstemp``, so
 concurrent writers never share one), then ``os.replace``: a reader sees the old
 file or the new one, never a part, and an interrupted write leaves nothing
 behind.  A new file gets the ordinary permissions (0666 & ~umask), a
@@ -9,16 +13,20 @@ rewritten one keeps its own; symlinks are written through.
 
 from __future__ import annotations
 
-__all__ = ["check_output_path", "atomic_write", "atomic_write_text", "read_error"]
+__all__ = ["check_output_path", "atomic_write", "atomic_write_text", "read_error", "read_toml", "CONFIG_MAX_BYTES",
+           "CONFIG_MAX_DEPTH", "CONFIG_MAX_INT"]
 
 import errno
+import math
 import os
 import stat
+import sys
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any, NoReturn
 
-from .errors import ModelError
+from .errors import ConfigError, ConfigProblem, ModelError
 
 _UMASK: list[int] = []
 
@@ -111,3 +119,133 @@ def read_error(exc: OSError, kind: str) -> str:
     if isinstance(exc, PermissionError):
         return "permission denied"
     return f"cannot read: {exc.strerror or exc}"
+
+
+CONFIG_MAX_BYTES = 1 << 20
+"""Largest config file read (1 MiB); a longer input is an error, never read whole."""
+CONFIG_MAX_DEPTH = 16
+"""Deepest nesting of tables and arrays accepted (a valid config needs 3)."""
+CONFIG_MAX_INT = 2**53
+"""Largest integer magnitude accepted (exact as a float); larger values are written as floats."""
+
+_UTF8_BOM = b"\xef\xbb\xbf"
+
+
+def _where(path: list) -> str:
+    """Dotted field path of a nested value (``a.b[2]``), shortened for messages."""
+    parts = []
+    for p in path[:6]:
+        if isinstance(p, int):
+            parts.append(f"[{p}]")
+        else:
+            k = p if len(p) <= 40 else p[:40] + "…"
+            parts.append(("." if parts else "") + k)
+    return "".join(parts) + ("…" if len(path) > 6 else "")
+
+
+def _int_text(v: int) -> str:
+    digits = len(str(abs(v))) if abs(v) < 10**100 else None
+    if digits is not None and digits <= 24:
+        return str(v)
+    approx = f"{math.log10(abs(v)):.0f}"
+    return f"an integer of about 10^{approx}"
+
+
+def _structure_problems(data: dict) -> list[ConfigProblem]:
+    """Nesting deeper than CONFIG_MAX_DEPTH and integers beyond ±CONFIG_MAX_INT (iterative, no recursion)."""
+    problems: list[ConfigProblem] = []
+    stack: list[tuple[Any, list[str | int], int]] = [(data, [], 0)]
+    big = 0
+    while stack:
+        value, path, depth = stack.pop()
+        if isinstance(value, (dict, list)):
+            if depth > CONFIG_MAX_DEPTH:
+                problems.append(ConfigProblem(_where(path), f"nested more than {CONFIG_MAX_DEPTH} levels deep "
+                                              "(tables and arrays inside each other)"))
+                continue
+            items = value.items() if isinstance(value, dict) else enumerate(value)
+            stack.extend((v, [*path, k], depth + 1) for k, v in reversed(list(items)))
+        elif isinstance(value, int) and not isinstance(value, bool) and abs(value) > CONFIG_MAX_INT:
+            big += 1
+            if big <= 20:
+                problems.append(ConfigProblem(_where(path), f"integer out of range: at most 2^53 = {CONFIG_MAX_INT} "
+                                              f"in magnitude (got {_int_text(value)}); write larger values as "
+                                              "floats, e.g. 1e20"))
+    if big > 20:
+        problems.append(ConfigProblem("", f"{big - 20} more integers out of range"))
+    return problems
+
+
+def read_toml(path: str | Path, stdin=None) -> tuple[dict, str]:
+    """Read and parse TOML from a path or ``-`` (stdin); returns (dict, source).
+
+    At most :data:`CONFIG_MAX_BYTES` (1 MiB) are read, so ``/dev/zero`` or a
+    runaway pipe is an error, not an unbounded read.  A UTF-8 byte-order mark
+    is accepted and dropped.  After parsing, nesting deeper than
+    :data:`CONFIG_MAX_DEPTH` and integers larger than :data:`CONFIG_MAX_INT`
+    in magnitude are errors (naming the field), so no later step recurses or
+    overflows on them.
+
+    Raises
+    ------
+    ConfigError
+        Missing file, directory, unreadable bytes, too large, empty file,
+        invalid TOML, too deep, integer out of range.
+    StreamError
+        ``-`` with stdin closed or unreadable.
+    """
+    import tomllib  # here: the writers above need no TOML parser
+
+    from .errors import StreamError
+
+    path = os.fspath(path)  # an int would be taken by open() for a file descriptor, and closed
+    source = "<stdin>" if path == "-" else path
+    cap = CONFIG_MAX_BYTES
+    if not source:
+        raise ConfigError("CONFIG", [ConfigProblem("", "the file name is empty")])
+
+    def fail(msg: str) -> NoReturn:
+        raise ConfigError(source, [ConfigProblem("", msg)])
+
+    if path == "-":
+        stream = stdin if stdin is not None else sys.stdin
+        if stream is None:
+            raise StreamError("cannot read the config from stdin: stdin is closed")
+        stream = getattr(stream, "buffer", stream)
+        try:
+            got = stream.read(cap + 1)
+        except OSError as exc:
+            raise StreamError(f"cannot read the config from stdin: {exc.strerror or exc}") from None
+        raw: bytes = got.encode() if isinstance(got, str) else bytes(got)
+    else:
+        try:
+            with open(path, "rb") as fh:
+                raw = fh.read(cap + 1)
+        except OSError as exc:
+            fail(read_error(exc, "a TOML file"))
+    if len(raw) > cap:
+        fail(f"larger than {cap // 2**20} MiB, the limit for a config file (is this the right file?)")
+    if raw.startswith(_UTF8_BOM):
+        raw = raw[len(_UTF8_BOM):]
+    elif raw[:2] in (b"\xff\xfe", b"\xfe\xff"):
+        fail(f"not UTF-8 text: it starts with a UTF-16 byte-order mark ({raw[0]:02X} {raw[1]:02X}); TOML files "
+             "are UTF-8, save it as UTF-8")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        fail(f"not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start}); TOML files are UTF-8")
+    if not text.strip():
+        fail("empty file: a config needs at least [object] radius and [limits] friction (see `grasp2f init`)")
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        fail(f"invalid TOML: {exc}")
+    except RecursionError:
+        fail(f"nested more than {CONFIG_MAX_DEPTH} levels deep (tables and arrays inside each other)")
+    except ValueError:  # Python's int-string digit limit (4300 digits), raised by tomllib as is
+        fail(f"integer out of range: an integer literal has thousands of digits; at most 2^53 = {CONFIG_MAX_INT} "
+             "in magnitude")
+    problems = _structure_problems(data)
+    if problems:
+        raise ConfigError(source, problems)
+    return data, source
