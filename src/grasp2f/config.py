@@ -454,29 +454,36 @@ class Spec:
             raise ModelError(f"{self.source}: no [hand], so no joint torques")
         return tau * self.problem.hand.palm_width * self._newtons()
 
-    def normalized_dict(self) -> dict:
-        """The resolved config as a normalised TOML-ready dict."""
+    def normalized_config(self) -> GraspConfig:
+        """The resolved config in the normalised form, as the models hold it: a valid config in itself.
+
+        Each section takes the model's keys from the object that holds them (the hand's from
+        :class:`Hand`, the limits from :class:`GraspProblem`); ``[load]`` has no force (F* = 1 by
+        definition) and ``[grasp]`` only the values given.
+        """
         p = self.problem
-        d: dict = {"units": {"system": "normalized"}, "object": {"radius": p.radius}}
-        if p.hand is not None:
-            h = p.hand
-            d["hand"] = {"palm_width": h.palm_width, "object_height": h.object_height, "tilt_deg": h.tilt_deg,
-                         "knuckles": h.knuckles, "finger1": list(h.finger1), "finger2": list(h.finger2),
-                         "clearance": h.clearance}
-        lim: dict = {"friction": list(p.friction)}
-        if p.crush is not None:
-            lim["crush"] = list(p.crush)
-        if p.torque is not None:
-            lim["torque"] = list(p.torque)
-        d["limits"] = lim
-        d["load"] = {"angle_deg": self.load.angle_deg, "moment": self.load.moment}
         grasp = {k: v for k, v in (("angle_deg", self.grasp_angle_deg), ("squeeze", self.grasp_squeeze))
                  if v is not None}
-        if grasp:
-            d["grasp"] = grasp
-        d["feasible"] = {"squeeze": list(self.feasible_squeezes)}
-        d["optimize"] = {"squeeze_max": self.optimize_squeeze_max, "index": self.optimize_index}
-        return d
+        doc = {"units": {"system": "normalized"}, "object": _keys(ObjectSection, p),
+               "hand": None if p.hand is None else _keys(HandSection, p.hand), "limits": _keys(LimitsSection, p),
+               "load": {"angle_deg": self.load.angle_deg, "moment": self.load.moment},
+               "grasp": grasp or None, "feasible": {"squeeze": list(self.feasible_squeezes)},
+               "optimize": {"squeeze_max": self.optimize_squeeze_max, "index": self.optimize_index}}
+        return GraspConfig.model_validate({k: v for k, v in doc.items() if v is not None})
+
+    def normalized_dict(self) -> dict:
+        """The resolved config as a normalised TOML-ready dict: :meth:`normalized_config`, absent keys left out."""
+        return self.normalized_config().model_dump(exclude_none=True)
+
+
+def _keys(model: type[BaseModel], obj: object) -> dict:
+    """The values of ``obj``'s attributes that are keys of the section ``model`` (tuples as lists, as TOML reads)."""
+    out = {}
+    for name in model.model_fields:
+        v = getattr(obj, name, None)
+        if v is not None:
+            out[name] = list(v) if isinstance(v, tuple) else v
+    return out
 
 
 def _normalised(cfg: GraspConfig, si: bool, f: float) -> dict:
