@@ -36,24 +36,41 @@ __all__ = [
     "config_json_schema",
     "thesis_example",
     "si_example",
+    # reading a TOML file is files.py's; here for the callers that found it here
+    "read_toml",
+    "CONFIG_MAX_BYTES",
+    "CONFIG_MAX_DEPTH",
+    "CONFIG_MAX_INT",
 ]
 
 import difflib
 import json
 import math
 import re
-import sys
-import tomllib
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal, NoReturn, TypeGuard
+from typing import TYPE_CHECKING, Annotated, Any, Literal, TypeAlias, TypeGuard, get_args, get_origin
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from annotated_types import MinLen
+from pydantic import (
+    AfterValidator,
+    AllowInfNan,
+    BaseModel,
+    ConfigDict,
+    Discriminator,
+    Field,
+    Strict,
+    StrictBool,
+    Tag,
+    ValidationError,
+    model_validator,
+)
+from pydantic.fields import FieldInfo
 from pydantic_core import PydanticCustomError
 
 from .errors import ConfigError, ConfigProblem, ModelError
-from .files import read_error
+from .files import CONFIG_MAX_BYTES, CONFIG_MAX_DEPTH, CONFIG_MAX_INT, read_toml
 from .names import OPTIMIZE_INDICES
 from .problem import THETA_EDGE_DEG, GraspProblem, Hand, Load
 
@@ -94,38 +111,72 @@ def _fmt(v: Any) -> str:
     return str(v)
 
 
-def _per_item(value: Any, n: int, what: str, lower: float, strict_lower: bool, list_only: bool = False) -> list[float]:
-    """Accept a number (unless ``list_only``) or a list of ``n`` numbers above ``lower``.
+# ------------------------------------------------------------------ the types
+# Each rule is declared once, on the type; pydantic checks it and :func:`_message` words its errors.
+@dataclass(frozen=True)
+class Words:
+    """How the error messages of a field say what it allows (metadata pydantic ignores; :func:`_message` reads it).
 
-    A scalar is repeated ``n`` times.  Messages name the item at fault.
+    ``allowed`` is added to a type error ("must be a number (got true); allowed: …") and is the whole message
+    of a list of the wrong length or of a value that is no list; ``out_of_range`` replaces "must be ≥ …" when
+    the range has a reason the user should be told.
     """
-    rel = ">" if strict_lower else "≥"
-    shape = f"a list of {n} {what}" if list_only else f"a number or a list of {n} numbers ({what})"
 
-    def bad(msg, **ctx):
-        raise PydanticCustomError("grasp2f", msg, ctx)
+    allowed: str = ""
+    out_of_range: str = ""
 
-    if isinstance(value, list):
-        if len(value) != n:
-            k = len(value)
-            bad("must be {shape} (got a list of {k})", shape=shape, k=f"{k} item" + ("" if k == 1 else "s"))
-        items = value
-    elif list_only:
-        bad("must be {shape} (got {got})", shape=shape, got=_fmt(value))
-    else:
-        items = [value]
-    out = []
-    for i, x in enumerate(items):
-        where = f"item {i + 1} of {n} " if isinstance(value, list) else ""
-        if isinstance(x, bool) or not isinstance(x, (int, float)):
-            bad("{where}must be a number (got {got}); allowed: {shape}", where=where, got=_fmt(x), shape=shape)
-        x = float(x)
-        if not math.isfinite(x):
-            bad("{where}must be a finite number (got {got})", where=where, got=_fmt(x))
-        if x <= lower if strict_lower else x < lower:
-            bad("{where}must be {rel} {lo} (got {got})", where=where, rel=rel, lo=f"{lower:g}", got=_fmt(x))
-        out.append(x)
-    return out * n if len(out) == 1 else out
+
+Number = Annotated[float, Strict(), AllowInfNan(False)]
+"""A finite number: an int or a float, never a bool, a string or nan/inf."""
+NonNegative = Annotated[Number, Field(ge=0)]
+Positive = Annotated[Number, Field(gt=0)]
+GraspAngle = Annotated[Number, Field(ge=THETA_EDGE_DEG, le=180.0 - THETA_EDGE_DEG), Words(out_of_range=(
+    f"must be a grasp angle θ in [{THETA_EDGE_DEG:g}, 180 − {THETA_EDGE_DEG:g}] degrees: the model is singular at "
+    "0° and 180°"))]
+
+_TAGS = ("number", "list")
+"""The two shapes of a per-item value; pydantic puts the one it took in the error's location (dropped there)."""
+
+
+def _number_or_list(v: Any) -> str:
+    return "list" if isinstance(v, list) else "number"
+
+
+def _spread(n: int) -> Callable[[Any], list[float]]:
+    """A number stands for all ``n`` items."""
+    def spread(v: Any) -> list[float]:
+        return v if isinstance(v, list) else [v] * n
+    return spread
+
+
+if TYPE_CHECKING:  # what validation returns: a list (a single number is spread over the items)
+    PerContactNonNegative: TypeAlias = list[float]
+    PerContactPositive: TypeAlias = list[float]
+    PerJointPositive: TypeAlias = list[float]
+    LinkLengths: TypeAlias = list[float]
+    Squeezes: TypeAlias = list[float]
+else:
+    PerContactNonNegative = Annotated[
+        Annotated[NonNegative, Tag("number")]
+        | Annotated[list[NonNegative], Field(min_length=2, max_length=2), Tag("list")],
+        Discriminator(_number_or_list), AfterValidator(_spread(2)),
+        Words(allowed="a number or a list of 2 numbers (per contact)")]
+    """μ ≥ 0 at both contacts, or [μ1, μ2]: validated to a list of 2."""
+    PerContactPositive = Annotated[
+        Annotated[Positive, Tag("number")] | Annotated[list[Positive], Field(min_length=2, max_length=2), Tag("list")],
+        Discriminator(_number_or_list), AfterValidator(_spread(2)),
+        Words(allowed="a number or a list of 2 numbers (per contact)")]
+    PerJointPositive = Annotated[
+        Annotated[Positive, Tag("number")] | Annotated[list[Positive], Field(min_length=4, max_length=4), Tag("list")],
+        Discriminator(_number_or_list), AfterValidator(_spread(4)),
+        Words(allowed="a number or a list of 4 numbers (per joint 1, 2, 4, 5)")]
+    LinkLengths = Annotated[list[Positive], Field(min_length=2, max_length=2),
+                            Words(allowed="a list of 2 link lengths > 0")]
+    Squeezes = Annotated[
+        Annotated[NonNegative, Tag("number")] | Annotated[list[NonNegative], Field(min_length=1, max_length=1000),
+                                                          Tag("list")],
+        Discriminator(_number_or_list), AfterValidator(_spread(1)), Words(allowed="a list of 1 to 1000 numbers ≥ 0")]
+OptimizeIndex = Literal[OPTIMIZE_INDICES]  # type: ignore[valid-type]
 
 
 class UnitsSection(BaseModel):
@@ -140,9 +191,9 @@ class ObjectSection(BaseModel):
     """``[object]``: the cylinder."""
 
     model_config = _STRICT
-    radius: float = Field(gt=0, description="r > 0, cylinder radius (same length unit as the hand)")
-    inertia: float | None = Field(
-        None, gt=0, description="si only: moment of inertia about the cylinder axis, kg·m² (default ½ m r², "
+    radius: Positive = Field(description="r > 0, cylinder radius (same length unit as the hand)")
+    inertia: Positive | None = Field(
+        None, description="si only: moment of inertia about the cylinder axis, kg·m² (default ½ m r², "
         "a solid cylinder; used by `grasp2f motion`)")
 
 
@@ -150,59 +201,38 @@ class HandSection(BaseModel):
     """``[hand]``: the two-fingered gripper; without it, no reach or torque."""
 
     model_config = _STRICT
-    palm_width: float = Field(gt=0, description="a > 0, distance between the finger base joints")
-    object_height: float = Field(gt=0, description="h > 0, object centre above the palm")
-    tilt_deg: float = Field(0.0, ge=-180, le=180, description="ψ, contact chord tilt from the palm x-axis, degrees")
+    palm_width: Positive = Field(description="a > 0, distance between the finger base joints")
+    object_height: Positive = Field(description="h > 0, object centre above the palm")
+    tilt_deg: Annotated[Number, Field(ge=-180, le=180)] = Field(
+        0.0, description="ψ, contact chord tilt from the palm x-axis, degrees")
     knuckles: Literal["out", "in"] = Field("out", description='"out" (S = −1, preferred) or "in" (S = +1)')
-    finger1: list[float] = Field(description="[l11, l12] > 0, link lengths of finger 1")
-    finger2: list[float] = Field(description="[l21, l22] > 0, link lengths of finger 2")
-    clearance: bool = Field(
+    finger1: LinkLengths = Field(description="[l11, l12] > 0, link lengths of finger 1")
+    finger2: LinkLengths = Field(description="[l21, l22] > 0, link lengths of finger 2")
+    clearance: StrictBool = Field(
         True, description="check that no link passes through the object, the palm or the other finger "
         "(false: the thesis's model, literally)")
-
-    @field_validator("finger1", "finger2", mode="before")
-    @classmethod
-    def _links(cls, v):
-        if not isinstance(v, list):
-            raise PydanticCustomError("grasp2f", "must be a list of 2 link lengths > 0 (got {got})", {"got": _fmt(v)})
-        return _per_item(v, 2, "link lengths", 0.0, True, list_only=True)
 
 
 class LimitsSection(BaseModel):
     """``[limits]``: friction, crush and torque limits."""
 
     model_config = _STRICT
-    friction: list[float] = Field(description="μ ≥ 0, or [μ1, μ2] per contact")
-    crush: list[float] | None = Field(
+    friction: PerContactNonNegative = Field(description="μ ≥ 0, or [μ1, μ2] per contact")
+    crush: PerContactPositive | None = Field(
         None, description="C'n,max > 0 (N in SI), or [contact1, contact2]; absent: no limit")
-    torque: list[float] | None = Field(
+    torque: PerJointPositive | None = Field(
         None, description="τ'max > 0 (N·m in SI), or [joint1, joint2, joint4, joint5]; needs [hand]")
-
-    @field_validator("friction", mode="before")
-    @classmethod
-    def _friction(cls, v):
-        return _per_item(v, 2, "per contact", 0.0, False)
-
-    @field_validator("crush", mode="before")
-    @classmethod
-    def _crush(cls, v):
-        return None if v is None else _per_item(v, 2, "per contact", 0.0, True)
-
-    @field_validator("torque", mode="before")
-    @classmethod
-    def _torque(cls, v):
-        return None if v is None else _per_item(v, 4, "per joint 1, 2, 4, 5", 0.0, True)
 
 
 class LoadSection(BaseModel):
     """``[load]``: the nominal external load."""
 
     model_config = _STRICT
-    angle_deg: float = Field(180.0, description="α, from +y_o counter-clockwise to the force, degrees (any real)")
-    moment: float = Field(0.0, description="M* (normalized) or M in N·m (si), counter-clockwise positive")
-    force: float | None = Field(None, gt=0, description="si only: F_nom in N (or give mass)")
-    mass: float | None = Field(None, gt=0, description="si only: object mass in kg, F_nom = mass × gravity")
-    gravity: float | None = Field(None, gt=0, description="si only, with mass: m/s², default 9.80665")
+    angle_deg: Number = Field(180.0, description="α, from +y_o counter-clockwise to the force, degrees (any real)")
+    moment: Number = Field(0.0, description="M* (normalized) or M in N·m (si), counter-clockwise positive")
+    force: Positive | None = Field(None, description="si only: F_nom in N (or give mass)")
+    mass: Positive | None = Field(None, description="si only: object mass in kg, F_nom = mass × gravity")
+    gravity: Positive | None = Field(None, description="si only, with mass: m/s², default 9.80665")
 
 
 class GraspSection(BaseModel):
@@ -214,61 +244,28 @@ class GraspSection(BaseModel):
     """
 
     model_config = _STRICT
-    angle_deg: float | None = Field(
+    angle_deg: GraspAngle | None = Field(
         None, description="θ in [1e-9, 180 − 1e-9] degrees (the model is singular at 0° and 180°); "
         "needed by the one-grasp commands and squeeze, unless --angle gives it")
-    squeeze: float | None = Field(
-        None, ge=0, description="λ' ≥ 0 (normalized) or λ in N (si); needed by the one-grasp commands, unless "
+    squeeze: NonNegative | None = Field(
+        None, description="λ' ≥ 0 (normalized) or λ in N (si); needed by the one-grasp commands, unless "
         "--squeeze gives it")
-
-    @field_validator("angle_deg", mode="before")
-    @classmethod
-    def _angle(cls, v):
-        if isinstance(v, bool) or not isinstance(v, (int, float)):
-            return v  # the strict float check names it
-        x = float(v)
-        if math.isfinite(x) and not (THETA_EDGE_DEG <= x <= 180.0 - THETA_EDGE_DEG):
-            raise PydanticCustomError(
-                "grasp2f", "must be a grasp angle θ in [{lo}, 180 − {lo}] degrees: the model is singular at "
-                "0° and 180° (got {got})", {"lo": f"{THETA_EDGE_DEG:g}", "got": _fmt(v)})
-        return v
 
 
 class FeasibleSection(BaseModel):
     """``[feasible]``: what ``grasp2f feasible`` analyses."""
 
     model_config = _STRICT
-    squeeze: list[float] = Field([1.0], description="λ' values ≥ 0 (N in si), at most 1000")
-
-    @field_validator("squeeze", mode="before")
-    @classmethod
-    def _squeezes(cls, v):
-        if not isinstance(v, list):
-            v = [v]
-        if not v or len(v) > 1000:
-            raise PydanticCustomError("grasp2f", "must be a list of 1 to 1000 numbers ≥ 0 (got {got})",
-                                      {"got": f"a list of {len(v)} items"})
-        return _per_item(v, len(v), "squeezes", 0.0, False)
+    squeeze: Squeezes = Field([1.0], description="λ' values ≥ 0 (N in si), at most 1000")
 
 
 class OptimizeSection(BaseModel):
     """``[optimize]``: what ``grasp2f optimize`` searches."""
 
     model_config = _STRICT
-    squeeze_max: float | None = Field(
-        None, ge=0, description="largest λ' (N in si) to consider; default the largest [feasible] squeeze")
-    index: str = Field("disturbance_radius", description="quality index to maximise",
-                       json_schema_extra={"enum": list(OPTIMIZE_INDICES)})
-
-    @field_validator("index")
-    @classmethod
-    def _index(cls, v: str) -> str:
-        if v not in OPTIMIZE_INDICES:
-            close = difflib.get_close_matches(v, OPTIMIZE_INDICES, n=1, cutoff=0.6)
-            hint = f" (did you mean '{close[0]}'?)" if close else ""
-            raise PydanticCustomError("grasp2f", "must be one of {allowed} (got {got}){hint}",
-                                      {"allowed": ", ".join(OPTIMIZE_INDICES), "got": _fmt(v), "hint": hint})
-        return v
+    squeeze_max: NonNegative | None = Field(
+        None, description="largest λ' (N in si) to consider; default the largest [feasible] squeeze")
+    index: OptimizeIndex = Field("disturbance_radius", description="quality index to maximise")
 
 
 def _is_num(v: Any) -> TypeGuard[float]:
@@ -457,29 +454,36 @@ class Spec:
             raise ModelError(f"{self.source}: no [hand], so no joint torques")
         return tau * self.problem.hand.palm_width * self._newtons()
 
-    def normalized_dict(self) -> dict:
-        """The resolved config as a normalised TOML-ready dict."""
+    def normalized_config(self) -> GraspConfig:
+        """The resolved config in the normalised form, as the models hold it: a valid config in itself.
+
+        Each section takes the model's keys from the object that holds them (the hand's from
+        :class:`Hand`, the limits from :class:`GraspProblem`); ``[load]`` has no force (F* = 1 by
+        definition) and ``[grasp]`` only the values given.
+        """
         p = self.problem
-        d: dict = {"units": {"system": "normalized"}, "object": {"radius": p.radius}}
-        if p.hand is not None:
-            h = p.hand
-            d["hand"] = {"palm_width": h.palm_width, "object_height": h.object_height, "tilt_deg": h.tilt_deg,
-                         "knuckles": h.knuckles, "finger1": list(h.finger1), "finger2": list(h.finger2),
-                         "clearance": h.clearance}
-        lim: dict = {"friction": list(p.friction)}
-        if p.crush is not None:
-            lim["crush"] = list(p.crush)
-        if p.torque is not None:
-            lim["torque"] = list(p.torque)
-        d["limits"] = lim
-        d["load"] = {"angle_deg": self.load.angle_deg, "moment": self.load.moment}
         grasp = {k: v for k, v in (("angle_deg", self.grasp_angle_deg), ("squeeze", self.grasp_squeeze))
                  if v is not None}
-        if grasp:
-            d["grasp"] = grasp
-        d["feasible"] = {"squeeze": list(self.feasible_squeezes)}
-        d["optimize"] = {"squeeze_max": self.optimize_squeeze_max, "index": self.optimize_index}
-        return d
+        doc = {"units": {"system": "normalized"}, "object": _keys(ObjectSection, p),
+               "hand": None if p.hand is None else _keys(HandSection, p.hand), "limits": _keys(LimitsSection, p),
+               "load": {"angle_deg": self.load.angle_deg, "moment": self.load.moment},
+               "grasp": grasp or None, "feasible": {"squeeze": list(self.feasible_squeezes)},
+               "optimize": {"squeeze_max": self.optimize_squeeze_max, "index": self.optimize_index}}
+        return GraspConfig.model_validate({k: v for k, v in doc.items() if v is not None})
+
+    def normalized_dict(self) -> dict:
+        """The resolved config as a normalised TOML-ready dict: :meth:`normalized_config`, absent keys left out."""
+        return self.normalized_config().model_dump(exclude_none=True)
+
+
+def _keys(model: type[BaseModel], obj: object) -> dict:
+    """The values of ``obj``'s attributes that are keys of the section ``model`` (tuples as lists, as TOML reads)."""
+    out = {}
+    for name in model.model_fields:
+        v = getattr(obj, name, None)
+        if v is not None:
+            out[name] = list(v) if isinstance(v, tuple) else v
+    return out
 
 
 def _normalised(cfg: GraspConfig, si: bool, f: float) -> dict:
@@ -508,11 +512,6 @@ def _normalised(cfg: GraspConfig, si: bool, f: float) -> dict:
 def _normalised_problems(cfg: GraspConfig, f: float, norm: dict) -> list[ConfigProblem]:
     """Values that the normalisation sends out of range, named by field."""
     out = []
-    field = "load.force" if cfg.load.force is not None else "load.mass"
-    lo, hi = FORCE_RANGE_N
-    if cfg.units.system == "si" and not (lo <= f <= hi):
-        got = _fmt(cfg.load.force if cfg.load.force is not None else cfg.load.mass)
-        return [ConfigProblem(field, f"gives F_nom = {f:.6g} N; allowed: {lo:g} N to {hi:g} N (got {got})")]
     lim = cfg.limits
     checks: list[tuple[str, Sequence[float] | None, Sequence[float | None] | None, str, float]]
     # limits may be as large as any finite float (the rows are scaled by max(1, limit)): only
@@ -548,6 +547,15 @@ def _resolve(cfg: GraspConfig, source: str) -> Spec:
         f = cfg.load.force
     elif si and cfg.load.mass is not None:  # the cross-section rules ensure one of them in SI
         f = cfg.load.mass * (cfg.load.gravity or STANDARD_GRAVITY)
+    lo, hi = FORCE_RANGE_N
+    if si and not (lo <= f <= hi):  # checked first: the normalisation divides by it
+        if cfg.load.force is not None:
+            field, given = "load.force", _fmt(cfg.load.force)
+        else:
+            g = cfg.load.gravity
+            field, given = "load.mass", _fmt(cfg.load.mass) + ("" if g is None else f" × load.gravity = {_fmt(g)}")
+        raise ConfigError(source, [ConfigProblem(
+            field, f"gives F_nom = {f:.6g} N; allowed: {lo:g} N to {hi:g} N (got {given})")])
     norm = _normalised(cfg, si, f)
     problems = _normalised_problems(cfg, f, norm)
     if problems:
@@ -620,9 +628,43 @@ def _suggest(word: str, options) -> str:
     return f"unknown key{hint}; allowed: {', '.join(options)}"
 
 
+_RANGE = {"greater_than": ("gt", ">"), "greater_than_equal": ("ge", "≥"), "less_than": ("lt", "<"),
+          "less_than_equal": ("le", "≤")}
+
+
+def _annotation(loc: Sequence[Any]) -> Any:
+    """The annotation of the field at ``loc`` (section, key), or None."""
+    model = _section_model(str(loc[0])) if loc else None
+    info = model.model_fields.get(str(loc[1])) if model is not None and len(loc) > 1 else None
+    return None if info is None else info.rebuild_annotation()
+
+
+def _parts(ann: Any) -> list[Any]:
+    """``ann`` and, through unions and Annotated, every type and metadata object inside it."""
+    out, todo = [], [ann]
+    while todo:
+        t = todo.pop()
+        out.append(t)
+        todo.extend(getattr(t, "__metadata__", ()))
+        todo.extend(t.metadata if isinstance(t, FieldInfo) else get_args(t))
+    return out
+
+
+def _words(loc: Sequence[Any]) -> Words | None:
+    """The :class:`Words` declared on the type of the field at ``loc``, if any."""
+    return next((w for w in _parts(_annotation(loc)) if isinstance(w, Words)), None)
+
+
+def _literal_options(loc: Sequence[Any]) -> list[Any]:
+    return [x for t in _parts(_annotation(loc)) if get_origin(t) is Literal for x in get_args(t)]
+
+
 def _message(err: dict) -> tuple[str, str]:
-    loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and p.startswith("function-")))
+    loc = list(err["loc"])
     typ, ctx, got = err["type"], err.get("ctx") or {}, err.get("input")
+    words = _words(loc)
+    if words is not None and len(loc) > 2 and loc[2] in _TAGS:
+        del loc[2]  # the shape pydantic took ("number" or "list"): the index that follows says it
     field = _path(loc)
     if typ == "grasp2f_cross":
         return ctx["field"], ctx["msg"]
@@ -635,20 +677,26 @@ def _message(err: dict) -> tuple[str, str]:
         return field, _suggest(str(loc[-1]), list(model.model_fields) if model else [])
     if typ == "missing":
         return field, "required"
+    if words is not None and words.allowed and typ in ("too_short", "too_long"):
+        k = len(got) if isinstance(got, list) else 0
+        return field, f"must be {words.allowed} (got a list of {k} item" + ("" if k == 1 else "s") + ")"
+    if words is not None and words.allowed and typ == "list_type":
+        return field, f"must be {words.allowed} (got {_fmt(got)})"
+    if words is not None and words.out_of_range and typ in _RANGE:
+        return field, f"{words.out_of_range} (got {_fmt(got)})"
     if typ in ("float_type", "float_parsing", "int_type", "int_parsing"):
-        return field, f"must be a number (got {_fmt(got)})"
+        allowed = f"; allowed: {words.allowed}" if words is not None and words.allowed else ""
+        return field, f"must be a number (got {_fmt(got)}){allowed}"
     if typ == "finite_number":
         return field, f"must be a finite number (got {_fmt(got)})"
-    if typ == "greater_than":
-        return field, f"must be > {ctx['gt']:g} (got {_fmt(got)})"
-    if typ == "greater_than_equal":
-        return field, f"must be ≥ {ctx['ge']:g} (got {_fmt(got)})"
-    if typ == "less_than":
-        return field, f"must be < {ctx['lt']:g} (got {_fmt(got)})"
-    if typ == "less_than_equal":
-        return field, f"must be ≤ {ctx['le']:g} (got {_fmt(got)})"
+    if typ in _RANGE:
+        key, rel = _RANGE[typ]
+        return field, f"must be {rel} {ctx[key]:g} (got {_fmt(got)})"
     if typ == "literal_error":
-        return field, f"must be one of {ctx.get('expected', '')} (got {_fmt(got)})"
+        options = [str(x) for x in _literal_options(loc)]
+        close = difflib.get_close_matches(got, options, n=1, cutoff=0.6) if isinstance(got, str) else []
+        hint = f" (did you mean '{close[0]}'?)" if close else ""
+        return field, f"must be one of {ctx.get('expected', '')} (got {_fmt(got)}){hint}"
     if typ in ("model_type", "model_attributes_type", "dict_type"):
         return field, f"must be a table [{field}] of keys (got {_fmt(got)})"
     if typ in ("bool_type", "bool_parsing"):
@@ -658,6 +706,24 @@ def _message(err: dict) -> tuple[str, str]:
     if typ == "list_type":
         return field, f"must be a list (got {_fmt(got)})"
     return field, f"{err.get('msg', 'invalid')} (got {_fmt(got)})"
+
+
+def _length_first(errors: Sequence[Any], data: dict) -> list[dict]:
+    """The errors, with those of the items of a list too short for its field replaced by that one.
+
+    pydantic checks a list's minimum length only once its items are valid; a list of the wrong length
+    is the first thing to tell (its items may be meant for other places), as a list too long already is.
+    """
+    out: list[dict] = []
+    for err in map(dict, errors):
+        loc = err["loc"]
+        if (len(loc) > 3 and loc[2] in _TAGS) or (len(loc) > 2 and isinstance(loc[2], int)):
+            short = [m.min_length for m in _parts(_annotation(loc)) if isinstance(m, MinLen)]
+            raw = data.get(loc[0], {}).get(loc[1]) if isinstance(data.get(loc[0]), dict) else None
+            if short and isinstance(raw, list) and len(raw) < max(short):
+                err = {"type": "too_short", "loc": loc[:2], "input": raw}
+        out.append(err)
+    return out
 
 
 def parse_config(data: Any, source: str = "<dict>") -> Spec:
@@ -674,8 +740,8 @@ def parse_config(data: Any, source: str = "<dict>") -> Spec:
         cfg = GraspConfig.model_validate(data)
     except ValidationError as exc:
         problems, seen = [], set()
-        for err in exc.errors(include_url=False):
-            field, msg = _message(dict(err))
+        for err in _length_first(exc.errors(include_url=False), data):
+            field, msg = _message(err)
             if (field, msg) not in seen:
                 seen.add((field, msg))
                 problems.append(ConfigProblem(field, msg))
@@ -685,133 +751,6 @@ def parse_config(data: Any, source: str = "<dict>") -> Spec:
                 problems.append(ConfigProblem(field, msg))
         raise ConfigError(source, problems) from None
     return _resolve(cfg, source)
-
-
-CONFIG_MAX_BYTES = 1 << 20
-"""Largest config file read (1 MiB); a longer input is an error, never read whole."""
-CONFIG_MAX_DEPTH = 16
-"""Deepest nesting of tables and arrays accepted (a valid config needs 3)."""
-CONFIG_MAX_INT = 2**53
-"""Largest integer magnitude accepted (exact as a float); larger values are written as floats."""
-
-_UTF8_BOM = b"\xef\xbb\xbf"
-
-
-def _where(path: list) -> str:
-    """Dotted field path of a nested value (``a.b[2]``), shortened for messages."""
-    parts = []
-    for p in path[:6]:
-        if isinstance(p, int):
-            parts.append(f"[{p}]")
-        else:
-            k = p if len(p) <= 40 else p[:40] + "…"
-            parts.append(("." if parts else "") + k)
-    return "".join(parts) + ("…" if len(path) > 6 else "")
-
-
-def _int_text(v: int) -> str:
-    digits = len(str(abs(v))) if abs(v) < 10**100 else None
-    if digits is not None and digits <= 24:
-        return str(v)
-    approx = f"{math.log10(abs(v)):.0f}"
-    return f"an integer of about 10^{approx}"
-
-
-def _structure_problems(data: dict) -> list[ConfigProblem]:
-    """Nesting deeper than CONFIG_MAX_DEPTH and integers beyond ±CONFIG_MAX_INT (iterative, no recursion)."""
-    problems: list[ConfigProblem] = []
-    stack: list[tuple[Any, list[str | int], int]] = [(data, [], 0)]
-    big = 0
-    while stack:
-        value, path, depth = stack.pop()
-        if isinstance(value, (dict, list)):
-            if depth > CONFIG_MAX_DEPTH:
-                problems.append(ConfigProblem(_where(path), f"nested more than {CONFIG_MAX_DEPTH} levels deep "
-                                              "(tables and arrays inside each other)"))
-                continue
-            items = value.items() if isinstance(value, dict) else enumerate(value)
-            stack.extend((v, [*path, k], depth + 1) for k, v in reversed(list(items)))
-        elif isinstance(value, int) and not isinstance(value, bool) and abs(value) > CONFIG_MAX_INT:
-            big += 1
-            if big <= 20:
-                problems.append(ConfigProblem(_where(path), f"integer out of range: at most 2^53 = {CONFIG_MAX_INT} "
-                                              f"in magnitude (got {_int_text(value)}); write larger values as "
-                                              "floats, e.g. 1e20"))
-    if big > 20:
-        problems.append(ConfigProblem("", f"{big - 20} more integers out of range"))
-    return problems
-
-
-def read_toml(path: str | Path, stdin=None) -> tuple[dict, str]:
-    """Read and parse TOML from a path or ``-`` (stdin); returns (dict, source).
-
-    At most :data:`CONFIG_MAX_BYTES` (1 MiB) are read, so ``/dev/zero`` or a
-    runaway pipe is an error, not an unbounded read.  A UTF-8 byte-order mark
-    is accepted and dropped.  After parsing, nesting deeper than
-    :data:`CONFIG_MAX_DEPTH` and integers larger than :data:`CONFIG_MAX_INT`
-    in magnitude are errors (naming the field), so no later step recurses or
-    overflows on them.
-
-    Raises
-    ------
-    ConfigError
-        Missing file, directory, unreadable bytes, too large, empty file,
-        invalid TOML, too deep, integer out of range.
-    StreamError
-        ``-`` with stdin closed or unreadable.
-    """
-    from .errors import StreamError
-
-    source = "<stdin>" if str(path) == "-" else str(path)
-    cap = CONFIG_MAX_BYTES
-    if not source:
-        raise ConfigError("CONFIG", [ConfigProblem("", "the file name is empty")])
-
-    def fail(msg: str) -> NoReturn:
-        raise ConfigError(source, [ConfigProblem("", msg)])
-
-    if str(path) == "-":
-        stream = stdin if stdin is not None else sys.stdin
-        if stream is None:
-            raise StreamError("cannot read the config from stdin: stdin is closed")
-        stream = getattr(stream, "buffer", stream)
-        try:
-            got = stream.read(cap + 1)
-        except OSError as exc:
-            raise StreamError(f"cannot read the config from stdin: {exc.strerror or exc}") from None
-        raw: bytes = got.encode() if isinstance(got, str) else bytes(got)
-    else:
-        try:
-            with open(path, "rb") as fh:
-                raw = fh.read(cap + 1)
-        except OSError as exc:
-            fail(read_error(exc, "a TOML file"))
-    if len(raw) > cap:
-        fail(f"larger than {cap // 2**20} MiB, the limit for a config file (is this the right file?)")
-    if raw.startswith(_UTF8_BOM):
-        raw = raw[len(_UTF8_BOM):]
-    elif raw[:2] in (b"\xff\xfe", b"\xfe\xff"):
-        fail(f"not UTF-8 text: it starts with a UTF-16 byte-order mark ({raw[0]:02X} {raw[1]:02X}); TOML files "
-             "are UTF-8, save it as UTF-8")
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        fail(f"not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start}); TOML files are UTF-8")
-    if not text.strip():
-        fail("empty file: a config needs at least [object] radius and [limits] friction (see `grasp2f init`)")
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        fail(f"invalid TOML: {exc}")
-    except RecursionError:
-        fail(f"nested more than {CONFIG_MAX_DEPTH} levels deep (tables and arrays inside each other)")
-    except ValueError:  # Python's int-string digit limit (4300 digits), raised by tomllib as is
-        fail(f"integer out of range: an integer literal has thousands of digits; at most 2^53 = {CONFIG_MAX_INT} "
-             "in magnitude")
-    problems = _structure_problems(data)
-    if problems:
-        raise ConfigError(source, problems)
-    return data, source
 
 
 def _merge(base: dict, over: dict) -> dict:
