@@ -117,7 +117,8 @@ OPTION_CASES = [
     ("init-parent-is-file", ["init", CFG + "/x.toml"], f"error: {CFG}/x.toml: {CFG} is not a folder"),
     ("alpha-inf", ["withstand", CFG, "--alpha", "0:inf"],
      "error: --alpha '0:inf': HI must be a finite number (got inf)"),
-    ("force-word", ["withstand", CFG, "--force", "x:2"], "error: --force 'x:2': LO 'x' is not a number"),
+    ("force-word", ["withstand", CFG, "--force", "x:2"],
+     "error: --force 'x:2': LO 'x' is not a number (decimal digits 0-9, e.g. 0.25)"),
     ("angles-tiny-step", ["squeeze", CFG, "--angles", "10:20:1e-300"],
      "error: --angles '10:20:1e-300': STEP 1e-300 gives 1e+301 values, at most 100000 are allowed "
      "(use STEP ≥ 0.0001)"),

@@ -284,6 +284,6 @@ def test_torque_plot_without_a_hand_names_the_file_and_the_field(tmp_path):
     out = tmp_path / "t.png"
     r = run("plot", NO_HAND, "torque", "-o", out)
     assert r.exit_code == 2 and r.stdout == ""
-    assert r.stderr == (f"error: {NO_HAND}: hand: required by the torque plot (joint torques depend on the "
-                        "finger pose): add a [hand] section (palm_width, object_height, finger1, finger2)\n")
+    assert r.stderr == (f"error: {NO_HAND}: hand: required by `plot torque`: joint torques need a [hand] section "
+                        "(palm_width, object_height, finger1, finger2)\n")
     assert not out.exists() and list(tmp_path.iterdir()) == []

@@ -22,27 +22,36 @@ __all__ = ["Grasp2fGroup", "app", "main"]
 
 
 def _run(group, args, prog_name, complete_var, extra) -> int:
-    """Run one command line; return its exit code.  Nothing escapes but SystemExit."""
-    from typer._click.exceptions import NoArgsIsHelpError, UsageError
+    """Run one command line; return its exit code.  Nothing escapes but SystemExit.
+
+    Only typer's public API: :meth:`TyperGroup.main` with ``standalone_mode=False``
+    (shell completion, parsing, invoking) raises click's usage errors, which are
+    :class:`typer.TyperException` subclasses, told apart by :func:`~.exits.error_kind`.
+    """
+    from .exits import error_kind
 
     begin_run()
     saved = sys.stdout
     sys.stdout = GuardedStdout(saved if saved is not None else ClosedStdout())
     try:
         try:
-            group._main_shell_completion(extra, prog_name, complete_var)
             try:
-                with group.make_context(prog_name, list(args), **extra) as ctx:
-                    group.invoke(ctx)
-                code: int = ExitCode.OK
+                code = TyperGroup.main(group, args=list(args), prog_name=prog_name, complete_var=complete_var,
+                                       standalone_mode=False, **extra)
             except typer.Exit as exc:
                 code = exc.exit_code
+            if code == ExitCode.INTERRUPTED:  # typer returns Ctrl-C inside a command as exit code 130
+                return _interrupted(saved)
+            code = ExitCode.OK if code is None else code
             sys.stdout.flush()  # here, not at interpreter exit, so a write error is ours to report
             return code
-        except NoArgsIsHelpError as exc:  # bare `grasp2f`: the help, on stderr
-            exc.show()
-            return exc.exit_code
-        except UsageError as exc:
+        except typer.TyperException as exc:
+            kind = error_kind(exc)
+            if kind == "NoArgsIsHelpError":  # bare `grasp2f`: the help, on stderr
+                typer.echo(exc.format_message(), err=True)
+                return exc.exit_code
+            if kind is None:
+                raise
             try:
                 msg = usage_message(exc)
             except Exception:
@@ -56,14 +65,18 @@ def _run(group, args, prog_name, complete_var, extra) -> int:
         except OSError as exc:  # outside the commands' guards only output is done (click writing help bytes)
             return output_failed(saved, exc)
         except (KeyboardInterrupt, typer.Abort):
-            error("interrupted")
-            try:
-                sys.stdout.flush()  # hand on the complete lines already written
-            except OutputFailed:
-                mute(saved)
-            return ExitCode.INTERRUPTED
+            return _interrupted(saved)
     finally:
         sys.stdout = saved
+
+
+def _interrupted(saved) -> int:
+    error("interrupted")
+    try:
+        sys.stdout.flush()  # hand on the complete lines already written
+    except OutputFailed:
+        mute(saved)
+    return ExitCode.INTERRUPTED
 
 
 def _plain_arguments(command) -> None:
@@ -74,7 +87,7 @@ def _plain_arguments(command) -> None:
             continue
         name = param.metavar or param.name.upper()
         param.display_type_rich = lambda ctx: None
-        param._usage_display_name = lambda name=name: name
+        param.get_usage_pieces = lambda ctx, name=name: [name]  # click's public Parameter method
 
 
 class Grasp2fGroup(TyperGroup):
@@ -98,7 +111,7 @@ app = typer.Typer(
     cls=Grasp2fGroup,
     help="Exact feasibility and load-tolerance bands for two-fingered planar grasps of a cylinder "
     "(Whalen 1988). Tables for people, --json for pipelines, --csv for spreadsheets. With no CONFIG, "
-    "every command reads ./grasp2f.toml (or standard input when it is a pipe).",
+    "every command reads the config piped on standard input, else ./grasp2f.toml.",
     no_args_is_help=True,
     add_completion=True,
     rich_markup_mode=None,  # help is plain text: "[grasp] angle_deg" stays as written

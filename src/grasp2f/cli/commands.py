@@ -123,7 +123,6 @@ def tolerance(
         fail("--squeeze-max: only used with --adaptive (the bands at the fixed squeeze do not depend on it)")
 
     def work(spec):
-        spec.need_grasp("tolerance")
         lam_max = squeeze_max_of(spec, squeeze_max, default=math.inf)
         return documents.tolerance(spec, None if vary is Vary.all else (vary.value,), adaptive=adaptive,
                                    squeeze_max=lam_max)
@@ -141,7 +140,6 @@ def evaluate(
 ):
     """The whole state of one grasp: joint angles, contact forces, friction angles, torques, margins, quality."""
     def work(spec):
-        spec.need_grasp("evaluate")
         return documents.evaluate(spec, force_ratio)
 
     run(configs, work, Output(json_out, jsonl, csv_out), opts=grasp_overrides(angle, squeeze, load_angle, moment))
@@ -190,7 +188,6 @@ def envelope(
 ):
     """Load capacity envelope: the exact tolerable F* band for each load direction α."""
     def work(spec):
-        spec.need_grasp("envelope")
         return documents.envelope(spec, step)
 
     run(configs, work, Output(json_out, jsonl, csv_out), opts=grasp_overrides(angle, squeeze, None, moment))
@@ -217,7 +214,6 @@ def withstand(
     said: list[bool] = []
 
     def work(spec):
-        spec.need_grasp("withstand")
         out = documents.withstand(spec, *box, check=check_)
         if nominal and not said:  # once, after the first output
             said.append(True)
@@ -339,10 +335,12 @@ def plot(
             raise ModelError(f"--squeeze: `plot {kind}` draws one grasp: give one squeeze (got {len(squeeze)}: "
                              f"{', '.join(f'{v:g}' for v in squeeze)})")
         check_image_path(output, "--output", kind)
-        try:
-            w, h = (float(v) for v in size.split(","))
-        except ValueError:
-            raise ModelError(f"--size: expected W,H in inches, e.g. 10,5 (got '{size}')") from None
+        from .ranges import DECIMAL, NONFINITE
+
+        parts = [v.strip() for v in size.split(",")]
+        if len(parts) != 2 or not all(DECIMAL.fullmatch(v) or NONFINITE.fullmatch(v) for v in parts):
+            raise ModelError(f"--size: expected W,H in inches, e.g. 10,5 (got '{size}')")
+        w, h = (float(v) for v in parts)
         if not (0.5 <= w <= 100 and 0.5 <= h <= 100):
             raise ModelError(f"--size: W and H must be between 0.5 and 100 inches (got '{size}')")
         if output.suffix.lower() == ".png" and max(w, h) * dpi >= 2**16:
@@ -493,6 +491,7 @@ def report(
     def prepare():
         rep = importlib.import_module("grasp2f.cli.report")
         rep.require_extras()
+        rep.check_date()
         if output not in (None, "-"):
             rep.check_output(output)
 

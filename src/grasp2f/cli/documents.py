@@ -15,7 +15,7 @@ from ..errors import ConfigError, ConfigProblem, ModelError
 from .exits import ExitCode
 from .runner import Out
 
-__all__ = ["envelope", "evaluate", "feasible", "need_grasp", "of", "optimize", "squeeze", "tolerance", "withstand"]
+__all__ = ["envelope", "evaluate", "feasible", "of", "optimize", "squeeze", "tolerance", "withstand"]
 
 
 def _tables(name: str, *args) -> Callable[[], list]:
@@ -35,15 +35,6 @@ def of(name: str, result, *args, code: int = ExitCode.OK) -> Out:
     return Out(getattr(render_json, f"{name}_doc")(*args), _tables(f"{name}_tables", *args), code=code, result=result)
 
 
-def need_grasp(spec, command: str) -> tuple[float, float]:
-    """(θ, λ') of the candidate grasp, which a one-grasp command needs (a [grasp] section or the options)."""
-    if spec.grasp_angle_deg is None or spec.grasp_squeeze is None:
-        raise ConfigError(spec.source, [ConfigProblem(
-            "grasp", f"required by `{command}`: add a [grasp] section (angle_deg, squeeze) "
-                     "or pass --angle and --squeeze")])
-    return spec.grasp_angle_deg, spec.grasp_squeeze
-
-
 def feasible(spec, *, grid_points: int = 3600) -> Out:
     """``grasp2f feasible``: θ-ranges for each of the spec's squeezes."""
     from ..feasible import feasible_angles_many
@@ -57,7 +48,7 @@ def tolerance(spec, which: Sequence[str] | None = None, *, adaptive: bool = Fals
     """``grasp2f tolerance``: the α, F*, M* bands at the candidate grasp (and ``--adaptive`` ones)."""
     from ..tolerance import VARIABLES, adaptive_tolerance, load_tolerance
 
-    theta, lam = need_grasp(spec, command)
+    theta, lam = spec.need_grasp(command)
     which = VARIABLES if which is None else tuple(which)
     res = load_tolerance(spec.problem, theta, lam, spec.load, which)
     if not adaptive:
@@ -75,7 +66,7 @@ def evaluate(spec, force_ratio: float | None = None, *, command: str = "evaluate
     from ..evaluate import evaluate as _evaluate
     from ..quality import grasp_quality
 
-    theta, lam = need_grasp(spec, command)
+    theta, lam = spec.need_grasp(command)
     f = 1.0 if force_ratio is None else force_ratio
     if not (f >= 0 and f < math.inf):
         raise ModelError(f"--force-ratio: must be a finite number ≥ 0 (got {force_ratio})")
@@ -95,9 +86,9 @@ def squeeze(spec, thetas: Sequence[float] | None = None, *, squeeze_max: float =
 
     sweep = thetas is not None
     if thetas is None:
-        if spec.grasp_angle_deg is None:
+        if spec.grasp_angle_deg is None:  # the one [grasp] value squeeze uses (Spec.need_grasp asks for both)
             raise ConfigError(spec.source, [ConfigProblem(
-                "grasp.angle_deg", "required by `squeeze`: add [grasp] angle_deg or pass --angle or --angles")])
+                "grasp.angle_deg", "required by `squeeze`: add angle_deg to [grasp] or pass --angle or --angles")])
         thetas = [spec.grasp_angle_deg]
     items = [squeeze_interval(spec.problem, float(t), spec.load, squeeze_max=squeeze_max) for t in thetas]
     return Out(squeeze_doc(spec, items, squeeze_max, sweep), _tables("squeeze_tables", spec, items, sweep or table),
@@ -109,7 +100,7 @@ def envelope(spec, step_deg: float = 15.0, *, command: str = "envelope") -> Out:
     from ..tolerance import load_envelope
     from .render_json import envelope_doc
 
-    theta, lam = need_grasp(spec, command)
+    theta, lam = spec.need_grasp(command)
     dirs = load_envelope(spec.problem, theta, lam, step_deg=step_deg, moment=spec.load.moment)
     return Out(envelope_doc(spec, theta, lam, step_deg, dirs), _tables("envelope_tables", spec, theta, lam, dirs),
                result=dirs)
@@ -124,7 +115,7 @@ def withstand(spec, alpha: tuple[float, ...] | None = None, force: tuple[float, 
     """
     from ..withstand import withstand as _withstand
 
-    theta, lam = need_grasp(spec, "withstand")
+    theta, lam = spec.need_grasp("withstand")
     a = alpha or (spec.load.angle_deg,) * 2
     f = force or (1.0, 1.0)
     m = (spec.load.moment,) * 2 if moment is None else moment

@@ -22,7 +22,8 @@ from typing import NoReturn
 
 import typer
 
-__all__ = ["ExitCode", "begin_run", "error", "fail", "guard", "reported", "show_tracebacks", "usage_message"]
+__all__ = ["ExitCode", "begin_run", "error", "error_kind",
+           "fail", "guard", "reported", "show_tracebacks", "usage_message"]
 
 
 class ExitCode(IntEnum):
@@ -167,30 +168,42 @@ def _bad_value(exc) -> str:
     return f"{e.get('msg', 'invalid').removeprefix('Value error, ').rstrip('.')} (got '{got}')"
 
 
+#: click's usage errors, most specific first.  typer exports none of them but ``BadParameter``
+#: (its ``typer._click`` copy of click is private), so they are told apart by class name, which is
+#: click's documented API; every one is a :class:`typer.TyperException`.
+_USAGE_ERRORS = ("NoArgsIsHelpError", "NoSuchOption", "BadOptionUsage", "MissingParameter", "BadParameter",
+                 "UsageError")
+
+
+def error_kind(exc: BaseException) -> str | None:
+    """Which of click's usage errors ``exc`` is (:data:`_USAGE_ERRORS`), or None for any other exception."""
+    names = [c.__name__ for c in type(exc).__mro__]
+    return next((k for k in _USAGE_ERRORS if k in names), None)
+
+
 def usage_message(exc) -> str:
     """One ``error: …`` line for a click usage error (bad option, value, command)."""
     import re
 
-    from typer._click.exceptions import BadOptionUsage, BadParameter, MissingParameter, NoSuchOption
-
+    kind = error_kind(exc)
     ctx = exc.ctx
     where = f"see `{ctx.command_path} --help`" if ctx is not None else "see `grasp2f --help`"
-    if isinstance(exc, NoSuchOption):
+    if kind == "NoSuchOption":
         near = sorted(exc.possibilities or ())
         hint = f"did you mean {' or '.join(near)}?" if near else where
         cmd = f" for `{ctx.command_path}`" if ctx is not None else ""
         return f"error: {exc.option_name}: no such option{cmd} ({hint})"
-    if isinstance(exc, BadOptionUsage):
+    if kind == "BadOptionUsage":
         msg = exc.message
         if "requires an argument" in msg:
             msg = "needs a value"
         elif "does not take a value" in msg:
             msg = "takes no value"
         return f"error: {exc.option_name}: {msg.rstrip('.')}"
-    if isinstance(exc, MissingParameter):
+    if kind == "MissingParameter":
         kind = "option" if getattr(exc.param, "param_type_name", "") == "option" else "argument"
         return f"error: {_option_name(exc.param)}: required {kind} missing ({where})"
-    if isinstance(exc, BadParameter):
+    if isinstance(exc, typer.BadParameter):
         return f"error: {_option_name(exc.param)}: {_bad_value(exc)}"
     m = re.match(r"No such command '(.*)'\.(?: Did you mean (.*)\?)?", exc.message, re.S)
     if m:

@@ -282,8 +282,10 @@ def _quality(spec, fig, n_theta=180, n_lam=61):
     if best is not None:
         ax.plot(best.angle_deg, best.squeeze, "r*", ms=14,
                 label=f"optimum θ = {best.angle_deg:.2f}°, λ' = {best.squeeze:.3f}")
-    if spec.grasp_angle_deg is not None:
+    if spec.grasp_angle_deg is not None and spec.grasp_squeeze is not None:
         ax.plot(spec.grasp_angle_deg, spec.grasp_squeeze, "wx", ms=10, label="candidate grasp")
+    elif spec.grasp_angle_deg is not None:  # [grasp] angle_deg alone: the candidate θ, at every λ'
+        ax.axvline(spec.grasp_angle_deg, color="w", ls="--", lw=1.2, label=f"candidate θ = {spec.grasp_angle_deg:g}°")
     ax.set_xlabel("grasp angle θ (degrees)")
     ax.set_ylabel("squeeze λ' = λ / F_nom")
     ax.set_title("Disturbance radius over (θ, λ')")

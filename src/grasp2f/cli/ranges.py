@@ -9,10 +9,17 @@ the same way: ``error: --set 'grasp.angle_deg=2:1:1': LO must not exceed HI
 from __future__ import annotations
 
 import math
+import re
 
 from ..errors import ModelError
 
-__all__ = ["parse_range", "range_values"]
+__all__ = ["DECIMAL", "NONFINITE", "parse_range", "range_values"]
+
+#: A number as the command line writes it: ASCII decimal digits (``1``, ``-0.25``, ``1e-3``).  ``float()``
+#: alone also takes ``'١'``, full-width digits and ``'1_0'``, which are refused.
+DECIMAL = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?", re.ASCII)
+#: ``inf`` and ``nan``: floats, parsed so that the check of finiteness names them.
+NONFINITE = re.compile(r"[+-]?(inf|infinity|nan)", re.ASCII | re.IGNORECASE)
 
 
 def parse_range(text: str, where: str, *, n: int = 2, arc: bool = False,
@@ -44,10 +51,9 @@ def parse_range(text: str, where: str, *, n: int = 2, arc: bool = False,
         raise ModelError(f"{where}: expected {form} (got '{text}')")
     vals = []
     for name, part in zip(("LO", "HI", "STEP"), parts):
-        try:
-            v = float(part)
-        except ValueError:
-            raise ModelError(f"{where}: {name} '{part}' is not a number") from None
+        if not (DECIMAL.fullmatch(part) or NONFINITE.fullmatch(part)):
+            raise ModelError(f"{where}: {name} '{part}' is not a number (decimal digits 0-9, e.g. 0.25)")
+        v = float(part)
         if not math.isfinite(v):
             raise ModelError(f"{where}: {name} must be a finite number (got {part})")
         vals.append(v)

@@ -17,7 +17,8 @@ them against the command listed in the provenance section.
 
 from __future__ import annotations
 
-__all__ = ["require_extras", "read_config", "check_output", "collect", "build_report", "render", "default_output",
+__all__ = ["require_extras", "read_config", "check_output", "check_date",
+           "collect", "build_report", "render", "default_output",
            "write_report", "SQUEEZE_ANGLES", "ENVELOPE_STEP"]
 
 import dataclasses
@@ -317,7 +318,7 @@ def collect(spec: Spec, raw: bytes, overrides: Overrides | None = None, *, angle
     if trajectory is not None:
         traj = _motion(spec, trajectory)
         docs["motion"], objs["motion"] = traj["doc"], traj["result"]
-    documents.need_grasp(spec, "report")
+    spec.need_grasp("report")
     # grasp2f feasible CONFIG --json
     out = documents.feasible(spec, grid_points=GRID_POINTS)
     docs["feasible"], objs["feasible"] = out.document, out.result
@@ -1200,7 +1201,24 @@ def _report_date(now: datetime | None) -> datetime:
     if now is not None:
         return now
     epoch = os.environ.get("SOURCE_DATE_EPOCH")
-    return datetime.fromtimestamp(int(epoch), UTC) if epoch and epoch.isdigit() else datetime.now(UTC)
+    if not epoch:
+        return datetime.now(UTC)
+    from ..errors import ModelError, printable
+
+    shown = epoch if len(epoch) <= 40 else f"{epoch[:20]}… ({len(epoch)} characters)"
+    # the reproducible-builds definition: ASCII digits; a malformed value is an error, not a silent "now"
+    if not (epoch.isascii() and epoch.isdigit()):
+        raise ModelError(f"SOURCE_DATE_EPOCH: must be a whole number of seconds since 1970-01-01 UTC in ASCII "
+                         f"digits (got '{printable(shown)}')")
+    try:
+        return datetime.fromtimestamp(int(epoch), UTC)
+    except (OverflowError, OSError, ValueError):
+        raise ModelError(f"SOURCE_DATE_EPOCH: {shown} seconds is past the dates this system can represent") from None
+
+
+def check_date() -> None:
+    """Refuse a malformed ``SOURCE_DATE_EPOCH`` before any work (exit 2 naming the variable)."""
+    _report_date(None)
 
 
 def _report_command(spec: Spec, angle: float | None, squeeze: float | None, trajectory: str | None,

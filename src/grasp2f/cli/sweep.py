@@ -22,6 +22,7 @@ import numpy as np
 from ..config import CONFIG_MAX_INT, load_config, read_toml
 from ..errors import ConfigError, ConfigProblem, ModelError
 from ..names import SWEEP_COMMANDS
+from .ranges import DECIMAL, NONFINITE
 
 FAST_KEYS = ("grasp.angle_deg", "grasp.squeeze", "load.angle_deg", "load.moment")
 COMMANDS = SWEEP_COMMANDS
@@ -32,8 +33,6 @@ USES = {"evaluate": ("angle_deg", "squeeze"), "squeeze": ("angle_deg",), "tolera
 
 
 _INTEGER = re.compile(r"[+-]?\d+", re.ASCII)
-_DECIMAL = re.compile(r"[+-]?(\d+(\.\d*)?|\.\d+)([eE][+-]?\d+)?", re.ASCII)
-_NONFINITE = re.compile(r"[+-]?(inf|infinity|nan)", re.ASCII | re.IGNORECASE)  # floats, refused by validation
 _BOOLEANS = {"true": True, "false": False}
 
 
@@ -61,7 +60,7 @@ def parse_set(text: str) -> tuple[str, list]:
                 raise ModelError(f"--set {shown}: integer out of range: at most 2^53 = {CONFIG_MAX_INT} in "
                                  "magnitude; write larger values as floats, e.g. 1e20")
             return int(v)
-        if _DECIMAL.fullmatch(v) or _NONFINITE.fullmatch(v):
+        if DECIMAL.fullmatch(v) or NONFINITE.fullmatch(v):
             return float(v)
         if v.lower() in _BOOLEANS:
             return _BOOLEANS[v.lower()]
@@ -73,7 +72,7 @@ def parse_set(text: str) -> tuple[str, list]:
         if spec.count(":") != 2:
             raise ModelError(f"--set {shown}: a range is LO:HI:STEP, e.g. {key}=0:1:0.25")
         for name, part in zip(("LO", "HI", "STEP"), (p.strip() for p in spec.split(":"))):
-            if not (_DECIMAL.fullmatch(part) or _NONFINITE.fullmatch(part)):  # float() takes '١' and '1_0'
+            if not (DECIMAL.fullmatch(part) or NONFINITE.fullmatch(part)):  # float() takes '١' and '1_0'
                 raise ModelError(f"--set {shown}: {name} '{part}' is not a number (decimal digits 0-9, e.g. 0.25)")
         return key, range_values(spec, f"--set {shown}", max_points=MAX_POINTS)
     items = spec.split(",")
