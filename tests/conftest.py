@@ -23,6 +23,8 @@ def random_case(seed: int, *, crush=True, torque=True):
     hand = dict(a=float(rng.uniform(0.5, 2.0)), h=float(rng.uniform(0.6, 1.8)), psi=float(rng.uniform(-25, 25)),
                 knuckles=str(rng.choice(["out", "in"])), f1=tuple(rng.uniform(0.5, 1.6, 2)),
                 f2=tuple(rng.uniform(0.5, 1.6, 2)))
+    if hand["h"] <= r:  # the object would cut the palm (GraspProblem refuses it): just above it instead,
+        hand["h"] = r + 0.05 + (hand["h"] - 0.6)  # without a draw, so every other seed keeps its case
     mu = tuple(rng.uniform(0.2, 1.5, 2))
     cr = tuple(rng.uniform(0.6, 3.0, 2)) if crush else None
     tq = tuple(rng.uniform(0.3, 2.0, 4)) if torque else None

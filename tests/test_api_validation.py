@@ -17,8 +17,7 @@ import pytest
 
 import grasp2f as g
 from grasp2f import Body, GraspProblem, Hand, Load, ModelError, Trajectory, load_config
-from grasp2f.config import thesis_example
-from grasp2f.problem import (
+from grasp2f.checks import (
     as_real_array,
     check_broadcast,
     check_count,
@@ -27,6 +26,7 @@ from grasp2f.problem import (
     check_squeeze_keywords,
     check_theta,
 )
+from grasp2f.config import thesis_example
 
 ROOT = Path(__file__).resolve().parents[1]
 SPEC = load_config(thesis_example())
@@ -347,10 +347,6 @@ CASES = [
     ("squeeze_interval-zero_rtol-1", lambda: g.squeeze_interval(P, 135.0, zero_rtol=1.0), "zero_rtol"),
     ("squeeze_interval-tie_rtol-nan", lambda: g.squeeze_interval(P, 135.0, tie_rtol=NAN), "tie_rtol"),
     ("squeeze_interval-tie_rtol-neg", lambda: g.squeeze_interval(P, 135.0, tie_rtol=-1e-9), "tie_rtol"),
-    ("squeeze_interval-compiled-squeeze_max-neg",
-                 lambda: g.squeeze_interval(GraspProblem(P.radius, P.friction, P.crush, P.torque, P.hand), 135.0, squeeze_max=-1.0), "squeeze_max"),
-    ("squeeze_interval-compiled-zero_rtol-nan",
-                 lambda: g.squeeze_interval(GraspProblem(P.radius, P.friction, P.crush, P.torque, P.hand), 135.0, zero_rtol=NAN), "zero_rtol"),
     ("squeeze_interval-squeeze_max-str", lambda: g.squeeze_interval(P, 135.0, squeeze_max="5"), "squeeze_max"),
     ("squeeze_interval-angle-str", lambda: g.squeeze_interval(P, "135"), "angle_deg"),
     ("squeeze_interval-angle-bool", lambda: g.squeeze_interval(P, True), "angle_deg"),

@@ -26,7 +26,7 @@ from grasp2f import (
     withstand,
 )
 from grasp2f.errors import ConfigError
-from grasp2f.kinematics import inverse_kinematics
+from grasp2f.model.kinematics import inverse_kinematics
 
 from . import reference as ref
 from .conftest import THESIS_HAND, random_case, reference_of
@@ -232,8 +232,9 @@ def test_grasp_plot_names_the_failing_row(tmp_path):
 
 def test_ik_pose_puts_tip_on_contact():
     """The geometry is evaluated on the IK pose: its tip is the contact point (sanity of the inputs)."""
-    from grasp2f.clearance import link_points
-    from grasp2f.kinematics import contact_points, forward_kinematics
+    from grasp2f.model.clearance import link_points
+    from grasp2f.model.grasp import contact_points
+    from grasp2f.model.kinematics import forward_kinematics
 
     problem, _ = _random(3)
     th = np.deg2rad(np.linspace(20, 160, 50))

@@ -25,9 +25,9 @@ from grasp2f import (
     squeeze_interval,
     withstand,
 )
+from grasp2f.checks import THETA_EDGE_DEG
 from grasp2f.config import si_example, thesis_example
 from grasp2f.errors import ConfigError, ModelError
-from grasp2f.problem import THETA_EDGE_DEG
 
 from . import reference as ref
 from .conftest import THESIS_HAND, random_case

@@ -18,12 +18,15 @@ import numpy as np
 import pytest
 
 from grasp2f import GraspProblem, Hand, evaluate
-from grasp2f.clearance import pose_clearance
-from grasp2f.constraints import constraints_of, row_table
-from grasp2f.contact import contact_components, grasp_matrix, sincos_deg
+from grasp2f.constraints import constraints_of
 from grasp2f.errors import ModelError
 from grasp2f.evaluate import EVALUATE_BLOCK
-from grasp2f.kinematics import finger_poses, pose_angles, pose_torques, tip_forces
+from grasp2f.model.clearance import pose_clearance
+from grasp2f.model.finger import link_torques as pose_torques
+from grasp2f.model.finger import pose_angles
+from grasp2f.model.grasp import contact_components, grasp_matrix, sincos_deg, tip_forces
+from grasp2f.model.kinematics import finger_poses
+from grasp2f.model.rows import row_table
 
 from .conftest import THESIS_HAND, random_case
 
@@ -48,7 +51,7 @@ def reference(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, f
         xs, geom = list(forces), []
         hand = problem.hand
         if hand is not None:
-            f1, f2 = finger_poses(hand, problem.radius, s, c)
+            f1, f2 = finger_poses(hand, problem.shape, s, c)
             f1x, f1y, f2x, f2y = tip_forces(hand, s, c, *forces)
             tau = pose_torques(f1, f1x, f1y, hand.palm_width) + pose_torques(f2, f2x, f2y, hand.palm_width)
             joints = np.stack(pose_angles(f1) + pose_angles(f2), -1) * (180.0 / np.pi)
@@ -61,7 +64,7 @@ def reference(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, f
                 xs += list(tau)
             geom = [f1.far, f1.near, f2.far, f2.near]
             if hand.clearance:
-                geom += pose_clearance(hand, problem.radius, f1, f2)
+                geom += pose_clearance(hand, problem.shape, f1, f2)
         table = row_table(problem)
         rows = [np.broadcast_to(r, th.shape) for r in table.columns(xs) + geom]
     names = [con.name for con in constraints_of(problem)]

@@ -45,8 +45,8 @@ def test_optimize_band_width(thesis):
 def test_optimize_never_reports_a_singular_end():
     """No hand: the force band grows toward θ → 180°; the optimum stays inside [1e-9°, 180° − 1e-9°]."""
     from grasp2f import GraspProblem
+    from grasp2f.checks import THETA_EDGE_DEG
     from grasp2f.optimize import INDICES
-    from grasp2f.problem import THETA_EDGE_DEG
 
     p = GraspProblem(0.5, (1.0, 1.0), (1.5, 1.5))
     for index in INDICES:
@@ -333,7 +333,7 @@ def test_an_unbounded_band_is_reported_inside_its_region_not_at_a_domain_end():
 
     The optimum is +inf (null in JSON), at a grasp well inside that region (not on the singular end θ → 180°).
     """
-    from grasp2f.problem import THETA_EDGE_DEG
+    from grasp2f.checks import THETA_EDGE_DEG
     from grasp2f.tolerance import load_tolerance
 
     spec = load_config("configs/per_contact_friction.toml")

@@ -10,8 +10,8 @@ from numpy.testing import assert_allclose
 
 import grasp2f
 from grasp2f import Hand, contact_forces, forward_kinematics, grasp_matrix, inverse_kinematics, joint_torques
-from grasp2f.contact import load_vector
-from grasp2f.kinematics import contact_points, fingertip_jacobians
+from grasp2f.model.grasp import contact_points, load_vector
+from grasp2f.model.kinematics import fingertip_jacobians
 
 from . import reference as ref
 from .conftest import random_case
@@ -152,15 +152,21 @@ def test_thesis_torque_crossover_is_lambda_independent():
 
 
 @pytest.mark.parametrize("seed", range(6))
-def test_fast_torque_path_equals_the_jacobian_map(seed):
-    from grasp2f.kinematics import torque_map, torques_at
+def test_the_virtual_work_torques_equal_the_jacobian_transpose(seed):
+    """τ' = (1/a) Jᵀ f: the model's link torques against the forward model's Jacobian (Eqs. 3.132, 5.41)."""
+    from grasp2f.model.grasp import contact_frames
+    from grasp2f.model.kinematics import torques_at
 
     problem, _, lam = random_case(seed)
+    hand = problem.hand
     theta = np.deg2rad(np.linspace(3, 177, 200))
     C = contact_forces(theta, load_vector(lam, 170.0, 1.3, 0.2))
-    ik = inverse_kinematics(problem.hand, problem.radius, theta)
-    slow = (torque_map(problem.hand, theta, ik.joints) @ C[..., None])[..., 0]
-    assert_allclose(torques_at(problem.hand, theta, ik.joints, C), slow, rtol=1e-12, atol=1e-12, equal_nan=True)
+    ik = inverse_kinematics(hand, problem.radius, theta)
+    n, t = contact_frames(hand, theta)  # (..., 2, 2)
+    f = C[..., [0, 2], None] * n + C[..., [1, 3], None] * t  # tip forces on the object, palm frame
+    dp = fingertip_jacobians(hand, ik.joints)  # (..., 4, 2)
+    slow = np.sum(dp * f[..., [0, 0, 1, 1], :], axis=-1) / hand.palm_width
+    assert_allclose(torques_at(hand, theta, ik.joints, C), slow, rtol=1e-12, atol=1e-12, equal_nan=True)
 
 
 def test_margin_model_true_margins_match_evaluate(thesis):

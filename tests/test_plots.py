@@ -15,7 +15,7 @@ from typer.testing import CliRunner
 
 from grasp2f import contact_forces, evaluate, friction_angles, load_config, load_tolerance
 from grasp2f.cli import app
-from grasp2f.contact import load_vector
+from grasp2f.model.grasp import load_vector
 
 ROOT = Path(__file__).resolve().parents[1]
 CFG = str(ROOT / "configs" / "whalen1988.toml")

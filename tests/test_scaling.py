@@ -22,8 +22,8 @@ import pytest
 import grasp2f.feasible as feasible_mod
 from grasp2f import GraspProblem, Load, ModelError
 from grasp2f.constraints import margin_model
-from grasp2f.contact import load_vector
 from grasp2f.feasible import SCAN_BUDGET, feasible_angles_many
+from grasp2f.model.grasp import load_vector
 from grasp2f.problem import NOMINAL_LOAD
 from grasp2f.roots import grid_points_of, superlevel_sets
 

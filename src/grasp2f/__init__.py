@@ -28,16 +28,17 @@ __version__ = "0.1.0"
 
 _WHERE = {
     "constraints": ("FAMILIES", "Constraint", "MarginModel", "constraints_of", "margin_model"),
-    "contact": ("contact_forces", "friction_angles", "grasp_matrix", "load_vector"),
+    "model.grasp": ("contact_forces", "friction_angles", "grasp_matrix", "load_vector"),
     "errors": ("ConfigError", "ConfigProblem", "Grasp2fError", "ModelError"),
     "evaluate": ("Evaluation", "evaluate"),
     "feasible": ("FeasibleResult", "feasible_angles", "feasible_angles_many"),
     "intervals": ("Interval", "IntervalSet"),
-    "kinematics": ("InverseKinematics", "forward_kinematics", "inverse_kinematics", "joint_torques"),
+    "model.kinematics": ("InverseKinematics", "forward_kinematics", "inverse_kinematics", "joint_torques"),
     "motion": ("Body", "MotionBlock", "MotionLoads", "MotionResult", "body_of", "motion", "motion_blocks",
                "motion_loads"),
     "optimize": ("OptimizeResult", "optimize"),
-    "problem": ("NOMINAL_LOAD", "GraspProblem", "Hand", "Load", "as_problem"),
+    "problem": ("NOMINAL_LOAD", "GraspProblem", "Load", "as_problem"),
+    "model.hand": ("Hand",),
     "quality": ("GraspQuality", "disturbance_radius", "epsilon_l1", "force_closure", "grasp_quality"),
     "squeeze": ("SqueezeInterval", "squeeze_function", "squeeze_interval", "squeeze_range"),
     "tolerance": ("AdaptiveBand", "LoadBand", "ToleranceResult", "adaptive_tolerance", "load_envelope",
@@ -105,15 +106,16 @@ sys.modules[__name__].__class__ = _Package
 if TYPE_CHECKING:  # static checkers see the eager imports
     from .config import Spec, load_config, parse_config
     from .constraints import FAMILIES, Constraint, MarginModel, constraints_of, margin_model
-    from .contact import contact_forces, friction_angles, grasp_matrix, load_vector
     from .errors import ConfigError, ConfigProblem, Grasp2fError, ModelError
     from .evaluate import Evaluation, evaluate
     from .feasible import FeasibleResult, feasible_angles, feasible_angles_many
     from .intervals import Interval, IntervalSet
-    from .kinematics import InverseKinematics, forward_kinematics, inverse_kinematics, joint_torques
+    from .model.grasp import contact_forces, friction_angles, grasp_matrix, load_vector
+    from .model.hand import Hand
+    from .model.kinematics import InverseKinematics, forward_kinematics, inverse_kinematics, joint_torques
     from .motion import Body, MotionBlock, MotionLoads, MotionResult, body_of, motion, motion_blocks, motion_loads
     from .optimize import OptimizeResult, optimize
-    from .problem import NOMINAL_LOAD, GraspProblem, Hand, Load, as_problem
+    from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem
     from .quality import GraspQuality, disturbance_radius, epsilon_l1, force_closure, grasp_quality
     from .squeeze import SqueezeInterval, squeeze_function, squeeze_interval, squeeze_range
     from .tolerance import AdaptiveBand, LoadBand, ToleranceResult, adaptive_tolerance, load_envelope, load_tolerance

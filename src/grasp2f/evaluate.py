@@ -16,18 +16,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constraints import constraints_of, row_values
-from .contact import sincos_deg
-from .kinematics import NUMPY_OPS, pose_angles
-from .problem import (
-    GraspProblem,
-    as_problem,
-    as_real_array,
-    check_broadcast,
-    check_count,
-    check_grasp_angle,
-    check_load_arrays,
-)
+from .checks import as_real_array, check_broadcast, check_count, check_grasp_angle, check_load_arrays
+from .constraints import constraints_of
+from .model.finger import pose_angles
+from .model.grasp import sincos_deg
+from .model.ops import NUMPY_OPS
+from .model.rows import row_values
+from .problem import GraspProblem, as_problem
 
 
 @dataclass(frozen=True)

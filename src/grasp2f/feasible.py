@@ -15,23 +15,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .checks import THETA_EDGE_DEG, check_count, check_real, check_rtol, check_squeeze, check_squeezes
 from .constraints import constraints_of, group_sets, margin_model
-from .contact import load_vector
 from .errors import ModelError
 from .intervals import Interval, IntervalSet
-from .problem import (
-    NOMINAL_LOAD,
-    THETA_EDGE_DEG,
-    GraspProblem,
-    Load,
-    as_problem,
-    check_count,
-    check_load,
-    check_real,
-    check_rtol,
-    check_squeeze,
-    check_squeezes,
-)
+from .model.grasp import load_vector
+from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem, check_load
 from .roots import superlevel_sets
 
 EDGE_MAX_DEG = 1e-3
@@ -47,6 +36,10 @@ THETA_DOMAIN = (0.0, 180.0)
 
 SCAN_BUDGET = 10**7
 """Default largest ``grid_points × len(squeezes)`` of :func:`feasible_angles_many`."""
+
+CERTIFY_SQUEEZES = 32
+"""Squeezes whose raw sets :func:`feasible_angles_many` assembles and certifies together: enough to batch the
+verdict's evaluations, few enough that the working memory does not grow with the number of squeezes."""
 
 
 @dataclass(frozen=True)
@@ -215,9 +208,13 @@ def feasible_angles_many(
         scan, at, lo, hi, len(rows) * len(squeezes), grid_points=cells, xtol=xtol_deg, tangency_atol=tangency_atol,
         block_elements=block_elements, block_points=block_points, column_group=len(rows),
     )
-    K = len(rows)
-    raw = [_assemble(rows, pieces[n * K:(n + 1) * K], merge_tol) for n in range(len(squeezes))]
-    return _certified(problem, rows, raw, squeezes, load, max(edge_deg, THETA_EDGE_DEG), merge_tol)
+    K, out = len(rows), []
+    for s0 in range(0, len(squeezes), CERTIFY_SQUEEZES):  # raw sets of a few squeezes at a time: flat memory
+        s1 = min(s0 + CERTIFY_SQUEEZES, len(squeezes))
+        raw = [_assemble(rows, pieces[n * K:(n + 1) * K], merge_tol) for n in range(s0, s1)]
+        pieces[s0 * K:s1 * K] = [()] * ((s1 - s0) * K)
+        out += _certified(problem, rows, raw, squeezes[s0:s1], load, max(edge_deg, THETA_EDGE_DEG), merge_tol)
+    return out
 
 
 def _check(squeezes, grid_points, scan_budget: int) -> tuple[list[float], int]:

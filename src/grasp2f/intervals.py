@@ -13,8 +13,8 @@ import math
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 
+from .checks import check_real
 from .errors import ModelError
-from .problem import check_real
 
 
 def _close(a: float, b: float, tol: float) -> bool:

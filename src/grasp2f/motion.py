@@ -39,17 +39,12 @@ __all__ = ["Body", "MotionLoads", "MotionBlock", "MotionResult", "body_of", "mot
 
 import math
 from collections.abc import Callable, Iterable, Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, TypeAlias
 
 import numpy as np
 
-from .constraints import MarginModel, constraints_of, margin_model
-from .errors import ConfigError, ConfigProblem, ModelError
-from .evaluate import evaluate
-from .problem import (
-    GraspProblem,
-    as_problem,
+from .checks import (
     as_real_array,
     check_bool,
     check_callable,
@@ -60,6 +55,10 @@ from .problem import (
     check_squeeze,
     check_theta,
 )
+from .constraints import MarginModel, constraints_of, margin_model
+from .errors import ConfigError, ConfigProblem, ModelError
+from .evaluate import evaluate
+from .problem import GraspProblem, as_problem
 from .squeeze import squeeze_range
 from .trajectory import DEFAULT_BLOCK, Trajectory
 
@@ -853,12 +852,10 @@ def _grasp_for(problem: GraspProblem | Spec, angle_deg: float | None, squeeze: f
         return check_theta(angle_deg), check_squeeze(squeeze)
     if isinstance(problem, GraspProblem):
         raise ModelError("angle_deg and squeeze are required with a GraspProblem")
-    spec_angle, spec_squeeze = problem.grasp_angle_deg, problem.grasp_squeeze
-    if spec_angle is None or spec_squeeze is None:
-        raise ConfigError(problem.source, [ConfigProblem("grasp", "required by `motion`: add a [grasp] section "
-                                                         "(angle_deg, squeeze) or pass --angle and --squeeze")])
-    return (check_theta(spec_angle if angle_deg is None else angle_deg),
-            check_squeeze(spec_squeeze if squeeze is None else squeeze))
+    given = replace(problem, grasp_angle_deg=problem.grasp_angle_deg if angle_deg is None else angle_deg,
+                    grasp_squeeze=problem.grasp_squeeze if squeeze is None else squeeze)
+    theta, lam = given.need_grasp("motion")  # ConfigError naming each missing field and its option
+    return check_theta(theta), check_squeeze(lam)
 
 
 def motion(problem: GraspProblem | Spec, trajectory: Trajectory | Iterable[Trajectory],

@@ -39,22 +39,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .checks import THETA_EDGE_DEG, check_callable, check_choice, check_count, check_real, check_squeeze_max
 from .constraints import margin_model
-from .contact import load_vector
+from .model.grasp import load_vector
 from .names import OPTIMIZE_INDICES
-from .problem import (
-    NOMINAL_LOAD,
-    THETA_EDGE_DEG,
-    GraspProblem,
-    Load,
-    as_problem,
-    check_callable,
-    check_choice,
-    check_count,
-    check_load,
-    check_real,
-    check_squeeze_max,
-)
+from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem, check_load
 from .quality import distance_lines
 from .roots import golden_min
 
@@ -75,7 +64,7 @@ class Optimum:
         for a band that nothing bounds, e.g. F* without a crush limit).
     active : tuple of str
         Constraints that bind there: for the radius, the rows nearest the
-        nominal load and those at zero margin; for a band, the constraints at
+        nominal load and those at zero margin (each in row order); for a band, the constraints at
         its two ends; empty for ε (a property of the friction cones alone).
     """
 
@@ -461,19 +450,19 @@ def optimize(problem: GraspProblem, index: str = "disturbance_radius", load: Loa
 
 def _active(s: _Search, index: str, x: float, y: float, v: float) -> tuple[str, ...]:
     """The constraints that bind at a radius optimum (see :class:`Optimum`); () for ε."""
-    from .constraints import GEOMETRIC, constraints_of
+    from .constraints import constraints_of
     from .evaluate import evaluate
+    from .model.rows import GEOMETRIC
     from .quality import load_distances
 
     load = s.load
     if index != "disturbance_radius":
         return ()
     ev = evaluate(s.problem, x, y, load.angle_deg, load.force, load.moment)
-    order = np.argsort(ev.margins)
-    at_zero = [ev.names[k] for k in order if abs(ev.margins[k]) < 1e-6]
+    at_zero = [n for n, m in zip(ev.names, ev.margins) if abs(m) < 1e-6]  # in row order: ties in ulps never reorder
     d, _ = load_distances(s.problem, x, y, load.angle_deg, load.force, load.moment)
     rows = [c for c in constraints_of(s.problem) if c.family not in GEOMETRIC]
-    near = [rows[k].name for k in np.argsort(d) if abs(d[k] - v) <= 1e-6 * max(1.0, abs(v))]
+    near = [c.name for c, dk in zip(rows, d) if abs(dk - v) <= 1e-6 * max(1.0, abs(v))]
     return tuple(dict.fromkeys(near + at_zero))
 
 

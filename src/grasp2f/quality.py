@@ -27,11 +27,7 @@ from itertools import combinations
 
 import numpy as np
 
-from .constraints import margin_model
-from .contact import load_vector
-from .problem import (
-    GraspProblem,
-    as_problem,
+from .checks import (
     as_real_array,
     check_broadcast,
     check_grasp_angle,
@@ -41,6 +37,9 @@ from .problem import (
     check_squeeze,
     check_theta,
 )
+from .constraints import margin_model
+from .model.grasp import frames_of, load_vector
+from .problem import GraspProblem, as_problem
 
 
 def force_closure(problem: GraspProblem, angle_deg) -> np.ndarray:
@@ -60,6 +59,9 @@ def force_closure(problem: GraspProblem, angle_deg) -> np.ndarray:
 def edge_wrenches(problem: GraspProblem, angle_deg) -> np.ndarray:
     """The four friction-cone edge wrenches (f_x, f_y, m/r), unit force.
 
+    The contact points and frames are the model's (:mod:`grasp2f.model.shape`,
+    :func:`~grasp2f.model.grasp.frames_of`) in the object frame (ψ = 0).
+
     Returns
     -------
     ndarray, shape (..., 4, 3)
@@ -67,14 +69,16 @@ def edge_wrenches(problem: GraspProblem, angle_deg) -> np.ndarray:
     """
     t = np.deg2rad(np.asarray(angle_deg, float))
     s, c = np.sin(t), np.cos(t)
-    p = [np.stack([-s, c], -1), np.stack([s, c], -1)]  # contact points / r
-    n = [np.stack([s, -c], -1), np.stack([-s, -c], -1)]
-    tt = [np.stack([c, s], -1), np.stack([c, -s], -1)]
+    shape = problem.shape
+    x1, y1, x2, y2 = shape.contact_offsets(s, c, s, c)
+    r = shape.reference_length
+    p = [np.stack([x1, y1], -1) / r, np.stack([x2, y2], -1) / r]  # contact points / r
+    n, tt = frames_of(s, c, s, c)
     out = []
     for i in range(2):
         mu = problem.friction[i]
         for sign in (1.0, -1.0):
-            f = (n[i] + sign * mu * tt[i]) / np.sqrt(1.0 + mu * mu)
+            f = (n[..., i, :] + sign * mu * tt[..., i, :]) / np.sqrt(1.0 + mu * mu)
             m = p[i][..., 0] * f[..., 1] - p[i][..., 1] * f[..., 0]
             out.append(np.concatenate([f, m[..., None]], -1))
     return np.stack(out, -2)
@@ -202,7 +206,8 @@ def disturbance_radius(problem: GraspProblem, angle_deg, squeeze, load_angle_deg
 
 def _geometric_failure(problem: GraspProblem, angle_deg: float) -> str:
     """The first failing geometric row (reach before clearance)."""
-    from .constraints import GEOMETRIC, constraints_of, geometry_margins
+    from .constraints import constraints_of
+    from .model.rows import GEOMETRIC, geometry_margins
 
     _, geom = geometry_margins(problem, np.deg2rad(float(angle_deg)))
     rows = [c for c in constraints_of(problem) if c.family in GEOMETRIC]
@@ -232,7 +237,8 @@ def grasp_quality(problem: GraspProblem, angle_deg: float, squeeze: float, load_
     θ in [1e-9°, 180° − 1e-9°], λ' ≥ 0, α, F* ≥ 0 and M*: finite numbers
     (:class:`~grasp2f.ModelError` naming the argument otherwise).
     """
-    from .constraints import GEOMETRIC, constraints_of
+    from .constraints import constraints_of
+    from .model.rows import GEOMETRIC
 
     problem, angle_deg, squeeze = as_problem(problem), check_theta(angle_deg), check_squeeze(squeeze)
     load_angle_deg, force = check_real(load_angle_deg, "load_angle_deg"), check_real(force, "force", lo=0.0)

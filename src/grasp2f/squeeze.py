@@ -18,25 +18,21 @@ from dataclasses import dataclass
 import numpy as np
 
 from .certify import MAX_STEPS, settle
-from .constraints import GEOMETRIC, constraints_of, row_values
-from .contact import sincos_deg, sincos_deg_scalar
-from .evaluate import _RAD, BLOCK, flat_block
-from .kinematics import MATH_OPS, NUMPY_OPS
-from .problem import (
-    NOMINAL_LOAD,
+from .checks import (
     THETA_EDGE_DEG,
-    VERDICT_RTOL,
-    GraspProblem,
-    Load,
-    as_problem,
     check_broadcast,
     check_count,
     check_grasp_angle,
-    check_load,
     check_load_arrays,
     check_squeeze_keywords,
     check_theta,
 )
+from .constraints import constraints_of
+from .evaluate import _RAD, BLOCK, flat_block
+from .model.grasp import sincos_deg, sincos_deg_scalar
+from .model.ops import MATH_OPS, NUMPY_OPS
+from .model.rows import GEOMETRIC, row_values
+from .problem import NOMINAL_LOAD, VERDICT_RTOL, GraspProblem, Load, as_problem, check_load
 
 
 def _range_block(problem, th, al, f, m, squeeze_max, zero_rtol, max_steps):

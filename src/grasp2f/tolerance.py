@@ -44,25 +44,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .constraints import GEOMETRIC, constraints_of, group_sets, margin_model
-from .contact import sincos_deg, sincos_deg_scalar
+from .checks import check_names, check_real, check_rtol, check_squeeze, check_squeeze_max, check_theta
+from .constraints import constraints_of, group_sets, margin_model
 from .errors import ModelError
 from .evaluate import evaluate
 from .intervals import Interval, IntervalSet
-from .problem import (
-    NOMINAL_LOAD,
-    VERDICT_RTOL,
-    GraspProblem,
-    Load,
-    as_problem,
-    check_load,
-    check_names,
-    check_real,
-    check_rtol,
-    check_squeeze,
-    check_squeeze_max,
-    check_theta,
-)
+from .model.grasp import sincos_deg, sincos_deg_scalar
+from .model.rows import GEOMETRIC
+from .problem import NOMINAL_LOAD, VERDICT_RTOL, GraspProblem, Load, as_problem, check_load
 
 VARIABLES = ("alpha", "force", "moment")
 ALPHA_DOMAIN = (0.0, 360.0)

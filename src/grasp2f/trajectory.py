@@ -140,8 +140,8 @@ class Trajectory:
 
 def _checked(source, block) -> int:
     """``block`` as an int ≥ 1, after checking that ``source`` is a path or "-" (:class:`ModelError` naming them)."""
+    from .checks import check_count
     from .errors import ModelError
-    from .problem import check_count
 
     if not isinstance(source, (str, PathLike)):
         raise ModelError(f"source must be a file path or '-' for stdin (got {type(source).__name__}: {source!r})")

@@ -21,18 +21,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .checks import check_pair, check_rtol, check_squeeze, check_theta
 from .constraints import margin_model
 from .errors import ModelError
 from .evaluate import evaluate
-from .problem import (
-    VERDICT_RTOL,
-    GraspProblem,
-    as_problem,
-    check_pair,
-    check_rtol,
-    check_squeeze,
-    check_theta,
-)
+from .problem import VERDICT_RTOL, GraspProblem, as_problem
 
 
 @dataclass(frozen=True)

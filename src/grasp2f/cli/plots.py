@@ -18,13 +18,14 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..clearance import CLEARANCE_ROWS, clearance_margins, link_points
-from ..contact import contact_forces, friction_angles, load_vector
 from ..errors import ConfigError, ConfigProblem, ModelError
 from ..evaluate import evaluate
 from ..feasible import feasible_angles
 from ..files import atomic_write
-from ..kinematics import JOINTS, contact_frames, contact_points, inverse_kinematics
+from ..model.clearance import CLEARANCE_ROWS, clearance_margins, link_points
+from ..model.grasp import contact_forces, contact_frames, contact_points, friction_angles, load_vector
+from ..model.hand import JOINTS
+from ..model.kinematics import inverse_kinematics
 from ..names import PLOT_KINDS
 from ..tolerance import load_envelope, load_tolerance
 

@@ -1,15 +1,17 @@
-"""Contact forces of the two-fingered grasp: grasp matrix and Eq. (3.39).
+"""The grasp family: θ ↦ the two contacts, and the contact forces that hold a load there.
 
-Object frame (SPEC §1): origin at the cylinder centre, x_o along the chord from
-contact 1 to contact 2.  Contacts P1 = r(−sin θ, cos θ), P2 = r(sin θ, cos θ).
-Local contact frames: û_in points into the object and û_in × û_it = ẑ, so
-û_1n = (sin θ, −cos θ), û_1t = (cos θ, sin θ), û_2n = (−sin θ, −cos θ),
-û_2t = (cos θ, −sin θ).
+Object frame: origin at the object's centre, x_o along the chord from contact
+1 to contact 2.  Grasp angle θ puts contact 1 where the outward normal is
+(−sin θ, cos θ) and contact 2 at its mirror (:mod:`grasp2f.model.shape`);
+the local contact frames are û_1n = (sin θ, −cos θ), û_1t = (cos θ, sin θ),
+û_2n = (−sin θ, −cos θ), û_2t = (cos θ, −sin θ) (û_in into the object,
+û_in × û_it = ẑ).  In the palm frame the object is tilted by ψ: θ becomes
+θ + ψ at contact 1 and θ − ψ at contact 2 (:func:`contact_trig`).
 
 Every normalised contact force C' is linear in the *load vector*
-q = (λ', L_x, L_y, M*) with (L_x, L_y) = F*(−sin α, cos α) the external force
-and M* its moment.  This module returns that linear map, multiplied by
-2 sin θ (> 0 on the open domain) so that it stays finite as θ → 0°, 180°:
+q = (λ', L_x, L_y, M*), (L_x, L_y) = F*(−sin α, cos α) the external force and
+M* its moment: the unique solution of equilibrium W C' = −(L_x, L_y, M*)
+(Eq. 3.18) with the squeeze λ' = (f_1 − f_2)·x̂_o / 2 (Eq. 3.39):
 
     2 sin θ · C' = N(θ) q,   rows (C'1n, C'1t, C'2n, C'2t)
 
@@ -18,7 +20,7 @@ and M* its moment.  This module returns that linear map, multiplied by
          [ 2 s²,  +1,  c s,   c ],
          [−2 c s,  0,   s²,   s ]]      s = sin θ, c = cos θ
 
-which is Eq. (3.39) with F_ext → F* and M'/r → M* (SPEC §3).
+written out once, in :func:`contact_components`.
 """
 
 from __future__ import annotations
@@ -27,11 +29,15 @@ __all__ = [
     "LOAD_TERMS",
     "sincos_deg",
     "sincos_deg_scalar",
-    "contact_numerators",
-    "contact_forces",
-    "contact_components",
-    "grasp_matrix",
     "load_vector",
+    "contact_trig",
+    "contact_points",
+    "contact_frames",
+    "frames_of",
+    "contact_components",
+    "contact_forces",
+    "tip_forces",
+    "grasp_matrix",
     "friction_angles",
 ]
 
@@ -39,7 +45,9 @@ import math
 
 import numpy as np
 
-from .problem import as_real_array, check_broadcast, check_load_arrays, check_real
+from ..checks import as_real_array, check_broadcast, check_load_arrays, check_real
+from .hand import Hand
+from .shape import Circle
 
 LOAD_TERMS = ("squeeze", "Lx", "Ly", "moment")
 """Names of the components of the load vector q = (λ', L_x, L_y, M*)."""
@@ -114,29 +122,77 @@ def load_vector(squeeze, load_angle_deg=180.0, force=1.0, moment=0.0) -> np.ndar
     return np.stack([lam, -f * sa, f * ca, m], axis=-1)
 
 
-def contact_numerators(theta_rad) -> np.ndarray:
-    """Linear map N(θ) with 2 sin θ · C' = N q, Eq. (3.39).
+def contact_trig(hand: Hand, s, c):
+    """sin and cos of θ + ψ and θ − ψ from sin θ, cos θ by angle addition.
 
     Parameters
     ----------
-    theta_rad : array_like
-        Grasp angle θ in radians, any shape (...).
+    hand : Hand
+        Gives the tilt ψ.
+    s, c : float or ndarray, shape (...)
+        sin θ, cos θ.
 
     Returns
     -------
-    ndarray, shape (..., 4, 4)
-        Rows (C'1n, C'1t, C'2n, C'2t), columns (λ', L_x, L_y, M*).
+    (s1, c1, s2, c2) : float or ndarray, shape (...)
+        sin(θ+ψ), cos(θ+ψ), sin(θ−ψ), cos(θ−ψ); exactly (s, c, s, c) when ψ = 0.
+    """
+    psi = math.radians(hand.tilt_deg)
+    if psi == 0.0:
+        return s, c, s, c
+    sp, cp = math.sin(psi), math.cos(psi)
+    return s * cp + c * sp, c * cp - s * sp, s * cp - c * sp, c * cp + s * sp
+
+
+def contact_points(hand: Hand, radius: float, theta_rad) -> np.ndarray:
+    """Contact points in the palm frame: the object centre (0, h) plus the shape's contact offsets.
+
+    Parameters
+    ----------
+    hand : Hand
+    radius : float
+        Object radius r.
+    theta_rad : array_like
+        θ in radians, shape (...).
+
+    Returns
+    -------
+    ndarray, shape (..., 2, 2)
+        ``[..., i, :]`` is (x_p, y_p) of contact i+1: P1 = (−r sin(θ+ψ),
+        h + r cos(θ+ψ)), P2 = (r sin(θ−ψ), h + r cos(θ−ψ)), Eqs. (3.152)–(3.155).
     """
     t = np.asarray(theta_rad, float)
-    s, c = np.sin(t), np.cos(t)
-    one, zero = np.ones_like(t), np.zeros_like(t)
-    rows = [
-        [2 * s * s, -one, c * s, -c],
-        [2 * c * s, zero, -s * s, s],
-        [2 * s * s, one, c * s, c],
-        [-2 * c * s, zero, s * s, s],
-    ]
-    return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
+    x1, y1, x2, y2 = Circle(radius).contact_offsets(*contact_trig(hand, np.sin(t), np.cos(t)))
+    h = hand.object_height
+    return np.stack([np.stack([x1, h + y1], -1), np.stack([x2, h + y2], -1)], -2)
+
+
+def frames_of(s1, c1, s2, c2) -> tuple[np.ndarray, np.ndarray]:
+    """Unit inward normals û_in and tangents û_it of both contacts from sin, cos of θ ± ψ.
+
+    û_1n = (s1, −c1), û_1t = (c1, s1), û_2n = (−s2, −c2), û_2t = (c2, −s2).
+
+    Returns
+    -------
+    (normal, tangent) : ndarray, each shape (..., 2, 2)
+        ``[..., i, :]`` is the vector of contact i+1.
+    """
+    n = np.stack([np.stack([s1, -c1], -1), np.stack([-s2, -c2], -1)], -2)
+    t = np.stack([np.stack([c1, s1], -1), np.stack([c2, -s2], -1)], -2)
+    return n, t
+
+
+def contact_frames(hand: Hand, theta_rad) -> tuple[np.ndarray, np.ndarray]:
+    """Unit normal û_in and tangent û_it of both contacts in the palm frame (:func:`frames_of` at θ ± ψ).
+
+    Returns
+    -------
+    (normal, tangent) : ndarray, each shape (..., 2, 2)
+        ``[..., i, :]`` is the vector of contact i+1.
+    """
+    t = np.asarray(theta_rad, float)
+    s1, c1, s2, c2 = contact_trig(hand, np.sin(t), np.cos(t))
+    return frames_of(np.asarray(s1), np.asarray(c1), np.asarray(s2), np.asarray(c2))
 
 
 def contact_forces(theta_rad, q) -> np.ndarray:
@@ -170,7 +226,7 @@ def contact_forces(theta_rad, q) -> np.ndarray:
     return np.stack(cols, axis=-1)
 
 
-def contact_components(s, c, lam, lx, ly, m):
+def contact_components(s, c, lam, lx, ly, m, *, scaled: bool = False):
     """The rows of N(θ) q / (2 sin θ) written out: C'1n, C'1t, C'2n, C'2t, Eq. (3.39).
 
     Parameters
@@ -179,6 +235,9 @@ def contact_components(s, c, lam, lx, ly, m):
         sin θ, cos θ (s > 0 on the open domain).
     lam, lx, ly, m : float or ndarray, shape (...)
         The load vector q = (λ', L_x, L_y, M*).
+    scaled : bool
+        Return 2 sin θ · C' = N(θ) q instead (finite at θ = 0, 180°: the
+        form :func:`~grasp2f.constraints.margin_model` works in).
 
     Returns
     -------
@@ -188,8 +247,22 @@ def contact_components(s, c, lam, lx, ly, m):
     a = 2.0 * lam * s * s + ly * c * s
     b = 2.0 * lam * c * s
     d = ly * s * s
+    n1n, n1t, n2n, n2t = a - lx - m * c, b - d + m * s, a + lx + m * c, -b + d + m * s
+    if scaled:
+        return n1n, n1t, n2n, n2t
     inv = 1.0 / (2.0 * s)
-    return (a - lx - m * c) * inv, (b - d + m * s) * inv, (a + lx + m * c) * inv, (-b + d + m * s) * inv
+    return n1n * inv, n1t * inv, n2n * inv, n2t * inv
+
+
+def tip_forces(hand: Hand, s, c, c1n, c1t, c2n, c2t):
+    """Forces the fingertips apply to the object in the palm frame, f_i = C_in û_in + C_it û_it.
+
+    Returns
+    -------
+    (f1x, f1y, f2x, f2y) : float or ndarray, shape (...)
+    """
+    s1, c1, s2, c2 = contact_trig(hand, s, c)
+    return c1n * s1 + c1t * c1, -c1n * c1 + c1t * s1, -c2n * s2 + c2t * c2, -c2n * c2 - c2t * s2
 
 
 def grasp_matrix(theta_rad, radius: float = 1.0) -> np.ndarray:

@@ -44,13 +44,16 @@ contact the pose does not exist and its rows are nan (the reach row binds).
 
 from __future__ import annotations
 
-__all__ = ["CLEARANCE_ROWS", "link_points", "segment_point_distance", "clearance_margins", "clearance_columns",
-           "pose_clearance"]
+__all__ = ["CLEARANCE_ROWS", "link_points", "clearance_margins", "clearance_columns", "pose_clearance"]
 
 import numpy as np
 
-from .kinematics import NUMPY_OPS, FingerPose, contact_points, poses_from_joints
-from .problem import Hand
+from .finger import FingerPose
+from .grasp import contact_points
+from .hand import Hand
+from .kinematics import poses_from_joints
+from .ops import NUMPY_OPS
+from .shape import Circle
 
 CLEARANCE_ROWS = (
     (1, "proximal"), (1, "distal"), (1, "palm"),
@@ -96,23 +99,6 @@ def link_points(hand: Hand, radius: float, theta_rad, joints) -> np.ndarray:
     return np.stack([f1, f2], -3)
 
 
-def segment_point_distance(a, b, p):
-    """Distance from point p to the segment ab; arrays of points (..., 2)."""
-    ab, ap = b - a, p - a
-    den = np.sum(ab * ab, axis=-1)
-    s = np.clip(np.sum(ap * ab, axis=-1) / den, 0.0, 1.0)
-    d = ap - s[..., None] * ab
-    return np.hypot(d[..., 0], d[..., 1])
-
-
-def _seg_dist(ax, ay, bx, by, px, py, ops=NUMPY_OPS):
-    """Component form of :func:`segment_point_distance` (no (..., 2) temporaries)."""
-    abx, aby, apx, apy = bx - ax, by - ay, px - ax, py - ay
-    s = ops.clip((apx * abx + apy * aby) / (abx * abx + aby * aby), 0.0, 1.0)
-    dx, dy = apx - s * abx, apy - s * aby
-    return ops.sqrt(dx * dx + dy * dy)
-
-
 def _side(line, p):
     """Signed distance of p from a line (a point on it and its unit direction; left positive)."""
     ax, ay, ux, uy = line
@@ -149,21 +135,22 @@ def clearance_columns(hand: Hand, radius: float, theta_rad, joints) -> list[np.n
     t = np.asarray(theta_rad, float)
     q = np.asarray(joints, float)
     f1, f2 = poses_from_joints(hand, radius, t, q)
-    cols = pose_clearance(hand, radius, f1, f2)
+    cols = pose_clearance(hand, Circle(radius), f1, f2)
     shape = np.broadcast_shapes(t.shape, q.shape[:-1])
     return [np.broadcast_to(c, shape) for c in cols]
 
 
-def pose_clearance(hand: Hand, radius: float, f1: FingerPose, f2: FingerPose, ops=NUMPY_OPS) -> list:
+def pose_clearance(hand: Hand, shape: Circle, f1: FingerPose, f2: FingerPose, ops=NUMPY_OPS) -> list:
     """The clearance margins from the link points of both fingers (the one formula of the rows).
 
     Parameters
     ----------
     hand : Hand
-    radius : float
+    shape : Circle
+        The object: what the links must stay outside (:mod:`grasp2f.model.shape`).
     f1, f2 : FingerPose
-        From :func:`~grasp2f.kinematics.finger_poses` or
-        :func:`~grasp2f.kinematics.poses_from_joints` (only the points are read).
+        From :func:`~grasp2f.model.kinematics.finger_poses` or
+        :func:`~grasp2f.model.kinematics.poses_from_joints` (only the points are read).
     ops : NUMPY_OPS or MATH_OPS
         Arrays or Python floats.
 
@@ -173,20 +160,20 @@ def pose_clearance(hand: Hand, radius: float, f1: FingerPose, f2: FingerPose, op
         In :data:`CLEARANCE_ROWS` order.
     """
     if ops is not NUMPY_OPS:  # floats: no errstate context (it costs more than the rows)
-        return _pose_clearance(hand, float(radius), f1, f2, ops)
+        return _pose_clearance(hand, shape, f1, f2, ops)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        return _pose_clearance(hand, float(radius), f1, f2, ops)
+        return _pose_clearance(hand, shape, f1, f2, ops)
 
 
-def _pose_clearance(hand: Hand, r: float, f1: FingerPose, f2: FingerPose, ops) -> list:
+def _pose_clearance(hand: Hand, shape: Circle, f1: FingerPose, f2: FingerPose, ops) -> list:
     """:func:`pose_clearance` without the errstate context."""
-    h = hand.object_height
+    h, r = hand.object_height, shape.reference_length
     (l11, l12), (l21, l22) = hand.finger1, hand.finger2
     out = []
     for f, l2 in ((f1, l12), (f2, l22)):
         jx, jy, px, py = f.joint_x, f.joint_y, f.tip_x, f.tip_y
-        out += [_seg_dist(f.base_x, 0.0, jx, jy, 0.0, h, ops) - r,
-                ((jx - px) * px + (jy - py) * (py - h)) / l2,
+        out += [shape.link_margin(f.base_x, 0.0, jx, jy, 0.0, h, ops),
+                shape.arrival_margin(jx, jy, px, py, 0.0, h, l2),
                 jy]
     # the four link lines as (point, unit direction) and the points of the other finger's links
     lines1 = [(f1.base_x, 0.0, (f1.joint_x - f1.base_x) / l11, f1.joint_y / l11),

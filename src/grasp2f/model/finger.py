@@ -1,0 +1,109 @@
+"""A finger: a planar chain of links from a base joint on the palm to the fingertip.
+
+Today's finger is the thesis's two-link chain (Fig. 3.10).  A finger answers
+"place my tip at this contact" (:func:`place`: the joint angles as sines and
+cosines, the link points, the reach margins) and "what torques does a tip
+force cost my joints" (:func:`link_torques`, virtual work, Eq. 3.132).
+Joint angles are as in Fig. 3.10: the base angle from the palm x-axis, the
+elbow angle relative to the first link, counter-clockwise positive, radians.
+"""
+
+from __future__ import annotations
+
+__all__ = ["FingerPose", "place", "pose_angles", "link_torques"]
+
+from dataclasses import dataclass
+from typing import Any
+
+from .ops import NUMPY_OPS
+
+
+@dataclass(slots=True)  # not frozen: a frozen init costs more than the scalar pose itself
+class FingerPose:
+    """One finger at its contact: the intermediate quantities of the IK, shared downstream.
+
+    Attributes (float or ndarray, shape (...); palm frame, lengths as the hand)
+    ----------
+    base_x : float
+        x of the base joint (the base is on the palm line, y = 0).
+    x, y : float or ndarray
+        Fingertip (= contact point) relative to the base.
+    far, near : float or ndarray
+        Reach margins (l1 + l2) − d and d − |l1 − l2|, d = |(x, y)|.
+    ok : bool or ndarray of bool
+        The finger reaches (both margins ≥ 0).
+    cos2, sin2 : float or ndarray
+        cos and sin of the elbow angle (φ2 or φ5); nan where not ``ok``.
+    cos1, sin1 : float or ndarray
+        cos and sin of the base joint angle (φ1 or φ4); nan where not ``ok``.
+    joint_x, joint_y : float or ndarray
+        The middle joint J = base + l1 (cos1, sin1).
+    tip_x, tip_y : float or ndarray
+        The fingertip (contact point).
+    """
+
+    base_x: float
+    x: Any
+    y: Any
+    far: Any
+    near: Any
+    ok: Any
+    cos2: Any
+    sin2: Any
+    cos1: Any
+    sin1: Any
+    joint_x: Any
+    joint_y: Any
+    tip_x: Any
+    tip_y: Any
+
+
+def place(base_x, tip_x, tip_y, l1, l2, elbow_sign, ops=NUMPY_OPS) -> FingerPose:
+    """Put the tip of a two-link finger on (tip_x, tip_y): its inverse kinematics, with algebra.
+
+    One sqrt for d, one for sin φ2, no trig.  The base is at (base_x, 0);
+    ``elbow_sign`` is the knuckle sign S of Eqs. (3.168)/(3.169) (finger 2
+    takes −S).  Floats or arrays of one shape (...), ``ops`` to match.
+
+    cos φ2 from the law of cosines (Eqs. 3.168/3.169), sin φ2 = S √(1 − cos²);
+    the base angle from (x, y) = R(φ1) (l1 + l2 cos φ2, l2 sin φ2):
+    cos φ1 = (x k_c + y k_s)/d², sin φ1 = (y k_c − x k_s)/d².
+    """
+    x = tip_x - base_x
+    y = tip_y
+    d2 = x * x + y * y
+    d = ops.sqrt(d2)
+    far = (l1 + l2) - d
+    near = d - abs(l1 - l2)
+    ok = (far >= 0) & (near >= 0)
+    undefined = ops.nan_unless(ok, 0.0)  # 0 or nan, added below: nan wherever the finger cannot reach
+    cos2 = ops.clip((d2 - l1 * l1 - l2 * l2) / (2 * l1 * l2), -1.0, 1.0) + undefined
+    sin2 = elbow_sign * ops.sqrt((1.0 - cos2) * (1.0 + cos2))
+    kc, ks = l1 + l2 * cos2, l2 * sin2
+    cos1 = (x * kc + y * ks) / d2
+    sin1 = (y * kc - x * ks) / d2
+    return FingerPose(base_x, x, y, far, near, ok, cos2, sin2, cos1, sin1, base_x + l1 * cos1, l1 * sin1,
+                      tip_x, tip_y)
+
+
+def pose_angles(pose: FingerPose, ops=NUMPY_OPS):
+    """(base angle, elbow angle) of a :class:`FingerPose` in radians, base angle in (−π, π]."""
+    q1 = ops.arctan2(pose.sin1, pose.cos1)
+    q2 = ops.arctan2(pose.sin2, pose.cos2)
+    return q1, q2
+
+
+def link_torques(pose: FingerPose, fx, fy, palm_width: float):
+    """τ' of a finger's two joints for the force (fx, fy) its tip applies, palm frame.
+
+    τ_elbow = (P − J) × f, τ_base = (J − B) × f + τ_elbow (virtual work,
+    Eq. 3.132), divided by the palm width a (Eq. 4.22).  nan where the finger
+    cannot reach.
+
+    Returns
+    -------
+    (tau_base, tau_elbow) : float or ndarray, shape (...)
+    """
+    te = (pose.tip_x - pose.joint_x) * fy - (pose.tip_y - pose.joint_y) * fx
+    tb = (pose.joint_x - pose.base_x) * fy - pose.joint_y * fx + te
+    return tb / palm_width, te / palm_width

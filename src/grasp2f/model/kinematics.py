@@ -1,0 +1,277 @@
+"""The hand's kinematics: both fingers at their contacts, and the joint torques of the tip forces.
+
+Palm frame: origin midway between the finger base joints, x_p toward the base
+of finger 2, y_p out of the palm; bases at (∓a/2, 0); the object centre at
+(0, h); ψ is the angle from x_p to x_o.  Joint angles φ are measured as in
+Fig. 3.10: φ1 (φ4) is the angle of link 1 from x_p, φ2 (φ5) the angle of link
+2 relative to link 1, counter-clockwise positive, radians.  Joint order
+everywhere: :data:`~grasp2f.model.hand.JOINTS` = (1, 2, 4, 5).
+
+:func:`finger_poses` is the one placement of the fingers every answer uses
+(through :func:`~grasp2f.model.rows.row_values`); the array functions below
+(:func:`inverse_kinematics`, :func:`joint_torques`, ...) are the public
+views of it, and :func:`forward_kinematics` / :func:`fingertip_jacobians`
+the independent forward model that the tests check it against.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "InverseKinematics",
+    "finger_poses",
+    "poses_from_joints",
+    "inverse_kinematics",
+    "forward_kinematics",
+    "fingertip_jacobians",
+    "joint_torques",
+    "torques_at",
+]
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..checks import as_real_array, check_broadcast, check_real
+from .finger import FingerPose, link_torques, place, pose_angles
+from .grasp import contact_trig, tip_forces
+from .hand import Hand, check_hand
+from .ops import MATH_OPS, NUMPY_OPS
+from .shape import Circle
+
+
+@dataclass(frozen=True)
+class InverseKinematics:
+    """Result of :func:`inverse_kinematics`.
+
+    Attributes
+    ----------
+    joints : ndarray, shape (..., 4)
+        (φ1, φ2, φ4, φ5) in radians, wrapped to (−π, π]; nan where the finger
+        cannot reach its contact.
+    reach_margin : ndarray, shape (..., 4)
+        Length-unit margins (finger 1 too far, finger 1 too close, finger 2
+        too far, finger 2 too close): (l1 + l2) − d and d − |l1 − l2|, with d
+        the base-to-contact distance.  The arccos of Eq. (3.168)/(3.169) exists
+        exactly where both margins of a finger are ≥ 0.
+    reachable : ndarray of bool, shape (..., 2)
+        Whether finger 1, 2 can reach its contact.
+    """
+
+    joints: np.ndarray
+    reach_margin: np.ndarray
+    reachable: np.ndarray
+
+
+def finger_poses(hand: Hand, shape: Circle, s, c, ops=NUMPY_OPS) -> tuple[FingerPose, FingerPose]:
+    """Both fingers at their contacts, from sin θ and cos θ (no trig of θ ± ψ, no arctan2).
+
+    Finger 1 reaches P1 = (−r sin(θ+ψ), h + r cos(θ+ψ)) from (−a/2, 0), finger
+    2 P2 = (r sin(θ−ψ), h + r cos(θ−ψ)) from (a/2, 0), Eqs. (3.152)–(3.163),
+    with the knuckle sign S of Eqs. (3.168)/(3.169) (φ5 takes −S).
+
+    Parameters
+    ----------
+    hand : Hand
+    shape : Circle
+        The object (its contact points, :mod:`grasp2f.model.shape`).
+    s, c : float or ndarray, shape (...)
+        sin θ, cos θ.
+    ops : NUMPY_OPS or MATH_OPS
+        Arrays or Python floats.
+
+    Returns
+    -------
+    (finger1, finger2) : FingerPose
+        Quantities of shape (...).
+    """
+    x1, y1, x2, y2 = shape.contact_offsets(*contact_trig(hand, s, c))
+    a, h, k = hand.palm_width, hand.object_height, hand.knuckle_sign
+    if ops is MATH_OPS:  # floats: no errstate (its context costs more than the whole pose)
+        return (place(-a / 2, x1, h + y1, *hand.finger1, k, ops), place(a / 2, x2, h + y2, *hand.finger2, -k, ops))
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        f1 = place(-a / 2, x1, h + y1, *hand.finger1, k, ops)
+        f2 = place(a / 2, x2, h + y2, *hand.finger2, -k, ops)
+    return f1, f2
+
+
+def inverse_kinematics(hand: Hand, radius: float, theta_rad) -> InverseKinematics:
+    """Joint angles that put each fingertip on its contact point.
+
+    Finger 1 must reach (a/2 − r sin(θ+ψ), h + r cos(θ+ψ)) from its base,
+    finger 2 (−a/2 + r sin(θ−ψ), h + r cos(θ−ψ)), Eqs. (3.160)–(3.163).
+    φ2 = S arccos(·) (3.168), φ5 = −S arccos(·) (3.169); φ1, φ4 from the
+    atan2 of Eqs. (3.179)/(3.181) and (3.182)/(3.183), written here in the
+    equivalent algebraic form of :func:`finger_poses`.
+
+    Parameters
+    ----------
+    hand : Hand
+    radius : float
+        Object radius r, finite and > 0.
+    theta_rad : array_like
+        Grasp angle θ in radians, shape (...), finite.
+
+    Returns
+    -------
+    InverseKinematics
+        Arrays of shape (..., 4) / (..., 2).  Unreachable contacts give nan
+        joint angles and ``reachable = False``: never an exception.
+
+    Raises
+    ------
+    ModelError
+        A bad argument (named in the message); an unreachable contact is a result, not an error.
+    """
+    hand, radius = check_hand(hand), check_real(radius, "radius", lo=0.0, lo_open=True)
+    t = as_real_array(theta_rad, "theta_rad")
+    f1, f2 = finger_poses(hand, Circle(radius), np.sin(t), np.cos(t))
+    p1, p2 = pose_angles(f1)
+    p4, p5 = pose_angles(f2)
+    return InverseKinematics(
+        joints=np.stack([p1, p2, p4, p5], axis=-1),
+        reach_margin=np.stack([f1.far, f1.near, f2.far, f2.near], axis=-1),
+        reachable=np.stack([f1.ok, f2.ok], axis=-1),
+    )
+
+
+def forward_kinematics(hand: Hand, joints) -> np.ndarray:
+    """Fingertip positions in the palm frame, Eqs. (3.148)–(3.151).
+
+    Parameters
+    ----------
+    hand : Hand
+    joints : array_like, shape (..., 4)
+        (φ1, φ2, φ4, φ5) in radians; finite, or nan (an unreachable finger,
+        as :func:`inverse_kinematics` gives), which gives nan.
+
+    Returns
+    -------
+    ndarray, shape (..., 2, 2)
+        ``[..., i, :]`` is (x_p, y_p) of fingertip i+1.
+
+    Raises
+    ------
+    ModelError
+        ``hand`` not a Hand, or ``joints`` not real numbers of shape (..., 4).
+    """
+    hand = check_hand(hand)
+    q = as_real_array(joints, "joints", nan_ok=True, last_axis=4)
+    a = hand.palm_width
+    (l11, l12), (l21, l22) = hand.finger1, hand.finger2
+    q1, q12 = q[..., 0], q[..., 0] + q[..., 1]
+    q4, q45 = q[..., 2], q[..., 2] + q[..., 3]
+    p1 = np.stack([l11 * np.cos(q1) + l12 * np.cos(q12) - a / 2, l11 * np.sin(q1) + l12 * np.sin(q12)], -1)
+    p2 = np.stack([l21 * np.cos(q4) + l22 * np.cos(q45) + a / 2, l21 * np.sin(q4) + l22 * np.sin(q45)], -1)
+    return np.stack([p1, p2], axis=-2)
+
+
+def fingertip_jacobians(hand: Hand, joints) -> np.ndarray:
+    """∂P_i/∂φ_j of each joint's own fingertip, palm frame.
+
+    Row j of the result is the velocity of the fingertip of joint j's finger
+    per unit rate of joint j; projected on (û_n, û_t) these are the elements
+    j_ikl of Eqs. (5.42)–(5.49).
+
+    Returns
+    -------
+    ndarray, shape (..., 4, 2)
+        Joints (1, 2, 4, 5) by (x_p, y_p).
+    """
+    q = np.asarray(joints, float)
+    (l11, l12), (l21, l22) = hand.finger1, hand.finger2
+    q1, q12 = q[..., 0], q[..., 0] + q[..., 1]
+    q4, q45 = q[..., 2], q[..., 2] + q[..., 3]
+    d1 = np.stack([-(l11 * np.sin(q1) + l12 * np.sin(q12)), l11 * np.cos(q1) + l12 * np.cos(q12)], -1)
+    d2 = np.stack([-l12 * np.sin(q12), l12 * np.cos(q12)], -1)
+    d4 = np.stack([-(l21 * np.sin(q4) + l22 * np.sin(q45)), l21 * np.cos(q4) + l22 * np.cos(q45)], -1)
+    d5 = np.stack([-l22 * np.sin(q45), l22 * np.cos(q45)], -1)
+    return np.stack([d1, d2, d4, d5], axis=-2)
+
+
+def joint_torques(hand: Hand, radius: float, theta_rad, forces) -> np.ndarray:
+    """Normalised joint torques τ' = τ/(a F_nom), Eqs. (3.132), (4.22).
+
+    Parameters
+    ----------
+    hand : Hand
+    radius : float
+        Object radius r, finite and > 0.
+    theta_rad : array_like, shape (...)
+        θ in radians, finite.
+    forces : array_like, shape (..., 4)
+        Normalised contact forces (C'1n, C'1t, C'2n, C'2t), finite; broadcasts with θ.
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+        τ' of joints (1, 2, 4, 5); nan where a finger cannot reach.
+
+    Raises
+    ------
+    ModelError
+        A bad argument, named in the message.
+    """
+    forces = as_real_array(forces, "forces", last_axis=4)
+    theta_rad = as_real_array(theta_rad, "theta_rad")
+    check_broadcast(theta_rad=theta_rad, forces=forces[..., 0])
+    ik = inverse_kinematics(hand, radius, theta_rad)
+    return torques_at(hand, theta_rad, ik.joints, forces)
+
+
+def poses_from_joints(hand: Hand, radius: float, theta_rad, joints) -> tuple[FingerPose, FingerPose]:
+    """:class:`FingerPose` of both fingers from given joint angles (forward kinematics).
+
+    Only the points are filled (base, middle joint J, tip P at the contact
+    of Eqs. 3.152–3.155, where the IK puts it); the IK fields are None.
+
+    Parameters
+    ----------
+    theta_rad : array_like, shape (...)
+    joints : array_like, shape (..., 4)
+        (φ1, φ2, φ4, φ5) in radians (nan where unreachable).
+    """
+    t = np.asarray(theta_rad, float)
+    q = np.asarray(joints, float)
+    x1, y1, x2, y2 = Circle(radius).contact_offsets(*contact_trig(hand, np.sin(t), np.cos(t)))
+    h = hand.object_height
+    a = hand.palm_width
+    tips = ((x1, h + y1), (x2, h + y2))
+    out = []
+    for l1, bx, qb, (px, py) in ((hand.finger1[0], -a / 2, q[..., 0], tips[0]),
+                                  (hand.finger2[0], a / 2, q[..., 2], tips[1])):
+        out.append(FingerPose(bx, None, None, None, None, None, None, None, None, None, bx + l1 * np.cos(qb),
+                              l1 * np.sin(qb), px, py))
+    return out[0], out[1]
+
+
+def torques_at(hand: Hand, theta_rad, joints, forces) -> np.ndarray:
+    """τ' for given joint angles: the virtual work of :func:`~grasp2f.model.finger.link_torques`.
+
+    The links are placed from the joint angles (forward kinematics), so this is
+    also a check of :func:`finger_poses` (tests: τ = Jᵀ f with J from finite
+    differences of :func:`forward_kinematics`).
+
+    Parameters
+    ----------
+    theta_rad : array_like, shape (...)
+    joints : array_like, shape (..., 4)
+    forces : array_like, shape (..., 4)
+        (C'1n, C'1t, C'2n, C'2t).
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+        τ' of joints (1, 2, 4, 5).
+    """
+    t = np.asarray(theta_rad, float)
+    q = np.asarray(joints, float)
+    C = np.asarray(forces, float)
+    f1x, f1y, f2x, f2y = tip_forces(hand, np.sin(t), np.cos(t), C[..., 0], C[..., 1], C[..., 2], C[..., 3])
+    out: list = []
+    for (l1, l2), bx, qb, qe, fx, fy in ((hand.finger1, -hand.palm_width / 2, q[..., 0], q[..., 1], f1x, f1y),
+                                         (hand.finger2, hand.palm_width / 2, q[..., 2], q[..., 3], f2x, f2y)):
+        jx, jy = bx + l1 * np.cos(qb), l1 * np.sin(qb)
+        pose = FingerPose(bx, None, None, None, None, None, None, None, None, None, jx, jy,
+                          jx + l2 * np.cos(qb + qe), jy + l2 * np.sin(qb + qe))  # the tip from the links
+        out += link_torques(pose, fx, fy, hand.palm_width)
+    return np.stack(out, axis=-1)
