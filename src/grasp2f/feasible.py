@@ -212,7 +212,7 @@ def feasible_angles_many(
     for s0 in range(0, len(squeezes), CERTIFY_SQUEEZES):  # raw sets of a few squeezes at a time: flat memory
         s1 = min(s0 + CERTIFY_SQUEEZES, len(squeezes))
         raw = [_assemble(rows, pieces[n * K:(n + 1) * K], merge_tol) for n in range(s0, s1)]
-        pieces[s0 * K:s1 * K] = [()] * ((s1 - s0) * K)
+        pieces[s0 * K:s1 * K] = [[] for _ in range((s1 - s0) * K)]
         out += _certified(problem, rows, raw, squeezes[s0:s1], load, max(edge_deg, THETA_EDGE_DEG), merge_tol)
     return out
 
