@@ -21,12 +21,15 @@ import pytest
 PKG = Path(__file__).resolve().parents[1] / "src" / "grasp2f"
 INPUT_LAYER = {"config"}  # the pydantic models: above the core (trajectory.py is numpy only, motion reads it)
 ENTRY = {"__init__", "__main__", "_entry"}
-CORE = sorted(p.stem for p in PKG.glob("*.py") if p.stem not in INPUT_LAYER | ENTRY)
+# the core: every module of grasp2f/ and of the model package grasp2f/model/, by path relative to grasp2f/
+CORE = sorted([p.stem for p in PKG.glob("*.py") if p.stem not in INPUT_LAYER | ENTRY]
+              + [f"model/{p.stem}" for p in (PKG / "model").glob("*.py")])
 APP_MODULES = {"typer", "rich", "pydantic", "tomli_w", "matplotlib", "jinja2", "click"}
 
 
-def _imports(path: Path) -> set[str]:
-    """Every module an ``import`` statement of ``path`` names (relative ones resolved inside grasp2f)."""
+def _imports(path: Path, package: str = "grasp2f") -> set[str]:
+    """Every module an ``import`` statement of ``path`` names (relative ones resolved inside ``package``, the
+    package that holds ``path``)."""
     names = set()
     tree = ast.parse(path.read_text(encoding="utf-8"))
     typing_only = {id(n) for block in ast.walk(tree) if isinstance(block, ast.If)
@@ -39,7 +42,9 @@ def _imports(path: Path) -> set[str]:
         elif isinstance(node, ast.ImportFrom):
             base = node.module or ""
             if node.level:  # `from .x import y` in grasp2f/<core>.py → grasp2f.x; `from . import y` → grasp2f.y
-                prefix = "grasp2f" + (f".{base}" if base else "")
+                up = package.split(".")
+                up = up[:len(up) - (node.level - 1)]
+                prefix = ".".join(up) + (f".{base}" if base else "")
                 names.update([prefix] if base else [f"grasp2f.{a.name}" for a in node.names])
             else:
                 names.add(base)
@@ -47,7 +52,7 @@ def _imports(path: Path) -> set[str]:
 
 
 def test_the_core_is_what_the_layout_says():
-    assert "contact" in CORE and "tolerance" in CORE and "cli" not in CORE
+    assert {"model/grasp", "model/shape", "model/rows", "tolerance"} <= set(CORE) and "cli" not in CORE
     assert (PKG / "cli" / "__init__.py").is_file()
     assert not any(p.stem in ("render_json", "render_table", "plots", "sweep", "report") for p in PKG.glob("*.py"))
 
@@ -55,7 +60,8 @@ def test_the_core_is_what_the_layout_says():
 @pytest.mark.parametrize("module", CORE)
 def test_core_module_imports_no_application_code(module):
     bad = set()
-    for name in _imports(PKG / f"{module}.py"):
+    package = ".".join(["grasp2f", *module.split("/")[:-1]])
+    for name in _imports(PKG / f"{module}.py", package):
         top = name.split(".")[0]
         if top in APP_MODULES or name.startswith("grasp2f.cli") or name in {f"grasp2f.{m}" for m in INPUT_LAYER}:
             bad.add(name)
@@ -68,6 +74,9 @@ def test_the_static_check_sees_imports_inside_functions(tmp_path):
                  "def g():\n    from .cli.render_json import dumps\n    import rich.table\n", encoding="utf-8")
     found = _imports(f)
     assert {"grasp2f.cli.render_json", "rich.table"} <= found and "grasp2f.config" not in found
+    g = tmp_path / "n.py"  # a module of the model package: `..` is grasp2f, `.` is grasp2f.model
+    g.write_text("from ..config import Spec\nfrom .shape import Circle\n", encoding="utf-8")
+    assert _imports(g, "grasp2f.model") == {"grasp2f.config", "grasp2f.model.shape"}
 
 
 def test_running_the_core_loads_no_application_module():
