@@ -132,6 +132,7 @@ TIMES = {
 }
 
 
+@pytest.mark.filterwarnings("error::RuntimeWarning")  # no overflow on the way either (issue 20 §4)
 @pytest.mark.parametrize("name", list(TIMES))
 def test_motion_figure_draws_any_finite_time_axis(name):
     pytest.importorskip("matplotlib")

@@ -436,7 +436,7 @@ def _check_block(part: Trajectory, name: str, t_last: float | None) -> float | N
     if not n:
         return t_last
     t = part.t
-    step = np.flatnonzero(np.diff(t) <= 0)
+    step = np.flatnonzero(t[1:] <= t[:-1])  # compared, not subtracted: a span beyond the largest float is no overflow
     if step.size:
         k = int(step[0]) + 1
         raise ModelError(f"{name}.t must increase (got {float(t[k])!r} after {float(t[k - 1])!r} at sample {k})")
