@@ -3,16 +3,21 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
-from grasp2f import GraspProblem, Load, evaluate, load_tolerance
+from grasp2f import GraspProblem, Load, evaluate, load_config, load_tolerance
 from grasp2f.tolerance import linear_superlevel, sinusoid_superlevel
 
 from . import reference as ref
 from .conftest import random_case, reference_of
+
+CONFIGS = Path(__file__).resolve().parents[1] / "configs"
 
 SQ2 = math.sqrt(2.0)
 
@@ -137,11 +142,12 @@ def test_linear_superlevel_zero_slope_from_rounding_is_not_a_bound():
 
 @pytest.mark.parametrize("A, B, C, expected", [
     (1.0, 0.0, 0.0, [[0.0, 90.0], [270.0, 360.0]]),
-    (0.0, 1.0, 0.0, [[0.0, 180.0]]),
+    (0.0, 1.0, 0.0, [[0.0, 180.0], [360.0, 360.0]]),  # 0° is 360°: a set holding one holds both
+    (0.0, -1.0, 0.0, [[0.0, 0.0], [180.0, 360.0]]),
     (-1.0, 0.0, 0.5, [[60.0, 300.0]]),
     (1.0, 0.0, 2.0, [[0.0, 360.0]]),
     (1.0, 0.0, -2.0, []),
-], ids=["cos", "sin", "shifted", "always", "never"])
+], ids=["cos", "sin", "minus-sin", "shifted", "always", "never"])
 def test_sinusoid_superlevel(A, B, C, expected):
     s = sinusoid_superlevel(A, B, C, "c")
     assert_allclose(np.array(s.as_lists(), float).reshape(-1, 2), np.array(expected, float).reshape(-1, 2), atol=1e-12)
@@ -165,3 +171,32 @@ def test_band_ends_evaluate_to_zero_margin(thesis):
     for k, binding in enumerate((b.lo_binding, b.hi_binding)):
         idx = [ev.names.index(n) for n in binding]
         assert_allclose(ev.margins[k, idx], 0.0, atol=1e-12)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(-3, 3), st.floats(-3, 3), st.floats(-3, 3))
+def test_sinusoid_sets_hold_0_and_360_alike(A, B, C):
+    """α = 0° and α = 360° are one load direction: every α set holds both or neither."""
+    s = sinusoid_superlevel(A, B, C, "c")
+    assert s.contains(0.0) == s.contains(360.0)
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_alpha_bands_hold_the_cut_as_evaluate_does(seed):
+    """Every α set of every row, family and the band holds 0° iff it holds 360°, and iff evaluate holds there
+    (regression: θ = 90°, λ' = 1 holds at α = 180° and at α = 0° with torque margins exactly 0, and the band
+    once lost α = 0°/360°)."""
+    problem, _, lam = random_case(seed)
+    theta = float(np.random.default_rng(7000 + seed).uniform(20, 160))
+    res = load_tolerance(problem, theta, lam, Load(180.0), vary=["alpha"]).alpha
+    for name, band in [("band", res.band), *res.families.items(), *res.constraints.items()]:
+        assert band.contains(0.0) == band.contains(360.0), (seed, name)
+    assert res.band.contains(0.0) == bool(evaluate(problem, theta, lam, 0.0).holds)
+
+
+def test_the_thesis_hand_at_90_holds_both_vertical_loads():
+    spec = load_config(CONFIGS / "whalen1988.toml")
+    band = load_tolerance(spec, 90.0, 1.0, spec.load, vary=["alpha"]).alpha.band
+    assert bool(evaluate(spec, 90.0, 1.0, 0.0).holds) and bool(evaluate(spec, 90.0, 1.0, 180.0).holds)
+    assert band.contains(0.0) and band.contains(180.0) and band.contains(360.0)
+    assert not band.contains(90.0) and not band.contains(1e-9) and not band.contains(180.0 + 1e-9)

@@ -111,7 +111,8 @@ def sinusoid_superlevel(A: float, B: float, C: float, name, *, zero_tol: float =
     ``|C| ≤ zero_tol`` and ``hypot(A, B) ≤ amplitude_tol`` (default
     ``zero_tol``) count as exact zeros.  A band that wraps through 0° comes
     back as two intervals, [lo, 360] and [0, hi], whose 0°/360° ends are
-    unlabelled (domain) ends.
+    unlabelled (domain) ends; a set holding 0° also holds 360° (one
+    direction), as a point [360, 360] if need be, and vice versa.
     """
     dom = ALPHA_DOMAIN
     amplitude_tol = zero_tol if amplitude_tol is None else amplitude_tol
@@ -136,6 +137,12 @@ def sinusoid_superlevel(A: float, B: float, C: float, name, *, zero_tol: float =
         ivs = [Interval(lo, hi, lab, lab)]
     else:
         ivs = [Interval(0.0, hi - 360.0, (), lab), Interval(lo, 360.0, lab, ())]
+    # 0° and 360° are one direction: a set holding one holds the other (else an intersection with a set that
+    # reaches the cut from the other side loses that direction)
+    if ivs[0].lo == 0.0 and ivs[-1].hi < 360.0:
+        ivs.append(Interval(360.0, 360.0, (), ()))
+    elif ivs[-1].hi == 360.0 and ivs[0].lo > 0.0:
+        ivs.insert(0, Interval(0.0, 0.0, (), ()))
     return IntervalSet.from_intervals(ivs, dom, merge_tol)
 
 
