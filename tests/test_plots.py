@@ -75,9 +75,11 @@ def test_load_plot_band_is_the_tolerance_band():
 def test_envelope_and_quality_data():
     spec = load_config(CFG)
     fig = plots.make_figure(spec, "envelope")
-    alphas, fmax = fig.axes[0]._grasp2f_data
+    alphas, fmin, fmax = fig.axes[0]._grasp2f_data
     k = int(np.argmin(np.abs(alphas - 180.0)))
-    assert_allclose(fmax[k], load_tolerance(spec.problem, 135.0, 1.0).force.band.intervals[0].hi, rtol=1e-12)
+    band = load_tolerance(spec.problem, 135.0, 1.0).force.band.intervals[0]
+    assert_allclose([fmin[k], fmax[k]], [band.lo, band.hi], rtol=1e-12)
+    assert np.diff(alphas).max() <= 0.25  # a fine step: the polygon's corners drawn where they are
     from grasp2f.quality import disturbance_radius
 
     fig = plots.make_figure(spec, "quality")

@@ -1,8 +1,15 @@
 """Figures of the thesis (Figs. 4.1–5.18), exact, and the ones it could not draw.
 
 Renderer layer: imports matplotlib (Agg, headless) and is imported only by
-``grasp2f plot``.  Every function returns a matplotlib Figure whose line data
-are the numeric core's values, so tests can check them.
+``grasp2f plot`` and the report.  Every function returns a matplotlib Figure
+whose line data are the numeric core's values — in an SI config converted to
+the config's units (forces in N, moments and torques in N·m, lengths in the
+config's length unit), else in the normalised form — so tests can check them.
+
+Layout rules every kind keeps (tests/test_plot_layout.py checks them): legends
+sit outside the data (below or beside the axes), every legend entry is visible
+on the legend's background, and entries that mean different things differ in
+colour or style.
 """
 
 from __future__ import annotations
@@ -11,12 +18,15 @@ __all__ = ["KINDS", "make_figure", "save_figure"]
 
 import math
 import os
+from dataclasses import dataclass
 
 import matplotlib
 
 matplotlib.use("Agg")
+import matplotlib.patheffects as pe
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.patches import Patch, Wedge
 
 from ..errors import ConfigError, ConfigProblem, ModelError
 from ..evaluate import evaluate
@@ -31,40 +41,122 @@ from ..tolerance import load_envelope, load_tolerance
 
 KINDS = PLOT_KINDS
 THETA = np.linspace(0.25, 179.75, 1437)
+ENVELOPE_STEP_DEG = 0.25
+"""Direction step of the envelope: each direction's exact F* band, 1440 directions (the boundary of the
+tolerable load set is a polygon in the load plane; at this step its corners are drawn sharp)."""
+
+# roles, each its own colour (tests check that the ones drawn together differ)
+FINGER = ("tab:blue", "tab:orange")
+LOAD = "tab:purple"
+CONE = "tab:green"
+CONTACT_FORCE = "tab:red"
+NOT_CLEAR = "magenta"
+BAND = "tab:green"
+LIMIT = "black"
+CAP = "tab:red"
+HALO = [pe.withStroke(linewidth=3.5, foreground="white")]
+"""A white outline: a dark line or marker that stays visible on a dark colour map and on a white legend."""
 
 
-def _shade(ax, band, color="tab:green", label="feasible"):
+@dataclass(frozen=True)
+class Units:
+    """How a figure shows a config's quantities: SI (N, N·m, the config's length unit) or normalised.
+
+    ``force``, ``moment`` and ``torque`` are the factors from the normalised values (F*, λ', C'; M*; τ')
+    to the drawn ones: :meth:`Spec.force_N`, :meth:`Spec.moment_Nm` and :meth:`Spec.torque_Nm` of 1
+    in an SI config, 1 otherwise.
+    """
+
+    si: bool
+    force: float = 1.0
+    moment: float = 1.0
+    torque: float = 1.0
+    length: str = "length units"
+
+    @classmethod
+    def of(cls, spec) -> Units:
+        if not spec.is_si:
+            return cls(False)
+        length = getattr(spec, "length_unit", None) or "m"
+        return cls(True, spec.force_N(1.0), spec.moment_Nm(1.0),
+                   spec.torque_Nm(1.0) if spec.problem.hand is not None else 1.0, str(length))
+
+    def squeeze(self, lam: float, digits: int = 0) -> str:
+        """``λ = 2.5 N`` (SI, 4 significant digits) or ``λ' = 0.509858`` (``:g``); ``digits`` when given."""
+        if self.si:
+            return f"λ = {lam * self.force:.{digits or 4}g} N"
+        return f"λ' = {lam:.{digits}g}" if digits else f"λ' = {lam:g}"
+
+    def newtons(self, v: float) -> str:
+        """A force (normalised v) as shown: ``2.5 N`` or ``0.5``."""
+        return f"{v * self.force:.4g} N" if self.si else f"{v:.4g}"
+
+    def newton_metres(self, v: float, factor: float) -> str:
+        """A moment or torque (normalised v; ``factor`` :attr:`moment` or :attr:`torque`) as shown."""
+        return f"{v * factor:.4g} N·m" if self.si else f"{v:.4g}"
+
+    def moment_text(self, v: float) -> str:
+        return self.newton_metres(v, self.moment)
+
+
+def _figure_legend(fig, *, loc="outside lower center", ncols=4, fontsize=8, extra=()):
+    """One legend for all the figure's axes (each label once), outside the axes, so it never covers data."""
+    handles, labels = [], []
+    for ax in fig.axes:
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            if lab not in labels:
+                handles.append(h)
+                labels.append(lab)
+    for h in extra:
+        if h.get_label() not in labels:
+            handles.append(h)
+            labels.append(h.get_label())
+    return fig.legend(handles, labels, loc=loc, ncols=min(ncols, max(1, len(labels))), fontsize=fontsize)
+
+
+def _shade(ax, band, color=BAND, label="tolerable band"):
     for n, iv in enumerate(band):
         lo, hi = iv.lo, iv.hi
         if not math.isfinite(lo):
             lo = ax.get_xlim()[0]
         if not math.isfinite(hi):
             hi = ax.get_xlim()[1]
-        ax.axvspan(lo, max(hi, lo + 1e-9), color=color, alpha=0.12, lw=0, label=label if n == 0 else None)
+        ax.axvspan(lo, max(hi, lo + 1e-9), color=color, alpha=0.15, lw=0, label=label if n == 0 else None)
 
 
-def _label_ends(ax, band, fmt):
-    y = ax.get_ylim()[1]
+def _label_ends(ax, band, scale, fmt):
+    """A dotted line at each binding end of ``band`` and, inside the panel, its value and binding constraints.
+
+    The text stands on the band's side of its line (a lower end's to its right, an upper end's to its
+    left), turned to the other side when that would leave the panel, so it never runs into the next one.
+    """
+    x0, x1 = ax.get_xlim()
     for iv in band:
-        for x, b in ((iv.lo, iv.lo_binding), (iv.hi, iv.hi_binding)):
-            if b and math.isfinite(x):
-                ax.axvline(x, color="tab:green", lw=0.8, ls=":")
-                ax.annotate(f"{fmt(x)}\n{', '.join(b)}", (x, y), xytext=(2, -4), textcoords="offset points",
-                            fontsize=7, va="top", ha="left", rotation=90, color="darkgreen")
+        for x, b, inward in ((iv.lo, iv.lo_binding, +1), (iv.hi, iv.hi_binding, -1)):
+            if not (b and math.isfinite(x)):
+                continue
+            xs = x * scale
+            ax.axvline(xs, color="darkgreen", lw=0.8, ls=":")
+            frac = (xs - x0) / (x1 - x0)
+            side = -1 if frac > 0.85 else (+1 if frac < 0.15 else inward)
+            ax.annotate("\n".join([fmt(x), *b]), (xs, 1.0), xycoords=("data", "axes fraction"),
+                        xytext=(3 * side, -4), textcoords="offset points", fontsize=7, va="top",
+                        ha="left" if side > 0 else "right", rotation=90, color="darkgreen",
+                        bbox=dict(boxstyle="square,pad=0.1", fc="white", ec="none", alpha=0.7))
 
 
 def _theta_family(spec, squeezes, kind, fig):
     p = spec.problem
+    u = Units.of(spec)
     t = np.deg2rad(THETA)
     load = spec.load
     mu_lim = [math.degrees(math.atan(m)) for m in p.friction]
-    if kind == "friction":
-        axes = fig.subplots(1, 2, sharey=True)
-    elif kind == "normal":
+    if kind in ("friction", "normal"):
         axes = fig.subplots(1, 2, sharey=True)
     else:
         axes = fig.subplots(2, 2, sharex=True).ravel()
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    shades = []
     for n, lam in enumerate(squeezes):
         col = colors[n % len(colors)]
         q = load_vector(lam, load.angle_deg, load.force, load.moment)
@@ -73,98 +165,122 @@ def _theta_family(spec, squeezes, kind, fig):
         if kind == "friction":
             beta = friction_angles(C)
             for i, ax in enumerate(axes):
-                ax.plot(THETA, beta[:, i], color=col, label=f"λ' = {lam:g}")
+                ax.plot(THETA, beta[:, i], color=col, label=u.squeeze(lam))
         elif kind == "normal":
             for i, ax in enumerate(axes):
-                ax.plot(THETA, C[:, 2 * i], color=col, label=f"λ' = {lam:g}")
+                ax.plot(THETA, C[:, 2 * i] * u.force, color=col, label=u.squeeze(lam))
         else:
             ev = evaluate(p, THETA, lam, load.angle_deg, load.force, load.moment)
             assert ev.torques is not None  # kind "torque" needs a hand (checked by make_figure)
             for j, ax in enumerate(axes):
-                ax.plot(THETA, ev.torques[:, j], color=col, label=f"λ' = {lam:g}")
+                ax.plot(THETA, ev.torques[:, j] * u.torque, color=col, label=u.squeeze(lam))
         for ax in axes:
             ax.set_xlim(0, 180)
             for iv in feas:
                 ax.axvspan(iv.lo, max(iv.hi, iv.lo + 0.05), color=col, alpha=0.08, lw=0)
+        # the legend's swatch: the same colour, drawn stronger than the overlapping shades
+        shades.append(Patch(facecolor=col, alpha=0.3, edgecolor=col, lw=0.8, label=f"θ feasible at {u.squeeze(lam)}")
+                      if feas else Patch(facecolor="none", edgecolor=col, lw=0.8, ls="--",
+                                         label=f"no θ feasible at {u.squeeze(lam)}"))
     if kind == "friction":
         for i, ax in enumerate(axes):
-            ax.axhline(mu_lim[i], color="k", ls="--", lw=1, label=f"±arctan μ{i + 1}")
-            ax.axhline(-mu_lim[i], color="k", ls="--", lw=1)
+            ax.axhline(mu_lim[i], color=LIMIT, ls="--", lw=1, label="±arctan μ (friction limit)")
+            ax.axhline(-mu_lim[i], color=LIMIT, ls="--", lw=1)
             ax.set_ylim(-180, 180)
             ax.set_title(f"Friction angle at fingertip {i + 1} (Fig. 4.{i + 1})")
             ax.set_ylabel(f"β{i + 1} (degrees)")
     elif kind == "normal":
         for i, ax in enumerate(axes):
-            ax.axhline(0, color="k", lw=0.8, label="unisense C'n = 0")
+            ax.axhline(0, color=LIMIT, lw=0.8, label="Cn = 0 (unisense limit)")
             if p.crush is not None:
-                ax.axhline(p.crush[i], color="tab:red", ls="--", lw=1, label=f"crush C'n,max = {p.crush[i]:g}")
+                ax.axhline(p.crush[i] * u.force, color=CAP, ls="--", lw=1,
+                           label="crush limit" + (f" = {u.newtons(p.crush[i])}" if len(set(p.crush)) == 1 else ""))
             ax.set_title(f"Normal force at contact {i + 1} (Fig. 4.3)")
-            ax.set_ylabel(f"C'{i + 1}n = C{i + 1}n / F_nom")
-            lim = 3 * max(1.0, *(p.crush or (1.0,)))
+            ax.set_ylabel(f"C{i + 1}n (N)" if u.si else f"C'{i + 1}n = C{i + 1}n / F_nom")
+            lim = 3 * max(1.0, *(p.crush or (1.0,))) * u.force
             ax.set_ylim(-lim, lim)
     else:
         for j, ax in enumerate(axes):
             if p.torque is not None:
-                ax.axhline(p.torque[j], color="tab:red", ls="--", lw=1, label="±τ'max")
-                ax.axhline(-p.torque[j], color="tab:red", ls="--", lw=1)
+                same = len(set(p.torque)) == 1
+                lab = ("±τmax" if u.si else "±τ'max") + (f" = {u.newton_metres(p.torque[j], u.torque)}" if same else "")
+                ax.axhline(p.torque[j] * u.torque, color=CAP, ls="--", lw=1, label=lab)
+                ax.axhline(-p.torque[j] * u.torque, color=CAP, ls="--", lw=1)
             ax.set_title(f"Joint {JOINTS[j]} (Fig. 4.{4 + j})")
-            ax.set_ylabel(f"τ'{JOINTS[j]} = τ / (a F_nom)")
+            ax.set_ylabel(f"τ{JOINTS[j]} (N·m)" if u.si else f"τ'{JOINTS[j]} = τ / (a F_nom)")
     for ax in axes:
         ax.set_xlabel("grasp angle θ (degrees)")
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8, loc="best")
+    _figure_legend(fig, extra=shades, ncols=3 if len(squeezes) <= 3 else 4)
     return fig
 
 
 def _load_family(spec, kind, fig):
     p = spec.problem
+    u = Units.of(spec)
     theta, lam, load = spec.grasp_angle_deg, spec.grasp_squeeze, spec.load
     var = kind
     if var == "alpha":
         xs = np.linspace(0, 360, 1441)
         ev = evaluate(p, theta, lam, xs, load.force, load.moment)
-        xlabel, fmt = "load angle α (degrees)", (lambda v: f"{v:.2f}°")
+        scale, xlabel, fmt = 1.0, "load angle α (degrees)", (lambda v: f"{v:.2f}°")
     elif var == "force":
         xs = np.linspace(0, 4, 801)
         ev = evaluate(p, theta, lam, load.angle_deg, xs, load.moment)
-        xlabel, fmt = "load magnitude F* = F / F_nom", (lambda v: f"{v:.4g}")
+        scale = u.force
+        xlabel = "load magnitude F (N)" if u.si else "load magnitude F* = F / F_nom"
+        fmt = u.newtons
     else:
         xs = np.linspace(-2, 2, 801)
         ev = evaluate(p, theta, lam, load.angle_deg, load.force, xs)
-        xlabel, fmt = "load moment M* = M / (r F_nom)", (lambda v: f"{v:.4g}")
+        scale = u.moment
+        xlabel = "load moment M (N·m)" if u.si else "load moment M* = M / (r F_nom)"
+        fmt = u.moment_text
     band = getattr(load_tolerance(p, theta, lam, load, (var,)), var).band
-    axes = fig.subplots(1, 3)
+    x = xs * scale
+    panels = fig.subfigures(1, 3 if ev.torques is not None else 2)
+    axes = [sf.subplots() for sf in panels]
     for i in range(2):
-        axes[0].plot(xs, ev.friction_angles_deg[:, i], label=f"β{i + 1}")
-        axes[1].plot(xs, ev.forces[:, 2 * i], label=f"C'{i + 1}n")
+        axes[0].plot(x, ev.friction_angles_deg[:, i], color=FINGER[i], label=f"β{i + 1} (contact {i + 1})")
+        axes[1].plot(x, ev.forces[:, 2 * i] * u.force, color=FINGER[i],
+                     label=f"C{i + 1}n" if u.si else f"C'{i + 1}n")
     for i in range(2):
         m = math.degrees(math.atan(p.friction[i]))
-        axes[0].axhline(m, color="k", ls="--", lw=0.8, label="±arctan μ" if i == 0 else None)
-        axes[0].axhline(-m, color="k", ls="--", lw=0.8)
+        axes[0].axhline(m, color=LIMIT, ls="--", lw=0.8, label="±arctan μ" if i == 0 else None)
+        axes[0].axhline(-m, color=LIMIT, ls="--", lw=0.8)
     axes[0].set_ylim(-180, 180)
-    axes[1].axhline(0, color="k", lw=0.8)
+    axes[1].axhline(0, color=LIMIT, lw=0.8, label="Cn = 0 (unisense limit)")
     if p.crush is not None:
-        axes[1].axhline(max(p.crush), color="tab:red", ls="--", lw=1, label="crush limit")
+        axes[1].axhline(max(p.crush) * u.force, color=CAP, ls="--", lw=1,
+                        label=f"crush limit = {u.newtons(max(p.crush))}")
+    titles = ["friction angles (degrees)", "normal forces Cn (N)" if u.si else "normal forces C'n"]
     if ev.torques is not None:
-        for j in range(4):
-            axes[2].plot(xs, ev.torques[:, j], label=f"τ'{JOINTS[j]}")
+        for j, col in zip(range(4), ("tab:blue", "tab:orange", "tab:brown", "tab:cyan")):
+            axes[2].plot(x, ev.torques[:, j] * u.torque, color=col,
+                         label=f"τ{JOINTS[j]}" if u.si else f"τ'{JOINTS[j]}")
         if p.torque is not None:
-            axes[2].axhline(max(p.torque), color="tab:red", ls="--", lw=1, label="±τ'max")
-            axes[2].axhline(-max(p.torque), color="tab:red", ls="--", lw=1)
-    titles = ("friction angles (degrees)", "normal forces C'n", "joint torques τ'")
-    for ax, ttl in zip(axes, titles):
-        ax.set_xlim(xs[0], xs[-1])
-        ax.set_title(ttl)
+            tmax = max(p.torque)
+            axes[2].axhline(tmax * u.torque, color=CAP, ls="--", lw=1,
+                            label=("±τmax = " + u.newton_metres(tmax, u.torque)) if u.si else f"±τ'max = {tmax:g}")
+            axes[2].axhline(-tmax * u.torque, color=CAP, ls="--", lw=1)
+        titles.append("joint torques (N·m)" if u.si else "joint torques τ'")
+    for sf, ax, ttl in zip(panels, axes, titles):
+        ax.set_xlim(x[0], x[-1])
+        ax.set_title(ttl, fontsize=10)
         ax.set_xlabel(xlabel)
         ax.grid(alpha=0.3)
-        _shade(ax, band, label="tolerable band")
-        ax.legend(fontsize=7, loc="best")
-    _label_ends(axes[0], band, fmt)
-    fig.suptitle(f"Grasp θ = {theta:g}°, λ' = {lam:g}: varying {var} (Figs. 5.1–5.18)")
+        _shade(ax, _scaled(band, scale), label=f"tolerable {var}")
+        sf.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncols=2, fontsize=7)
+    _label_ends(axes[0], band, scale, fmt)
+    fig.suptitle(f"Grasp θ = {theta:g}°, {u.squeeze(lam)}: varying {var} (Figs. 5.1–5.18)")
     return fig
 
 
-_WARN = "crimson"
+def _scaled(band, scale):
+    """The intervals of ``band`` in drawn units (ends × scale), for shading."""
+    from types import SimpleNamespace
+
+    return [SimpleNamespace(lo=iv.lo * scale, hi=iv.hi * scale) for iv in band]
 
 
 def _colliding_links(hand, radius, t, joints) -> set:
@@ -186,11 +302,23 @@ def _colliding_links(hand, radius, t, joints) -> set:
     return out
 
 
+def _cone(ax, point, normal, mu, length, label):
+    """The friction cone at a contact: apex at the contact, opening into the object about the inward normal
+    (the thesis's Fig. 4.8), so a contact force on the object that friction holds lies inside it."""
+    phi = math.degrees(math.atan2(normal[1], normal[0]))
+    half = math.degrees(math.atan(mu))
+    w = Wedge(tuple(point), length, phi - half, phi + half, facecolor=CONE, alpha=0.25, edgecolor=CONE, lw=1,
+              label=label)
+    w._grasp2f_cone = (np.asarray(point, float), np.asarray(normal, float), half)
+    ax.add_patch(w)
+
+
 def _grasp_drawing(spec, fig):
     p, h = spec.problem, spec.problem.hand
+    u = Units.of(spec)
     theta, lam, load = spec.grasp_angle_deg, spec.grasp_squeeze, spec.load
     ax = fig.subplots()
-    ax.set_aspect("equal")
+    ax.set_aspect("equal", adjustable="datalim")  # the box stays where the layout put it, beside the legend
     t = math.radians(theta)
     obj_c = (0.0, h.object_height) if h is not None else (0.0, 0.0)
     ax.add_patch(plt.Circle(obj_c, p.radius, fill=False, lw=2, color="0.3", label="object"))
@@ -205,59 +333,86 @@ def _grasp_drawing(spec, fig):
             bad = _colliding_links(h, p.radius, t, ik.joints)
             for i in range(2):
                 b, k, tip = pts3[i]
-                ax.plot([b[0], k[0], tip[0]], [b[1], k[1], tip[1]], "-o", lw=3, ms=6, label=f"finger {i + 1}")
-                for link, (u, v) in (("proximal", (b, k)), ("distal", (k, tip))):
-                    if (i + 1, link) in bad:
-                        ax.plot([u[0], v[0]], [u[1], v[1]], color=_WARN, lw=5, ls="--", zorder=5,
-                                label="not clear" if not any(lab == "not clear" for lab in
-                                                             ax.get_legend_handles_labels()[1]) else None)
+                ax.plot([b[0], k[0], tip[0]], [b[1], k[1], tip[1]], "-o", color=FINGER[i], lw=3, ms=6,
+                        label=f"finger {i + 1}", zorder=3)
+                for link, (a0, a1) in (("proximal", (b, k)), ("distal", (k, tip))):
+                    if (i + 1, link) in bad:  # a wide highlight under the link, the finger's colour still seen
+                        ax.plot([a0[0], a1[0]], [a0[1], a1[1]], color=NOT_CLEAR, lw=10, alpha=0.45, zorder=2,
+                                solid_capstyle="round", label="link not clear")
+        for i in range(2):
+            _cone(ax, pts[i], n[i], p.friction[i], 0.6 * p.radius, "friction cone")
         scale = 0.5 * p.radius / max(1e-9, float(np.max(np.abs(ev.forces))))
         for i in range(2):
-            ax.plot(*pts[i], "ko", ms=5)
-            mu = p.friction[i]
-            for sgn in (1, -1):
-                e = (n[i] + sgn * mu * tt[i]) / math.sqrt(1 + mu * mu)
-                ax.plot([pts[i][0], pts[i][0] - 0.6 * p.radius * e[0]], [pts[i][1], pts[i][1] - 0.6 * p.radius * e[1]],
-                        color="tab:orange", lw=1, label="friction cone" if i == 0 and sgn == 1 else None)
+            ax.plot(*pts[i], "ko", ms=4, zorder=4)
             f = ev.forces[2 * i] * n[i] + ev.forces[2 * i + 1] * tt[i]
-            ax.annotate("", xy=pts[i] + scale * f, xytext=pts[i],
-                        arrowprops=dict(arrowstyle="->", color="tab:red", lw=2))
-        ax.plot([], [], color="tab:red", lw=2, label="contact force (on object)")
+            arrow = ax.annotate("", xy=pts[i] + scale * f, xytext=pts[i],
+                                arrowprops=dict(arrowstyle="->", color=CONTACT_FORCE, lw=2), zorder=5)
+            arrow._grasp2f_force = (np.asarray(pts[i], float), np.asarray(f, float))
+        ax.plot([], [], color=CONTACT_FORCE, lw=2, label="contact force on the object (to scale)")
     a = math.radians(load.angle_deg + (h.tilt_deg if h is not None else 0.0))
-    ax.annotate("", xy=(obj_c[0] - 0.8 * p.radius * math.sin(a), obj_c[1] + 0.8 * p.radius * math.cos(a)), xytext=obj_c,
-                arrowprops=dict(arrowstyle="->", color="tab:blue", lw=2))
-    ax.plot([], [], color="tab:blue", lw=2, label="external load")
+    ax.annotate("", xy=(obj_c[0] - 0.8 * p.radius * math.sin(a), obj_c[1] + 0.8 * p.radius * math.cos(a)),
+                xytext=obj_c, arrowprops=dict(arrowstyle="->", color=LOAD, lw=2), zorder=5)
+    load_text = f"external load, F = {u.newtons(load.force)}" if u.si else "external load (F* = 1)"
+    ax.plot([], [], color=LOAD, lw=2, label=load_text)
     failing = [n for n, m in zip(ev.names, np.atleast_1d(ev.margins)) if not m >= 0]
     verdict = "holds" if bool(ev.holds) else "FAILS: " + ", ".join(failing[:3]) + (" …" if len(failing) > 3 else "")
-    ax.set_title(f"Grasp θ = {theta:g}°, λ' = {lam:g} ({verdict})", fontsize=9)
-    ax.set_xlabel("x_p (length units)")
-    ax.set_ylabel("y_p (length units)")
+    ax.set_title(f"Grasp θ = {theta:g}°, {u.squeeze(lam)} ({verdict})", fontsize=9)
+    ax.set_xlabel(f"x_p ({u.length})")
+    ax.set_ylabel(f"y_p ({u.length})")
     ax.autoscale_view()
-    ax.legend(fontsize=7, loc="upper right")
+    handles, labels = ax.get_legend_handles_labels()
+    keep = {lab: hd for hd, lab in zip(handles, labels)}  # each label once (a cone per contact, links)
+    ax.legend(keep.values(), keep.keys(), fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0),
+              borderaxespad=0.0)
     ax.grid(alpha=0.3)
     return fig
 
 
-def _envelope(spec, fig, step=2.0):
+def _closed(v):
+    """A ring's values with the first repeated at the end (α = 360°)."""
+    return np.append(v, v[0])
+
+
+def _envelope(spec, fig, step=ENVELOPE_STEP_DEG):
+    """The tolerable load magnitudes per direction: the least and the largest F (a fast move fails below the
+    least as surely as above the largest), shaded between; unbounded ones drawn at the rim."""
     p, theta, lam, load = spec.problem, spec.grasp_angle_deg, spec.grasp_squeeze, spec.load
+    u = Units.of(spec)
     env = load_envelope(p, theta, lam, step_deg=step, moment=load.moment)
     alphas = np.array([a for a, _ in env])
-    fmax = np.array([max((iv.hi for iv in b), default=0.0) for _, b in env])
-    cap = 4.0 * max(1.0, float(np.nanmax(np.where(np.isfinite(fmax), fmax, 0.0))))
-    shown = np.where(np.isfinite(fmax), fmax, cap)
+    lo = np.array([min((iv.lo for iv in b), default=np.nan) for _, b in env])
+    hi = np.array([max((iv.hi for iv in b), default=np.nan) for _, b in env])
+    finite = hi[np.isfinite(hi)]
+    top = max(float(finite.max()) if finite.size else 0.0, float(np.nanmax(lo)) if np.isfinite(lo).any() else 0.0,
+              1.0)
+    cap = 1.15 * top  # unbounded shown at the rim
+    shown_hi = np.where(np.isinf(hi), cap, hi) * u.force
+    shown_lo = lo * u.force
+    ok = np.isfinite(lo)
     ax = fig.add_subplot(projection="polar")
     ax.set_theta_zero_location("N")
     ax.set_theta_direction(1)
-    ax.plot(np.deg2rad(np.append(alphas, 360.0)), np.append(shown, shown[0]), color="tab:blue",
-            label="max tolerable F*")
-    ax.fill(np.deg2rad(alphas), shown, color="tab:blue", alpha=0.15)
-    ax.plot([math.radians(load.angle_deg)], [1.0], "r*", ms=12, label="nominal load (F* = 1)")
-    ax.set_title(f"Load capacity envelope, θ = {theta:g}°, λ' = {lam:g} (α from +y_o, counter-clockwise)")
-    ax.set_xlabel("load direction α (degrees)")
-    ax.text(math.radians(100), ax.get_rmax() * 1.08, "radius: tolerable F* = F / F_nom (unbounded shown at the rim)",
-            fontsize=7, ha="center")
-    ax.legend(fontsize=7, loc="lower left")
-    ax._grasp2f_data = (alphas, fmax)
+    ring = np.deg2rad(np.append(alphas, 360.0))
+    ax.fill_between(ring, _closed(np.where(ok, shown_lo, np.nan)), _closed(np.where(ok, shown_hi, np.nan)),
+                    where=_closed(ok), color="tab:blue", alpha=0.18, lw=0, label="tolerable load")
+    ax.plot(ring, _closed(np.where(ok, shown_hi, np.nan)), color="tab:blue", lw=1.5,
+            label="largest tolerable F" if u.si else "largest tolerable F*")
+    least = "least tolerable F" if u.si else "least tolerable F*"
+    if ok.any() and np.all(lo[ok] == 0.0):
+        least += " (0 in every direction)"
+    ax.plot(ring, _closed(np.where(ok, shown_lo, np.nan)), color="tab:orange", lw=1.5, ls="--", label=least)
+    if np.isinf(hi).any():
+        ax.plot(ring, _closed(np.where(np.isinf(hi), cap * u.force, np.nan)), color="tab:blue", lw=3, ls=":",
+                label="unbounded (drawn at the rim)")
+    ax.plot([math.radians(load.angle_deg)], [load.force * u.force], "*", color="tab:red", mec="black", ms=12,
+            label=f"nominal load, F = {u.newtons(load.force)}" if u.si else "nominal load (F* = 1)")
+    ax.set_rmax(cap * u.force * 1.02)
+    ax.set_rmin(0.0)
+    ax.set_title(f"Load capacity envelope, θ = {theta:g}°, {u.squeeze(lam)}", fontsize=10)
+    ax.set_xlabel("load direction α (degrees from +y_o, counter-clockwise)", fontsize=8)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.1, 1.0), borderaxespad=0.0,
+              title="radius: tolerable F (N)" if u.si else "radius: tolerable F* = F / F_nom", title_fontsize=7)
+    ax._grasp2f_data = (alphas, lo, hi)
     return fig
 
 
@@ -266,31 +421,45 @@ def _quality(spec, fig, n_theta=180, n_lam=61):
     from ..quality import disturbance_radius
 
     p, load = spec.problem, spec.load
+    u = Units.of(spec)
     lam_max = spec.optimize_squeeze_max or 1.0
     th = np.linspace(0.5, 179.5, n_theta)
     lams = np.linspace(0, lam_max, n_lam)
     T, L = np.meshgrid(th, lams, indexing="ij")
     R, _ = disturbance_radius(p, T, L, load.angle_deg, load.force, load.moment)
-    Rshow = np.where(np.isfinite(R), R, np.nan)
+    Rshow = np.where(np.isfinite(R), R, np.nan) * u.force
     ax = fig.subplots()
-    top = max(float(np.nanmax(Rshow)), 0.1) if np.isfinite(np.nanmax(Rshow)) else 1.0
-    im = ax.pcolormesh(T, L, np.clip(Rshow, -top, None), shading="auto", cmap="viridis", vmin=-top, vmax=top)
-    fig.colorbar(im, ax=ax, label="disturbance radius (F_nom units; negative: fails, clipped)")
-    if np.nanmax(Rshow) > 0 and np.nanmin(Rshow) < 0:
-        ax.contour(T, L, Rshow, levels=[0.0], colors="w", linewidths=1.5)
-    ax.plot([], [], color="w", lw=1.5, label="feasible region boundary")
+    ax.set_facecolor("0.82")  # where the map has no value: the hand cannot take the grasp
+    finite = Rshow[np.isfinite(Rshow)]
+    top = max(float(finite.max()), 0.1 * u.force) if finite.size else u.force
+    im = ax.pcolormesh(T, L * u.force, np.clip(Rshow, -top, None), shading="auto", cmap="viridis", vmin=-top,
+                       vmax=top)
+    unit = "N" if u.si else "F_nom units"
+    fig.colorbar(im, ax=ax, label=f"disturbance radius ({unit}; negative: fails, clipped)")
+    boundary = dict(colors=LIMIT, linewidths=1.5)
+    if finite.size and finite.max() > 0 and finite.min() < 0:
+        cs = ax.contour(T, L * u.force, Rshow, levels=[0.0], **boundary)
+        cs.set_path_effects(HALO)
+    ax.plot([], [], color=LIMIT, lw=1.5, path_effects=HALO, label="feasible region boundary (radius 0)")
+    extra = [Patch(facecolor="0.82", edgecolor="0.4", label="no value: the hand cannot take the grasp")
+             ] if not np.isfinite(R).all() else []
     best = optimize(p, "disturbance_radius", load, squeeze_max=lam_max).best
     if best is not None:
-        ax.plot(best.angle_deg, best.squeeze, "r*", ms=14,
-                label=f"optimum θ = {best.angle_deg:.2f}°, λ' = {best.squeeze:.3f}")
+        ax.plot(best.angle_deg, best.squeeze * u.force, "*", color="tab:red", mec="black", ms=14,
+                label=f"optimum θ = {best.angle_deg:.2f}°, {u.squeeze(best.squeeze, 3)}")
     if spec.grasp_angle_deg is not None and spec.grasp_squeeze is not None:
-        ax.plot(spec.grasp_angle_deg, spec.grasp_squeeze, "wx", ms=10, label="candidate grasp")
+        ax.plot(spec.grasp_angle_deg, spec.grasp_squeeze * u.force, "x", color=LIMIT, mew=2, ms=10,
+                path_effects=HALO, label="candidate grasp")
     elif spec.grasp_angle_deg is not None:  # [grasp] angle_deg alone: the candidate θ, at every λ'
-        ax.axvline(spec.grasp_angle_deg, color="w", ls="--", lw=1.2, label=f"candidate θ = {spec.grasp_angle_deg:g}°")
+        ax.axvline(spec.grasp_angle_deg, color=LIMIT, ls="--", lw=1.2, path_effects=HALO,
+                   label=f"candidate θ = {spec.grasp_angle_deg:g}°")
+    ax.set_xlim(th[0], th[-1])
+    ax.set_ylim(0, lam_max * u.force)
     ax.set_xlabel("grasp angle θ (degrees)")
-    ax.set_ylabel("squeeze λ' = λ / F_nom")
-    ax.set_title("Disturbance radius over (θ, λ')")
-    ax.legend(fontsize=7, loc="upper left")
+    ax.set_ylabel("squeeze λ (N)" if u.si else "squeeze λ' = λ / F_nom")
+    ax.set_title("Disturbance radius over (θ, λ)" if u.si else "Disturbance radius over (θ, λ')")
+    handles = ax.get_legend_handles_labels()[0] + extra
+    fig.legend(handles, [h.get_label() for h in handles], loc="outside lower center", ncols=2, fontsize=7)
     ax._grasp2f_data = (T, L, R)
     return fig
 

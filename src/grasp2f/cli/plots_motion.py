@@ -104,8 +104,9 @@ def motion_figure(spec: Spec, fig: Figure, result: MotionResult | None = None, *
     n = len(s.t)
     idx = np.unique(np.linspace(0, n - 1, min(n, max(2, int(band_points)))).round().astype(int))
     t, t_e = decade(s.t)
-    _load_panels(list(axes[:3]), t, s, idx, _tolerance_bands(spec, result, s, idx))
-    k_force = spec.force_scale if spec.is_si and spec.force_scale is not None else 1.0
+    k_force = spec.force_N(1.0) if spec.is_si else 1.0
+    _load_panels(list(axes[:3]), t, s, idx, _tolerance_bands(spec, result, s, idx),
+                 (k_force, spec.moment_Nm(1.0)) if spec.is_si else None)
     _squeeze_panel(axes[3], spec, result, t, s, k_force)
     axes[3].set_xlabel(_in("t", "s", t_e))
     axes[0].set_title(f"θ = {result.angle_deg:g}°, squeeze {result.squeeze * k_force:.4g}"
@@ -128,8 +129,13 @@ def _tolerance_bands(spec: Spec, result: MotionResult, s: MotionBlock, idx: np.n
 
 
 def _load_panels(axes: list[Axes], t: np.ndarray, s: MotionBlock, idx: np.ndarray,
-                 bands: dict[str, list[Band]]) -> None:
-    """α, F* and M* of every sample (at the drawn times ``t``) against their tolerable bands; failures in red."""
+                 bands: dict[str, list[Band]], si: tuple[float, float] | None = None) -> None:
+    """α, F* and M* of every sample (at the drawn times ``t``) against their tolerable bands; failures in red.
+
+    ``si``: (N per F*, N·m per M*) of an SI config: the F* and M* panels get a right-hand axis in N and N·m
+    (the lines keep the samples' F* and M*, as the motion result holds them).
+    The legend stands outside the panels, on the right of the first.
+    """
     fail = ~s.holds
     series = (("alpha", s.alpha_deg, "α", "°", (0.0, 360.0)),
               ("force", s.force, "F* = F/(m g)", "", None),
@@ -137,13 +143,17 @@ def _load_panels(axes: list[Axes], t: np.ndarray, s: MotionBlock, idx: np.ndarra
     for ax, (var, values, label, unit, dom) in zip(axes, series):
         y, e = (values, 0) if dom else decade(values)
         _band_fill(ax, t[idx], _scaled_bands(bands[var], e), y, dom)
-        ax.plot(t, y, color="tab:blue", lw=1.2, label=label.split(" ")[0])
+        ax.plot(t, y, color="tab:blue", lw=1.2, label="load at t")
         if fail.any():
             ax.plot(t[fail], y[fail], ".", color="tab:red", ms=2, label="fails")
         ax.set_ylabel(_in(label, unit, e))
+        if si is not None and not dom and e == 0:  # (values past 1e100 keep the one, scaled, axis)
+            k = si[0] if var == "force" else si[1]
+            sec = ax.secondary_yaxis("right", functions=(lambda v, k=k: v * k, lambda v, k=k: v / k))
+            sec.set_ylabel("F (N)" if var == "force" else "M (N·m)")
     axes[0].set_ylim(0, 360)
     axes[0].set_yticks([0, 90, 180, 270, 360])
-    axes[0].legend(loc="upper right", fontsize=7)
+    axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=7)
 
 
 def _squeeze_panel(ax: Axes, spec: Spec, result: MotionResult, t: np.ndarray, s: MotionBlock,
@@ -170,7 +180,7 @@ def _squeeze_panel(ax: Axes, spec: Spec, result: MotionResult, t: np.ndarray, s:
         ax.plot(t[none], np.zeros(int(none.sum())), "|", color="tab:red", ms=6, label="no squeeze holds")
     ax.set_ylim(0, top)
     ax.set_ylabel(_in("squeeze", "N", e) if spec.is_si else _in("squeeze λ'", "", e))
-    ax.legend(loc="upper right", fontsize=7)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=7)
 
 
 def _verdict(result: MotionResult) -> str:
