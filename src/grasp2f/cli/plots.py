@@ -309,7 +309,6 @@ def _cone(ax, point, normal, mu, length, label):
     half = math.degrees(math.atan(mu))
     w = Wedge(tuple(point), length, phi - half, phi + half, facecolor=CONE, alpha=0.25, edgecolor=CONE, lw=1,
               label=label)
-    w._grasp2f_cone = (np.asarray(point, float), np.asarray(normal, float), half)
     ax.add_patch(w)
 
 
@@ -345,9 +344,8 @@ def _grasp_drawing(spec, fig):
         for i in range(2):
             ax.plot(*pts[i], "ko", ms=4, zorder=4)
             f = ev.forces[2 * i] * n[i] + ev.forces[2 * i + 1] * tt[i]
-            arrow = ax.annotate("", xy=pts[i] + scale * f, xytext=pts[i],
-                                arrowprops=dict(arrowstyle="->", color=CONTACT_FORCE, lw=2), zorder=5)
-            arrow._grasp2f_force = (np.asarray(pts[i], float), np.asarray(f, float))
+            ax.annotate("", xy=pts[i] + scale * f, xytext=pts[i],
+                        arrowprops=dict(arrowstyle="->", color=CONTACT_FORCE, lw=2), zorder=5)
         ax.plot([], [], color=CONTACT_FORCE, lw=2, label="contact force on the object (to scale)")
     a = math.radians(load.angle_deg + (h.tilt_deg if h is not None else 0.0))
     ax.annotate("", xy=(obj_c[0] - 0.8 * p.radius * math.sin(a), obj_c[1] + 0.8 * p.radius * math.cos(a)),

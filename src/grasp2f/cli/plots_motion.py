@@ -23,7 +23,8 @@ from __future__ import annotations
 __all__ = ["motion_figure", "make_motion_figure"]
 
 import math
-from typing import TYPE_CHECKING, TypeAlias
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, TypeAlias
 
 import numpy as np
 
@@ -149,7 +150,7 @@ def _load_panels(axes: list[Axes], t: np.ndarray, s: MotionBlock, idx: np.ndarra
         ax.set_ylabel(_in(label, unit, e))
         if si is not None and not dom and e == 0:  # (values past 1e100 keep the one, scaled, axis)
             k = si[0] if var == "force" else si[1]
-            sec = ax.secondary_yaxis("right", functions=(lambda v, k=k: v * k, lambda v, k=k: v / k))
+            sec = ax.secondary_yaxis("right", functions=_times(k))
             sec.set_ylabel("F (N)" if var == "force" else "M (N·m)")
     axes[0].set_ylim(0, 360)
     axes[0].set_yticks([0, 90, 180, 270, 360])
@@ -181,6 +182,17 @@ def _squeeze_panel(ax: Axes, spec: Spec, result: MotionResult, t: np.ndarray, s:
     ax.set_ylim(0, top)
     ax.set_ylabel(_in("squeeze", "N", e) if spec.is_si else _in("squeeze λ'", "", e))
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=7)
+
+
+def _times(k: float) -> tuple[Callable[[Any], Any], Callable[[Any], Any]]:
+    """(× k, ÷ k): a secondary axis's forward and inverse maps."""
+    def forward(v: Any) -> Any:
+        return v * k
+
+    def inverse(v: Any) -> Any:
+        return v / k
+
+    return forward, inverse
 
 
 def _verdict(result: MotionResult) -> str:
