@@ -179,7 +179,8 @@ def _theta_family(spec, squeezes, kind, fig):
             for iv in feas:
                 ax.axvspan(iv.lo, max(iv.hi, iv.lo + 0.05), color=col, alpha=0.08, lw=0)
         # the legend's swatch: the same colour, drawn stronger than the overlapping shades
-        shades.append(Patch(facecolor=col, alpha=0.3, edgecolor=col, lw=0.8, label=f"θ feasible at {u.squeeze(lam)}")
+        shades.append(Patch(facecolor=matplotlib.colors.to_rgba(col, 0.3), edgecolor=col, lw=0.8,
+                            label=f"θ feasible at {u.squeeze(lam)}")
                       if feas else Patch(facecolor="none", edgecolor=col, lw=0.8, ls="--",
                                          label=f"no θ feasible at {u.squeeze(lam)}"))
     if kind == "friction":
