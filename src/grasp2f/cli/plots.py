@@ -392,14 +392,18 @@ def _envelope(spec, fig, step=ENVELOPE_STEP_DEG):
     ax.set_theta_zero_location("N")
     ax.set_theta_direction(1)
     ring = np.deg2rad(np.append(alphas, 360.0))
-    ax.fill_between(ring, _closed(np.where(ok, shown_lo, np.nan)), _closed(np.where(ok, shown_hi, np.nan)),
-                    where=_closed(ok), color="tab:blue", alpha=0.18, lw=0, label="tolerable load")
-    ax.plot(ring, _closed(np.where(ok, shown_hi, np.nan)), color="tab:blue", lw=1.5,
-            label="largest tolerable F" if u.si else "largest tolerable F*")
-    least = "least tolerable F" if u.si else "least tolerable F*"
-    if ok.any() and np.all(lo[ok] == 0.0):
-        least += " (0 in every direction)"
-    ax.plot(ring, _closed(np.where(ok, shown_lo, np.nan)), color="tab:orange", lw=1.5, ls="--", label=least)
+    if ok.any():
+        ax.fill_between(ring, _closed(np.where(ok, shown_lo, np.nan)), _closed(np.where(ok, shown_hi, np.nan)),
+                        where=_closed(ok), color="tab:blue", alpha=0.18, lw=0, label="tolerable load")
+        ax.plot(ring, _closed(np.where(ok, shown_hi, np.nan)), color="tab:blue", lw=1.5,
+                label="largest tolerable F" if u.si else "largest tolerable F*")
+        least = "least tolerable F" if u.si else "least tolerable F*"
+        if ok.any() and np.all(lo[ok] == 0.0):
+            least += " (0 in every direction)"
+        ax.plot(ring, _closed(np.where(ok, shown_lo, np.nan)), color="tab:orange", lw=1.5, ls="--", label=least)
+    else:  # nothing to draw but the reason (a grasp the hand cannot take, or one no load keeps)
+        ax.text(0.5, 0.5, "no load is tolerable in any direction", transform=ax.transAxes, ha="center",
+                va="center", fontsize=9, color="tab:red", bbox=dict(fc="white", ec="tab:red"))
     if np.isinf(hi).any():
         ax.plot(ring, _closed(np.where(np.isinf(hi), cap * u.force, np.nan)), color="tab:blue", lw=3, ls=":",
                 label="unbounded (drawn at the rim)")
@@ -439,7 +443,7 @@ def _quality(spec, fig, n_theta=180, n_lam=61):
     if finite.size and finite.max() > 0 and finite.min() < 0:
         cs = ax.contour(T, L * u.force, Rshow, levels=[0.0], **boundary)
         cs.set_path_effects(HALO)
-    ax.plot([], [], color=LIMIT, lw=1.5, path_effects=HALO, label="feasible region boundary (radius 0)")
+        ax.plot([], [], color=LIMIT, lw=1.5, path_effects=HALO, label="feasible region boundary (radius 0)")
     extra = [Patch(facecolor="0.82", edgecolor="0.4", label="no value: the hand cannot take the grasp")
              ] if not np.isfinite(R).all() else []
     best = optimize(p, "disturbance_radius", load, squeeze_max=lam_max).best
