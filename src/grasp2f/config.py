@@ -1,4 +1,4 @@
-"""TOML configuration: pydantic models, loading, normalisation (SPEC §7).
+"""TOML configuration: pydantic models, loading, normalisation (docs/config.md).
 
 This is the one place where input is validated.  A config is read from a
 path, ``-`` (stdin) or a dict, validated by :class:`GraspConfig` (unknown keys
@@ -10,7 +10,7 @@ Units (``[units] system``):
 
 ``"normalized"`` (default)
     The thesis's dimensionless form: squeeze λ', crush C'n,max, torque τ'max,
-    load moment M* are already divided by the nominal load (SPEC §2).
+    load moment M* are already divided by the nominal load (docs/model.md §2).
 ``"si"``
     Lengths in m; ``[load] force`` F_nom in N (or ``mass`` in kg times
     ``gravity``, default 9.80665 m/s²); ``[load] moment`` in N·m; crush in N;
@@ -328,7 +328,7 @@ def _cross_problems(data: Any) -> list[tuple[str, str]]:
 
 
 class GraspConfig(BaseModel):
-    """The whole configuration file (SPEC §7)."""
+    """The whole configuration file (docs/config.md)."""
 
     model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, defer_build=True,
                               json_schema_extra={"title": "grasp2f configuration"})
@@ -487,7 +487,7 @@ def _keys(model: type[BaseModel], obj: object) -> dict:
 
 
 def _normalised(cfg: GraspConfig, si: bool, f: float) -> dict:
-    """The config's values in the thesis's normalised form (SPEC §2), before any is checked or used.
+    """The config's values in the thesis's normalised form (docs/model.md §2), before any is checked or used.
 
     Python floats overflow to inf and underflow to 0 quietly: :func:`_normalised_problems` checks these.
     """

@@ -56,7 +56,7 @@ class FeasibleResult:
         Where every constraint holds; each end names the binding constraint(s),
         an empty binding marks the singular domain end (0° or 180°, excluded).
     families : dict of str to IntervalSet
-        Where each family alone holds (SPEC §6 ``constraints``).
+        Where each family alone holds (the ``constraints`` key of the JSON output).
     constraints : dict of str to IntervalSet
         Where each single constraint (e.g. ``"torque joint 1"``) holds.
     """

@@ -1,6 +1,6 @@
 """Planar motion: does the grasp hold along a trajectory, and how much faster could it go?
 
-Physics (quasi-static, d'Alembert; SPEC §8, thesis §6.1 and (B.1)).  World
+Physics (quasi-static, d'Alembert; docs/motion.md, thesis §6.1 and (B.1)).  World
 frame x horizontal, y up, gravity g_vec = (0, −g).  Newton for the object,
 m a = F_grasp + m g_vec + F_applied and I α̈ = M_grasp + M_applied, so the
 load the grasp must balance (W C = −F_ext, Eq. 3.18) is
@@ -12,7 +12,7 @@ points *against* the acceleration: accelerating to +x_w tilts the load
 toward −x_w.  F_ext is turned into the palm frame by −hand_deg and into the
 object frame by −ψ (moments are unchanged by rotations about z):
 
-    F_o = R(−(hand_deg + ψ)) F_ext,    F_o = F (−sin α, cos α)   (SPEC §1)
+    F_o = R(−(hand_deg + ψ)) F_ext,    F_o = F (−sin α, cos α)   (docs/model.md §1)
 
 so α = atan2(−F_ox, F_oy), F* = |F_ext| / (m g), M* = M_ext / (r m g).  At
 rest with hand_deg = ψ = 0: F_o = (0, −m g), α = 180°, F* = 1, M* = 0, the
@@ -158,7 +158,7 @@ class MotionLoads:
     Attributes
     ----------
     alpha_deg : ndarray, shape (n,)
-        α in [0°, 360°), counter-clockwise from +y_o to F_ext (SPEC §1); 0
+        α in [0°, 360°), counter-clockwise from +y_o to F_ext (docs/model.md §1); 0
         where F* = 0 (no direction).
     force : ndarray, shape (n,)
         F* = |F_ext| / (m g).

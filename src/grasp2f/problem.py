@@ -2,7 +2,7 @@
 
 Everything the numeric core needs lives in these frozen dataclasses; the
 pydantic models in :mod:`grasp2f.config` validate a TOML file and build them.
-All forces are divided by the nominal load magnitude F_nom (SPEC §2):
+All forces are divided by the nominal load magnitude F_nom (docs/model.md §2):
 λ' = λ/F_nom, C'_n,max = C_n,max/F_nom (4.15), τ'_max = τ_max/(a F_nom) (4.26),
 M* = M/(r F_nom) (5.27).  Lengths are in any one consistent unit.
 """

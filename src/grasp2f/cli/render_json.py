@@ -1,4 +1,4 @@
-"""Result objects → JSON-ready dicts (SPEC §6 contract, schema-versioned).
+"""Result objects → JSON-ready dicts (the JSON contract of README.md, schema-versioned).
 
 Every function returns plain dicts/lists/floats; infinities become None
 (JSON null) and the output of :func:`dumps` never contains NaN.

@@ -3,7 +3,7 @@
 The thesis leaves interference between fingers and object as future work
 (§6.3: "checking the inverse kinematic solution to account for interferences
 between the object and the fingers").  Here the links are zero-thickness
-segments in the palm frame (SPEC §1, §4): bases B_i = (∓a/2, 0), middle joints
+segments in the palm frame (docs/model.md §1, §7): bases B_i = (∓a/2, 0), middle joints
 J_i, fingertips P_i on the object at the contacts, object centre C = (0, h).
 A pose is clear when, for each finger i,
 

@@ -175,7 +175,7 @@ BASIS = ("C'1n", "C'1t", "C'2n", "C'2t", "τ'1", "τ'2", "τ'4", "τ'5")
 
 @dataclass(frozen=True)
 class RowTable:
-    """Every load-dependent constraint row, written once (SPEC §4).
+    """Every load-dependent constraint row, written once (docs/model.md §7).
 
     Row k holds when ``margin_k = limit_k + basis_k · X ≥ 0`` with X the
     :data:`BASIS` quantities (normalised by F_nom; τ' = τ/(a F_nom)).  Every
@@ -269,7 +269,7 @@ class RowTable:
 
 
 def row_table(problem: GraspProblem) -> RowTable:
-    """The :class:`RowTable` of ``problem``'s load rows (SPEC §4, thesis Ch. IV).
+    """The :class:`RowTable` of ``problem``'s load rows (docs/model.md §7, thesis Ch. IV).
 
     ========  ======================  ==========  =====================
     family    row                     limit       basis · X
