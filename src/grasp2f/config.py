@@ -142,6 +142,16 @@ def _number_or_list(v: Any) -> str:
     return "list" if isinstance(v, list) else "number"
 
 
+def _ordered_pairs(pairs: list[list[float]]) -> list[list[float]]:
+    """Each [lo, hi] with lo ≤ hi (the range of each value is its type's)."""
+    for k, (lo, hi) in enumerate(pairs):
+        if lo > hi:
+            raise PydanticCustomError("grasp2f",
+                                      "pair {k} (joint {j}) must be [lo, hi] with lo ≤ hi (got [{lo}, {hi}])",
+                                      {"k": k, "j": (1, 2, 4, 5)[k], "lo": _fmt(lo), "hi": _fmt(hi)})
+    return pairs
+
+
 def _spread(n: int) -> Callable[[Any], list[float]]:
     """A number stands for all ``n`` items."""
     def spread(v: Any) -> list[float]:
@@ -155,6 +165,8 @@ if TYPE_CHECKING:  # what validation returns: a list (a single number is spread 
     PerJointPositive: TypeAlias = list[float]
     LinkLengths: TypeAlias = list[float]
     Squeezes: TypeAlias = list[float]
+    PerFingerNonNegative: TypeAlias = list[float]
+    JointLimits: TypeAlias = list[list[float]]
 else:
     PerContactNonNegative = Annotated[
         Annotated[NonNegative, Tag("number")]
@@ -176,6 +188,18 @@ else:
         Annotated[NonNegative, Tag("number")] | Annotated[list[NonNegative], Field(min_length=1, max_length=1000),
                                                           Tag("list")],
         Discriminator(_number_or_list), AfterValidator(_spread(1)), Words(allowed="a list of 1 to 1000 numbers ≥ 0")]
+    PerFingerNonNegative = Annotated[
+        Annotated[NonNegative, Tag("number")]
+        | Annotated[list[NonNegative], Field(min_length=2, max_length=2), Tag("list")],
+        Discriminator(_number_or_list), AfterValidator(_spread(2)),
+        Words(allowed="a number ≥ 0 or a list of 2 numbers ≥ 0 (per finger)")]
+    """ρ ≥ 0 of both fingers, or [ρ1, ρ2]: validated to a list of 2."""
+    JointAngle = Annotated[Number, Field(ge=-180, le=180)]
+    JointLimits = Annotated[
+        list[Annotated[list[JointAngle], Field(min_length=2, max_length=2)]],
+        Field(min_length=4, max_length=4), AfterValidator(_ordered_pairs),
+        Words(allowed="a list of 4 [lo, hi] pairs in degrees, one per joint 1, 2, 4, 5")]
+    """[[lo, hi], …] per joint 1, 2, 4, 5, each −180 ≤ lo ≤ hi ≤ 180 degrees."""
 OptimizeIndex = Literal[OPTIMIZE_INDICES]  # type: ignore[valid-type]
 
 
@@ -211,6 +235,15 @@ class HandSection(BaseModel):
     clearance: StrictBool = Field(
         True, description="check that no link passes through the object, the palm or the other finger "
         "(false: the thesis's model, literally)")
+    object_offset: Number | None = Field(
+        None, description="e, x of the object centre in the palm frame (same length unit; default 0: centred)")
+    tip_radius: PerFingerNonNegative | None = Field(
+        None, description="ρ ≥ 0, fingertip disc radius, or [ρ1, ρ2] per finger (default 0: point tips); "
+        "the disc touches the object at the contact, its centre is what the links reach")
+    joint_limits_deg: JointLimits | None = Field(
+        None, description="[[lo, hi], …] per joint 1, 2, 4, 5 in degrees, −180 ≤ lo ≤ hi ≤ 180, on the joint "
+        "angles evaluate reports (φ1, φ4 from the palm x-axis, φ2, φ5 relative to the first link); "
+        "absent: no limits")
 
 
 class LimitsSection(BaseModel):
@@ -303,6 +336,13 @@ def _cross_problems(data: Any) -> list[tuple[str, str]]:
             links = hand.get(name)
             if isinstance(links, list):
                 lengths += [(f"hand.{name}[{i}]", x) for i, x in enumerate(links)]
+        tips = hand.get("tip_radius")
+        tips = tips if isinstance(tips, list) else [tips]
+        lengths += [(f"hand.tip_radius[{i}]" if len(tips) > 1 else "hand.tip_radius", x) for i, x in enumerate(tips)]
+        e = hand.get("object_offset")
+        if _is_num(e) and abs(e) > r * LENGTH_RATIO_MAX:
+            out.append(("hand.object_offset", f"must be within ±{LENGTH_RATIO_MAX:g} × object.radius = {_fmt(r)} "
+                        f"(got {_fmt(e)}): the length ratios of the model would overflow"))
         for field, x in lengths:
             if _is_num(x) and x > 0 and not (r / LENGTH_RATIO_MAX <= x <= r * LENGTH_RATIO_MAX):
                 out.append((field, f"must be within a factor {LENGTH_RATIO_MAX:g} of object.radius = {_fmt(r)} "
@@ -465,7 +505,7 @@ class Spec:
         grasp = {k: v for k, v in (("angle_deg", self.grasp_angle_deg), ("squeeze", self.grasp_squeeze))
                  if v is not None}
         doc = {"units": {"system": "normalized"}, "object": _keys(ObjectSection, p),
-               "hand": None if p.hand is None else _keys(HandSection, p.hand), "limits": _keys(LimitsSection, p),
+               "hand": None if p.hand is None else _hand_keys(p.hand), "limits": _keys(LimitsSection, p),
                "load": {"angle_deg": self.load.angle_deg, "moment": self.load.moment},
                "grasp": grasp or None, "feasible": {"squeeze": list(self.feasible_squeezes)},
                "optimize": {"squeeze_max": self.optimize_squeeze_max, "index": self.optimize_index}}
@@ -483,6 +523,18 @@ def _keys(model: type[BaseModel], obj: object) -> dict:
         v = getattr(obj, name, None)
         if v is not None:
             out[name] = list(v) if isinstance(v, tuple) else v
+    return out
+
+
+def _hand_keys(hand: Hand) -> dict:
+    """The ``[hand]`` keys of a :class:`Hand`; the extensions (offset, tip radius, joint limits) only when set."""
+    out = _keys(HandSection, hand)
+    if hand.object_offset == 0.0:
+        del out["object_offset"]
+    if hand.tip_radius == (0.0, 0.0):
+        del out["tip_radius"]
+    if hand.joint_limits_deg is not None:
+        out["joint_limits_deg"] = [list(p) for p in hand.joint_limits_deg]
     return out
 
 
@@ -574,7 +626,10 @@ def _build_spec(cfg: GraspConfig, source: str, si: bool, f: float, norm: dict) -
     if cfg.hand is not None:
         h = cfg.hand
         hand = Hand(h.palm_width, h.object_height, _pair(h.finger1), _pair(h.finger2), h.tilt_deg, h.knuckles,
-                    h.clearance)
+                    h.clearance, object_offset=0.0 if h.object_offset is None else float(h.object_offset),
+                    tip_radius=(0.0, 0.0) if h.tip_radius is None else _pair(h.tip_radius),
+                    joint_limits_deg=None if h.joint_limits_deg is None else tuple(_pair(p)
+                                                                                    for p in h.joint_limits_deg))
     problem = GraspProblem(r, _pair(cfg.limits.friction), norm["crush"], norm["torque"], hand)
     load = Load(cfg.load.angle_deg % 360.0, 1.0, norm["moment"])
     g = cfg.grasp

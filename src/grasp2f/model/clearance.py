@@ -4,7 +4,8 @@ The thesis leaves interference between fingers and object as future work
 (§6.3: "checking the inverse kinematic solution to account for interferences
 between the object and the fingers").  Here the links are zero-thickness
 segments in the palm frame (docs/model.md §1, §7): bases B_i = (∓a/2, 0), middle joints
-J_i, fingertips P_i on the object at the contacts, object centre C = (0, h).
+J_i, link ends T_i (the contacts P_i, or the centres P_i + ρ_i n_i of fingertip
+discs), object centre C = (e, h).
 A pose is clear when, for each finger i,
 
 1. **proximal link vs object**: dist(B_i J_i, C) ≥ r — the segment stays out
@@ -51,7 +52,7 @@ import numpy as np
 from .finger import FingerPose
 from .grasp import contact_points
 from .hand import Hand
-from .kinematics import poses_from_joints
+from .kinematics import contacts_and_tips, poses_from_joints
 from .ops import NUMPY_OPS
 from .shape import Circle
 
@@ -81,8 +82,9 @@ def link_points(hand: Hand, radius: float, theta_rad, joints) -> np.ndarray:
     -------
     ndarray, shape (..., 2, 3, 2)
         ``[..., i, k, :]`` is (x_p, y_p) of point k (0 base B, 1 middle joint
-        J, 2 fingertip P = contact) of finger i+1.  The fingertip is the
-        contact point of Eqs. (3.152)–(3.155), where the IK puts it.
+        J, 2 the end of the distal link) of finger i+1.  The link end is the
+        contact point of Eqs. (3.152)–(3.155), where the IK puts it, or with a
+        fingertip disc of radius ρ its centre P + ρ n.
     """
     t = np.asarray(theta_rad, float)
     q = np.asarray(joints, float)
@@ -93,7 +95,11 @@ def link_points(hand: Hand, radius: float, theta_rad, joints) -> np.ndarray:
     b2 = np.broadcast_to(np.array([a / 2, 0.0]), shape + (2,))
     j1 = b1 + l11 * np.stack([np.cos(q[..., 0]), np.sin(q[..., 0])], -1)
     j2 = b2 + l21 * np.stack([np.cos(q[..., 2]), np.sin(q[..., 2])], -1)
-    p = np.broadcast_to(contact_points(hand, radius, t), shape + (2, 2))
+    if hand.plain:
+        p = np.broadcast_to(contact_points(hand, radius, t), shape + (2, 2))
+    else:  # the link ends: the fingertip-disc centres
+        tips = contacts_and_tips(hand, Circle(radius), np.sin(t), np.cos(t))
+        p = np.broadcast_to(np.stack([np.stack(tip[2:], -1) for tip in tips], -2), shape + (2, 2))
     f1 = np.stack([b1, j1, p[..., 0, :]], -2)
     f2 = np.stack([b2, j2, p[..., 1, :]], -2)
     return np.stack([f1, f2], -3)
@@ -167,13 +173,14 @@ def pose_clearance(hand: Hand, shape: Circle, f1: FingerPose, f2: FingerPose, op
 
 def _pose_clearance(hand: Hand, shape: Circle, f1: FingerPose, f2: FingerPose, ops) -> list:
     """:func:`pose_clearance` without the errstate context."""
-    h, r = hand.object_height, shape.reference_length
+    h, r, e = hand.object_height, shape.reference_length, hand.object_offset
     (l11, l12), (l21, l22) = hand.finger1, hand.finger2
     out = []
     for f, l2 in ((f1, l12), (f2, l22)):
-        jx, jy, px, py = f.joint_x, f.joint_y, f.tip_x, f.tip_y
-        out += [shape.link_margin(f.base_x, 0.0, jx, jy, 0.0, h, ops),
-                shape.arrival_margin(jx, jy, px, py, 0.0, h, l2),
+        jx, jy = f.joint_x, f.joint_y
+        px, py = f.contact  # the distal link arrives at the contact (through its fingertip disc, if any)
+        out += [shape.link_margin(f.base_x, 0.0, jx, jy, e, h, ops),
+                shape.arrival_margin(jx, jy, px, py, e, h, l2),
                 jy]
     # the four link lines as (point, unit direction) and the points of the other finger's links
     lines1 = [(f1.base_x, 0.0, (f1.joint_x - f1.base_x) / l11, f1.joint_y / l11),

@@ -39,7 +39,12 @@ class FingerPose:
     joint_x, joint_y : float or ndarray
         The middle joint J = base + l1 (cos1, sin1).
     tip_x, tip_y : float or ndarray
-        The fingertip (contact point).
+        The end of the distal link, which the IK places: the contact point P
+        for a point fingertip, the centre T = P + ρ n of a fingertip disc of
+        radius ρ (n the outward normal at P).
+    contact_x, contact_y : float or ndarray or None
+        The contact point P, where the fingertip touches the object and the
+        contact force acts; None when it is the tip (ρ = 0).
     """
 
     base_x: float
@@ -56,6 +61,15 @@ class FingerPose:
     joint_y: Any
     tip_x: Any
     tip_y: Any
+    contact_x: Any = None
+    contact_y: Any = None
+
+    @property
+    def contact(self) -> tuple[Any, Any]:
+        """The contact point P (palm frame): where the force acts; the tip when no disc."""
+        if self.contact_x is None:
+            return self.tip_x, self.tip_y
+        return self.contact_x, self.contact_y
 
 
 def place(base_x, tip_x, tip_y, l1, l2, elbow_sign, ops=NUMPY_OPS) -> FingerPose:
@@ -94,16 +108,20 @@ def pose_angles(pose: FingerPose, ops=NUMPY_OPS):
 
 
 def link_torques(pose: FingerPose, fx, fy, palm_width: float):
-    """τ' of a finger's two joints for the force (fx, fy) its tip applies, palm frame.
+    """τ' of a finger's two joints for the force (fx, fy) its tip applies to the object, palm frame.
 
-    τ_elbow = (P − J) × f, τ_base = (J − B) × f + τ_elbow (virtual work,
-    Eq. 3.132), divided by the palm width a (Eq. 4.22).  nan where the finger
-    cannot reach.
+    The force acts at the contact point P as a point of the distal link
+    (P = the tip for a point fingertip; for a fingertip disc P, not its
+    centre): by virtual work (Eq. 3.132) τ_j = (∂P/∂φ_j) · f, i.e.
+    τ_elbow = (P − J) × f, τ_base = (J − B) × f + τ_elbow, divided by the
+    palm width a (Eq. 4.22); counter-clockwise positive.  nan where the
+    finger cannot reach.
 
     Returns
     -------
     (tau_base, tau_elbow) : float or ndarray, shape (...)
     """
-    te = (pose.tip_x - pose.joint_x) * fy - (pose.tip_y - pose.joint_y) * fx
+    px, py = pose.contact
+    te = (px - pose.joint_x) * fy - (py - pose.joint_y) * fx
     tb = (pose.joint_x - pose.base_x) * fy - pose.joint_y * fx + te
     return tb / palm_width, te / palm_width

@@ -145,7 +145,7 @@ def contact_trig(hand: Hand, s, c):
 
 
 def contact_points(hand: Hand, radius: float, theta_rad) -> np.ndarray:
-    """Contact points in the palm frame: the object centre (0, h) plus the shape's contact offsets.
+    """Contact points in the palm frame: the object centre (e, h) plus the shape's contact offsets.
 
     Parameters
     ----------
@@ -158,12 +158,15 @@ def contact_points(hand: Hand, radius: float, theta_rad) -> np.ndarray:
     Returns
     -------
     ndarray, shape (..., 2, 2)
-        ``[..., i, :]`` is (x_p, y_p) of contact i+1: P1 = (−r sin(θ+ψ),
-        h + r cos(θ+ψ)), P2 = (r sin(θ−ψ), h + r cos(θ−ψ)), Eqs. (3.152)–(3.155).
+        ``[..., i, :]`` is (x_p, y_p) of contact i+1: P1 = (e − r sin(θ+ψ),
+        h + r cos(θ+ψ)), P2 = (e + r sin(θ−ψ), h + r cos(θ−ψ)), Eqs. (3.152)–(3.155),
+        e the object offset.
     """
     t = np.asarray(theta_rad, float)
     x1, y1, x2, y2 = Circle(radius).contact_offsets(*contact_trig(hand, np.sin(t), np.cos(t)))
-    h = hand.object_height
+    h, e = hand.object_height, hand.object_offset
+    if e != 0.0:
+        x1, x2 = e + x1, e + x2
     return np.stack([np.stack([x1, h + y1], -1), np.stack([x2, h + y2], -1)], -2)
 
 

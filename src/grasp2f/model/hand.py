@@ -10,6 +10,7 @@ from __future__ import annotations
 __all__ = ["Hand", "JOINTS", "check_hand"]
 
 from dataclasses import dataclass
+from typing import Any
 
 from ..checks import check_bool, check_numbers, shown
 from ..errors import ModelError
@@ -40,16 +41,30 @@ class Hand:
         S = +1 in Eqs. (3.168)–(3.169).
     clearance : bool
         Impose the clearance family (links outside the object, middle joints
-        above the palm, fingers apart; :mod:`grasp2f.clearance`).  False is
-        the thesis's model, literally.
+        above the palm, fingers apart; :mod:`grasp2f.model.clearance`).  False
+        is the thesis's model, literally.
+    object_offset : float
+        e, the x_p of the object centre: the centre is at (e, h) in the palm
+        frame (default 0, the thesis's centred object); finite.
+    tip_radius : float or (float, float)
+        ρ ≥ 0 of the fingertip disc of finger 1 and 2 (one number: both), in
+        the lengths of the hand.  The disc touches the object at the contact
+        point P; its centre T = P + ρ n (n the outward normal at P) is what the
+        distal link reaches.  Default 0: a point fingertip.  Stored as a pair.
+    joint_limits_deg : tuple of 4 (lo, hi) pairs, or None
+        Limits on the joint angles φ1, φ2, φ4, φ5 as :func:`grasp2f.evaluate`
+        reports them (degrees in (−180, 180]; φ1, φ4 from x_p, φ2, φ5
+        relative to the first link), −180 ≤ lo ≤ hi ≤ 180 each.  None (the
+        default): no joint-limit rows.  Stored as a tuple of tuples.
 
     Raises
     ------
     ModelError
-        A size that is not a finite number > 0, a tilt that is not finite, or
-        knuckles other than "out"/"in", or a clearance that is not a bool (a
-        config's values are checked the same way before they get here, with
-        the field named).
+        A size that is not a finite number > 0, a tilt or offset that is not
+        finite, knuckles other than "out"/"in", a clearance that is not a
+        bool, a tip radius that is not finite and ≥ 0, or joint limits that
+        are not 4 pairs −180 ≤ lo ≤ hi ≤ 180 (a config's values are checked
+        the same way before they get here, with the field named).
     """
 
     palm_width: float
@@ -59,6 +74,9 @@ class Hand:
     tilt_deg: float = 0.0
     knuckles: str = "out"
     clearance: bool = True
+    object_offset: float = 0.0
+    tip_radius: tuple[float, float] = (0.0, 0.0)
+    joint_limits_deg: tuple[tuple[float, float], ...] | None = None
 
     def __post_init__(self) -> None:
         if not (isinstance(self.knuckles, str) and self.knuckles in ("out", "in")):
@@ -69,6 +87,19 @@ class Hand:
         check_numbers("finger1", self.finger1, 2, positive=True)
         check_numbers("finger2", self.finger2, 2, positive=True)
         check_numbers("tilt_deg", (self.tilt_deg,), 1)
+        check_numbers("object_offset", (self.object_offset,), 1)
+        tips: Any = self.tip_radius
+        if _is_number(tips):
+            tips = (tips, tips)
+        check_numbers("tip_radius", tips, 2, nonnegative=True)
+        object.__setattr__(self, "tip_radius", (float(tips[0]), float(tips[1])))
+        if self.joint_limits_deg is not None:
+            object.__setattr__(self, "joint_limits_deg", _joint_limits(self.joint_limits_deg))
+
+    @property
+    def plain(self) -> bool:
+        """No object offset and point fingertips: the thesis's placement (the fast paths skip the extras)."""
+        return self.object_offset == 0.0 and self.tip_radius == (0.0, 0.0)
 
     @property
     def knuckle_sign(self) -> int:
@@ -81,3 +112,27 @@ def check_hand(hand, name: str = "hand") -> Hand:
     if isinstance(hand, Hand):
         return hand
     raise ModelError(f"{name} must be a grasp2f.Hand (got {type(hand).__name__}: {shown(hand)})")
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _joint_limits(limits) -> tuple[tuple[float, float], ...]:
+    """``limits`` as 4 (lo, hi) float pairs, −180 ≤ lo ≤ hi ≤ 180, else :class:`ModelError`."""
+    try:
+        pairs = [tuple(p) for p in limits]
+    except TypeError:
+        pairs = []
+    if len(pairs) != len(JOINTS):
+        raise ModelError(f"joint_limits_deg must be {len(JOINTS)} [lo, hi] pairs, one per joint "
+                         f"{', '.join(map(str, JOINTS))} (got {shown(limits)})")
+    out = []
+    for j, p in zip(JOINTS, pairs):
+        check_numbers(f"joint_limits_deg (joint {j})", p, 2)
+        lo, hi = float(p[0]), float(p[1])
+        if not -180.0 <= lo <= hi <= 180.0:
+            raise ModelError(f"joint_limits_deg (joint {j}) must be [lo, hi] with -180 <= lo <= hi <= 180 "
+                             f"degrees (got {shown(list(p))})")
+        out.append((lo, hi))
+    return tuple(out)

@@ -19,6 +19,7 @@ from __future__ import annotations
 __all__ = [
     "InverseKinematics",
     "finger_poses",
+    "contacts_and_tips",
     "poses_from_joints",
     "inverse_kinematics",
     "forward_kinematics",
@@ -67,7 +68,10 @@ def finger_poses(hand: Hand, shape: Circle, s, c, ops=NUMPY_OPS) -> tuple[Finger
 
     Finger 1 reaches P1 = (−r sin(θ+ψ), h + r cos(θ+ψ)) from (−a/2, 0), finger
     2 P2 = (r sin(θ−ψ), h + r cos(θ−ψ)) from (a/2, 0), Eqs. (3.152)–(3.163),
-    with the knuckle sign S of Eqs. (3.168)/(3.169) (φ5 takes −S).
+    with the knuckle sign S of Eqs. (3.168)/(3.169) (φ5 takes −S).  With an
+    object offset e every contact moves by (e, 0); with fingertip discs the
+    links reach the disc centres T_i = P_i + ρ_i n_i (:func:`contacts_and_tips`)
+    and the poses carry P_i as their contact point.
 
     Parameters
     ----------
@@ -84,14 +88,56 @@ def finger_poses(hand: Hand, shape: Circle, s, c, ops=NUMPY_OPS) -> tuple[Finger
     (finger1, finger2) : FingerPose
         Quantities of shape (...).
     """
-    x1, y1, x2, y2 = shape.contact_offsets(*contact_trig(hand, s, c))
-    a, h, k = hand.palm_width, hand.object_height, hand.knuckle_sign
-    if ops is MATH_OPS:  # floats: no errstate (its context costs more than the whole pose)
-        return (place(-a / 2, x1, h + y1, *hand.finger1, k, ops), place(a / 2, x2, h + y2, *hand.finger2, -k, ops))
-    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        f1 = place(-a / 2, x1, h + y1, *hand.finger1, k, ops)
-        f2 = place(a / 2, x2, h + y2, *hand.finger2, -k, ops)
+    a, k = hand.palm_width, hand.knuckle_sign
+    if hand.plain:  # the thesis's placement: tips on the contacts of a centred object
+        x1, y1, x2, y2 = shape.contact_offsets(*contact_trig(hand, s, c))
+        h = hand.object_height
+        if ops is MATH_OPS:  # floats: no errstate (its context costs more than the whole pose)
+            return (place(-a / 2, x1, h + y1, *hand.finger1, k, ops),
+                    place(a / 2, x2, h + y2, *hand.finger2, -k, ops))
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            f1 = place(-a / 2, x1, h + y1, *hand.finger1, k, ops)
+            f2 = place(a / 2, x2, h + y2, *hand.finger2, -k, ops)
+        return f1, f2
+    (p1x, p1y, t1x, t1y), (p2x, p2y, t2x, t2y) = contacts_and_tips(hand, shape, s, c)
+    if ops is MATH_OPS:
+        f1 = place(-a / 2, t1x, t1y, *hand.finger1, k, ops)
+        f2 = place(a / 2, t2x, t2y, *hand.finger2, -k, ops)
+    else:
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            f1 = place(-a / 2, t1x, t1y, *hand.finger1, k, ops)
+            f2 = place(a / 2, t2x, t2y, *hand.finger2, -k, ops)
+    f1.contact_x, f1.contact_y, f2.contact_x, f2.contact_y = p1x, p1y, p2x, p2y
     return f1, f2
+
+
+def contacts_and_tips(hand: Hand, shape, s, c):
+    """Contact points P_i and the link ends T_i = P_i + ρ_i n_i of both fingers, palm frame.
+
+    The object centre is at (e, h) (``hand.object_offset``, ``hand.object_height``);
+    n_i is the outward normal at contact i, (−sin(θ+ψ), cos(θ+ψ)) and
+    (sin(θ−ψ), cos(θ−ψ)); ρ_i the fingertip radius (``hand.tip_radius``).
+
+    Parameters
+    ----------
+    hand : Hand
+    shape : Circle
+        The object (:mod:`grasp2f.model.shape`).
+    s, c : float or ndarray, shape (...)
+        sin θ, cos θ.
+
+    Returns
+    -------
+    ((p1x, p1y, t1x, t1y), (p2x, p2y, t2x, t2y)) : float or ndarray, shape (...)
+        Lengths in the hand's unit.
+    """
+    s1, c1, s2, c2 = contact_trig(hand, s, c)
+    x1, y1, x2, y2 = shape.contact_offsets(s1, c1, s2, c2)
+    e, h = hand.object_offset, hand.object_height
+    p1x, p1y, p2x, p2y = e + x1, h + y1, e + x2, h + y2
+    r1, r2 = hand.tip_radius
+    return ((p1x, p1y, p1x - r1 * s1, p1y + r1 * c1),
+            (p2x, p2y, p2x + r2 * s2, p2y + r2 * c2))
 
 
 def inverse_kinematics(hand: Hand, radius: float, theta_rad) -> InverseKinematics:
@@ -135,7 +181,9 @@ def inverse_kinematics(hand: Hand, radius: float, theta_rad) -> InverseKinematic
 
 
 def forward_kinematics(hand: Hand, joints) -> np.ndarray:
-    """Fingertip positions in the palm frame, Eqs. (3.148)–(3.151).
+    """Ends of the distal links in the palm frame, Eqs. (3.148)–(3.151).
+
+    The fingertip for a point tip; the centre of the fingertip disc otherwise.
 
     Parameters
     ----------
@@ -221,8 +269,9 @@ def joint_torques(hand: Hand, radius: float, theta_rad, forces) -> np.ndarray:
 def poses_from_joints(hand: Hand, radius: float, theta_rad, joints) -> tuple[FingerPose, FingerPose]:
     """:class:`FingerPose` of both fingers from given joint angles (forward kinematics).
 
-    Only the points are filled (base, middle joint J, tip P at the contact
-    of Eqs. 3.152–3.155, where the IK puts it); the IK fields are None.
+    Only the points are filled (base, middle joint J, link end T and contact
+    P of :func:`contacts_and_tips`, where the IK puts them: T = P, contact
+    None, for point fingertips; Eqs. 3.152–3.155); the IK fields are None.
 
     Parameters
     ----------
@@ -232,15 +281,19 @@ def poses_from_joints(hand: Hand, radius: float, theta_rad, joints) -> tuple[Fin
     """
     t = np.asarray(theta_rad, float)
     q = np.asarray(joints, float)
-    x1, y1, x2, y2 = Circle(radius).contact_offsets(*contact_trig(hand, np.sin(t), np.cos(t)))
-    h = hand.object_height
     a = hand.palm_width
-    tips = ((x1, h + y1), (x2, h + y2))
+    plain = hand.plain
+    if plain:
+        x1, y1, x2, y2 = Circle(radius).contact_offsets(*contact_trig(hand, np.sin(t), np.cos(t)))
+        h = hand.object_height
+        pts = ((x1, h + y1, x1, h + y1), (x2, h + y2, x2, h + y2))
+    else:
+        pts = contacts_and_tips(hand, Circle(radius), np.sin(t), np.cos(t))
     out = []
-    for l1, bx, qb, (px, py) in ((hand.finger1[0], -a / 2, q[..., 0], tips[0]),
-                                  (hand.finger2[0], a / 2, q[..., 2], tips[1])):
+    for l1, bx, qb, (px, py, tx, ty) in ((hand.finger1[0], -a / 2, q[..., 0], pts[0]),
+                                          (hand.finger2[0], a / 2, q[..., 2], pts[1])):
         out.append(FingerPose(bx, None, None, None, None, None, None, None, None, None, bx + l1 * np.cos(qb),
-                              l1 * np.sin(qb), px, py))
+                              l1 * np.sin(qb), tx, ty, None if plain else px, None if plain else py))
     return out[0], out[1]
 
 
@@ -249,7 +302,9 @@ def torques_at(hand: Hand, theta_rad, joints, forces) -> np.ndarray:
 
     The links are placed from the joint angles (forward kinematics), so this is
     also a check of :func:`finger_poses` (tests: τ = Jᵀ f with J from finite
-    differences of :func:`forward_kinematics`).
+    differences of :func:`forward_kinematics`).  With a fingertip disc the
+    force acts at the contact point, the link end less ρ n (n the outward
+    normal at the contact), a point of the distal link.
 
     Parameters
     ----------
@@ -266,12 +321,17 @@ def torques_at(hand: Hand, theta_rad, joints, forces) -> np.ndarray:
     t = np.asarray(theta_rad, float)
     q = np.asarray(joints, float)
     C = np.asarray(forces, float)
-    f1x, f1y, f2x, f2y = tip_forces(hand, np.sin(t), np.cos(t), C[..., 0], C[..., 1], C[..., 2], C[..., 3])
+    s, c = np.sin(t), np.cos(t)
+    f1x, f1y, f2x, f2y = tip_forces(hand, s, c, C[..., 0], C[..., 1], C[..., 2], C[..., 3])
+    s1, c1, s2, c2 = contact_trig(hand, s, c)
+    (r1, r2), plain = hand.tip_radius, hand.plain
     out: list = []
-    for (l1, l2), bx, qb, qe, fx, fy in ((hand.finger1, -hand.palm_width / 2, q[..., 0], q[..., 1], f1x, f1y),
-                                         (hand.finger2, hand.palm_width / 2, q[..., 2], q[..., 3], f2x, f2y)):
+    for (l1, l2), bx, qb, qe, fx, fy, (nx, ny, rho) in (
+            (hand.finger1, -hand.palm_width / 2, q[..., 0], q[..., 1], f1x, f1y, (-s1, c1, r1)),
+            (hand.finger2, hand.palm_width / 2, q[..., 2], q[..., 3], f2x, f2y, (s2, c2, r2))):
         jx, jy = bx + l1 * np.cos(qb), l1 * np.sin(qb)
-        pose = FingerPose(bx, None, None, None, None, None, None, None, None, None, jx, jy,
-                          jx + l2 * np.cos(qb + qe), jy + l2 * np.sin(qb + qe))  # the tip from the links
+        tx, ty = jx + l2 * np.cos(qb + qe), jy + l2 * np.sin(qb + qe)  # the link end from the links
+        pose = FingerPose(bx, None, None, None, None, None, None, None, None, None, jx, jy, tx, ty,
+                          None if plain else tx - rho * nx, None if plain else ty - rho * ny)
         out += link_torques(pose, fx, fy, hand.palm_width)
     return np.stack(out, axis=-1)

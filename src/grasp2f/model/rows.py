@@ -17,11 +17,14 @@ crush     contact i                       C'in ≤ C'n,max,i   (4.15)
 torque    joint j, side "+" / "−"         ±τ'_j ≤ τ'max,j    (4.26)
 reach     finger i, side "far" / "near"   |l1−l2| ≤ d_i ≤ l1+l2 (3.168)
 clearance finger i (link, palm), pair 1–2  see :mod:`grasp2f.model.clearance`
+joint_    joint j, side "lo" / "hi"       lo_j ≤ φ_j ≤ hi_j (degrees)
+limits
 ========  =============================  ==========================
 
-Reach and clearance depend on θ alone (the *geometric* families), in length
-units.  Torque and clearance rows are nan where a finger cannot reach (the
-torque and the pose are then undefined).
+Reach, clearance and joint limits depend on θ alone (the *geometric*
+families), in length units (joint limits: degrees).  Torque, clearance and
+joint-limit rows are nan where a finger cannot reach (the torque and the pose
+are then undefined).
 
 :func:`row_values` is the verdict of grasp2f: ``evaluate`` reports its
 numbers, the scalar squeeze path reads them on Python floats, and
@@ -34,8 +37,10 @@ from __future__ import annotations
 __all__ = [
     "FAMILIES", "GEOMETRIC", "BASIS", "Constraint", "RowTable", "RowValues",
     "constraints_of", "row_table", "row_values", "row_coefficients", "geometry_margins", "geometry_columns",
+    "geometric_rows",
 ]
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -51,14 +56,14 @@ from .ops import NUMPY_OPS
 if TYPE_CHECKING:
     from ..problem import GraspProblem
 
-FAMILIES = ("unisense", "friction", "crush", "torque", "reach", "clearance")
+FAMILIES = ("unisense", "friction", "crush", "torque", "reach", "clearance", "joint_limits")
 """Constraint families in reporting order."""
 
-GEOMETRIC = ("reach", "clearance")
+GEOMETRIC = ("reach", "clearance", "joint_limits")
 """Families that depend on θ and the hand only, not on the load or squeeze."""
 
 _WHAT = {"unisense": "contact", "friction": "contact", "crush": "contact", "torque": "joint", "reach": "finger",
-         "clearance": "finger"}
+         "clearance": "finger", "joint_limits": "joint"}
 
 
 @dataclass(frozen=True)
@@ -73,7 +78,7 @@ class Constraint:
         Contact (1, 2), joint (1, 2, 4, 5) or finger (1, 2).
     side : str
         "" for one-sided rows; "+"/"−" for the two sides of friction and
-        torque; "far"/"near" for reach; "proximal"/"distal"/"palm" for a
+        torque; "far"/"near" for reach; "lo"/"hi" for joint limits; "proximal"/"distal"/"palm" for a
         finger's clearance rows, "proximal–distal" etc. for the pair rows of
         clearance (index 12: fingers 1–2).
     """
@@ -103,7 +108,7 @@ class Constraint:
         Torque and clearance rows exist only where the finger reaches its
         contact; where they turn nan the binding constraint is that reach.
         """
-        if self.family == "torque":
+        if self.family in ("torque", "joint_limits"):
             return (f"reach finger {1 if self.index in (1, 2) else 2}",)
         if self.family == "clearance":
             return ("reach finger 1", "reach finger 2") if self.index == 12 else (f"reach finger {self.index}",)
@@ -126,6 +131,8 @@ def constraints_of(problem: GraspProblem) -> tuple[Constraint, ...]:
         rows += [Constraint("reach", i, s) for i in (1, 2) for s in ("far", "near")]
         if problem.hand.clearance:
             rows += [Constraint("clearance", i, s) for i, s in CLEARANCE_ROWS]
+        if problem.hand.joint_limits_deg is not None:
+            rows += [Constraint("joint_limits", j, s) for j in JOINTS for s in ("lo", "hi")]
     return tuple(rows)
 
 
@@ -161,12 +168,45 @@ def geometry_columns(problem: GraspProblem, theta_rad, poses: tuple[FingerPose, 
         return None, []
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         f1, f2 = poses if poses is not None else finger_poses(hand, problem.shape, np.sin(t), np.cos(t))
-        cols = [f1.far, f1.near, f2.far, f2.near]
-        if hand.clearance:
-            cols += pose_clearance(hand, problem.shape, f1, f2)
+        cols = geometric_rows(hand, problem.shape, f1, f2, NUMPY_OPS)
         q1, q2 = pose_angles(f1)
         q4, q5 = pose_angles(f2)
     return np.stack([q1, q2, q4, q5], axis=-1), [np.broadcast_to(np.asarray(col, float), t.shape) for col in cols]
+
+
+_DEG = 180.0 / math.pi  # as evaluate converts the joint angles it reports: the same bits
+
+
+def geometric_rows(hand, shape, f1: FingerPose, f2: FingerPose, ops=NUMPY_OPS) -> list:
+    """The margins of the geometric rows of a hand at its poses: reach, clearance, joint limits.
+
+    Parameters
+    ----------
+    hand : Hand
+    shape : Circle
+        The object.
+    f1, f2 : FingerPose
+        Both fingers at their contacts (:func:`~grasp2f.model.kinematics.finger_poses`).
+    ops : NUMPY_OPS or MATH_OPS
+
+    Returns
+    -------
+    list of float or ndarray, each of shape (...)
+        In the order of the geometric rows of :func:`constraints_of`: reach
+        (far, near of finger 1, then 2; lengths), clearance (lengths; with
+        ``hand.clearance``), joint limits (φ_j − lo_j, hi_j − φ_j per joint
+        1, 2, 4, 5, degrees, φ in (−180°, 180°] as ``evaluate`` reports it;
+        with ``hand.joint_limits_deg``).  nan where a finger cannot reach.
+    """
+    cols = [f1.far, f1.near, f2.far, f2.near]
+    if hand.clearance:
+        cols += pose_clearance(hand, shape, f1, f2, ops)
+    if hand.joint_limits_deg is not None:
+        angles = [*pose_angles(f1, ops), *pose_angles(f2, ops)]
+        for q, (lo, hi) in zip(angles, hand.joint_limits_deg):
+            deg = q * _DEG
+            cols += [deg - lo, hi - deg]
+    return cols
 
 
 BASIS = ("C'1n", "C'1t", "C'2n", "C'2t", "τ'1", "τ'2", "τ'4", "τ'5")
@@ -389,9 +429,7 @@ def _row_values(problem, table, s, c, lx, ly, m, ops, torques: bool) -> RowValue
     poses = None
     if hand is not None:
         poses = f1, f2 = finger_poses(hand, problem.shape, s, c, ops)
-        geom = [f1.far, f1.near, f2.far, f2.near]
-        if hand.clearance:
-            geom += pose_clearance(hand, problem.shape, f1, f2, ops)
+        geom = geometric_rows(hand, problem.shape, f1, f2, ops)
         if torques or problem.torque is not None:
             for x in (xp, xh):
                 x += _joint_torques(hand, poses, s, c, x)
