@@ -71,6 +71,7 @@ from pydantic_core import PydanticCustomError
 
 from .errors import ConfigError, ConfigProblem, ModelError
 from .files import CONFIG_MAX_BYTES, CONFIG_MAX_DEPTH, CONFIG_MAX_INT, read_toml
+from .model.shape import Ellipse
 from .names import OPTIMIZE_INDICES
 from .problem import THETA_EDGE_DEG, GraspProblem, Hand, Load
 
@@ -164,6 +165,7 @@ if TYPE_CHECKING:  # what validation returns: a list (a single number is spread 
     PerContactPositive: TypeAlias = list[float]
     PerJointPositive: TypeAlias = list[float]
     LinkLengths: TypeAlias = list[float]
+    SemiAxes: TypeAlias = list[float]
     Squeezes: TypeAlias = list[float]
     PerFingerNonNegative: TypeAlias = list[float]
     JointLimits: TypeAlias = list[list[float]]
@@ -184,6 +186,8 @@ else:
         Words(allowed="a number or a list of 4 numbers (per joint 1, 2, 4, 5)")]
     LinkLengths = Annotated[list[Positive], Field(min_length=2, max_length=2),
                             Words(allowed="a list of 2 link lengths > 0")]
+    SemiAxes = Annotated[list[Positive], Field(min_length=2, max_length=2),
+                         Words(allowed="a list of 2 semi-axes [a_x, a_y] > 0")]
     Squeezes = Annotated[
         Annotated[NonNegative, Tag("number")] | Annotated[list[NonNegative], Field(min_length=1, max_length=1000),
                                                           Tag("list")],
@@ -212,13 +216,19 @@ class UnitsSection(BaseModel):
 
 
 class ObjectSection(BaseModel):
-    """``[object]``: the cylinder."""
+    """``[object]``: the object's cross-section, a circle (the thesis's cylinder) or an ellipse."""
 
     model_config = _STRICT
-    radius: Positive = Field(description="r > 0, cylinder radius (same length unit as the hand)")
+    shape: Literal["circle", "ellipse"] | None = Field(
+        None, description='"circle" (default: give radius) or "ellipse" (give semi_axes)')
+    radius: Positive | None = Field(
+        None, description="r > 0, cylinder radius (same length unit as the hand); required for a circle")
+    semi_axes: SemiAxes | None = Field(
+        None, description="[a_x, a_y] > 0, semi-axes of an ellipse along the contact chord x_o and across it "
+        "y_o; required with shape = \"ellipse\" (reference length r = √(a_x a_y))")
     inertia: Positive | None = Field(
         None, description="si only: moment of inertia about the cylinder axis, kg·m² (default ½ m r², "
-        "a solid cylinder; used by `grasp2f motion`)")
+        "a solid cylinder, or m(a_x² + a_y²)/4, a solid ellipse; used by `grasp2f motion`)")
 
 
 class HandSection(BaseModel):
@@ -323,13 +333,42 @@ def _cross_problems(data: Any) -> list[tuple[str, str]]:
     limits, load = sec("limits") or {}, sec("load") or {}
     hand, obj = sec("hand") or {}, sec("object") or {}
     h, r = hand.get("object_height"), obj.get("radius")
-    if _is_num(h) and _is_num(r) and 0 < h <= r:
-        out.append(("hand.object_height", f"must be > object.radius = {_fmt(r)} (got {_fmt(h)}): "
-                    "the object would cut the palm"))
+    ellipse = obj.get("shape") == "ellipse"
+    axes = obj.get("semi_axes")
+    r_name = "object.radius"
+    if ellipse:
+        if r is not None:
+            out.append(("object.radius", "only for a circle: an ellipse gives semi_axes (its reference length "
+                        "is √(a_x a_y))"))
+        if axes is None:
+            out.append(("object.semi_axes", 'required with shape = "ellipse": [a_x, a_y], along the contact '
+                        "chord and across it"))
+        r = None
+        if isinstance(axes, list) and len(axes) == 2 and all(_is_num(x) and x > 0 for x in axes):
+            r, r_name = Ellipse(tuple(axes)).reference_length, "object.semi_axes"
+            tilt = hand.get("tilt_deg", 0.0)
+            low = Ellipse(tuple(axes)).lowest_point(tilt if _is_num(tilt) else 0.0)
+            if _is_num(h) and 0 < h <= low:
+                out.append(("hand.object_height", f"must be > {low:.6g}, how far the ellipse reaches below its "
+                            f"centre (got {_fmt(h)}): the object would cut the palm"))
+            for k, x in enumerate(axes):
+                if not (r / LENGTH_RATIO_MAX <= x <= r * LENGTH_RATIO_MAX):
+                    out.append((f"object.semi_axes[{k}]", f"must be within a factor {LENGTH_RATIO_MAX:g} of "
+                                f"√(a_x a_y) = {r:.6g} (got {_fmt(x)}): the length ratios would overflow"))
+    else:
+        if axes is not None:
+            out.append(("object.semi_axes", 'only with shape = "ellipse" (a circle gives radius)'))
+        if r is None and "object" in data:
+            out.append(("object.radius", "required"))
+        if _is_num(h) and _is_num(r) and 0 < h <= r:
+            out.append(("hand.object_height", f"must be > object.radius = {_fmt(r)} (got {_fmt(h)}): "
+                        "the object would cut the palm"))
     lo_r, hi_r = RADIUS_RANGE
+    r_is = f"√(a_x a_y) = {_fmt(r)}" if ellipse else f"object.radius = {_fmt(r)}"
     if _is_num(r) and r > 0 and not (lo_r <= r <= hi_r):
-        out.append(("object.radius", f"must be between {lo_r:g} and {hi_r:g} (any length unit; got {_fmt(r)}): "
-                    "squared lengths of the kinematics would overflow or underflow"))
+        out.append((r_name, ("give a reference length √(a_x a_y) " if ellipse else "must be ") + f"between {lo_r:g} "
+                    f"and {hi_r:g} (any length unit; got {_fmt(r)}): squared lengths of the kinematics would overflow "
+                    "or underflow"))
     elif _is_num(r) and r > 0:
         lengths = [("hand.palm_width", hand.get("palm_width")), ("hand.object_height", h)]
         for name in ("finger1", "finger2"):
@@ -341,11 +380,11 @@ def _cross_problems(data: Any) -> list[tuple[str, str]]:
         lengths += [(f"hand.tip_radius[{i}]" if len(tips) > 1 else "hand.tip_radius", x) for i, x in enumerate(tips)]
         e = hand.get("object_offset")
         if _is_num(e) and abs(e) > r * LENGTH_RATIO_MAX:
-            out.append(("hand.object_offset", f"must be within ±{LENGTH_RATIO_MAX:g} × object.radius = {_fmt(r)} "
+            out.append(("hand.object_offset", f"must be within ±{LENGTH_RATIO_MAX:g} × {r_is} "
                         f"(got {_fmt(e)}): the length ratios of the model would overflow"))
         for field, x in lengths:
             if _is_num(x) and x > 0 and not (r / LENGTH_RATIO_MAX <= x <= r * LENGTH_RATIO_MAX):
-                out.append((field, f"must be within a factor {LENGTH_RATIO_MAX:g} of object.radius = {_fmt(r)} "
+                out.append((field, f"must be within a factor {LENGTH_RATIO_MAX:g} of {r_is} "
                             f"(got {_fmt(x)}): the length ratios of the model would overflow"))
     if obj.get("inertia") is not None and system != "si":
         out.append(("object.inertia", "only with units.system = 'si' (kg·m²)"))
@@ -504,7 +543,7 @@ class Spec:
         p = self.problem
         grasp = {k: v for k, v in (("angle_deg", self.grasp_angle_deg), ("squeeze", self.grasp_squeeze))
                  if v is not None}
-        doc = {"units": {"system": "normalized"}, "object": _keys(ObjectSection, p),
+        doc = {"units": {"system": "normalized"}, "object": _object_keys(p),
                "hand": None if p.hand is None else _hand_keys(p.hand), "limits": _keys(LimitsSection, p),
                "load": {"angle_deg": self.load.angle_deg, "moment": self.load.moment},
                "grasp": grasp or None, "feasible": {"squeeze": list(self.feasible_squeezes)},
@@ -526,6 +565,13 @@ def _keys(model: type[BaseModel], obj: object) -> dict:
     return out
 
 
+def _object_keys(p: GraspProblem) -> dict:
+    """The ``[object]`` keys of a problem: radius for a circle (as always), shape and semi_axes for an ellipse."""
+    if p.semi_axes is None:
+        return {"radius": p.radius}
+    return {"shape": "ellipse", "semi_axes": list(p.semi_axes)}
+
+
 def _hand_keys(hand: Hand) -> dict:
     """The ``[hand]`` keys of a :class:`Hand`; the extensions (offset, tip radius, joint limits) only when set."""
     out = _keys(HandSection, hand)
@@ -543,7 +589,7 @@ def _normalised(cfg: GraspConfig, si: bool, f: float) -> dict:
 
     Python floats overflow to inf and underflow to 0 quietly: :func:`_normalised_problems` checks these.
     """
-    lim, r = cfg.limits, cfg.object.radius
+    lim, r = cfg.limits, _reference_length(cfg)
     torque = None
     if lim.torque is not None:
         # normalised configs give τ'max = τmax/(a F_nom) directly; only SI torques are divided
@@ -620,8 +666,16 @@ def _pair(values: Sequence[float]) -> tuple[float, float]:
     return (float(a), float(b))
 
 
+def _reference_length(cfg: GraspConfig) -> float:
+    """r: the circle's radius, or √(a_x a_y) of the ellipse (the cross-section rules ensure one is given)."""
+    if cfg.object.semi_axes is not None:
+        return Ellipse(_pair(cfg.object.semi_axes)).reference_length
+    assert cfg.object.radius is not None
+    return cfg.object.radius
+
+
 def _build_spec(cfg: GraspConfig, source: str, si: bool, f: float, norm: dict) -> Spec:
-    r = cfg.object.radius
+    r = _reference_length(cfg)
     hand = None
     if cfg.hand is not None:
         h = cfg.hand
@@ -630,7 +684,11 @@ def _build_spec(cfg: GraspConfig, source: str, si: bool, f: float, norm: dict) -
                     tip_radius=(0.0, 0.0) if h.tip_radius is None else _pair(h.tip_radius),
                     joint_limits_deg=None if h.joint_limits_deg is None else tuple(_pair(p)
                                                                                     for p in h.joint_limits_deg))
-    problem = GraspProblem(r, _pair(cfg.limits.friction), norm["crush"], norm["torque"], hand)
+    axes = None if cfg.object.semi_axes is None else _pair(cfg.object.semi_axes)
+    problem = GraspProblem(r, _pair(cfg.limits.friction), norm["crush"], norm["torque"], hand, axes)
+    inertia = cfg.object.inertia
+    if inertia is None and axes is not None and si and cfg.load.mass is not None:
+        inertia = cfg.load.mass * (axes[0] ** 2 + axes[1] ** 2) / 4.0  # a solid ellipse
     load = Load(cfg.load.angle_deg % 360.0, 1.0, norm["moment"])
     g = cfg.grasp
     return Spec(
@@ -643,7 +701,7 @@ def _build_spec(cfg: GraspConfig, source: str, si: bool, f: float, norm: dict) -
         system=cfg.units.system, force_scale=f if si else None, source=source,
         mass_kg=cfg.load.mass if si else None,
         gravity=(cfg.load.gravity or STANDARD_GRAVITY) if si and cfg.load.mass is not None else None,
-        inertia=cfg.object.inertia,
+        inertia=inertia,
     )
 
 

@@ -13,6 +13,7 @@ __all__ = ["JOINTS", "Hand", "GraspProblem", "RADIUS_RANGE", "LENGTH_RATIO_MAX",
            "THETA_EDGE_DEG", "VERDICT_RTOL", "as_problem",
            "check_load"]
 
+import math
 import sys
 from dataclasses import dataclass
 from functools import cached_property
@@ -20,7 +21,7 @@ from functools import cached_property
 from .checks import THETA_EDGE_DEG, check_numbers, check_real, shown
 from .errors import ModelError
 from .model.hand import JOINTS, Hand
-from .model.shape import Circle
+from .model.shape import Circle, Ellipse
 
 _FLOAT_MAX = sys.float_info.max
 
@@ -40,7 +41,9 @@ class GraspProblem:
     Attributes
     ----------
     radius : float
-        r > 0, cylinder radius (same length unit as the hand).
+        r > 0, the object's reference length (same length unit as the hand):
+        the cylinder's radius, or √(a_x a_y) for an ellipse (then it must be
+        that value, to 1e-12 relative; :meth:`ellipse` computes it).
     friction : tuple of float
         (μ1, μ2) ≥ 0, Coulomb coefficient at each contact, Eq. (4.1).
     crush : tuple of float or None
@@ -51,6 +54,9 @@ class GraspProblem:
         limits, Eq. (4.26); two-sided |τ'_j| ≤ τ'_max,j.  Needs a hand.
     hand : Hand or None
         The gripper; None: no reach or torque constraints.
+    semi_axes : (float, float) or None
+        (a_x, a_y) > 0 of an elliptical object, a_x along the contact chord
+        x_o (:class:`~grasp2f.model.shape.Ellipse`); None: a circle of radius r.
 
     Raises
     ------
@@ -58,8 +64,9 @@ class GraspProblem:
         A radius or limit that is not a finite number > 0 (an infinite limit
         is None), a friction coefficient that is not finite and ≥ 0, a hand
         that is not a :class:`Hand`, a torque limit without a hand, a radius
-        outside :data:`RADIUS_RANGE`, an object centre not above the palm by
-        more than r (h > r), or a hand length more than
+        outside :data:`RADIUS_RANGE`, an object not wholly above the palm
+        (h > r for a circle; h above the ellipse's lowest point, tilted by ψ),
+        semi-axes whose √(a_x a_y) is not r, or a length more than
         :data:`LENGTH_RATIO_MAX` times larger or smaller than r.
     """
 
@@ -68,6 +75,13 @@ class GraspProblem:
     crush: tuple[float, float] | None = None
     torque: tuple[float, float, float, float] | None = None
     hand: Hand | None = None
+    semi_axes: tuple[float, float] | None = None
+
+    @classmethod
+    def ellipse(cls, semi_axes, friction=(1.0, 1.0), crush=None, torque=None, hand=None) -> GraspProblem:
+        """A problem with an elliptical object of semi-axes (a_x, a_y); r = √(a_x a_y)."""
+        e = Ellipse(tuple(semi_axes))
+        return cls(e.reference_length, friction, crush, torque, hand, e.semi_axes)
 
     def __post_init__(self) -> None:
         check_numbers("radius", (self.radius,), 1, positive=True)
@@ -86,9 +100,25 @@ class GraspProblem:
         if not lo <= r <= hi:
             raise ModelError(f"radius must be between {lo:g} and {hi:g} (any length unit; got {r!r}): squared "
                              "lengths of the kinematics would overflow or underflow")
+        if self.semi_axes is not None:
+            e = Ellipse(self.semi_axes)  # checks them
+            object.__setattr__(self, "semi_axes", e.semi_axes)
+            if not math.isclose(r, e.reference_length, rel_tol=1e-12):
+                raise ModelError(f"radius must be the ellipse's reference length sqrt(a_x a_y) = "
+                                 f"{e.reference_length!r} (got {r!r})")
+            for k, x in enumerate(e.semi_axes):
+                if not r / LENGTH_RATIO_MAX <= x <= r * LENGTH_RATIO_MAX:
+                    raise ModelError(f"semi_axes[{k}] must be within a factor {LENGTH_RATIO_MAX:g} of the reference "
+                                     f"length sqrt(a_x a_y) = {r!r} (got {x!r})")
         if self.hand is not None:
             h = self.hand
-            if not h.object_height > r:
+            if self.semi_axes is not None:
+                low = self.shape.lowest_point(h.tilt_deg)
+                if not h.object_height > low:
+                    raise ModelError(f"object_height must be > {low!r}, how far the ellipse reaches below its centre "
+                                     f"at tilt {h.tilt_deg!r}° (got {h.object_height!r}): the object would cut the "
+                                     "palm")
+            elif not h.object_height > r:
                 raise ModelError(f"object_height must be > radius = {r!r} (got {h.object_height!r}): the object "
                                  "would cut the palm")
             for name, x in (("palm_width", h.palm_width), ("object_height", h.object_height),
@@ -106,8 +136,10 @@ class GraspProblem:
                                  f"{h.object_offset!r}): the length ratios of the model would overflow")
 
     @cached_property
-    def shape(self) -> Circle:
-        """The object's shape (:mod:`grasp2f.model.shape`): a circle of this radius."""
+    def shape(self) -> Circle | Ellipse:
+        """The object's shape (:mod:`grasp2f.model.shape`): the ellipse of ``semi_axes``, else a circle of radius r."""
+        if self.semi_axes is not None:
+            return Ellipse(self.semi_axes)
         return Circle(self.radius)
 
     @cached_property

@@ -47,6 +47,8 @@ from __future__ import annotations
 
 __all__ = ["CLEARANCE_ROWS", "link_points", "clearance_margins", "clearance_columns", "pose_clearance"]
 
+import math
+
 import numpy as np
 
 from .finger import FingerPose
@@ -54,7 +56,7 @@ from .grasp import contact_points
 from .hand import Hand
 from .kinematics import contacts_and_tips, poses_from_joints
 from .ops import NUMPY_OPS
-from .shape import Circle
+from .shape import Circle, Ellipse, as_shape
 
 CLEARANCE_ROWS = (
     (1, "proximal"), (1, "distal"), (1, "palm"),
@@ -64,13 +66,13 @@ CLEARANCE_ROWS = (
 """(finger or 12 for the pair, side) of each clearance row, in margin order."""
 
 
-def link_points(hand: Hand, radius: float, theta_rad, joints) -> np.ndarray:
+def link_points(hand: Hand, radius, theta_rad, joints) -> np.ndarray:
     """Base, middle joint and fingertip of both fingers, palm frame.
 
     Parameters
     ----------
     hand : Hand
-    radius : float
+    radius : float or Circle or Ellipse
         Object radius r.
     theta_rad : array_like, shape (...)
         Grasp angle θ in radians.
@@ -98,7 +100,7 @@ def link_points(hand: Hand, radius: float, theta_rad, joints) -> np.ndarray:
     if hand.plain:
         p = np.broadcast_to(contact_points(hand, radius, t), shape + (2, 2))
     else:  # the link ends: the fingertip-disc centres
-        tips = contacts_and_tips(hand, Circle(radius), np.sin(t), np.cos(t))
+        tips = contacts_and_tips(hand, as_shape(radius), np.sin(t), np.cos(t))
         p = np.broadcast_to(np.stack([np.stack(tip[2:], -1) for tip in tips], -2), shape + (2, 2))
     f1 = np.stack([b1, j1, p[..., 0, :]], -2)
     f2 = np.stack([b2, j2, p[..., 1, :]], -2)
@@ -111,7 +113,7 @@ def _side(line, p):
     return ux * (p[1] - ay) - uy * (p[0] - ax)
 
 
-def clearance_margins(hand: Hand, radius: float, theta_rad, joints) -> np.ndarray:
+def clearance_margins(hand: Hand, radius, theta_rad, joints) -> np.ndarray:
     """Margins of the clearance rows (:data:`CLEARANCE_ROWS`), length units, shape (..., 10).
 
     :func:`clearance_columns` stacked on the last axis; see there.
@@ -120,13 +122,13 @@ def clearance_margins(hand: Hand, radius: float, theta_rad, joints) -> np.ndarra
     return np.stack(cols, axis=-1)
 
 
-def clearance_columns(hand: Hand, radius: float, theta_rad, joints) -> list[np.ndarray]:
+def clearance_columns(hand: Hand, radius, theta_rad, joints) -> list[np.ndarray]:
     """Margins of the clearance rows (:data:`CLEARANCE_ROWS`), length units.
 
     Parameters
     ----------
     hand : Hand
-    radius : float
+    radius : float or Circle or Ellipse
         Object radius r (< h, the object height).
     theta_rad : array_like, shape (...)
     joints : array_like, shape (..., 4)
@@ -141,18 +143,18 @@ def clearance_columns(hand: Hand, radius: float, theta_rad, joints) -> list[np.n
     t = np.asarray(theta_rad, float)
     q = np.asarray(joints, float)
     f1, f2 = poses_from_joints(hand, radius, t, q)
-    cols = pose_clearance(hand, Circle(radius), f1, f2)
+    cols = pose_clearance(hand, as_shape(radius), f1, f2)
     shape = np.broadcast_shapes(t.shape, q.shape[:-1])
     return [np.broadcast_to(c, shape) for c in cols]
 
 
-def pose_clearance(hand: Hand, shape: Circle, f1: FingerPose, f2: FingerPose, ops=NUMPY_OPS) -> list:
+def pose_clearance(hand: Hand, shape: Circle | Ellipse, f1: FingerPose, f2: FingerPose, ops=NUMPY_OPS) -> list:
     """The clearance margins from the link points of both fingers (the one formula of the rows).
 
     Parameters
     ----------
     hand : Hand
-    shape : Circle
+    shape : Circle or Ellipse
         The object: what the links must stay outside (:mod:`grasp2f.model.shape`).
     f1, f2 : FingerPose
         From :func:`~grasp2f.model.kinematics.finger_poses` or
@@ -171,16 +173,18 @@ def pose_clearance(hand: Hand, shape: Circle, f1: FingerPose, f2: FingerPose, op
         return _pose_clearance(hand, shape, f1, f2, ops)
 
 
-def _pose_clearance(hand: Hand, shape: Circle, f1: FingerPose, f2: FingerPose, ops) -> list:
+def _pose_clearance(hand: Hand, shape: Circle | Ellipse, f1: FingerPose, f2: FingerPose, ops) -> list:
     """:func:`pose_clearance` without the errstate context."""
     h, r, e = hand.object_height, shape.reference_length, hand.object_offset
     (l11, l12), (l21, l22) = hand.finger1, hand.finger2
+    psi = math.radians(hand.tilt_deg)
+    tilt = None if psi == 0.0 else (math.sin(psi), math.cos(psi))
     out = []
     for f, l2 in ((f1, l12), (f2, l22)):
         jx, jy = f.joint_x, f.joint_y
         px, py = f.contact  # the distal link arrives at the contact (through its fingertip disc, if any)
-        out += [shape.link_margin(f.base_x, 0.0, jx, jy, e, h, ops),
-                shape.arrival_margin(jx, jy, px, py, e, h, l2),
+        out += [shape.link_margin(f.base_x, 0.0, jx, jy, e, h, ops, tilt),
+                shape.arrival_margin(jx, jy, px, py, e, h, l2, ops, tilt),
                 jy]
     # the four link lines as (point, unit direction) and the points of the other finger's links
     lines1 = [(f1.base_x, 0.0, (f1.joint_x - f1.base_x) / l11, f1.joint_y / l11),

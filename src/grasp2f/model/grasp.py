@@ -31,6 +31,7 @@ __all__ = [
     "sincos_deg_scalar",
     "load_vector",
     "contact_trig",
+    "palm_offsets",
     "contact_points",
     "contact_frames",
     "frames_of",
@@ -47,7 +48,8 @@ import numpy as np
 
 from ..checks import as_real_array, check_broadcast, check_load_arrays, check_real
 from .hand import Hand
-from .shape import Circle
+from .ops import NUMPY_OPS
+from .shape import Circle, as_shape
 
 LOAD_TERMS = ("squeeze", "Lx", "Ly", "moment")
 """Names of the components of the load vector q = (λ', L_x, L_y, M*)."""
@@ -144,26 +146,55 @@ def contact_trig(hand: Hand, s, c):
     return s * cp + c * sp, c * cp - s * sp, s * cp - c * sp, c * cp + s * sp
 
 
-def contact_points(hand: Hand, radius: float, theta_rad) -> np.ndarray:
+def palm_offsets(hand: Hand, shape, s, c, ops=NUMPY_OPS):
+    """Contact points relative to the object centre in the palm frame (the object turned by ψ).
+
+    Parameters
+    ----------
+    hand : Hand
+        Gives the tilt ψ.
+    shape : Circle or Ellipse
+    s, c : float or ndarray, shape (...)
+        sin θ, cos θ.
+    ops : NUMPY_OPS or MATH_OPS
+
+    Returns
+    -------
+    (x1, y1, x2, y2) : float or ndarray, shape (...)
+        P_i − C in the palm frame, lengths.  A circle turned by ψ is the
+        circle at θ ± ψ (Eqs. 3.152–3.155, the thesis's form); any other
+        shape is placed in its own frame and turned by ψ.
+    """
+    if isinstance(shape, Circle):
+        return shape.contact_offsets(*contact_trig(hand, s, c))
+    x1, y1, x2, y2 = shape.contact_offsets(s, c, s, c, ops)
+    psi = math.radians(hand.tilt_deg)
+    if psi == 0.0:
+        return x1, y1, x2, y2
+    sp, cp = math.sin(psi), math.cos(psi)
+    return cp * x1 - sp * y1, sp * x1 + cp * y1, cp * x2 - sp * y2, sp * x2 + cp * y2
+
+
+def contact_points(hand: Hand, radius, theta_rad) -> np.ndarray:
     """Contact points in the palm frame: the object centre (e, h) plus the shape's contact offsets.
 
     Parameters
     ----------
     hand : Hand
-    radius : float
-        Object radius r.
+    radius : float or Circle or Ellipse
+        Object radius r, or the object's shape.
     theta_rad : array_like
         θ in radians, shape (...).
 
     Returns
     -------
     ndarray, shape (..., 2, 2)
-        ``[..., i, :]`` is (x_p, y_p) of contact i+1: P1 = (e − r sin(θ+ψ),
+        ``[..., i, :]`` is (x_p, y_p) of contact i+1; for a circle P1 = (e − r sin(θ+ψ),
         h + r cos(θ+ψ)), P2 = (e + r sin(θ−ψ), h + r cos(θ−ψ)), Eqs. (3.152)–(3.155),
         e the object offset.
     """
     t = np.asarray(theta_rad, float)
-    x1, y1, x2, y2 = Circle(radius).contact_offsets(*contact_trig(hand, np.sin(t), np.cos(t)))
+    x1, y1, x2, y2 = palm_offsets(hand, as_shape(radius), np.sin(t), np.cos(t))
     h, e = hand.object_height, hand.object_offset
     if e != 0.0:
         x1, x2 = e + x1, e + x2
@@ -198,8 +229,8 @@ def contact_frames(hand: Hand, theta_rad) -> tuple[np.ndarray, np.ndarray]:
     return frames_of(np.asarray(s1), np.asarray(c1), np.asarray(s2), np.asarray(c2))
 
 
-def contact_forces(theta_rad, q) -> np.ndarray:
-    """Normalised contact forces C' = (C'1n, C'1t, C'2n, C'2t), Eq. (3.39).
+def contact_forces(theta_rad, q, shape=None) -> np.ndarray:
+    """Normalised contact forces C' = (C'1n, C'1t, C'2n, C'2t), Eq. (3.39) and its form for any shape.
 
     Parameters
     ----------
@@ -209,6 +240,8 @@ def contact_forces(theta_rad, q) -> np.ndarray:
     q : array_like, shape (..., 4)
         Load vector (λ', L_x, L_y, M*), finite, see :func:`load_vector`;
         broadcasts with θ.
+    shape : Circle or Ellipse, optional
+        The object (default: a circle, where the forces do not depend on r).
 
     Returns
     -------
@@ -225,12 +258,24 @@ def contact_forces(theta_rad, q) -> np.ndarray:
     q = as_real_array(q, "q", last_axis=4)
     check_broadcast(theta_rad=t, q=q[..., 0])
     with np.errstate(divide="ignore", invalid="ignore"):
-        cols = contact_components(np.sin(t), np.cos(t), q[..., 0], q[..., 1], q[..., 2], q[..., 3])
+        cols = contact_components(np.sin(t), np.cos(t), q[..., 0], q[..., 1], q[..., 2], q[..., 3],
+                                  shape=None if shape is None else as_shape(shape, "shape"))
     return np.stack(cols, axis=-1)
 
 
-def contact_components(s, c, lam, lx, ly, m, *, scaled: bool = False):
+def contact_components(s, c, lam, lx, ly, m, *, scaled: bool = False, shape=None, ops=NUMPY_OPS):
     """The rows of N(θ) q / (2 sin θ) written out: C'1n, C'1t, C'2n, C'2t, Eq. (3.39).
+
+    The unique solution of equilibrium (forces, and the moments of every
+    force about the centre) and the squeeze λ' = (f_1 − f_2)·x̂_o / 2
+    (docs/model.md §4).  For a circle (``shape`` None or a :class:`Circle`)
+    it is Eq. (3.39); for a shape symmetric about y_o with contact 2 at
+    r (X, Y) and g = sin θ / X (:meth:`~grasp2f.model.shape.Ellipse.chord_terms`):
+
+        2s C'1n = 2s² λ' − (s² + c gY) L_x + cs L_y − c g M*
+        2s C'1t = 2cs λ' − (cs − s gY) L_x − s² L_y + s g M*
+        2s C'2n = 2s² λ' + (s² + c gY) L_x + cs L_y + c g M*
+        2s C'2t = −2cs λ' − (cs − s gY) L_x + s² L_y + s g M*
 
     Parameters
     ----------
@@ -241,16 +286,38 @@ def contact_components(s, c, lam, lx, ly, m, *, scaled: bool = False):
     scaled : bool
         Return 2 sin θ · C' = N(θ) q instead (finite at θ = 0, 180°: the
         form :func:`~grasp2f.constraints.margin_model` works in).
+    shape : Circle or Ellipse or None
+        The object (None: a circle).
+    ops : NUMPY_OPS or MATH_OPS
+        Arrays or floats (the ellipse's chord terms take a square root).
 
     Returns
     -------
     (c1n, c1t, c2n, c2t) : float or ndarray, shape (...)
         Contiguous arrays for array inputs (no (..., 4, 4) temporaries).
     """
+    if shape is not None and not isinstance(shape, Circle):
+        return _symmetric_components(s, c, lam, lx, ly, m, scaled, *shape.chord_terms(s, c, ops))
     a = 2.0 * lam * s * s + ly * c * s
     b = 2.0 * lam * c * s
     d = ly * s * s
     n1n, n1t, n2n, n2t = a - lx - m * c, b - d + m * s, a + lx + m * c, -b + d + m * s
+    if scaled:
+        return n1n, n1t, n2n, n2t
+    inv = 1.0 / (2.0 * s)
+    return n1n * inv, n1t * inv, n2n * inv, n2t * inv
+
+
+def _symmetric_components(s, c, lam, lx, ly, m, scaled: bool, g, gy):
+    """:func:`contact_components` of a shape symmetric about y_o, from its chord terms g, gY."""
+    ss, cs = s * s, c * s
+    a = 2.0 * lam * ss + ly * cs
+    b = 2.0 * lam * cs
+    d = ly * ss
+    kx = ss + c * gy
+    tx = cs - s * gy
+    mn, mt = m * c * g, m * s * g
+    n1n, n1t, n2n, n2t = a - kx * lx - mn, b - tx * lx - d + mt, a + kx * lx + mn, -b - tx * lx + d + mt
     if scaled:
         return n1n, n1t, n2n, n2t
     inv = 1.0 / (2.0 * s)
@@ -268,7 +335,7 @@ def tip_forces(hand: Hand, s, c, c1n, c1t, c2n, c2t):
     return c1n * s1 + c1t * c1, -c1n * c1 + c1t * s1, -c2n * s2 + c2t * c2, -c2n * c2 - c2t * s2
 
 
-def grasp_matrix(theta_rad, radius: float = 1.0) -> np.ndarray:
+def grasp_matrix(theta_rad, radius: float = 1.0, *, shape=None) -> np.ndarray:
     """Planar grasp matrix W of Eq. (3.18) (the z columns dropped).
 
     ``W @ C = −F_ext`` with C = (C1n, C1t, C2n, C2t) and
@@ -281,18 +348,37 @@ def grasp_matrix(theta_rad, radius: float = 1.0) -> np.ndarray:
         θ in radians, shape (...), finite.
     radius : float
         r, finite and > 0 (default 1).
+    shape : Circle or Ellipse, optional
+        The object; then the moment row is (P_i × û_in, P_i × û_it) / r_ref
+        with P_i its contact points and r_ref its reference length (a
+        normalised C' gives M* directly; ``radius`` is not used).
 
     Returns
     -------
     ndarray, shape (..., 3, 4)
     """
     t = as_real_array(theta_rad, "theta_rad")
+    if shape is not None:
+        return _shape_grasp_matrix(t, as_shape(shape, "shape"))
     radius = check_real(radius, "radius", lo=0.0, lo_open=True)
     s, c = np.sin(t), np.cos(t)
     z = np.zeros_like(t)
     r = np.full_like(t, -float(radius))
     rows = [[s, c, -s, c], [-c, s, -c, -s], [z, r, z, r]]
     return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2)
+
+
+def _shape_grasp_matrix(t: np.ndarray, shape) -> np.ndarray:
+    """W of any shape: force rows from the contact frames, moment row P × û / r_ref."""
+    s, c = np.sin(t), np.cos(t)
+    x1, y1, x2, y2 = shape.contact_offsets(s, c, s, c)
+    r = shape.reference_length
+    n, tt = frames_of(s, c, s, c)
+    cols = []
+    for (px, py), i in (((x1, y1), 0), ((x2, y2), 1)):
+        for u in (n[..., i, :], tt[..., i, :]):
+            cols.append(np.stack([u[..., 0], u[..., 1], (px * u[..., 1] - py * u[..., 0]) / r], -1))
+    return np.stack(cols, axis=-1)
 
 
 def friction_angles(forces) -> np.ndarray:

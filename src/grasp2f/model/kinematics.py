@@ -34,10 +34,10 @@ import numpy as np
 
 from ..checks import as_real_array, check_broadcast, check_real
 from .finger import FingerPose, link_torques, place, pose_angles
-from .grasp import contact_trig, tip_forces
+from .grasp import contact_trig, palm_offsets, tip_forces
 from .hand import Hand, check_hand
 from .ops import MATH_OPS, NUMPY_OPS
-from .shape import Circle
+from .shape import Circle, Ellipse, as_shape
 
 
 @dataclass(frozen=True)
@@ -63,7 +63,7 @@ class InverseKinematics:
     reachable: np.ndarray
 
 
-def finger_poses(hand: Hand, shape: Circle, s, c, ops=NUMPY_OPS) -> tuple[FingerPose, FingerPose]:
+def finger_poses(hand: Hand, shape, s, c, ops=NUMPY_OPS) -> tuple[FingerPose, FingerPose]:
     """Both fingers at their contacts, from sin θ and cos θ (no trig of θ ± ψ, no arctan2).
 
     Finger 1 reaches P1 = (−r sin(θ+ψ), h + r cos(θ+ψ)) from (−a/2, 0), finger
@@ -76,7 +76,7 @@ def finger_poses(hand: Hand, shape: Circle, s, c, ops=NUMPY_OPS) -> tuple[Finger
     Parameters
     ----------
     hand : Hand
-    shape : Circle
+    shape : Circle or Ellipse
         The object (its contact points, :mod:`grasp2f.model.shape`).
     s, c : float or ndarray, shape (...)
         sin θ, cos θ.
@@ -90,7 +90,7 @@ def finger_poses(hand: Hand, shape: Circle, s, c, ops=NUMPY_OPS) -> tuple[Finger
     """
     a, k = hand.palm_width, hand.knuckle_sign
     if hand.plain:  # the thesis's placement: tips on the contacts of a centred object
-        x1, y1, x2, y2 = shape.contact_offsets(*contact_trig(hand, s, c))
+        x1, y1, x2, y2 = palm_offsets(hand, shape, s, c, ops)
         h = hand.object_height
         if ops is MATH_OPS:  # floats: no errstate (its context costs more than the whole pose)
             return (place(-a / 2, x1, h + y1, *hand.finger1, k, ops),
@@ -99,7 +99,7 @@ def finger_poses(hand: Hand, shape: Circle, s, c, ops=NUMPY_OPS) -> tuple[Finger
             f1 = place(-a / 2, x1, h + y1, *hand.finger1, k, ops)
             f2 = place(a / 2, x2, h + y2, *hand.finger2, -k, ops)
         return f1, f2
-    (p1x, p1y, t1x, t1y), (p2x, p2y, t2x, t2y) = contacts_and_tips(hand, shape, s, c)
+    (p1x, p1y, t1x, t1y), (p2x, p2y, t2x, t2y) = contacts_and_tips(hand, shape, s, c, ops)
     if ops is MATH_OPS:
         f1 = place(-a / 2, t1x, t1y, *hand.finger1, k, ops)
         f2 = place(a / 2, t2x, t2y, *hand.finger2, -k, ops)
@@ -111,7 +111,7 @@ def finger_poses(hand: Hand, shape: Circle, s, c, ops=NUMPY_OPS) -> tuple[Finger
     return f1, f2
 
 
-def contacts_and_tips(hand: Hand, shape, s, c):
+def contacts_and_tips(hand: Hand, shape, s, c, ops=NUMPY_OPS):
     """Contact points P_i and the link ends T_i = P_i + ρ_i n_i of both fingers, palm frame.
 
     The object centre is at (e, h) (``hand.object_offset``, ``hand.object_height``);
@@ -121,10 +121,11 @@ def contacts_and_tips(hand: Hand, shape, s, c):
     Parameters
     ----------
     hand : Hand
-    shape : Circle
+    shape : Circle or Ellipse
         The object (:mod:`grasp2f.model.shape`).
     s, c : float or ndarray, shape (...)
         sin θ, cos θ.
+    ops : NUMPY_OPS or MATH_OPS
 
     Returns
     -------
@@ -132,7 +133,7 @@ def contacts_and_tips(hand: Hand, shape, s, c):
         Lengths in the hand's unit.
     """
     s1, c1, s2, c2 = contact_trig(hand, s, c)
-    x1, y1, x2, y2 = shape.contact_offsets(s1, c1, s2, c2)
+    x1, y1, x2, y2 = palm_offsets(hand, shape, s, c, ops)
     e, h = hand.object_offset, hand.object_height
     p1x, p1y, p2x, p2y = e + x1, h + y1, e + x2, h + y2
     r1, r2 = hand.tip_radius
@@ -140,7 +141,7 @@ def contacts_and_tips(hand: Hand, shape, s, c):
             (p2x, p2y, p2x + r2 * s2, p2y + r2 * c2))
 
 
-def inverse_kinematics(hand: Hand, radius: float, theta_rad) -> InverseKinematics:
+def inverse_kinematics(hand: Hand, radius, theta_rad) -> InverseKinematics:
     """Joint angles that put each fingertip on its contact point.
 
     Finger 1 must reach (a/2 − r sin(θ+ψ), h + r cos(θ+ψ)) from its base,
@@ -152,8 +153,8 @@ def inverse_kinematics(hand: Hand, radius: float, theta_rad) -> InverseKinematic
     Parameters
     ----------
     hand : Hand
-    radius : float
-        Object radius r, finite and > 0.
+    radius : float or Circle or Ellipse
+        Object radius r, finite and > 0, or the object's shape.
     theta_rad : array_like
         Grasp angle θ in radians, shape (...), finite.
 
@@ -168,9 +169,9 @@ def inverse_kinematics(hand: Hand, radius: float, theta_rad) -> InverseKinematic
     ModelError
         A bad argument (named in the message); an unreachable contact is a result, not an error.
     """
-    hand, radius = check_hand(hand), check_real(radius, "radius", lo=0.0, lo_open=True)
+    hand, shape = check_hand(hand), _shape(radius)
     t = as_real_array(theta_rad, "theta_rad")
-    f1, f2 = finger_poses(hand, Circle(radius), np.sin(t), np.cos(t))
+    f1, f2 = finger_poses(hand, shape, np.sin(t), np.cos(t))
     p1, p2 = pose_angles(f1)
     p4, p5 = pose_angles(f2)
     return InverseKinematics(
@@ -236,14 +237,14 @@ def fingertip_jacobians(hand: Hand, joints) -> np.ndarray:
     return np.stack([d1, d2, d4, d5], axis=-2)
 
 
-def joint_torques(hand: Hand, radius: float, theta_rad, forces) -> np.ndarray:
+def joint_torques(hand: Hand, radius, theta_rad, forces) -> np.ndarray:
     """Normalised joint torques τ' = τ/(a F_nom), Eqs. (3.132), (4.22).
 
     Parameters
     ----------
     hand : Hand
-    radius : float
-        Object radius r, finite and > 0.
+    radius : float or Circle or Ellipse
+        Object radius r, finite and > 0, or the object's shape.
     theta_rad : array_like, shape (...)
         θ in radians, finite.
     forces : array_like, shape (..., 4)
@@ -266,7 +267,14 @@ def joint_torques(hand: Hand, radius: float, theta_rad, forces) -> np.ndarray:
     return torques_at(hand, theta_rad, ik.joints, forces)
 
 
-def poses_from_joints(hand: Hand, radius: float, theta_rad, joints) -> tuple[FingerPose, FingerPose]:
+def _shape(radius):
+    """The shape of a radius argument (a number > 0: a circle), checked."""
+    if isinstance(radius, (Circle, Ellipse)):
+        return radius
+    return Circle(check_real(radius, "radius", lo=0.0, lo_open=True))
+
+
+def poses_from_joints(hand: Hand, radius, theta_rad, joints) -> tuple[FingerPose, FingerPose]:
     """:class:`FingerPose` of both fingers from given joint angles (forward kinematics).
 
     Only the points are filled (base, middle joint J, link end T and contact
@@ -283,12 +291,13 @@ def poses_from_joints(hand: Hand, radius: float, theta_rad, joints) -> tuple[Fin
     q = np.asarray(joints, float)
     a = hand.palm_width
     plain = hand.plain
+    shape = as_shape(radius)
     if plain:
-        x1, y1, x2, y2 = Circle(radius).contact_offsets(*contact_trig(hand, np.sin(t), np.cos(t)))
+        x1, y1, x2, y2 = palm_offsets(hand, shape, np.sin(t), np.cos(t))
         h = hand.object_height
         pts = ((x1, h + y1, x1, h + y1), (x2, h + y2, x2, h + y2))
     else:
-        pts = contacts_and_tips(hand, Circle(radius), np.sin(t), np.cos(t))
+        pts = contacts_and_tips(hand, shape, np.sin(t), np.cos(t))
     out = []
     for l1, bx, qb, (px, py, tx, ty) in ((hand.finger1[0], -a / 2, q[..., 0], pts[0]),
                                           (hand.finger2[0], a / 2, q[..., 2], pts[1])):

@@ -422,7 +422,7 @@ def row_values(problem: GraspProblem, table: RowTable, s, c, lx, ly, m, ops=NUMP
 
 
 def _row_values(problem, table, s, c, lx, ly, m, ops, torques: bool) -> RowValues:
-    xp = list(contact_components(s, c, 0.0, lx, ly, m))
+    xp = list(contact_components(s, c, 0.0, lx, ly, m, shape=problem.shape, ops=ops))
     xh = [s, c, s, -c]
     geom: list = []
     hand = problem.hand
@@ -470,7 +470,8 @@ def row_coefficients(problem: GraspProblem, table: RowTable, s, c, poses=None) -
     """
     scale = 2.0 * s
     units = ((1.0, 0.0, 0.0, 0.0), (0.0, 1.0, 0.0, 0.0), (0.0, 0.0, 1.0, 0.0), (0.0, 0.0, 0.0, 1.0))
-    xs = [list(contact_components(s, c, *q, scaled=True)) for q in units]
+    shape = problem.shape
+    xs = [list(contact_components(s, c, *q, scaled=True, shape=shape)) for q in units]
     if table.n_basis == 8:
         if poses is None:
             raise ValueError("torque rows need the finger poses")
