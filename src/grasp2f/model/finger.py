@@ -10,8 +10,10 @@ elbow angle relative to the first link, counter-clockwise positive, radians.
 
 from __future__ import annotations
 
-__all__ = ["FingerPose", "place", "pose_angles", "link_torques"]
+__all__ = ["FingerPose", "place", "pose_angles", "link_torques", "ThreeLinkPose", "place_three", "three_link_angles",
+           "three_link_torques", "posture_direction"]
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -125,3 +127,114 @@ def link_torques(pose: FingerPose, fx, fy, palm_width: float):
     te = (px - pose.joint_x) * fy - (py - pose.joint_y) * fx
     tb = (pose.joint_x - pose.base_x) * fy - pose.joint_y * fx + te
     return tb / palm_width, te / palm_width
+
+
+@dataclass(slots=True)
+class ThreeLinkPose:
+    """A three-link finger at its contact: the first two links (a :class:`FingerPose` reaching the
+    distal joint) and the distal link, fixed by its posture.
+
+    Attributes (float or ndarray, shape (...); palm frame)
+    ----------
+    chain : FingerPose
+        Links 1 and 2 from the base to the distal joint J_2 (their reach margins,
+        angles φ_1, φ_2 and middle joint J_1).
+    distal_x, distal_y : float or ndarray
+        The distal joint J_2 = T − l_3 d, d the unit direction of the distal link.
+    tip_x, tip_y : float or ndarray
+        T, the end of the distal link (the contact point, or a fingertip disc's centre).
+    contact_x, contact_y : float or ndarray
+        The contact point P, where the force acts.
+    cos3, sin3 : float or ndarray
+        cos and sin of φ_3, the distal link's angle relative to link 2 (nan where not reachable).
+    """
+
+    chain: FingerPose
+    distal_x: Any
+    distal_y: Any
+    tip_x: Any
+    tip_y: Any
+    contact_x: Any
+    contact_y: Any
+    cos3: Any
+    sin3: Any
+
+
+def place_three(base_x, tip_x, tip_y, contact_x, contact_y, dir_x, dir_y, l1, l2, l3, elbow_sign,
+                ops=NUMPY_OPS) -> ThreeLinkPose:
+    """Put the tip of a three-link finger on (tip_x, tip_y) with its distal link along (dir_x, dir_y).
+
+    The posture fixes the distal link: its joint is J_2 = T − l_3 d (d a unit
+    vector, from the distal joint to the tip); links 1 and 2 reach J_2 by
+    :func:`place` with the knuckle sign S.  φ_3 is the angle of d relative to
+    link 2: cos φ_3 = u_2 · d, sin φ_3 = u_2 × d, u_2 = (J_2 − J_1)/l_2.
+
+    Parameters
+    ----------
+    base_x : float
+        x of the base joint (on the palm line, y = 0).
+    tip_x, tip_y, contact_x, contact_y : float or ndarray, shape (...)
+        The link end T and the contact point P (equal for a point fingertip).
+    dir_x, dir_y : float or ndarray, shape (...)
+        d, unit direction of the distal link (joint → tip).
+    l1, l2, l3 : float
+        Link lengths > 0.
+    elbow_sign : int
+        S of links 1–2 (Eqs. 3.168/3.169).
+
+    Returns
+    -------
+    ThreeLinkPose
+    """
+    jx, jy = tip_x - l3 * dir_x, tip_y - l3 * dir_y
+    chain = place(base_x, jx, jy, l1, l2, elbow_sign, ops)
+    ux, uy = (jx - chain.joint_x) / l2, (jy - chain.joint_y) / l2
+    return ThreeLinkPose(chain, jx, jy, tip_x, tip_y, contact_x, contact_y, ux * dir_x + uy * dir_y,
+                         ux * dir_y - uy * dir_x)
+
+
+def three_link_angles(pose: ThreeLinkPose, ops=NUMPY_OPS):
+    """(φ_1, φ_2, φ_3) of a :class:`ThreeLinkPose` in radians, each in (−π, π]."""
+    q1, q2 = pose_angles(pose.chain, ops)
+    return q1, q2, ops.arctan2(pose.sin3, pose.cos3)
+
+
+def three_link_torques(pose: ThreeLinkPose, fx, fy, palm_width: float):
+    """τ' of a three-link finger's joints for the force (fx, fy) its tip applies to the object.
+
+    The force acts at the contact point P, a point of the distal link; by
+    virtual work τ_j = (∂P/∂φ_j) · f = (P − O_j) × f, O_j the joint's
+    position (the base B, J_1, J_2), divided by the palm width a (Eq. 4.22).
+
+    Returns
+    -------
+    (tau1, tau2, tau3) : float or ndarray, shape (...)
+    """
+    px, py = pose.contact_x, pose.contact_y
+    t3 = (px - pose.distal_x) * fy - (py - pose.distal_y) * fx
+    t2 = (px - pose.chain.joint_x) * fy - (py - pose.chain.joint_y) * fx
+    t1 = (px - pose.chain.base_x) * fy - py * fx
+    return t1 / palm_width, t2 / palm_width, t3 / palm_width
+
+
+def posture_direction(finger: int, s, c, posture_rad: float):
+    """d, the unit direction (joint → tip) of a distal link set at posture γ to the inward contact normal.
+
+    Parameters
+    ----------
+    finger : {1, 2}
+    s, c : float or ndarray, shape (...)
+        sin and cos of the contact's rotated grasp angle (θ + ψ for finger 1,
+        θ − ψ for finger 2): inward normals (s, −c) and (−s, −c).
+    posture_rad : float
+        γ, counter-clockwise from the inward normal for finger 1, clockwise
+        for finger 2 (a mirrored hand has mirrored postures); radians.
+
+    Returns
+    -------
+    (dx, dy) : float or ndarray, shape (...)
+    """
+    cg, sg = math.cos(posture_rad), math.sin(posture_rad)
+    if finger == 1:
+        return cg * s + sg * c, sg * s - cg * c
+    return -(cg * s + sg * c), sg * s - cg * c
