@@ -264,3 +264,51 @@ def test_si_ellipse_inertia_defaults_to_the_solid_ellipse():
     d = {"units": {"system": "si"}, "object": {"shape": "ellipse", "semi_axes": [0.04, 0.02]},
          "limits": {"friction": 1.0}, "load": {"mass": 0.5}}
     assert load_config(d).inertia == pytest.approx(0.5 * (0.04**2 + 0.02**2) / 4)
+
+
+def test_proximal_link_ends_on_a_tilted_ellipse_flip_the_quadratic_test():
+    """Every θ-end of a proximal-link row: the independent IK's link meets the ellipse just outside, not inside."""
+    from tests.test_model_hand import _ik
+
+    axes, psi_deg = (0.8, 0.45), 12.0
+    hand = Hand(0.4, 0.7, (1.0, 0.8), (0.8, 1.0), tilt_deg=psi_deg, object_offset=0.04, tip_radius=(0.03, 0.05))
+    p = GraspProblem.ellipse(axes, (1.0, 1.0), None, None, hand)
+    res = feasible_angles(p, 1.0)
+    psi = math.radians(psi_deg)
+    centre = np.array([0.04, 0.7])
+    e = Ellipse(axes)
+
+    def clear(t_deg, finger):
+        t = math.radians(t_deg)
+        x1, y1, x2, y2 = e.contact_offsets(math.sin(t), math.cos(t), math.sin(t), math.cos(t))
+        local = (x1, y1) if finger == 1 else (x2, y2)
+        rot = np.array([[math.cos(psi), -math.sin(psi)], [math.sin(psi), math.cos(psi)]])
+        pc = centre + rot @ np.array(local)
+        ang = t + psi if finger == 1 else t - psi
+        n_out = np.array([-math.sin(ang), math.cos(ang)]) if finger == 1 else np.array([math.sin(ang), math.cos(ang)])
+        tip = pc + hand.tip_radius[finger - 1] * n_out
+        base = np.array([-0.2 if finger == 1 else 0.2, 0.0])
+        links = hand.finger1 if finger == 1 else hand.finger2
+        q = _ik(*links, base, tip, -1 if finger == 1 else 1)
+        if q is None:
+            return None
+        joint = base + links[0] * np.array([math.cos(q[0]), math.sin(q[0])])
+        return not _segment_meets_ellipse(base, joint, centre, axes, psi)
+
+    checked = 0
+    for finger in (1, 2):
+        rows = res.constraints[f"clearance finger {finger} proximal link"]
+        for iv in rows.intervals:
+            for end, inward in ((iv.lo, 1.0), (iv.hi, -1.0)):
+                if not 1e-3 < end < 180 - 1e-3:
+                    continue
+                a, b = clear(end + inward * 1e-7, finger), clear(end - inward * 1e-7, finger)
+                if a is None or b is None:
+                    continue  # an end where the finger stops reaching: the reach row's
+                assert a and not b, (finger, end)
+                checked += 1
+        for t in np.linspace(1.0, 179.0, 357):
+            v = clear(float(t), finger)
+            if v is not None and all(abs(t - x) > 1e-6 for x in rows.ends()):
+                assert v == rows.contains(float(t)), (finger, t)
+    assert checked >= 3
