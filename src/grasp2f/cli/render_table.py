@@ -249,6 +249,8 @@ def _margin(spec, name: str, m: float) -> str:
         return f"{_val(m)} ({_val(spec.force_N(m))} N)"
     if unit == "N·m":
         return f"{_val(m)} ({_val(spec.torque_Nm(m))} N·m)"
+    if name.startswith("joint_limits"):  # joint-limit margins are angles
+        return f"{_val(m)}°"
     return _val(m)
 
 
