@@ -79,7 +79,26 @@ class GraspProblem:
 
     @classmethod
     def ellipse(cls, semi_axes, friction=(1.0, 1.0), crush=None, torque=None, hand=None) -> GraspProblem:
-        """A problem with an elliptical object of semi-axes (a_x, a_y); r = √(a_x a_y)."""
+        """A problem with an elliptical object: r is set to its reference length √(a_x a_y).
+
+        Parameters
+        ----------
+        semi_axes : (float, float)
+            (a_x, a_y) > 0, along the contact chord x_o and across it (y_o), in
+            the hand's length unit.
+        friction, crush, torque, hand
+            As for :class:`GraspProblem`.
+
+        Returns
+        -------
+        GraspProblem
+
+        Raises
+        ------
+        ModelError
+            As :class:`GraspProblem`; the ellipse must sit wholly above the
+            palm (h > √(a_x² sin²ψ + a_y² cos²ψ)).
+        """
         e = Ellipse(tuple(semi_axes))
         return cls(e.reference_length, friction, crush, torque, hand, e.semi_axes)
 

@@ -224,9 +224,29 @@ SHAPES = ("circle", "ellipse")
 
 
 def as_shape(shape_or_radius, name: str = "radius"):
-    """A shape from a shape or a radius (a :class:`Circle` of it); :class:`ModelError` otherwise."""
+    """The object's shape from a shape or a radius.
+
+    Parameters
+    ----------
+    shape_or_radius : Circle, Ellipse or float
+        A shape is returned as is; a number r > 0 gives ``Circle(r)``.
+    name : str
+        The argument's name in the error message.
+
+    Returns
+    -------
+    Circle or Ellipse
+
+    Raises
+    ------
+    ModelError
+        Anything else (a bool, a non-finite or non-positive radius), naming ``name``.
+    """
     if isinstance(shape_or_radius, (Circle, Ellipse)):
         return shape_or_radius
     if isinstance(shape_or_radius, bool):
         raise ModelError(f"{name} must be a number > 0 or a shape (got {shown(shape_or_radius)})")
-    return Circle(shape_or_radius)
+    try:
+        return Circle(shape_or_radius)
+    except ModelError:
+        raise ModelError(f"{name} must be a number > 0 or a shape (got {shown(shape_or_radius)})") from None
