@@ -1,4 +1,4 @@
-"""TOML configuration: pydantic models, loading, normalisation (SPEC §7).
+"""TOML configuration: pydantic models, loading, normalisation (docs/config.md).
 
 This is the one place where input is validated.  A config is read from a
 path, ``-`` (stdin) or a dict, validated by :class:`GraspConfig` (unknown keys
@@ -10,7 +10,7 @@ Units (``[units] system``):
 
 ``"normalized"`` (default)
     The thesis's dimensionless form: squeeze λ', crush C'n,max, torque τ'max,
-    load moment M* are already divided by the nominal load (SPEC §2).
+    load moment M* are already divided by the nominal load (docs/model.md §2).
 ``"si"``
     Lengths in m; ``[load] force`` F_nom in N (or ``mass`` in kg times
     ``gravity``, default 9.80665 m/s²); ``[load] moment`` in N·m; crush in N;
@@ -71,6 +71,7 @@ from pydantic_core import PydanticCustomError
 
 from .errors import ConfigError, ConfigProblem, ModelError
 from .files import CONFIG_MAX_BYTES, CONFIG_MAX_DEPTH, CONFIG_MAX_INT, read_toml
+from .model.shape import Ellipse
 from .names import OPTIMIZE_INDICES
 from .problem import THETA_EDGE_DEG, GraspProblem, Hand, Load
 
@@ -142,6 +143,16 @@ def _number_or_list(v: Any) -> str:
     return "list" if isinstance(v, list) else "number"
 
 
+def _ordered_pairs(pairs: list[list[float]]) -> list[list[float]]:
+    """Each [lo, hi] with lo ≤ hi (the range of each value is its type's)."""
+    for k, (lo, hi) in enumerate(pairs):
+        if lo > hi:
+            raise PydanticCustomError("grasp2f",
+                                      "pair {k} (joint {j}) must be [lo, hi] with lo ≤ hi (got [{lo}, {hi}])",
+                                      {"k": k, "j": (1, 2, 4, 5)[k], "lo": _fmt(lo), "hi": _fmt(hi)})
+    return pairs
+
+
 def _spread(n: int) -> Callable[[Any], list[float]]:
     """A number stands for all ``n`` items."""
     def spread(v: Any) -> list[float]:
@@ -154,7 +165,10 @@ if TYPE_CHECKING:  # what validation returns: a list (a single number is spread 
     PerContactPositive: TypeAlias = list[float]
     PerJointPositive: TypeAlias = list[float]
     LinkLengths: TypeAlias = list[float]
+    SemiAxes: TypeAlias = list[float]
     Squeezes: TypeAlias = list[float]
+    PerFingerNonNegative: TypeAlias = list[float]
+    JointLimits: TypeAlias = list[list[float]]
 else:
     PerContactNonNegative = Annotated[
         Annotated[NonNegative, Tag("number")]
@@ -172,10 +186,24 @@ else:
         Words(allowed="a number or a list of 4 numbers (per joint 1, 2, 4, 5)")]
     LinkLengths = Annotated[list[Positive], Field(min_length=2, max_length=2),
                             Words(allowed="a list of 2 link lengths > 0")]
+    SemiAxes = Annotated[list[Positive], Field(min_length=2, max_length=2),
+                         Words(allowed="a list of 2 semi-axes [a_x, a_y] > 0")]
     Squeezes = Annotated[
         Annotated[NonNegative, Tag("number")] | Annotated[list[NonNegative], Field(min_length=1, max_length=1000),
                                                           Tag("list")],
         Discriminator(_number_or_list), AfterValidator(_spread(1)), Words(allowed="a list of 1 to 1000 numbers ≥ 0")]
+    PerFingerNonNegative = Annotated[
+        Annotated[NonNegative, Tag("number")]
+        | Annotated[list[NonNegative], Field(min_length=2, max_length=2), Tag("list")],
+        Discriminator(_number_or_list), AfterValidator(_spread(2)),
+        Words(allowed="a number ≥ 0 or a list of 2 numbers ≥ 0 (per finger)")]
+    """ρ ≥ 0 of both fingers, or [ρ1, ρ2]: validated to a list of 2."""
+    JointAngle = Annotated[Number, Field(ge=-180, le=180)]
+    JointLimits = Annotated[
+        list[Annotated[list[JointAngle], Field(min_length=2, max_length=2)]],
+        Field(min_length=4, max_length=4), AfterValidator(_ordered_pairs),
+        Words(allowed="a list of 4 [lo, hi] pairs in degrees, one per joint 1, 2, 4, 5")]
+    """[[lo, hi], …] per joint 1, 2, 4, 5, each −180 ≤ lo ≤ hi ≤ 180 degrees."""
 OptimizeIndex = Literal[OPTIMIZE_INDICES]  # type: ignore[valid-type]
 
 
@@ -188,13 +216,19 @@ class UnitsSection(BaseModel):
 
 
 class ObjectSection(BaseModel):
-    """``[object]``: the cylinder."""
+    """``[object]``: the object's cross-section, a circle (the thesis's cylinder) or an ellipse."""
 
     model_config = _STRICT
-    radius: Positive = Field(description="r > 0, cylinder radius (same length unit as the hand)")
+    shape: Literal["circle", "ellipse"] | None = Field(
+        None, description='"circle" (default: give radius) or "ellipse" (give semi_axes)')
+    radius: Positive | None = Field(
+        None, description="r > 0, cylinder radius (same length unit as the hand); required for a circle")
+    semi_axes: SemiAxes | None = Field(
+        None, description="[a_x, a_y] > 0, semi-axes of an ellipse along the contact chord x_o and across it "
+        "y_o; required with shape = \"ellipse\" (reference length r = √(a_x a_y))")
     inertia: Positive | None = Field(
         None, description="si only: moment of inertia about the cylinder axis, kg·m² (default ½ m r², "
-        "a solid cylinder; used by `grasp2f motion`)")
+        "a solid cylinder, or m(a_x² + a_y²)/4, a solid ellipse; used by `grasp2f motion`)")
 
 
 class HandSection(BaseModel):
@@ -211,6 +245,15 @@ class HandSection(BaseModel):
     clearance: StrictBool = Field(
         True, description="check that no link passes through the object, the palm or the other finger "
         "(false: the thesis's model, literally)")
+    object_offset: Number | None = Field(
+        None, description="e, x of the object centre in the palm frame (same length unit; default 0: centred)")
+    tip_radius: PerFingerNonNegative | None = Field(
+        None, description="ρ ≥ 0, fingertip disc radius, or [ρ1, ρ2] per finger (default 0: point tips); "
+        "the disc touches the object at the contact, its centre is what the links reach")
+    joint_limits_deg: JointLimits | None = Field(
+        None, description="[[lo, hi], …] per joint 1, 2, 4, 5 in degrees, −180 ≤ lo ≤ hi ≤ 180, on the joint "
+        "angles evaluate reports (φ1, φ4 from the palm x-axis, φ2, φ5 relative to the first link); "
+        "absent: no limits")
 
 
 class LimitsSection(BaseModel):
@@ -290,22 +333,58 @@ def _cross_problems(data: Any) -> list[tuple[str, str]]:
     limits, load = sec("limits") or {}, sec("load") or {}
     hand, obj = sec("hand") or {}, sec("object") or {}
     h, r = hand.get("object_height"), obj.get("radius")
-    if _is_num(h) and _is_num(r) and 0 < h <= r:
-        out.append(("hand.object_height", f"must be > object.radius = {_fmt(r)} (got {_fmt(h)}): "
-                    "the object would cut the palm"))
+    ellipse = obj.get("shape") == "ellipse"
+    axes = obj.get("semi_axes")
+    r_name = "object.radius"
+    if ellipse:
+        if r is not None:
+            out.append(("object.radius", "only for a circle: an ellipse gives semi_axes (its reference length "
+                        "is √(a_x a_y))"))
+        if axes is None:
+            out.append(("object.semi_axes", 'required with shape = "ellipse": [a_x, a_y], along the contact '
+                        "chord and across it"))
+        r = None
+        if isinstance(axes, list) and len(axes) == 2 and all(_is_num(x) and x > 0 for x in axes):
+            r, r_name = Ellipse(tuple(axes)).reference_length, "object.semi_axes"
+            tilt = hand.get("tilt_deg", 0.0)
+            low = Ellipse(tuple(axes)).lowest_point(tilt if _is_num(tilt) else 0.0)
+            if _is_num(h) and 0 < h <= low:
+                out.append(("hand.object_height", f"must be > {low:.6g}, how far the ellipse reaches below its "
+                            f"centre (got {_fmt(h)}): the object would cut the palm"))
+            for k, x in enumerate(axes):
+                if not (r / LENGTH_RATIO_MAX <= x <= r * LENGTH_RATIO_MAX):
+                    out.append((f"object.semi_axes[{k}]", f"must be within a factor {LENGTH_RATIO_MAX:g} of "
+                                f"√(a_x a_y) = {r:.6g} (got {_fmt(x)}): the length ratios would overflow"))
+    else:
+        if axes is not None:
+            out.append(("object.semi_axes", 'only with shape = "ellipse" (a circle gives radius)'))
+        if r is None and "object" in data:
+            out.append(("object.radius", "required"))
+        if _is_num(h) and _is_num(r) and 0 < h <= r:
+            out.append(("hand.object_height", f"must be > object.radius = {_fmt(r)} (got {_fmt(h)}): "
+                        "the object would cut the palm"))
     lo_r, hi_r = RADIUS_RANGE
+    r_is = f"√(a_x a_y) = {_fmt(r)}" if ellipse else f"object.radius = {_fmt(r)}"
     if _is_num(r) and r > 0 and not (lo_r <= r <= hi_r):
-        out.append(("object.radius", f"must be between {lo_r:g} and {hi_r:g} (any length unit; got {_fmt(r)}): "
-                    "squared lengths of the kinematics would overflow or underflow"))
+        out.append((r_name, ("give a reference length √(a_x a_y) " if ellipse else "must be ") + f"between {lo_r:g} "
+                    f"and {hi_r:g} (any length unit; got {_fmt(r)}): squared lengths of the kinematics would overflow "
+                    "or underflow"))
     elif _is_num(r) and r > 0:
         lengths = [("hand.palm_width", hand.get("palm_width")), ("hand.object_height", h)]
         for name in ("finger1", "finger2"):
             links = hand.get(name)
             if isinstance(links, list):
                 lengths += [(f"hand.{name}[{i}]", x) for i, x in enumerate(links)]
+        tips = hand.get("tip_radius")
+        tips = tips if isinstance(tips, list) else [tips]
+        lengths += [(f"hand.tip_radius[{i}]" if len(tips) > 1 else "hand.tip_radius", x) for i, x in enumerate(tips)]
+        e = hand.get("object_offset")
+        if _is_num(e) and abs(e) > r * LENGTH_RATIO_MAX:
+            out.append(("hand.object_offset", f"must be within ±{LENGTH_RATIO_MAX:g} × {r_is} "
+                        f"(got {_fmt(e)}): the length ratios of the model would overflow"))
         for field, x in lengths:
             if _is_num(x) and x > 0 and not (r / LENGTH_RATIO_MAX <= x <= r * LENGTH_RATIO_MAX):
-                out.append((field, f"must be within a factor {LENGTH_RATIO_MAX:g} of object.radius = {_fmt(r)} "
+                out.append((field, f"must be within a factor {LENGTH_RATIO_MAX:g} of {r_is} "
                             f"(got {_fmt(x)}): the length ratios of the model would overflow"))
     if obj.get("inertia") is not None and system != "si":
         out.append(("object.inertia", "only with units.system = 'si' (kg·m²)"))
@@ -328,7 +407,7 @@ def _cross_problems(data: Any) -> list[tuple[str, str]]:
 
 
 class GraspConfig(BaseModel):
-    """The whole configuration file (SPEC §7)."""
+    """The whole configuration file (docs/config.md)."""
 
     model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, defer_build=True,
                               json_schema_extra={"title": "grasp2f configuration"})
@@ -464,8 +543,8 @@ class Spec:
         p = self.problem
         grasp = {k: v for k, v in (("angle_deg", self.grasp_angle_deg), ("squeeze", self.grasp_squeeze))
                  if v is not None}
-        doc = {"units": {"system": "normalized"}, "object": _keys(ObjectSection, p),
-               "hand": None if p.hand is None else _keys(HandSection, p.hand), "limits": _keys(LimitsSection, p),
+        doc = {"units": {"system": "normalized"}, "object": _object_keys(p),
+               "hand": None if p.hand is None else _hand_keys(p.hand), "limits": _keys(LimitsSection, p),
                "load": {"angle_deg": self.load.angle_deg, "moment": self.load.moment},
                "grasp": grasp or None, "feasible": {"squeeze": list(self.feasible_squeezes)},
                "optimize": {"squeeze_max": self.optimize_squeeze_max, "index": self.optimize_index}}
@@ -486,12 +565,31 @@ def _keys(model: type[BaseModel], obj: object) -> dict:
     return out
 
 
+def _object_keys(p: GraspProblem) -> dict:
+    """The ``[object]`` keys of a problem: radius for a circle (as always), shape and semi_axes for an ellipse."""
+    if p.semi_axes is None:
+        return {"radius": p.radius}
+    return {"shape": "ellipse", "semi_axes": list(p.semi_axes)}
+
+
+def _hand_keys(hand: Hand) -> dict:
+    """The ``[hand]`` keys of a :class:`Hand`; the extensions (offset, tip radius, joint limits) only when set."""
+    out = _keys(HandSection, hand)
+    if hand.object_offset == 0.0:
+        del out["object_offset"]
+    if hand.tip_radius == (0.0, 0.0):
+        del out["tip_radius"]
+    if hand.joint_limits_deg is not None:
+        out["joint_limits_deg"] = [list(p) for p in hand.joint_limits_deg]
+    return out
+
+
 def _normalised(cfg: GraspConfig, si: bool, f: float) -> dict:
-    """The config's values in the thesis's normalised form (SPEC §2), before any is checked or used.
+    """The config's values in the thesis's normalised form (docs/model.md §2), before any is checked or used.
 
     Python floats overflow to inf and underflow to 0 quietly: :func:`_normalised_problems` checks these.
     """
-    lim, r = cfg.limits, cfg.object.radius
+    lim, r = cfg.limits, _reference_length(cfg)
     torque = None
     if lim.torque is not None:
         # normalised configs give τ'max = τmax/(a F_nom) directly; only SI torques are divided
@@ -568,14 +666,29 @@ def _pair(values: Sequence[float]) -> tuple[float, float]:
     return (float(a), float(b))
 
 
+def _reference_length(cfg: GraspConfig) -> float:
+    """r: the circle's radius, or √(a_x a_y) of the ellipse (the cross-section rules ensure one is given)."""
+    if cfg.object.semi_axes is not None:
+        return Ellipse(_pair(cfg.object.semi_axes)).reference_length
+    assert cfg.object.radius is not None
+    return cfg.object.radius
+
+
 def _build_spec(cfg: GraspConfig, source: str, si: bool, f: float, norm: dict) -> Spec:
-    r = cfg.object.radius
+    r = _reference_length(cfg)
     hand = None
     if cfg.hand is not None:
         h = cfg.hand
         hand = Hand(h.palm_width, h.object_height, _pair(h.finger1), _pair(h.finger2), h.tilt_deg, h.knuckles,
-                    h.clearance)
-    problem = GraspProblem(r, _pair(cfg.limits.friction), norm["crush"], norm["torque"], hand)
+                    h.clearance, object_offset=0.0 if h.object_offset is None else float(h.object_offset),
+                    tip_radius=(0.0, 0.0) if h.tip_radius is None else _pair(h.tip_radius),
+                    joint_limits_deg=None if h.joint_limits_deg is None else tuple(_pair(p)
+                                                                                    for p in h.joint_limits_deg))
+    axes = None if cfg.object.semi_axes is None else _pair(cfg.object.semi_axes)
+    problem = GraspProblem(r, _pair(cfg.limits.friction), norm["crush"], norm["torque"], hand, axes)
+    inertia = cfg.object.inertia
+    if inertia is None and axes is not None and si and cfg.load.mass is not None:
+        inertia = cfg.load.mass * (axes[0] ** 2 + axes[1] ** 2) / 4.0  # a solid ellipse
     load = Load(cfg.load.angle_deg % 360.0, 1.0, norm["moment"])
     g = cfg.grasp
     return Spec(
@@ -588,7 +701,7 @@ def _build_spec(cfg: GraspConfig, source: str, si: bool, f: float, norm: dict) -
         system=cfg.units.system, force_scale=f if si else None, source=source,
         mass_kg=cfg.load.mass if si else None,
         gravity=(cfg.load.gravity or STANDARD_GRAVITY) if si and cfg.load.mass is not None else None,
-        inertia=cfg.object.inertia,
+        inertia=inertia,
     )
 
 
