@@ -153,40 +153,6 @@ def squeeze_range(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=
     return lo.reshape(arrays[0].shape), hi.reshape(arrays[0].shape)
 
 
-def _classify(names, a, b, zero_rtol: float):
-    """Split rows a_k + b_k λ' ≥ 0 into lower bounds, upper bounds (−a/b, name) and rows that never hold.
-
-    Rows whose λ'-coefficient is zero to ``zero_rtol`` count as constant here
-    (a falling one still bounds an otherwise unbounded end, see
-    :func:`_interval_from_rows`); the verdict at the ends decides the rest.
-    """
-    lows, highs, never, falling = [], [], [], []
-    for k, name in enumerate(names):
-        ak, bk = a[k], b[k]
-        tk, tb = abs(ak), abs(bk)
-        tk = zero_rtol * (tb if tb > tk else tk) if tk > 1.0 or tb > 1.0 else zero_rtol  # zero_rtol·max(1, |a|, |b|)
-        if ak - ak != 0.0 or bk - bk != 0.0:  # inf or nan
-            never.append(name)
-        elif bk > tk:
-            lows.append((-ak / bk, name))
-        elif bk < -tk:
-            highs.append((-ak / bk, name))
-        elif ak < -tk:
-            never.append(name)
-        elif bk < 0.0:
-            falling.append((-ak / bk, name))
-    return lows, highs, never, falling
-
-
-def _pick(items, best, tie_rtol: float):
-    """The binding bound among (value, name) pairs and the names tied with it; (None, ()) without any."""
-    if not items:
-        return None, ()
-    v = best(x for x, _ in items)
-    tol = tie_rtol * max(1.0, abs(v))
-    return v, tuple(dict.fromkeys(n for x, n in items if abs(x - v) <= tol))
-
-
 @dataclass(frozen=True)
 class SqueezeInterval:
     """The feasible squeeze at one grasp angle and load.
@@ -373,29 +339,103 @@ def _settled(v, x: float, other: float, max_steps: int) -> float:
     return float(settle([x], [other], holds, max_steps=max_steps)[0])
 
 
+def _tied(names, items, v: float, tie_rtol: float) -> tuple:
+    """The names of the (value, row) bounds within ``tie_rtol`` of the binding one ``v``, once each, in row order."""
+    tol = tie_rtol * (v if v > 1.0 else -v if v < -1.0 else 1.0)  # tie_rtol · max(1, |v|)
+    return tuple(dict.fromkeys([names[k] for x, k in items if abs(x - v) <= tol]))
+
+
 def _interval_from_rows(angle_deg, load, problem, v, squeeze_max, zero_rtol: float, tie_rtol: float,
                         max_steps: int) -> SqueezeInterval:
-    """The squeeze interval from every row a_k + b_k λ' ≥ 0 and the geometric margins, ends checked by the verdict."""
+    """The squeeze interval from every row a_k + b_k λ' ≥ 0 and the geometric margins, ends checked by the verdict.
+
+    One pass over the rows sorts them: rows whose λ'-coefficient is zero to
+    ``zero_rtol``·max(1, |a|, |b|) count as constant (a falling one still
+    bounds an otherwise unbounded end); a constant row that fails, or one
+    that is not finite, never holds.  The binding bound of each end is the
+    largest lower / smallest upper −a/b, with every row tied to it within
+    ``tie_rtol`` named; the verdict at the ends decides the rest.
+    """
     for g in v.geom:
         if not g >= 0:  # nan (a finger cannot reach) fails too
             return _pose_fails(angle_deg, load, problem, v.geom)
+    a_rows, b_rows = v.a, v.b
+    lows: list = []  # (−a/b, row) of the rows that bound λ' from below
+    highs: list = []  # … from above
+    falling: list = []  # rows with a falling λ'-coefficient that counts as zero
+    never: list = []
+    lo = -math.inf
+    hi = hi_fall = math.inf
+    z = zero_rtol
+    # Every row finite (a non-finite one makes a sum non-finite; a sum that overflows only takes the
+    # general branch): then |b| > z·max(1, |a|, |b|) is |b| > z and |b| > z|a| exactly (z|b| < |b| for z < 1).
+    finite = math.isfinite(sum(a_rows) + sum(b_rows))
+    k = -1
+    for ak, bk in zip(a_rows, b_rows):
+        k += 1
+        if finite:
+            za = z * (ak if ak >= 0.0 else -ak)
+            if bk > z and bk > za:
+                x = -ak / bk
+                lows.append((x, k))
+                if x > lo:
+                    lo = x
+                continue
+            if bk < -z and -bk > za:
+                x = -ak / bk
+                highs.append((x, k))
+                if x < hi:
+                    hi = x
+                continue
+        ta = ak if ak >= 0.0 else -ak
+        tb = bk if bk >= 0.0 else -bk
+        tk = z * (tb if tb > ta else ta) if ta > 1.0 or tb > 1.0 else z  # zero_rtol·max(1, |a|, |b|)
+        if ak - ak != 0.0 or bk - bk != 0.0:  # inf or nan
+            never.append(k)
+        elif bk > tk:
+            x = -ak / bk
+            lows.append((x, k))
+            if x > lo:
+                lo = x
+        elif bk < -tk:
+            x = -ak / bk
+            highs.append((x, k))
+            if x < hi:
+                hi = x
+        elif ak < -tk:
+            never.append(k)
+        elif bk < 0.0:
+            x = -ak / bk
+            falling.append((x, k))
+            if x < hi_fall:
+                hi_fall = x
     names = problem.rows.names
-    lows, highs, never, falling = _classify(names, v.a, v.b, zero_rtol)
     if never:
-        return SqueezeInterval(angle_deg, load, None, None, (), (), tuple(dict.fromkeys(never)))
-    lo, lo_b = _pick(lows, max, tie_rtol)
-    hi, hi_b = _pick(highs or falling, min, tie_rtol)
-    if lo is None or lo <= 0.0:
-        lo_b = lo_b if lo is not None and lo == 0.0 else ()
+        return SqueezeInterval(angle_deg, load, None, None, (), (), tuple(dict.fromkeys([names[k] for k in never])))
+    lo_b = _tied(names, lows, lo, tie_rtol) if lows else ()
+    if not highs:
+        highs, hi = falling, hi_fall
+    hi_b = _tied(names, highs, hi, tie_rtol) if highs else ()
+    if not lows or lo <= 0.0:
+        lo_b = lo_b if lows and lo == 0.0 else ()
         lo = 0.0
     elif lo <= VERDICT_RTOL and _holds_at(v, 0.0):  # λ'min is 0 to rounding, and 0 holds
-        lo, lo_b = 0.0, lo_b
-    if hi is None or hi >= squeeze_max:
-        hi_b = hi_b if hi is not None and hi == squeeze_max else ()
+        lo = 0.0
+    if not highs or hi >= squeeze_max:
+        hi_b = hi_b if highs and hi == squeeze_max else ()
         hi = squeeze_max
     if lo <= hi:
-        lo = _settled(v, lo, hi, max_steps)
-        if lo == lo and math.isfinite(hi):
+        # both ends by the verdict, in one pass over the rows (the common case: both hold)
+        hi_finite = hi < math.inf
+        lo_ok = hi_ok = True
+        for ak, bk in zip(a_rows, b_rows):
+            if not ak + bk * lo >= 0:
+                lo_ok = False
+            if hi_finite and not ak + bk * hi >= 0:
+                hi_ok = False
+        if not lo_ok:
+            lo = _settled(v, lo, hi, max_steps)
+        if not hi_ok and lo == lo:
             hi = _settled(v, hi, lo, max_steps)
     if not lo <= hi:  # the bounds cross (nan: no λ' between them holds)
         conflict = (lo_b or ("squeeze ≥ 0",)) + (hi_b or ("squeeze ≤ max",))
