@@ -41,28 +41,39 @@ def _range_block(problem, th, al, f, m, squeeze_max, zero_rtol, max_steps):
     s, c = np.sin(t), np.cos(t)
     sa, ca = sincos_deg(al)  # exact at multiples of 90°
     v = row_values(problem, problem.rows, s, c, -f * sa, f * ca, m, NUMPY_OPS)
+    n = t.shape
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        ok = np.ones(t.shape, bool)
+        ok = np.ones(n, bool)
+        mask = np.empty(n, bool)
         for g in v.geom:  # reach and clearance: θ only (nan, an unreachable pose, fails)
-            ok &= g >= 0
-        lo = np.zeros(t.shape)
-        hi = np.full(t.shape, float(squeeze_max))
-        hi_any = np.full(t.shape, float(squeeze_max))  # every falling row, however small its slope
+            ok &= np.greater_equal(g, 0, out=mask)
+        lo = np.zeros(n)
+        hi = np.full(n, float(squeeze_max))
+        tol, ntol, mag, x = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+        never = np.empty(n, bool)
         for a, b in zip(v.a, v.b):
-            tol = np.maximum(np.abs(a), np.abs(b))
+            np.abs(a, out=tol)
+            np.abs(b, out=mag)
+            np.maximum(tol, mag, out=tol)
             np.maximum(tol, 1.0, out=tol)
-            tol *= zero_rtol
-            x = np.divide(a, b)
+            tol *= zero_rtol  # zero_rtol · max(1, |a|, |b|)
+            np.negative(tol, out=ntol)
+            np.divide(a, b, out=x)
             np.negative(x, out=x)
-            np.maximum(lo, x, out=lo, where=b > tol)
-            np.minimum(hi, x, out=hi, where=b < -tol)
-            np.minimum(hi_any, x, out=hi_any, where=b < 0)
-            never = np.abs(b) <= tol
-            never &= a < -tol
-            ok &= np.isfinite(a)  # b is finite wherever the pose exists (C'_h is bounded)
-            ok &= ~never
-        np.copyto(hi, hi_any, where=np.isinf(hi))  # an unbounded end is a real one: no λ' beyond fails
-        ok &= lo <= hi
+            np.maximum(lo, x, out=lo, where=np.greater(b, tol, out=mask))
+            np.minimum(hi, x, out=hi, where=np.less(b, ntol, out=mask))
+            np.less_equal(mag, tol, out=never)  # λ'-coefficient zero to zero_rtol …
+            never &= np.less(a, ntol, out=mask)  # … and the row fails: it never holds
+            np.greater(ok, never, out=ok)  # ok and not never
+            ok &= np.isfinite(a, out=mask)  # b is finite wherever the pose exists (C'_h is bounded)
+        unbounded = np.nonzero(np.isinf(hi) & ok)[0]
+        if len(unbounded):  # an unbounded end is a real one: no λ' beyond fails, however small a falling slope
+            u = np.full(len(unbounded), float(squeeze_max))
+            for a, b in zip(v.a, v.b):
+                bu = b[unbounded]
+                np.minimum(u, np.negative(np.divide(a[unbounded], bu)), out=u, where=bu < 0)
+            hi[unbounded] = u
+        ok &= np.less_equal(lo, hi, out=mask)
         lo, hi, ok = _settle_ends(v, lo, hi, ok, max_steps)
         lo[~ok] = np.nan
         hi[~ok] = np.nan
@@ -76,28 +87,41 @@ def _settle_ends(v, lo, hi, ok, max_steps):
     fails it moves to the nearest holding λ' (:func:`~grasp2f.certify.settle`);
     where none holds between the two ends there is no interval.
     """
-    def holds_at(i, x):
-        res = np.ones(len(i), bool)
-        for a, b in zip(v.a, v.b):
-            res &= a[i] + b[i] * x >= 0
-        return res
+    def verdict(i):
+        """The verdict at points of grasps ``i``: their rows gathered once, as two (K, len(i)) arrays."""
+        a = np.stack([ak[i] for ak in v.a])
+        b = np.stack([bk[i] for bk in v.b])
+
+        def holds(j, pts):
+            return np.all(a[:, j] + b[:, j] * pts >= 0, axis=0)
+        return holds
 
     idx = np.nonzero(ok)[0]
     if not len(idx):
         return lo, hi, ok
     near0 = idx[(lo[idx] > 0) & (lo[idx] <= VERDICT_RTOL)]
     if len(near0):
-        zero = holds_at(near0, np.zeros(len(near0)))
+        zero = verdict(near0)(slice(None), np.zeros(len(near0)))
         lo[near0[zero]] = 0.0
-    for x, other in ((lo, hi), (hi, lo)):
-        fin = idx[np.isfinite(x[idx])]  # an infinite end is no point: every row rises or stays there
-        bad = fin[~holds_at(fin, x[fin])]
+    # the verdict at both ends of every grasp at once, on whole arrays (no gathers); an infinite end is no
+    # point (every row rises or stays there): it is not checked
+    n = lo.shape
+    lo_ok, hi_ok, mask, m = ok.copy(), ok.copy(), np.empty(n, bool), np.empty(n)
+    for a, b in zip(v.a, v.b):
+        np.multiply(b, lo, out=m)
+        m += a
+        lo_ok &= np.greater_equal(m, 0, out=mask)
+        np.multiply(b, hi, out=m)
+        m += a
+        hi_ok &= np.greater_equal(m, 0, out=mask)
+    lo_ok |= np.isinf(lo)
+    hi_ok |= np.isinf(hi)
+    for x, other, x_ok in ((lo, hi, lo_ok), (hi, lo, hi_ok)):
+        bad = np.nonzero(ok & ~x_ok)[0]
         if len(bad):
-            def at(j, pts, bad=bad):
-                return holds_at(bad[j], pts)
-
-            x[bad] = settle(x[bad], other[bad], at, max_steps=max_steps)
-    ok[idx] &= np.isfinite(lo[idx]) & ~np.isnan(hi[idx]) & (lo[idx] <= hi[idx])
+            x[bad] = settle(x[bad], other[bad], verdict(bad), max_steps=max_steps)
+    ok &= np.isfinite(lo, out=mask)
+    ok &= np.less_equal(lo, hi, out=mask)  # False where hi is nan
     return lo, hi, ok
 
 
