@@ -60,8 +60,9 @@ def _range_block(problem, th, al, f, m, squeeze_max, zero_rtol, max_steps):
             np.negative(tol, out=ntol)
             np.divide(a, b, out=x)
             np.negative(x, out=x)
-            np.maximum(lo, x, out=lo, where=np.greater(b, tol, out=mask))
-            np.minimum(hi, x, out=hi, where=np.less(b, ntol, out=mask))
+            # the bound where the row bounds λ' (a select and a plain max/min: a masked ufunc is slower)
+            np.maximum(lo, np.where(np.greater(b, tol, out=mask), x, -np.inf), out=lo)
+            np.minimum(hi, np.where(np.less(b, ntol, out=mask), x, np.inf), out=hi)
             np.less_equal(mag, tol, out=never)  # λ'-coefficient zero to zero_rtol …
             never &= np.less(a, ntol, out=mask)  # … and the row fails: it never holds
             np.greater(ok, never, out=ok)  # ok and not never
