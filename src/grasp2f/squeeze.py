@@ -41,28 +41,40 @@ def _range_block(problem, th, al, f, m, squeeze_max, zero_rtol, max_steps):
     s, c = np.sin(t), np.cos(t)
     sa, ca = sincos_deg(al)  # exact at multiples of 90°
     v = row_values(problem, problem.rows, s, c, -f * sa, f * ca, m, NUMPY_OPS)
+    n = t.shape
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        ok = np.ones(t.shape, bool)
+        ok = np.ones(n, bool)
+        mask = np.empty(n, bool)
         for g in v.geom:  # reach and clearance: θ only (nan, an unreachable pose, fails)
-            ok &= g >= 0
-        lo = np.zeros(t.shape)
-        hi = np.full(t.shape, float(squeeze_max))
-        hi_any = np.full(t.shape, float(squeeze_max))  # every falling row, however small its slope
+            ok &= np.greater_equal(g, 0, out=mask)
+        lo = np.zeros(n)
+        hi = np.full(n, float(squeeze_max))
+        tol, ntol, mag, x = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+        never = np.empty(n, bool)
         for a, b in zip(v.a, v.b):
-            tol = np.maximum(np.abs(a), np.abs(b))
+            np.abs(a, out=tol)
+            np.abs(b, out=mag)
+            np.maximum(tol, mag, out=tol)
             np.maximum(tol, 1.0, out=tol)
-            tol *= zero_rtol
-            x = np.divide(a, b)
+            tol *= zero_rtol  # zero_rtol · max(1, |a|, |b|)
+            np.negative(tol, out=ntol)
+            np.divide(a, b, out=x)
             np.negative(x, out=x)
-            np.maximum(lo, x, out=lo, where=b > tol)
-            np.minimum(hi, x, out=hi, where=b < -tol)
-            np.minimum(hi_any, x, out=hi_any, where=b < 0)
-            never = np.abs(b) <= tol
-            never &= a < -tol
-            ok &= np.isfinite(a)  # b is finite wherever the pose exists (C'_h is bounded)
-            ok &= ~never
-        np.copyto(hi, hi_any, where=np.isinf(hi))  # an unbounded end is a real one: no λ' beyond fails
-        ok &= lo <= hi
+            # the bound where the row bounds λ' (a select and a plain max/min: a masked ufunc is slower)
+            np.maximum(lo, np.where(np.greater(b, tol, out=mask), x, -np.inf), out=lo)
+            np.minimum(hi, np.where(np.less(b, ntol, out=mask), x, np.inf), out=hi)
+            np.less_equal(mag, tol, out=never)  # λ'-coefficient zero to zero_rtol …
+            never &= np.less(a, ntol, out=mask)  # … and the row fails: it never holds
+            np.greater(ok, never, out=ok)  # ok and not never
+            ok &= np.isfinite(a, out=mask)  # b is finite wherever the pose exists (C'_h is bounded)
+        unbounded = np.nonzero(np.isinf(hi) & ok)[0]
+        if len(unbounded):  # an unbounded end is a real one: no λ' beyond fails, however small a falling slope
+            u = np.full(len(unbounded), float(squeeze_max))
+            for a, b in zip(v.a, v.b):
+                bu = b[unbounded]
+                np.minimum(u, np.negative(np.divide(a[unbounded], bu)), out=u, where=bu < 0)
+            hi[unbounded] = u
+        ok &= np.less_equal(lo, hi, out=mask)
         lo, hi, ok = _settle_ends(v, lo, hi, ok, max_steps)
         lo[~ok] = np.nan
         hi[~ok] = np.nan
@@ -76,28 +88,41 @@ def _settle_ends(v, lo, hi, ok, max_steps):
     fails it moves to the nearest holding λ' (:func:`~grasp2f.certify.settle`);
     where none holds between the two ends there is no interval.
     """
-    def holds_at(i, x):
-        res = np.ones(len(i), bool)
-        for a, b in zip(v.a, v.b):
-            res &= a[i] + b[i] * x >= 0
-        return res
+    def verdict(i):
+        """The verdict at points of grasps ``i``: their rows gathered once, as two (K, len(i)) arrays."""
+        a = np.stack([ak[i] for ak in v.a])
+        b = np.stack([bk[i] for bk in v.b])
+
+        def holds(j, pts):
+            return np.all(a[:, j] + b[:, j] * pts >= 0, axis=0)
+        return holds
 
     idx = np.nonzero(ok)[0]
     if not len(idx):
         return lo, hi, ok
     near0 = idx[(lo[idx] > 0) & (lo[idx] <= VERDICT_RTOL)]
     if len(near0):
-        zero = holds_at(near0, np.zeros(len(near0)))
+        zero = verdict(near0)(slice(None), np.zeros(len(near0)))
         lo[near0[zero]] = 0.0
-    for x, other in ((lo, hi), (hi, lo)):
-        fin = idx[np.isfinite(x[idx])]  # an infinite end is no point: every row rises or stays there
-        bad = fin[~holds_at(fin, x[fin])]
+    # the verdict at both ends of every grasp at once, on whole arrays (no gathers); an infinite end is no
+    # point (every row rises or stays there): it is not checked
+    n = lo.shape
+    lo_ok, hi_ok, mask, m = ok.copy(), ok.copy(), np.empty(n, bool), np.empty(n)
+    for a, b in zip(v.a, v.b):
+        np.multiply(b, lo, out=m)
+        m += a
+        lo_ok &= np.greater_equal(m, 0, out=mask)
+        np.multiply(b, hi, out=m)
+        m += a
+        hi_ok &= np.greater_equal(m, 0, out=mask)
+    lo_ok |= np.isinf(lo)
+    hi_ok |= np.isinf(hi)
+    for x, other, x_ok in ((lo, hi, lo_ok), (hi, lo, hi_ok)):
+        bad = np.nonzero(ok & ~x_ok)[0]
         if len(bad):
-            def at(j, pts, bad=bad):
-                return holds_at(bad[j], pts)
-
-            x[bad] = settle(x[bad], other[bad], at, max_steps=max_steps)
-    ok[idx] &= np.isfinite(lo[idx]) & ~np.isnan(hi[idx]) & (lo[idx] <= hi[idx])
+            x[bad] = settle(x[bad], other[bad], verdict(bad), max_steps=max_steps)
+    ok &= np.isfinite(lo, out=mask)
+    ok &= np.less_equal(lo, hi, out=mask)  # False where hi is nan
     return lo, hi, ok
 
 
@@ -151,40 +176,6 @@ def squeeze_range(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=
         th, al, f, m = (flat_block(v, start, stop) for v in arrays)
         lo[start:stop], hi[start:stop] = _range_block(problem, th, al, f, m, squeeze_max, zero_rtol, max_steps)
     return lo.reshape(arrays[0].shape), hi.reshape(arrays[0].shape)
-
-
-def _classify(names, a, b, zero_rtol: float):
-    """Split rows a_k + b_k λ' ≥ 0 into lower bounds, upper bounds (−a/b, name) and rows that never hold.
-
-    Rows whose λ'-coefficient is zero to ``zero_rtol`` count as constant here
-    (a falling one still bounds an otherwise unbounded end, see
-    :func:`_interval_from_rows`); the verdict at the ends decides the rest.
-    """
-    lows, highs, never, falling = [], [], [], []
-    for k, name in enumerate(names):
-        ak, bk = a[k], b[k]
-        tk, tb = abs(ak), abs(bk)
-        tk = zero_rtol * (tb if tb > tk else tk) if tk > 1.0 or tb > 1.0 else zero_rtol  # zero_rtol·max(1, |a|, |b|)
-        if ak - ak != 0.0 or bk - bk != 0.0:  # inf or nan
-            never.append(name)
-        elif bk > tk:
-            lows.append((-ak / bk, name))
-        elif bk < -tk:
-            highs.append((-ak / bk, name))
-        elif ak < -tk:
-            never.append(name)
-        elif bk < 0.0:
-            falling.append((-ak / bk, name))
-    return lows, highs, never, falling
-
-
-def _pick(items, best, tie_rtol: float):
-    """The binding bound among (value, name) pairs and the names tied with it; (None, ()) without any."""
-    if not items:
-        return None, ()
-    v = best(x for x, _ in items)
-    tol = tie_rtol * max(1.0, abs(v))
-    return v, tuple(dict.fromkeys(n for x, n in items if abs(x - v) <= tol))
 
 
 @dataclass(frozen=True)
@@ -373,29 +364,103 @@ def _settled(v, x: float, other: float, max_steps: int) -> float:
     return float(settle([x], [other], holds, max_steps=max_steps)[0])
 
 
+def _tied(names, items, v: float, tie_rtol: float) -> tuple:
+    """The names of the (value, row) bounds within ``tie_rtol`` of the binding one ``v``, once each, in row order."""
+    tol = tie_rtol * (v if v > 1.0 else -v if v < -1.0 else 1.0)  # tie_rtol · max(1, |v|)
+    return tuple(dict.fromkeys([names[k] for x, k in items if abs(x - v) <= tol]))
+
+
 def _interval_from_rows(angle_deg, load, problem, v, squeeze_max, zero_rtol: float, tie_rtol: float,
                         max_steps: int) -> SqueezeInterval:
-    """The squeeze interval from every row a_k + b_k λ' ≥ 0 and the geometric margins, ends checked by the verdict."""
+    """The squeeze interval from every row a_k + b_k λ' ≥ 0 and the geometric margins, ends checked by the verdict.
+
+    One pass over the rows sorts them: rows whose λ'-coefficient is zero to
+    ``zero_rtol``·max(1, |a|, |b|) count as constant (a falling one still
+    bounds an otherwise unbounded end); a constant row that fails, or one
+    that is not finite, never holds.  The binding bound of each end is the
+    largest lower / smallest upper −a/b, with every row tied to it within
+    ``tie_rtol`` named; the verdict at the ends decides the rest.
+    """
     for g in v.geom:
         if not g >= 0:  # nan (a finger cannot reach) fails too
             return _pose_fails(angle_deg, load, problem, v.geom)
+    a_rows, b_rows = v.a, v.b
+    lows: list = []  # (−a/b, row) of the rows that bound λ' from below
+    highs: list = []  # … from above
+    falling: list = []  # rows with a falling λ'-coefficient that counts as zero
+    never: list = []
+    lo = -math.inf
+    hi = hi_fall = math.inf
+    z = zero_rtol
+    # Every row finite (a non-finite one makes a sum non-finite; a sum that overflows only takes the
+    # general branch): then |b| > z·max(1, |a|, |b|) is |b| > z and |b| > z|a| exactly (z|b| < |b| for z < 1).
+    finite = math.isfinite(sum(a_rows) + sum(b_rows))
+    k = -1
+    for ak, bk in zip(a_rows, b_rows):
+        k += 1
+        if finite:
+            za = z * (ak if ak >= 0.0 else -ak)
+            if bk > z and bk > za:
+                x = -ak / bk
+                lows.append((x, k))
+                if x > lo:
+                    lo = x
+                continue
+            if bk < -z and -bk > za:
+                x = -ak / bk
+                highs.append((x, k))
+                if x < hi:
+                    hi = x
+                continue
+        ta = ak if ak >= 0.0 else -ak
+        tb = bk if bk >= 0.0 else -bk
+        tk = z * (tb if tb > ta else ta) if ta > 1.0 or tb > 1.0 else z  # zero_rtol·max(1, |a|, |b|)
+        if ak - ak != 0.0 or bk - bk != 0.0:  # inf or nan
+            never.append(k)
+        elif bk > tk:
+            x = -ak / bk
+            lows.append((x, k))
+            if x > lo:
+                lo = x
+        elif bk < -tk:
+            x = -ak / bk
+            highs.append((x, k))
+            if x < hi:
+                hi = x
+        elif ak < -tk:
+            never.append(k)
+        elif bk < 0.0:
+            x = -ak / bk
+            falling.append((x, k))
+            if x < hi_fall:
+                hi_fall = x
     names = problem.rows.names
-    lows, highs, never, falling = _classify(names, v.a, v.b, zero_rtol)
     if never:
-        return SqueezeInterval(angle_deg, load, None, None, (), (), tuple(dict.fromkeys(never)))
-    lo, lo_b = _pick(lows, max, tie_rtol)
-    hi, hi_b = _pick(highs or falling, min, tie_rtol)
-    if lo is None or lo <= 0.0:
-        lo_b = lo_b if lo is not None and lo == 0.0 else ()
+        return SqueezeInterval(angle_deg, load, None, None, (), (), tuple(dict.fromkeys([names[k] for k in never])))
+    lo_b = _tied(names, lows, lo, tie_rtol) if lows else ()
+    if not highs:
+        highs, hi = falling, hi_fall
+    hi_b = _tied(names, highs, hi, tie_rtol) if highs else ()
+    if not lows or lo <= 0.0:
+        lo_b = lo_b if lows and lo == 0.0 else ()
         lo = 0.0
     elif lo <= VERDICT_RTOL and _holds_at(v, 0.0):  # λ'min is 0 to rounding, and 0 holds
-        lo, lo_b = 0.0, lo_b
-    if hi is None or hi >= squeeze_max:
-        hi_b = hi_b if hi is not None and hi == squeeze_max else ()
+        lo = 0.0
+    if not highs or hi >= squeeze_max:
+        hi_b = hi_b if highs and hi == squeeze_max else ()
         hi = squeeze_max
     if lo <= hi:
-        lo = _settled(v, lo, hi, max_steps)
-        if lo == lo and math.isfinite(hi):
+        # both ends by the verdict, in one pass over the rows (the common case: both hold)
+        hi_finite = hi < math.inf
+        lo_ok = hi_ok = True
+        for ak, bk in zip(a_rows, b_rows):
+            if not ak + bk * lo >= 0:
+                lo_ok = False
+            if hi_finite and not ak + bk * hi >= 0:
+                hi_ok = False
+        if not lo_ok:
+            lo = _settled(v, lo, hi, max_steps)
+        if not hi_ok and lo == lo:
             hi = _settled(v, hi, lo, max_steps)
     if not lo <= hi:  # the bounds cross (nan: no λ' between them holds)
         conflict = (lo_b or ("squeeze ≥ 0",)) + (hi_b or ("squeeze ≤ max",))
