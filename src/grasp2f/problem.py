@@ -34,9 +34,16 @@ LENGTH_RATIO_MAX = 1e8
 """Every length of the hand (palm width, object height, link lengths) within this factor of the radius."""
 
 
+def _floats(values) -> tuple:
+    """A checked sequence of numbers (None: no limit) as a tuple of Python floats."""
+    return tuple(None if v is None else float(v) for v in values)
+
+
 @dataclass(frozen=True)
 class GraspProblem:
     """Object, hand and limits: everything but the grasp and the load.
+
+    Every number is checked and stored as a Python float (sequences as tuples of floats).
 
     Attributes
     ----------
@@ -114,7 +121,14 @@ class GraspProblem:
                              f"{shown(self.hand)})")
         if self.torque is not None and self.hand is None:
             raise ModelError("a torque limit needs a hand (joint torques depend on the finger pose)")
-        r = float(self.radius)
+        # stored as Python floats (numpy scalars or ints in, floats out): the scalar paths do plain float arithmetic
+        object.__setattr__(self, "radius", float(self.radius))
+        object.__setattr__(self, "friction", _floats(self.friction))
+        if self.crush is not None:
+            object.__setattr__(self, "crush", _floats(self.crush))
+        if self.torque is not None:
+            object.__setattr__(self, "torque", _floats(self.torque))
+        r = self.radius
         lo, hi = RADIUS_RANGE
         if not lo <= r <= hi:
             raise ModelError(f"radius must be between {lo:g} and {hi:g} (any length unit; got {r!r}): squared "
@@ -160,6 +174,13 @@ class GraspProblem:
         if self.semi_axes is not None:
             return Ellipse(self.semi_axes)
         return Circle(self.radius)
+
+    @cached_property
+    def constraints(self):
+        """The problem's constraint rows in order (:func:`grasp2f.constraints_of`), built on first use."""
+        from .model.rows import build_constraints
+
+        return build_constraints(self)
 
     @cached_property
     def rows(self):

@@ -23,6 +23,8 @@ JOINTS = (1, 2, 4, 5)
 class Hand:
     """A planar gripper with two two-link fingers (thesis Fig. 3.10).
 
+    Every number is checked and stored as a Python float (sequences as tuples of floats).
+
     Attributes
     ----------
     palm_width : float
@@ -88,6 +90,10 @@ class Hand:
         check_numbers("finger2", self.finger2, 2, positive=True)
         check_numbers("tilt_deg", (self.tilt_deg,), 1)
         check_numbers("object_offset", (self.object_offset,), 1)
+        for name in ("palm_width", "object_height", "tilt_deg", "object_offset"):  # Python floats, as Load stores
+            object.__setattr__(self, name, float(getattr(self, name)))
+        object.__setattr__(self, "finger1", tuple(float(v) for v in self.finger1))
+        object.__setattr__(self, "finger2", tuple(float(v) for v in self.finger2))
         tips: Any = self.tip_radius
         if _is_number(tips):
             tips = (tips, tips)

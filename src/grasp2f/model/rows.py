@@ -119,8 +119,14 @@ def constraints_of(problem: GraspProblem) -> tuple[Constraint, ...]:
     """The constraint rows ``problem`` imposes: load rows first, then reach and clearance.
 
     Families without a limit in the problem (no crush limit, no torque limit,
-    no hand) are absent.
+    no hand) are absent.  Built once per problem (:attr:`GraspProblem.constraints
+    <grasp2f.GraspProblem.constraints>`, a frozen problem's rows never change).
     """
+    return problem.constraints
+
+
+def build_constraints(problem: GraspProblem) -> tuple[Constraint, ...]:
+    """The rows of :func:`constraints_of`, built (what :attr:`GraspProblem.constraints` caches)."""
     rows = [Constraint("unisense", i) for i in (1, 2)]
     rows += [Constraint("friction", i, s) for i in (1, 2) for s in ("+", "−")]
     if problem.crush is not None:
