@@ -19,17 +19,17 @@ __all__ = ["envelope", "evaluate", "feasible", "of", "optimize", "squeeze", "tol
 
 
 def _tables(name: str, *args) -> Callable[[], list]:
-    """A lazy call of ``render_table.<name>(*args)`` (rich is imported only for tables)."""
+    """A lazy call of ``tables.<name>(*args)``: the table model, built only when tables or CSV are asked for."""
     def make():
-        from . import render_table
+        from . import tables
 
-        return getattr(render_table, name)(*args)
+        return getattr(tables, name)(*args)
 
     return make
 
 
 def of(name: str, result, *args, code: int = ExitCode.OK) -> Out:
-    """``render_json.<name>_doc(*args)`` and ``render_table.<name>_tables(*args)`` for ``result``."""
+    """``render_json.<name>_doc(*args)`` and ``tables.<name>_tables(*args)`` for ``result``."""
     from . import render_json
 
     return Out(getattr(render_json, f"{name}_doc")(*args), _tables(f"{name}_tables", *args), code=code, result=result)
@@ -91,7 +91,7 @@ def squeeze(spec, thetas: Sequence[float] | None = None, *, squeeze_max: float =
                 "grasp.angle_deg", "required by `squeeze`: add angle_deg to [grasp] or pass --angle or --angles")])
         thetas = [spec.grasp_angle_deg]
     items = [squeeze_interval(spec.problem, float(t), spec.load, squeeze_max=squeeze_max) for t in thetas]
-    return Out(squeeze_doc(spec, items, squeeze_max, sweep), _tables("squeeze_tables", spec, items, sweep or table),
+    return Out(squeeze_doc(spec, items, squeeze_max, sweep), _tables("squeeze_tables", spec, items, sweep, table),
                result=items)
 
 
@@ -120,7 +120,7 @@ def withstand(spec, alpha: tuple[float, ...] | None = None, force: tuple[float, 
     f = force or (1.0, 1.0)
     m = (spec.load.moment,) * 2 if moment is None else moment
     if moment is not None and spec.is_si:
-        m = tuple(v / (spec.problem.radius * spec.force_scale) for v in m)
+        m = tuple(v / spec.moment_Nm(1.0) for v in m)  # N·m → M*, as the config reads [load] moment
     res = _withstand(spec.problem, theta, lam, a, f, m)
     return of("withstand", res, spec, res, code=ExitCode.CHECK_FAILED if check and not res.holds else ExitCode.OK)
 

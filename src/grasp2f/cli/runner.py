@@ -13,7 +13,6 @@ too, each once.
 from __future__ import annotations
 
 import os
-import re
 import sys
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
@@ -35,8 +34,8 @@ DEFAULT_CONFIG = "grasp2f.toml"
 class Out:
     """What one config's run produced.
 
-    ``doc`` is its JSON document, ``tables`` makes its rich renderables (only
-    when tables or CSV are asked for: rich is imported then), ``text`` is raw
+    ``doc`` is its JSON document, ``tables`` makes its tables and lines (the
+    :mod:`.tables` model; only when tables or CSV are asked for), ``text`` is raw
     stdout (a TOML or HTML document), ``note`` one line for stderr after the
     output, ``code`` its exit code; ``result`` the core's result object (for
     the report and for tests), never rendered.
@@ -246,72 +245,23 @@ def _emit_json(doc) -> None:
 
 
 def _emit_tables(items) -> None:
-    """Print rich renderables; every line without trailing whitespace (styles kept on a terminal)."""
-    from rich.measure import Measurement
-    from rich.table import Table
+    """Print the tables and lines of ``items`` (:mod:`.render_table`)."""
+    from .render_table import emit
 
-    con = stdout_console()
-    for it in items:
-        if isinstance(it, Table):  # numbers and units are not broken over lines; text columns wrap ...
-            forced = [col for col in it.columns if not col.no_wrap and col.justify == "right"]
-            for col in forced:
-                col.no_wrap = True
-            if Measurement.get(con, con.options.update(width=1 << 16), it).maximum > con.width:
-                for col in forced:  # ... unless the table cannot fit so: then wrapping beats cutting numbers
-                    col.no_wrap = False
-        with con.capture() as cap:
-            con.print(it)
-        text = cap.get()
-        sys.stdout.write("\n".join(_rstrip_styled(ln) for ln in text.split("\n")))
-
-
-_TAIL = re.compile(r"(?:[ \t]|\x1b\[[0-9;]*m)+$")
-_STYLE = re.compile(r"\x1b\[[0-9;]*m")
-
-
-def _rstrip_styled(line: str) -> str:
-    """``line`` without trailing blanks, even between the colour codes a terminal gets (the codes are kept)."""
-    m = _TAIL.search(line)
-    return line if m is None else line[:m.start()] + "".join(_STYLE.findall(m.group(0)))
-
-
-_DEGREES = re.compile(r"^-?\d+(\.\d+)?°$")
+    emit(items)
 
 
 def _emit_csv(items) -> None:
-    """Every rich table of ``items`` as CSV: its title (one cell), header row, data rows; a blank line between.
-
-    Cells are the table's text (units in the headers, no styling); the one-line
-    summaries between tables are left out (they are in the JSON).  The title
-    row tells the blocks apart (feasible's one table per squeeze, tolerance's
-    α, F* and M* tables).
-    """
+    """Every table of ``items`` as CSV (:func:`.tables.csv_rows`): title row, header, rows; a blank line between."""
     import csv
 
-    from rich.table import Table
-    from rich.text import Text
-
-    def plain(cell) -> str:
-        return cell.plain if isinstance(cell, Text) else str(cell)
+    from .tables import csv_rows
 
     w = csv.writer(sys.stdout, lineterminator="\n")
-    first = True
-    for it in items:
-        if not isinstance(it, Table):
-            continue
-        if not first:
+    for row in csv_rows(items):
+        if row is None:
             sys.stdout.write("\n")
-        first = False
-        if it.title:
-            w.writerow([plain(it.title)])
-        heads = [plain(c.header) for c in it.columns]
-        cols = [[plain(cell) for cell in c.cells] for c in it.columns]
-        for j, col in enumerate(cols):  # angles: bare numbers, the degree sign moves to the header
-            if any(col) and all(_DEGREES.match(cell) for cell in col if cell):
-                cols[j] = [cell.removesuffix("°") for cell in col]
-                heads[j] += " (°)"
-        w.writerow(heads)
-        for row in zip(*cols):
+        else:
             w.writerow(row)
 
 
@@ -343,7 +293,7 @@ def squeeze_max_of(spec, value: float | None, default: float) -> float:
         return default
     if not (value >= 0 and value < float("inf")):
         raise ModelError(f"--squeeze-max: must be a finite number ≥ 0 (got {value})")
-    return value / (spec.force_scale or 1.0)
+    return value / spec.force_N(1.0) if spec.is_si else value
 
 
 @contextmanager
