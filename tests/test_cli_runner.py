@@ -153,7 +153,7 @@ def test_help_shows_plain_metavars():
 
 
 def test_trailing_blanks_go_even_between_colour_codes():
-    from grasp2f.cli.runner import _rstrip_styled
+    from grasp2f.cli.render_table import _rstrip_styled
 
     assert _rstrip_styled("ab \x1b[0m \x1b[1m \x1b[0m") == "ab\x1b[0m\x1b[1m\x1b[0m"
     assert _rstrip_styled("x \t ") == "x" and _rstrip_styled("plain") == "plain"

@@ -267,11 +267,12 @@ def test_every_number_is_the_json_of_the_listed_command(which):
         want = lookup(docs[doc], p)
         assert value == want, (path, value, want)
         seen.add(path)
-        # the text a person reads is that value, rounded (∞ for an unbounded end)
+        # the text a person reads is that value, rounded (toward the inside at the end of a set, as the
+        # terminal's tables: within one unit of the last digit shown; ∞ for an unbounded end)
         if value is None:
-            assert text in ("∞", "−∞"), (path, text)
+            assert text in ("∞", "-∞"), (path, text)
         else:
-            assert math.isclose(shown_value(text), value, rel_tol=5e-6, abs_tol=6e-4), (path, text, value)
+            assert math.isclose(shown_value(text), value, rel_tol=1.1e-5, abs_tol=1.1e-3), (path, text, value)
     # and nothing the tables promise is missing: every interval end of every family, band and envelope
     fe = docs["feasible"]
     for k, res in enumerate(fe["results"]):

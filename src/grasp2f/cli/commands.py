@@ -555,21 +555,13 @@ def motion(
             check_image_path(plot_out, "--plot", "motion")
 
     def work(spec):
-        from ..motion import body_of
-        from ..motion import motion as _motion
-        from ..trajectory import iter_trajectory, spool_trajectory
         from .render_json import motion_jsonl
 
-        spec.need_grasp("motion")
-        body, keep = body_of(spec), plot_out is not None
-        if jsonl:  # read and validate the whole file first: a bad line leaves stdout empty
-            with spool_trajectory(trajectory, block=block) as blocks:
-                res = _motion(spec, blocks, body=body, block=block, keep_samples=keep,
-                              on_block=lambda b: write_whole(motion_jsonl(spec, b)))
-            out = Out()
-        else:
-            res = _motion(spec, iter_trajectory(trajectory, block=block), body=body, block=block, keep_samples=keep)
-            out = documents.of("motion", res, spec, res)
+        on_block = (lambda b: write_whole(motion_jsonl(spec, b))) if jsonl else None
+        out = documents.motion(spec, trajectory, block=block, keep_samples=plot_out is not None, on_block=on_block)
+        res = out.result
+        if jsonl:
+            out = Out(result=res)
         code = ExitCode.CHECK_FAILED if check_ and not res.holds else ExitCode.OK
         note = None if plot_out is None else save_figure(
             lambda _: importlib.import_module("grasp2f.cli.plots_motion").make_motion_figure(spec, res),

@@ -15,7 +15,7 @@ from ..errors import ConfigError, ConfigProblem, ModelError
 from .exits import ExitCode
 from .runner import Out
 
-__all__ = ["envelope", "evaluate", "feasible", "of", "optimize", "squeeze", "tolerance", "withstand"]
+__all__ = ["envelope", "evaluate", "feasible", "motion", "of", "optimize", "squeeze", "tolerance", "withstand"]
 
 
 def _tables(name: str, *args) -> Callable[[], list]:
@@ -132,3 +132,26 @@ def optimize(spec, squeeze_max: float | None = None, *, progress=None) -> Out:
     lam_max = spec.optimize_squeeze_max if squeeze_max is None else squeeze_max
     res = _optimize(spec.problem, spec.optimize_index, spec.load, squeeze_max=lam_max, progress=progress)
     return of("optimize", res, spec, res)
+
+
+def motion(spec, trajectory: str, *, block: int | None = None, keep_samples: bool = False, stdin=None,
+           on_block=None) -> Out:
+    """``grasp2f motion``: the verdict along a trajectory file (``-``: stdin, or ``stdin`` a binary stream).
+
+    ``keep_samples``: keep every sample (for a plot); ``on_block(block)``: called with each block of
+    samples, after the whole file has been read and validated (``--jsonl`` streams them).
+    """
+    from ..motion import body_of
+    from ..motion import motion as _motion
+    from ..trajectory import DEFAULT_BLOCK, iter_trajectory, spool_trajectory
+
+    spec.need_grasp("motion")
+    n = DEFAULT_BLOCK if block is None else block
+    if on_block is not None:  # read and validate the whole file first: a bad line leaves stdout empty
+        with spool_trajectory(trajectory, block=n) as blocks:
+            res = _motion(spec, blocks, body=body_of(spec), block=n, keep_samples=keep_samples, on_block=on_block)
+    else:
+        kw = {} if stdin is None else {"stdin": stdin}
+        res = _motion(spec, iter_trajectory(trajectory, block=n, **kw), body=body_of(spec), block=n,
+                      keep_samples=keep_samples)
+    return of("motion", res, spec, res)

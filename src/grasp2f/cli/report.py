@@ -24,27 +24,28 @@ __all__ = ["require_extras", "read_config", "check_output", "check_date",
 import dataclasses
 import hashlib
 import io
-import json
 import os
 import re
 import shlex
 import sys
 import warnings
-from collections.abc import Iterable, Sequence
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import IO, TYPE_CHECKING, Any, NotRequired, TypeAlias, TypedDict
+from typing import IO, TYPE_CHECKING, Any, TypeAlias, TypedDict
 
 from ..files import atomic_write_text, check_output_path
+from .tables import Cell as TableCell
+from .tables import Column, Item, Num, Row, compact, deg, inward, phrase, seconds, val
+from .tables import Table as TableModel
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
     from ..config import Spec
     from ..feasible import FeasibleResult
-    from ..intervals import IntervalSet
     from ..motion import MotionResult
     from ..tolerance import ToleranceResult
+    from .runner import Out
 
 #: ``grasp2f squeeze --angles`` sweep of the squeeze-interval section (LO:HI:STEP in degrees, as cited).
 SQUEEZE_ANGLES = "1:179:1"
@@ -61,10 +62,6 @@ _SIZES = {"grasp": (8.0, 5.0), "friction": (10.0, 4.6), "normal": (10.0, 4.6), "
           "envelope": (9.0, 7.5), "squeeze": (9.0, 4.6),
           "motion": (10.0, 8.0)}
 
-_VERB = {"friction": ("slips", "slip"), "unisense": ("lifts off", "lift off"),
-         "crush": ("reaches its crush limit", "reach their crush limits"),
-         "torque": ("saturates", "saturate"), "reach": ("runs out of reach", "run out of reach"),
-         "clearance": ("collides", "collide")}
 
 
 # ------------------------------------------------------------------- types
@@ -93,9 +90,10 @@ class TrajectoryInfo(TypedDict):
 
 
 class ReportData(TypedDict):
-    """What :func:`collect` computes: documents, their objects, the commands that print them."""
+    """What :func:`collect` computes: documents, their objects, their tables, the commands that print them."""
 
     docs: dict[str, JSONDoc]
+    tables: dict[str, list[Item]]
     objects: ReportObjects
     commands: dict[str, str]
     spec_opt: Spec | None
@@ -103,8 +101,7 @@ class ReportData(TypedDict):
 
 
 class _MotionRun(TypedDict):
-    doc: JSONDoc
-    result: MotionResult
+    out: Out
     sha256: str | None
     nbytes: int | None
 
@@ -112,17 +109,13 @@ class _MotionRun(TypedDict):
 class Cell(TypedDict):
     """A table cell: numbers (``range`` cells pair them as lo … hi) or text, and ``sub``: a line below."""
 
-    nums: list[_Num]
+    nums: list[Num]
     text: str
     cls: str
     range: bool
     sub: str
 
 
-Row: TypeAlias = list[Cell]
-
-Bindings: TypeAlias = tuple[tuple[str, ...], tuple[str, ...]]
-"""(lo_binding, hi_binding) of one interval."""
 
 
 class Table(TypedDict):
@@ -131,10 +124,9 @@ class Table(TypedDict):
     id: str
     doc: str
     caption: str
-    caption_nums: list[_Num]
+    caption_nums: list[Num]
     head: list[str]
-    rows: list[Row]
-    deviation: NotRequired[list[_Num]]
+    rows: list[list[Cell]]
 
 
 
@@ -312,28 +304,40 @@ def collect(spec: Spec, raw: bytes, overrides: Overrides | None = None, *, angle
     from .render_json import check_doc
 
     docs: dict[str, JSONDoc] = {}
+    tabs: dict[str, list[Item]] = {}
     objs: ReportObjects = {}
+
+    def cite(name: str, out) -> None:  # the command's document and its tables, from the one Out
+        docs[name], tabs[name] = out.document, out.tables()
+
     # grasp2f motion CONFIG TRAJECTORY [--angle --squeeze] --json (first: a bad file fails before the long work)
     traj = None
     if trajectory is not None:
         traj = _motion(spec, trajectory)
-        docs["motion"], objs["motion"] = traj["doc"], traj["result"]
+        cite("motion", traj["out"])
+        objs["motion"] = traj["out"].result
     spec.need_grasp("report")
     # grasp2f feasible CONFIG --json
     out = documents.feasible(spec, grid_points=GRID_POINTS)
-    docs["feasible"], objs["feasible"] = out.document, out.result
+    cite("feasible", out)
+    objs["feasible"] = out.result
     # grasp2f tolerance / evaluate CONFIG [--angle --squeeze] --json
-    docs["tolerance"], docs["evaluate"], objs["tolerance"] = _tolerance_and_state(spec)
+    tol = documents.tolerance(spec, command="report")
+    cite("tolerance", tol)
+    objs["tolerance"] = tol.result
+    cite("evaluate", documents.evaluate(spec, command="report"))
     # grasp2f squeeze CONFIG --angles LO:HI:STEP --json
-    docs["squeeze"] = documents.squeeze(spec, range_values(SQUEEZE_ANGLES, "--angles")).document
+    cite("squeeze", documents.squeeze(spec, range_values(SQUEEZE_ANGLES, "--angles")))
     # grasp2f optimize CONFIG --json
-    docs["optimize"] = documents.optimize(spec).document
+    cite("optimize", documents.optimize(spec))
     # the optimum, re-read from the same bytes with --angle/--squeeze as the cited command gives them
     spec_opt, opt_grasp = _optimum_spec(spec, raw, overrides, docs["optimize"]["best"])
     if spec_opt is not None:
-        docs["tolerance_opt"], docs["evaluate_opt"], objs["tolerance_opt"] = _tolerance_and_state(spec_opt)
+        tol = documents.tolerance(spec_opt, command="report")
+        docs["tolerance_opt"], objs["tolerance_opt"] = tol.document, tol.result
+        docs["evaluate_opt"] = documents.evaluate(spec_opt, command="report").document
     # grasp2f envelope CONFIG [--angle --squeeze] --json
-    docs["envelope"] = documents.envelope(spec, ENVELOPE_STEP, command="report").document
+    cite("envelope", documents.envelope(spec, ENVELOPE_STEP, command="report"))
     # grasp2f check CONFIG --json (the resolved config)
     docs["check"] = check_doc(spec)
     commands = _commands(spec.source, _grasp_opts(spec, angle, squeeze), opt_grasp)
@@ -342,15 +346,8 @@ def collect(spec: Spec, raw: bytes, overrides: Overrides | None = None, *, angle
     info: TrajectoryInfo | None = None
     if traj is not None and trajectory is not None:
         info = {"source": trajectory, "sha256": traj["sha256"], "nbytes": traj["nbytes"]}
-    return {"docs": docs, "objects": objs, "commands": commands, "spec_opt": spec_opt, "trajectory": info}
-
-
-def _tolerance_and_state(s: Spec) -> tuple[JSONDoc, JSONDoc, ToleranceResult]:
-    """``grasp2f tolerance`` and ``grasp2f evaluate`` at the spec's grasp: their documents, and the bands."""
-    from . import documents
-
-    tol = documents.tolerance(s, command="report")
-    return tol.document, documents.evaluate(s, command="report").document, tol.result
+    return {"docs": docs, "tables": tabs, "objects": objs, "commands": commands, "spec_opt": spec_opt,
+            "trajectory": info}
 
 
 def _optimum_spec(spec: Spec, raw: bytes, overrides: Overrides | None,
@@ -375,30 +372,20 @@ def _motion_command(spec: Spec, trajectory: str, angle: float | None, squeeze: f
 
 
 def _motion(spec: Spec, trajectory: str) -> _MotionRun:
-    """``grasp2f motion CONFIG TRAJECTORY --json``: the same calls, keeping the samples for the plot."""
+    """``grasp2f motion CONFIG TRAJECTORY --json`` (:func:`.documents.motion`), keeping the samples for the plot."""
     from ..errors import ModelError
+    from . import documents
 
-    try:
-        from ..motion import body_of
-        from ..motion import motion as run_motion
-        from ..trajectory import DEFAULT_BLOCK, iter_trajectory
-        from .render_json import motion_doc
-    except ImportError:
-        raise ModelError("--trajectory: this version of grasp2f has no motion feature (`grasp2f motion`)") from None
     if spec.source == "<stdin>" and trajectory == "-":
         raise ModelError("--trajectory: cannot be - when CONFIG is - too (standard input can be read only once)")
-    body = body_of(spec)
     data = _read_stdin_trajectory() if trajectory == "-" else None
-    stdin = None if data is None else io.BytesIO(data)
-    res = run_motion(spec, iter_trajectory(trajectory, block=DEFAULT_BLOCK, stdin=stdin), body=body,
-                     block=DEFAULT_BLOCK, keep_samples=True)
+    out = documents.motion(spec, trajectory, keep_samples=True, stdin=None if data is None else io.BytesIO(data))
     if data is None and trajectory != "-":
         try:
             data = Path(trajectory).read_bytes()
         except OSError:
             data = None
-    return {"doc": motion_doc(spec, res), "result": res,
-            "sha256": None if data is None else hashlib.sha256(data).hexdigest(),
+    return {"out": out, "sha256": None if data is None else hashlib.sha256(data).hexdigest(),
             "nbytes": None if data is None else len(data)}
 
 
@@ -521,261 +508,99 @@ def figures(spec: Spec, data: ReportData) -> dict[str, str]:
     return out
 
 
-# -------------------------------------------------------------- formatting
-def _deg(v: float | None) -> str:
-    return "—" if v is None else f"{v:.3f}°".replace("-", "−")
-
-
-def _g(v: float | None, lo_end: bool = False) -> str:
-    if v is None:
-        return "−∞" if lo_end else "∞"
-    if v == 0:
-        return "0"
-    return f"{v:.6g}".replace("-", "−")
-
-
-def _signed_deg(v: float) -> str:
-    return f"{v:+.3f}°".replace("-", "−")
-
-
-_NUMBERED = re.compile(r"^(.*?)(\w+) (\d+)((?: .*)?)$")
-
-
-def compact(names: Iterable[str]) -> str:
-    """Group names that differ only in one number.
-
-    ("torque joint 1", "torque joint 4") → "torque joints 1, 4";
-    ("clearance finger 1 distal link", "clearance finger 2 distal link") →
-    "clearance fingers 1, 2 distal link"; other names stay as they are.
-    """
-    groups: dict[tuple[str, str | None, str | None], list[str]] = {}  # (head, word, tail) → the numbers
-    for name in names:
-        m = _NUMBERED.match(name)
-        key = (m.group(1), m.group(2), m.group(4)) if m else (name, None, None)
-        groups.setdefault(key, []).append(m.group(3) if m else "")
-    parts = []
-    for (head, word, tail), nums in groups.items():
-        if word is None:
-            parts.append(head)
-        elif len(nums) == 1:
-            parts.append(f"{head}{word} {nums[0]}{tail}")
-        else:
-            parts.append(f"{head}{word}s {', '.join(sorted(nums, key=int))}{tail}")
-    return "; ".join(parts)
-
-
-def _phrase(names: Sequence[str]) -> str:
-    """Bindings with what happens there: "friction contact 2 slips"."""
-    if not names:
-        return "nothing binds"
-    out = []
-    groups: dict[str, list[str]] = {}
-    for n in names:
-        groups.setdefault(n.split(" ", 1)[0], []).append(n)
-    for fam, ns in groups.items():
-        c = compact(ns)
-        plural = len(ns) > 1
-        verb = _VERB.get(fam, ("binds", "bind"))[1 if plural else 0]
-        out.append(f"{c} {verb}")
-    return " and ".join(out)
-
-
-class _Num:
-    """One number in a table: text shown, full value and its JSON path."""
-
-    __slots__ = ("path", "text", "unit", "value")
-
-    def __init__(self, text: str, value: object, path: str, unit: str = "") -> None:
-        self.text, self.value, self.path, self.unit = text, value, path, unit
-
-    @property
-    def data_value(self) -> str:
-        return "null" if self.value is None else json.dumps(self.value)
-
-
-def _n(doc: str, path: Sequence[str | int], value: Any, fmt: str, unit: str = "", lo_end: bool = False) -> _Num:
-    p = f"{doc}:" + "/".join(str(x) for x in path)
-    if fmt == "deg":
-        text = _deg(value)
-    elif fmt == "sdeg":
-        text = _signed_deg(value)
-    else:
-        text = _g(value, lo_end)
-    return _Num(text, value, p, unit)
-
-
-def _cell(*nums: _Num | None, text: str = "", cls: str = "", sub: str = "") -> Cell:
-    """A table cell: numbers (``range`` cells pair them as lo … hi) or text, and ``sub``: a line below (a binding)."""
-    return {"nums": [n for n in nums if n is not None], "text": text, "cls": cls, "range": "range" in cls.split(),
-            "sub": sub}
-
-
-def _interval_rows(doc_name: str, base: list[str | int], pairs: list[list[float | None]], bindings: list[Bindings],
-                   fmt: str, label: str, lo_text: str, hi_text: str,
-                   si: tuple[list[str | int], str, list[list[float | None]]] | None = None, cls: str = "") -> list[Row]:
-    """Rows of one constraint's interval set (``pairs`` from the doc, ``bindings`` [(lo_b, hi_b)])."""
-    rows = []
-    if not pairs:
-        return [[_cell(text=label, cls="name " + cls), _cell(text="none", cls="bad"), _cell()]]
-    for i, (lo, hi) in enumerate(pairs):
-        lb, hb = bindings[i] if i < len(bindings) else ((), ())
-        lo_c = [_n(doc_name, base + [i, 0], lo, fmt, lo_end=True)]
-        hi_c = [_n(doc_name, base + [i, 1], hi, fmt)]
-        if si is not None:  # (path of the SI twin list in the same doc, unit, the list)
-            si_base, unit, si_pairs = si
-            lo_c.append(_n(doc_name, si_base + [i, 0], si_pairs[i][0], "g", unit, lo_end=True))
-            hi_c.append(_n(doc_name, si_base + [i, 1], si_pairs[i][1], "g", unit))
-        rows.append([_cell(text=label if i == 0 else "", cls="name " + cls),
-                     _cell(*lo_c, cls="num", sub=compact(lb) if lb else lo_text),
-                     _cell(*hi_c, cls="num", sub=compact(hb) if hb else hi_text)])
-    return rows
-
-
-def _bind_pairs(iset: IntervalSet) -> list[Bindings]:
-    return [(iv.lo_binding, iv.hi_binding) for iv in iset]
-
-
-def _dict_bind_pairs(ivs: list[JSONDoc]) -> list[Bindings]:
-    return [(tuple(d["lo_binding"]), tuple(d["hi_binding"])) for d in ivs]
-
-
 # ------------------------------------------------------------------ tables
+def _num(text: str, value: Any, path: str, unit: str = "") -> Num:
+    """A number of a report-only table (the compare and motion summaries), in the model's own formatting."""
+    return Num(text, value, path, unit)
+
+
+def _g(v: float | None, side: int = 0) -> str:
+    return ("-∞" if side > 0 else "∞") if v is None else val(v, side)
+
+
+def _html(t: TableModel, rows: list[Row] | None = None, caption: str | None = None) -> Table:
+    """A model table (:mod:`.tables`) as the template draws it: each binding as a line under its number."""
+    heads = [c.head + (f", {c.bound}" if c.bound else "") for c in t.columns]
+    out_rows: list[list[Cell]] = []
+    for r in t.rows if rows is None else rows:
+        cells: list[Cell] = []
+        for j, (c, col) in enumerate(zip(r.cells, t.columns, strict=True)):
+            cls = [{"name": "name", "ok": "ok", "bad": "bad", "strong": "name"}.get(c.style or col.style, "")]
+            if col.numeric:
+                cls.append("num")
+            if c.range:
+                cls.append("range")
+            if j == 0 and r.style == "all":
+                cls.append("all")
+            cells.append({"nums": list(c.nums), "text": c.text, "cls": " ".join(x for x in cls if x),
+                          "range": c.range, "sub": c.bound})
+        out_rows.append(cells)
+    cap = t.title if caption is None else caption
+    if t.caption:
+        cap += f" ({t.caption})"
+    return {"id": f"table-{t.id}", "doc": t.doc, "caption": cap, "caption_nums": [], "head": heads,
+            "rows": out_rows}
+
+
+def _model(data: ReportData, name: str) -> list[TableModel]:
+    return [it for it in data["tables"][name] if isinstance(it, TableModel)]
+
+
 def _feasible_tables(spec: Spec, data: ReportData) -> list[Table]:
-    doc, res = data["docs"]["feasible"], data["objects"]["feasible"]
-    out: list[Table] = []
-    for k, (item, r) in enumerate(zip(doc["results"], res, strict=True)):
-        cap = [_n("feasible", ["results", k, "squeeze"], item["squeeze"], "g")]
-        if spec.is_si:
-            cap.append(_n("feasible", ["results", k, "squeeze_N"], item["squeeze_N"], "g", "N"))
-        rows = _interval_rows("feasible", ["results", k, "feasible_deg"], item["feasible_deg"],
-                              _dict_bind_pairs(item["feasible"]), "deg", "all constraints", "θ → 0°", "θ → 180°",
-                              cls="all")
-        for fam, pairs in item["constraints"].items():
-            rows += _interval_rows("feasible", ["results", k, "constraints", fam], pairs,
-                                   _bind_pairs(r.families[fam]), "deg", fam, "θ → 0°", "θ → 180°")
-        out.append({"id": f"table-feasible-{k}", "doc": "feasible", "caption_nums": cap,
-                    "caption": "Feasible grasp angles θ at squeeze λ' =",
-                    "head": ["constraint", "from θ, bound by", "to θ, bound by"], "rows": rows})
-    return out
-
-
-_TOL_VARS = (("alpha", "band_deg", "deg", "load direction α", "α"),
-             ("force", "band", "g", "load magnitude F* = F / F_nom", "F*"),
-             ("moment", "band", "g", "load moment M* = M / (r F_nom)", "M*"))
+    return [_html(t) for t in _model(data, "feasible")]
 
 
 def _tolerance_tables(spec: Spec, data: ReportData) -> list[Table]:
-    doc, res = data["docs"]["tolerance"], data["objects"]["tolerance"]
-    out: list[Table] = []
-    for var, key, fmt, title, sym in _TOL_VARS:
-        if var not in doc:
-            continue
-        d, band = doc[var], getattr(res, var)
-        si: tuple[list[str | int], str, list[list[float | None]]] | None = None
-        if spec.is_si and var == "force":
-            si = ([var, "band_N"], "N", d["band_N"])
-        if spec.is_si and var == "moment":
-            si = ([var, "band_Nm"], "N·m", d["band_Nm"])
-        lo_t, hi_t = ("0°", "360°") if var == "alpha" else (("F* = 0", "unbounded") if var == "force"
-                                                             else ("unbounded", "unbounded"))
-        rows = _interval_rows("tolerance", [var, key], d[key], _dict_bind_pairs(d["intervals"]), fmt,
-                              "all constraints", lo_t, hi_t, si=si, cls="all")
-        for fam, pairs in d["constraints"].items():
-            rows += _interval_rows("tolerance", [var, "constraints", fam], pairs, _bind_pairs(band.families[fam]),
-                                   fmt, fam, lo_t, hi_t)
-        cap = [_n("tolerance", [var, "nominal"], d["nominal"], fmt)]
-        extra = []
-        if var == "alpha" and d.get("deviation_deg") is not None:
-            extra = [_n("tolerance", [var, "deviation_deg", 0], d["deviation_deg"][0], "sdeg"),
-                     _n("tolerance", [var, "deviation_deg", 1], d["deviation_deg"][1], "sdeg")]
-        out.append({"id": f"table-tolerance-{var}", "doc": "tolerance", "caption": f"Tolerable {title}; nominal",
-                    "caption_nums": cap, "deviation": extra,
-                    "head": ["constraint", f"from {sym}, bound by", f"to {sym}, bound by"], "rows": rows})
-    return out
+    return [_html(t) for t in _model(data, "tolerance")]
 
 
 def _state_tables(spec: Spec, data: ReportData) -> list[Table]:
-    """The candidate's state (``grasp2f evaluate``): contacts, joints, every margin."""
-    ev = data["docs"]["evaluate"]
-    out: list[Table] = []
-    rows = []
-    for i, c in enumerate(ev["contacts"]):
-        cells = [_cell(text=f"contact {c['contact']}", cls="name"),
-                 _cell(_n("evaluate", ["contacts", i, "normal"], c["normal"], "g"),
-                       _n("evaluate", ["contacts", i, "normal_N"], c["normal_N"], "g", "N") if spec.is_si else None,
-                       cls="num"),
-                 _cell(_n("evaluate", ["contacts", i, "tangential"], c["tangential"], "g"),
-                       _n("evaluate", ["contacts", i, "tangential_N"], c["tangential_N"], "g", "N")
-                       if spec.is_si else None, cls="num"),
-                 _cell(_n("evaluate", ["contacts", i, "friction_angle_deg"], c["friction_angle_deg"], "deg"),
-                       cls="num"),
-                 _cell(_n("evaluate", ["contacts", i, "friction_limit_deg"], c["friction_limit_deg"], "deg"),
-                       cls="num")]
-        rows.append(cells)
-    out.append({"id": "table-contacts", "doc": "evaluate", "caption": "Contact forces at the candidate grasp",
-                "caption_nums": [], "head": ["", "normal C'n", "tangential C't", "friction angle β", "limit arctan μ"],
-                "rows": rows})
-    if "torques" in ev:
-        rows = []
-        for (jk, jv), (tk, tv) in zip(ev["joints_deg"].items(), ev["torques"].items(), strict=True):
-            rows.append([_cell(text=tk.replace("joint", "joint "), cls="name"),
-                         _cell(_n("evaluate", ["joints_deg", jk], jv, "deg"), cls="num"),
-                         _cell(_n("evaluate", ["torques", tk], tv, "g"),
-                               _n("evaluate", ["torques_Nm", tk], ev["torques_Nm"][tk], "g", "N·m")
-                               if spec.is_si else None, cls="num")])
-        out.append({"id": "table-joints", "doc": "evaluate", "caption": "Joint angles and torques",
-                    "caption_nums": [], "head": ["joint", "angle φ", "torque τ' = τ / (a F_nom)"], "rows": rows})
-    rows = []
-    for i, c in enumerate(ev["constraints"]):
-        rows.append([_cell(text=c["name"], cls="name"), _cell(text=c["family"]),
-                     _cell(_n("evaluate", ["constraints", i, "margin"], c["margin"], "g"), cls="num"),
-                     _cell(text="holds" if c["holds"] else "violated", cls="ok" if c["holds"] else "bad")])
-    out.append({"id": "table-margins", "doc": "evaluate", "caption": "Every constraint's margin at the nominal load",
-                "caption_nums": [], "head": ["constraint", "family", "margin", ""], "rows": rows})
-    return out
+    """The candidate's state (``grasp2f evaluate``): joints, contacts, torques, every margin."""
+    return [_html(t) for t in _model(data, "evaluate")]
 
 
 def _squeeze_table(spec: Spec, data: ReportData) -> Table:
-    doc = data["docs"]["squeeze"]
-    rows = []
-    key = "interval"
-    for i, it in enumerate(doc["sweep"]):
-        t = it["angle_deg"]
-        if abs(t / SQUEEZE_TABLE_EVERY - round(t / SQUEEZE_TABLE_EVERY)) > 1e-9:
-            continue
-        th = _cell(_n("squeeze", ["sweep", i, "angle_deg"], t, "deg"), cls="num")
-        if it[key] is None:
-            rows.append([th, _cell(text="none", cls="bad", sub="conflict: " + compact(it["conflict"])), _cell()])
-            continue
-        lo = [_n("squeeze", ["sweep", i, key, 0], it[key][0], "g")]
-        hi = [_n("squeeze", ["sweep", i, key, 1], it[key][1], "g")]
-        if spec.is_si:
-            lo.append(_n("squeeze", ["sweep", i, "interval_N", 0], it["interval_N"][0], "g", "N"))
-            hi.append(_n("squeeze", ["sweep", i, "interval_N", 1], it["interval_N"][1], "g", "N"))
-        rows.append([th, _cell(*lo, cls="num", sub=compact(it["lo_binding"]) or "λ′ ≥ 0"),
-                     _cell(*hi, cls="num", sub=compact(it["hi_binding"]) or "unbounded")])
-    return {"id": "table-squeeze", "doc": "squeeze", "caption": f"Squeeze interval every {SQUEEZE_TABLE_EVERY:g}° "
-            "of θ (the figure and the cited JSON have every degree)", "caption_nums": [],
-            "head": ["θ", "λ' min, bound by", "λ' max, bound by"], "rows": rows}
+    """The ``squeeze --angles`` table, every :data:`SQUEEZE_TABLE_EVERY` degrees of θ."""
+    (t,) = _model(data, "squeeze")
+    rows = [r for r in t.rows if r.key is not None
+            and abs(r.key / SQUEEZE_TABLE_EVERY - round(r.key / SQUEEZE_TABLE_EVERY)) <= 1e-9]
+    return _html(t, rows, f"{t.title}; every {SQUEEZE_TABLE_EVERY:g}° of θ (the figure and the cited JSON have "
+                 "every degree)")
 
 
-def _alpha_dev_cells(doc_name: str, tol: JSONDoc) -> Cell:
+def _optimize_table(spec: Spec, data: ReportData) -> Table | None:
+    tabs = _model(data, "optimize")
+    return _html(tabs[0]) if tabs else None
+
+
+def _envelope_table(spec: Spec, data: ReportData) -> Table:
+    (t,) = _model(data, "envelope")
+    return _html(t)
+
+
+def _alpha_dev_cell(doc_name: str, tol: JSONDoc) -> TableCell:
     a = tol.get("alpha")
     if a is None or a.get("deviation_deg") is None:
-        return _cell(text="fails", cls="bad")
+        return TableCell(text="fails", style="bad")
     lo, hi = a["deviation_deg"]
-    return _cell(_n(doc_name, ["alpha", "deviation_deg", 0], lo, "sdeg"),
-                 _n(doc_name, ["alpha", "deviation_deg", 1], hi, "sdeg"), cls="num range")
+    return TableCell((_num(inward(lo, "+.3f", 1) + "°", lo, "alpha/deviation_deg/0"),
+                      _num(inward(hi, "+.3f", -1) + "°", hi, "alpha/deviation_deg/1")), range=True)
 
 
-def _band_cell(doc_name: str, tol: JSONDoc, var: str, key: str) -> Cell:
+def _band_cell(tol: JSONDoc, var: str, key: str) -> TableCell:
     d = tol.get(var)
     if d is None or not d[key]:
-        return _cell(text="none", cls="bad")
-    nums = []
+        return TableCell(text="none", style="bad")
+    nums: list[Num] = []
     for i, (lo, hi) in enumerate(d[key]):
-        nums += [_n(doc_name, [var, key, i, 0], lo, "g", lo_end=True), _n(doc_name, [var, key, i, 1], hi, "g")]
-    return _cell(*nums, cls="num range")
+        nums += [_num(_g(lo, 1), lo, f"{var}/{key}/{i}/0"), _num(_g(hi, -1), hi, f"{var}/{key}/{i}/1")]
+    return TableCell(tuple(nums), range=True)
+
+
+def _docs_cell(cell: TableCell, doc: str) -> TableCell:
+    """``cell`` with each number's path in document ``doc`` (a table citing several documents)."""
+    return TableCell(tuple(n._replace(path=f"{doc}:{n.path}" if n.path else "") for n in cell.nums), cell.text,
+                     cell.style, cell.bound, cell.range)
 
 
 def _compare_table(spec: Spec, data: ReportData) -> Table | None:
@@ -789,155 +614,73 @@ def _compare_table(spec: Spec, data: ReportData) -> Table | None:
         tol, ev = docs["tolerance" + suffix], docs["evaluate" + suffix]
         g, q = ev["grasp"], ev["quality"]
         e, t = "evaluate" + suffix, "tolerance" + suffix
-        sq = [_n(e, ["grasp", "squeeze"], g["squeeze"], "g")]
+        sq = [_num(val(g["squeeze"]), g["squeeze"], "grasp/squeeze")]
         if spec.is_si:
-            sq.append(_n(e, ["grasp", "squeeze_N"], g["squeeze_N"], "g", "N"))
-        cols.append([
-            _cell(_n(e, ["grasp", "angle_deg"], g["angle_deg"], "deg"), cls="num"),
-            _cell(*sq, cls="num"),
-            _cell(text="holds" if ev["holds"] else "FAILS", cls="ok" if ev["holds"] else "bad"),
-            _alpha_dev_cells(t, tol),
-            _band_cell(t, tol, "force", "band"),
-            _band_cell(t, tol, "moment", "band"),
-            _cell(_n(e, ["quality", "disturbance_radius"], q["disturbance_radius"], "g"), cls="num"),
-            _cell(_n(e, ["quality", "epsilon_l1"], q["epsilon_l1"], "g"), cls="num"),
-            _cell(text="yes" if q["force_closure"] else "no"),
-        ])
+            sq.append(Num(val(g["squeeze_N"]), g["squeeze_N"], "grasp/squeeze_N", "N", True))
+        cells = [
+            (e, TableCell((_num(deg(g["angle_deg"]), g["angle_deg"], "grasp/angle_deg"),))),
+            (e, TableCell(tuple(sq))),
+            (e, TableCell(text="holds" if ev["holds"] else "FAILS", style="ok" if ev["holds"] else "bad")),
+            (t, _alpha_dev_cell(t, tol)),
+            (t, _band_cell(tol, "force", "band")),
+            (t, _band_cell(tol, "moment", "band")),
+            (e, TableCell((_num(_g(q["disturbance_radius"]), q["disturbance_radius"],
+                                "quality/disturbance_radius"),))),
+            (e, TableCell((_num(_g(q["epsilon_l1"]), q["epsilon_l1"], "quality/epsilon_l1"),))),
+            (e, TableCell(text="yes" if q["force_closure"] else "no")),
+        ]
+        cols.append([_docs_cell(c, d) for d, c in cells])
     labels = ["grasp angle θ", "squeeze λ'", "nominal load", "α deviation", "F* band", "M* band",
               "disturbance radius", "ε (L1)", "force closure"]
-    rows = [[_cell(text=lab, cls="name")] + [c[k] for c in cols] for k, lab in enumerate(labels)]
-    return {"id": "table-compare", "doc": "", "caption": f"The candidate against the optimum by {opt['index']}",
-            "caption_nums": [], "head": ["", "candidate", "optimum"], "rows": rows}
-
-
-def _optimize_table(spec: Spec, data: ReportData) -> Table:
-    doc = data["docs"]["optimize"]
-    rows = []
-    entries: list[tuple[str, JSONDoc, list[str | int]]] = [("best", doc["best"], ["best"])] if doc["best"] else []
-    entries += [(f"local optimum {i + 1}", o, ["others", i]) for i, o in enumerate(doc["others"])]
-    for label, o, base in entries:
-        sq = [_n("optimize", base + ["squeeze"], o["squeeze"], "g")]
-        if spec.is_si:
-            sq.append(_n("optimize", base + ["squeeze_N"], o["squeeze_N"], "g", "N"))
-        rows.append([_cell(text=label, cls="name"), _cell(_n("optimize", base + ["angle_deg"], o["angle_deg"], "deg"),
-                                                          cls="num"),
-                     _cell(*sq, cls="num"), _cell(_n("optimize", base + ["value"], o["value"], "g"), cls="num"),
-                     _cell(text=compact(o["active"]), cls="bind")])
-    return {"id": "table-optimize", "doc": "optimize", "caption": f"Optimum by {doc['index']} over θ and "
-            "λ' ∈ [0, λ'max]; λ'max", "caption_nums": [_n("optimize", ["squeeze_max"], doc["squeeze_max"], "g")],
-            "head": ["", "θ", "λ'", doc["index"], "active constraints"], "rows": rows}
-
-
-def _envelope_table(spec: Spec, data: ReportData) -> Table:
-    doc = data["docs"]["envelope"]
-    rows = []
-    for i, d in enumerate(doc["directions"]):
-        a = _cell(_n("envelope", ["directions", i, "angle_deg"], d["angle_deg"], "deg"), cls="num")
-        if not d["force_band"]:
-            rows.append([a, _cell(text="none", cls="bad"), _cell()])
-            continue
-        for j, (lo, hi) in enumerate(d["force_band"]):
-            iv = d["intervals"][j]
-            lo_c = [_n("envelope", ["directions", i, "force_band", j, 0], lo, "g", lo_end=True)]
-            hi_c = [_n("envelope", ["directions", i, "force_band", j, 1], hi, "g")]
-            if spec.is_si:
-                lo_c.append(_n("envelope", ["directions", i, "force_band_N", j, 0], d["force_band_N"][j][0], "g",
-                               "N", lo_end=True))
-                hi_c.append(_n("envelope", ["directions", i, "force_band_N", j, 1], d["force_band_N"][j][1], "g",
-                               "N"))
-            rows.append([a if j == 0 else _cell(), _cell(*lo_c, cls="num", sub=compact(iv["lo_binding"]) or "F* = 0"),
-                         _cell(*hi_c, cls="num", sub=compact(iv["hi_binding"]) or "unbounded")])
-    return {"id": "table-envelope", "doc": "envelope", "caption": f"Tolerable F* for each load direction α "
-            f"(step {doc['step_deg']:g}°)", "caption_nums": [],
-            "head": ["α", "from F*, bound by", "to F*, bound by"], "rows": rows}
-
-
-#: Constraint families that depend on θ only, not on the load (as ``grasp2f motion`` shows them).
-_GEOMETRIC = ("reach", "clearance")
-
-
-def _t(v: float | None) -> str:
-    return "θ only" if v is None else f"{v:.4g} s"
+    table = TableModel("compare", "", f"The candidate against the optimum by {opt['index']}",
+                       [Column("", style="name"), Column("candidate", True), Column("optimum", True)])
+    for k, lab in enumerate(labels):
+        table.add(lab, cols[0][k], cols[1][k])
+    return _html(table)
 
 
 def _motion_tables(spec: Spec, data: ReportData) -> list[Table]:
-    """The ``grasp2f motion`` summary: verdict, squeeze window, speed, loads and closest approaches."""
-    d = data["docs"]["motion"]
-    return [_motion_summary_table(spec, d), _motion_load_table(d), _motion_margin_table(d)]
+    """The ``grasp2f motion`` summary, then its load and closest-approach tables (as the command prints them)."""
+    model = {t.id: t for t in _model(data, "motion")}
+    return [_motion_summary_table(spec, data["docs"]["motion"]), _html(model["motion-load"]),
+            _html(model["motion-margins"])]
 
 
 def _motion_summary_table(spec: Spec, d: JSONDoc) -> Table:
     """Verdict, first failure, squeeze window and speed factor along the move."""
     unit = "N" if spec.is_si else ""
 
-    def sq_cells(base: list[str | int], pair: list[float | None] | None) -> Cell:
+    def sq_cell(base: str, pair: list[float | None] | None) -> TableCell:
         if pair is None:
-            return _cell(text="none", cls="bad")
-        return _cell(_n("motion", base + [0], pair[0], "g"), _n("motion", base + [1], pair[1], "g"), cls="num range")
+            return TableCell(text="none", style="bad")
+        return TableCell((_num(_g(pair[0], 1), pair[0], f"{base}/0"), _num(_g(pair[1], -1), pair[1], f"{base}/1")),
+                         range=True)
 
-    verdict_text = "holds at every sample" if d["holds"] else f"fails at {d['failures']} of {d['samples']} samples"
-    rows = [
-        [_cell(text="samples", cls="name"), _cell(_n("motion", ["samples"], d["samples"], "g"), cls="num")],
-        [_cell(text="time span (s)", cls="name"),
-         _cell(_n("motion", ["trajectory", "t_range", 0], d["trajectory"]["t_range"][0], "g"),
-               _n("motion", ["trajectory", "t_range", 1], d["trajectory"]["t_range"][1], "g"), cls="num range")],
-        [_cell(text="verdict", cls="name"), _cell(text=verdict_text, cls="ok" if d["holds"] else "bad")],
-    ]
+    def yes(ok: bool) -> TableCell:
+        return TableCell(text="yes" if ok else "no", style="ok" if ok else "bad")
+
+    t0, t1 = d["trajectory"]["t_range"]
+    t = TableModel("motion", "motion", "Along the trajectory", [Column("", style="name"), Column("")])
+    t.add("samples", TableCell((_num(f"{d['samples']}", d["samples"], "samples"),)))
+    t.add("time span (s)", TableCell((_num(f"{t0:.6g}", t0, "trajectory/t_range/0"),
+                                      _num(f"{t1:.6g}", t1, "trajectory/t_range/1")), range=True))
+    t.add("verdict", TableCell(text="holds at every sample" if d["holds"] else
+                               f"fails at {d['failures']} of {d['samples']} samples",
+                               style="ok" if d["holds"] else "bad"))
     if d["first_failure"] is not None:
-        rows.append([_cell(text="first failure (s)", cls="name"),
-                     _cell(_n("motion", ["first_failure", "t"], d["first_failure"]["t"], "g"), cls="num")])
-        rows.append([_cell(text="violated there", cls="name"),
-                     _cell(text=compact(d["first_failure"]["violated"]), cls="bind")])
-    rows.append([_cell(text="held at rest (static)", cls="name"),
-                 _cell(text="yes" if d["static_holds"] else "no", cls="ok" if d["static_holds"] else "bad")])
-    rows.append([_cell(text=f"constant squeeze that holds throughout{' (N)' if unit else ''}", cls="name"),
-                 sq_cells(["squeeze_window"], d["squeeze_window"])])
-    rows.append([_cell(text="chosen squeeze inside it", cls="name"),
-                 _cell(text="yes" if d["squeeze_in_window"] else "no",
-                       cls="ok" if d["squeeze_in_window"] else "bad")])
+        ff = d["first_failure"]
+        t.add("first failure (s)", TableCell((_num(f"{ff['t']:.6g}", ff["t"], "first_failure/t"),)))
+        t.add("violated there", compact(ff["violated"]))
+    t.add("held at rest (static)", yes(d["static_holds"]))
+    t.add(f"constant squeeze that holds throughout{' (N)' if unit else ''}",
+          sq_cell("squeeze_window", d["squeeze_window"]))
+    t.add("chosen squeeze inside it", yes(d["squeeze_in_window"]))
     if d["speed_factor"] is not None:
-        rows.append([_cell(text="could run faster by", cls="name"),
-                     _cell(_n("motion", ["speed_factor"], d["speed_factor"], "g"), cls="num")])
+        t.add("could run faster by", TableCell((_num(val(d["speed_factor"]), d["speed_factor"], "speed_factor"),)))
     if d["accel_limit"] is not None:
-        rows.append([_cell(text="then the limit is", cls="name"),
-                     _cell(text=f"{compact([d['accel_limit']['constraint']])} at t = {_t(d['accel_limit']['t'])}",
-                           cls="bind")])
-    return {"id": "table-motion", "doc": "motion", "caption": "Along the trajectory", "caption_nums": [],
-            "head": ["", ""], "rows": rows}
-
-
-def _motion_load_table(d: JSONDoc) -> Table:
-    """Smallest and largest F*, M* and α deviation along the move, with their times."""
-    rows = []
-    names = {"force": "F* = |F_ext| / (m g)", "moment": "M* = M / (r m g)", "deviation_deg": "α − α₀ (degrees)"}
-    for key, v in d["load"].items():
-        lo = [_n("motion", ["load", key, "min"], v["min"], "g")]
-        hi = [_n("motion", ["load", key, "max"], v["max"], "g")]
-        for k2, u in (("_N", "N"), ("_Nm", "N·m")):
-            if f"min{k2}" in v:
-                lo.append(_n("motion", ["load", key, f"min{k2}"], v[f"min{k2}"], "g", u))
-                hi.append(_n("motion", ["load", key, f"max{k2}"], v[f"max{k2}"], "g", u))
-        rows.append([_cell(text=names.get(key, key), cls="name"), _cell(*lo, cls="num"),
-                     _cell(_n("motion", ["load", key, "min_t"], v["min_t"], "g"), cls="num"),
-                     _cell(*hi, cls="num"), _cell(_n("motion", ["load", key, "max_t"], v["max_t"], "g"), cls="num")])
-    return {"id": "table-motion-load", "doc": "motion", "caption": "Load along the move (object frame)",
-            "caption_nums": [], "head": ["quantity", "min", "at t (s)", "max", "at t (s)"], "rows": rows}
-
-
-def _motion_margin_table(d: JSONDoc) -> Table:
-    """Each constraint's smallest margin along the move, the closest first."""
-    rows = []
-    for i, c in sorted(enumerate(d["constraints"]), key=lambda ic: (ic[1]["min_margin"] is None,
-                                                                   ic[1]["min_margin"] or 0.0)):
-        ok = c["min_margin"] is not None and c["min_margin"] >= 0
-        rows.append([_cell(text=c["name"], cls="name"),
-                     _cell(_n("motion", ["constraints", i, "min_margin"], c["min_margin"], "g"), cls="num"),
-                     _cell(text="θ only", cls="bind") if c["t"] is None or c["name"].split(" ")[0] in _GEOMETRIC
-                     else _cell(_n("motion", ["constraints", i, "t"], c["t"], "g"), cls="num"),
-                     _cell(text="holds" if ok else "violated", cls="ok" if ok else "bad")])
-    return {"id": "table-motion-margins", "doc": "motion", "caption": "Closest approach of each constraint "
-            "(smallest margin along the move)", "caption_nums": [], "head": ["constraint", "min margin", "at t (s)",
-                                                                             ""], "rows": rows}
+        t.add("then the limit is", f"{compact([d['accel_limit']['constraint']])} at t = "
+              f"{seconds(d['accel_limit']['t'])}")
+    return _html(t)
 
 
 # ----------------------------------------------------------------- verdict
@@ -978,7 +721,7 @@ def _nominal_sentences(spec: Spec, tol: JSONDoc, ev: JSONDoc) -> list[str]:
     if not tol["reachable"]:
         return [f"{head} cannot be reached by the fingers; no load is held."]
     if not tol["holds_at_nominal"]:
-        return [f"{head} FAILS under the nominal load ({lt}): {_phrase(tol['violated_at_nominal'])}."]
+        return [f"{head} FAILS under the nominal load ({lt}): {phrase(tol['violated_at_nominal'])}."]
     s = [f"{head} holds under the nominal load ({lt})."]
     a = tol.get("alpha")
     if a is not None and a.get("deviation_deg") is not None:
@@ -992,7 +735,7 @@ def _nominal_sentences(spec: Spec, tol: JSONDoc, ev: JSONDoc) -> list[str]:
                 else:
                     si = f" ({spec.force_N(iv['hi']):.4g} N)" if spec.is_si else ""
                     s.append(f"The load may grow to {iv['hi']:.4g}× its nominal magnitude{si} before "
-                             f"{_phrase(iv['hi_binding'])}.")
+                             f"{phrase(iv['hi_binding'])}.")
     m = tol.get("moment")
     if m is not None:
         for iv in m["intervals"]:
@@ -1012,12 +755,12 @@ def _alpha_sentence(a: JSONDoc) -> str:
     lb = _end_binding(a["intervals"], a["nominal"] + lo, "lo")
     hb = _end_binding(a["intervals"], a["nominal"] + hi, "hi")
     if abs(lo + hi) < 1e-9 and sorted(lb) == sorted(hb):
-        return f"The load direction may swing ±{hi:.3g}° before {_phrase(lb)}."
+        return f"The load direction may swing ±{hi:.3g}° before {phrase(lb)}."
     if abs(lo + hi) < 1e-9:
-        return (f"The load direction may swing ±{hi:.3g}°: clockwise until {_phrase(lb)}, "
-                f"counter-clockwise until {_phrase(hb)}.")
-    return (f"The load direction may swing from {lo:+.3g}° (until {_phrase(lb)}) to "
-            f"{hi:+.3g}° (until {_phrase(hb)}).".replace("-", "−"))
+        return (f"The load direction may swing ±{hi:.3g}°: clockwise until {phrase(lb)}, "
+                f"counter-clockwise until {phrase(hb)}.")
+    return (f"The load direction may swing from {lo:+.3g}° (until {phrase(lb)}) to "
+            f"{hi:+.3g}° (until {phrase(hb)}).".replace("-", "−"))
 
 
 def _motion_sentence(mo: JSONDoc) -> str:
@@ -1027,10 +770,10 @@ def _motion_sentence(mo: JSONDoc) -> str:
     if mo["holds"]:
         return f"{where} it holds at every sample" + (
             f"; the move could run {mo['speed_factor']:.3g}× faster before "
-            f"{_phrase([mo['accel_limit']['constraint']])} (t = {_t(mo['accel_limit']['t'])})."
+            f"{phrase([mo['accel_limit']['constraint']])} (t = {seconds(mo['accel_limit']['t'])})."
             if mo["speed_factor"] is not None and mo["accel_limit"] is not None else ".")
     ff = mo["first_failure"]
-    return f"{where} it fails at {mo['failures']} samples, first at t = {ff['t']:g} s: {_phrase(ff['violated'])}."
+    return f"{where} it fails at {mo['failures']} samples, first at t = {ff['t']:g} s: {phrase(ff['violated'])}."
 
 
 def _optimum_sentence(spec: Spec, docs: dict[str, JSONDoc]) -> str | None:

@@ -24,6 +24,7 @@ __all__ = ["Num", "Cell", "Column", "Row", "Table", "Line", "Item",
            "withstand_tables", "optimize_tables", "adaptive_tables", "motion_tables", "motion_speed_sentence",
            "text_rows", "csv_rows"]
 
+import json
 import math
 import re
 from collections.abc import Iterable, Iterator, Sequence
@@ -58,6 +59,12 @@ class Num(NamedTuple):
     def shown(self) -> str:
         t = f"{self.text} {self.unit}" if self.unit else self.text
         return f"({t})" if self.twin else t
+
+    @property
+    def data_value(self) -> str:
+        """The value as JSON text (null for an unbounded end)."""
+        v = self.value
+        return "null" if v is None or (isinstance(v, float) and not math.isfinite(v)) else json.dumps(v)
 
 
 Style: TypeAlias = str
