@@ -7,11 +7,14 @@ line each (:mod:`.exits`); the exit path of every run is :mod:`.app`'s.
 from __future__ import annotations
 
 import dataclasses
+import functools
+import inspect
 import math
 import os
+from collections.abc import Callable
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -75,6 +78,31 @@ SqueezeMaxOpt = Annotated[float | None, typer.Option(
 CheckOpt = Annotated[bool, typer.Option("--check", help="Exit 3 when the grasp fails somewhere.")]
 
 
+TABLES = Output()
+"""The output format when none is asked for: tables (the default of a command's ``output``)."""
+
+
+def output_options(*, json: Any = JsonOpt, jsonl: Any = JsonlOpt, csv: bool = True) -> Callable:
+    """A command's ``--json``, ``--jsonl`` and ``--csv`` options, declared once: the command takes them as one
+    ``output: Output`` parameter (``json``, ``jsonl``: a command's own help for them; ``csv=False``: none)."""
+    extra = [("json_out", json), ("jsonl", jsonl)] + ([("csv_out", CsvOpt)] if csv else [])
+
+    def deco(f: Callable) -> Callable:
+        sig = inspect.signature(f)
+        params = [p for p in sig.parameters.values() if p.name != "output"]
+        params += [inspect.Parameter(n, inspect.Parameter.KEYWORD_ONLY, default=False, annotation=a) for n, a in extra]
+
+        @functools.wraps(f)
+        def command(*args, json_out: bool = False, jsonl: bool = False, csv_out: bool = False, **kwargs):
+            return f(*args, output=Output(json_out, jsonl, csv_out), **kwargs)
+
+        command.__signature__ = sig.replace(parameters=params)  # type: ignore[attr-defined]
+        command.__annotations__ = {**{k: v for k, v in f.__annotations__.items() if k != "output"}, **dict(extra)}
+        return command
+
+    return deco
+
+
 @app.callback(invoke_without_command=True)
 def _main(
     ctx: typer.Context,
@@ -93,6 +121,7 @@ def _main(
 
 
 @app.command()
+@output_options()
 def feasible(
     configs: ConfigsArg = None,
     squeeze: SqueezesOpt = None,
@@ -100,15 +129,16 @@ def feasible(
     moment: MomentOpt = None,
     grid_points: Annotated[int, typer.Option(
         "--grid-points", metavar="N", min=16, max=1_000_000, help="Bracketing grid cells over (0°, 180°).")] = 3600,
-    json_out: JsonOpt = False, jsonl: JsonlOpt = False, csv_out: CsvOpt = False,
+    output: Output = TABLES,
 ):
     """θ-ranges where each constraint holds, for each squeeze, with the binding constraint at every end."""
     sq = ("feasible", "squeeze", "--squeeze", list(squeeze) if squeeze else None)
-    run(configs, lambda spec: documents.feasible(spec, grid_points=grid_points), Output(json_out, jsonl, csv_out),
+    run(configs, lambda spec: documents.feasible(spec, grid_points=grid_points), output,
         opts=grasp_overrides(None, None, load_angle, moment, sq))
 
 
 @app.command()
+@output_options()
 def tolerance(
     configs: ConfigsArg = None,
     vary: Annotated[Vary, typer.Option("--vary", help="Which load variable to vary.")] = Vary.all,
@@ -116,7 +146,7 @@ def tolerance(
     adaptive: Annotated[bool, typer.Option(
         "--adaptive", help="Also give the bands when λ' may be re-chosen for each load.")] = False,
     squeeze_max: SqueezeMaxOpt = None,
-    json_out: JsonOpt = False, jsonl: JsonlOpt = False, csv_out: CsvOpt = False,
+    output: Output = TABLES,
 ):
     """Tolerable bands of load direction α, magnitude F* and moment M* at the candidate grasp (exact)."""
     if squeeze_max is not None and not adaptive:
@@ -127,32 +157,34 @@ def tolerance(
         return documents.tolerance(spec, None if vary is Vary.all else (vary.value,), adaptive=adaptive,
                                    squeeze_max=lam_max)
 
-    run(configs, work, Output(json_out, jsonl, csv_out), opts=grasp_overrides(angle, squeeze, load_angle, moment))
+    run(configs, work, output, opts=grasp_overrides(angle, squeeze, load_angle, moment))
 
 
 @app.command()
+@output_options()
 def evaluate(
     configs: ConfigsArg = None,
     angle: AngleOpt = None, squeeze: SqueezeOpt = None, load_angle: LoadAngleOpt = None, moment: MomentOpt = None,
     force_ratio: Annotated[float | None, typer.Option(
         "--force-ratio", metavar="F*", help="Load magnitude F* = F/F_nom to evaluate at (default 1).")] = None,
-    json_out: JsonOpt = False, jsonl: JsonlOpt = False, csv_out: CsvOpt = False,
+    output: Output = TABLES,
 ):
     """The whole state of one grasp: joint angles, contact forces, friction angles, torques, margins, quality."""
     def work(spec):
         return documents.evaluate(spec, force_ratio)
 
-    run(configs, work, Output(json_out, jsonl, csv_out), opts=grasp_overrides(angle, squeeze, load_angle, moment))
+    run(configs, work, output, opts=grasp_overrides(angle, squeeze, load_angle, moment))
 
 
 @app.command()
+@output_options()
 def squeeze(
     configs: ConfigsArg = None,
     angle: AngleOpt = None,
     angles: Annotated[str | None, typer.Option(
         "--angles", metavar="LO:HI:STEP", help="Sweep grasp angles θ (degrees) instead of one.")] = None,
     load_angle: LoadAngleOpt = None, moment: MomentOpt = None, squeeze_max: SqueezeMaxOpt = None,
-    json_out: JsonOpt = False, jsonl: JsonlOpt = False, csv_out: CsvOpt = False,
+    output: Output = TABLES,
 ):
     """How hard may I squeeze? The exact interval [λ'min, λ'max] at θ, with the binding constraints."""
     if angle is not None and angles is not None:
@@ -172,28 +204,30 @@ def squeeze(
 
     def work(spec):
         return documents.squeeze(spec, thetas if angles is not None else None,
-                                 squeeze_max=squeeze_max_of(spec, squeeze_max, default=math.inf), table=csv_out)
+                                 squeeze_max=squeeze_max_of(spec, squeeze_max, default=math.inf), table=output.csv)
 
-    run(configs, work, Output(json_out, jsonl, csv_out), opts=grasp_overrides(angle, None, load_angle, moment),
+    run(configs, work, output, opts=grasp_overrides(angle, None, load_angle, moment),
         prepare=prepare)
 
 
 @app.command()
+@output_options()
 def envelope(
     configs: ConfigsArg = None,
     step: Annotated[float, typer.Option(
         "--step", metavar="DEG", help="Load direction step α in degrees.", min=0.01, max=360)] = 15.0,
     angle: AngleOpt = None, squeeze: SqueezeOpt = None, moment: MomentOpt = None,
-    json_out: JsonOpt = False, jsonl: JsonlOpt = False, csv_out: CsvOpt = False,
+    output: Output = TABLES,
 ):
     """Load capacity envelope: the exact tolerable F* band for each load direction α."""
     def work(spec):
         return documents.envelope(spec, step)
 
-    run(configs, work, Output(json_out, jsonl, csv_out), opts=grasp_overrides(angle, squeeze, None, moment))
+    run(configs, work, output, opts=grasp_overrides(angle, squeeze, None, moment))
 
 
 @app.command()
+@output_options()
 def withstand(
     configs: ConfigsArg = None,
     alpha: Annotated[str | None, typer.Option(
@@ -203,7 +237,7 @@ def withstand(
     moment_range: Annotated[str | None, typer.Option(
         "--moment", metavar="LO:HI", help="Load moments M* (N·m in SI configs).")] = None,
     angle: AngleOpt = None, squeeze: SqueezeOpt = None, check_: CheckOpt = False,
-    json_out: JsonOpt = False, jsonl: JsonlOpt = False, csv_out: CsvOpt = False,
+    output: Output = TABLES,
 ):
     """Does the grasp hold for every load in the box at once? Exact worst case, no sampling.
 
@@ -221,7 +255,7 @@ def withstand(
                                                   "checking the nominal load only")
         return out
 
-    run(configs, work, Output(json_out, jsonl, csv_out), opts=grasp_overrides(angle, squeeze))
+    run(configs, work, output, opts=grasp_overrides(angle, squeeze))
 
 
 def _box_side(text: str | None, option: str, arc: bool = False) -> tuple[float, ...] | None:
@@ -241,20 +275,21 @@ def _box_side(text: str | None, option: str, arc: bool = False) -> tuple[float, 
 
 
 @app.command()
+@output_options()
 def optimize(
     configs: ConfigsArg = None,
     index: Annotated[str | None, typer.Option(
         "--index", metavar="INDEX", autocompletion=completer(OPTIMIZE_INDICES),
         help=f"{', '.join(OPTIMIZE_INDICES)} (default: [optimize] index, else the first).")] = None,
     squeeze_max: SqueezeMaxOpt = None, load_angle: LoadAngleOpt = None, moment: MomentOpt = None,
-    json_out: JsonOpt = False, jsonl: JsonlOpt = False, csv_out: CsvOpt = False,
+    output: Output = TABLES,
 ):
     """Choose the grasp: maximise a quality index over θ and λ' (global grid, then local refinement)."""
     def work(spec):
         with progress("searching") as cb:
             return documents.optimize(spec, squeeze_max_of(spec, squeeze_max, spec.optimize_squeeze_max), progress=cb)
 
-    run(configs, work, Output(json_out, jsonl, csv_out),
+    run(configs, work, output,
         opts=grasp_overrides(None, None, load_angle, moment, ("optimize", "index", "--index", index)))
 
 
@@ -381,11 +416,9 @@ _ONE_GRASP_PLOTS = ("alpha", "force", "moment", "grasp", "envelope")
 
 
 @app.command()
-def check(
-    configs: ConfigsArg = None,
-    json_out: Annotated[bool, typer.Option("--json", help="Print JSON (stdout only) instead of TOML.")] = False,
-    jsonl: JsonlOpt = False,
-):
+@output_options(json=Annotated[bool, typer.Option("--json", help="Print JSON (stdout only) instead of TOML.")],
+                csv=False)
+def check(configs: ConfigsArg = None, output: Output = TABLES):
     """Validate CONFIG(s) and print each resolved to the normalised form (TOML, or --json)."""
     many = len(configs or ()) > 1
 
@@ -393,7 +426,7 @@ def check(
         from .render_json import check_doc
 
         doc, ok = check_doc(spec), f"ok: {spec.source} is valid"
-        if json_out or jsonl:
+        if output.json or output.jsonl:
             return Out(doc, note=ok)
         import tomli_w
 
@@ -402,7 +435,7 @@ def check(
         head = f"# {printable(spec.source)}\n" if many else ""  # several files: one TOML document each
         return Out(text=head + tomli_w.dumps(doc["config"]), note=ok)
 
-    run(configs, work, Output(json_out, jsonl))
+    run(configs, work, output)
 
 
 _INIT_HEADER = ("# grasp2f configuration ({units}).\n"
@@ -518,6 +551,9 @@ def report(
 
 
 @app.command()
+@output_options(jsonl=Annotated[bool, typer.Option(
+    "--jsonl", help="One compact JSON object per sample, streamed (t, alpha_deg, force, moment, holds, violated, "
+    "squeeze); the file is validated first.")])
 def motion(
     config: ConfigArg = None,
     trajectory: Annotated[str | None, typer.Argument(
@@ -526,16 +562,12 @@ def motion(
         "(SI; all but t optional); - reads it from stdin.")] = None,
     angle: AngleOpt = None, squeeze: SqueezeOpt = None,
     check_: Annotated[bool, typer.Option("--check", help="Exit 3 when the grasp fails at some sample.")] = False,
-    json_out: JsonOpt = False,
-    jsonl: Annotated[bool, typer.Option(
-        "--jsonl", help="One compact JSON object per sample, streamed (t, alpha_deg, force, moment, holds, violated, "
-        "squeeze); the file is validated first.")] = False,
-    csv_out: CsvOpt = False,
     plot_out: Annotated[Path | None, typer.Option(
         "--plot", metavar="FILE", help="Also draw α, F*, M* and the squeeze over time (.png, .svg, .pdf; needs "
         "matplotlib).")] = None,
     block: Annotated[int, typer.Option("--block", metavar="N", min=1, max=10**7,
                                        help="Samples per vectorised block.")] = 65536,
+    output: Output = TABLES,
 ):
     """Does the grasp hold along a move, where does it fail first, which squeeze keeps it, how much faster?"""
     import importlib
@@ -557,10 +589,10 @@ def motion(
     def work(spec):
         from .render_json import motion_jsonl
 
-        on_block = (lambda b: write_whole(motion_jsonl(spec, b))) if jsonl else None
+        on_block = (lambda b: write_whole(motion_jsonl(spec, b))) if output.jsonl else None
         out = documents.motion(spec, trajectory, block=block, keep_samples=plot_out is not None, on_block=on_block)
         res = out.result
-        if jsonl:
+        if output.jsonl:
             out = Out(result=res)
         code = ExitCode.CHECK_FAILED if check_ and not res.holds else ExitCode.OK
         note = None if plot_out is None else save_figure(
@@ -568,4 +600,4 @@ def motion(
             plot_out, 150, "--plot")
         return Out(out.doc, out.tables, note=note, code=code)
 
-    run(configs, work, Output(json_out, jsonl, csv_out), opts=grasp_overrides(angle, squeeze), prepare=prepare)
+    run(configs, work, output, opts=grasp_overrides(angle, squeeze), prepare=prepare)
