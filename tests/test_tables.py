@@ -1,0 +1,223 @@
+"""One table model per result: the terminal, the CSV and the report lay out the same rows.
+
+The report's tables and the terminal's are checked against each other (not against a stored text): every
+row of a table the report cites from a command is a row that command prints, cell for cell.  The cheap
+layout of large tables is checked against rich's own rendering of the same model.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import re
+import shlex
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from grasp2f.cli import app
+
+ROOT = Path(__file__).resolve().parents[1]
+CFG = str(ROOT / "configs" / "whalen1988.toml")
+SI_CFG = str(ROOT / "configs" / "can_si.toml")
+runner = CliRunner()
+
+#: Report tables that no command prints (a summary of several documents, the candidate beside the optimum).
+REPORT_ONLY = {"table-motion", "table-compare"}
+
+
+def _norm(text: str) -> str:
+    return " ".join(text.split())
+
+
+def _html_tables(page) -> dict[str, tuple[str, str, list[str]]]:
+    """id → (data-doc, caption, rows): each row its cells' texts joined, each binding after its number."""
+    from html.parser import HTMLParser
+
+    class P(HTMLParser):
+        def __init__(self):
+            super().__init__(convert_charrefs=True)
+            self.out, self.cur, self.row, self.cell, self.sub, self.where = {}, None, None, None, None, None
+
+        def handle_starttag(self, tag, attrs):
+            a = dict(attrs)
+            if tag == "table":
+                self.cur = a["id"]
+                self.out[self.cur] = [a.get("data-doc", ""), "", [], []]
+            elif self.cur and tag == "caption":
+                self.where = "caption"
+            elif self.cur and tag == "th":
+                self.where = "th"
+                self.out[self.cur][3].append("")
+            elif self.cur and tag == "tr" and self.where != "th":
+                self.row = []
+            elif self.cur and tag == "td":
+                self.cell, self.sub, self.where = [], None, "td"
+            elif self.cur and tag == "span" and a.get("class") == "sub":
+                self.sub = []
+
+        def handle_endtag(self, tag):
+            if tag == "table":
+                self.cur = None
+            elif tag in ("caption", "th"):
+                self.where = None
+            elif tag == "td" and self.cell is not None:
+                self.row.append(("".join(self.cell), None if self.sub is None else "".join(self.sub)))
+                self.cell = self.sub = None
+            elif tag == "tr" and self.row is not None:
+                if self.row:
+                    self.out[self.cur][2].append(self.row)
+                self.row = None
+
+        def handle_data(self, data):
+            if self.where == "caption":
+                self.out[self.cur][1] += data
+            elif self.where == "th":
+                self.out[self.cur][3][-1] += data
+            elif self.sub is not None:
+                self.sub.append(data)
+            elif self.cell is not None:
+                self.cell.append(data)
+
+    p = P()
+    p.feed(page)
+    tables = {}
+    for tid, (doc, caption, rows, heads) in p.out.items():
+        bound = [h.endswith(", bound by") for h in heads]
+        texts = []
+        for row in rows:
+            parts = []
+            for (text, sub), b in zip(row, bound, strict=True):
+                parts.append(text)
+                if b:
+                    parts.append(sub or "")
+            texts.append(_norm(" ".join(x for x in parts if x.strip())))
+        tables[tid] = (doc, _norm(caption), texts)
+    return tables
+
+
+def _terminal(command: str, stdin: bytes | None) -> list[str]:
+    """The lines a cited ``grasp2f … --json`` command prints as tables, on a terminal wide enough for any row."""
+    argv = [a for a in shlex.split(command)[1:] if a != "--json"]
+    r = runner.invoke(app, argv, input=stdin if "-" in argv[1:3] else None, env={"COLUMNS": "400", "NO_COLOR": "1"})
+    assert r.exit_code == 0, (command, r.stderr)
+    return [_norm(ln) for ln in r.stdout.splitlines()]
+
+
+def _in_order(rows: list[str], lines: list[str]) -> bool:
+    it = iter(lines)
+    return all(any(row == ln for ln in it) for row in rows)
+
+
+@pytest.mark.parametrize("which", ["thesis", "si"])
+def test_every_report_table_is_the_commands_own(which):
+    """Each row of a report table cited from a command reads exactly as the row the command prints."""
+    from tests.test_report import _reports, built
+
+    html = _reports()[which][0]
+    _, _, _, _, _, commands = built(which)
+    stdin = _reports()[which][3]
+    tables = _html_tables(html)
+    cited = {tid: t for tid, t in tables.items() if tid not in REPORT_ONLY}
+    assert {"table-feasible-0", "table-tolerance-alpha", "table-margins", "table-squeeze", "table-envelope",
+            "table-optimize"} <= set(cited)
+    if which == "si":
+        assert {"table-motion-load", "table-motion-margins"} <= set(cited)
+    printed: dict[str, list[str]] = {}
+    for tid, (doc, caption, rows) in cited.items():
+        assert doc in commands, tid
+        lines = printed.setdefault(doc, _terminal(commands[doc], stdin))
+        assert rows, tid
+        assert any(caption.startswith(ln) for ln in lines if ln), (tid, caption)  # its title, as printed
+        assert _in_order(rows, lines), (tid, [r for r in rows if r not in lines][:3])
+    # a binding that names both fingers' distal links reads the same in both (it once read "distal link")
+    assert any("distal links" in r for _, _, rows in cited.values() for r in rows) or which == "si"
+
+
+def test_report_tables_round_each_end_toward_the_inside():
+    """The report shows the terminal's numbers: an end of a θ-range is shown inside the range, so that the
+    angle read off the page and typed back (``evaluate --angle``) is a feasible one."""
+    from tests.test_report import built, numbers
+
+    ends = [(p, v, float(t.replace("°", ""))) for p, v, t in numbers(built("thesis")[1])
+            if p.startswith("feasible:") and v is not None]
+    assert len(ends) > 20
+    for path, value, shown in ends:
+        assert shown >= value if path.endswith("/0") else shown <= value, (path, value, shown)
+
+
+def _squeeze_items(spec, thetas):
+    from grasp2f.cli import documents
+
+    return documents.squeeze(spec, thetas).tables()
+
+
+@pytest.mark.parametrize("width", [60, 120, 200])
+def test_the_cheap_layout_of_a_large_table_is_richs_text(monkeypatch, width):
+    from rich.console import Console
+
+    from grasp2f.cli import render_table
+    from grasp2f.cli.ranges import range_values
+    from grasp2f.config import load_config
+
+    spec = load_config(CFG)
+    items = _squeeze_items(spec, range_values("1:179:1", "--angles"))
+    con = Console(width=width, no_color=True, color_system=None, highlight=False)
+    monkeypatch.setattr(render_table, "FAST_ROWS", 10**9)
+    slow = render_table.render_lines(con, items)
+    called = []
+    real = render_table._layout
+    monkeypatch.setattr(render_table, "_layout", lambda *a: called.append(1) or real(*a))
+    monkeypatch.setattr(render_table, "FAST_ROWS", 50)
+    fast = render_table.render_lines(con, items)
+    assert called, "the large table took the cheap path"
+    assert fast == slow
+    assert len(slow) > 179  # every row, and rows with long conflicts wrapped at width 60
+
+
+def test_csv_is_the_same_row_stream_as_the_terminal():
+    from grasp2f.cli import documents
+    from grasp2f.cli.tables import Table, text_rows
+    from grasp2f.config import load_config
+
+    spec = load_config(CFG)
+    model = [t for t in documents.feasible(spec, grid_points=400).tables() if isinstance(t, Table)]
+    r = runner.invoke(app, ["feasible", CFG, "--grid-points", "400", "--csv"])
+    assert r.exit_code == 0
+    blocks = [list(csv.reader(io.StringIO(b))) for b in r.stdout.split("\n\n")]
+    assert len(blocks) == len(model)
+    for rows, t in zip(blocks, model, strict=True):
+        assert rows[0] == [t.title]
+        def plain(rows):  # a column of angles gives its degree sign to its header
+            return [[x.removesuffix("°") for x in row] for row in rows]
+
+        assert plain(rows[2:]) == plain(text_rows(t))
+    term = [_norm(ln) for ln in runner.invoke(app, ["feasible", CFG, "--grid-points", "400"],
+                                              env={"COLUMNS": "400"}).stdout.splitlines()]
+    for rows in blocks:
+        for row in rows[2:]:
+            cells = [c + "°" if re.fullmatch(r"-?\d+\.\d{3}", c) else c for c in row]
+            assert _norm(" ".join(c for c in cells if c)) in term
+
+
+def test_output_options_are_declared_once_and_offered_by_every_data_command():
+    src = (ROOT / "src" / "grasp2f" / "cli" / "commands.py").read_text(encoding="utf-8")
+    assert src.count('"--csv"') == 1 and src.count("json_out: JsonOpt") == 0
+    for cmd in ("feasible", "tolerance", "evaluate", "squeeze", "envelope", "withstand", "optimize", "motion"):
+        h = runner.invoke(app, [cmd, "--help"], env={"COLUMNS": "200"}).stdout
+        assert all(h.count(f" {o} ") == 1 for o in ("--json", "--jsonl", "--csv")), cmd
+    h = runner.invoke(app, ["check", "--help"], env={"COLUMNS": "200"}).stdout
+    assert " --json " in h and " --jsonl " in h and "--csv" not in h
+    r = runner.invoke(app, ["evaluate", CFG, "--json", "--csv"])
+    assert r.exit_code == 2 and r.stdout == "" and r.stderr == "error: --json and --csv: give one output format\n"
+
+
+def test_withstand_moment_in_newton_metres_is_read_back_as_the_config_reads_it():
+    """``withstand --moment`` in an SI config is N·m: the box shown in N·m is the one given."""
+    import json
+
+    r = runner.invoke(app, ["withstand", SI_CFG, "--moment", "-0.01:0.02", "--json"])
+    assert r.exit_code in (0, 3), r.stderr
+    box = json.loads(r.stdout)["box"]
+    assert box["moment_Nm"] == pytest.approx([-0.01, 0.02], rel=1e-12)
