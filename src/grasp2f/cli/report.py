@@ -979,12 +979,10 @@ def _report_command(spec: Spec, angle: float | None, squeeze: float | None, traj
 
 def _si_scales(spec: Spec) -> dict[str, float | None] | None:
     """The SI scales of an SI config (F_nom, m, g, r F_nom, a F_nom), None for a normalised one."""
-    fs = spec.force_scale
-    if not spec.is_si or fs is None:  # (an SI config always has its F_nom)
+    if not spec.is_si:
         return None
-    p = spec.problem
-    return {"force_N": fs, "mass_kg": spec.mass_kg, "gravity": spec.gravity, "moment_Nm": p.radius * fs,
-            "torque_Nm": None if p.hand is None else p.hand.palm_width * fs}
+    return {"force_N": spec.force_N(1.0), "mass_kg": spec.mass_kg, "gravity": spec.gravity,
+            "moment_Nm": spec.moment_Nm(1.0), "torque_Nm": None if spec.problem.hand is None else spec.torque_Nm(1.0)}
 
 
 def _config_text(raw: bytes) -> str:
