@@ -72,10 +72,10 @@ def _line(it: Line) -> Text:
     return Text.assemble(*((text, _LINE[style]) for text, style in it.parts))
 
 
-def _fits(t: Table, width: int) -> bool:
+def _fits(t: Table, width: int, rows: list[list[str]]) -> bool:
     """Whether the table fits ``width`` with no cell wrapped (rich's widest measurement of it)."""
     widths = [cell_len(h) for h in heads(t)]
-    for r in text_rows(t):
+    for r in rows:
         for j, x in enumerate(r):
             n = cell_len(x)
             if n > widths[j]:
@@ -91,8 +91,10 @@ def render_lines(con: Console, items: list[Item]) -> list[str]:
         if isinstance(it, Line):
             text = _capture(con, _line(it))
         else:
-            no_wrap = _fits(it, con.width)  # numbers are not broken over lines unless the table cannot fit so
-            fast = _fast_lines(con, it, no_wrap) if len(it.rows) > FAST_ROWS and con.color_system is None else None
+            rows = list(text_rows(it))
+            no_wrap = _fits(it, con.width, rows)  # numbers are not broken over lines unless the table cannot fit so
+            fast = (_fast_lines(con, it, rows, no_wrap) if len(it.rows) > FAST_ROWS and con.color_system is None
+                    else None)
             text = fast if fast is not None else _capture(con, to_rich(it, no_wrap))
         out.extend(text.split("\n")[:-1])
     return out
@@ -119,6 +121,8 @@ _STYLE = re.compile(r"\x1b\[[0-9;]*m")
 
 def _rstrip_styled(line: str) -> str:
     """``line`` without trailing blanks, even between the colour codes a terminal gets (the codes are kept)."""
+    if "\x1b" not in line:
+        return line.rstrip(" \t")
     m = _TAIL.search(line)
     return line if m is None else line[:m.start()] + "".join(_STYLE.findall(m.group(0)))
 
@@ -127,13 +131,21 @@ def _rstrip_styled(line: str) -> str:
 _MARK = "¤"
 
 
-def _proxy_rows(t: Table) -> list:
+def _proxy_rows(t: Table, rows: list[list[str]]) -> list:
     """The rows holding, for every text column, its widest cell and its longest word (they set rich's widths)."""
-    rows = list(text_rows(t))
-    keep = {0}
-    for j in range(len(rows[0]) if rows else 0):
-        keep.add(max(range(len(rows)), key=lambda i: cell_len(rows[i][j])))
-        keep.add(max(range(len(rows)), key=lambda i: max((cell_len(w) for w in rows[i][j].split()), default=0)))
+    n = len(rows[0])
+    wide, long = [(-1, 0)] * n, [(-1, 0)] * n  # (width, row) of each column's widest cell and longest word
+    seen: dict[str, tuple[int, int]] = {}
+    for i, r in enumerate(rows):
+        for j, x in enumerate(r):
+            m = seen.get(x)
+            if m is None:
+                m = seen[x] = (cell_len(x), max((cell_len(w) for w in x.split()), default=0))
+            if m[0] > wide[j][0]:
+                wide[j] = (m[0], i)
+            if m[1] > long[j][0]:
+                long[j] = (m[1], i)
+    keep = {0} | {i for _, i in wide} | {i for _, i in long}
     return [t.rows[i] for i in sorted(keep)]
 
 
@@ -155,21 +167,21 @@ def _widths(con: Console, t: Table, proxy: list, no_wrap: bool) -> list[int] | N
     return [b - a - 1 for a, b in pairwise(starts)] + [end - starts[-1]]
 
 
-def _fast_lines(con: Console, t: Table, no_wrap: bool) -> str | None:
+def _fast_lines(con: Console, t: Table, rows: list[list[str]], no_wrap: bool) -> str | None:
     """The table's text as rich prints it, or None when the cheap layout cannot be trusted for it."""
-    proxy = _proxy_rows(t)
+    proxy = _proxy_rows(t, rows)
     widths = _widths(con, t, proxy, no_wrap)
     if widths is None:
         return None
     small = Table(t.id, t.doc, t.title, t.columns, proxy, t.caption)
     want = _capture(con, to_rich(small, no_wrap))
-    got = _layout(con, small, widths, no_wrap)
+    got = _layout(con, small, list(text_rows(small)), widths, no_wrap)
     if got != want:
         return None
-    return _layout(con, t, widths, no_wrap)
+    return _layout(con, t, rows, widths, no_wrap)
 
 
-def _layout(con: Console, t: Table, widths: list[int], no_wrap: bool) -> str:
+def _layout(con: Console, t: Table, rows: list[list[str]], widths: list[int], no_wrap: bool) -> str:
     cols = _columns(t)
     n = len(cols)
     pads = [(1, 1)] * n
@@ -212,7 +224,7 @@ def _layout(con: Console, t: Table, widths: list[int], no_wrap: bool) -> str:
 
     row(heads(t), True)
     out.append(" " + "━" * (table_width - 2) + " ")
-    for texts in text_rows(t):
+    for texts in rows:
         row(texts, False)
     out.append(" " * table_width)  # the bottom edge
     if t.caption:
