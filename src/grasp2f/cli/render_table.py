@@ -52,8 +52,9 @@ def _columns(t: Table) -> list[tuple[str, bool, str]]:
 
 def to_rich(t: Table, no_wrap: bool = True, rows=None) -> RichTable:
     """The model table as a rich table; ``no_wrap``: numbers are never broken over lines."""
-    r = RichTable(title=Text(t.title) if t.title else None, box=box.SIMPLE_HEAVY, title_justify="left",
-                  caption=Text(t.caption) if t.caption else None, caption_justify="left")
+    r = RichTable(title=Text(t.title, style="table.title") if t.title else None, box=box.SIMPLE_HEAVY,
+                  title_justify="left", caption=Text(t.caption, style="table.caption") if t.caption else None,
+                  caption_justify="left")
     for head, numeric, style in _columns(t):
         r.add_column(Text(head), justify="right" if numeric else "left", style=style or None,
                      no_wrap=numeric and no_wrap)
