@@ -22,7 +22,7 @@ __all__ = ["Num", "Cell", "Column", "Row", "Table", "Line", "Item",
            "squeeze_text", "load_text",
            "feasible_tables", "tolerance_tables", "evaluate_tables", "squeeze_tables", "envelope_tables",
            "withstand_tables", "optimize_tables", "adaptive_tables", "motion_tables", "motion_speed_sentence",
-           "text_rows", "csv_rows"]
+           "heads", "line", "text_rows", "csv_rows"]
 
 import json
 import math
@@ -30,7 +30,7 @@ import re
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from decimal import Decimal
-from typing import Any, NamedTuple, TypeAlias
+from typing import NamedTuple, TypeAlias
 
 from ..constraints import FAMILIES as _FAMILY_ORDER
 from ..errors import printable
@@ -757,19 +757,3 @@ def _motion_window(spec, res) -> Line:
     return line(f"Constant squeeze that holds at every sample: {_motion_sq(spec, w[0], 1)} ({lo_why}) … "
                 f"{_motion_sq(spec, w[1], -1)} ({hi_why}); the chosen {_motion_sq(spec, res.squeeze)} is ",
                 ("inside", "ok") if inside else ("outside", "bad"))
-
-
-def cells_text(row: Row) -> list[str]:
-    """A row's cells as text (bindings left out): what a report's table row reads."""
-    return [c.shown for c in row.cells]
-
-
-def num_paths(items: Iterable[Item]) -> Iterator[tuple[str, Any]]:
-    """(``doc:path``, value) of every number of ``items`` that the JSON document holds."""
-    for it in items:
-        if isinstance(it, Table):
-            for r in it.rows:
-                for c in r.cells:
-                    for n in c.nums:
-                        if n.path:
-                            yield f"{it.doc}:{n.path}", n.value
