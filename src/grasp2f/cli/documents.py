@@ -15,21 +15,21 @@ from ..errors import ConfigError, ConfigProblem, ModelError
 from .exits import ExitCode
 from .runner import Out
 
-__all__ = ["envelope", "evaluate", "feasible", "of", "optimize", "squeeze", "tolerance", "withstand"]
+__all__ = ["envelope", "evaluate", "feasible", "motion", "of", "optimize", "squeeze", "tolerance", "withstand"]
 
 
 def _tables(name: str, *args) -> Callable[[], list]:
-    """A lazy call of ``render_table.<name>(*args)`` (rich is imported only for tables)."""
+    """A lazy call of ``tables.<name>(*args)``: the table model, built only when tables or CSV are asked for."""
     def make():
-        from . import render_table
+        from . import tables
 
-        return getattr(render_table, name)(*args)
+        return getattr(tables, name)(*args)
 
     return make
 
 
 def of(name: str, result, *args, code: int = ExitCode.OK) -> Out:
-    """``render_json.<name>_doc(*args)`` and ``render_table.<name>_tables(*args)`` for ``result``."""
+    """``render_json.<name>_doc(*args)`` and ``tables.<name>_tables(*args)`` for ``result``."""
     from . import render_json
 
     return Out(getattr(render_json, f"{name}_doc")(*args), _tables(f"{name}_tables", *args), code=code, result=result)
@@ -91,7 +91,7 @@ def squeeze(spec, thetas: Sequence[float] | None = None, *, squeeze_max: float =
                 "grasp.angle_deg", "required by `squeeze`: add angle_deg to [grasp] or pass --angle or --angles")])
         thetas = [spec.grasp_angle_deg]
     items = [squeeze_interval(spec.problem, float(t), spec.load, squeeze_max=squeeze_max) for t in thetas]
-    return Out(squeeze_doc(spec, items, squeeze_max, sweep), _tables("squeeze_tables", spec, items, sweep or table),
+    return Out(squeeze_doc(spec, items, squeeze_max, sweep), _tables("squeeze_tables", spec, items, sweep, table),
                result=items)
 
 
@@ -120,7 +120,7 @@ def withstand(spec, alpha: tuple[float, ...] | None = None, force: tuple[float, 
     f = force or (1.0, 1.0)
     m = (spec.load.moment,) * 2 if moment is None else moment
     if moment is not None and spec.is_si:
-        m = tuple(v / (spec.problem.radius * spec.force_scale) for v in m)
+        m = tuple(v / spec.moment_Nm(1.0) for v in m)  # N·m → M*, as the config reads [load] moment
     res = _withstand(spec.problem, theta, lam, a, f, m)
     return of("withstand", res, spec, res, code=ExitCode.CHECK_FAILED if check and not res.holds else ExitCode.OK)
 
@@ -132,3 +132,26 @@ def optimize(spec, squeeze_max: float | None = None, *, progress=None) -> Out:
     lam_max = spec.optimize_squeeze_max if squeeze_max is None else squeeze_max
     res = _optimize(spec.problem, spec.optimize_index, spec.load, squeeze_max=lam_max, progress=progress)
     return of("optimize", res, spec, res)
+
+
+def motion(spec, trajectory: str, *, block: int | None = None, keep_samples: bool = False, stdin=None,
+           on_block=None) -> Out:
+    """``grasp2f motion``: the verdict along a trajectory file (``-``: stdin, or ``stdin`` a binary stream).
+
+    ``keep_samples``: keep every sample (for a plot); ``on_block(block)``: called with each block of
+    samples, after the whole file has been read and validated (``--jsonl`` streams them).
+    """
+    from ..motion import body_of
+    from ..motion import motion as _motion
+    from ..trajectory import DEFAULT_BLOCK, iter_trajectory, spool_trajectory
+
+    spec.need_grasp("motion")
+    n = DEFAULT_BLOCK if block is None else block
+    if on_block is not None:  # read and validate the whole file first: a bad line leaves stdout empty
+        with spool_trajectory(trajectory, block=n) as blocks:
+            res = _motion(spec, blocks, body=body_of(spec), block=n, keep_samples=keep_samples, on_block=on_block)
+    else:
+        kw = {} if stdin is None else {"stdin": stdin}
+        res = _motion(spec, iter_trajectory(trajectory, block=n, **kw), body=body_of(spec), block=n,
+                      keep_samples=keep_samples)
+    return of("motion", res, spec, res)
