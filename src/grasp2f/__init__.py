@@ -40,6 +40,7 @@ _WHERE = {
     "problem": ("NOMINAL_LOAD", "GraspProblem", "Load", "as_problem"),
     "model.hand": ("Hand",),
     "quality": ("GraspQuality", "disturbance_radius", "epsilon_l1", "force_closure", "grasp_quality"),
+    "require": ("LeastLimit", "RequireResult", "Requirement", "require"),
     "squeeze": ("SqueezeInterval", "squeeze_function", "squeeze_interval", "squeeze_range"),
     "tolerance": ("AdaptiveBand", "LoadBand", "ToleranceResult", "adaptive_tolerance", "load_envelope",
                   "load_tolerance"),
@@ -58,6 +59,7 @@ __all__ = [
     "evaluate", "Evaluation",
     "squeeze_range", "squeeze_interval", "squeeze_function", "SqueezeInterval",
     "withstand", "WithstandResult",
+    "require", "RequireResult", "Requirement", "LeastLimit",
     "motion", "motion_blocks", "motion_loads", "body_of", "Body", "MotionLoads", "MotionBlock", "MotionResult",
     "Trajectory", "read_trajectory", "iter_trajectory", "spool_trajectory",
     "optimize", "OptimizeResult",
@@ -117,6 +119,7 @@ if TYPE_CHECKING:  # static checkers see the eager imports
     from .optimize import OptimizeResult, optimize
     from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem
     from .quality import GraspQuality, disturbance_radius, epsilon_l1, force_closure, grasp_quality
+    from .require import LeastLimit, Requirement, RequireResult, require
     from .squeeze import SqueezeInterval, squeeze_function, squeeze_interval, squeeze_range
     from .tolerance import AdaptiveBand, LoadBand, ToleranceResult, adaptive_tolerance, load_envelope, load_tolerance
     from .trajectory import Trajectory, iter_trajectory, read_trajectory, spool_trajectory

@@ -577,3 +577,6 @@ def motion(
         return Out(out.doc, out.tables, note=note, code=code)
 
     run(configs, work, Output(json_out, jsonl, csv_out), opts=grasp_overrides(angle, squeeze), prepare=prepare)
+
+
+from . import require_cmd  # noqa: E402, F401 (registers `grasp2f require`, which lives in its own module)

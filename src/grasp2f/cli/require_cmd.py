@@ -1,0 +1,358 @@
+"""``grasp2f require``: the least limits a grasp needs — the command, its JSON document and its tables.
+
+The numbers are :func:`grasp2f.require.require`'s; this module reads the
+options, the loads (the nominal one, or every sample of ``--trajectory`` as
+``grasp2f motion`` reads it) and renders the result: ``grasp2f.require/1``
+JSON, rich tables, CSV.  SI configs add newtons and N·m (a least rating is
+converted upward, so that the number typed back into the config still holds).
+"""
+
+from __future__ import annotations
+
+__all__ = ["REQUIRE_SCHEMA", "require", "require_doc", "require_tables"]
+
+import math
+from decimal import Decimal
+from typing import Annotated
+
+import typer
+
+from ..model.hand import JOINTS
+from .app import app
+from .exits import fail
+from .runner import Out, Output, grasp_overrides, run, squeeze_max_of
+
+REQUIRE_SCHEMA = "grasp2f.require/1"
+
+
+class _Loads:
+    """The loads of one run and how to name one of them: the nominal load, or the samples of a trajectory."""
+
+    def __init__(self, alpha, force, moment, t=None, source: str | None = None):
+        self.alpha, self.force, self.moment, self.t, self.source = alpha, force, moment, t, source
+
+    @property
+    def kind(self) -> str:
+        return "nominal" if self.t is None else "trajectory"
+
+    def item(self, spec, k: int) -> dict:
+        d = {"index": k, "angle_deg": float(self.alpha[k]), "force": float(self.force[k]),
+             "moment": float(self.moment[k])}
+        if self.t is not None:
+            d["t"] = float(self.t[k])
+        if spec.is_si:
+            d["force_N"], d["moment_Nm"] = spec.force_N(d["force"]), spec.moment_Nm(d["moment"])
+        return d
+
+    def where(self, k: int | None) -> str:
+        if k is None:
+            return ""
+        return "nominal load" if self.t is None else f"t = {float(self.t[k]):g} s"
+
+
+# --- JSON ----------------------------------------------------------------------------------------------------
+
+
+def _num(v):
+    return None if v is None or not math.isfinite(v) else float(v)
+
+
+def _si_up(x: float, scale: float) -> float:
+    """x · scale moved up by ulps until (x · scale) / scale ≥ x: a least rating typed back in SI still holds."""
+    from ..config import si_end
+
+    return si_end(x, scale, 1)
+
+
+def _scale(spec, kind: str) -> tuple[float, str] | None:
+    """(factor to SI, unit) of a limit kind in an SI config; None for friction or a normalised config."""
+    if not spec.is_si or kind == "friction":
+        return None
+    f = spec.force_scale
+    if kind == "crush":
+        return f, "N"
+    return spec.problem.hand.palm_width * f, "N·m"
+
+
+def _item(spec, loads: _Loads, kind: str, ll) -> dict:
+    d = {"least": _num(ll.least), "squeeze": _num(ll.squeeze), "attained": ll.attained, "binding": ll.binding,
+         "load": None if ll.load is None else loads.item(spec, ll.load), "why": ll.why}
+    sc = _scale(spec, kind)
+    if sc is not None:
+        d["least_N" if sc[1] == "N" else "least_Nm"] = None if ll.least is None else _si_up(ll.least, sc[0])
+    if spec.is_si:
+        d["squeeze_N"] = None if ll.squeeze is None else spec.force_N(ll.squeeze)
+    return d
+
+
+def _configured(spec) -> dict:
+    p = spec.problem
+    d: dict = {"friction": list(p.friction), "crush": None if p.crush is None else list(p.crush),
+               "torque": None if p.torque is None else {f"joint{j}": v for j, v in zip(JOINTS, p.torque)}}
+    if spec.is_si:
+        if p.crush is not None:
+            d["crush_N"] = [spec.force_N(v) for v in p.crush]
+        if p.torque is not None:
+            d["torque_Nm"] = {f"joint{j}": spec.torque_Nm(v) for j, v in zip(JOINTS, p.torque)}
+    return d
+
+
+def require_doc(spec, res, loads: _Loads) -> dict:
+    """``grasp2f.require/1``: per grasp angle the least friction, crush and torque limits."""
+    doc: dict = {"schema": REQUIRE_SCHEMA, "source": spec.source, "units": spec.system}
+    ld: dict = {"kind": loads.kind, "count": len(loads.alpha)}
+    if loads.t is None:
+        ld["load"] = loads.item(spec, 0)
+        del ld["load"]["index"]
+    else:
+        ld["trajectory"] = loads.source
+    doc["loads"] = ld
+    sq: dict = {"fixed": _num(res.squeeze), "max": _num(res.squeeze_max)}
+    if spec.is_si:
+        sq["fixed_N"] = None if res.squeeze is None else spec.force_N(res.squeeze)
+        sq["max_N"] = None if math.isinf(res.squeeze_max) else spec.force_N(res.squeeze_max)
+    doc["squeeze"] = sq
+    doc["configured"] = _configured(spec)
+    out = []
+    for r in res.results:
+        item: dict = {"angle_deg": r.angle_deg, "pose_ok": r.pose_ok, "pose_failing": list(r.pose_failing)}
+        item["friction"] = {**_item(spec, loads, "friction", r.friction),
+                            "contacts": [{"contact": i, **_item(spec, loads, "friction", c)}
+                                         for i, c in enumerate(r.friction_contacts, 1)]}
+        item["crush"] = {**_item(spec, loads, "crush", r.crush),
+                         "contacts": [{"contact": i, **_item(spec, loads, "crush", c)}
+                                      for i, c in enumerate(r.crush_contacts, 1)]}
+        if r.torque is None:
+            none = {"least": None, "squeeze": None, "attained": False, "binding": None, "load": None,
+                    "why": "no [hand]: no joint torques"}
+            item["torque"] = {**none, "common": none, "joints": {}}
+        else:
+            common = _item(spec, loads, "torque", r.torque)
+            item["torque"] = {**common, "common": common,
+                              "joints": {f"joint{j}": _item(spec, loads, "torque", x)
+                                         for j, x in zip(JOINTS, r.torque_joints)}}
+        out.append(item)
+    doc["results"] = out
+    return doc
+
+
+# --- tables --------------------------------------------------------------------------------------------------
+
+
+def _up(v: float) -> str:
+    """``v`` to 6 significant digits, rounded up: a least value read off the table and typed back holds."""
+    text = f"{v:.6g}"
+    if not math.isfinite(v) or Decimal(text) >= Decimal(v):
+        return text
+    digits = Decimal(format(v, ".5e"))
+    unit = Decimal(1).scaleb(digits.as_tuple().exponent)  # type: ignore[arg-type]
+    return f"{float(digits + unit):.6g}"
+
+
+def _least_text(spec, kind: str, ll) -> str:
+    if ll.least is None:
+        return "none"
+    sc = _scale(spec, kind)
+    if sc is None:
+        return _up(ll.least)
+    return f"{_up(_si_up(ll.least, sc[0]))} {sc[1]}"
+
+
+def _squeeze_text(spec, ll) -> str:
+    if ll.least is None:
+        return ""
+    if ll.squeeze is None:
+        return "→ ∞"
+    return f"{spec.force_N(ll.squeeze):.6g} N" if spec.is_si else f"{ll.squeeze:.6g}"
+
+
+def _configured_text(spec, kind: str, value: float | None) -> str:
+    if value is None:
+        return "none"
+    sc = _scale(spec, kind)
+    return f"{value:.6g}" if sc is None else f"{value * sc[0]:.6g} {sc[1]}"
+
+
+def _rows(spec, r):
+    """(label, kind, configured value, LeastLimit) per line of the table of one grasp angle."""
+    p = spec.problem
+    mu1, mu2 = p.friction
+    c = p.crush or (None, None)
+    yield "friction μ, both contacts", "friction", mu1 if mu1 == mu2 else None, r.friction
+    yield f"friction μ1 (μ2 = {mu2:g})", "friction", mu1, r.friction_contacts[0]
+    yield f"friction μ2 (μ1 = {mu1:g})", "friction", mu2, r.friction_contacts[1]
+    yield "crush, both contacts", "crush", c[0] if c[0] == c[1] else None, r.crush
+    yield "crush contact 1", "crush", c[0], r.crush_contacts[0]
+    yield "crush contact 2", "crush", c[1], r.crush_contacts[1]
+    if r.torque is not None:
+        t = p.torque or (None,) * 4
+        yield "torque, all joints", "torque", t[0] if len(set(t)) == 1 else None, r.torque
+        for j, tj, x in zip(JOINTS, t, r.torque_joints):
+            yield f"torque joint {j}", "torque", tj, x
+
+
+def _heading(spec, res, loads: _Loads) -> str:
+    if loads.t is None:
+        a, f, m = (float(x[0]) for x in (loads.alpha, loads.force, loads.moment))
+        if spec.is_si:
+            what = f"load α = {a:g}°, F = {spec.force_N(f):.6g} N, M = {spec.moment_Nm(m):.6g} N·m"
+        else:
+            what = f"load α = {a:g}°, F* = {f:g}, M* = {m:g}"
+    else:
+        from ..errors import printable
+
+        what = f"every sample of {printable(loads.source or '')} ({len(loads.t)})"
+    unit = " N" if spec.is_si else ""
+    if res.squeeze is not None:
+        lam = spec.force_N(res.squeeze) if spec.is_si else res.squeeze
+        sq = f"squeeze fixed at {lam:g}{unit}"
+    else:
+        hi = res.squeeze_max
+        top = "∞" if math.isinf(hi) else f"{spec.force_N(hi) if spec.is_si else hi:g}{unit}"
+        sq = f"one squeeze in [0, {top}{')' if math.isinf(hi) else ']'} chosen per limit"
+    return f"{what}; {sq}"
+
+
+def require_tables(spec, res, loads: _Loads, sweep: bool) -> list:
+    """One table per grasp angle (every limit), or with ``--angles`` one line per angle (the common limits)."""
+    from rich import box
+    from rich.table import Table
+    from rich.text import Text
+
+    head = _heading(spec, res, loads)
+    lam = "λ (N)" if spec.is_si else "λ'"
+    if sweep:
+        cu = " (N)" if spec.is_si else " C'"
+        tu = " (N·m)" if spec.is_si else " τ'"
+        t = Table(title=f"Least limits by grasp angle — {head}", box=box.SIMPLE_HEAVY, title_justify="left")
+        for col in ("θ", "μ", lam, f"crush{cu}", lam, f"torque{tu}", lam, "note"):
+            t.add_column(col, justify="left" if col == "note" else "right")
+        for r in res.results:
+            cells = [f"{r.angle_deg:.3f}°"]
+            for kind, ll in (("friction", r.friction), ("crush", r.crush), ("torque", r.torque)):
+                if ll is None:
+                    cells += ["", ""]
+                    continue
+                text = _least_text(spec, kind, ll)
+                cells += [text.removesuffix(" N·m").removesuffix(" N"), _squeeze_text(spec, ll).removesuffix(" N")]
+            note = "" if r.pose_ok else "pose: " + ", ".join(r.pose_failing)
+            t.add_row(*cells, note)
+        return [t]
+    out: list = []
+    for r in res.results:
+        t = Table(title=f"Least limits at θ = {r.angle_deg:g}° — {head}", box=box.SIMPLE_HEAVY,
+                  title_justify="left")
+        for col, j in (("limit", "left"), ("configured", "right"), ("least", "right"), (f"at {lam}", "right"),
+                       ("attained at", "left"), ("binding", "left")):
+            t.add_column(col, justify=j)  # type: ignore[arg-type]
+        if not r.pose_ok:
+            out.append(Text(f"θ = {r.angle_deg:g}°: the hand cannot take the pose ({', '.join(r.pose_failing)}): "
+                            "no limit helps", style="bold red"))
+            continue
+        for label, kind, conf, ll in _rows(spec, r):
+            least = Text("none", style="red") if ll.least is None else _least_text(spec, kind, ll)
+            bind = ll.binding or ""
+            if ll.least is None or ll.squeeze is None:
+                bind = ll.why or bind
+            t.add_row(label, _configured_text(spec, kind, conf) if conf is not None else "—", least,
+                      _squeeze_text(spec, ll), loads.where(ll.load) if ll.least is not None else "", bind)
+        out.append(t)
+    return out
+
+
+# --- the command ---------------------------------------------------------------------------------------------
+
+
+@app.command("require")
+def require(
+    configs: Annotated[list[str] | None, typer.Argument(
+        metavar="[CONFIG]...", show_default=False,
+        help="TOML config file(s); - reads one from stdin (default: stdin when it is piped and not empty, "
+        "else ./grasp2f.toml).")] = None,
+    angle: Annotated[float | None, typer.Option(
+        "--angle", metavar="DEG", help="Grasp angle θ in degrees (overrides [grasp] angle_deg).")] = None,
+    angles: Annotated[str | None, typer.Option(
+        "--angles", metavar="LO:HI:STEP", help="Sweep grasp angles θ (degrees) instead of one.")] = None,
+    squeeze: Annotated[float | None, typer.Option(
+        "--squeeze", metavar="λ'", help="Fix the squeeze λ' (N in SI configs); default: free, one squeeze for "
+        "every load, chosen for each limit ([grasp] squeeze is not used).")] = None,
+    squeeze_max: Annotated[float | None, typer.Option(
+        "--squeeze-max", metavar="λ'", help="Largest free squeeze λ' (N in SI configs); default unbounded.")] = None,
+    trajectory: Annotated[str | None, typer.Option(
+        "--trajectory", metavar="MOVE.csv",
+        help="Every sample of this move must be held (as `grasp2f motion` reads it; needs [load] mass).")] = None,
+    load_angle: Annotated[float | None, typer.Option(
+        "--load-angle", metavar="DEG", help="Nominal load direction α in degrees (overrides [load] angle_deg).")
+    ] = None,
+    moment: Annotated[float | None, typer.Option(
+        "--moment", metavar="M*", help="Nominal load moment M* (N·m in SI configs), overrides [load] moment.")
+    ] = None,
+    json_out: Annotated[bool, typer.Option("--json", help="Print JSON (stdout only) instead of tables.")] = False,
+    jsonl: Annotated[bool, typer.Option(
+        "--jsonl", help="One compact JSON object per config per line, streamed as each finishes.")] = False,
+    csv_out: Annotated[bool, typer.Option(
+        "--csv", help="Print the tables as CSV (one block per table, a blank line between).")] = False,
+):
+    """The least friction coefficient, crush rating and joint torque ratings this grasp needs, exact."""
+    from .runner import default_configs
+
+    if angle is not None and angles is not None:
+        fail("--angle and --angles: give one of them (one grasp angle, or a sweep of angles)")
+    if squeeze is not None and squeeze_max is not None:
+        fail("--squeeze and --squeeze-max: give one of them (a fixed squeeze, or the largest free one)")
+    if trajectory is not None:
+        for name, value in (("--load-angle", load_angle), ("--moment", moment)):
+            if value is not None:
+                fail(f"{name}: not used with --trajectory (the loads are the trajectory's samples)")
+    thetas: list[float] = []
+    configs_ = default_configs(configs, stdin=trajectory != "-")
+
+    def prepare():
+        from ..errors import ModelError
+        from ..problem import THETA_EDGE_DEG
+        from .ranges import range_values
+
+        if configs_.count("-") and trajectory == "-":
+            raise ModelError("--trajectory: cannot be - when CONFIG is - too (standard input can be read only once)")
+        if angles is None:
+            return
+        where = f"--angles '{angles}'"
+        thetas.extend(range_values(angles, where))
+        if not (THETA_EDGE_DEG <= thetas[0] and thetas[-1] <= 180.0 - THETA_EDGE_DEG):
+            raise ModelError(f"{where}: θ must stay inside [{THETA_EDGE_DEG:g}°, 180° − {THETA_EDGE_DEG:g}°]")
+
+    def work(spec):
+        from ..errors import ConfigError, ConfigProblem
+        from ..require import require as _require
+
+        if angles is None:
+            if spec.grasp_angle_deg is None:
+                raise ConfigError(spec.source, [ConfigProblem(
+                    "grasp.angle_deg", "required by `require`: add angle_deg to [grasp] or pass --angle or --angles")])
+            ths = [spec.grasp_angle_deg]
+        else:
+            ths = thetas
+        loads = _loads(spec, trajectory)
+        fixed = spec.grasp_squeeze if squeeze is not None else None
+        lam_max = squeeze_max_of(spec, squeeze_max, default=math.inf)
+        res = _require(spec.problem, ths, loads.alpha, loads.force, loads.moment, squeeze=fixed, squeeze_max=lam_max)
+        sweep = angles is not None
+        return Out(require_doc(spec, res, loads), lambda: require_tables(spec, res, loads, sweep), result=res)
+
+    run(configs_, work, Output(json_out, jsonl, csv_out), opts=grasp_overrides(angle, squeeze, load_angle, moment),
+        prepare=prepare)
+
+
+def _loads(spec, trajectory: str | None) -> _Loads:
+    import numpy as np
+
+    if trajectory is None:
+        ld = spec.load
+        return _Loads(np.array([ld.angle_deg]), np.array([ld.force]), np.array([ld.moment]))
+    from ..motion import body_of, motion_loads
+    from ..trajectory import read_trajectory
+
+    body = body_of(spec)
+    traj = read_trajectory(trajectory)
+    ml = motion_loads(spec, body, traj)
+    return _Loads(ml.alpha_deg, ml.force, ml.moment, traj.t, traj.source)

@@ -1,0 +1,567 @@
+"""What does this grasp need?  The least friction, crush and torque ratings, exact.
+
+The inverse of ``evaluate``: for a grasp angle θ and a set of loads (the
+nominal one, every sample of a trajectory), the least value of one limit for
+which some squeeze λ' holds the grasp under every load, the other limits at
+their configured values.
+
+At a fixed θ the quantities the limits bound are affine in λ' for each load ℓ,
+as the model writes them (:func:`~grasp2f.model.rows.row_values`): the
+contact forces C' = C'_p(ℓ) + λ' C'_h (Eq. 3.39) and the joint torques
+τ' = τ'_p(ℓ) + λ' τ'_h (Eq. 3.132).  So, at one λ', a limit is needed of
+
+* friction μ at contact i: |C'it| / C'in (C'in ≥ 0: the unisense rows);
+* crush C'n,max at contact i: C'in (Eq. 4.15);
+* torque τ'max at joint j: |τ'_j| (Eq. 4.26);
+
+maximised over the loads (and over both contacts or all joints for a common
+rating).  Each is the upper envelope R(λ') of finitely many linear-fractional
+functions g_k(λ') = (a_k + b_k λ') / (c_k + d_k λ') (c_k + d_k λ' ≥ 0; affine
+ones have d_k = 0, c_k = 1), every one monotone in λ'.  R is quasi-convex, and
+its least value over the λ' interval the *other* rows allow (one interval: they
+are affine in λ') is found exactly:
+
+    R = max(R_inc, R_dec), the envelopes of the non-decreasing and the
+    decreasing g_k.  If R_inc ≥ R_dec at the interval's left end, that end
+    is optimal; if R_dec ≥ R_inc at its right end, that one.  Otherwise, with
+    the bracket [u, v] (R_inc(u) < R_dec(u), R_inc(v) ≥ R_dec(v)), the g_i
+    highest in R_inc at v and the g_d highest in R_dec at u cross inside it at
+    a closed-form root x (a quadratic, one Newton polish).  If no g_k is above
+    that pair at x, x is optimal (to the left R ≥ g_d ≥ g_d(x), to the right
+    R ≥ g_i ≥ g_i(x)); else x replaces u or v and a new pair is taken.  No pair
+    comes back, so this ends after a few break points.
+
+No grid, no bisection on a verdict: every answer is a break point — an end of
+the allowed λ' interval or a crossing of two requirement functions — to
+1e-12 relative.  A free squeeze is any λ' ≥ 0 (up to ``squeeze_max``), one
+value for every load; where the least value is only approached as λ' → ∞ it
+is reported with ``squeeze=None`` (``attained`` False).
+
+Then the one verdict (:mod:`grasp2f.certify`): at the reported value and
+squeeze, :func:`~grasp2f.evaluate` holds for every load — where a rounding
+makes it fail the value moves up by ulps until it holds
+(:func:`~grasp2f.certify.settle`).
+"""
+
+from __future__ import annotations
+
+__all__ = ["LeastLimit", "Requirement", "RequireResult", "require", "with_limit"]
+
+import math
+import sys
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .certify import settle
+from .checks import (
+    check_broadcast,
+    check_grasp_angle,
+    check_load_arrays,
+    check_squeeze,
+    check_squeeze_max,
+)
+from .errors import ModelError
+from .evaluate import _RAD, evaluate
+from .model.grasp import sincos_deg
+from .model.hand import JOINTS
+from .model.ops import NUMPY_OPS
+from .model.rows import GEOMETRIC, row_values
+from .problem import GraspProblem, as_problem
+
+_BIG = sys.float_info.max  # "no limit" on the other contact or joints when the config sets none
+_TINY = 5e-324  # the least positive rating a GraspProblem accepts, for a least value of 0
+_RTOL = 1e-12
+_MAX_PAIRS = 10_000  # a safety cap on the break-point search (it ends after a few pairs in practice)
+
+
+@dataclass(frozen=True)
+class LeastLimit:
+    """The least value of one limit at one grasp angle, and where it is attained.
+
+    Attributes
+    ----------
+    least : float or None
+        The least value, normalised as the problem holds it (μ plain; C'n,max
+        = C/F_nom; τ'max = τ/(a F_nom)); None when no value helps (see ``why``).
+        With it (and ``squeeze``) the grasp holds by :func:`~grasp2f.evaluate`
+        under every load.  A crush or torque rating of 0 (nothing to bear at
+        that squeeze) is checked at the least positive float, the least
+        rating a :class:`~grasp2f.GraspProblem` takes.
+    squeeze : float or None
+        λ' that achieves it (the one given when the squeeze is fixed); None
+        with ``least`` None, or when ``least`` is only approached as λ' → ∞.
+    load : int or None
+        Index of the load (sample) where the need is attained.
+    binding : str or None
+        The constraint at its limit there, e.g. ``"friction contact 2"``.
+    why : str or None
+        Why there is no value (``least`` None), or that it is not attained.
+    """
+
+    least: float | None
+    squeeze: float | None
+    load: int | None
+    binding: str | None
+    why: str | None = None
+
+    @property
+    def attained(self) -> bool:
+        """A finite squeeze achieves ``least``."""
+        return self.least is not None and self.squeeze is not None
+
+
+@dataclass(frozen=True)
+class Requirement:
+    """Every least limit at one grasp angle.
+
+    Attributes
+    ----------
+    angle_deg : float
+        θ, degrees.
+    pose_ok : bool
+        The hand can take the pose (reach and clearance hold); else every
+        answer is None.
+    pose_failing : tuple of str
+        The geometric rows that fail.
+    friction : LeastLimit
+        μ common to both contacts.
+    friction_contacts : (LeastLimit, LeastLimit)
+        μ_i of contact i, the other contact at its configured μ.
+    crush : LeastLimit
+        C'n,max common to both contacts.
+    crush_contacts : (LeastLimit, LeastLimit)
+        Per contact, the other at its configured rating (none: unlimited).
+    torque : LeastLimit or None
+        τ'max common to all joints; None without a hand.
+    torque_joints : tuple of LeastLimit
+        Per joint (1, 2, 4, 5), the others at their configured ratings
+        (none: unlimited); empty without a hand.
+    """
+
+    angle_deg: float
+    pose_ok: bool
+    pose_failing: tuple[str, ...]
+    friction: LeastLimit
+    friction_contacts: tuple[LeastLimit, LeastLimit]
+    crush: LeastLimit
+    crush_contacts: tuple[LeastLimit, LeastLimit]
+    torque: LeastLimit | None
+    torque_joints: tuple[LeastLimit, ...]
+
+
+@dataclass(frozen=True)
+class RequireResult:
+    """What :func:`require` found.
+
+    Attributes
+    ----------
+    load_angle_deg, force, moment : ndarray, shape (n,)
+        The loads (α in degrees, F*, M*), in the order ``LeastLimit.load`` indexes.
+    squeeze : float or None
+        The fixed λ', or None: free (one value for every load, chosen per answer).
+    squeeze_max : float
+        The largest free λ' (inf: unbounded).
+    results : tuple of Requirement
+        One per grasp angle, in the order given.
+    """
+
+    load_angle_deg: np.ndarray
+    force: np.ndarray
+    moment: np.ndarray
+    squeeze: float | None
+    squeeze_max: float
+    results: tuple[Requirement, ...]
+
+
+def with_limit(problem: GraspProblem, kind: str, index: int | None, value: float) -> GraspProblem:
+    """``problem`` with one limit set to ``value``: the problem a least limit is checked on.
+
+    Parameters
+    ----------
+    problem : GraspProblem
+    kind : {"friction", "crush", "torque"}
+    index : int or None
+        Contact (1, 2) or joint (1, 2, 4, 5); None: every contact or joint.
+    value : float
+        The limit, normalised (μ; C'n,max; τ'max).  A crush or torque rating
+        of 0 becomes the least positive float (a GraspProblem needs > 0); a
+        contact or joint without a configured rating gets the largest float.
+
+    Returns
+    -------
+    GraspProblem
+    """
+    problem = as_problem(problem)
+    if kind == "friction":
+        m1, m2 = problem.friction
+        return replace(problem, friction=(value if index in (None, 1) else m1, value if index in (None, 2) else m2))
+    v = max(float(value), _TINY)
+    if kind == "crush":
+        c1, c2 = problem.crush or (_BIG, _BIG)
+        return replace(problem, crush=(v if index in (None, 1) else c1, v if index in (None, 2) else c2))
+    if kind == "torque":
+        t1, t2, t4, t5 = problem.torque or (_BIG,) * 4
+        return replace(problem, torque=(v if index in (None, 1) else t1, v if index in (None, 2) else t2,
+                                        v if index in (None, 4) else t4, v if index in (None, 5) else t5))
+    raise ValueError(f"unknown limit kind {kind!r}")
+
+
+def require(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=1.0, moment=0.0, *,
+            squeeze=None, squeeze_max=math.inf) -> RequireResult:
+    """The least friction coefficient, crush rating and torque ratings a grasp needs, exact.
+
+    Parameters
+    ----------
+    problem : GraspProblem or Spec
+    angle_deg : float or array_like, shape (m,)
+        Grasp angles θ, degrees, in [1e-9°, 180° − 1e-9°].
+    load_angle_deg, force, moment : float or array_like, shape (n,)
+        The loads that must all be held: α (degrees), F* ≥ 0, M*; broadcast
+        together (default the nominal load α = 180°, F* = 1, M* = 0).
+    squeeze : float or None
+        A fixed λ' ≥ 0; None (default): free, λ' ∈ [0, squeeze_max], one
+        value for every load, chosen for each answer.
+    squeeze_max : float
+        The largest free λ', ≥ 0 (default unbounded).
+
+    Returns
+    -------
+    RequireResult
+        Per θ, every least limit with the squeeze that achieves it, the load
+        where it is attained and the constraint at its limit there.  At the
+        value and squeeze reported the grasp holds by
+        :func:`~grasp2f.evaluate` under every load (:func:`with_limit`); with
+        any smaller value no squeeze allowed holds it.
+
+    Raises
+    ------
+    ModelError
+        An argument outside its range, named in the message.
+
+    Examples
+    --------
+    At θ = 90° (a pinch) each contact carries half the load tangentially and
+    the squeeze normally, so friction needs μ ≥ 1/(2λ'); the torque limit caps
+    the squeeze at λ' = 1 (Table 4.1), so the thesis hand needs μ = 1/2:
+
+    >>> from grasp2f import load_config, require
+    >>> r = require(load_config("configs/whalen1988.toml"), 90.0).results[0]
+    >>> round(r.friction.least, 12), round(r.friction.squeeze, 12), r.friction.binding
+    (0.5, 1.0, 'friction contact 1')
+    """
+    problem = as_problem(problem)
+    thetas = np.atleast_1d(check_grasp_angle(angle_deg, "angle_deg"))
+    if thetas.ndim != 1:
+        raise ModelError(f"angle_deg must be a number or a 1-D array of grasp angles (got shape {thetas.shape})")
+    al, f, m = check_load_arrays(load_angle_deg, force, moment)
+    shape = check_broadcast(load_angle_deg=al, force=f, moment=m)
+    if len(shape) > 1:
+        raise ModelError(f"load_angle_deg, force and moment must be numbers or 1-D arrays (got shape {shape})")
+    al, f, m = (np.ascontiguousarray(np.broadcast_to(x, shape or (1,)), float) for x in (al, f, m))
+    if not len(al):
+        raise ModelError("load_angle_deg, force and moment: at least one load is needed (got none)")
+    fixed = None if squeeze is None else check_squeeze(squeeze)
+    lam_max = check_squeeze_max(squeeze_max)
+    sa, ca = sincos_deg(al)
+    lx, ly = -f * sa, f * ca
+    results = tuple(_at_theta(problem, float(th), lx, ly, m, (al, f, m), fixed, lam_max) for th in thetas)
+    return RequireResult(al, f, m, fixed, lam_max, results)
+
+
+# --- one grasp angle ----------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class _Funcs:
+    """Requirement functions g_k(λ') = (a_k + b_k λ') / (c_k + d_k λ'), with the load and row of each."""
+
+    a: np.ndarray
+    b: np.ndarray
+    c: np.ndarray
+    d: np.ndarray
+    load: np.ndarray
+    name: np.ndarray
+
+
+def _at_theta(problem: GraspProblem, theta: float, lx, ly, m, loads, fixed, lam_max) -> Requirement:
+    n = len(lx)
+    t = np.full(n, theta) * _RAD  # as evaluate computes it: the same bits
+    v = row_values(problem, problem.rows, np.sin(t), np.cos(t), lx, ly, m, NUMPY_OPS,
+                   torques=problem.hand is not None)
+    hand = problem.hand
+    geo = [c for c in _all_rows(problem) if c.family in GEOMETRIC]
+    failing = tuple(dict.fromkeys(
+        (c.undefined_binding[0] if c.family == "clearance" and not np.all(np.isfinite(g)) else c.name)
+        for c, g in zip(geo, v.geom) if not np.all(np.asarray(g) >= 0)))
+    if failing:
+        none = LeastLimit(None, None, None, None, "the hand cannot take the pose: " + ", ".join(failing))
+        joints = tuple(none for _ in JOINTS) if hand is not None else ()
+        return Requirement(theta, False, failing, none, (none, none), none, (none, none),
+                           none if hand is not None else None, joints)
+    xp = [np.broadcast_to(np.asarray(x, float), (n,)) for x in v.xp]
+    xh = [np.broadcast_to(np.asarray(x, float), (n,)) for x in v.xh]
+    table = problem.rows
+    rows_a = np.stack([np.broadcast_to(np.asarray(a, float), (n,)) for a in v.a]) if v.a else np.zeros((0, n))
+    rows_b = np.stack([np.broadcast_to(np.asarray(b, float), (n,)) for b in v.b]) if v.b else np.zeros((0, n))
+    ctx = _Context(problem, theta, table.constraints, rows_a, rows_b, xp, xh, loads, fixed, lam_max)
+    fr = ctx.least("friction", None)
+    frc = (ctx.least("friction", 1), ctx.least("friction", 2))
+    cr = ctx.least("crush", None)
+    crc = (ctx.least("crush", 1), ctx.least("crush", 2))
+    if hand is None:
+        return Requirement(theta, True, (), fr, frc, cr, crc, None, ())
+    return Requirement(theta, True, (), fr, frc, cr, crc, ctx.least("torque", None),
+                       tuple(ctx.least("torque", j) for j in JOINTS))
+
+
+def _all_rows(problem: GraspProblem):
+    from .model.rows import constraints_of
+
+    return constraints_of(problem)
+
+
+class _Context:
+    """The rows and basis quantities at one θ over every load, and the answers built on them."""
+
+    def __init__(self, problem, theta, constraints, rows_a, rows_b, xp, xh, loads, fixed, lam_max):
+        self.problem, self.theta = problem, theta
+        self.constraints, self.rows_a, self.rows_b = constraints, rows_a, rows_b
+        self.xp, self.xh, self.loads, self.fixed, self.lam_max = xp, xh, loads, fixed, lam_max
+        self.n = len(loads[0])
+
+    def _funcs(self, kind: str, index: int | None) -> _Funcs:
+        n, xp, xh = self.n, self.xp, self.xh
+        ones, zeros = np.ones(n), np.zeros(n)
+        parts = []
+        if kind == "friction":
+            for i in (1, 2) if index is None else (index,):
+                k = 2 * (i - 1)
+                for sgn in (1.0, -1.0):
+                    parts.append((sgn * xp[k + 1], sgn * xh[k + 1], xp[k], xh[k], f"friction contact {i}"))
+        elif kind == "crush":
+            for i in (1, 2) if index is None else (index,):
+                k = 2 * (i - 1)
+                parts.append((xp[k], xh[k], ones, zeros, f"crush contact {i}"))
+        else:
+            for j in JOINTS if index is None else (index,):
+                k = 4 + JOINTS.index(j)
+                for sgn in (1.0, -1.0):
+                    parts.append((sgn * xp[k], sgn * xh[k], ones, zeros, f"torque joint {j}"))
+        a, b, c, d = (np.concatenate([np.broadcast_to(p[q], (n,)) for p in parts]) for q in range(4))
+        load = np.tile(np.arange(n), len(parts))
+        name = np.repeat(np.array([p[4] for p in parts], dtype=object), n)
+        return _Funcs(a, b, c, d, load, name)
+
+    def _others(self, kind: str, index: int | None):
+        """The rows not governed by this limit, flat: (a, b, names)."""
+        keep = [k for k, c in enumerate(self.constraints)
+                if not (c.family == kind and (index is None or c.index == index))]
+        a = self.rows_a[keep].reshape(-1)
+        b = self.rows_b[keep].reshape(-1)
+        names = np.repeat(np.array([self.constraints[k].name for k in keep], dtype=object), self.n)
+        return a, b, names
+
+    def least(self, kind: str, index: int | None) -> LeastLimit:
+        a, b, names = self._others(kind, index)
+        span = _interval(a, b, names, self.fixed, self.lam_max)
+        if isinstance(span, str):
+            return LeastLimit(None, None, None, None, span)
+        lo, hi = span
+        f = self._funcs(kind, index)
+        value, lam, k = _minimax(f, lo, hi)
+        if not math.isfinite(value):
+            return LeastLimit(None, None, None, None, f"{f.name[k]} fails for every squeeze allowed, whatever the "
+                              "limit (a contact force with no normal component)")
+        value = max(value, 0.0)
+        if not math.isfinite(lam):
+            return LeastLimit(value, None, int(f.load[k]), str(f.name[k]),
+                              "approached only as the squeeze grows without bound (give a largest squeeze)")
+        zero = value == 0.0 and kind != "friction"  # a rating of 0: checked at the least positive float
+        value = self._certified(kind, index, value, lam)
+        if zero and value == _TINY:
+            value = 0.0
+        if not math.isfinite(value):  # no rating at this squeeze holds by the verdict: rounding of another row
+            return LeastLimit(None, None, None, None, f"the verdict fails at λ' = {lam!r} for every rating")
+        return LeastLimit(value, lam, int(f.load[k]), str(f.name[k]))
+
+    def _certified(self, kind: str, index: int | None, value: float, lam: float) -> float:
+        """``value``, or the nearest larger float at which evaluate holds at ``lam`` for every load (nan: none)."""
+        al, f, m = self.loads
+
+        def holds(_, pts):
+            return np.array([bool(np.all(evaluate(with_limit(self.problem, kind, index, float(p)), self.theta, lam,
+                                                  al, f, m).holds)) for p in pts])
+
+        start = value if kind == "friction" or value > 0 else _TINY
+        return float(settle([start], [_BIG], holds)[0])
+
+
+def _interval(a, b, names, fixed, lam_max):
+    """The λ' the rows a_k + b_k λ' ≥ 0 allow within [0, lam_max] (or at ``fixed``): (lo, hi) or why not.
+
+    Both ends hold by the verdict (every row ≥ 0 in floating point): an end
+    that fails by rounding moves inward (:func:`~grasp2f.certify.settle`).
+    """
+    def ok(x: float) -> np.ndarray:
+        with np.errstate(invalid="ignore", over="ignore"):
+            return a + b * x >= 0
+
+    def holds(_, pts):
+        return np.array([bool(np.all(ok(float(p)))) for p in pts])
+
+    if fixed is not None:
+        good = ok(fixed)
+        if np.all(good):
+            return fixed, fixed
+        bad = list(dict.fromkeys(names[~good]))
+        return f"at λ' = {fixed:g} {', '.join(bad)} fail{'s' if len(bad) == 1 else ''} whatever this limit is"
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        x = -a / b
+        never = ~np.isfinite(a) | ~np.isfinite(b) | ((b == 0) & ~(a >= 0))
+    if np.any(never):
+        bad = list(dict.fromkeys(names[never]))
+        return f"{', '.join(bad)} fail{'s' if len(bad) == 1 else ''} for every squeeze, whatever this limit is"
+    pos, neg = b > 0, b < 0
+    lo, lo_by = 0.0, "λ' ≥ 0"
+    if np.any(pos) and np.max(x[pos]) > 0.0:
+        k = np.flatnonzero(pos)[np.argmax(x[pos])]
+        lo, lo_by = float(x[k]), str(names[k])
+    hi, hi_by = lam_max, "the largest squeeze"
+    if np.any(neg) and np.min(x[neg]) < lam_max:
+        k = np.flatnonzero(neg)[np.argmin(x[neg])]
+        hi, hi_by = float(x[k]), str(names[k])
+    why = f"no squeeze satisfies {lo_by} and {hi_by} together, whatever this limit is"
+    if not lo <= hi:
+        return why
+    lo = float(settle([lo], [hi], holds)[0])
+    if not lo == lo:
+        return why
+    if math.isfinite(hi):
+        hi = float(settle([hi], [lo], holds)[0])
+        if not lo <= hi:
+            return why
+    return lo, hi
+
+
+# --- the exact minimax --------------------------------------------------------------------------------------
+
+
+def _values(f: _Funcs, x: float) -> np.ndarray:
+    """g_k(x); where the denominator is 0 (a normal force of 0): +inf, −inf or 0 by the numerator's sign."""
+    num = f.a + f.b * x
+    den = f.c + f.d * x
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        r = num / den
+    bad = ~(den > 0)
+    if np.any(bad):
+        r = np.where(bad, np.where(num > 0, np.inf, np.where(num < 0, -np.inf, 0.0)), r)
+    return r
+
+
+def _limits(f: _Funcs) -> np.ndarray:
+    """g_k as λ' → ∞."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(f.d > 0, f.b / f.d,
+                        np.where(f.b > 0, np.inf, np.where(f.b < 0, -np.inf, f.a / f.c)))
+
+
+def _minimax(f: _Funcs, lo: float, hi: float) -> tuple[float, float, int]:
+    """min over λ' ∈ [lo, hi] of max_k g_k(λ'): (value, λ'*, k*); λ'* inf when the least is only approached.
+
+    See the module docstring: the left/right end tests, then crossings of the
+    active non-decreasing and decreasing pair, each a closed-form root.
+    """
+    rising = f.b * f.c - f.a * f.d >= 0  # g_k' has the sign of b c − a d
+    inc, dec = np.flatnonzero(rising), np.flatnonzero(~rising)
+
+    def top(vals, idx):
+        return (-math.inf, -1) if not len(idx) else (float(vals[idx].max()), int(idx[np.argmax(vals[idx])]))
+
+    at_u = _values(f, lo)
+    (mi, _), (md, _) = top(at_u, inc), top(at_u, dec)
+    if lo == hi or mi >= md:
+        return _result(at_u, lo)
+    at_v = _values(f, hi) if math.isfinite(hi) else _limits(f)
+    (mi, _), (md, _) = top(at_v, inc), top(at_v, dec)
+    if md >= mi:
+        if math.isfinite(hi):
+            return _result(at_v, hi)
+        k = int(np.argmax(at_v))
+        return float(at_v[k]), math.inf, k
+    u, v = lo, hi
+    best: tuple[float, float, int] | None = _result(at_u, lo)
+    for _ in range(_MAX_PAIRS):
+        i, d = top(at_v, inc)[1], top(at_u, dec)[1]
+        x = _crossing(f, i, d, u, v)
+        if x is None:
+            break
+        at_x = _values(f, x)
+        (mi, _), (md, _) = top(at_x, inc), top(at_x, dec)
+        pair = max(float(at_x[i]), float(at_x[d]))
+        here = _result(at_x, x)
+        if best is None or here[0] < best[0]:
+            best = here
+        if max(mi, md) <= pair + _RTOL * abs(pair):  # nothing above the pair at its crossing: optimal
+            return here
+        if mi >= md:
+            v, at_v = x, at_x
+        else:
+            u, at_u = x, at_x
+    if math.isfinite(v):
+        right = _result(at_v, v)
+        if best is None or right[0] < best[0]:
+            best = right
+    assert best is not None
+    return best
+
+
+def _result(vals: np.ndarray, x: float) -> tuple[float, float, int]:
+    k = int(np.argmax(vals))
+    return float(vals[k]), float(x), k
+
+
+def _crossing(f: _Funcs, i: int, d: int, u: float, v: float) -> float | None:
+    """Where g_i = g_d strictly inside (u, v): the root of (a_i + b_i x)(c_d + d_d x) = (a_d + b_d x)(c_i + d_i x).
+
+    The quadratic's roots in closed form (the stable formula), then one or two
+    Newton steps on g_i − g_d; None when no root lies inside (rounding at a
+    bracket that is already a break point).
+    """
+    ai, bi, ci, di = (float(f.a[i]), float(f.b[i]), float(f.c[i]), float(f.d[i]))
+    ad, bd, cd, dd = (float(f.a[d]), float(f.b[d]), float(f.c[d]), float(f.d[d]))
+    qa = bi * dd - bd * di
+    qb = ai * dd + bi * cd - ad * di - bd * ci
+    qc = ai * cd - ad * ci
+    roots = []
+    if qa == 0.0:
+        if qb != 0.0:
+            roots.append(-qc / qb)
+    else:
+        disc = qb * qb - 4.0 * qa * qc
+        sq = math.sqrt(disc) if disc > 0 else 0.0
+        q = -0.5 * (qb + math.copysign(sq, qb))
+        roots.append(q / qa)
+        if q != 0.0:
+            roots.append(qc / q)
+
+    def h(x: float) -> tuple[float, float]:
+        ni, nd, mi, md = ai + bi * x, ad + bd * x, ci + di * x, cd + dd * x
+        val = ni / mi - nd / md
+        slope = (bi * ci - ai * di) / (mi * mi) - (bd * cd - ad * dd) / (md * md)
+        return val, slope
+
+    inside = []
+    for x in roots:
+        if not (math.isfinite(x) and u < x < v):
+            continue
+        for _ in range(2):  # Newton polish of the crossing itself (the quadratic may have cancelled)
+            val, slope = h(x)
+            if not (slope != 0.0 and math.isfinite(val) and math.isfinite(slope)):
+                break
+            y = x - val / slope
+            if not (u < y < v) or abs(h(y)[0]) >= abs(val):
+                break
+            x = y
+        inside.append((abs(h(x)[0]), x))
+    return min(inside)[1] if inside else None
