@@ -150,12 +150,19 @@ def _up(v: float) -> str:
 
 
 def _least_text(spec, kind: str, ll) -> str:
+    """The least value as a bare number in the config's units (rounded up), "none" for none."""
     if ll.least is None:
         return "none"
     sc = _scale(spec, kind)
-    if sc is None:
-        return _up(ll.least)
-    return f"{_up(_si_up(ll.least, sc[0]))} {sc[1]}"
+    return _up(ll.least) if sc is None else _up(_si_up(ll.least, sc[0]))
+
+
+def _unit(spec, kind: str) -> str:
+    if kind == "friction":
+        return "μ"
+    if spec.is_si:
+        return "N" if kind == "crush" else "N·m"
+    return "× F_nom" if kind == "crush" else "× a F_nom"
 
 
 def _squeeze_text(spec, ll) -> str:
@@ -163,14 +170,14 @@ def _squeeze_text(spec, ll) -> str:
         return ""
     if ll.squeeze is None:
         return "→ ∞"
-    return f"{spec.force_N(ll.squeeze):.6g} N" if spec.is_si else f"{ll.squeeze:.6g}"
+    return f"{spec.force_N(ll.squeeze):.6g}" if spec.is_si else f"{ll.squeeze:.6g}"
 
 
 def _configured_text(spec, kind: str, value: float | None) -> str:
     if value is None:
         return "none"
     sc = _scale(spec, kind)
-    return f"{value:.6g}" if sc is None else f"{value * sc[0]:.6g} {sc[1]}"
+    return f"{value:.6g}" if sc is None else f"{value * sc[0]:.6g}"
 
 
 def _rows(spec, r):
@@ -233,8 +240,7 @@ def require_tables(spec, res, loads: _Loads, sweep: bool) -> list:
                 if ll is None:
                     cells += ["", ""]
                     continue
-                text = _least_text(spec, kind, ll)
-                cells += [text.removesuffix(" N·m").removesuffix(" N"), _squeeze_text(spec, ll).removesuffix(" N")]
+                cells += [_least_text(spec, kind, ll), _squeeze_text(spec, ll)]
             note = "" if r.pose_ok else "pose: " + ", ".join(r.pose_failing)
             t.add_row(*cells, note)
         return [t]
@@ -242,7 +248,8 @@ def require_tables(spec, res, loads: _Loads, sweep: bool) -> list:
     for r in res.results:
         t = Table(title=f"Least limits at θ = {r.angle_deg:g}° — {head}", box=box.SIMPLE_HEAVY,
                   title_justify="left")
-        for col, j in (("limit", "left"), ("configured", "right"), ("least", "right"), (f"at {lam}", "right"),
+        for col, j in (("limit", "left"), ("unit", "left"), ("configured", "right"), ("least", "right"),
+                       (f"at {lam}", "right"),
                        ("attained at", "left"), ("binding", "left")):
             t.add_column(col, justify=j)  # type: ignore[arg-type]
         if not r.pose_ok:
@@ -254,7 +261,7 @@ def require_tables(spec, res, loads: _Loads, sweep: bool) -> list:
             bind = ll.binding or ""
             if ll.least is None or ll.squeeze is None:
                 bind = ll.why or bind
-            t.add_row(label, _configured_text(spec, kind, conf) if conf is not None else "—", least,
+            t.add_row(label, _unit(spec, kind), _configured_text(spec, kind, conf) if conf is not None else "—", least,
                       _squeeze_text(spec, ll), loads.where(ll.load) if ll.least is not None else "", bind)
         out.append(t)
     return out
