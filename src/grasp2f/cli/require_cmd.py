@@ -208,7 +208,7 @@ def _heading(spec, res, loads: _Loads) -> str:
     else:
         from ..errors import printable
 
-        what = f"every sample of {printable(loads.source or '')} ({len(loads.t)})"
+        what = f"all {len(loads.t)} samples of {printable(loads.source or '')}"
     unit = " N" if spec.is_si else ""
     if res.squeeze is not None:
         lam = spec.force_N(res.squeeze) if spec.is_si else res.squeeze
@@ -216,7 +216,7 @@ def _heading(spec, res, loads: _Loads) -> str:
     else:
         hi = res.squeeze_max
         top = "∞" if math.isinf(hi) else f"{spec.force_N(hi) if spec.is_si else hi:g}{unit}"
-        sq = f"one squeeze in [0, {top}{')' if math.isinf(hi) else ']'} chosen per limit"
+        sq = f"squeeze free in [0, {top}{')' if math.isinf(hi) else ']'}"
     return f"{what}; {sq}"
 
 
