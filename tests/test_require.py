@@ -231,9 +231,6 @@ def test_the_exact_answer_matches_the_squeeze_interval_at_the_configured_limits(
     for theta in np.linspace(60, 165, 22):
         r = require(spec, float(theta)).results[0]
         span = common_squeeze(spec.problem, float(theta), nominal(), math.inf)
-        for _, _, ll in answers(r):
-            if ll.least is None:
-                continue
         mu_ok = r.friction.least is not None and r.friction.least <= 1.0
         assert mu_ok == (span is not None), theta
 
@@ -359,6 +356,8 @@ def test_tables_and_csv():
     assert "torque joint 5" in r.stdout
     r = run(THESIS, "--angles", "80:170:10")
     assert r.exit_code == 0 and "Least limits by grasp angle" in r.stdout and "pose: clearance" in r.stdout
+    r = run(CAN, "--trajectory", MOVE, "--angles", "150:155:5")  # at 155° friction 0.6 is short: crush has none
+    assert r.exit_code == 0 and "crush: no squeeze satisfies friction contact" in " ".join(r.stdout.split())
     r = run(CAN, "--csv")
     assert r.exit_code == 0 and r.stdout.startswith('"Least limits at θ = 120°')
     assert "limit,unit,configured,least,at λ (N),attained at,binding" in r.stdout

@@ -431,7 +431,8 @@ def _interval(a, b, names, fixed, lam_max):
     if np.any(neg) and np.min(x[neg]) < lam_max:
         k = np.flatnonzero(neg)[np.argmin(x[neg])]
         hi, hi_by = float(x[k]), str(names[k])
-    why = f"no squeeze satisfies {lo_by} and {hi_by} together, whatever this limit is"
+    both = f"{lo_by} at every load" if lo_by == hi_by else f"{lo_by} and {hi_by} together"
+    why = f"no squeeze satisfies {both}, whatever this limit is"
     if not lo <= hi:
         return why
     lo = float(settle([lo], [hi], holds)[0])

@@ -242,6 +242,10 @@ def require_tables(spec, res, loads: _Loads, sweep: bool) -> list:
                     continue
                 cells += [_least_text(spec, kind, ll), _squeeze_text(spec, ll)]
             note = "" if r.pose_ok else "pose: " + ", ".join(r.pose_failing)
+            why = [f"{kind}: {ll.why}" for kind, ll in (("μ", r.friction), ("crush", r.crush), ("torque", r.torque))
+                   if ll is not None and ll.least is None]
+            if r.pose_ok and why:
+                note = why[0]
             t.add_row(*cells, note)
         return [t]
     out: list = []
