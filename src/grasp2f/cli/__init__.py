@@ -6,7 +6,8 @@ package.  Layout: :mod:`.app` (the typer application and its exit path),
 :mod:`.streams` (stdout as a Unix tool uses it), :mod:`.runner` (the one body
 every command runs through), :mod:`.commands`, and the renderers
 :mod:`.render_json`, :mod:`.render_table`, :mod:`.plots`,
-:mod:`.plots_motion`, :mod:`.report`; :mod:`.sweep` streams grids of runs.
+:mod:`.plots_motion`, :mod:`.report`, the table model
+:mod:`.tables` and :mod:`.require_cmd` (`grasp2f require`); :mod:`.sweep` streams grids of runs.
 """
 
 import os
@@ -21,7 +22,8 @@ os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
-from . import commands  # noqa: E402, F401 (after the environment above; registers the commands on app)
+# after the environment above; registers the commands on app (`grasp2f require` in its own module)
+from . import commands, require_cmd  # noqa: E402, F401
 from .app import app, main  # noqa: E402
 from .exits import ExitCode  # noqa: E402
 

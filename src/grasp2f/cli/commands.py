@@ -601,3 +601,4 @@ def motion(
         return Out(out.doc, out.tables, note=note, code=code)
 
     run(configs, work, output, opts=grasp_overrides(angle, squeeze), prepare=prepare)
+
