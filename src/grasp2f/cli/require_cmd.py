@@ -223,51 +223,50 @@ def _heading(spec, res, loads: _Loads) -> str:
 
 def require_tables(spec, res, loads: _Loads, sweep: bool) -> list:
     """One table per grasp angle (every limit), or with ``--angles`` one line per angle (the common limits)."""
-    from rich import box
-    from rich.table import Table
-    from rich.text import Text
+    from .tables import Cell, Column, Num, Table, line
+
+    def num(text: str, value: float | None) -> Cell:
+        return Cell((Num(text, value),)) if text else Cell()
 
     head = _heading(spec, res, loads)
     lam = "λ (N)" if spec.is_si else "λ'"
     if sweep:
         cu = " (N)" if spec.is_si else " C'"
         tu = " (N·m)" if spec.is_si else " τ'"
-        t = Table(title=f"Least limits by grasp angle — {head}", box=box.SIMPLE_HEAVY, title_justify="left")
-        for col in ("θ", "μ", lam, f"crush{cu}", lam, f"torque{tu}", lam, "note"):
-            t.add_column(col, justify="left" if col == "note" else "right")
+        t = Table("require", "require", f"Least limits by grasp angle — {head}",
+                  [Column("θ", True), Column("μ", True), Column(lam, True), Column(f"crush{cu}", True),
+                   Column(lam, True), Column(f"torque{tu}", True), Column(lam, True), Column("note")])
         for r in res.results:
-            cells = [f"{r.angle_deg:.3f}°"]
+            cells: list = [num(f"{r.angle_deg:.3f}°", r.angle_deg)]
             for kind, ll in (("friction", r.friction), ("crush", r.crush), ("torque", r.torque)):
                 if ll is None:
-                    cells += ["", ""]
+                    cells += [Cell(), Cell()]
                     continue
-                cells += [_least_text(spec, kind, ll), _squeeze_text(spec, ll)]
+                cells += [num(_least_text(spec, kind, ll), ll.least), num(_squeeze_text(spec, ll), ll.squeeze)]
             note = "" if r.pose_ok else "pose: " + ", ".join(r.pose_failing)
             why = [f"{kind}: {ll.why}" for kind, ll in (("μ", r.friction), ("crush", r.crush), ("torque", r.torque))
                    if ll is not None and ll.least is None]
             if r.pose_ok and why:
                 note = why[0]
-            t.add_row(*cells, note)
+            t.add(*cells, note)
         return [t]
     out: list = []
     for r in res.results:
-        t = Table(title=f"Least limits at θ = {r.angle_deg:g}° — {head}", box=box.SIMPLE_HEAVY,
-                  title_justify="left")
-        for col, j in (("limit", "left"), ("unit", "left"), ("configured", "right"), ("least", "right"),
-                       (f"at {lam}", "right"),
-                       ("attained at", "left"), ("binding", "left")):
-            t.add_column(col, justify=j)  # type: ignore[arg-type]
         if not r.pose_ok:
-            out.append(Text(f"θ = {r.angle_deg:g}°: the hand cannot take the pose ({', '.join(r.pose_failing)}): "
-                            "no limit helps", style="bold red"))
+            out.append(line((f"θ = {r.angle_deg:g}°: the hand cannot take the pose ({', '.join(r.pose_failing)}): "
+                             "no limit helps", "bad")))
             continue
+        t = Table(f"require-{len(out)}", "require", f"Least limits at θ = {r.angle_deg:g}° — {head}",
+                  [Column("limit"), Column("unit"), Column("configured", True), Column("least", True),
+                   Column(f"at {lam}", True), Column("attained at"), Column("binding")])
         for label, kind, conf, ll in _rows(spec, r):
-            least = Text("none", style="red") if ll.least is None else _least_text(spec, kind, ll)
+            least = Cell(text="none", style="bad") if ll.least is None else num(_least_text(spec, kind, ll), ll.least)
             bind = ll.binding or ""
             if ll.least is None or ll.squeeze is None:
                 bind = ll.why or bind
-            t.add_row(label, _unit(spec, kind), _configured_text(spec, kind, conf) if conf is not None else "—", least,
-                      _squeeze_text(spec, ll), loads.where(ll.load) if ll.least is not None else "", bind)
+            t.add(label, _unit(spec, kind), num(_configured_text(spec, kind, conf), conf) if conf is not None
+                  else "—", least, num(_squeeze_text(spec, ll), ll.squeeze),
+                  loads.where(ll.load) if ll.least is not None else "", bind)
         out.append(t)
     return out
 
