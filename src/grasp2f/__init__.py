@@ -8,7 +8,9 @@ The public API (everything else is private):
   :func:`load_tolerance`, :func:`adaptive_tolerance`, :func:`evaluate`,
   :func:`squeeze_range`, :func:`squeeze_interval`, :func:`squeeze_function`, :func:`withstand`,
   :func:`optimize`, :func:`motion` (with :func:`read_trajectory`, :class:`Body`)
-* quality: :func:`force_closure`, :func:`epsilon_l1`, :func:`disturbance_radius`
+* quality: :func:`force_closure`, :func:`epsilon_l1`, :func:`disturbance_radius`,
+  :func:`epsilon_linf`, :func:`gws_volume`, :func:`min_singular`, :func:`grasp_isotropy`,
+  :func:`least_friction_closure`
 * building blocks: :func:`contact_forces`, :func:`inverse_kinematics`,
   :func:`joint_torques`, :func:`margin_model`, :class:`IntervalSet`
 
@@ -39,7 +41,8 @@ _WHERE = {
     "optimize": ("OptimizeResult", "optimize"),
     "problem": ("NOMINAL_LOAD", "GraspProblem", "Load", "as_problem"),
     "model.hand": ("Hand",),
-    "quality": ("GraspQuality", "disturbance_radius", "epsilon_l1", "force_closure", "grasp_quality"),
+    "quality": ("GraspQuality", "disturbance_radius", "epsilon_l1", "epsilon_linf", "force_closure", "grasp_isotropy",
+                "grasp_quality", "gws_volume", "least_friction_closure", "min_singular"),
     "require": ("LeastLimit", "RequireResult", "Requirement", "require"),
     "squeeze": ("SqueezeInterval", "squeeze_function", "squeeze_interval", "squeeze_range"),
     "tolerance": ("AdaptiveBand", "LoadBand", "ToleranceResult", "adaptive_tolerance", "load_envelope",
@@ -64,6 +67,7 @@ __all__ = [
     "Trajectory", "read_trajectory", "iter_trajectory", "spool_trajectory",
     "optimize", "OptimizeResult",
     "force_closure", "epsilon_l1", "disturbance_radius", "grasp_quality", "GraspQuality",
+    "epsilon_linf", "gws_volume", "min_singular", "grasp_isotropy", "least_friction_closure",
     "contact_forces", "friction_angles", "grasp_matrix", "load_vector",
     "inverse_kinematics", "InverseKinematics", "forward_kinematics", "joint_torques",
     "margin_model", "MarginModel", "constraints_of", "Constraint", "FAMILIES",
@@ -118,7 +122,18 @@ if TYPE_CHECKING:  # static checkers see the eager imports
     from .motion import Body, MotionBlock, MotionLoads, MotionResult, body_of, motion, motion_blocks, motion_loads
     from .optimize import OptimizeResult, optimize
     from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem
-    from .quality import GraspQuality, disturbance_radius, epsilon_l1, force_closure, grasp_quality
+    from .quality import (
+        GraspQuality,
+        disturbance_radius,
+        epsilon_l1,
+        epsilon_linf,
+        force_closure,
+        grasp_isotropy,
+        grasp_quality,
+        gws_volume,
+        least_friction_closure,
+        min_singular,
+    )
     from .require import LeastLimit, Requirement, RequireResult, require
     from .squeeze import SqueezeInterval, squeeze_function, squeeze_interval, squeeze_range
     from .tolerance import AdaptiveBand, LoadBand, ToleranceResult, adaptive_tolerance, load_envelope, load_tolerance

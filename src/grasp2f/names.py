@@ -11,7 +11,8 @@ __all__ = ["PLOT_KINDS", "OPTIMIZE_INDICES", "SWEEP_COMMANDS", "completer"]
 PLOT_KINDS = ("friction", "normal", "torque", "alpha", "force", "moment", "grasp", "envelope", "quality", "motion")
 """Every figure ``grasp2f plot`` draws (:func:`grasp2f.cli.plots.make_figure`)."""
 
-OPTIMIZE_INDICES = ("disturbance_radius", "epsilon_l1", "alpha_band", "force_band", "moment_band")
+OPTIMIZE_INDICES = ("disturbance_radius", "epsilon_l1", "alpha_band", "force_band", "moment_band", "epsilon_linf",
+                    "gws_volume", "min_singular", "grasp_isotropy")
 """The quality indices :func:`grasp2f.optimize` maximises (its search table has one entry each)."""
 
 SWEEP_COMMANDS = ("evaluate", "squeeze", "tolerance", "feasible")

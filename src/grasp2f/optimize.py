@@ -11,6 +11,10 @@ Indices (:data:`INDICES`; see :mod:`grasp2f.quality` and :mod:`grasp2f.tolerance
     Independent of λ' and the load; only grasps that hold at the nominal
     load with some λ' ∈ [0, λ'max] count, reported with the middle of their
     squeeze interval.
+``epsilon_linf``, ``gws_volume``, ``min_singular``, ``grasp_isotropy``
+    The other quality indices of θ alone (:mod:`grasp2f.quality`: ε over
+    the L∞ grasp wrench space, the L1 wrench-space volume, the least singular
+    value of the grasp matrix and σ_min/σ_max), searched as ``epsilon_l1``.
 ``alpha_band``, ``force_band``, ``moment_band``
     Width of the tolerable band around the nominal load at fixed λ'
     (degrees of α, F*, M*).  For fixed θ every constraint row is affine in
@@ -129,14 +133,21 @@ def _radius_best_squeeze(problem, theta_deg, load, squeeze_max):
     return np.where(mm.geometry_ok(), best, -np.inf), lam  # reach and clearance (nan fails)
 
 
-def _epsilon_best_squeeze(problem, theta_deg, load, squeeze_max):
-    """ε where the nominal load holds for some λ' ∈ [0, λ'max] (−inf elsewhere), and the middle λ'."""
-    from .quality import epsilon_l1
-    from .squeeze import squeeze_range
+def _grasp_index(name: str):
+    """``best_squeeze`` of an index of θ alone (:mod:`grasp2f.quality`'s ``name``): its value where the nominal
+    load holds for some λ' ∈ [0, λ'max] (−inf elsewhere), and the middle of that squeeze interval."""
+    def best(problem, theta_deg, load, squeeze_max):
+        from . import quality
+        from .squeeze import squeeze_range
 
-    t = np.asarray(theta_deg, float)
-    lo, hi = squeeze_range(problem, t, load.angle_deg, load.force, load.moment, squeeze_max=squeeze_max)
-    return np.where(np.isnan(lo), -np.inf, epsilon_l1(problem, t)), 0.5 * (lo + hi)
+        t = np.asarray(theta_deg, float)
+        lo, hi = squeeze_range(problem, t, load.angle_deg, load.force, load.moment, squeeze_max=squeeze_max)
+        return np.where(np.isnan(lo), -np.inf, getattr(quality, name)(problem, t)), 0.5 * (lo + hi)
+
+    return best
+
+
+_epsilon_best_squeeze = _grasp_index("epsilon_l1")
 
 
 def _local_maxima(vals, k_max):
@@ -371,6 +382,10 @@ _SEARCHES: dict[str, Callable[[_Search], tuple[list[tuple[float, float, float]],
     "alpha_band": lambda s: _search_band(s, "alpha"),
     "force_band": lambda s: _search_band(s, "force"),
     "moment_band": lambda s: _search_band(s, "moment"),
+    "epsilon_linf": lambda s: _search_1d(s, _grasp_index("epsilon_linf")),
+    "gws_volume": lambda s: _search_1d(s, _grasp_index("gws_volume")),
+    "min_singular": lambda s: _search_1d(s, _grasp_index("min_singular")),
+    "grasp_isotropy": lambda s: _search_1d(s, _grasp_index("grasp_isotropy")),
 }
 """One search per index."""
 

@@ -11,6 +11,29 @@
   boundary, 0 unless the origin is strictly inside.  With four points the
   hull is a tetrahedron: ε is the smallest distance from the origin to its
   four face planes.
+* ``epsilon_linf`` — the Ferrari–Canny L∞ quality (GraspIt!'s "epsilon" with
+  each contact force bounded by 1 on its own): the grasp wrench space is the
+  Minkowski sum of the two contacts' sets conv{0, edge⁺, edge⁻}, the convex
+  hull of nine wrenches; ε∞ is the distance from the origin to its boundary
+  (found exactly: every supporting plane through three of the nine points).
+* ``gws_volume`` — the volume of the L1 grasp wrench space (Dex-Net's
+  ``wrench_volume``; "area × moment" of the planar GWS), the tetrahedron of the
+  four edge wrenches.
+* ``min_singular``, ``grasp_isotropy`` — the least singular value of the
+  grasp matrix G (3 × 4: unit normal and tangential wrenches of each contact)
+  and σ_min/σ_max (Dex-Net's ``min_singular`` and ``grasp_isotropy``).
+* ``least_friction_closure`` — the least friction coefficient at which the
+  grasp is force closure (graspnetAPI's score, read off six μ values there;
+  exact here): μ > tan|90° − θ| at both contacts, for any object symmetric
+  about y_o (the chord between the contacts is x_o), so the infimum is
+  tan|90° − θ| (force closure needs μ strictly above it).
+
+Torque scaling: every wrench is (f_x, f_y, m/r) with unit contact force and r
+the object's reference length (the radius, or √(a_x a_y) for an ellipse) —
+as Dex-Net divides moments by a characteristic length of the object; GraspIt!
+uses the object's maximum radius instead, so its ε differs by that ratio on
+the moment axis.
+
 * ``disturbance_radius`` — task-oriented: the radius of the largest ball of
   loads (L_x, L_y, M*) about the nominal load that the grasp withstands at
   fixed λ' — min over constraint rows of margin / ‖∂margin/∂load‖ (exact:
@@ -19,8 +42,9 @@
 
 from __future__ import annotations
 
-__all__ = ["force_closure", "edge_wrenches", "epsilon_l1", "distance_lines", "load_distances", "disturbance_radius",
-           "GraspQuality", "grasp_quality"]
+__all__ = ["force_closure", "edge_wrenches", "epsilon_l1", "epsilon_linf", "gws_volume", "grasp_matrix_svd",
+           "min_singular", "grasp_isotropy", "least_friction_closure", "distance_lines", "load_distances",
+           "disturbance_radius", "GraspQuality", "grasp_quality"]
 
 from dataclasses import dataclass
 from itertools import combinations
@@ -121,6 +145,113 @@ def epsilon_l1(problem: GraspProblem, angle_deg, *, flat_tol: float = 1e-12) -> 
     # analytic test makes ε exactly 0 on the boundary instead of a rounding residue
     ok = inside & (vol > flat_tol) & np.isfinite(eps) & force_closure(problem, angle_deg)
     return np.where(ok, eps, 0.0)
+
+
+def epsilon_linf(problem: GraspProblem, angle_deg, *, flat_tol: float = 1e-12) -> np.ndarray:
+    """Exact L∞ grasp quality ε∞ (each contact force ≤ 1 on its own), shape of θ; 0 without force closure.
+
+    The grasp wrench space is {w1 + w2 : w_i ∈ conv(0, e_i⁺, e_i⁻)}, the
+    convex hull of the nine sums of one point per contact (:func:`edge_wrenches`
+    in (f_x, f_y, m/r)); ε∞ is the distance from the origin to its boundary,
+    the least distance to a supporting plane through three of the nine points.
+    It is at least :func:`epsilon_l1` (the L1 hull lies inside).
+
+    Parameters
+    ----------
+    problem : GraspProblem or Spec
+    angle_deg : array_like
+        θ in degrees, each in [1e-9°, 180° − 1e-9°].
+    flat_tol : float
+        Relative tolerance, in [0, 1): a triple whose plane normal is shorter
+        than this (relative) spans no plane; a point within it of a plane lies
+        on it.
+    """
+    problem, flat_tol = as_problem(problem), check_rtol(flat_tol, "flat_tol")
+    angle_deg = check_grasp_angle(angle_deg)
+    w = edge_wrenches(problem, angle_deg)  # (..., 4, 3)
+    zero = np.zeros_like(w[..., :1, :])
+    c1, c2 = np.concatenate([zero, w[..., 0:2, :]], -2), np.concatenate([zero, w[..., 2:4, :]], -2)
+    pts = (c1[..., :, None, :] + c2[..., None, :, :]).reshape(w.shape[:-2] + (9, 3))  # (..., 9, 3)
+    scale = np.max(np.linalg.norm(pts, axis=-1), axis=-1)  # (...)
+    best = np.full(w.shape[:-2], np.inf)
+    for i, j, k in combinations(range(9), 3):
+        nrm = np.cross(pts[..., j, :] - pts[..., i, :], pts[..., k, :] - pts[..., i, :])
+        norm = np.linalg.norm(nrm, axis=-1)
+        plane = norm > flat_tol * scale * scale
+        with np.errstate(divide="ignore", invalid="ignore"):
+            nh = nrm / norm[..., None]
+        off = np.einsum("...i,...i->...", nh, pts[..., i, :])
+        side = np.einsum("...pi,...i->...p", pts, nh) - off[..., None]  # (..., 9)
+        tol = flat_tol * scale[..., None]
+        below, above = np.all(side <= tol, -1), np.all(side >= -tol, -1)
+        d = np.where(below, off, np.where(above, -off, np.nan))  # > 0: the origin on the hull's side
+        best = np.where(plane & (below | above) & (d < best), d, best)
+    ok = np.isfinite(best) & (best > 0) & force_closure(problem, angle_deg)
+    return np.where(ok, best, 0.0)
+
+
+def gws_volume(problem: GraspProblem, angle_deg) -> np.ndarray:
+    """Volume of the L1 grasp wrench space in (f_x, f_y, m/r), shape of θ.
+
+    The tetrahedron of the four :func:`edge_wrenches`: |det(e2 − e1, e3 − e1,
+    e4 − e1)| / 6 (Dex-Net's ``wrench_volume`` of the planar grasp; 0 for a
+    flat hull).  ``angle_deg`` in [1e-9°, 180° − 1e-9°].
+    """
+    problem = as_problem(problem)
+    w = edge_wrenches(problem, check_grasp_angle(angle_deg))
+    d = w[..., 1:, :] - w[..., :1, :]
+    return np.abs(np.linalg.det(d)) / 6.0
+
+
+def grasp_matrix_svd(problem: GraspProblem, angle_deg) -> np.ndarray:
+    """Singular values of the grasp matrix G (3 × 4), largest first: shape θ + (3,).
+
+    G's columns are the unit normal and tangential wrenches (f_x, f_y, m/r)
+    of contact 1 then contact 2 (the wrenches of C = (C1n, C1t, C2n, C2t),
+    Eq. (3.18) with the moment row divided by r).  ``angle_deg`` in
+    [1e-9°, 180° − 1e-9°].
+    """
+    problem = as_problem(problem)
+    th = check_grasp_angle(angle_deg)
+    t = np.deg2rad(th)
+    s, c = np.sin(t), np.cos(t)
+    shape = problem.shape
+    x1, y1, x2, y2 = shape.contact_offsets(s, c, s, c)
+    r = shape.reference_length
+    n, tt = frames_of(s, c, s, c)
+    cols = []
+    for i, (x, y) in enumerate(((x1, y1), (x2, y2))):
+        for u in (n[..., i, :], tt[..., i, :]):
+            cols.append(np.stack([u[..., 0], u[..., 1], (x * u[..., 1] - y * u[..., 0]) / r], -1))
+    G = np.stack(cols, -1)  # (..., 3, 4)
+    return np.linalg.svd(G, compute_uv=False)
+
+
+def min_singular(problem: GraspProblem, angle_deg) -> np.ndarray:
+    """Least singular value of the grasp matrix (:func:`grasp_matrix_svd`), shape of θ (Dex-Net's ``min_singular``)."""
+    return grasp_matrix_svd(problem, angle_deg)[..., -1]
+
+
+def grasp_isotropy(problem: GraspProblem, angle_deg) -> np.ndarray:
+    """σ_min / σ_max of the grasp matrix (:func:`grasp_matrix_svd`), in [0, 1], shape of θ (Dex-Net's
+    ``grasp_isotropy``)."""
+    sv = grasp_matrix_svd(problem, angle_deg)
+    return sv[..., -1] / sv[..., 0]
+
+
+def least_friction_closure(problem: GraspProblem, angle_deg) -> np.ndarray:
+    """The infimum of the friction coefficients μ (common to both contacts) at which the grasp is force closure.
+
+    Force closure of two contacts ⟺ the chord between them lies strictly
+    inside both friction cones, Eq. (3.13); the chord is x_o and the normals
+    make the angle |90° − θ| with it (any object symmetric about y_o), so
+    the grasp is force closure exactly for μ > tan|90° − θ|.  Shape of θ;
+    ``angle_deg`` in [1e-9°, 180° − 1e-9°].  (graspnetAPI scores a grasp by
+    the least of μ ∈ {0.2, 0.4, …, 1.2} at which it is force closure.)
+    """
+    as_problem(problem)
+    th = check_grasp_angle(angle_deg)
+    return np.tan(np.deg2rad(np.abs(90.0 - th)))
 
 
 def distance_lines(coef, q0) -> tuple[np.ndarray, np.ndarray]:
