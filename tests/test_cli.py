@@ -297,7 +297,9 @@ def test_help_shows_bracketed_sections_and_plain_metavars():
 
 
 @pytest.mark.parametrize("words, want", [
-    ("grasp2f optimize --index ", ["disturbance_radius", "epsilon_l1", "alpha_band", "force_band", "moment_band"]),
+    ("grasp2f optimize --index ", ["disturbance_radius", "epsilon_l1", "alpha_band", "force_band", "moment_band",
+                                   "epsilon_linf", "gws_volume", "min_singular", "grasp_isotropy"]),
+    ("grasp2f optimize --index g", ["gws_volume", "grasp_isotropy"]),
     ("grasp2f optimize --index a", ["alpha_band"]),
     ("grasp2f sweep --command t", ["tolerance"]),
     ("grasp2f plot configs/whalen1988.toml f", ["friction", "force"]),

@@ -19,6 +19,7 @@ from pydantic import BaseModel
 
 from grasp2f import ConfigError, load_config
 from grasp2f.config import GraspConfig, config_json_schema, si_example, thesis_example
+from grasp2f.names import OPTIMIZE_INDICES
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = sorted((ROOT / "configs").glob("*.toml"))
@@ -121,8 +122,9 @@ def _lines(**changes) -> list[str]:
     ({"grasp__angle_deg": 200}, ["grasp.angle_deg: must be a grasp angle θ in [1e-09, 180 − 1e-09] degrees: the model "
                                  "is singular at 0° and 180° (got 200)"]),
     ({"hand__knuckles": "ot"}, ["hand.knuckles: must be one of 'out' or 'in' (got 'ot') (did you mean 'out'?)"]),
-    ({"optimize__index": "alpha_bands"}, ["optimize.index: must be one of 'disturbance_radius', 'epsilon_l1', "
-                                          "'alpha_band', 'force_band' or 'moment_band' (got 'alpha_bands') "
+    ({"optimize__index": "alpha_bands"}, ["optimize.index: must be one of "
+                                          + ", ".join(f"'{i}'" for i in OPTIMIZE_INDICES[:-1])
+                                          + f" or '{OPTIMIZE_INDICES[-1]}' (got 'alpha_bands') "
                                           "(did you mean 'alpha_band'?)"]),
 ], ids=lambda v: str(v)[:40])
 def test_each_rule_is_worded_with_field_item_value_and_what_is_allowed(changes, lines):
