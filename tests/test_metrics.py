@@ -124,9 +124,20 @@ def test_least_friction_closure_is_the_force_closure_threshold(theta):
     assert bool(force_closure(above, theta)) and not bool(force_closure(below, theta))
 
 
-def test_least_friction_closure_at_90_is_zero_and_any_friction_closes():
-    assert float(least_friction_closure(GraspProblem(0.5), 90.0)) == 0.0
-    assert bool(force_closure(GraspProblem(0.5, (1e-9, 1e-9)), 90.0))
+@pytest.mark.parametrize("theta", [45.0, 135.0, 30.0, 150.0, 100.0, 1e-9, 180 - 1e-9])
+def test_every_friction_above_the_least_closes_the_grasp_in_floats(theta):
+    """The least μ agrees with force_closure's own float test: it closes the grasp, the float below does not."""
+    mu = float(least_friction_closure(GraspProblem(0.5), theta))
+    below = float(np.nextafter(mu, -np.inf))
+    assert bool(force_closure(GraspProblem(0.5, (mu, mu)), theta))
+    assert not bool(force_closure(GraspProblem(0.5, (below, below)), theta))
+    assert mu == pytest.approx(np.tan(np.deg2rad(abs(90.0 - theta))), rel=1e-5)  # the exact infimum, tan|90° − θ|
+
+
+def test_least_friction_closure_at_90_is_the_least_positive_float():
+    assert float(least_friction_closure(GraspProblem(0.5), 90.0)) == 5e-324  # any μ > 0 closes
+    assert bool(force_closure(GraspProblem(0.5, (5e-324, 5e-324)), 90.0))
+    assert not bool(force_closure(GraspProblem(0.5, (0.0, 0.0)), 90.0))
 
 
 def test_the_thesis_pinch_closed_forms():

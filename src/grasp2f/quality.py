@@ -240,18 +240,37 @@ def grasp_isotropy(problem: GraspProblem, angle_deg) -> np.ndarray:
 
 
 def least_friction_closure(problem: GraspProblem, angle_deg) -> np.ndarray:
-    """The infimum of the friction coefficients μ (common to both contacts) at which the grasp is force closure.
+    """The least friction coefficient μ (common to both contacts) at which the grasp is force closure.
 
     Force closure of two contacts ⟺ the chord between them lies strictly
     inside both friction cones, Eq. (3.13); the chord is x_o and the normals
     make the angle |90° − θ| with it (any object symmetric about y_o), so
-    the grasp is force closure exactly for μ > tan|90° − θ|.  Shape of θ;
-    ``angle_deg`` in [1e-9°, 180° − 1e-9°].  (graspnetAPI scores a grasp by
-    the least of μ ∈ {0.2, 0.4, …, 1.2} at which it is force closure.)
+    the grasp is force closure exactly for μ > tan|90° − θ|.  The value
+    returned is the least float μ at which :func:`force_closure` holds (its
+    test in floats: just above tan|90° − θ|; the least positive float at
+    θ = 90°, where any friction closes), found exactly by bisection on the
+    floats' bit patterns between tan|90° − θ| / 2 and 2 tan|90° − θ| (64
+    halvings at most: every float is reached).  Shape of θ; ``angle_deg`` in
+    [1e-9°, 180° − 1e-9°].  (graspnetAPI scores a grasp by the least of
+    μ ∈ {0.2, 0.4, …, 1.2} at which it is force closure.)
     """
     as_problem(problem)
-    th = check_grasp_angle(angle_deg)
-    return np.tan(np.deg2rad(np.abs(90.0 - th)))
+    th = np.asarray(check_grasp_angle(angle_deg), float)
+    off = np.abs(90.0 - th)
+    mu = np.tan(np.deg2rad(off))
+
+    def closes(m):
+        return off < np.degrees(np.arctan(m))
+
+    lo = np.asarray(0.5 * mu, float).view(np.int64)  # fails (arctan(μ/2) < |90° − θ|, or μ = 0)
+    hi = np.asarray(np.maximum(2.0 * mu, 1e-300), float).view(np.int64)  # closes
+    for _ in range(64):
+        if not np.any(hi - lo > 1):
+            break
+        mid = lo + (hi - lo) // 2
+        ok = closes(mid.view(float))
+        hi, lo = np.where(ok, mid, hi), np.where(ok, lo, mid)
+    return hi.view(float)
 
 
 def distance_lines(coef, q0) -> tuple[np.ndarray, np.ndarray]:
@@ -348,7 +367,9 @@ def _geometric_failure(problem: GraspProblem, angle_deg: float) -> str:
 
 @dataclass(frozen=True)
 class GraspQuality:
-    """All three indices of one grasp (what ``grasp2f evaluate`` reports).
+    """The quality indices of one grasp (what ``grasp2f evaluate`` reports): force closure, ε (L1), the
+    disturbance radius and its binding, ε (L∞), the L1 wrench-space volume, the grasp matrix's least singular
+    value and isotropy, and the least force-closure friction (:func:`least_friction_closure`).
 
     ``disturbance_binding`` names the constraint whose boundary is nearest
     the nominal load; when the pose itself fails, the failing reach or
@@ -359,11 +380,16 @@ class GraspQuality:
     epsilon_l1: float
     disturbance_radius: float
     disturbance_binding: str
+    epsilon_linf: float = 0.0
+    gws_volume: float = 0.0
+    min_singular: float = 0.0
+    grasp_isotropy: float = 0.0
+    least_friction_closure: float = 0.0
 
 
 def grasp_quality(problem: GraspProblem, angle_deg: float, squeeze: float, load_angle_deg: float = 180.0,
                   force: float = 1.0, moment: float = 0.0) -> GraspQuality:
-    """Force closure, ε (L1) and the disturbance radius of one grasp.
+    """Every quality index of one grasp (:class:`GraspQuality`).
 
     θ in [1e-9°, 180° − 1e-9°], λ' ≥ 0, α, F* ≥ 0 and M*: finite numbers
     (:class:`~grasp2f.ModelError` naming the argument otherwise).
@@ -376,5 +402,8 @@ def grasp_quality(problem: GraspProblem, angle_deg: float, squeeze: float, load_
     moment = check_real(moment, "moment")
     rad, k = disturbance_radius(problem, angle_deg, squeeze, load_angle_deg, force, moment)
     rows = [c for c in constraints_of(problem) if c.family not in GEOMETRIC]
+    sv = grasp_matrix_svd(problem, angle_deg)
     return GraspQuality(bool(force_closure(problem, angle_deg)), float(epsilon_l1(problem, angle_deg)), float(rad),
-                        rows[int(k)].name if int(k) >= 0 else _geometric_failure(problem, angle_deg))
+                        rows[int(k)].name if int(k) >= 0 else _geometric_failure(problem, angle_deg),
+                        float(epsilon_linf(problem, angle_deg)), float(gws_volume(problem, angle_deg)),
+                        float(sv[-1]), float(sv[-1] / sv[0]), float(least_friction_closure(problem, angle_deg)))
