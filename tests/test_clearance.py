@@ -226,8 +226,10 @@ def test_grasp_plot_names_the_failing_row(tmp_path):
     fig = make_figure(load_config(d), "grasp")
     title = fig.axes[0].get_title()
     assert "FAILS" in title and "clearance" in title
-    warn = [ln for ln in fig.axes[0].get_lines() if ln.get_linestyle() == "--"]
-    assert len(warn) == 4  # all four links collide
+    from grasp2f.cli.plots import NOT_CLEAR
+
+    warn = [ln for ln in fig.axes[0].get_lines() if ln.get_color() == NOT_CLEAR]
+    assert len(warn) == 4  # all four links collide, each highlighted in the not-clear colour
 
 
 def test_ik_pose_puts_tip_on_contact():
