@@ -383,3 +383,27 @@ def test_bad_options_exit_2_with_one_line(args, start):
 def test_help():
     r = cli.invoke(app, ["require", "--help"])
     assert r.exit_code == 0 and "Usage: grasp2f require [OPTIONS]" in r.stdout and "--trajectory" in r.stdout
+
+
+@pytest.mark.parametrize("kw, word", [({"max_pairs": 0}, "max_pairs"), ({"rtol": float("nan")}, "rtol"),
+                                      ({"rtol": 1.0}, "rtol"), ({"max_pairs": 2.5}, "max_pairs")])
+def test_the_search_keywords_are_checked(kw, word):
+    from grasp2f import ModelError
+
+    with pytest.raises(ModelError, match=word):
+        require(GraspProblem(0.5, (1.0, 1.0), (1.5, 1.5)), 100.0, **kw)
+
+
+def test_a_search_cut_short_is_an_error_not_a_value():
+    """With max_pairs too small for a search that needs crossings, require refuses instead of answering."""
+    from grasp2f import ModelError
+
+    spec = load_config(THESIS)
+    full = require(spec, 110.0).results[0]
+    assert full.friction.least is not None
+    try:
+        short = require(spec, 110.0, max_pairs=1).results[0]
+    except ModelError as exc:
+        assert "max_pairs = 1" in str(exc)
+    else:  # one pair sufficed: the same answer
+        assert short.friction.least == full.friction.least

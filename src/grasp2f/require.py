@@ -56,8 +56,10 @@ import numpy as np
 from .certify import settle
 from .checks import (
     check_broadcast,
+    check_count,
     check_grasp_angle,
     check_load_arrays,
+    check_rtol,
     check_squeeze,
     check_squeeze_max,
 )
@@ -71,8 +73,10 @@ from .problem import GraspProblem, as_problem
 
 _BIG = sys.float_info.max  # "no limit" on the other contact or joints when the config sets none
 _TINY = 5e-324  # the least positive rating a GraspProblem accepts, for a least value of 0
-_RTOL = 1e-12
-_MAX_PAIRS = 10_000  # a safety cap on the break-point search (it ends after a few pairs in practice)
+RTOL = 1e-12
+"""Default ``rtol`` of :func:`require`: a function within it (relative) of the pair's crossing is not above it."""
+MAX_PAIRS = 10_000
+"""Default ``max_pairs`` of :func:`require` (the break-point search ends after a few pairs in practice)."""
 
 
 @dataclass(frozen=True)
@@ -208,7 +212,7 @@ def with_limit(problem: GraspProblem, kind: str, index: int | None, value: float
 
 
 def require(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=1.0, moment=0.0, *,
-            squeeze=None, squeeze_max=math.inf) -> RequireResult:
+            squeeze=None, squeeze_max=math.inf, rtol: float = RTOL, max_pairs: int = MAX_PAIRS) -> RequireResult:
     """The least friction coefficient, crush rating and torque ratings a grasp needs, exact.
 
     Parameters
@@ -224,6 +228,14 @@ def require(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=1.0, m
         value for every load, chosen for each answer.
     squeeze_max : float
         The largest free λ', ≥ 0 (default unbounded).
+    rtol : float
+        In [0, 1): at the crossing of the active rising and falling pair, a
+        requirement function within ``rtol`` (relative) of the pair's value
+        is not above it, so the crossing is the optimum (default 1e-12).
+    max_pairs : int
+        Most pairs the break-point search takes, ≥ 1 (default 10 000; it
+        ends after a few); a search not ended by then is a
+        :class:`~grasp2f.ModelError`, never a value that may not be least.
 
     Returns
     -------
@@ -263,9 +275,10 @@ def require(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=1.0, m
         raise ModelError("load_angle_deg, force and moment: at least one load is needed (got none)")
     fixed = None if squeeze is None else check_squeeze(squeeze)
     lam_max = check_squeeze_max(squeeze_max)
+    search = (check_rtol(rtol, "rtol"), check_count(max_pairs, "max_pairs"))
     sa, ca = sincos_deg(al)
     lx, ly = -f * sa, f * ca
-    results = tuple(_at_theta(problem, float(th), lx, ly, m, (al, f, m), fixed, lam_max) for th in thetas)
+    results = tuple(_at_theta(problem, float(th), lx, ly, m, (al, f, m), fixed, lam_max, search) for th in thetas)
     return RequireResult(al, f, m, fixed, lam_max, results)
 
 
@@ -284,7 +297,7 @@ class _Funcs:
     name: np.ndarray
 
 
-def _at_theta(problem: GraspProblem, theta: float, lx, ly, m, loads, fixed, lam_max) -> Requirement:
+def _at_theta(problem: GraspProblem, theta: float, lx, ly, m, loads, fixed, lam_max, search) -> Requirement:
     n = len(lx)
     t = np.full(n, theta) * _RAD  # as evaluate computes it: the same bits
     v = row_values(problem, problem.rows, np.sin(t), np.cos(t), lx, ly, m, NUMPY_OPS,
@@ -304,7 +317,7 @@ def _at_theta(problem: GraspProblem, theta: float, lx, ly, m, loads, fixed, lam_
     table = problem.rows
     rows_a = np.stack([np.broadcast_to(np.asarray(a, float), (n,)) for a in v.a]) if v.a else np.zeros((0, n))
     rows_b = np.stack([np.broadcast_to(np.asarray(b, float), (n,)) for b in v.b]) if v.b else np.zeros((0, n))
-    ctx = _Context(problem, theta, table.constraints, rows_a, rows_b, xp, xh, loads, fixed, lam_max)
+    ctx = _Context(problem, theta, table.constraints, rows_a, rows_b, xp, xh, loads, fixed, lam_max, search)
     fr = ctx.least("friction", None)
     frc = (ctx.least("friction", 1), ctx.least("friction", 2))
     cr = ctx.least("crush", None)
@@ -324,8 +337,8 @@ def _all_rows(problem: GraspProblem):
 class _Context:
     """The rows and basis quantities at one θ over every load, and the answers built on them."""
 
-    def __init__(self, problem, theta, constraints, rows_a, rows_b, xp, xh, loads, fixed, lam_max):
-        self.problem, self.theta = problem, theta
+    def __init__(self, problem, theta, constraints, rows_a, rows_b, xp, xh, loads, fixed, lam_max, search):
+        self.problem, self.theta, self.search = problem, theta, search
         self.constraints, self.rows_a, self.rows_b = constraints, rows_a, rows_b
         self.xp, self.xh, self.loads, self.fixed, self.lam_max = xp, xh, loads, fixed, lam_max
         self.n = len(loads[0])
@@ -369,7 +382,7 @@ class _Context:
             return LeastLimit(None, None, None, None, span)
         lo, hi = span
         f = self._funcs(kind, index)
-        value, lam, k = _minimax(f, lo, hi)
+        value, lam, k = _minimax(f, lo, hi, *self.search)
         if not math.isfinite(value):
             return LeastLimit(None, None, None, None, f"{f.name[k]} fails for every squeeze allowed, whatever the "
                               "limit (a contact force with no normal component)")
@@ -467,7 +480,8 @@ def _limits(f: _Funcs) -> np.ndarray:
                         np.where(f.b > 0, np.inf, np.where(f.b < 0, -np.inf, f.a / f.c)))
 
 
-def _minimax(f: _Funcs, lo: float, hi: float) -> tuple[float, float, int]:
+def _minimax(f: _Funcs, lo: float, hi: float, rtol: float = RTOL, max_pairs: int = MAX_PAIRS
+             ) -> tuple[float, float, int]:
     """min over λ' ∈ [lo, hi] of max_k g_k(λ'): (value, λ'*, k*); λ'* inf when the least is only approached.
 
     See the module docstring: the left/right end tests, then crossings of the
@@ -492,7 +506,7 @@ def _minimax(f: _Funcs, lo: float, hi: float) -> tuple[float, float, int]:
         return float(at_v[k]), math.inf, k
     u, v = lo, hi
     best: tuple[float, float, int] | None = _result(at_u, lo)
-    for _ in range(_MAX_PAIRS):
+    for _ in range(max_pairs):
         i, d = top(at_v, inc)[1], top(at_u, dec)[1]
         x = _crossing(f, i, d, u, v)
         if x is None:
@@ -503,12 +517,15 @@ def _minimax(f: _Funcs, lo: float, hi: float) -> tuple[float, float, int]:
         here = _result(at_x, x)
         if best is None or here[0] < best[0]:
             best = here
-        if max(mi, md) <= pair + _RTOL * abs(pair):  # nothing above the pair at its crossing: optimal
+        if max(mi, md) <= pair + rtol * abs(pair):  # nothing above the pair at its crossing: optimal
             return here
         if mi >= md:
             v, at_v = x, at_x
         else:
             u, at_u = x, at_x
+    else:
+        raise ModelError(f"require: the break-point search took max_pairs = {max_pairs} pairs without ending "
+                         "(raise max_pairs)")
     if math.isfinite(v):
         right = _result(at_v, v)
         if best is None or right[0] < best[0]:
