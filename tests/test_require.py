@@ -395,15 +395,15 @@ def test_the_search_keywords_are_checked(kw, word):
 
 
 def test_a_search_cut_short_is_an_error_not_a_value():
-    """With max_pairs too small for a search that needs crossings, require refuses instead of answering."""
+    """_minimax with fewer pairs than its search takes refuses instead of answering (a rising and a falling
+    line whose crossing is under a third, rising, function: two pairs are needed)."""
     from grasp2f import ModelError
+    from grasp2f.require import _Funcs, _minimax
 
-    spec = load_config(THESIS)
-    full = require(spec, 110.0).results[0]
-    assert full.friction.least is not None
-    try:
-        short = require(spec, 110.0, max_pairs=1).results[0]
-    except ModelError as exc:
-        assert "max_pairs = 1" in str(exc)
-    else:  # one pair sufficed: the same answer
-        assert short.friction.least == full.friction.least
+    # g0 = λ (rising), g1 = 2 − λ (falling), g2 = 0.5 + 0.6 λ (rising, above the first crossing at λ = 1)
+    f = _Funcs(np.array([0.0, 2.0, 0.5]), np.array([1.0, -1.0, 0.6]), np.ones(3), np.zeros(3), np.zeros(3, int),
+               np.array(["a", "b", "c"]))
+    value, lam, _ = _minimax(f, 0.0, 2.0)
+    assert lam == pytest.approx(1.5 / 1.6, rel=1e-12) and value == pytest.approx(2 - 1.5 / 1.6, rel=1e-12)
+    with pytest.raises(ModelError, match="max_pairs = 1"):
+        _minimax(f, 0.0, 2.0, max_pairs=1)
