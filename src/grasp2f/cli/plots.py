@@ -26,6 +26,7 @@ matplotlib.use("Agg")
 import matplotlib.patheffects as pe
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.patches import Ellipse as EllipsePatch
 from matplotlib.patches import Patch, Wedge
 
 from ..errors import ConfigError, ConfigProblem, ModelError
@@ -36,6 +37,7 @@ from ..model.clearance import CLEARANCE_ROWS, clearance_margins, link_points
 from ..model.grasp import contact_forces, contact_frames, contact_points, friction_angles, load_vector
 from ..model.hand import JOINTS
 from ..model.kinematics import inverse_kinematics
+from ..model.shape import Ellipse
 from ..names import PLOT_KINDS
 from ..tolerance import load_envelope, load_tolerance
 
@@ -160,7 +162,7 @@ def _theta_family(spec, squeezes, kind, fig):
     for n, lam in enumerate(squeezes):
         col = colors[n % len(colors)]
         q = load_vector(lam, load.angle_deg, load.force, load.moment)
-        C = contact_forces(t, q)
+        C = contact_forces(t, q, shape=p.shape)  # an ellipse's normal forces carry moment (docs/model.md §4)
         feas = feasible_angles(p, lam, load).feasible
         if kind == "friction":
             beta = friction_angles(C)
@@ -284,11 +286,11 @@ def _scaled(band, scale):
     return [SimpleNamespace(lo=iv.lo * scale, hi=iv.hi * scale) for iv in band]
 
 
-def _colliding_links(hand, radius, t, joints) -> set:
+def _colliding_links(hand, shape, t, joints) -> set:
     """(finger, "proximal"/"distal") of every link in a failing clearance row."""
     if not hand.clearance:
         return set()
-    m = clearance_margins(hand, radius, t, joints)
+    m = clearance_margins(hand, shape, t, joints)
     out = set()
     for (i, side), v in zip(CLEARANCE_ROWS, m):
         if v >= 0:
@@ -303,6 +305,28 @@ def _colliding_links(hand, radius, t, joints) -> set:
     return out
 
 
+def _joints_past_limits(hand, joints_deg) -> list[int]:
+    """Indexes (into :data:`JOINTS`) of the joints whose angle, as ``evaluate`` reports it, is outside
+    ``hand.joint_limits_deg`` (the ``joint_limits`` rows' own test)."""
+    if hand.joint_limits_deg is None:
+        return []
+    q = np.atleast_2d(np.asarray(joints_deg, float))[0]
+    return [k for k, (v, (lo, hi)) in enumerate(zip(q, hand.joint_limits_deg)) if not lo <= v <= hi]
+
+
+def _object_patch(shape, centre, tilt_deg: float):
+    """The object's outline as a patch: the circle of its radius, or the ellipse of its semi-axes turned by ψ.
+
+    Drawn from the shape's public attributes (``radius``; ``semi_axes`` along x_o, y_o), x_o at ψ from x_p
+    counter-clockwise, as :func:`~grasp2f.model.grasp.palm_offsets` places the contacts.
+    """
+    style = dict(fill=False, lw=2, color="0.3", label="object")
+    if isinstance(shape, Ellipse):
+        ax_, ay_ = shape.semi_axes
+        return EllipsePatch(centre, 2 * ax_, 2 * ay_, angle=tilt_deg, **style)
+    return plt.Circle(centre, shape.radius, **style)
+
+
 def _cone(ax, point, normal, mu, length, label):
     """The friction cone at a contact: apex at the contact, opening into the object about the inward normal
     (the thesis's Fig. 4.8), so a contact force on the object that friction holds lies inside it."""
@@ -314,23 +338,33 @@ def _cone(ax, point, normal, mu, length, label):
 
 
 def _grasp_drawing(spec, fig):
+    """The hand at the grasp, to scale: the object as it is (circle, or ellipse turned by ψ, centred at
+    (e, h)), the fingers at their contacts ending in their fingertip discs, the friction cones and contact
+    forces; links not clear and joints past their limits in the warning colour."""
     p, h = spec.problem, spec.problem.hand
     u = Units.of(spec)
     theta, lam, load = spec.grasp_angle_deg, spec.grasp_squeeze, spec.load
     ax = fig.subplots()
     ax.set_aspect("equal", adjustable="datalim")  # the box stays where the layout put it, beside the legend
     t = math.radians(theta)
-    obj_c = (0.0, h.object_height) if h is not None else (0.0, 0.0)
-    ax.add_patch(plt.Circle(obj_c, p.radius, fill=False, lw=2, color="0.3", label="object"))
+    shape, r = p.shape, p.radius  # r: the reference length, which sizes the cones and arrows
+    obj_c = (h.object_offset, h.object_height) if h is not None else (0.0, 0.0)
+    ax.add_patch(_object_patch(shape, obj_c, h.tilt_deg if h is not None else 0.0))
     ev = evaluate(p, theta, lam, load.angle_deg, load.force, load.moment)
+    extra: list = []  # legend entries of no one artist, after the fingers
     if h is not None:
-        pts = contact_points(h, p.radius, t)
+        pts = contact_points(h, shape, t)
         n, tt = contact_frames(h, t)
         ax.plot([-h.palm_width * 0.8, h.palm_width * 0.8], [0, 0], color="k", lw=4, label="palm")
-        ik = inverse_kinematics(h, p.radius, t)
+        if h.object_offset != 0.0:
+            ax.axvline(0.0, color="0.55", ls=":", lw=1, zorder=1, label="palm midline (x_p = 0)")
+            ax.plot(*obj_c, "+", color="0.3", ms=9, mew=1.5, zorder=4,
+                    label=f"object centre, offset e = {_length(u, h.object_offset)}")
+        ik = inverse_kinematics(h, shape, t)
         if np.all(ik.reachable):
-            pts3 = link_points(h, p.radius, t, ik.joints)  # (2, 3, 2): base, middle joint, tip
-            bad = _colliding_links(h, p.radius, t, ik.joints)
+            pts3 = link_points(h, shape, t, ik.joints)  # (2, 3, 2): base, middle joint, link end
+            bad = _colliding_links(h, shape, t, ik.joints)
+            rho = h.tip_radius
             for i in range(2):
                 b, k, tip = pts3[i]
                 ax.plot([b[0], k[0], tip[0]], [b[1], k[1], tip[1]], "-o", color=FINGER[i], lw=3, ms=6,
@@ -339,9 +373,20 @@ def _grasp_drawing(spec, fig):
                     if (i + 1, link) in bad:  # a wide highlight under the link, the finger's colour still seen
                         ax.plot([a0[0], a1[0]], [a0[1], a1[1]], color=NOT_CLEAR, lw=10, alpha=0.45, zorder=2,
                                 solid_capstyle="round", label="link not clear")
+                if rho[i] > 0:  # the disc on the end of the distal link, touching the object at the contact
+                    ax.add_patch(plt.Circle(tuple(tip), rho[i], facecolor=matplotlib.colors.to_rgba(FINGER[i], 0.3),
+                                            edgecolor=FINGER[i], lw=1.5, zorder=2.5, gid=f"fingertip {i + 1}"))
+            if max(rho) > 0:  # one legend entry for both discs, in neither finger's colour
+                size = (f"ρ = {_length(u, rho[0])}" if rho[0] == rho[1]
+                        else f"ρ1 = {_length(u, rho[0])}, ρ2 = {_length(u, rho[1])}")
+                extra.append(Patch(facecolor="0.85", edgecolor="0.45", lw=1.5, label=f"fingertip discs, {size}"))
+            for k in _joints_past_limits(h, ev.joints_deg):  # joint k of JOINTS: finger k // 2, base or middle
+                x, y = pts3[k // 2][k % 2]
+                ax.plot(x, y, "o", ms=15, mfc="none", mec=NOT_CLEAR, mew=2.5, zorder=4,
+                        label="joint past its limit")
         for i in range(2):
-            _cone(ax, pts[i], n[i], p.friction[i], 0.6 * p.radius, "friction cone")
-        scale = 0.5 * p.radius / max(1e-9, float(np.max(np.abs(ev.forces))))
+            _cone(ax, pts[i], n[i], p.friction[i], 0.6 * r, "friction cone")
+        scale = 0.5 * r / max(1e-9, float(np.max(np.abs(ev.forces))))
         for i in range(2):
             ax.plot(*pts[i], "ko", ms=4, zorder=4)
             f = ev.forces[2 * i] * n[i] + ev.forces[2 * i + 1] * tt[i]
@@ -349,7 +394,7 @@ def _grasp_drawing(spec, fig):
                         arrowprops=dict(arrowstyle="->", color=CONTACT_FORCE, lw=2), zorder=5)
         ax.plot([], [], color=CONTACT_FORCE, lw=2, label="contact force on the object (to scale)")
     a = math.radians(load.angle_deg + (h.tilt_deg if h is not None else 0.0))
-    ax.annotate("", xy=(obj_c[0] - 0.8 * p.radius * math.sin(a), obj_c[1] + 0.8 * p.radius * math.cos(a)),
+    ax.annotate("", xy=(obj_c[0] - 0.8 * r * math.sin(a), obj_c[1] + 0.8 * r * math.cos(a)),
                 xytext=obj_c, arrowprops=dict(arrowstyle="->", color=LOAD, lw=2), zorder=5)
     load_text = f"external load, F = {u.newtons(load.force)}" if u.si else "external load (F* = 1)"
     ax.plot([], [], color=LOAD, lw=2, label=load_text)
@@ -360,11 +405,19 @@ def _grasp_drawing(spec, fig):
     ax.set_ylabel(f"y_p ({u.length})")
     ax.autoscale_view()
     handles, labels = ax.get_legend_handles_labels()
+    at = labels.index("finger 2") + 1 if "finger 2" in labels else len(labels)
+    handles[at:at] = extra
+    labels[at:at] = [hd.get_label() for hd in extra]
     keep = {lab: hd for hd, lab in zip(handles, labels)}  # each label once (a cone per contact, links)
     ax.legend(keep.values(), keep.keys(), fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0),
               borderaxespad=0.0)
     ax.grid(alpha=0.3)
     return fig
+
+
+def _length(u: Units, v: float) -> str:
+    """A length as drawn: ``0.006 m`` (SI, the config's length unit) or ``0.1`` (the config's units)."""
+    return f"{v:.4g} {u.length}" if u.si else f"{v:.4g}"
 
 
 def _closed(v):
