@@ -33,7 +33,9 @@ from grasp2f.trajectory import read_trajectory  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = {name: str(ROOT / "configs" / f"{name}.toml")
-           for name in ("whalen1988", "whalen1988-knuckles-in", "can_si", "parallel_jaw_si")}
+           for name in ("whalen1988", "whalen1988-knuckles-in", "can_si", "parallel_jaw_si",
+                        # beyond the thesis's hand: an ellipse; fingertip discs, an offset, joint limits; all of them
+                        "ellipse", "rounded_tips_si", "ellipse_tips_si")}
 KINDS = [k for k in plots.KINDS if k != "motion"]
 VISIBLE = 0.15  # RGB distance from the legend's background: a light tint (a shaded band) still shows
 DISTINCT = 0.15  # between two entries of one legend with the same kind and style
@@ -267,12 +269,20 @@ def _entry_colour(fig, start: str):
     raise AssertionError(f"no legend entry {start!r}")
 
 
-@pytest.mark.parametrize("cfg", ["whalen1988", "whalen1988-knuckles-in", "can_si"])
+@pytest.mark.parametrize("cfg", ["whalen1988", "whalen1988-knuckles-in", "can_si", "ellipse_tips_si",
+                                 "ellipse_tips_si at 150°"])
 def test_grasp_roles_have_their_own_colours(cfg):
-    fig = figure(cfg, "grasp")
+    if cfg.endswith(" at 150°"):  # its middle joints past their travel
+        fig = plots.make_figure(load_config(CONFIGS[cfg.split()[0]], {"grasp": {"angle_deg": 150.0}}), "grasp")
+    else:
+        fig = figure(cfg, "grasp")
     roles = ["finger 1", "finger 2", "external load", "friction cone", "contact force"]
     if cfg == "whalen1988-knuckles-in":
         roles.append("link not clear")
+    if cfg.startswith("ellipse_tips_si"):
+        roles.append("fingertip discs")
+    if cfg.endswith(" at 150°"):
+        roles.append("joint past its limit")
     col = {r: _entry_colour(fig, r) for r in roles}
     for a, b in combinations(roles, 2):
         assert _dist(col[a], col[b]) >= ROLES, (a, b)
@@ -308,9 +318,10 @@ def _texts(fig) -> list[str]:
     return [t.get_text() for t in fig.findobj(Text) if t.get_text()]
 
 
+@pytest.mark.parametrize("cfg", ["can_si", "ellipse_tips_si"])
 @pytest.mark.parametrize("kind", KINDS)
-def test_si_config_draws_si(kind):
-    spec = load_config(CONFIGS["can_si"])
+def test_si_config_draws_si(kind, cfg):
+    spec = load_config(CONFIGS[cfg])
     fig = plots.make_figure(spec, kind)
     texts = _texts(fig)
     joined = " | ".join(texts)
