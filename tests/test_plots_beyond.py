@@ -246,3 +246,17 @@ def test_every_kind_draws_the_new_configs(name):
         finite = [ln for ax in fig.axes for ln in ax.lines
                   if isinstance(ln, Line2D) and len(ln.get_xydata()) > 2 and np.isfinite(ln.get_xydata()).any()]
         assert finite, (name, kind)
+
+
+@pytest.mark.parametrize("name", ["ellipse_tips_si", "rounded_tips_si", "ellipse"])
+def test_normal_force_panels_fit_the_curves_and_the_crush_line(name):
+    """The y-range holds every curve (up to 3× the crush limit) and the crush line, and the data fill it."""
+    spec = SPECS[name]()
+    fig = plots.make_figure(spec, "normal")
+    crush = max(spec.problem.crush) * (spec.force_N(1.0) if spec.is_si else 1.0)
+    for ax in fig.axes:
+        lo, hi = ax.get_ylim()
+        ys = np.concatenate([ln.get_ydata() for ln in ax.lines if len(ln.get_ydata()) > 2])
+        ys = ys[np.isfinite(ys) & (np.abs(ys) <= 3 * max(1.0, crush))]
+        assert lo <= ys.min() and ys.max() <= hi and crush < hi
+        assert hi <= 1.2 * max(ys.max(), crush) + 1e-12  # no empty band above (was ±3× crush)

@@ -193,6 +193,15 @@ def _theta_family(spec, squeezes, kind, fig):
             ax.set_title(f"Friction angle at fingertip {i + 1} (Fig. 4.{i + 1})")
             ax.set_ylabel(f"β{i + 1} (degrees)")
     elif kind == "normal":
+        # the curves and the crush line with room to spare, at most 3× the crush limit (the forces of a load
+        # with a sideways or moment part grow without bound toward θ = 0°, 180°)
+        cap = 3 * max(1.0, *(p.crush or (1.0,))) * u.force
+        drawn = [np.asarray(ln.get_ydata(), float) for ax in axes for ln in ax.lines]
+        drawn = [y[np.isfinite(y)] for y in drawn if np.isfinite(y).any()]
+        top = max([float(y.max()) for y in drawn], default=0.0)
+        low = max([float(-y.min()) for y in drawn], default=0.0)
+        hi = min(cap, 1.2 * max(top, max(p.crush or (0.0,)) * u.force, 0.5 * u.force))
+        lo = min(cap, 1.2 * max(low, 0.2 * hi))  # pulling (Cn < 0, unisense fails) shown, not half the panel
         for i, ax in enumerate(axes):
             ax.axhline(0, color=LIMIT, lw=0.8, label="Cn = 0 (unisense limit)")
             if p.crush is not None:
@@ -200,8 +209,7 @@ def _theta_family(spec, squeezes, kind, fig):
                            label="crush limit" + (f" = {u.newtons(p.crush[i])}" if len(set(p.crush)) == 1 else ""))
             ax.set_title(f"Normal force at contact {i + 1} (Fig. 4.3)")
             ax.set_ylabel(f"C{i + 1}n (N)" if u.si else f"C'{i + 1}n = C{i + 1}n / F_nom")
-            lim = 3 * max(1.0, *(p.crush or (1.0,))) * u.force
-            ax.set_ylim(-lim, lim)
+            ax.set_ylim(-lo, hi)
     else:
         for j, ax in enumerate(axes):
             if p.torque is not None:
