@@ -335,10 +335,9 @@ def test_every_data_command_takes_json_jsonl_and_csv_but_one_at_a_time(cmd):
     assert [json.loads(x) for x in lines] == [doc, doc]
     r = run(cmd, CFG, "--csv", *extra)
     assert r.exit_code == 0 and r.stdout.strip()
-    for block in r.stdout.split("\n\n"):  # a title row (one cell), a header, rows as wide as the header
-        rows = [row for row in csv.reader(io.StringIO(block)) if row]
-        title, head, body = rows[0], rows[1], rows[2:]
-        assert len(title) == 1 and len(head) >= 2 and body and all(len(row) == len(head) for row in body)
+    rows = list(csv.reader(io.StringIO(r.stdout)))  # one table: a header, rows as wide as the header
+    head, body = rows[0], rows[1:]
+    assert head[:2] == ["config", "table"] and body and all(len(row) == len(head) for row in body)
     r = run(cmd, CFG, "--json", "--jsonl")
     assert r.exit_code == 2 and r.stdout == "" and r.stderr == "error: --json and --jsonl: give one output format\n"
 
@@ -380,20 +379,17 @@ def test_si_tables_are_in_newtons_and_newton_metres():
 
     cfg = str(ROOT / "configs" / "parallel_jaw_si.toml")
     doc = json.loads(run("evaluate", cfg, "--json").stdout)
-    blocks = [list(csv.reader(io.StringIO(b))) for b in run("evaluate", cfg, "--csv").stdout.split("\n\n")]
-    assert all(len(rows[0]) == 1 for rows in blocks if rows)  # each block opens with its table's title
-    tables = {rows[1][1]: rows[1:] for rows in blocks if len(rows) > 1}
+    rows = list(csv.DictReader(io.StringIO(run("evaluate", cfg, "--csv").stdout)))
     f_nom, a = 1.0 * 9.80665, 0.08
-    forces = tables["Cn (N)"]
-    assert forces[0][:3] == ["contact", "Cn (N)", "Ct (N)"]
-    for row, c in zip(forces[1:], doc["contacts"]):
-        assert float(row[1]) == pytest.approx(c["normal"] * f_nom, rel=1e-5)
-        assert float(row[2]) == pytest.approx(c["tangential"] * f_nom, rel=1e-5)
-    torques = tables["τ (N·m)"]
-    assert torques[0] == ["joint", "τ (N·m)", "limit τmax (N·m)"]
-    for row in torques[1:]:
-        assert float(row[1]) == pytest.approx(doc["torques"][f"joint{row[0]}"] * a * f_nom, rel=1e-5)
-        assert float(row[2]) == pytest.approx(2.0)  # [limits] torque = 2.0 N·m, as written
+    forces = [row for row in rows if row["table"] == "contacts"]
+    for row, c in zip(forces, doc["contacts"], strict=True):
+        assert float(row["Cn (N)"]) == pytest.approx(c["normal"] * f_nom, rel=1e-12)
+        assert float(row["Ct (N)"]) == pytest.approx(c["tangential"] * f_nom, rel=1e-12)
+    torques = [row for row in rows if row["table"] == "torques"]
+    assert len(torques) == 4
+    for row in torques:
+        assert float(row["τ (N·m)"]) == pytest.approx(doc["torques"][f"joint{row['joint']}"] * a * f_nom, rel=1e-12)
+        assert float(row["limit τmax (N·m)"]) == pytest.approx(2.0)  # [limits] torque = 2.0 N·m, as written
     head = run("evaluate", cfg).stdout.splitlines()[0]
     assert "λ = 10 N" in head and "F = 9.80665 N" in head and "M = 0 N·m" in head
 

@@ -204,14 +204,12 @@ def test_motion_takes_csv_like_every_data_command():
 
     args = ["motion", str(ROOT / "configs" / "can_si.toml"), str(ROOT / "configs" / "pick_place.csv")]
     r = run(*args, "--csv")
-    blocks = [[row for row in csv.reader(io.StringIO(b)) if row] for b in r.stdout.split("\n\n")]
-    assert r.exit_code == 0 and len(blocks) >= 2 and all(len(b[0]) == 1 and len(b) >= 3 for b in blocks)
+    rows = list(csv.DictReader(io.StringIO(r.stdout)))
+    assert r.exit_code == 0 and {row["table"] for row in rows} >= {"motion-load", "motion-margins"}
     doc = json.loads(run(*args, "--json").stdout)
-    margins = {b[0][0]: b for b in blocks}
-    closest = next(b for t, b in margins.items() if t.startswith("Closest approach"))
-    got = {row[0]: float(row[1].split()[0]) for row in closest[2:]}
+    got = {row["constraint"]: float(row["min margin"]) for row in rows if row["table"] == "motion-margins"}
     want = {c["name"]: c["min_margin"] for c in doc["constraints"]}
-    assert got.keys() == want.keys() and all(got[k] == pytest.approx(want[k], rel=1e-5) for k in got)
+    assert got == want  # full precision: the JSON's own numbers
     assert run(*args, "--csv", "--json").exit_code == 2
 
 

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import csv
 import io
-import re
 import shlex
 from pathlib import Path
 
@@ -177,6 +176,7 @@ def test_the_cheap_layout_of_a_large_table_is_richs_text(monkeypatch, width):
 
 
 def test_csv_is_the_same_row_stream_as_the_terminal():
+    """Each CSV row is a row of a table the terminal prints: the same bindings, the numbers at full precision."""
     from grasp2f.cli import documents
     from grasp2f.cli.tables import Table, text_rows
     from grasp2f.config import load_config
@@ -185,20 +185,17 @@ def test_csv_is_the_same_row_stream_as_the_terminal():
     model = [t for t in documents.feasible(spec, grid_points=400).tables() if isinstance(t, Table)]
     r = runner.invoke(app, ["feasible", CFG, "--grid-points", "400", "--csv"])
     assert r.exit_code == 0
-    blocks = [list(csv.reader(io.StringIO(b))) for b in r.stdout.split("\n\n")]
-    assert len(blocks) == len(model)
-    for rows, t in zip(blocks, model, strict=True):
-        assert rows[0] == [t.title]
-        def plain(rows):  # a column of angles gives its degree sign to its header
-            return [[x.removesuffix("°") for x in row] for row in rows]
-
-        assert plain(rows[2:]) == plain(text_rows(t))
-    term = [_norm(ln) for ln in runner.invoke(app, ["feasible", CFG, "--grid-points", "400"],
-                                              env={"COLUMNS": "400"}).stdout.splitlines()]
-    for rows in blocks:
-        for row in rows[2:]:
-            cells = [c + "°" if re.fullmatch(r"-?\d+\.\d{3}", c) else c for c in row]
-            assert _norm(" ".join(c for c in cells if c)) in term
+    rows = list(csv.DictReader(io.StringIO(r.stdout)))
+    want = [(t.id, row) for t in model for row in text_rows(t)]
+    assert len(rows) == len(want)
+    for got, (tid, row) in zip(rows, want, strict=True):
+        assert got["table"] == tid and got["constraint"] == row[0]
+        assert [got["from θ bound by"], got["to θ bound by"]] == [row[2], row[4]]
+        for x, shown in ((got["from θ (°)"], row[1]), (got["to θ (°)"], row[3])):
+            assert (x == "") == (shown in ("none", ""))
+            if x:  # the table's text is the value rounded (toward the inside of the set at a bound end)
+                v = float(x)
+                assert shown in (f"{v:.3f}°", f"{v + 0.001:.3f}°", f"{v - 0.001:.3f}°")
 
 
 def test_output_options_are_declared_once_and_offered_by_every_data_command():

@@ -61,7 +61,8 @@ JsonOpt = Annotated[bool, typer.Option("--json", help="Print JSON (stdout only) 
 JsonlOpt = Annotated[bool, typer.Option(
     "--jsonl", help="One compact JSON object per config per line, streamed as each finishes.")]
 CsvOpt = Annotated[bool, typer.Option(
-    "--csv", help="Print the tables as CSV (one block per table, a blank line between) for spreadsheets.")]
+    "--csv", help="Print the tables as one CSV table (columns config, table, then the tables' columns; units in "
+    "the headers, full precision) for spreadsheets and pandas.")]
 AngleOpt = Annotated[float | None, typer.Option(
     "--angle", metavar="DEG", help="Grasp angle θ in degrees (overrides [grasp] angle_deg).")]
 SqueezeOpt = Annotated[float | None, typer.Option(

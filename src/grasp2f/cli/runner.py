@@ -176,6 +176,7 @@ def run(configs: Sequence[Any] | None, work: Callable[[Any], Out], output: Outpu
     items = default_configs(configs) if load else list(configs or [None])
     codes: list[int] = []
     docs: list[dict] = []
+    tables: list[tuple[str, list]] = []  # --csv: every config's tables, one long table at the end
     notes: list[str] = []  # with --json the document comes last: its notes ("ok: …") after it
     for item in items:
         try:
@@ -188,7 +189,11 @@ def run(configs: Sequence[Any] | None, work: Callable[[Any], Out], output: Outpu
             with guard(names):
                 title = getattr(item, "source", None) if load and len(items) > 1 and not output.csv else None
                 _render(out, output, docs, title)
-                if out.note and output.json and out.doc is not None:
+                if output.csv and out.text is None and out.tables is not None:
+                    from ..errors import printable
+
+                    tables.append((printable(str(getattr(item, "source", ""))), out.tables()))
+                if out.note and ((output.json and out.doc is not None) or (output.csv and out.tables is not None)):
                     notes.append(out.note)
                 elif out.note:
                     sys.stdout.flush()  # the note ("wrote …", "ok: …") only once the output is out
@@ -197,9 +202,12 @@ def run(configs: Sequence[Any] | None, work: Callable[[Any], Out], output: Outpu
             codes.append(exc.exit_code)
             continue
         codes.append(out.code)
-    if output.json and docs:
+    if (output.json and docs) or (output.csv and tables):
         with guard(names):
-            _emit_json(docs[0] if len(items) == 1 else docs)
+            if output.json:
+                _emit_json(docs[0] if len(items) == 1 else docs)
+            else:
+                _emit_csv(tables)
             sys.stdout.flush()
         for note in notes:
             error(note)
@@ -227,7 +235,7 @@ def _render(out: Out, output: Output, docs: list, title: str | None) -> None:
     elif out.doc is not None and output.json:
         docs.append(out.doc)
     elif out.tables is not None and output.csv:
-        _emit_csv(out.tables())
+        pass  # one long table of every config, written by run() at the end
     elif out.tables is not None:
         if title is not None:
             from rich.text import Text
@@ -251,18 +259,15 @@ def _emit_tables(items) -> None:
     emit(items)
 
 
-def _emit_csv(items) -> None:
-    """Every table of ``items`` as CSV (:func:`.tables.csv_rows`): title row, header, rows; a blank line between."""
+def _emit_csv(runs) -> None:
+    """Every table of every config as one long CSV table (:func:`.tables.csv_table`): one header, then rows."""
     import csv
 
-    from .tables import csv_rows
+    from .tables import csv_table
 
     w = csv.writer(sys.stdout, lineterminator="\n")
-    for row in csv_rows(items):
-        if row is None:
-            sys.stdout.write("\n")
-        else:
-            w.writerow(row)
+    for row in csv_table(runs):
+        w.writerow(row)
 
 
 def overrides(*pairs: tuple[str, str, str, Any]) -> tuple[dict, dict]:

@@ -1,4 +1,4 @@
-"""One table model per result, rendered to rich (:mod:`.render_table`), CSV (:func:`csv_rows`) and HTML (the report).
+"""One table model per result, rendered to rich (:mod:`.render_table`), CSV (:func:`csv_table`) and HTML (the report).
 
 As sqlite-utils renders every output format from one stream of rows, every
 table of grasp2f is built once, here, from the core's result object: a
@@ -22,22 +22,27 @@ __all__ = ["Num", "Cell", "Column", "Row", "Table", "Line", "Item",
            "squeeze_text", "load_text",
            "feasible_tables", "tolerance_tables", "evaluate_tables", "squeeze_tables", "envelope_tables",
            "withstand_tables", "optimize_tables", "adaptive_tables", "motion_tables", "motion_speed_sentence",
-           "heads", "line", "text_rows", "csv_rows"]
+           "heads", "line", "text_rows", "csv_fields", "csv_table", "CSV_LEAD", "NB"]
 
 import json
 import math
 import re
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from decimal import Decimal
+from functools import partial
 from typing import NamedTuple, TypeAlias
 
 from ..constraints import FAMILIES as _FAMILY_ORDER
 from ..errors import printable
 from ..problem import JOINTS
 
-
 # ------------------------------------------------------------------- model
+NB = "\u00a0"
+"""A space no line may break at (``t = 1.894 s``, ``3 N``): the terminal wraps only at other spaces and
+prints it as a space; CSV and JSON hold a space, HTML the no-break space itself."""
+
+
 class Num(NamedTuple):
     """One number of a table.
 
@@ -103,6 +108,7 @@ class Column:
     numeric: bool = False
     bound: str = ""
     style: Style = ""
+    csv: str = ""  # the CSV's heading when the table's own is not unique among a command's tables ("F* from")
 
 
 @dataclass(slots=True)
@@ -122,6 +128,7 @@ class Table:
     columns: list[Column]
     rows: list[Row] = field(default_factory=list)
     caption: str = ""
+    keys: tuple[tuple[str, Num], ...] = ()  # what the title says of every row (λ' of a feasible table): CSV columns
 
     def add(self, *cells: Cell | str, style: Style = "", key: float | None = None) -> None:
         self.rows.append(Row([c if isinstance(c, Cell) else Cell(text=c) for c in cells], style, key))
@@ -167,35 +174,149 @@ def text_rows(t: Table) -> Iterator[list[str]]:
         yield out
 
 
-_DEGREES = re.compile(r"^-?\d+(\.\d+)?°$")
+CSV_LEAD = ("config", "table")
+"""The first columns of the CSV: the config each row is of, and the id of its table (``evaluate --csv``:
+``joints``, ``contacts``, ``torques``, ``margins``)."""
 
 
-def csv_rows(items: Iterable[Item]) -> Iterator[list[str] | None]:
-    """The tables of ``items`` as CSV rows: per table its title (one cell), header, rows; None between tables.
+def _unit_of(n: Num) -> str:
+    if n.unit:
+        return n.unit
+    return "°" if n.text.endswith("°") else ""
 
-    Cells are the tables' text (units in the headers); the lines between
-    tables are left out (they are in the JSON).  A column of angles loses its
-    degree signs to its header.
+
+_UNITS = {"N", "N·m", "m", "s", "°", "× F_nom", "× r F_nom", "× a F_nom", "μ"}
+
+
+def _paren(head: str) -> tuple[str, str, str]:
+    """``"F* from (× F_nom; N)"`` → (``"F* from"``, ``"× F_nom"``, ``"N"``): the heading, its unit, its twin's
+    (a bracket that names no unit, ``β (friction angle)``, is part of the heading)."""
+    m = re.fullmatch(r"(.*?) \(([^()]*)\)", head)
+    if not m:
+        return head, "", ""
+    a, _, b = m.group(2).partition("; ")
+    if a not in _UNITS:
+        return head, "", ""
+    return m.group(1), a, b
+
+
+def _with_unit(head: str, unit: str) -> str:
+    return f"{head} ({unit})" if unit and unit not in head else head
+
+
+def _csv_value(n: Num) -> str:
+    """A number as CSV holds it: full precision (``repr``), ``inf``/``-inf`` for an unbounded end, else empty."""
+    v = n.value
+    if v is None:
+        t = n.text.lstrip("(")
+        return "inf" if t.startswith("∞") else "-inf" if t.startswith("-∞") else ""
+    v = float(v)
+    return "inf" if v == math.inf else "-inf" if v == -math.inf else "" if math.isnan(v) else repr(v)
+
+
+def _csv_text(x: str) -> str:
+    return x.replace(NB, " ")
+
+
+_NUMBER = re.compile(r"[+-]?\d+(\.\d*)?([eE][+-]?\d+)?")
+
+
+def csv_fields(t: Table) -> list[tuple[str, Callable[[Row], str]]]:
+    """The CSV columns of one table: (header, value of a row); one number per cell, units in the headers.
+
+    A column of numbers gives one CSV column per number of its cells (a range cell: ``lo``, ``hi``; an SI
+    twin: its own column, ``F from (N)``); a column whose rows are in different units (``margin``: N for a
+    friction row, N·m for a torque row) is followed by a ``unit`` column; a column's bindings follow it
+    (``from θ bound by``); text in a column of numbers (``none``, ``unreachable``) is left out: the cell
+    is empty.
     """
-    first = True
-    for it in items:
-        if not isinstance(it, Table):
-            continue
-        if not first:
-            yield None
-        first = False
-        if it.title:
-            yield [it.title]
-        hs = heads(it)
-        rows = list(text_rows(it))
-        for j in range(len(hs)):
-            col = [r[j] for r in rows]
-            if any(col) and all(_DEGREES.match(x) for x in col if x):
-                for r in rows:
-                    r[j] = r[j].removesuffix("°")
-                hs[j] += " (°)"
-        yield hs
-        yield from rows
+    out: list[tuple[str, Callable[[Row], str]]] = [(h, _const(_csv_value(n))) for h, n in t.keys]
+    for j, c in enumerate(t.columns):
+        cells = [r.cells[j] for r in t.rows if j < len(r.cells)]
+        prim = max((sum(not n.twin for n in x.nums) for x in cells), default=0)
+        twin = max((sum(n.twin for n in x.nums) for x in cells), default=0)
+        head = c.csv or c.head
+        base, u1, u2 = _paren(head)
+        if prim == 0:  # a column of text (or numbers written as text: joint 1, 2, 4, 5)
+            out.append((head, partial(_number_text if c.numeric else _plain_text, j)))
+        else:
+            ends = ["lo", "hi"] if prim == 2 and any(x.range for x in cells) else [str(k + 1) for k in range(prim)]
+            for is_twin, count, given in ((False, prim, u1), (True, twin, u2)):
+                units = {_unit_of(n) for x in cells for n in x.nums if n.twin == is_twin}
+                mixed = len(units - {""}) > 1 or (len(units) > 1 and not given and not is_twin)
+                unit = given or ("" if mixed else next(iter(units - {""}), ""))
+                name0 = base.replace("'", "").replace("*", "") if is_twin else base
+                for k in range(count):
+                    name = name0 if count == 1 else f"{name0} {ends[k] if k < len(ends) else k + 1}"
+                    name = f"{name} (SI)" if is_twin and mixed else _with_unit(name, unit)
+                    out.append((name, partial(_nth, j, k, is_twin)))
+                if count and mixed:
+                    out.append((f"{name0}{' (SI)' if is_twin else ''} unit", partial(_unit_cell, j, is_twin)))
+        if c.bound:
+            out.append((f"{base} {c.bound}", partial(_bound_text, j)))
+    return out
+
+
+def _const(v: str) -> Callable[[Row], str]:
+    return lambda r: v
+
+
+def _number_text(j: int, r: Row) -> str:
+    text = r.cells[j].text
+    return text if _NUMBER.fullmatch(text) else ""
+
+
+def _plain_text(j: int, r: Row) -> str:
+    return _csv_text(r.cells[j].text)
+
+
+def _bound_text(j: int, r: Row) -> str:
+    return _csv_text(r.cells[j].bound)
+
+
+def _unit_cell(j: int, twin: bool, r: Row) -> str:
+    return next((_unit_of(n) for n in r.cells[j].nums if n.twin == twin), "")
+
+
+def _nth(j: int, k: int, twin: bool, r: Row) -> str:
+    cell = r.cells[j]
+    nums = [n for n in cell.nums if n.twin == twin]
+    if k < len(nums):
+        return _csv_value(nums[k])
+    if twin:  # an unbounded end has no twin: it is unbounded in newtons too
+        prim = [n for n in cell.nums if not n.twin]
+        if k < len(prim) and _csv_value(prim[k]) in ("inf", "-inf"):
+            return _csv_value(prim[k])
+    return ""
+
+
+def csv_table(runs: Iterable[tuple[str, Iterable[Item]]]) -> Iterator[list[str]]:
+    """The tables of every config of a run as one long CSV table: one header row, then every row.
+
+    ``runs``: (config, items) per config.  The columns are :data:`CSV_LEAD`, then the union of every
+    table's columns (:func:`csv_fields`) in order of first appearance; a row leaves the columns of other
+    tables empty.  The lines between tables (headings, verdicts) are left out: they are in the JSON.
+    """
+    header: list[str] = list(CSV_LEAD)
+    where: dict[str, int] = {}
+    body: list[tuple[str, Table, list[tuple[str, Callable[[Row], str]]]]] = []
+    for source, items in runs:
+        for it in items:
+            if not isinstance(it, Table):
+                continue
+            fields = csv_fields(it)
+            for h, _ in fields:
+                if h not in where:
+                    where[h] = len(header)
+                    header.append(h)
+            body.append((source, it, fields))
+    yield header
+    for source, t, fields in body:
+        for r in t.rows:
+            row = [source, t.id] + [""] * (len(header) - 2)
+            for h, get in fields:
+                row[where[h]] = get(r)
+            yield row
 
 
 # -------------------------------------------------------------- formatting
@@ -326,9 +447,13 @@ def _moment_nums(spec, v: float, path: str = "", si_path: str = "", side: int = 
     return first, Num(val(spec.moment_Nm(v), side, True), _json(spec.moment_Nm(v, side)), si_path, "N·m", True)
 
 
-def _range_columns(unit: str) -> list[Column]:
-    return [Column("constraint", style="name"), Column(f"from {unit}".rstrip(), True, "bound by"),
-            Column(f"to {unit}".rstrip(), True, "bound by")]
+def _range_columns(unit: str, csv: str = "") -> list[Column]:
+    """constraint, from, to; ``csv``: the variable the CSV names in its headings (``F* from``)."""
+    return [Column("constraint", style="name"),
+            Column(f"from {unit}".rstrip(), True, "bound by", csv=f"{csv} from (°)" if csv == "α" else
+                   f"{csv} from" if csv else ""),
+            Column(f"to {unit}".rstrip(), True, "bound by", csv=f"{csv} to (°)" if csv == "α" else
+                   f"{csv} to" if csv else "")]
 
 
 def _set_rows(t: Table, label: str, s, fmt, lo_dom: str, hi_dom: str, path: str, style: Style = "",
@@ -354,7 +479,10 @@ def feasible_tables(spec, results) -> list[Item]:
     for k, r in enumerate(results):
         title = (f"Feasible grasp angles θ, {squeeze_text(spec, r.squeeze)} — load "
                  f"{load_text(spec, load.angle_deg, load.force, load.moment)}")
-        t = Table(f"feasible-{k}", "feasible", title, _range_columns("θ"))
+        t = Table(f"feasible-{k}", "feasible", title, _range_columns("θ"),
+                  keys=(("λ'", Num(val(r.squeeze), r.squeeze, f"results/{k}/squeeze")),)
+                  + ((("λ (N)", Num(val(spec.force_N(r.squeeze)), spec.force_N(r.squeeze), f"results/{k}/squeeze_N")),)
+                     if spec.is_si else ()))
         _set_rows(t, "ALL", r.feasible, deg, "θ → 0°", "θ → 180°", f"results/{k}/feasible_deg", style="all")
         for fam in _FAMILY_ORDER:
             if fam in r.families:
@@ -396,7 +524,8 @@ def tolerance_tables(spec, res, doc: str = "tolerance", base: str = "") -> list[
         b = getattr(res, var)
         if b is None:
             continue
-        t = Table(f"tolerance-{var}", doc, title, _range_columns(""))
+        t = Table(f"tolerance-{var}", doc, title,
+                  _range_columns("", {"alpha": "α", "force": "F*", "moment": "M*"}[var]))
         if var == "alpha":
             d = b.deviation
             t.caption = ("the nominal direction itself fails" if d is None else "every direction holds"
@@ -430,6 +559,8 @@ def _margin_cell(spec, name: str, m: float, path: str = "") -> Cell:
                                 "N·m", True)))
     if name.startswith("joint_limits"):  # joint-limit margins are angles
         return Cell((first._replace(text=first.text + "°"),))
+    if spec.is_si and name.split(" ")[0] in ("reach", "clearance"):  # lengths, in metres
+        return Cell((first._replace(unit="m"),))
     return Cell((first,))
 
 
@@ -450,7 +581,8 @@ def evaluate_tables(spec, ev, problem, quality=None) -> list[Item]:
         zeta_names = ("ζ1", "ζ12", "ζ4", "ζ45")
         for n, (j, phi, z) in enumerate(zip(JOINTS, ev.joints_deg, ev.zeta_deg)):
             t.add(str(j), Cell((Num(deg(phi), phi, f"joints_deg/phi{j}"),)) if math.isfinite(phi) else "unreachable",
-                  f"{zeta_names[n]} = {deg(z)}" if math.isfinite(z) else "unreachable")
+                  Cell((Num(f"{zeta_names[n]} = {deg(z)}", z, f"zeta_deg/zeta{zeta_names[n][1:]}"),))
+                  if math.isfinite(z) else "unreachable")
         out.append(t)
     si = spec.is_si
     unit = "N" if si else "× F_nom"
@@ -475,8 +607,10 @@ def evaluate_tables(spec, ev, problem, quality=None) -> list[Item]:
                   [Column("joint", True), Column("τ (N·m)" if si else "τ'", True),
                    Column("limit τmax (N·m)" if si else "limit τ'max", True)])
         for n, (j, v) in enumerate(zip(JOINTS, ev.torques)):
-            lim = "none" if problem.torque is None else val(spec.torque_Nm(problem.torque[n]) if si
-                                                            else problem.torque[n])
+            lim: Cell | str = "none"
+            if problem.torque is not None:
+                lv = spec.torque_Nm(problem.torque[n]) if si else problem.torque[n]
+                lim = Cell((Num(val(lv), lv),))
             if not math.isfinite(v):
                 t.add(str(j), "unreachable", lim)
             else:
@@ -521,7 +655,7 @@ def squeeze_tables(spec, items, sweep: bool, table: bool = False) -> list[Item]:
                      f"at least {_cell_of(lo).shown} ({compact(si.lo_binding, _LAM0)}), "
                      f"at most {_cell_of(hi).shown} "
                      f"({compact(si.hi_binding, 'unbounded' if math.isinf(si.hi) else 'squeeze max')})")]
-    unit = "N" if spec.is_si else "× F_nom"
+    unit = "× F_nom; N" if spec.is_si else "× F_nom"
     t = Table("squeeze", "squeeze", f"Feasible squeeze λ' by grasp angle — load α = {load.angle_deg:g}°, "
               f"M* = {load.moment:g}", [Column("θ", True), Column(f"λ' min ({unit})", True, "bound by"),
                                         Column(f"λ' max ({unit})", True, "bound by")])
@@ -593,7 +727,7 @@ def optimize_tables(spec, res) -> list[Item]:
     if res.best is None:
         return [line((f"no grasp holds for any θ with λ' ≤ {res.squeeze_max:g}", "bad"))]
     t = Table("optimize", "optimize", f"Best grasps by {res.index} (λ' ≤ {res.squeeze_max:g})",
-              [Column(""), Column("θ", True), Column("λ'", True), Column(res.index, True),
+              [Column("", csv="grasp"), Column("θ", True), Column("λ'", True), Column(res.index, True),
                Column("active constraints")],
               caption="active constraints: those at their limit at that grasp, which bound the index "
               "(none: no constraint is at its limit there)")
@@ -607,31 +741,46 @@ def optimize_tables(spec, res) -> list[Item]:
 
 
 def adaptive_tables(spec, bands, squeeze_max) -> list[Item]:
-    """The bands when the squeeze may be re-chosen for each load."""
-    lim = "unbounded" if math.isinf(squeeze_max) else f"≤ {squeeze_max:g}"
-    t = Table("adaptive", "tolerance", f"Adaptive squeeze (λ' re-chosen per load, {lim}): tolerable bands",
-              [Column("variable"), Column("from", True, "bound by"), Column("to", True, "bound by"),
-               Column("λ' needed at the ends")])
+    """The bands when the squeeze may be re-chosen for each load (SI: band ends and squeezes also in N, N·m)."""
+    si = spec.is_si
+    lim = "unbounded" if math.isinf(squeeze_max) else (
+        f"λ ≤ {val(spec.force_N(squeeze_max))} N" if si else f"≤ {squeeze_max:g}")
+    lam = "λ (N)" if si else "λ'"
+    t = Table("adaptive", "tolerance", f"Adaptive squeeze ({lam.split(' ')[0]} re-chosen per load, {lim}): "
+              "tolerable bands",
+              [Column("variable"), Column("from", True, "bound by", csv="adaptive from"),
+               Column("to", True, "bound by", csv="adaptive to"),
+               Column(f"{lam} needed at from", True), Column(f"{lam} needed at to", True)])
     for var, b in bands.items():
         fmt = deg if var == "alpha" else val
         need = {x: (lo, hi) for x, lo, hi in b.end_squeeze}
         p = f"adaptive/{var}/{'band_deg' if var == 'alpha' else 'band'}"
 
-        def at(x, need=need, fmt=fmt):
+        def at(x, need=need) -> Cell:
             if x not in need:
-                return ""
+                return Cell()
             lo, hi = need[x]
-            return "none" if lo is None else f"{fmt(x)}: [{val(lo, 1)}, {val(hi, -1)}]"
+            if lo is None:
+                return Cell(text="none")
+            if si:
+                return Cell((Num(f"{val(spec.force_N(lo), 1, True)} N", spec.force_N(lo, 1)),
+                             Num(f"{val(spec.force_N(hi), -1, True)} N", spec.force_N(hi, -1))), range=True)
+            return Cell((Num(val(lo, 1), lo), Num(val(hi, -1), hi)), range=True)
+
+        def end(v: float, side: int, path: str, var=var, fmt=fmt) -> tuple[Num, ...]:
+            if var == "force":
+                return _force_nums(spec, v, path, "", side)
+            if var == "moment":
+                return _moment_nums(spec, v, path, "", side)
+            return (Num(fmt(v, side), _json(v), path),)
 
         if b.band.is_empty:
-            t.add(var, Cell(text="none", style="bad"), Cell(), "")
+            t.add(var, Cell(text="none", style="bad"), Cell(), Cell(), Cell())
         for n, iv in enumerate(b.band):
-            ends = "; ".join(e for e in (at(iv.lo), at(iv.hi)) if e)
             t.add(var if n == 0 else "",
-                  Cell((Num(fmt(iv.lo, int(bool(iv.lo_binding))), _json(iv.lo), f"{p}/{n}/0"),),
-                       bound=compact(iv.lo_binding, "domain")),
-                  Cell((Num(fmt(iv.hi, -int(bool(iv.hi_binding))), _json(iv.hi), f"{p}/{n}/1"),),
-                       bound=compact(iv.hi_binding, "domain")), ends)
+                  Cell(end(iv.lo, int(bool(iv.lo_binding)), f"{p}/{n}/0"), bound=compact(iv.lo_binding, "domain")),
+                  Cell(end(iv.hi, -int(bool(iv.hi_binding)), f"{p}/{n}/1"), bound=compact(iv.hi_binding, "domain")),
+                  at(iv.lo), at(iv.hi))
     return [t]
 
 
@@ -693,8 +842,8 @@ def _time(v: float | None, path: str) -> Cell:
 
 def _motion_loads(spec, res) -> Table:
     t = Table("motion-load", "motion", "Load along the move (object frame)",
-              [Column("quantity"), Column("min", True), Column("at t", True), Column("max", True),
-               Column("at t", True)])
+              [Column("quantity"), Column("min", True), Column("at t", True, csv="min at t"), Column("max", True),
+               Column("at t", True, csv="max at t")])
     rows = (("force", "F* = |F_ext| / (m g)"), ("moment", "M* = M / (r m g)"),
             ("deviation_deg", "α − 180° (load direction)"))
     for key, label in rows:
