@@ -49,6 +49,7 @@ import math
 import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from dataclasses import field as dc_field
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, Literal, TypeAlias, TypeGuard, get_args, get_origin
 
@@ -213,6 +214,11 @@ class UnitsSection(BaseModel):
     model_config = _STRICT
     system: Literal["normalized", "si"] = Field(
         "normalized", description='"normalized" (thesis form, forces / F_nom) or "si" (m, N, N·m)')
+    length: Literal["m", "mm"] | None = Field(
+        None, description='si only: the unit of every length, "m" (default) or "mm" (then torques and moments '
+        "in N·mm, inertia in kg·mm² or g·mm²)")
+    mass: Literal["kg", "g"] | None = Field(
+        None, description='si only: the unit of load.mass and object.inertia, "kg" (default) or "g"')
 
 
 class ObjectSection(BaseModel):
@@ -386,6 +392,10 @@ def _cross_problems(data: Any) -> list[tuple[str, str]]:
             if _is_num(x) and x > 0 and not (r / LENGTH_RATIO_MAX <= x <= r * LENGTH_RATIO_MAX):
                 out.append((field, f"must be within a factor {LENGTH_RATIO_MAX:g} of {r_is} "
                             f"(got {_fmt(x)}): the length ratios of the model would overflow"))
+    for key in ("length", "mass"):
+        if units.get(key) is not None and system != "si":
+            out.append((f"units.{key}", "only with units.system = 'si' (normalized numbers have no units: "
+                        "lengths in any one unit, forces divided by F_nom)"))
     if obj.get("inertia") is not None and system != "si":
         out.append(("object.inertia", "only with units.system = 'si' (kg·m²)"))
     if limits.get("torque") is not None and data.get("hand") is None:
@@ -446,6 +456,23 @@ def si_end(x: float, scale: float, side: int = 0) -> float:
     return y
 
 
+def si_ends(x, scale: float, side: int = 0):
+    """:func:`si_end` of every element of the array ``x`` (vectorised; the same floats)."""
+    import numpy as np
+
+    x = np.asarray(x, float)
+    with np.errstate(over="ignore", invalid="ignore"):
+        y = x * scale
+        if side:
+            for _ in range(8):
+                fin = np.isfinite(y)
+                bad = fin & ((y / scale < x) if side > 0 else (y / scale > x))
+                if not bad.any():
+                    break
+                y = np.where(bad, np.nextafter(y, np.inf if side > 0 else -np.inf), y)
+    return y
+
+
 @dataclass(frozen=True)
 class Spec:
     """A validated configuration, resolved to the normalised form.
@@ -485,6 +512,10 @@ class Spec:
     mass_kg: float | None = None
     gravity: float | None = None
     inertia: float | None = None
+    #: the config as written (in its own units), defaults filled in: what ``check`` shows beside the normalised form
+    given: dict | None = dc_field(default=None, compare=False)
+    #: values that look like the wrong unit (a 30 m object): said on stderr, not refused
+    warnings: tuple[ConfigProblem, ...] = dc_field(default=(), compare=False)
 
     def need_grasp(self, command: str, *, angle: str = "--angle", squeeze: str = "--squeeze") -> tuple[float, float]:
         """(θ, λ') of the candidate grasp, which ``command`` uses.
@@ -522,6 +553,10 @@ class Spec:
         newtons is still a point of the set.
         """
         return si_end(x, self._newtons(), side)
+
+    def forces_N(self, x, side: int = 0):
+        """:meth:`force_N` of every element of an array (vectorised)."""
+        return si_ends(x, self._newtons(), side)
 
     def moment_Nm(self, m_star: float, side: int = 0) -> float:
         """M* → N·m (M = M* r F_nom; SI configs); ``side`` as in :meth:`force_N` (M* = M / (r F_nom))."""
@@ -638,7 +673,79 @@ def _normalised_problems(cfg: GraspConfig, f: float, norm: dict) -> list[ConfigP
     return out
 
 
-def _resolve(cfg: GraspConfig, source: str) -> Spec:
+def _in_base_units(cfg: GraspConfig) -> GraspConfig:
+    """An SI config in mm or g, converted to m, kg, N·m (every other value as it is)."""
+    u = cfg.units
+    k_len = 1000.0 if u.length == "mm" else 1.0  # divided by: 33 / 1000 is the float nearest 0.033
+    k_mass = 1000.0 if u.mass == "g" else 1.0
+    if k_len == 1.0 and k_mass == 1.0:
+        return cfg
+
+    def length(v):
+        return None if v is None else [x / k_len for x in v] if isinstance(v, list) else v / k_len
+
+    o = cfg.object
+    obj = o.model_copy(update={"radius": length(o.radius), "semi_axes": length(o.semi_axes),
+                               "inertia": None if o.inertia is None else o.inertia / k_mass / k_len ** 2})
+    hand = None
+    if cfg.hand is not None:
+        h = cfg.hand
+        hand = h.model_copy(update={k: length(getattr(h, k)) for k in (
+            "palm_width", "object_height", "finger1", "finger2", "object_offset", "tip_radius")})
+    lim = cfg.limits.model_copy(update={"torque": length(cfg.limits.torque)})  # N·mm → N·m
+    ld = cfg.load.model_copy(update={"moment": cfg.load.moment / k_len,
+                                     "mass": None if cfg.load.mass is None else cfg.load.mass / k_mass})
+    return cfg.model_copy(update={"object": obj, "hand": hand, "limits": lim, "load": ld,
+                                  "units": u.model_copy(update={"length": "m", "mass": "kg"})})
+
+
+#: A dense object (steel, 7850 kg/m³) as long as ten radii weighs 7850 π r² · 10 r ≈ 2.5e5 r³ kg.
+_DENSE_KG_PER_R3 = 7850 * math.pi * 10
+
+
+def _unit_warnings(given: GraspConfig, cfg: GraspConfig, f: float) -> tuple[ConfigProblem, ...]:
+    """Values of an SI config that look like the wrong unit: a 30 m object, a 400 kg load in a 50 mm hand."""
+    if given.units.system != "si":
+        return ()
+    out = []
+    mm = given.units.length == "mm"
+    unit = "mm" if mm else "m"
+    r = _reference_length(cfg)  # in m
+    sizes = [("object.radius" if given.object.radius is not None else "object.semi_axes", r)]
+    if cfg.hand is not None:
+        sizes += [("hand.finger1", max(cfg.hand.finger1)), ("hand.finger2", max(cfg.hand.finger2)),
+                  ("hand.palm_width", cfg.hand.palm_width)]
+    field, big = max(sizes, key=lambda x: x[1])
+    if not mm and big > 1.0:
+        out.append(ConfigProblem(field, f"{big:g} m is a very large gripper; if the lengths are millimetres, "
+                                        'set [units] length = "mm"'))
+    elif mm and big < 1e-3:
+        out.append(ConfigProblem(field, f"{big * 1e3:g} mm is a very small gripper; if the lengths are metres, "
+                                        'leave out [units] length (or set it to "m")'))
+    heavy = _DENSE_KG_PER_R3 * r ** 3
+    kg = f / STANDARD_GRAVITY
+    if kg > 10 * heavy:
+        what = "load.mass" if given.load.mass is not None else "load.force"
+        shown = (f"{given.load.mass:g} {given.units.mass or 'kg'}" if given.load.mass is not None
+                 else f"{f:g} N ({kg:.3g} kg)")
+        hint = ('; if it is in grams, set [units] mass = "g"' if given.load.mass is not None and
+                given.units.mass != "g" else "")
+        out.append(ConfigProblem(what, f"{shown} is more than ten times what a steel cylinder of radius "
+                                       f"{r * (1e3 if mm else 1):g} {unit}, ten radii long, weighs "
+                                       f"({heavy:.3g} kg){hint}"))
+    return tuple(out)
+
+
+def _resolve(given: GraspConfig, source: str) -> Spec:
+    import dataclasses
+
+    cfg = _in_base_units(given)
+    spec = _resolve_base(cfg, source)
+    return dataclasses.replace(spec, given=given.model_dump(exclude_none=True),
+                               warnings=_unit_warnings(given, cfg, spec.force_scale or 1.0))
+
+
+def _resolve_base(cfg: GraspConfig, source: str) -> Spec:
     si = cfg.units.system == "si"
     f = 1.0
     if si and cfg.load.force is not None:

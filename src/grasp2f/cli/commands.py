@@ -420,7 +420,8 @@ _ONE_GRASP_PLOTS = ("alpha", "force", "moment", "grasp", "envelope")
 @output_options(json=Annotated[bool, typer.Option("--json", help="Print JSON (stdout only) instead of TOML.")],
                 csv=False)
 def check(configs: ConfigsArg = None, output: Output = TABLES):
-    """Validate CONFIG(s) and print each resolved to the normalised form (TOML, or --json)."""
+    """Validate CONFIG(s) and print each resolved to the normalised form (TOML, or --json); an SI config also as
+    written, with its defaults (TOML comments, or --json's config_given)."""
     many = len(configs or ()) > 1
 
     def work(spec):
@@ -434,6 +435,13 @@ def check(configs: ConfigsArg = None, output: Output = TABLES):
         from ..errors import printable
 
         head = f"# {printable(spec.source)}\n" if many else ""  # several files: one TOML document each
+        if spec.is_si and spec.given is not None:  # both forms: as written (comments), then what is computed with
+            units = spec.given.get("units", {})
+            shown = f"{units.get('length') or 'm'}, {units.get('mass') or 'kg'}, N"
+            given = "".join(f"#   {ln}\n" if ln else "#\n" for ln in tomli_w.dumps(spec.given).splitlines())
+            head += (f"# As written (SI: {shown}), defaults filled in:\n{given}#\n"
+                     f"# Resolved to the normalised form the model computes with (F_nom = "
+                     f"{spec.force_N(1.0):.6g} N; forces / F_nom, moments / (r F_nom), torques / (a F_nom)):\n")
         return Out(text=head + tomli_w.dumps(doc["config"]), note=ok)
 
     run(configs, work, output)

@@ -110,7 +110,8 @@ def motion_figure(spec: Spec, fig: Figure, result: MotionResult | None = None, *
                  (k_force, spec.moment_Nm(1.0)) if spec.is_si else None)
     _squeeze_panel(axes[3], spec, result, t, s, k_force)
     axes[3].set_xlabel(_in("t", "s", t_e))
-    axes[0].set_title(f"θ = {result.angle_deg:g}°, squeeze {result.squeeze * k_force:.4g}"
+    sq = spec.force_N(result.squeeze) if spec.is_si else result.squeeze
+    axes[0].set_title(f"θ = {result.angle_deg:g}°, squeeze {sq:.4g}"
                       f"{' N' if spec.is_si else ''}: {_verdict(result)}; {_speed(result)}", fontsize=9, loc="left")
     return list(axes)
 

@@ -274,7 +274,8 @@ def evaluate_doc(spec, ev, problem, quality=None) -> dict:
 def check_doc(spec) -> dict:
     """``grasp2f.check/1``: the config resolved to the normalised form."""
     return {"schema": CHECK_SCHEMA, "source": spec.source, "valid": True, "units": spec.system,
-            "force_scale_N": spec.force_scale, "config": spec.normalized_dict()}
+            "force_scale_N": spec.force_scale, "config": spec.normalized_dict(),
+            **({"config_given": spec.given} if spec.is_si and spec.given is not None else {})}
 
 
 def _finite(doc):
@@ -373,7 +374,6 @@ def motion_jsonl(spec, block) -> str:
     n = len(block)
     if n == 0:
         return ""
-    k = spec.force_scale if spec.is_si else 1.0
     viol = block.violated
     names = block.names
     code = viol @ (1 << np.arange(len(names), dtype=np.int64)) if len(names) < 63 else None
@@ -387,7 +387,8 @@ def motion_jsonl(spec, block) -> str:
                           for c in uniq], dtype=object)
         vtxt = texts[inv].tolist()
     with np.errstate(over="ignore"):  # beyond the largest float in N: no squeeze / unbounded, as the summary
-        lo, hi = block.squeeze_lo * k, block.squeeze_hi * k
+        lo, hi = ((spec.forces_N(block.squeeze_lo), spec.forces_N(block.squeeze_hi)) if spec.is_si
+                  else (block.squeeze_lo, block.squeeze_hi))
     none = ~np.isfinite(lo)
     unb = np.isinf(hi)
     lo_l, hi_l = lo.tolist(), hi.tolist()

@@ -35,7 +35,7 @@ from typing import IO, TYPE_CHECKING, Any, TypeAlias, TypedDict
 
 from ..files import atomic_write_text, check_output_path
 from .tables import Cell as TableCell
-from .tables import Column, Item, Num, Row, compact, deg, inward, phrase, seconds, val
+from .tables import Column, Item, Num, Row, compact, deg, inward, load_text, phrase, seconds, val
 from .tables import Table as TableModel
 
 if TYPE_CHECKING:
@@ -717,7 +717,7 @@ def _nominal_sentences(spec: Spec, tol: JSONDoc, ev: JSONDoc) -> list[str]:
     """Whether the candidate holds under the nominal load, and how far α, F* and M* may move."""
     load = tol["load"]
     head = f"The candidate grasp {_fmt_grasp(spec, ev['grasp'])}"
-    lt = f"α = {load['angle_deg']:g}°, F* = {load['force']:g}, M* = {load['moment']:g}"
+    lt = load_text(spec, load["angle_deg"], load["force"], load["moment"])
     if not tol["reachable"]:
         return [f"{head} cannot be reached by the fingers; no load is held."]
     if not tol["holds_at_nominal"]:
@@ -743,7 +743,12 @@ def _nominal_sentences(spec: Spec, tol: JSONDoc, ev: JSONDoc) -> list[str]:
             if (iv["lo"] is None or iv["lo"] <= m0) and (iv["hi"] is None or iv["hi"] >= m0):
                 lo_t = "−∞" if iv["lo"] is None else f"{iv['lo']:.4g}".replace("-", "−")
                 hi_t = "∞" if iv["hi"] is None else f"{iv['hi']:.4g}".replace("-", "−")
-                s.append(f"A load moment M* from {lo_t} to {hi_t} is held.")
+                if spec.is_si:  # N·m first, as the config gives the moment
+                    lo_n = "−∞" if iv["lo"] is None else f"{spec.moment_Nm(iv['lo'], 1):.4g}".replace("-", "−")
+                    hi_n = "∞" if iv["hi"] is None else f"{spec.moment_Nm(iv['hi'], -1):.4g}".replace("-", "−")
+                    s.append(f"A load moment M from {lo_n} N·m to {hi_n} N·m (M* from {lo_t} to {hi_t}) is held.")
+                else:
+                    s.append(f"A load moment M* from {lo_t} to {hi_t} is held.")
     return s
 
 

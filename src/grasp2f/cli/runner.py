@@ -185,6 +185,7 @@ def run(configs: Sequence[Any] | None, work: Callable[[Any], Out], output: Outpu
                     from ..config import load_config
 
                     item = load_config(item, over)
+                    _warn(item)
                 out = work(item)
             with guard(names):
                 title = getattr(item, "source", None) if load and len(items) > 1 and not output.csv else None
@@ -214,6 +215,14 @@ def run(configs: Sequence[Any] | None, work: Callable[[Any], Out], output: Outpu
     worst = worst_code(codes)
     if worst != ExitCode.OK:
         raise typer.Exit(worst)
+
+
+def _warn(spec) -> None:
+    """One ``warning: FILE: FIELD: MESSAGE`` line on stderr per value that looks like the wrong unit."""
+    from ..errors import printable
+
+    for w in getattr(spec, "warnings", ()):
+        error(f"warning: {printable(spec.source)}: {w.field}: {w.message}")
 
 
 def worst_code(codes: Sequence[int]) -> int:

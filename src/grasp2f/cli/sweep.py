@@ -220,9 +220,9 @@ class _Block:
     ``holds`` (evaluate) a list of bools.
     """
 
-    def __init__(self, command, base, keys, names, rows, holds):
+    def __init__(self, command, base, keys, names, rows, holds, si: bool = False):
         self.command, self.base, self.keys, self.names = command, base, keys, names
-        self.rows, self.holds = rows, holds
+        self.rows, self.holds, self.si = rows, holds, si  # si: squeeze rows end with the interval in N
 
     def _record(self, r: int) -> dict:
         row, k = self.rows[r], len(self.keys)
@@ -233,6 +233,9 @@ class _Block:
         else:
             lo, hi = row[k], row[k + 1]
             rec["interval"] = None if math.isnan(lo) else [lo, None if math.isinf(hi) else hi]
+            if self.si:
+                lo_n, hi_n = row[k + 2], row[k + 3]
+                rec["interval_N"] = None if math.isnan(lo_n) else [lo_n, None if math.isinf(hi_n) else hi_n]
         return rec
 
     def records(self):
@@ -245,7 +248,7 @@ class _Block:
         if m == 0:
             return
         if len(set(self.keys)) != len(self.keys) or set(self.keys) & set(self.base) or (
-                set(head) & {"set", "holds", "margins", "interval"}):
+                set(head) & {"set", "holds", "margins", "interval", "interval_N"}):
             lines = np.full(m, None, dtype=object)  # a key given twice: the dict path decides what survives
             kinds = np.full(m, -1)
         else:
@@ -295,8 +298,15 @@ class _Block:
         lo_t = text(k)
         interval = np.where(closed, "[" + lo_t + "," + text(k + 1) + "]",
                             np.where(opened, "[" + lo_t + ",null]", "null"))
-        line = line + ',"interval":' + interval + "}\n"
-        return line, np.where(sets_ok & (closed | opened | empty), 1, -1)
+        line = line + ',"interval":' + interval
+        ok = sets_ok & (closed | opened | empty)
+        if self.si:
+            lo_n, hi_n = table[:, k + 2], table[:, k + 3]
+            closed_n, opened_n = np.isfinite(lo_n) & np.isfinite(hi_n), np.isfinite(lo_n) & np.isposinf(hi_n)
+            line = line + ',"interval_N":' + np.where(closed_n, "[" + text(k + 2) + "," + text(k + 3) + "]",
+                                                      np.where(opened_n, "[" + text(k + 2) + ",null]", "null"))
+            ok &= (closed_n == closed) & (opened_n == opened)  # else (an overflow to inf): the dict path
+        return line + "}\n", np.where(ok, 1, -1)
 
 
 def _need_grasp(raw: dict, keys, command: str, name: str) -> None:
@@ -317,9 +327,9 @@ def _fast(spec, command, fast, base, n_fast, chunk):
     shape = tuple(len(v) for _, v in fast)
     axes = [np.asarray(v, float) for _, v in fast]
     keys = [k for k, _ in fast]
-    f = spec.force_scale or 1.0
-    conv = {"grasp.angle_deg": 1.0, "grasp.squeeze": 1.0 / f, "load.angle_deg": 1.0,
-            "load.moment": 1.0 / (spec.problem.radius * f) if spec.is_si else 1.0}
+    si = spec.is_si
+    conv = {"grasp.angle_deg": 1.0, "grasp.squeeze": 1.0 / spec.force_N(1.0) if si else 1.0, "load.angle_deg": 1.0,
+            "load.moment": 1.0 / spec.moment_Nm(1.0) if si else 1.0}
     defaults = {"grasp.angle_deg": spec.grasp_angle_deg, "grasp.squeeze": spec.grasp_squeeze,
                 "load.angle_deg": spec.load.angle_deg, "load.moment": spec.load.moment}
     for start in range(0, n_fast, chunk):
@@ -336,8 +346,10 @@ def _fast(spec, command, fast, base, n_fast, chunk):
         else:
             lo, hi = squeeze_range(spec.problem, val["grasp.angle_deg"], val["load.angle_deg"], 1.0,
                                    val["load.moment"])
-            table = np.column_stack([*setcols, np.asarray(lo, float).reshape(m), np.asarray(hi, float).reshape(m)])
-            yield _Block(command, base, keys, [], table.tolist(), [])
+            lo, hi = np.asarray(lo, float).reshape(m), np.asarray(hi, float).reshape(m)
+            extra = [spec.forces_N(lo, 1), spec.forces_N(hi, -1)] if si else []
+            table = np.column_stack([*setcols, lo, hi, *extra])
+            yield _Block(command, base, keys, [], table.tolist(), [], si)
 
 
 def _slow_record(spec, command, base):

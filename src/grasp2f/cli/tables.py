@@ -577,11 +577,11 @@ def evaluate_tables(spec, ev, problem, quality=None) -> list[Item]:
                     ("holds" if holds else "FAILS", "ok" if holds else "bad")))
     if ev.joints_deg is not None:
         t = Table("joints", "evaluate", "Finger pose (inverse kinematics)",
-                  [Column("joint", True), Column("φ", True), Column("ζ = φ - ψ (link)", True)])
+                  [Column("joint", True), Column("φ", True), Column("ζ = φ - ψ (link: ζ1, ζ12, ζ4, ζ45)", True)])
         zeta_names = ("ζ1", "ζ12", "ζ4", "ζ45")
         for n, (j, phi, z) in enumerate(zip(JOINTS, ev.joints_deg, ev.zeta_deg)):
             t.add(str(j), Cell((Num(deg(phi), phi, f"joints_deg/phi{j}"),)) if math.isfinite(phi) else "unreachable",
-                  Cell((Num(f"{zeta_names[n]} = {deg(z)}", z, f"zeta_deg/zeta{zeta_names[n][1:]}"),))
+                  Cell((Num(deg(z), z, f"zeta_deg/zeta{zeta_names[n][1:]}"),))
                   if math.isfinite(z) else "unreachable")
         out.append(t)
     si = spec.is_si
@@ -651,13 +651,21 @@ def squeeze_tables(spec, items, sweep: bool, table: bool = False) -> list[Item]:
         if not si.holds:
             return [line((f"θ = {si.angle_deg:g}°: no squeeze holds — conflicting: {', '.join(si.conflict)}", "bad"))]
         lo, hi = _squeeze_nums(spec, si.lo, 1, "", ""), _squeeze_nums(spec, si.hi, -1, "", "")
+        lo_why = compact(si.lo_binding, _LAM0)
+        hi_why = compact(si.hi_binding, 'unbounded' if math.isinf(si.hi) else 'squeeze max')
+        if spec.is_si:  # newtons first, the ratio after them
+            assert si.lo is not None
+            assert si.hi is not None
+            lo_t, hi_t = (f"{_motion_sq(spec, v, side)} (λ' = {val(v, side)}; {why})"
+                          for v, side, why in ((si.lo, 1, lo_why), (si.hi, -1, hi_why)))
+            return [line(f"θ = {si.angle_deg:g}° under α = {load.angle_deg:g}°, "
+                         f"M = {val(spec.moment_Nm(load.moment))} N·m: squeeze λ at least {lo_t}, at most {hi_t}")]
         return [line(f"θ = {si.angle_deg:g}° under α = {load.angle_deg:g}°, M* = {load.moment:g}: squeeze λ' "
-                     f"at least {_cell_of(lo).shown} ({compact(si.lo_binding, _LAM0)}), "
-                     f"at most {_cell_of(hi).shown} "
-                     f"({compact(si.hi_binding, 'unbounded' if math.isinf(si.hi) else 'squeeze max')})")]
+                     f"at least {_cell_of(lo).shown} ({lo_why}), at most {_cell_of(hi).shown} ({hi_why})")]
     unit = "× F_nom; N" if spec.is_si else "× F_nom"
+    moment = f"M = {val(spec.moment_Nm(load.moment))} N·m" if spec.is_si else f"M* = {load.moment:g}"
     t = Table("squeeze", "squeeze", f"Feasible squeeze λ' by grasp angle — load α = {load.angle_deg:g}°, "
-              f"M* = {load.moment:g}", [Column("θ", True), Column(f"λ' min ({unit})", True, "bound by"),
+              f"{moment}", [Column("θ", True), Column(f"λ' min ({unit})", True, "bound by"),
                                         Column(f"λ' max ({unit})", True, "bound by")])
     for i, si in enumerate(items):
         p = f"sweep/{i}/" if sweep else ""
@@ -724,9 +732,11 @@ def withstand_tables(spec, res) -> list[Item]:
 
 def optimize_tables(spec, res) -> list[Item]:
     """The best grasp and the runner-up local optima."""
+    most = (f"λ ≤ {val(spec.force_N(res.squeeze_max))} N, λ' ≤ {res.squeeze_max:g}" if spec.is_si
+            else f"λ' ≤ {res.squeeze_max:g}")
     if res.best is None:
-        return [line((f"no grasp holds for any θ with λ' ≤ {res.squeeze_max:g}", "bad"))]
-    t = Table("optimize", "optimize", f"Best grasps by {res.index} (λ' ≤ {res.squeeze_max:g})",
+        return [line((f"no grasp holds for any θ with {most}", "bad"))]
+    t = Table("optimize", "optimize", f"Best grasps by {res.index} ({most})",
               [Column("", csv="grasp"), Column("θ", True), Column("λ'", True), Column(res.index, True),
                Column("active constraints")],
               caption="active constraints: those at their limit at that grasp, which bound the index "
