@@ -205,11 +205,11 @@ def test_envelope_json():
 
 
 def test_withstand_json_and_check_exit():
-    args = ["withstand", CFG, "--alpha", "170:190", "--force", "0:1.5", "--moment", "0", "--json"]
+    args = ["withstand", CFG, "--load-angle", "170:190", "--force", "0:1.5", "--moment", "0", "--json"]
     r = run(*args)
     doc = json.loads(r.stdout)
     assert r.exit_code == 0 and doc["schema"] == "grasp2f.withstand/1" and doc["holds"] is True
-    r = run("withstand", CFG, "--alpha", "150:210", "--force", "0:2.2", "--json", "--check")
+    r = run("withstand", CFG, "--load-angle", "150:210", "--force", "0:2.2", "--json", "--check")
     assert r.exit_code == 3 and json.loads(r.stdout)["holds"] is False
     assert run("withstand", CFG, "--force", "x:2").exit_code == 2
 
@@ -354,11 +354,11 @@ def test_schema_json_and_init_to_stdout(tmp_path, monkeypatch):
 
 def test_withstand_alpha_through_zero_is_an_arc():
     """350:10 is the 20° arc through 0°: the same worst case as the box checked as 350:360 and 0:10 together."""
-    whole = json.loads(run("withstand", CFG, "--alpha", "350:10", "--json").stdout)
-    a = json.loads(run("withstand", CFG, "--alpha", "350:360", "--json").stdout)
-    b = json.loads(run("withstand", CFG, "--alpha", "0:10", "--json").stdout)
+    whole = json.loads(run("withstand", CFG, "--load-angle", "350:10", "--json").stdout)
+    a = json.loads(run("withstand", CFG, "--load-angle", "350:360", "--json").stdout)
+    b = json.loads(run("withstand", CFG, "--load-angle", "0:10", "--json").stdout)
     assert whole["holds"] == (a["holds"] and b["holds"])
-    assert "α ∈ [350°, 10°] (through 0°)" in run("withstand", CFG, "--alpha", "350:10").stdout
+    assert "α ∈ [350°, 10°] (through 0°)" in run("withstand", CFG, "--load-angle", "350:10").stdout
     worst = {r["constraint"]: r["margin"] for r in whole["constraints"]}
     assert len(worst) >= 10  # unisense, friction, crush, torque, reach: every constraint of the box
     for name, m in worst.items():
@@ -369,7 +369,7 @@ def test_withstand_alpha_through_zero_is_an_arc():
 def test_withstand_without_a_box_says_it_checks_the_nominal_load():
     r = run("withstand", CFG)
     assert r.exit_code == 0 and "checking the nominal load only" in r.stderr
-    assert "note:" not in run("withstand", CFG, "--alpha", "170:190").stderr
+    assert "note:" not in run("withstand", CFG, "--load-angle", "170:190").stderr
 
 
 def test_si_tables_are_in_newtons_and_newton_metres():

@@ -92,7 +92,7 @@ def test_help_says_a_piped_config_wins():
 # ------------------------------------------------------------------ 4. ASCII numbers
 @pytest.mark.parametrize("value", ["١٢٠", "１２０", "²", "1_20"])
 def test_ranges_take_ascii_decimals_only(value):
-    r = run("withstand", CFG, "--alpha", f"{value}:200", "--json")
+    r = run("withstand", CFG, "--load-angle", f"{value}:200", "--json")
     assert r.exit_code == 2 and r.stdout == ""
     assert r.stderr == (f"error: --alpha '{value}:200': LO '{value}' is not a number (decimal digits 0-9, "
                         "e.g. 0.25)\n")
@@ -118,7 +118,7 @@ def test_plot_size_takes_ascii_decimals_only(tmp_path):
 
 
 def test_ascii_ranges_still_parse():
-    r = run("withstand", CFG, "--alpha", "+250:2.9e2", "--force", ".5:1.", "--json")
+    r = run("withstand", CFG, "--load-angle", "+250:2.9e2", "--force", ".5:1.", "--json")
     assert r.exit_code in (0, 3), r.stderr
     doc = json.loads(r.stdout)
     assert doc["box"]["alpha_deg"] == [250.0, 290.0] and doc["box"]["force"] == [0.5, 1.0]

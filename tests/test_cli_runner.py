@@ -96,14 +96,14 @@ def test_notes_come_after_the_output():
     ("350:370", "350:10", "[350°, 10°] (through 0°)"),
 ])
 def test_an_arc_is_the_same_however_it_is_written(given, same_as, shown):
-    a = json.loads(run("withstand", CFG, "--alpha", given, "--json").stdout)
-    b = json.loads(run("withstand", CFG, "--alpha", same_as, "--json").stdout)
+    a = json.loads(run("withstand", CFG, "--load-angle", given, "--json").stdout)
+    b = json.loads(run("withstand", CFG, "--load-angle", same_as, "--json").stdout)
     assert a["holds"] == b["holds"] and a["worst"]["margin"] == pytest.approx(b["worst"]["margin"], abs=1e-12)
-    assert f"α ∈ {shown}" in run("withstand", CFG, "--alpha", given).stdout
+    assert f"α ∈ {shown}" in run("withstand", CFG, "--load-angle", given).stdout
 
 
 @pytest.mark.parametrize(("args", "line"), [
-    (["withstand", CFG, "--alpha", "0:720"], "error: --alpha '0:720': an arc spans at most 360° (HI − LO = 720°)"),
+    (["withstand", CFG, "--load-angle", "0:720"], "error: --alpha '0:720': an arc spans at most 360° (HI − LO = 720°)"),
     (["withstand", CFG, "--force", "-1:1"], "error: --force '-1:1': F* must be ≥ 0 (got LO -1)"),
     (["sweep", CFG, "--set", "grasp.squeeze=1,,2"],
      "error: --set 'grasp.squeeze=1,,2': an empty value in the list (write V1,V2,…)"),
@@ -164,7 +164,7 @@ def test_trailing_blanks_go_even_between_colour_codes():
     ["motion", str(ROOT / "configs" / "can_si.toml"), str(ROOT / "configs" / "pick_place.csv")],
     ["evaluate", str(ROOT / "configs" / "can_si.toml")],
     ["tolerance", str(ROOT / "configs" / "can_si.toml")],
-    ["withstand", str(ROOT / "configs" / "can_si.toml"), "--alpha", "170:190", "--force", "0.5:1.5"],
+    ["withstand", str(ROOT / "configs" / "can_si.toml"), "--load-angle", "170:190", "--force", "0.5:1.5"],
 ], ids=["motion", "evaluate", "tolerance", "withstand"])
 def test_80_columns_wrap_but_never_cut_a_number(args):
     """A table too wide for 80 columns wraps at spaces; every number of the wide table is still there whole."""
@@ -188,12 +188,13 @@ def test_si_configs_get_newtons_in_withstand_and_envelope_too():
     scale = json.loads(run("check", si, "--json").stdout)["force_scale_N"]
     env = json.loads(run("envelope", si, "--step", "90", "--json").stdout)
     assert env["grasp"]["squeeze_N"] == pytest.approx(env["grasp"]["squeeze"] * scale, rel=1e-15)
-    ws = json.loads(run("withstand", si, "--alpha", "170:190", "--force", "0.5:1.5", "--json").stdout)
-    assert ws["box"]["force_N"] == pytest.approx([0.5 * scale, 1.5 * scale], rel=1e-15)
+    ws = json.loads(run("withstand", si, "--load-angle", "170:190", "--force", "0.5:1.5", "--json").stdout)
+    assert ws["box"]["force_N"] == pytest.approx([0.5, 1.5], rel=1e-15)  # --force is in N in an SI config
+    assert ws["box"]["force"] == pytest.approx([0.5 / scale, 1.5 / scale], rel=1e-15)
     for row in ws["constraints"]:
         assert row["force_N"] == pytest.approx(row["force"] * scale, rel=1e-15)
-    table = run("withstand", si, "--alpha", "170:190", "--force", "0.5:1.5").stdout
-    assert f"1.5 ({1.5 * scale:.6g} N)" in table and "λ = " in table and "λ' = " not in table
+    table = run("withstand", si, "--load-angle", "170:190", "--force", "0.5:1.5").stdout
+    assert f"{1.5 / scale:.6g} (1.5 N)" in table and "λ = " in table and "λ' = " not in table
     assert "(× F_nom; N)" in run("envelope", si, "--step", "90").stdout
     assert "(× F_nom)" in run("envelope", CFG, "--step", "90").stdout  # normalised: no newtons
 

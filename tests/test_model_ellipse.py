@@ -172,7 +172,7 @@ def _close(a, b, path=""):
 
 
 COMMANDS = [["feasible"], ["tolerance", "--vary", "all"], ["evaluate"], ["squeeze", "--angles", "10:170:20"],
-            ["withstand", "--alpha", "170:190", "--force", "0.5:1.5"], ["envelope", "--step", "45"]]
+            ["withstand", "--load-angle", "170:190", "--force", "0.5:1.5"], ["envelope", "--step", "45"]]
 
 
 @pytest.mark.parametrize("name", ["whalen1988.toml", "tilted_chord.toml", "can_si.toml", "per_contact_friction.toml"])

@@ -66,7 +66,7 @@ CsvOpt = Annotated[bool, typer.Option(
 AngleOpt = Annotated[float | None, typer.Option(
     "--angle", metavar="DEG", help="Grasp angle θ in degrees (overrides [grasp] angle_deg).")]
 SqueezeOpt = Annotated[float | None, typer.Option(
-    "--squeeze", metavar="λ'", help="Squeeze λ' (N in SI configs), overrides [grasp] squeeze.")]
+    "--squeeze", "-s", metavar="λ'", help="Squeeze λ' (N in SI configs), overrides [grasp] squeeze.")]
 SqueezesOpt = Annotated[list[float] | None, typer.Option(
     "--squeeze", "-s", metavar="λ'",
     help="Squeeze λ' of a curve family (repeatable; N in SI configs); overrides [feasible] squeeze.")]
@@ -77,6 +77,13 @@ MomentOpt = Annotated[float | None, typer.Option(
 SqueezeMaxOpt = Annotated[float | None, typer.Option(
     "--squeeze-max", metavar="λ'", help="Largest squeeze λ' the controller may use (N in SI configs).")]
 CheckOpt = Annotated[bool, typer.Option("--check", help="Exit 3 when the grasp fails somewhere.")]
+
+
+def deprecated(old: str, new: str) -> None:
+    """One ``note:`` line on stderr for an old spelling that still works."""
+    from .exits import error
+
+    error(f"note: {old} is deprecated: use {new}")
 
 
 TABLES = Output()
@@ -166,13 +173,22 @@ def tolerance(
 def evaluate(
     configs: ConfigsArg = None,
     angle: AngleOpt = None, squeeze: SqueezeOpt = None, load_angle: LoadAngleOpt = None, moment: MomentOpt = None,
+    force: Annotated[float | None, typer.Option(
+        "--force", metavar="F*", help="Load magnitude to evaluate at: F* (N in SI configs); default the nominal "
+        "load.")] = None,
     force_ratio: Annotated[float | None, typer.Option(
-        "--force-ratio", metavar="F*", help="Load magnitude F* = F/F_nom to evaluate at (default 1).")] = None,
+        "--force-ratio", metavar="F*", hidden=True, help="Deprecated: F* = F/F_nom (use --force).")] = None,
+    check_: CheckOpt = False,
     output: Output = TABLES,
 ):
     """The whole state of one grasp: joint angles, contact forces, friction angles, torques, margins, quality."""
+    if force is not None and force_ratio is not None:
+        fail("--force and --force-ratio: give one of them (--force-ratio is the old spelling)")
+    if force_ratio is not None:
+        deprecated("--force-ratio", "--force (F*; N in SI configs)")
+
     def work(spec):
-        return documents.evaluate(spec, force_ratio)
+        return documents.evaluate(spec, force_ratio, force=force, check=check_)
 
     run(configs, work, output, opts=grasp_overrides(angle, squeeze, load_angle, moment))
 
@@ -231,28 +247,39 @@ def envelope(
 @output_options()
 def withstand(
     configs: ConfigsArg = None,
+    load_angle: Annotated[str | None, typer.Option(
+        "--load-angle", metavar="LO:HI",
+        help="Load directions α, degrees, counter-clockwise from LO to HI (350:10 is the arc through 0°); "
+        "one value: that direction alone.")] = None,
     alpha: Annotated[str | None, typer.Option(
-        "--alpha", metavar="LO:HI",
-        help="Load directions α, degrees, counter-clockwise from LO to HI (350:10 is the arc through 0°).")] = None,
-    force: Annotated[str | None, typer.Option("--force", metavar="LO:HI", help="Load magnitudes F*.")] = None,
+        "--alpha", metavar="LO:HI", hidden=True, help="Deprecated spelling of --load-angle.")] = None,
+    force: Annotated[str | None, typer.Option(
+        "--force", metavar="LO:HI", help="Load magnitudes F* (N in SI configs); one value: that one.")] = None,
     moment_range: Annotated[str | None, typer.Option(
-        "--moment", metavar="LO:HI", help="Load moments M* (N·m in SI configs).")] = None,
+        "--moment", metavar="LO:HI", help="Load moments M* (N·m in SI configs); one value: that one.")] = None,
     angle: AngleOpt = None, squeeze: SqueezeOpt = None, check_: CheckOpt = False,
     output: Output = TABLES,
 ):
     """Does the grasp hold for every load in the box at once? Exact worst case, no sampling.
 
-    With no --alpha, --force or --moment the box is the nominal load alone (a note on stderr says so).
+    With no --load-angle, --force or --moment the box is the nominal load alone (a note on stderr says so).
+    Each takes a value (as in every other command) or a LO:HI range.
     """
-    box = (_box_side(alpha, "--alpha", arc=True), _box_side(force, "--force"), _box_side(moment_range, "--moment"))
-    nominal = alpha is None and force is None and moment_range is None
+    if alpha is not None:
+        if load_angle is not None:
+            fail("--load-angle and --alpha: give one of them (--alpha is the old spelling)")
+        deprecated("--alpha", "--load-angle")
+    arc = load_angle if load_angle is not None else alpha
+    box = (_box_side(arc, "--load-angle" if load_angle is not None else "--alpha", arc=True),
+           _box_side(force, "--force"), _box_side(moment_range, "--moment"))
+    nominal = arc is None and force is None and moment_range is None
     said: list[bool] = []
 
     def work(spec):
         out = documents.withstand(spec, *box, check=check_)
         if nominal and not said:  # once, after the first output
             said.append(True)
-            return dataclasses.replace(out, note="note: no --alpha, --force or --moment given: "
+            return dataclasses.replace(out, note="note: no --load-angle, --force or --moment given: "
                                                   "checking the nominal load only")
         return out
 

@@ -61,8 +61,13 @@ def tolerance(spec, which: Sequence[str] | None = None, *, adaptive: bool = Fals
                lambda: fixed() + free(), result=res)
 
 
-def evaluate(spec, force_ratio: float | None = None, *, command: str = "evaluate") -> Out:
-    """``grasp2f evaluate``: the whole state of the candidate grasp, and its quality."""
+def evaluate(spec, force_ratio: float | None = None, *, command: str = "evaluate", force: float | None = None,
+             check: bool = False) -> Out:
+    """``grasp2f evaluate``: the whole state of the candidate grasp, and its quality.
+
+    ``force``: the load magnitude in the config's units (N for an SI config; F* normalised), else
+    ``force_ratio`` F*; ``check``: exit code 3 when the grasp fails.
+    """
     from ..evaluate import evaluate as _evaluate
     from ..quality import grasp_quality
 
@@ -70,9 +75,14 @@ def evaluate(spec, force_ratio: float | None = None, *, command: str = "evaluate
     f = 1.0 if force_ratio is None else force_ratio
     if not (f >= 0 and f < math.inf):
         raise ModelError(f"--force-ratio: must be a finite number ≥ 0 (got {force_ratio})")
+    if force is not None:
+        if not (force >= 0 and force < math.inf):
+            raise ModelError(f"--force: must be a finite number ≥ 0 (got {force})")
+        f = force / spec.force_N(1.0) if spec.is_si else force  # N → F*, as the config reads [load] force
     args = (spec.problem, theta, lam, spec.load.angle_deg, f, spec.load.moment)
     ev = _evaluate(*args)
-    return of("evaluate", ev, spec, ev, spec.problem, grasp_quality(*args))
+    return of("evaluate", ev, spec, ev, spec.problem, grasp_quality(*args),
+              code=ExitCode.CHECK_FAILED if check and not bool(ev.holds) else ExitCode.OK)
 
 
 def squeeze(spec, thetas: Sequence[float] | None = None, *, squeeze_max: float = math.inf,
@@ -110,7 +120,7 @@ def withstand(spec, alpha: tuple[float, ...] | None = None, force: tuple[float, 
               moment: tuple[float, ...] | None = None, *, check: bool = False) -> Out:
     """``grasp2f withstand``: the exact worst case over a box of loads (None: the nominal value).
 
-    ``moment`` is in the config's units (N·m for an SI config).  ``check``:
+    ``force`` and ``moment`` are in the config's units (N and N·m for an SI config).  ``check``:
     exit code 3 when the grasp fails somewhere in the box.
     """
     from ..withstand import withstand as _withstand
@@ -119,6 +129,8 @@ def withstand(spec, alpha: tuple[float, ...] | None = None, force: tuple[float, 
     a = alpha or (spec.load.angle_deg,) * 2
     f = force or (1.0, 1.0)
     m = (spec.load.moment,) * 2 if moment is None else moment
+    if force is not None and spec.is_si:
+        f = tuple(v / spec.force_N(1.0) for v in f)  # N → F*, as the config reads [load] force
     if moment is not None and spec.is_si:
         m = tuple(v / spec.moment_Nm(1.0) for v in m)  # N·m → M*, as the config reads [load] moment
     res = _withstand(spec.problem, theta, lam, a, f, m)

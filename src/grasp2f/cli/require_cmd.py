@@ -282,7 +282,7 @@ def require(
     angles: Annotated[str | None, typer.Option(
         "--angles", metavar="LO:HI:STEP", help="Sweep grasp angles θ (degrees) instead of one.")] = None,
     squeeze: Annotated[float | None, typer.Option(
-        "--squeeze", metavar="λ'", help="Fix the squeeze λ' (N in SI configs); default: free, one squeeze for "
+        "--squeeze", "-s", metavar="λ'", help="Fix the squeeze λ' (N in SI configs); default: free, one squeeze for "
         "every load, chosen for each limit ([grasp] squeeze is not used).")] = None,
     squeeze_max: Annotated[float | None, typer.Option(
         "--squeeze-max", metavar="λ'", help="Largest free squeeze λ' (N in SI configs); default unbounded.")] = None,
