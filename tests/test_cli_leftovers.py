@@ -94,7 +94,7 @@ def test_help_says_a_piped_config_wins():
 def test_ranges_take_ascii_decimals_only(value):
     r = run("withstand", CFG, "--load-angle", f"{value}:200", "--json")
     assert r.exit_code == 2 and r.stdout == ""
-    assert r.stderr == (f"error: --alpha '{value}:200': LO '{value}' is not a number (decimal digits 0-9, "
+    assert r.stderr == (f"error: --load-angle '{value}:200': LO '{value}' is not a number (decimal digits 0-9, "
                         "e.g. 0.25)\n")
     r = run("squeeze", CFG, "--angles", f"10:{value}:1")
     assert r.exit_code == 2 and r.stderr == (f"error: --angles '10:{value}:1': HI '{value}' is not a number "

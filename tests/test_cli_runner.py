@@ -80,7 +80,7 @@ def test_a_closed_pipe_does_not_hide_an_error_already_reported(bad):
 
 def test_notes_come_after_the_output():
     """One merged stream, as a terminal shows it: the data first, then the note about it."""
-    for args, note in ((["withstand", CFG], "note: no --alpha"), (["check", CFG, CFG, "--json"], "ok: ")):
+    for args, note in ((["withstand", CFG], "note: no --load-angle"), (["check", CFG, CFG, "--json"], "ok: ")):
         out = subprocess.run([sys.executable, "-m", "grasp2f", *args], stdout=subprocess.PIPE,
                              stderr=subprocess.STDOUT, text=True, timeout=60)
         lines = out.stdout.rstrip("\n").split("\n")
@@ -103,7 +103,7 @@ def test_an_arc_is_the_same_however_it_is_written(given, same_as, shown):
 
 
 @pytest.mark.parametrize(("args", "line"), [
-    (["withstand", CFG, "--load-angle", "0:720"], "error: --alpha '0:720': an arc spans at most 360° (HI − LO = 720°)"),
+    (["withstand", CFG, "--load-angle", "0:720"], "error: --load-angle '0:720': an arc spans at most 360° (HI − LO = 720°)"),
     (["withstand", CFG, "--force", "-1:1"], "error: --force '-1:1': F* must be ≥ 0 (got LO -1)"),
     (["sweep", CFG, "--set", "grasp.squeeze=1,,2"],
      "error: --set 'grasp.squeeze=1,,2': an empty value in the list (write V1,V2,…)"),

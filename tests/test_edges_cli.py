@@ -116,7 +116,7 @@ OPTION_CASES = [
      "error: /nonexistent-grasp2f-dir/x.toml: folder /nonexistent-grasp2f-dir does not exist"),
     ("init-parent-is-file", ["init", CFG + "/x.toml"], f"error: {CFG}/x.toml: {CFG} is not a folder"),
     ("alpha-inf", ["withstand", CFG, "--load-angle", "0:inf"],
-     "error: --alpha '0:inf': HI must be a finite number (got inf)"),
+     "error: --load-angle '0:inf': HI must be a finite number (got inf)"),
     ("force-word", ["withstand", CFG, "--force", "x:2"],
      "error: --force 'x:2': LO 'x' is not a number (decimal digits 0-9, e.g. 0.25)"),
     ("angles-tiny-step", ["squeeze", CFG, "--angles", "10:20:1e-300"],
