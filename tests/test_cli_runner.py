@@ -103,7 +103,8 @@ def test_an_arc_is_the_same_however_it_is_written(given, same_as, shown):
 
 
 @pytest.mark.parametrize(("args", "line"), [
-    (["withstand", CFG, "--load-angle", "0:720"], "error: --load-angle '0:720': an arc spans at most 360° (HI − LO = 720°)"),
+    (["withstand", CFG, "--load-angle", "0:720"],
+     "error: --load-angle '0:720': an arc spans at most 360° (HI − LO = 720°)"),
     (["withstand", CFG, "--force", "-1:1"], "error: --force '-1:1': F* must be ≥ 0 (got LO -1)"),
     (["sweep", CFG, "--set", "grasp.squeeze=1,,2"],
      "error: --set 'grasp.squeeze=1,,2': an empty value in the list (write V1,V2,…)"),

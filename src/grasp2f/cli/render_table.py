@@ -14,7 +14,7 @@ two differ.
 
 from __future__ import annotations
 
-__all__ = ["emit", "to_rich", "render_lines"]
+__all__ = ["emit", "glue", "to_rich", "render_lines"]
 
 import re
 import sys
@@ -27,7 +27,7 @@ from rich.padding import Padding
 from rich.table import Table as RichTable
 from rich.text import Text
 
-from .tables import Item, Line, Table, heads, text_rows
+from .tables import NB, Item, Line, Table, heads, text_rows
 
 if TYPE_CHECKING:
     from rich.console import Console, JustifyMethod
@@ -38,6 +38,28 @@ _LINE = {"": "", "name": "bold", "strong": "bold", "ok": "bold green", "bad": "b
 
 #: Tables with more rows than this and no colour are laid out by :func:`_fast_lines`.
 FAST_ROWS = 400
+
+#: What rich lays out in place of a space no line may break at: a character it does not break at, one
+#: column wide, printed as a space (:func:`_unglue`).  rich breaks at every Unicode space, the no-break
+#: space included.
+_GLUE = "\ue000"
+
+#: A number with what belongs to it: ``t = 1.894 s``, ``λ = 3 N``, ``(λ' = 0.6118)``, ``0 … 2 s``, ``3 N``,
+#: ``±45°``.  Its spaces become :data:`_GLUE`: a number is never parted from its name or its unit.
+_NUMBER = r"[-−+±]?(?:\d+(?:\.\d*)?|\.\d+)(?:e[-+]?\d+)?[°%×]?"
+_ATOM = re.compile(rf"(?:[^\s=≤≥∈]+ [=≤≥] )?{_NUMBER}(?: … {_NUMBER})?(?: (?:N·mm|N·m|N|mm|m|s|kg|g)(?![\w·]))?")
+
+
+def glue(text: str) -> str:
+    """``text`` with the spaces inside each number-with-name-and-unit (and every no-break space) glued."""
+    text = text.replace(NB, _GLUE)
+    if " " not in text:
+        return text
+    return _ATOM.sub(lambda m: m.group(0).replace(" ", _GLUE), text)
+
+
+def _unglue(text: str) -> str:
+    return text.replace(_GLUE, " ")
 
 
 def _columns(t: Table) -> list[tuple[str, bool, str]]:
@@ -52,25 +74,29 @@ def _columns(t: Table) -> list[tuple[str, bool, str]]:
 
 def to_rich(t: Table, no_wrap: bool = True, rows=None) -> RichTable:
     """The model table as a rich table; ``no_wrap``: numbers are never broken over lines."""
-    r = RichTable(title=Text(t.title, style="table.title") if t.title else None, box=box.SIMPLE_HEAVY,
-                  title_justify="left", caption=Text(t.caption, style="table.caption") if t.caption else None,
+    r = RichTable(title=Text(glue(t.title), style="table.title") if t.title else None, box=box.SIMPLE_HEAVY,
+                  title_justify="left",
+                  caption=Text(glue(t.caption), style="table.caption") if t.caption else None,
                   caption_justify="left")
     for head, numeric, style in _columns(t):
         r.add_column(Text(head), justify="right" if numeric else "left", style=style or None,
                      no_wrap=numeric and no_wrap)
     bound = [bool(c.bound) for c in t.columns]
+    keep = glue if no_wrap else str  # a table that cannot fit breaks its numbers rather than crop them
     for row in t.rows if rows is None else rows:
         cells: list[Text] = []
         for c, b in zip(row.cells, bound):
-            cells.append(Text(c.shown, style=_CELL[c.style]))
+            cells.append(Text(keep(c.shown), style=_CELL[c.style]))
             if b:
-                cells.append(Text(c.bound))
+                cells.append(Text(keep(c.bound)))
         r.add_row(*cells, style=_CELL[row.style] or None)
     return r
 
 
 def _line(it: Line) -> Text:
-    return Text.assemble(*((text, _LINE[style]) for text, style in it.parts))
+    text = Text.assemble(*((text, _LINE[style]) for text, style in it.parts))
+    text.plain = glue(text.plain)  # the same length: the styles stay where they were
+    return text
 
 
 def _fits(t: Table, width: int, rows: list[list[str]]) -> bool:
@@ -94,15 +120,20 @@ def render_lines(con: Console, items: list[Item]) -> list[str]:
         else:
             rows = list(text_rows(it))
             no_wrap = _fits(it, con.width, rows)  # numbers are not broken over lines unless the table cannot fit so
+            if no_wrap:
+                rows = [[glue(x) for x in r] for r in rows]
             fast = (_fast_lines(con, it, rows, no_wrap) if len(it.rows) > FAST_ROWS and con.color_system is None
                     else None)
             text = fast if fast is not None else _capture(con, to_rich(it, no_wrap))
-        out.extend(text.split("\n")[:-1])
+        out.extend(_unglue(text).split("\n")[:-1])
     return out
 
 
 def emit(items: list[Item]) -> None:
-    """Print tables and lines on stdout; every line without trailing whitespace (styles kept on a terminal)."""
+    """Print tables and lines on stdout; every line without trailing whitespace (styles kept on a terminal).
+
+    No line breaks inside a number and what belongs to it (:func:`glue`): ``t = 1.894 s`` stays whole.
+    """
     from .streams import stdout_console
 
     con = stdout_console()
@@ -176,7 +207,7 @@ def _fast_lines(con: Console, t: Table, rows: list[list[str]], no_wrap: bool) ->
         return None
     small = Table(t.id, t.doc, t.title, t.columns, proxy, t.caption)
     want = _capture(con, to_rich(small, no_wrap))
-    got = _layout(con, small, list(text_rows(small)), widths, no_wrap)
+    got = _layout(con, small, [[glue(x) if no_wrap else x for x in r] for r in text_rows(small)], widths, no_wrap)
     if got != want:
         return None
     return _layout(con, t, rows, widths, no_wrap)
@@ -210,7 +241,7 @@ def _layout(con: Console, t: Table, rows: list[list[str]], widths: list[int], no
     table_width = sum(widths) + n + 1
     out: list[str] = []
     if t.title:
-        out.append(_annotation(con, t.title, table_width))
+        out.append(_annotation(con, glue(t.title), table_width))
     out.append(" " * table_width)  # the top edge
 
     def row(texts: list[str], bottom: bool) -> None:
@@ -229,7 +260,7 @@ def _layout(con: Console, t: Table, rows: list[list[str]], widths: list[int], no
         row(texts, False)
     out.append(" " * table_width)  # the bottom edge
     if t.caption:
-        out.append(_annotation(con, t.caption, table_width))
+        out.append(_annotation(con, glue(t.caption), table_width))
     return "\n".join(out) + "\n"
 
 
