@@ -23,7 +23,7 @@ from ..names import OPTIMIZE_INDICES, PLOT_KINDS, SWEEP_COMMANDS, completer
 from . import documents
 from .app import app
 from .exits import ExitCode, fail, guard, show_tracebacks
-from .ranges import parse_range, range_values
+from .ranges import grasp_angles, parse_range
 from .runner import (
     Out,
     Output,
@@ -209,15 +209,9 @@ def squeeze(
     thetas: list[float] = []
 
     def prepare():
-        from ..errors import ModelError
-        from ..problem import THETA_EDGE_DEG
-
         if angles is None:
             return
-        where = f"--angles '{angles}'"
-        thetas.extend(range_values(angles, where))
-        if not (THETA_EDGE_DEG <= thetas[0] and thetas[-1] <= 180.0 - THETA_EDGE_DEG):
-            raise ModelError(f"{where}: θ must stay inside [{THETA_EDGE_DEG:g}°, 180° − {THETA_EDGE_DEG:g}°]")
+        thetas.extend(grasp_angles(angles))
 
     def work(spec):
         return documents.squeeze(spec, thetas if angles is not None else None,

@@ -13,7 +13,7 @@ import re
 
 from ..errors import ModelError
 
-__all__ = ["DECIMAL", "NONFINITE", "parse_range", "range_values"]
+__all__ = ["DECIMAL", "NONFINITE", "grasp_angles", "parse_range", "range_values"]
 
 #: A number as the command line writes it: ASCII decimal digits (``1``, ``-0.25``, ``1e-3``).  ``float()``
 #: alone also takes ``'١'``, full-width digits and ``'1_0'``, which are refused.
@@ -94,3 +94,15 @@ def _decimals(text: str) -> int:
     except InvalidOperation:
         return 0
     return max(0, -exp) if isinstance(exp, int) else 0
+
+
+def grasp_angles(text: str, option: str = "--angles") -> list[float]:
+    """The grasp angles θ of ``LO:HI:STEP`` (:func:`range_values`), each inside the open domain
+    [1e-9°, 180° − 1e-9°]; :class:`~grasp2f.ModelError` naming the option otherwise."""
+    from ..checks import THETA_EDGE_DEG
+
+    where = f"{option} '{text}'"
+    thetas = range_values(text, where)
+    if not (THETA_EDGE_DEG <= thetas[0] and thetas[-1] <= 180.0 - THETA_EDGE_DEG):
+        raise ModelError(f"{where}: θ must stay inside [{THETA_EDGE_DEG:g}°, 180° − {THETA_EDGE_DEG:g}°]")
+    return thetas

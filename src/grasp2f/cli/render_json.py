@@ -258,7 +258,10 @@ def evaluate_doc(spec, ev, problem, quality=None) -> dict:
     if quality is not None:
         doc["quality"] = {"force_closure": quality.force_closure, "epsilon_l1": quality.epsilon_l1,
                           "disturbance_radius": _num(quality.disturbance_radius),
-                          "disturbance_binding": quality.disturbance_binding}
+                          "disturbance_binding": quality.disturbance_binding,
+                          "epsilon_linf": quality.epsilon_linf, "gws_volume": quality.gws_volume,
+                          "min_singular": quality.min_singular, "grasp_isotropy": quality.grasp_isotropy,
+                          "least_friction_closure": quality.least_friction_closure}
     fam = {c.name: c.family for c in constraints_of(problem)}
     doc["constraints"] = []
     for n, m in zip(ev.names, ev.margins.tolist()):

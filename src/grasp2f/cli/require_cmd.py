@@ -309,17 +309,13 @@ def require(
 
     def prepare():
         from ..errors import ModelError
-        from ..problem import THETA_EDGE_DEG
-        from .ranges import range_values
+        from .ranges import grasp_angles
 
         if configs_.count("-") and trajectory == "-":
             raise ModelError("--trajectory: cannot be - when CONFIG is - too (standard input can be read only once)")
         if angles is None:
             return
-        where = f"--angles '{angles}'"
-        thetas.extend(range_values(angles, where))
-        if not (THETA_EDGE_DEG <= thetas[0] and thetas[-1] <= 180.0 - THETA_EDGE_DEG):
-            raise ModelError(f"{where}: θ must stay inside [{THETA_EDGE_DEG:g}°, 180° − {THETA_EDGE_DEG:g}°]")
+        thetas.extend(grasp_angles(angles))
 
     def work(spec):
         from ..errors import ConfigError, ConfigProblem
