@@ -358,10 +358,18 @@ def test_tables_and_csv():
     assert r.exit_code == 0 and "Least limits by grasp angle" in r.stdout and "pose: clearance" in r.stdout
     r = run(CAN, "--trajectory", MOVE, "--angles", "150:155:5")  # at 155° friction 0.6 is short: crush has none
     assert r.exit_code == 0 and "crush: no squeeze satisfies friction contact" in " ".join(r.stdout.split())
-    r = run(CAN, "--csv")
-    assert r.exit_code == 0 and r.stdout.startswith('"Least limits at θ = 120°')
-    assert "limit,unit,configured,least,at λ (N),attained at,binding" in r.stdout
-    assert "crush contact 1,N,25,2.4045,1.36101,nominal load,crush contact 1" in r.stdout
+    r = run(CAN, "--csv")  # data: one header row, one number per cell at full precision, as the JSON has it
+    assert r.exit_code == 0
+    import csv
+    import io
+
+    rows = list(csv.DictReader(io.StringIO(r.stdout)))
+    assert list(rows[0]) == ["config", "table", "limit", "unit", "configured", "least", "at λ (N)", "attained at",
+                             "binding"]
+    crush1 = next(row for row in rows if row["limit"] == "crush contact 1")
+    doc = json.loads(run(CAN, "--json").stdout)["results"][0]["crush"]["contacts"][0]
+    assert crush1["unit"] == "N" and crush1["binding"] == "crush contact 1"
+    assert float(crush1["least"]) == doc["least_N"] and float(crush1["at λ (N)"]) == doc["squeeze_N"]
 
 
 @pytest.mark.parametrize("args, start", [

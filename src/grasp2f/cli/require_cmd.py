@@ -158,6 +158,26 @@ def _least_text(spec, kind: str, ll) -> str:
     return _up(ll.least) if sc is None else _up(_si_up(ll.least, sc[0]))
 
 
+def _least_value(spec, kind: str, ll) -> float | None:
+    """The least value in the config's units (SI: N, N·m, moved up as the table's text is), None for none."""
+    if ll.least is None:
+        return None
+    sc = _scale(spec, kind)
+    return ll.least if sc is None else _si_up(ll.least, sc[0])
+
+
+def _squeeze_value(spec, ll) -> float | None:
+    """The squeeze in the config's units (N in SI configs); None where there is none or it is unbounded."""
+    if ll.least is None or ll.squeeze is None:
+        return None
+    return spec.force_N(ll.squeeze) if spec.is_si else ll.squeeze
+
+
+def _configured_value(spec, kind: str, value: float | None) -> float | None:
+    sc = _scale(spec, kind)
+    return None if value is None else value if sc is None else value * sc[0]
+
+
 def _unit(spec, kind: str) -> str:
     if kind == "friction":
         return "μ"
@@ -242,7 +262,8 @@ def require_tables(spec, res, loads: _Loads, sweep: bool) -> list:
                 if ll is None:
                     cells += [Cell(), Cell()]
                     continue
-                cells += [num(_least_text(spec, kind, ll), ll.least), num(_squeeze_text(spec, ll), ll.squeeze)]
+                cells += [num(_least_text(spec, kind, ll), _least_value(spec, kind, ll)),
+                          num(_squeeze_text(spec, ll), _squeeze_value(spec, ll))]
             note = "" if r.pose_ok else "pose: " + ", ".join(r.pose_failing)
             why = [f"{kind}: {ll.why}" for kind, ll in (("μ", r.friction), ("crush", r.crush), ("torque", r.torque))
                    if ll is not None and ll.least is None]
@@ -260,12 +281,13 @@ def require_tables(spec, res, loads: _Loads, sweep: bool) -> list:
                   [Column("limit"), Column("unit"), Column("configured", True), Column("least", True),
                    Column(f"at {lam}", True), Column("attained at"), Column("binding")])
         for label, kind, conf, ll in _rows(spec, r):
-            least = Cell(text="none", style="bad") if ll.least is None else num(_least_text(spec, kind, ll), ll.least)
+            least = (Cell(text="none", style="bad") if ll.least is None
+                     else num(_least_text(spec, kind, ll), _least_value(spec, kind, ll)))
             bind = ll.binding or ""
             if ll.least is None or ll.squeeze is None:
                 bind = ll.why or bind
-            t.add(label, _unit(spec, kind), num(_configured_text(spec, kind, conf), conf) if conf is not None
-                  else "—", least, num(_squeeze_text(spec, ll), ll.squeeze),
+            t.add(label, _unit(spec, kind), num(_configured_text(spec, kind, conf), _configured_value(spec, kind, conf))
+                  if conf is not None else "—", least, num(_squeeze_text(spec, ll), _squeeze_value(spec, ll)),
                   loads.where(ll.load) if ll.least is not None else "", bind)
         out.append(t)
     return out
