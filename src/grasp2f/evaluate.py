@@ -184,10 +184,11 @@ def evaluate(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, fo
     th, lam, al, f, m = np.broadcast_arrays(*raw)
     names, groups = _groups(problem)
     n, hand = th.size, problem.hand
-    out = {"forces": np.empty((n, 4)), "beta": np.empty((n, 2)), "margins": np.empty((n, len(names))),
-           "holds": np.empty(n, bool)}
+    widths = {"forces": 4, "beta": 2, "margins": len(names)}
     if hand is not None:
-        out.update(joints=np.empty((n, 4)), zeta=np.empty((n, 4)), torques=np.empty((n, 4)))
+        widths.update(joints=4, zeta=4, torques=4)
+    out = _outputs(n, widths)
+    out["holds"] = np.empty(n, bool)
     for start in range(0, n, int(block)):
         stop = min(n, start + int(block))
         inputs = [flat_block(v, start, stop) for v in (th, lam, al, f, m)]
@@ -195,6 +196,21 @@ def evaluate(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, fo
     shaped = {k: v.reshape(th.shape + v.shape[1:]) for k, v in out.items()}
     return Evaluation(th, lam, al, f, m, shaped["forces"], shaped["beta"], shaped.get("joints"), shaped.get("zeta"),
                       shaped.get("torques"), names, shaped["margins"], shaped["holds"])
+
+
+def _outputs(n: int, widths: dict) -> dict:
+    """The (n, width) float outputs of :func:`evaluate`: C-contiguous pieces of one allocation.
+
+    One buffer instead of six: a repeated call reuses the memory the last result freed (the
+    allocator keeps one freed block of this size; six were returned to the system and every
+    first touch of their pages cost a page fault).
+    """
+    buf = np.empty(n * sum(widths.values()))
+    out, start = {}, 0
+    for key, w in widths.items():
+        out[key] = buf[start:start + n * w].reshape(n, w)
+        start += n * w
+    return out
 
 
 def _block(problem: GraspProblem, groups, inputs, out) -> None:
@@ -206,28 +222,37 @@ def _block(problem: GraspProblem, groups, inputs, out) -> None:
     table = problem.rows
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         v = row_values(problem, table, s, c, -f * sa, f * ca, m, NUMPY_OPS, torques=problem.hand is not None)
-        for k in range(4):
-            out["forces"][:, k] = v.xp[k] + v.xh[k] * lam  # C' = C'_p + λ' C'_h
         fc = out["forces"]
-        out["beta"][:, 0] = np.arctan2(fc[:, 1], fc[:, 0]) * _DEG  # Eqs. (4.4)–(4.5)
-        out["beta"][:, 1] = np.arctan2(fc[:, 3], fc[:, 2]) * _DEG
+        for k in range(4):
+            np.add(v.xp[k], v.xh[k] * lam, out=fc[:, k])  # C' = C'_p + λ' C'_h
+        beta = out["beta"]
+        np.multiply(np.arctan2(fc[:, 1], fc[:, 0]), _DEG, out=beta[:, 0])  # Eqs. (4.4)–(4.5)
+        np.multiply(np.arctan2(fc[:, 3], fc[:, 2]), _DEG, out=beta[:, 1])
         hand = problem.hand
         if v.poses is not None and hand is not None:
+            tq = out["torques"]
             for j in range(4):
-                out["torques"][:, j] = v.xp[4 + j] + v.xh[4 + j] * lam
-            joints = [x * _DEG for pose in v.poses for x in pose_angles(pose, NUMPY_OPS)]
-            out["joints"][...] = np.stack(joints, axis=-1)
+                np.add(v.xp[4 + j], v.xh[4 + j] * lam, out=tq[:, j])
+            jd = out["joints"]
+            for j, x in enumerate(x for pose in v.poses for x in pose_angles(pose, NUMPY_OPS)):
+                np.multiply(x, _DEG, out=jd[:, j])
             psi = hand.tilt_deg  # ζ, Eqs. (3.144)–(3.147), wrapped into [−180°, 180°)
-            z1, z4 = joints[0] - psi, joints[2] - psi
-            zeta = np.stack([z1, z1 + joints[1], z4, z4 + joints[3]], axis=-1)
-            zeta = np.where(zeta >= 180.0, zeta - 360.0, zeta)
-            out["zeta"][...] = np.where(zeta < -180.0, zeta + 360.0, zeta)
-        w = table.weights
+            z = out["zeta"]
+            np.subtract(jd[:, 0], psi, out=z[:, 0])
+            np.add(z[:, 0], jd[:, 1], out=z[:, 1])
+            np.subtract(jd[:, 2], psi, out=z[:, 2])
+            np.add(z[:, 2], jd[:, 3], out=z[:, 3])
+            np.subtract(z, 360.0, out=z, where=z >= 180.0)
+            np.add(z, 360.0, out=z, where=z < -180.0)
+        w = table.weights.tolist()  # Python floats: the same products, less overhead per row
         rows = [(a + b * lam) * w[k] for k, (a, b) in enumerate(zip(v.a, v.b))] + list(v.geom)
         margins = out["margins"]
         for g, idx in enumerate(groups):  # per constraint the smallest margin of its rows; nan propagates
+            if len(idx) == 1:
+                margins[:, g] = rows[idx[0]]
+                continue
             acc = rows[idx[0]]
-            for i in idx[1:]:
+            for i in idx[1:-1]:
                 acc = np.minimum(acc, rows[i])
-            margins[:, g] = acc
+            np.minimum(acc, rows[idx[-1]], out=margins[:, g])
         out["holds"][...] = np.all(margins >= 0.0, axis=-1) if margins.shape[-1] else True

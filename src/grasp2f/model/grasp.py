@@ -69,9 +69,12 @@ def sincos_deg(angle_deg) -> tuple[np.ndarray, np.ndarray]:
     """
     r = np.mod(np.asarray(angle_deg, float), 360.0)
     x = r * (math.pi / 180.0)
-    s, c = np.sin(x), np.cos(x)
-    s = np.where((r == 0.0) | (r == 180.0), 0.0, np.where(r == 90.0, 1.0, np.where(r == 270.0, -1.0, s)))
-    c = np.where((r == 90.0) | (r == 270.0), 0.0, np.where(r == 0.0, 1.0, np.where(r == 180.0, -1.0, c)))
+    s, c = np.sin(x, out=np.empty_like(r)), np.cos(x, out=np.empty_like(r))
+    exact = np.mod(r, 90.0) == 0.0  # r in {0, 90, 180, 270} (fmod is exact); nan is not
+    if exact.any():
+        q = r[exact]
+        s[exact] = np.where(q == 90.0, 1.0, np.where(q == 270.0, -1.0, 0.0))
+        c[exact] = np.where(q == 0.0, 1.0, np.where(q == 180.0, -1.0, 0.0))
     return s, c
 
 
