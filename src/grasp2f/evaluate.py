@@ -244,15 +244,15 @@ def _block(problem: GraspProblem, groups, inputs, out) -> None:
             np.add(z[:, 2], jd[:, 3], out=z[:, 3])
             np.subtract(z, 360.0, out=z, where=z >= 180.0)
             np.add(z, 360.0, out=z, where=z < -180.0)
-        w = table.weights.tolist()  # Python floats: the same products, less overhead per row
-        rows = [(a + b * lam) * w[k] for k, (a, b) in enumerate(zip(v.a, v.b))] + list(v.geom)
-        margins = out["margins"]
+        w = table.weights.tolist()  # w_k ≥ 1; x · 1.0 is x, bit for bit: not computed
+        rows = [(a + b * lam) * w[k] if w[k] != 1.0 else a + b * lam for k, (a, b) in enumerate(zip(v.a, v.b))]
+        rows += v.geom
+        margins, ok = out["margins"], out["holds"]
+        ok[...] = True
+        ge = np.empty(ok.shape, bool)
         for g, idx in enumerate(groups):  # per constraint the smallest margin of its rows; nan propagates
-            if len(idx) == 1:
-                margins[:, g] = rows[idx[0]]
-                continue
             acc = rows[idx[0]]
-            for i in idx[1:-1]:
+            for i in idx[1:]:
                 acc = np.minimum(acc, rows[i])
-            np.minimum(acc, rows[idx[-1]], out=margins[:, g])
-        out["holds"][...] = np.all(margins >= 0.0, axis=-1) if margins.shape[-1] else True
+            margins[:, g] = acc
+            ok &= np.greater_equal(acc, 0.0, out=ge)  # every margin ≥ 0 (nan fails)

@@ -67,10 +67,12 @@ def sincos_deg(angle_deg) -> tuple[np.ndarray, np.ndarray]:
     -------
     (ndarray, ndarray), each of the shape of ``angle_deg``
     """
-    r = np.mod(np.asarray(angle_deg, float), 360.0)
+    a = np.asarray(angle_deg, float)
+    # np.mod costs nearly a sine: skipped where every angle is in [0°, 360°) already (where it is the identity)
+    r = a if a.size and 0.0 <= a.min() and a.max() < 360.0 else np.mod(a, 360.0)
     x = r * (math.pi / 180.0)
     s, c = np.sin(x, out=np.empty_like(r)), np.cos(x, out=np.empty_like(r))
-    exact = np.mod(r, 90.0) == 0.0  # r in {0, 90, 180, 270} (fmod is exact); nan is not
+    exact = (r == 0.0) | (r == 90.0) | (r == 180.0) | (r == 270.0)
     if exact.any():
         q = r[exact]
         s[exact] = np.where(q == 90.0, 1.0, np.where(q == 270.0, -1.0, 0.0))
