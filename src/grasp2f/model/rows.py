@@ -244,10 +244,11 @@ class RowTable:
         keeps every scaled coefficient ≤ 1 in size, so that no limit up to the
         largest float can overflow (a positive factor: no sign changes).
     plans : (tuple, tuple, tuple)
-        The (unscaled, scaled) rows as Python floats: per row ((quantity,
-        coefficient), …) and the limit, the coefficients divided by 1 or by
-        w_k; :meth:`columns` follows them, for floats and arrays alike.  Then
-        the rows' names (:attr:`names`).
+        The (unscaled, scaled) rows as Python floats: per row the first
+        quantity and its coefficient, the further (quantity, coefficient,
+        unit) terms (unit ±1 for a coefficient ±1, else 0) and the limit,
+        coefficients and limit divided by 1 or by w_k; :meth:`columns` follows
+        them, for floats and arrays alike.  Then the rows' names (:attr:`names`).
     """
 
     constraints: tuple[Constraint, ...]
@@ -291,15 +292,46 @@ class RowTable:
             expected (huge limits, unreachable poses).
         """
         out: list = []
-        for terms, lim in self.plans[1 if scaled else 0]:
-            j, coef = terms[0]  # every row names at least one quantity
-            acc = coef * xs[j]
-            for j, coef in terms[1:]:
-                acc = acc + coef * xs[j]
+        for j, coef, rest, lim in self.plans[1 if scaled else 0]:
+            acc = xs[j] if coef == 1.0 else coef * xs[j]  # 1·x is x, bit for bit (and may be x itself)
+            for j, coef, unit in rest:
+                if unit == 1.0:  # a + 1·x is a + x, a + (−1)·x is a − x: the same bits
+                    acc = acc + xs[j]
+                elif unit == -1.0:
+                    acc = acc - xs[j]
+                else:
+                    acc = acc + coef * xs[j]
             if lim != 0.0:
                 acc = acc + const * lim
             out.append(acc)
         return out
+
+    def margins_and_slopes(self, xp, xh) -> tuple[list, list]:
+        """``(columns(xp, 1.0, scaled=True), columns(xh, 0.0, scaled=True))`` in one pass over the plan.
+
+        The a_k and b_k of :class:`RowValues`: the same operations in the same order as the two
+        :meth:`columns` calls, so the same bits.  A value may be one of ``xp``, ``xh`` itself (a row
+        that is one quantity, e.g. unisense): read it, do not write into it.
+        """
+        a: list = []
+        b: list = []
+        for j, coef, rest, lim in self.plans[1]:
+            if coef == 1.0:
+                pa, pb = xp[j], xh[j]
+            else:
+                pa, pb = coef * xp[j], coef * xh[j]
+            for j, coef, unit in rest:
+                if unit == 1.0:
+                    pa, pb = pa + xp[j], pb + xh[j]
+                elif unit == -1.0:
+                    pa, pb = pa - xp[j], pb - xh[j]
+                else:
+                    pa, pb = pa + coef * xp[j], pb + coef * xh[j]
+            if lim != 0.0:
+                pa, pb = pa + lim, pb + 0.0  # const · lim: 1 · lim, 0 · lim (lim finite)
+            a.append(pa)
+            b.append(pb)
+        return a, b
 
     def apply(self, x_forces, x_torques=None, const=1.0, *, scaled: bool = False) -> np.ndarray:
         """:meth:`columns` stacked: shape (..., K), from X as (..., 4) arrays."""
@@ -347,11 +379,20 @@ def row_table(problem: GraspProblem) -> RowTable:
             limit[k] = problem.torque[j]
             basis[k, 4 + j] = -1.0 if c.side == "+" else 1.0
     weights = np.maximum(1.0, np.maximum(np.abs(limit), np.max(np.abs(basis), axis=1, initial=0.0)))
-    plans = tuple(
-        tuple((tuple((int(j), float(basis[k, j] / w)) for j in np.nonzero(basis[k])[0]), float(limit[k] / w))
-              for k, w in enumerate(ws))
-        for ws in (np.ones_like(weights), weights)) + (tuple(c.name for c in rows),)
+    plans = tuple(tuple(_plan_row(basis[k], limit[k], w) for k, w in enumerate(ws))
+                  for ws in (np.ones_like(weights), weights)) + (tuple(c.name for c in rows),)
     return RowTable(rows, limit, basis, weights, plans)
+
+
+def _plan_row(basis_row: np.ndarray, limit: float, w: float) -> tuple:
+    """One row of a plan: (first quantity, its coefficient, ((quantity, coefficient, ±1 or 0), …), limit), over w.
+
+    Every row names at least one quantity; the ±1 marks a unit coefficient of a later term (added or
+    subtracted as it is: the same bits as the product).
+    """
+    terms = [(int(j), float(basis_row[j] / w)) for j in np.nonzero(basis_row)[0]]
+    rest = tuple((j, coef, coef if coef in (1.0, -1.0) else 0.0) for j, coef in terms[1:])
+    return terms[0][0], terms[0][1], rest, float(limit / w)
 
 
 @dataclass(frozen=True)
@@ -439,7 +480,7 @@ def _row_values(problem, table, s, c, lx, ly, m, ops, torques: bool) -> RowValue
         if torques or problem.torque is not None:
             for x in (xp, xh):
                 x += _joint_torques(hand, poses, s, c, x)
-    return RowValues(table.columns(xp, 1.0, scaled=True), table.columns(xh, 0.0, scaled=True), geom, xp, xh, poses)
+    return RowValues(*table.margins_and_slopes(xp, xh), geom, xp, xh, poses)
 
 
 def _joint_torques(hand, poses, s, c, forces) -> list:
