@@ -47,7 +47,6 @@ from __future__ import annotations
 
 __all__ = ["CLEARANCE_ROWS", "link_points", "clearance_margins", "clearance_columns", "pose_clearance"]
 
-import math
 
 import numpy as np
 
@@ -105,12 +104,6 @@ def link_points(hand: Hand, radius, theta_rad, joints) -> np.ndarray:
     f1 = np.stack([b1, j1, p[..., 0, :]], -2)
     f2 = np.stack([b2, j2, p[..., 1, :]], -2)
     return np.stack([f1, f2], -3)
-
-
-def _side(line, p):
-    """Signed distance of p from a line (a point on it and its unit direction; left positive)."""
-    ax, ay, ux, uy = line
-    return ux * (p[1] - ay) - uy * (p[0] - ax)
 
 
 def clearance_margins(hand: Hand, radius, theta_rad, joints) -> np.ndarray:
@@ -177,8 +170,7 @@ def _pose_clearance(hand: Hand, shape: Circle | Ellipse, f1: FingerPose, f2: Fin
     """:func:`pose_clearance` without the errstate context."""
     h, r, e = hand.object_height, shape.reference_length, hand.object_offset
     (l11, l12), (l21, l22) = hand.finger1, hand.finger2
-    psi = math.radians(hand.tilt_deg)
-    tilt = None if psi == 0.0 else (math.sin(psi), math.cos(psi))
+    tilt = hand.tilt_trig
     out = []
     for f, l2 in ((f1, l12), (f2, l22)):
         jx, jy = f.joint_x, f.joint_y
@@ -186,18 +178,26 @@ def _pose_clearance(hand: Hand, shape: Circle | Ellipse, f1: FingerPose, f2: Fin
         out += [shape.link_margin(f.base_x, 0.0, jx, jy, e, h, ops, tilt),
                 shape.arrival_margin(jx, jy, px, py, e, h, l2, ops, tilt),
                 jy]
-    # the four link lines as (point, unit direction) and the points of the other finger's links
-    lines1 = [(f1.base_x, 0.0, (f1.joint_x - f1.base_x) / l11, f1.joint_y / l11),
-              (f1.joint_x, f1.joint_y, (f1.tip_x - f1.joint_x) / l12, (f1.tip_y - f1.joint_y) / l12)]
-    lines2 = [(f2.base_x, 0.0, (f2.joint_x - f2.base_x) / l21, f2.joint_y / l21),
-              (f2.joint_x, f2.joint_y, (f2.tip_x - f2.joint_x) / l22, (f2.tip_y - f2.joint_y) / l22)]
-    pts1 = [(f1.base_x, 0.0), (f1.joint_x, f1.joint_y), (f1.tip_x, f1.tip_y)]
-    pts2 = [(f2.base_x, 0.0), (f2.joint_x, f2.joint_y), (f2.tip_x, f2.tip_y)]
-    side1 = [[_side(ln, p) for p in pts2] for ln in lines1]  # finger 2's points vs finger 1's link lines
-    side2 = [[_side(ln, p) for p in pts1] for ln in lines2]
+    # the four links' unit directions; the signed distance (left positive) of a point p from the line
+    # through a with unit direction u is u_x (p_y − a_y) − u_y (p_x − a_x); the proximal lines pass
+    # through the bases, on the palm line y = 0, where p_y − 0 is p_y (the same bits: not computed)
+    b1, j1x, j1y, t1x, t1y = f1.base_x, f1.joint_x, f1.joint_y, f1.tip_x, f1.tip_y
+    b2, j2x, j2y, t2x, t2y = f2.base_x, f2.joint_x, f2.joint_y, f2.tip_x, f2.tip_y
+    p1x, p1y = (j1x - b1) / l11, j1y / l11
+    d1x, d1y = (t1x - j1x) / l12, (t1y - j1y) / l12
+    p2x, p2y = (j2x - b2) / l21, j2y / l21
+    d2x, d2y = (t2x - j2x) / l22, (t2y - j2y) / l22
+    # finger 2's points B2, J2, T2 against finger 1's proximal and distal lines, and the other way round
+    side1 = ((p1x * 0.0 - p1y * (b2 - b1), p1x * j2y - p1y * (j2x - b1), p1x * t2y - p1y * (t2x - b1)),
+             (d1x * (0.0 - j1y) - d1y * (b2 - j1x), d1x * (j2y - j1y) - d1y * (j2x - j1x),
+              d1x * (t2y - j1y) - d1y * (t2x - j1x)))
+    side2 = ((p2x * 0.0 - p2y * (b1 - b2), p2x * j1y - p2y * (j1x - b2), p2x * t1y - p2y * (t1x - b2)),
+             (d2x * (0.0 - j2y) - d2y * (b1 - j2x), d2x * (j1y - j2y) - d2y * (j1x - j2x),
+              d2x * (t1y - j2y) - d2y * (t1x - j2x)))
+    maximum = ops.maximum
     for k1 in (0, 1):  # proximal, distal link of finger 1
         for k2 in (0, 1):  # … of finger 2
             u = side1[k1][k2] * side1[k1][k2 + 1]
             v = side2[k2][k1] * side2[k2][k1 + 1]
-            out.append(ops.maximum(u, v) / r)
+            out.append(maximum(u, v) / r)
     return out

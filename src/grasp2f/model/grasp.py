@@ -144,10 +144,10 @@ def contact_trig(hand: Hand, s, c):
     (s1, c1, s2, c2) : float or ndarray, shape (...)
         sin(θ+ψ), cos(θ+ψ), sin(θ−ψ), cos(θ−ψ); exactly (s, c, s, c) when ψ = 0.
     """
-    psi = math.radians(hand.tilt_deg)
-    if psi == 0.0:
+    tilt = hand.tilt_trig
+    if tilt is None:
         return s, c, s, c
-    sp, cp = math.sin(psi), math.cos(psi)
+    sp, cp = tilt
     return s * cp + c * sp, c * cp - s * sp, s * cp - c * sp, c * cp + s * sp
 
 
@@ -173,10 +173,10 @@ def palm_offsets(hand: Hand, shape, s, c, ops=NUMPY_OPS):
     if isinstance(shape, Circle):
         return shape.contact_offsets(*contact_trig(hand, s, c))
     x1, y1, x2, y2 = shape.contact_offsets(s, c, s, c, ops)
-    psi = math.radians(hand.tilt_deg)
-    if psi == 0.0:
+    tilt = hand.tilt_trig
+    if tilt is None:
         return x1, y1, x2, y2
-    sp, cp = math.sin(psi), math.cos(psi)
+    sp, cp = tilt
     return cp * x1 - sp * y1, sp * x1 + cp * y1, cp * x2 - sp * y2, sp * x2 + cp * y2
 
 

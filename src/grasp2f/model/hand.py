@@ -9,7 +9,9 @@ from __future__ import annotations
 
 __all__ = ["Hand", "JOINTS", "check_hand"]
 
+import math
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any
 
 from ..checks import check_bool, check_numbers, shown
@@ -102,10 +104,16 @@ class Hand:
         if self.joint_limits_deg is not None:
             object.__setattr__(self, "joint_limits_deg", _joint_limits(self.joint_limits_deg))
 
-    @property
+    @cached_property
     def plain(self) -> bool:
         """No object offset and point fingertips: the thesis's placement (the fast paths skip the extras)."""
         return self.object_offset == 0.0 and self.tip_radius == (0.0, 0.0)
+
+    @cached_property
+    def tilt_trig(self) -> tuple[float, float] | None:
+        """(sin ψ, cos ψ) of the tilt, None when ψ = 0 (a frozen hand's constant, computed once)."""
+        psi = math.radians(self.tilt_deg)
+        return None if psi == 0.0 else (math.sin(psi), math.cos(psi))
 
     @property
     def knuckle_sign(self) -> int:
