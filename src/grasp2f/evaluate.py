@@ -93,9 +93,10 @@ _DEG = 180.0 / math.pi
 BLOCK = 16384
 """Grasps per block of the vectorised kernels: temporaries stay in cache and their peak is flat."""
 
-EVALUATE_BLOCK = 4096
-"""Default grasps per block of :func:`evaluate`: its temporaries (≈ 150 arrays of 8 bytes a grasp, ≈ 5 MiB)
-stay near the cache, and peak memory is flat in the batch size (measured: 8192 is no faster)."""
+EVALUATE_BLOCK = 8192
+"""Default grasps per block of :func:`evaluate`: its temporaries (≈ 150 arrays of 8 bytes a grasp, ≈ 10 MiB)
+stay near the cache, and peak memory is flat in the batch size (measured with the outputs in one
+allocation: 8192 is ≈ 11 % faster than 4096, 16384 no faster than 8192)."""
 
 
 def flat_block(v: np.ndarray, start: int, stop: int) -> np.ndarray:
