@@ -480,7 +480,8 @@ def _row_values(problem, table, s, c, lx, ly, m, ops, torques: bool) -> RowValue
         if torques or problem.torque is not None:
             for x in (xp, xh):
                 x += _joint_torques(hand, poses, s, c, x)
-    return RowValues(*table.margins_and_slopes(xp, xh), geom, xp, xh, poses)
+    a, b = table.margins_and_slopes(xp, xh)
+    return RowValues(a, b, geom, xp, xh, poses)
 
 
 def _joint_torques(hand, poses, s, c, forces) -> list:
