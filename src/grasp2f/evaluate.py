@@ -93,10 +93,12 @@ _DEG = 180.0 / math.pi
 BLOCK = 16384
 """Grasps per block of the vectorised kernels: temporaries stay in cache and their peak is flat."""
 
-EVALUATE_BLOCK = 8192
-"""Default grasps per block of :func:`evaluate`: its temporaries (≈ 150 arrays of 8 bytes a grasp, ≈ 10 MiB)
-stay near the cache, and peak memory is flat in the batch size (measured with the outputs in one
-allocation: 8192 is ≈ 11 % faster than 4096, 16384 no faster than 8192)."""
+EVALUATE_BLOCK = 32768
+"""Default grasps per block of :func:`evaluate`: peak memory stays flat in the batch size (its
+temporaries, ≈ 150 arrays of 8 bytes a grasp, ≈ 40 MiB a block).  A block of 32768 makes each
+temporary 256 KiB, the size from which numpy reuses a temporary operand's buffer for the result
+(temporary elision): measured paired with np.sin at 10⁵ grasps, 28.8× against 34.1× (16384) and
+36.8× (8192)."""
 
 
 def flat_block(v: np.ndarray, start: int, stop: int) -> np.ndarray:
