@@ -259,15 +259,6 @@ def _same(x, y, rtol=1e-6):
     return abs(x - y) <= rtol * max(1.0, abs(x))
 
 
-def _same(x, y, rtol=1e-6):
-    """Both nan, both inf, or close (LP tolerances are ~1e-9)."""
-    if math.isnan(x) or math.isnan(y):
-        return math.isnan(x) and math.isnan(y)
-    if math.isinf(x) or math.isinf(y):
-        return x == y
-    return abs(x - y) <= rtol * max(1.0, abs(x))
-
-
 def _have_highspy():
     try:
         import highspy  # noqa: F401
@@ -411,6 +402,7 @@ def bench_startup(repeat):
     return dict(ms={k: v * 1000 for k, v in med.items()},
                 cli_vs_floor=statistics.median(r["cli"] / r["floor"] for r in rows),
                 cli_vs_floor_np=statistics.median(r["cli"] / r["floor_np"] for r in rows),
+                numpy_vs_floor=statistics.median(r["floor_np"] / r["floor"] for r in rows),
                 cli_vs_bare=statistics.median(r["cli"] / r["bare"] for r in rows))
 
 
@@ -482,10 +474,13 @@ def bounds(quick):
     print("\n### CLI start-up (medians, paired and interleaved)\n")
     print("| B = import numpy, typer, pydantic, rich | floor: one-option typer command, one pydantic model "
           "| floor + import numpy | grasp2f feasible configs/whalen1988.toml --json | CLI / floor "
-          "| CLI / (floor + numpy) | CLI / B |")
-    print("|---|---|---|---|---|---|---|")
+          "| (floor + numpy) / floor | CLI / (floor + numpy) | CLI / B |")
+    print("|---|---|---|---|---|---|---|---|")
     print(f"| {ms['bare']:.0f} ms | {ms['floor']:.0f} ms | {ms['floor_np']:.0f} ms | {ms['cli']:.0f} ms "
-          f"| {st['cli_vs_floor']:.2f}× | {st['cli_vs_floor_np']:.2f}× | {st['cli_vs_bare']:.2f}× |")
+          f"| {st['cli_vs_floor']:.2f}× | {st['numpy_vs_floor']:.2f}× | {st['cli_vs_floor_np']:.2f}× "
+          f"| {st['cli_vs_bare']:.2f}× |")
+    print("\nThe floor imports no numpy and a `feasible` run must: `(floor + numpy) / floor` is the least CLI / floor "
+          "any numpy-based CLI can reach.")
     return all(ok for *_, ok in rows)
 
 
