@@ -92,8 +92,11 @@ def _settle_ends(v, lo, hi, ok, max_steps):
         """The verdict at points of grasps ``i``: their rows gathered once, as two (K, len(i)) arrays."""
         a = np.stack([ak[i] for ak in v.a])
         b = np.stack([bk[i] for bk in v.b])
+        every = np.arange(a.shape[1])
 
         def holds(j, pts):
+            if type(j) is not slice and len(j) == len(every) and np.array_equal(j, every):
+                j = slice(None)  # every grasp, in order (settle's first call): views, not gathers
             return np.all(a[:, j] + b[:, j] * pts >= 0, axis=0)
         return holds
 
