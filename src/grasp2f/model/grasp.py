@@ -67,11 +67,16 @@ def sincos_deg(angle_deg) -> tuple[np.ndarray, np.ndarray]:
     -------
     (ndarray, ndarray), each of the shape of ``angle_deg``
     """
-    r = np.mod(np.asarray(angle_deg, float), 360.0)
+    a = np.asarray(angle_deg, float)
+    # np.mod costs nearly a sine: skipped where every angle is in [0°, 360°) already (where it is the identity)
+    r = a if a.size and 0.0 <= a.min() and a.max() < 360.0 else np.mod(a, 360.0)
     x = r * (math.pi / 180.0)
-    s, c = np.sin(x), np.cos(x)
-    s = np.where((r == 0.0) | (r == 180.0), 0.0, np.where(r == 90.0, 1.0, np.where(r == 270.0, -1.0, s)))
-    c = np.where((r == 90.0) | (r == 270.0), 0.0, np.where(r == 0.0, 1.0, np.where(r == 180.0, -1.0, c)))
+    s, c = np.sin(x, out=np.empty_like(r)), np.cos(x, out=np.empty_like(r))
+    exact = (r == 0.0) | (r == 90.0) | (r == 180.0) | (r == 270.0)
+    if exact.any():
+        q = r[exact]
+        s[exact] = np.where(q == 90.0, 1.0, np.where(q == 270.0, -1.0, 0.0))
+        c[exact] = np.where(q == 0.0, 1.0, np.where(q == 180.0, -1.0, 0.0))
     return s, c
 
 
@@ -139,10 +144,10 @@ def contact_trig(hand: Hand, s, c):
     (s1, c1, s2, c2) : float or ndarray, shape (...)
         sin(θ+ψ), cos(θ+ψ), sin(θ−ψ), cos(θ−ψ); exactly (s, c, s, c) when ψ = 0.
     """
-    psi = math.radians(hand.tilt_deg)
-    if psi == 0.0:
+    tilt = hand.tilt_trig
+    if tilt is None:
         return s, c, s, c
-    sp, cp = math.sin(psi), math.cos(psi)
+    sp, cp = tilt
     return s * cp + c * sp, c * cp - s * sp, s * cp - c * sp, c * cp + s * sp
 
 
@@ -168,10 +173,10 @@ def palm_offsets(hand: Hand, shape, s, c, ops=NUMPY_OPS):
     if isinstance(shape, Circle):
         return shape.contact_offsets(*contact_trig(hand, s, c))
     x1, y1, x2, y2 = shape.contact_offsets(s, c, s, c, ops)
-    psi = math.radians(hand.tilt_deg)
-    if psi == 0.0:
+    tilt = hand.tilt_trig
+    if tilt is None:
         return x1, y1, x2, y2
-    sp, cp = math.sin(psi), math.cos(psi)
+    sp, cp = tilt
     return cp * x1 - sp * y1, sp * x1 + cp * y1, cp * x2 - sp * y2, sp * x2 + cp * y2
 
 
