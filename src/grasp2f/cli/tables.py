@@ -622,10 +622,10 @@ def evaluate_tables(spec, ev, problem, quality=None) -> list[Item]:
                         f"ε (L1) = {val(quality.epsilon_l1)}, "
                         f"disturbance radius = {val(quality.disturbance_radius)} ({quality.disturbance_binding})"))
         # rounded up: every μ at least this closes the grasp; the least positive float (θ = 90°) is "any μ > 0"
-        mu = "> 0" if quality.least_friction_closure <= 5e-324 else f"≥ {val(quality.least_friction_closure, 1)}"
+        mu_text = "> 0" if quality.least_friction_closure <= 5e-324 else f"≥ {val(quality.least_friction_closure, 1)}"
         out.append(line(f"Other metrics: ε (L∞) = {val(quality.epsilon_linf)}, GWS volume = "
                         f"{val(quality.gws_volume)}, least singular value = {val(quality.min_singular)}, isotropy = "
-                        f"{val(quality.grasp_isotropy)}, force closure needs μ {mu} (wrenches (f_x, f_y, m/r), "
+                        f"{val(quality.grasp_isotropy)}, force closure needs μ {mu_text} (wrenches (f_x, f_y, m/r), "
                         "unit contact force)"))
     t = Table("margins", "evaluate", "Constraint margins (≥ 0 holds)",
               [Column("constraint", style="name"), Column("margin", True), Column("holds")])
