@@ -585,8 +585,8 @@ def test_ctrl_c_while_starting_up_is_one_line_and_130(delay):
         time.sleep(delay)
         p.send_signal(signal.SIGINT)
         _, err = p.communicate(timeout=30)
-    if p.returncode == -signal.SIGINT:  # still inside the interpreter's own start-up (a loaded machine): the
-        assert err == b""               # signal's default action, silent, as for any program (the shell says 130)
+    if p.returncode == -signal.SIGINT:  # inside the interpreter's own start-up or shutdown: the signal's default
+        assert err in (b"", b"interrupted\n")  # action, as for any program (the shell says 130); never a traceback
         return
     assert p.returncode == 130
     assert "Traceback" not in err.decode() and err.decode().strip() == "interrupted"
