@@ -177,7 +177,7 @@ def test_typer_range_is_pinned_to_what_is_supported():
 
     deps = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["dependencies"]
     typer_dep = next(d for d in deps if d.startswith("typer"))
-    assert typer_dep == "typer>=0.29,<0.30"
+    assert typer_dep == "typer>=0.29.5,<0.30"
 
 
 def test_bare_command_prints_help_on_stderr_and_unknown_options_are_one_line():
