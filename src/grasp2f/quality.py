@@ -207,23 +207,14 @@ def grasp_matrix_svd(problem: GraspProblem, angle_deg) -> np.ndarray:
     """Singular values of the grasp matrix G (3 × 4), largest first: shape θ + (3,).
 
     G's columns are the unit normal and tangential wrenches (f_x, f_y, m/r)
-    of contact 1 then contact 2 (the wrenches of C = (C1n, C1t, C2n, C2t),
-    Eq. (3.18) with the moment row divided by r).  ``angle_deg`` in
+    of contact 1 then contact 2: :func:`grasp2f.grasp_matrix` of the shape,
+    Eq. (3.18) with the moment row divided by the reference length r.  ``angle_deg`` in
     [1e-9°, 180° − 1e-9°].
     """
+    from .model.grasp import grasp_matrix
+
     problem = as_problem(problem)
-    th = check_grasp_angle(angle_deg)
-    t = np.deg2rad(th)
-    s, c = np.sin(t), np.cos(t)
-    shape = problem.shape
-    x1, y1, x2, y2 = shape.contact_offsets(s, c, s, c)
-    r = shape.reference_length
-    n, tt = frames_of(s, c, s, c)
-    cols = []
-    for i, (x, y) in enumerate(((x1, y1), (x2, y2))):
-        for u in (n[..., i, :], tt[..., i, :]):
-            cols.append(np.stack([u[..., 0], u[..., 1], (x * u[..., 1] - y * u[..., 0]) / r], -1))
-    G = np.stack(cols, -1)  # (..., 3, 4)
+    G = grasp_matrix(np.deg2rad(check_grasp_angle(angle_deg)), shape=problem.shape)  # (..., 3, 4), moment row / r
     return np.linalg.svd(G, compute_uv=False)
 
 
