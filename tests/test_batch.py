@@ -47,6 +47,45 @@ def test_parse_set(text, key, values):
     assert k == key and v == pytest.approx(values) if not isinstance(values[0], str) else v == values
 
 
+@pytest.mark.parametrize("text, values", [
+    ("object.semi_axes=[1.2,0.8],[1,1]", [[1.2, 0.8], [1, 1]]),
+    ("object.semi_axes=[1.2, 0.8]", [[1.2, 0.8]]),
+    ("hand.joint_limits_deg=[[-90,90],[0,170],[-90,90],[-170,0]]", [[[-90, 90], [0, 170], [-90, 90], [-170, 0]]]),
+    ("hand.tip_radius=[0.1,0.2],0.3", [[0.1, 0.2], 0.3]),
+    ("hand.tip_radius=[]", [[]]),
+])
+def test_parse_set_arrays(text, values):
+    assert parse_set(text)[1] == values
+
+
+@pytest.mark.parametrize("text, message", [
+    ("object.semi_axes=[1.2,0.8", "a '[' without its ']'"),
+    ("object.semi_axes=1.2,0.8]", "a ']' without its '['"),
+    ("object.semi_axes=[1.2,,0.8]", "an empty value in the array"),
+    ("object.semi_axes=[1.2,0.8]x", "is not an array"),
+])
+def test_parse_set_bad_arrays(text, message):
+    with pytest.raises(grasp2f.ModelError) as err:
+        parse_set(text)
+    assert message in str(err.value)
+
+
+def test_sweep_over_ellipse_semi_axes_equals_evaluate_of_each_config():
+    ell = str(ROOT / "configs" / "ellipse.toml")
+    r = runner.invoke(app, ["sweep", ell, "--set", "object.semi_axes=[1.2,0.8],[0.9,0.9]", "--jsonl"])
+    assert r.exit_code == 0, r.stderr
+    recs = [json.loads(x) for x in r.stdout.splitlines()]
+    assert [x["set"]["object.semi_axes"] for x in recs] == [[1.2, 0.8], [0.9, 0.9]]
+    for rec in recs:
+        spec = grasp2f.load_config(ell, {"object": {"semi_axes": rec["set"]["object.semi_axes"]}})
+        ev = grasp2f.evaluate(spec, spec.grasp_angle_deg, spec.grasp_squeeze)
+        assert rec["holds"] == bool(ev.holds)
+        assert_allclose([rec["margins"][n] for n in ev.names], ev.margins, rtol=1e-12, atol=1e-12)
+    assert recs[0]["margins"] != recs[1]["margins"]
+    r = runner.invoke(app, ["sweep", ell, "--set", "object.semi_axes=[1.2,-1]"])
+    assert r.exit_code == 2 and "object.semi_axes[1]: must be > 0 (got -1)" in r.stderr and "Traceback" not in r.stderr
+
+
 def test_sweep_fast_path_equals_evaluate():
     sets = [parse_set("grasp.angle_deg=60:170:10"), parse_set("grasp.squeeze=0:2:0.5"),
             parse_set("limits.friction=0.6,1")]

@@ -39,6 +39,9 @@ _BOOLEANS = {"true": True, "false": False}
 def parse_set(text: str) -> tuple[str, list]:
     """``KEY=LO:HI:STEP`` (inclusive), ``KEY=V1,V2,…`` or ``KEY=V`` → (key, values).
 
+    A value may be an array, as TOML writes it: ``object.semi_axes=[1.2,0.8],[1,1]``
+    is two values, each a list (nested arrays too: ``hand.joint_limits_deg=[[..], ..]``).
+
     Each value is read as TOML would: an integer or a decimal in ASCII digits
     (``1``, ``-0.25``, ``1e-3``; ``inf`` and ``nan`` too, for validation to
     refuse), a boolean (``true``, ``false``, in any case), else a string (quotes
@@ -75,13 +78,45 @@ def parse_set(text: str) -> tuple[str, list]:
             if not (DECIMAL.fullmatch(part) or NONFINITE.fullmatch(part)):  # float() takes '١' and '1_0'
                 raise ModelError(f"--set {shown}: {name} '{part}' is not a number (decimal digits 0-9, e.g. 0.25)")
         return key, range_values(spec, f"--set {shown}", max_points=MAX_POINTS)
-    items = spec.split(",")
+    items = _top_level_items(spec, shown)
     if any(not v.strip() for v in items) and len(items) > 1:
         raise ModelError(f"--set {shown}: an empty value in the list (write V1,V2,…)")
-    vals = [num(v) for v in items if v.strip()]
+    vals = [_array(v.strip(), num, shown) if v.strip().startswith("[") else num(v) for v in items if v.strip()]
     if not vals:
         raise ModelError(f"--set {shown}: no values")
     return key, vals
+
+
+def _top_level_items(spec: str, shown: str) -> list[str]:
+    """``spec`` split at the commas outside brackets: ``[1,2],[3,4]`` is two values."""
+    items, depth, start = [], 0, 0
+    for k, ch in enumerate(spec):
+        if ch == "[":
+            depth += 1
+        elif ch == "]":
+            depth -= 1
+            if depth < 0:
+                raise ModelError(f"--set {shown}: a ']' without its '[' (an array is [V1, V2, …])")
+        elif ch == "," and depth == 0:
+            items.append(spec[start:k])
+            start = k + 1
+    if depth:
+        raise ModelError(f"--set {shown}: a '[' without its ']' (an array is [V1, V2, …])")
+    items.append(spec[start:])
+    return items
+
+
+def _array(text: str, num, shown: str) -> list:
+    """A TOML-style array value ``[V1, V2, …]`` (nested arrays too: ``[[-90, 90], [0, 170]]``)."""
+    if not text.endswith("]"):
+        raise ModelError(f"--set {shown}: '{text}' is not an array (write [V1, V2, …], nothing after the ']')")
+    inner = text[1:-1]
+    if not inner.strip():
+        return []
+    parts = _top_level_items(inner, shown)
+    if any(not v.strip() for v in parts):
+        raise ModelError(f"--set {shown}: an empty value in the array '{text}'")
+    return [_array(v.strip(), num, shown) if v.strip().startswith("[") else num(v) for v in parts]
 
 
 def _nest(key, value):
@@ -108,7 +143,14 @@ def _to_validate(key, values):
     if key in FAST_KEYS and values and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values):
         nan = [v for v in values if v != v]
         return dict.fromkeys([min(values), max(values), *nan[:1]])
-    return list({(type(v), v): v for v in values}.values())  # true is not 1: each is validated
+    return list({_key(v): v for v in values}.values())  # true is not 1: each is validated
+
+
+def _key(v):
+    """A hashable identity of a --set value: its type and value, arrays item by item."""
+    if isinstance(v, list):
+        return (list, tuple(_key(x) for x in v))
+    return (type(v), v)
 
 
 def sweep(source, sets, command: str = "evaluate", *, chunk: int = 65536, stdin=None, progress=None):
