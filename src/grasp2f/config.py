@@ -816,7 +816,8 @@ def _build_spec(cfg: GraspConfig, source: str, si: bool, f: float, norm: dict) -
 _SECTIONS = {name: fld.annotation for name, fld in GraspConfig.model_fields.items()}
 
 
-def _section_model(name: str):
+def section_model(name: str):
+    """The pydantic model of config section ``name`` (None for an unknown section)."""
     ann = _SECTIONS.get(name)
     for cand in getattr(ann, "__args__", (ann,)):
         if isinstance(cand, type) and issubclass(cand, BaseModel):
@@ -854,7 +855,7 @@ _RANGE = {"greater_than": ("gt", ">"), "greater_than_equal": ("ge", "≥"), "les
 
 def _annotation(loc: Sequence[Any]) -> Any:
     """The annotation of the field at ``loc`` (section, key), or None."""
-    model = _section_model(str(loc[0])) if loc else None
+    model = section_model(str(loc[0])) if loc else None
     info = model.model_fields.get(str(loc[1])) if model is not None and len(loc) > 1 else None
     return None if info is None else info.rebuild_annotation()
 
@@ -893,7 +894,7 @@ def _message(err: dict) -> tuple[str, str]:
     if typ == "extra_forbidden":
         if len(loc) == 1:
             return field, _suggest(str(loc[0]), list(_SECTIONS)).replace("unknown key", "unknown section")
-        model = _section_model(str(loc[0]))
+        model = section_model(str(loc[0]))
         return field, _suggest(str(loc[-1]), list(model.model_fields) if model else [])
     if typ == "missing":
         return field, "required"

@@ -469,8 +469,9 @@ def check(configs: ConfigsArg = None, output: Output = TABLES):
 
 
 _INIT_HEADER = ("# grasp2f configuration ({units}).\n"
-                "# Every key, its unit and its range: `grasp2f schema` (JSON Schema, a description per key);\n"
-                "# validate with `grasp2f check FILE`; options: `grasp2f COMMAND --help`.\n\n")
+                "# Every key with its description; optional keys commented out (delete the '#' to use one).\n"
+                "# The schema: `grasp2f schema`; validate with `grasp2f check FILE`; "
+                "options: `grasp2f COMMAND --help`.\n\n")
 
 
 @app.command()
@@ -495,16 +496,15 @@ def init(
             raise ModelError(f"{path}: exists; pass --force to overwrite")
 
     def work(_):
-        import tomli_w
-
         from ..config import parse_config, si_example, thesis_example
         from ..errors import ModelError
         from ..files import atomic_write_text
+        from .template import init_text
 
         doc = si_example() if si else thesis_example()
         parse_config(doc, "<template>")  # the template itself must validate
         units = "SI units: m, N, N·m" if si else "normalised form of Whalen 1988, Table 4.1"
-        text = _INIT_HEADER.format(units=units) + tomli_w.dumps(doc)
+        text = _INIT_HEADER.format(units=units) + init_text(doc, si=si)
         if str(path) == "-":
             return Out(text=text)
         try:

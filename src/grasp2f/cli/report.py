@@ -801,22 +801,10 @@ def _optimum_sentence(spec: Spec, docs: dict[str, JSONDoc]) -> str | None:
 
 # ------------------------------------------------------------------ render
 def _toml(d: JSONDoc) -> str:
-    """The resolved config as TOML, arrays on one line (tables of scalars and arrays; tomli_w for values)."""
-    import tomli_w
+    """The resolved config as TOML, arrays on one line."""
+    from .template import toml_text
 
-    def val(v: object) -> str:
-        if isinstance(v, list) and all(not isinstance(x, (list, dict)) for x in v):
-            return "[" + ", ".join(val(x) for x in v) + "]"
-        return tomli_w.dumps({"v": v}).split("=", 1)[1].strip()
-
-    out = []
-    for sec, body in d.items():
-        if not isinstance(body, dict):
-            out.append(f"{sec} = {val(body)}")
-            continue
-        out.append(f"\n[{sec}]")
-        out += [f"{k} = {val(v)}" for k, v in body.items()]
-    return "\n".join(out).strip() + "\n"
+    return toml_text(d)
 
 
 def _strip_none(d: Any) -> Any:  # JSON in, the same JSON without null-valued keys out
