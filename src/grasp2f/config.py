@@ -444,9 +444,18 @@ def si_end(x: float, scale: float, side: int = 0) -> float:
     """x · scale, the one SI conversion; with ``side`` ±1 moved by ulps so that (x · scale) / scale is
     ≥ x (+1) or ≤ x (−1).
 
-    The config reads an SI value v back as v / scale (λ' = λ/F_nom, M* = M/(r F_nom)).
+    The config reads an SI value v back as v / scale (λ' = λ/F_nom, M* = M/(r F_nom)).  With ``side`` 0
+    the result is, of x · scale and its neighbouring floats that read back as x exactly, the one with the
+    shortest decimal form: a value given in newtons (``-s 3``) is echoed as written (3.0, not
+    2.9999999999999996), and any other value moves by at most an ulp.
     """
     y = x * scale
+    if not side and math.isfinite(y) and y / scale == x:
+        best, size = y, len(repr(y))
+        for c in (math.nextafter(y, -math.inf), math.nextafter(y, math.inf)):
+            if c / scale == x and len(repr(c)) < size:
+                best, size = c, len(repr(c))
+        return best
     if side and math.isfinite(y):
         for _ in range(8):  # one or two ulps suffice
             back = y / scale
