@@ -5,11 +5,14 @@ wrong unit are said on stderr."""
 from __future__ import annotations
 
 import json
+import math
 import re
 import tomllib
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from grasp2f.cli import app
@@ -47,7 +50,7 @@ def test_adaptive_table_has_newtons():
     adaptive = out[out.index("Adaptive squeeze"):]
     assert "λ re-chosen per load" in adaptive and "λ (N) needed at from" in adaptive
     force = next(ln for ln in adaptive.splitlines() if ln.strip().startswith("force"))
-    assert " N)" in force and " N …" in force  # F* with its newtons, and the squeeze needed in N
+    assert " N)" in force and re.search(r"\d N$", force)  # F* with its newtons, and the squeeze needed in N
     assert " N" not in run("tolerance", CFG, "--adaptive", env={"COLUMNS": "250"}).stdout.split("Adaptive")[1]
 
 
@@ -152,3 +155,36 @@ def test_values_that_look_like_the_wrong_unit_are_warned_about():
                                    "cylinder of radius 33 mm")
     assert 'set [units] mass = "g"' in heavy.stderr
     assert run("evaluate", SI).stderr == ""
+
+
+@given(digits=st.integers(1, 10**6), exp=st.integers(-6, 3),
+       scale=st.floats(1e-3, 1e3, allow_nan=False, allow_infinity=False))
+@settings(max_examples=400, deadline=None)
+def test_a_value_given_in_newtons_comes_back_as_written(digits, exp, scale):
+    from grasp2f.config import si_end
+
+    v = digits * 10.0 ** exp  # a short decimal, as a user types it
+    x = v / scale  # what the config computes with
+    y = si_end(x, scale)
+    assert y / scale == x  # it reads back as the same normalised value
+    assert abs(y - x * scale) <= 2 * math.ulp(x * scale)  # and moves by an ulp at most
+    assert len(repr(y)) <= len(repr(x * scale))
+    if abs(v - x * scale) <= math.ulp(x * scale):  # the written value is a neighbour of x·scale: it is the echo
+        assert len(repr(y)) <= len(repr(v))
+
+
+def test_squeeze_given_in_newtons_is_echoed_as_written():
+    doc = json.loads(run("evaluate", SI, "-s", "3", "--json").stdout)
+    assert doc["grasp"]["squeeze_N"] == 3.0
+
+
+@pytest.mark.parametrize("cfg", [SI, CFG], ids=["si", "normalised"])
+def test_adaptive_needed_squeeze_ranges_never_cross_after_rounding(cfg):
+    out = run("tolerance", cfg, "--adaptive", env={"COLUMNS": "250"}).stdout
+    adaptive = out[out.index("Adaptive squeeze"):]
+    ranges = re.findall(r"(-?[\d.e+-]+)(?: N)? … (-?[\d.e+-]+)(?: N)?", adaptive)
+    assert all(float(lo) <= float(hi) for lo, hi in ranges), ranges
+    doc = json.loads(run("tolerance", cfg, "--adaptive", "--json").stdout)
+    narrow = [e for k, b in doc["adaptive"].items() if k != "squeeze_max" for e in b["end_squeeze"]
+              if e["squeeze"] is not None and e["squeeze"][1] - e["squeeze"][0] < 1e-9]
+    assert cfg != SI or narrow  # the SI case has ends where one squeeze (to 1e-14) holds: shown as one value

@@ -779,9 +779,15 @@ def adaptive_tables(spec, bands, squeeze_max) -> list[Item]:
             if lo is None:
                 return Cell(text="none")
             if si:
-                return Cell((Num(f"{val(spec.force_N(lo), 1, True)} N", spec.force_N(lo, 1)),
-                             Num(f"{val(spec.force_N(hi), -1, True)} N", spec.force_N(hi, -1))), range=True)
-            return Cell((Num(val(lo, 1), lo), Num(val(hi, -1), hi)), range=True)
+                lo_n, hi_n = spec.force_N(lo, 1), spec.force_N(hi, -1)
+                shown = val(lo_n, 1, True), val(hi_n, -1, True)
+                if float(shown[0]) > float(shown[1]):  # narrower than 6 digits: one value, not a crossed range
+                    return Cell((Num(f"{val(spec.force_N(lo), 0, True)} N", lo_n),))
+                return Cell((Num(f"{shown[0]} N", lo_n), Num(f"{shown[1]} N", hi_n)), range=True)
+            shown = val(lo, 1), val(hi, -1)
+            if float(shown[0]) > float(shown[1]):  # rounded inward, the ends would cross: the one value
+                return Cell((Num(val(lo), lo),))
+            return Cell((Num(shown[0], lo), Num(shown[1], hi)), range=True)
 
         def end(v: float, side: int, path: str, var=var, fmt=fmt) -> tuple[Num, ...]:
             if var == "force":
