@@ -10,6 +10,12 @@ from grasp2f import GraspProblem, Hand
 THESIS_HAND = Hand(palm_width=1.0, object_height=1.0, finger1=(1.0, 1.0), finger2=(1.0, 1.0))
 
 
+@pytest.fixture(autouse=True)
+def _no_inherited_columns(monkeypatch):
+    """Tables at the piped width unless a test sets COLUMNS itself (pytest-xdist workers inherit COLUMNS=80)."""
+    monkeypatch.delenv("COLUMNS", raising=False)
+
+
 @pytest.fixture
 def thesis():
     """Table 4.1: μ = 1, C'max = 1.5, τ'max = 1, r = 0.5, a = l = h = 1, ψ = 0."""
