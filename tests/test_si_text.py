@@ -188,3 +188,12 @@ def test_adaptive_needed_squeeze_ranges_never_cross_after_rounding(cfg):
     narrow = [e for k, b in doc["adaptive"].items() if k != "squeeze_max" for e in b["end_squeeze"]
               if e["squeeze"] is not None and e["squeeze"][1] - e["squeeze"][0] < 1e-9]
     assert cfg != SI or narrow  # the SI case has ends where one squeeze (to 1e-14) holds: shown as one value
+
+
+def test_withstand_heading_gives_the_box_in_the_units_it_was_typed_in():
+    head = run("withstand", SI, "--load-angle", "170:190", "--force", "0.5:1.5", "--moment", "-0.01:0.02",
+               env={"COLUMNS": "250"}).stdout.splitlines()[0]
+    assert "F ∈ [0.5 N, 1.5 N] (F* ∈ [" in head and "M ∈ [-0.01 N·m, 0.02 N·m] (M* ∈ [" in head
+    head = run("withstand", CFG, "--load-angle", "170:190", "--force", "0.5:1.5",
+               env={"COLUMNS": "250"}).stdout.splitlines()[0]
+    assert "F* ∈ [0.5, 1.5], M* ∈ [0, 0]" in head and " N" not in head

@@ -714,10 +714,14 @@ def withstand_tables(spec, res) -> list[Item]:
     lo = lo % 360.0  # the arc as the user means it: 400:410 is [40°, 50°], -10:10 and 350:10 pass through 0°
     hi = lo + width
     arc = (f"[{lo:g}°, {hi - 360:g}°] (through 0°)" if hi > 360 and width < 360 else f"[{lo:g}°, {hi:g}°]")
-    f0, f1 = (Cell(_force_nums(spec, v)).shown for v in res.force)
-    m0, m1 = (Cell(_moment_nums(spec, v)).shown for v in res.moment)
-    head = (f"θ = {res.angle_deg:g}°, {squeeze_text(spec, res.squeeze)} over α ∈ {arc}, "
-            f"F* ∈ [{f0}, {f1}], M* ∈ [{m0}, {m1}]: ")
+    if spec.is_si:  # in the units the box was given in (N, N·m), the ratios after
+        (f0, f1), (m0, m1) = ([val(spec.force_N(v)) for v in res.force], [val(spec.moment_Nm(v)) for v in res.moment])
+        box = (f"F ∈ [{f0} N, {f1} N] (F* ∈ [{val(res.force[0])}, {val(res.force[1])}]), "
+               f"M ∈ [{m0} N·m, {m1} N·m] (M* ∈ [{val(res.moment[0])}, {val(res.moment[1])}])")
+    else:
+        box = (f"F* ∈ [{val(res.force[0])}, {val(res.force[1])}], "
+               f"M* ∈ [{val(res.moment[0])}, {val(res.moment[1])}]")
+    head = f"θ = {res.angle_deg:g}°, {squeeze_text(spec, res.squeeze)} over α ∈ {arc}, {box}: "
     out: list[Item] = [line((head, "strong"), ("HOLDS for every load", "ok") if res.holds else ("FAILS", "bad"))]
     if res.unreachable:
         out.append(line(("the hand cannot take this pose: " + ", ".join(res.unreachable), "bad")))
