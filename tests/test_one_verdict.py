@@ -395,6 +395,8 @@ def _cli(args, text):
 
 def _evaluate(text, *, angle, squeeze, load_angle=None, force=None, moment=None):
     args = ["evaluate", "-", "--angle", repr(angle), "--squeeze", repr(squeeze)]
+    # the hidden --force-ratio on purpose: it takes F* itself in SI configs too, so an end is judged at its own
+    # float (--force in N would come back as F*·F_nom/F_nom, an ulp off the end being judged)
     for opt, v in (("--load-angle", load_angle), ("--force-ratio", force), ("--moment", moment)):
         if v is not None:
             args += [opt, repr(v)]
