@@ -112,10 +112,10 @@ def test_sweep_squeeze_and_slow_commands():
 
 def test_sweep_streams_a_million_points():
     sets = [parse_set("grasp.angle_deg=1:179:0.178"), parse_set("grasp.squeeze=0:3:0.003")]
-    t = time.perf_counter()
+    t = time.process_time()
     gen = sweep(CFG, sets, "squeeze", chunk=4096)
     first = list(itertools.islice(gen, 10))
-    assert len(first) == 10 and time.perf_counter() - t < 5.0  # nothing like 10⁶ records was built
+    assert len(first) == 10 and time.process_time() - t < 5.0  # nothing like 10⁶ records was built
 
 
 def test_sweep_cli_jsonl_and_errors():

@@ -39,10 +39,10 @@ def test_a_fine_envelope_is_one_fast_call():
     import time
 
     spec = load_config("configs/whalen1988.toml")
-    t = time.perf_counter()
+    t = time.process_time()
     env = load_envelope(spec.problem, 135.0, 1.0, step_deg=0.01)
     assert len(env) == 36000
-    assert time.perf_counter() - t < 10.0  # was 2 min 39 s direction by direction; ~0.3 s here
+    assert time.process_time() - t < 10.0  # CPU s (other load aside): was 2 min 39 s direction by direction; ~0.3 s here
 
 
 @pytest.mark.parametrize("step", [0.0, -1.0, float("nan"), 400.0])

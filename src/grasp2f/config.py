@@ -451,6 +451,7 @@ def si_end(x: float, scale: float, side: int = 0) -> float:
     """
     y = x * scale
     if not side and math.isfinite(y) and y / scale == x:
+        y = float(y)  # a numpy scalar's repr is np.float64(…): compare decimals of Python floats
         best, size = y, len(repr(y))
         for c in (math.nextafter(y, -math.inf), math.nextafter(y, math.inf)):
             if c / scale == x and len(repr(c)) < size:
