@@ -276,13 +276,11 @@ def require(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=1.0, m
     fixed = None if squeeze is None else check_squeeze(squeeze)
     lam_max = check_squeeze_max(squeeze_max)
     search = (check_rtol(rtol, "rtol"), check_count(max_pairs, "max_pairs"))
-    sa, ca = sincos_deg(al)
-    lx, ly = -f * sa, f * ca
-    results = tuple(_at_theta(problem, float(th), lx, ly, m, (al, f, m), fixed, lam_max, search) for th in thetas)
+    results = tuple(_at_theta(problem, float(th), (al, f, m), fixed, lam_max, search) for th in thetas)
     return RequireResult(al, f, m, fixed, lam_max, results)
 
 
-# --- one grasp angle ----------------------------------------------------------------------------------------
+# --- one grasp angle ---------------------------------------------------------------------------------------
 
 
 @dataclass(frozen=True)
@@ -297,35 +295,48 @@ class _Funcs:
     name: np.ndarray
 
 
-def _at_theta(problem: GraspProblem, theta: float, lx, ly, m, loads, fixed, lam_max, search) -> Requirement:
-    n = len(lx)
-    t = np.full(n, theta) * _RAD  # as evaluate computes it: the same bits
-    v = row_values(problem, problem.rows, np.sin(t), np.cos(t), lx, ly, m, NUMPY_OPS,
-                   torques=problem.hand is not None)
-    hand = problem.hand
+def _rows_at(problem: GraspProblem, theta: float, loads):
+    """The model's rows at θ under the loads (α degrees, F*, M* arrays of one length): the verdict's numbers."""
+    al, f, m = loads
+    sa, ca = sincos_deg(al)
+    lx, ly = -f * sa, f * ca
+    t = np.full(len(al), theta) * _RAD  # as evaluate computes it: the same bits
+    return row_values(problem, problem.rows, np.sin(t), np.cos(t), lx, ly, m, NUMPY_OPS,
+                      torques=problem.hand is not None)
+
+
+def _pose_failing(problem: GraspProblem, v) -> tuple[str, ...]:
+    """The geometric rows (reach, clearance, joint limits) that fail: they do not depend on the load."""
     geo = [c for c in _all_rows(problem) if c.family in GEOMETRIC]
-    failing = tuple(dict.fromkeys(
+    return tuple(dict.fromkeys(
         (c.undefined_binding[0] if c.family == "clearance" and not np.all(np.isfinite(g)) else c.name)
         for c, g in zip(geo, v.geom) if not np.all(np.asarray(g) >= 0)))
+
+
+def _answers(problem: GraspProblem, theta: float, failing: tuple[str, ...], least) -> Requirement:
+    """Every answer at θ: ``least(kind, index)`` per limit, or none of them where the pose fails."""
+    hand = problem.hand
     if failing:
         none = LeastLimit(None, None, None, None, "the hand cannot take the pose: " + ", ".join(failing))
         joints = tuple(none for _ in JOINTS) if hand is not None else ()
         return Requirement(theta, False, failing, none, (none, none), none, (none, none),
                            none if hand is not None else None, joints)
-    xp = [np.broadcast_to(np.asarray(x, float), (n,)) for x in v.xp]
-    xh = [np.broadcast_to(np.asarray(x, float), (n,)) for x in v.xh]
-    table = problem.rows
-    rows_a = np.stack([np.broadcast_to(np.asarray(a, float), (n,)) for a in v.a]) if v.a else np.zeros((0, n))
-    rows_b = np.stack([np.broadcast_to(np.asarray(b, float), (n,)) for b in v.b]) if v.b else np.zeros((0, n))
-    ctx = _Context(problem, theta, table.constraints, rows_a, rows_b, xp, xh, loads, fixed, lam_max, search)
-    fr = ctx.least("friction", None)
-    frc = (ctx.least("friction", 1), ctx.least("friction", 2))
-    cr = ctx.least("crush", None)
-    crc = (ctx.least("crush", 1), ctx.least("crush", 2))
+    fr = least("friction", None)
+    frc = (least("friction", 1), least("friction", 2))
+    cr = least("crush", None)
+    crc = (least("crush", 1), least("crush", 2))
     if hand is None:
         return Requirement(theta, True, (), fr, frc, cr, crc, None, ())
-    return Requirement(theta, True, (), fr, frc, cr, crc, ctx.least("torque", None),
-                       tuple(ctx.least("torque", j) for j in JOINTS))
+    return Requirement(theta, True, (), fr, frc, cr, crc, least("torque", None),
+                       tuple(least("torque", j) for j in JOINTS))
+
+
+def _at_theta(problem: GraspProblem, theta: float, loads, fixed, lam_max, search) -> Requirement:
+    v = _rows_at(problem, theta, loads)
+    failing = _pose_failing(problem, v)
+    if failing:
+        return _answers(problem, theta, failing, None)
+    return _answers(problem, theta, (), _Context(problem, theta, loads, v, fixed, lam_max, search).least)
 
 
 def _all_rows(problem: GraspProblem):
@@ -335,13 +346,29 @@ def _all_rows(problem: GraspProblem):
 
 
 class _Context:
-    """The rows and basis quantities at one θ over every load, and the answers built on them."""
+    """The rows and basis quantities at one θ over a finite set of loads, and the answers built on them.
 
-    def __init__(self, problem, theta, constraints, rows_a, rows_b, xp, xh, loads, fixed, lam_max, search):
-        self.problem, self.theta, self.search = problem, theta, search
-        self.constraints, self.rows_a, self.rows_b = constraints, rows_a, rows_b
-        self.xp, self.xh, self.loads, self.fixed, self.lam_max = xp, xh, loads, fixed, lam_max
-        self.n = len(loads[0])
+    ``verdict(problem, λ')`` is the one verdict a reported value is certified
+    by (default: :func:`~grasp2f.evaluate` holds under every load of the set);
+    ``place(k)`` turns the index of a load of the set into the index
+    :attr:`LeastLimit.load` reports (default: itself).
+    """
+
+    def __init__(self, problem, theta, loads, v, fixed, lam_max, search, verdict=None, place=None):
+        n = len(loads[0])
+        self.problem, self.theta, self.search, self.loads, self.n = problem, theta, search, loads, n
+        self.constraints = problem.rows.constraints
+        self.xp = [np.broadcast_to(np.asarray(x, float), (n,)) for x in v.xp]
+        self.xh = [np.broadcast_to(np.asarray(x, float), (n,)) for x in v.xh]
+        self.rows_a = np.stack([np.broadcast_to(np.asarray(a, float), (n,)) for a in v.a]) if v.a else np.zeros((0, n))
+        self.rows_b = np.stack([np.broadcast_to(np.asarray(b, float), (n,)) for b in v.b]) if v.b else np.zeros((0, n))
+        self.fixed, self.lam_max = fixed, lam_max
+        self.verdict = verdict or self._holds_at_every_load
+        self.place = place or (lambda k: k)
+
+    def _holds_at_every_load(self, problem: GraspProblem, lam: float) -> bool:
+        al, f, m = self.loads
+        return bool(np.all(evaluate(problem, self.theta, lam, al, f, m).holds))
 
     def _funcs(self, kind: str, index: int | None) -> _Funcs:
         n, xp, xh = self.n, self.xp, self.xh
@@ -375,20 +402,26 @@ class _Context:
         names = np.repeat(np.array([self.constraints[k].name for k in keep], dtype=object), self.n)
         return a, b, names
 
-    def least(self, kind: str, index: int | None) -> LeastLimit:
+    def solve(self, kind: str, index: int | None, lo: float, hi: float) -> tuple[float, float, int, str]:
+        """The finite minimax over this set's loads: (value, λ'*, index of the load, binding row)."""
+        f = self._funcs(kind, index)
+        value, lam, k = _minimax(f, lo, hi, *self.search)
+        return value, lam, int(f.load[k]), str(f.name[k])
+
+    def least(self, kind: str, index: int | None, solve=None) -> LeastLimit:
+        """One answer: the λ' interval the other rows allow, the minimax on it (``solve``), certified."""
         a, b, names = self._others(kind, index)
         span = _interval(a, b, names, self.fixed, self.lam_max)
         if isinstance(span, str):
             return LeastLimit(None, None, None, None, span)
         lo, hi = span
-        f = self._funcs(kind, index)
-        value, lam, k = _minimax(f, lo, hi, *self.search)
+        value, lam, k, name = (solve or self.solve)(kind, index, lo, hi)
         if not math.isfinite(value):
-            return LeastLimit(None, None, None, None, f"{f.name[k]} fails for every squeeze allowed, whatever the "
+            return LeastLimit(None, None, None, None, f"{name} fails for every squeeze allowed, whatever the "
                               "limit (a contact force with no normal component)")
         value = max(value, 0.0)
         if not math.isfinite(lam):
-            return LeastLimit(value, None, int(f.load[k]), str(f.name[k]),
+            return LeastLimit(value, None, self.place(k), name,
                               "approached only as the squeeze grows without bound (give a largest squeeze)")
         zero = value == 0.0 and kind != "friction"  # a rating of 0: checked at the least positive float
         value = self._certified(kind, index, value, lam)
@@ -396,15 +429,13 @@ class _Context:
             value = 0.0
         if not math.isfinite(value):  # no rating at this squeeze holds by the verdict: rounding of another row
             return LeastLimit(None, None, None, None, f"the verdict fails at λ' = {lam!r} for every rating")
-        return LeastLimit(value, lam, int(f.load[k]), str(f.name[k]))
+        return LeastLimit(value, lam, self.place(k), name)
 
     def _certified(self, kind: str, index: int | None, value: float, lam: float) -> float:
-        """``value``, or the nearest larger float at which evaluate holds at ``lam`` for every load (nan: none)."""
-        al, f, m = self.loads
+        """``value``, or the nearest larger float at which the verdict holds at ``lam`` (nan: none)."""
 
         def holds(_, pts):
-            return np.array([bool(np.all(evaluate(with_limit(self.problem, kind, index, float(p)), self.theta, lam,
-                                                  al, f, m).holds)) for p in pts])
+            return np.array([self.verdict(with_limit(self.problem, kind, index, float(p)), lam) for p in pts])
 
         start = value if kind == "friction" or value > 0 else _TINY
         return float(settle([start], [_BIG], holds)[0])

@@ -128,8 +128,7 @@ def withstand(problem: GraspProblem, angle_deg: float, squeeze: float, alpha=(18
     (False, 'crush contact 2', 210.0, 1.5)
     """
     problem = as_problem(problem)
-    alpha, force, moment = check_pair(alpha, "alpha"), check_pair(force, "force", lo=0.0), check_pair(moment, "moment")
-    box = _check_box(alpha, force, moment)
+    box = check_box(alpha, force, moment)
     angle_deg, squeeze, zero_rtol = check_theta(angle_deg), check_squeeze(squeeze), check_rtol(zero_rtol, "zero_rtol")
     (a_lo, a_hi), (f_lo, f_hi), (m_lo, m_hi) = box
     mm = margin_model(problem, math.radians(angle_deg))
@@ -159,6 +158,18 @@ def withstand(problem: GraspProblem, angle_deg: float, squeeze: float, alpha=(18
 Box = tuple[tuple[float, float], tuple[float, float], tuple[float, float]]
 
 
+def check_box(alpha, force, moment) -> Box:
+    """The load box of :func:`withstand` (and :func:`~grasp2f.require_box`), checked and normalised.
+
+    ``alpha`` is an arc (lo, hi) in degrees, hi < lo passing through 0°
+    (returned with hi moved up by 360° so that lo ≤ hi ≤ lo + 360°);
+    ``force`` a F* range 0 ≤ lo ≤ hi; ``moment`` a M* range lo ≤ hi.  Any
+    other value is a :class:`~grasp2f.ModelError` naming it.
+    """
+    alpha, force, moment = check_pair(alpha, "alpha"), check_pair(force, "force", lo=0.0), check_pair(moment, "moment")
+    return _check_box(alpha, force, moment)
+
+
 def _check_box(alpha, force, moment) -> Box:
     """Validate the load box (one place): finite numbers, F* range in [0, ∞), lo ≤ hi."""
     try:
@@ -180,13 +191,37 @@ def _check_box(alpha, force, moment) -> Box:
     return (a_lo, a_hi), (f_lo, f_hi), (m_lo, m_hi)
 
 
+def box_argmin(cx: float, cy: float, cm: float, box: Box) -> tuple[float, float, float, float]:
+    """Where c_x L_x + c_y L_y + c_M M* is least over the box (L_x = −F* sin α, L_y = F* cos α).
+
+    Separable: α first (g(α) = c_y cos α − c_x sin α at an arc end or its
+    trough), then F* (F_lo if the least g is ≥ 0, else F_hi), then M* (M_lo
+    if c_M ≥ 0, else M_hi).  The load does not depend on the squeeze: the
+    squeeze term of a row is the same at every load.
+
+    Parameters
+    ----------
+    cx, cy, cm : float
+        Coefficients of L_x, L_y, M*.
+    box : ((float, float), (float, float), (float, float))
+        α arc (degrees, ``lo ≤ hi ≤ lo + 360``), F* range, M* range, as
+        :func:`withstand` normalises them.
+
+    Returns
+    -------
+    (g_min, α, F*, M*) : floats
+        The least g over the arc and the load where the sum is least (α in
+        [0°, 360°)).
+    """
+    (a_lo, a_hi), (f_lo, f_hi), (m_lo, m_hi) = box
+    gmin, ag = _arc_min(cy, -cx, a_lo, a_hi - a_lo)
+    return gmin, ag, f_lo if gmin >= 0 else f_hi, m_lo if cm >= 0 else m_hi
+
+
 def _row_worst(row, name: str, lam: float, box: Box, to_margin: float, zero_rtol: float) -> tuple[RowWorst, bool]:
     """One row's minimum over the box (separable: α, then F*, then M*) and whether it holds."""
-    (a_lo, a_hi), (f_lo, f_hi), (m_lo, m_hi) = box
     c0, cl, cx, cy, cm = (float(v) for v in row)
-    gmin, ag = _arc_min(cy, -cx, a_lo, a_hi - a_lo)
-    fw = f_lo if gmin >= 0 else f_hi
-    mw = m_lo if cm >= 0 else m_hi
+    gmin, ag, fw, mw = box_argmin(cx, cy, cm, box)
     val = c0 + cl * lam + fw * gmin + cm * mw
     # within rounding of the summands
     tol = zero_rtol * (abs(c0) + abs(cl * lam) + (abs(cx) + abs(cy)) * fw + abs(cm * mw))
