@@ -7,6 +7,7 @@ The public API (everything else is private):
 * answers: :func:`feasible_angles`, :func:`feasible_angles_many`,
   :func:`load_tolerance`, :func:`adaptive_tolerance`, :func:`evaluate`,
   :func:`squeeze_range`, :func:`squeeze_interval`, :func:`squeeze_function`, :func:`withstand`,
+  :func:`require`, :func:`require_box`,
   :func:`optimize`, :func:`motion` (with :func:`read_trajectory`, :class:`Body`)
 * quality: :func:`force_closure`, :func:`epsilon_l1`, :func:`disturbance_radius`,
   :func:`epsilon_linf`, :func:`gws_volume`, :func:`min_singular`, :func:`grasp_isotropy`,
@@ -43,7 +44,7 @@ _WHERE = {
     "model.hand": ("Hand",),
     "quality": ("GraspQuality", "disturbance_radius", "epsilon_l1", "epsilon_linf", "force_closure", "grasp_isotropy",
                 "grasp_quality", "gws_volume", "least_friction_closure", "min_singular"),
-    "require": ("LeastLimit", "RequireResult", "Requirement", "require"),
+    "require": ("LeastLimit", "RequireResult", "Requirement", "require", "require_box"),
     "squeeze": ("SqueezeInterval", "squeeze_function", "squeeze_interval", "squeeze_range"),
     "tolerance": ("AdaptiveBand", "LoadBand", "ToleranceResult", "adaptive_tolerance", "load_envelope",
                   "load_tolerance"),
@@ -62,7 +63,7 @@ __all__ = [
     "evaluate", "Evaluation",
     "squeeze_range", "squeeze_interval", "squeeze_function", "SqueezeInterval",
     "withstand", "WithstandResult",
-    "require", "RequireResult", "Requirement", "LeastLimit",
+    "require", "require_box", "RequireResult", "Requirement", "LeastLimit",
     "motion", "motion_blocks", "motion_loads", "body_of", "Body", "MotionLoads", "MotionBlock", "MotionResult",
     "Trajectory", "read_trajectory", "iter_trajectory", "spool_trajectory",
     "optimize", "OptimizeResult",
@@ -134,7 +135,7 @@ if TYPE_CHECKING:  # static checkers see the eager imports
         least_friction_closure,
         min_singular,
     )
-    from .require import LeastLimit, Requirement, RequireResult, require
+    from .require import LeastLimit, Requirement, RequireResult, require, require_box
     from .squeeze import SqueezeInterval, squeeze_function, squeeze_interval, squeeze_range
     from .tolerance import AdaptiveBand, LoadBand, ToleranceResult, adaptive_tolerance, load_envelope, load_tolerance
     from .trajectory import Trajectory, iter_trajectory, read_trajectory, spool_trajectory

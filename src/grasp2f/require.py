@@ -37,15 +37,51 @@ the allowed λ' interval or a crossing of two requirement functions — to
 value for every load; where the least value is only approached as λ' → ∞ it
 is reported with ``squeeze=None`` (``attained`` False).
 
+A box of loads (:func:`require_box`: α on an arc, possibly through 0°, F* ∈
+[F_lo, F_hi], M* ∈ [M_lo, M_hi], as :func:`~grasp2f.withstand` takes it),
+every load held at one λ'.  Each basis quantity is linear in the load
+(L_x, L_y, M*) = (−F* sin α, F* cos α, M*) — Eq. 3.39 for the contact forces,
+Eq. 3.132 for the torques — so X_j = F* g_j(α) + p_j M* + λ' h_j with
+g_j(α) = A_j cos α + B_j sin α, and:
+
+* every row of the model (unisense, friction at a configured μ, crush
+  Eq. 4.15, torque Eq. 4.26), and every need that is one quantity (crush:
+  C'in; torque: ±τ'_j), is least (largest) over the box at one load that does
+  not depend on λ' (its λ' term is the same at every load): an arc end or the
+  sinusoid's trough (crest), then an end of F*, then of M*
+  (:func:`~grasp2f.withstand.box_argmin`, ``withstand``'s own closed form).
+  On the finite set of those loads the λ' interval the other rows allow, and
+  the crush and torque answers, are exact: each need's envelope is one of the
+  functions of the set.
+* the friction need ±C'it / C'in is linear-fractional in the load.  At a
+  fixed α it is linear-fractional in (F*, M*) on a rectangle where C'in > 0
+  (the unisense rows hold over the box), so largest at a corner.  At a corner
+  N/D = (F* g_t + n_0) / (F* g_n + d_0) along α has a derivative with the sign
+  of K + P sin α + Q cos α with K = F* (B_t A_n − A_t B_n), P = A_n n_0 −
+  A_t d_0, Q = B_t d_0 − B_n n_0 (n_0, d_0 the M* and λ' terms of C'it and
+  C'in): a sinusoid, zero at two α in closed form.  So at
+  any λ' the largest need over the box, R(λ'), is the largest at 4 corners ×
+  (2 arc ends + 2 critical α): exact at one λ'.  Its least value over the
+  interval is found by exchange: the finite minimax above on a set S of box
+  loads gives v_S at λ'_S, a lower bound (S is in the box); R(λ'_S) is an
+  upper bound.  When R(λ'_S) − v_S ≤ ``rtol`` · R(λ'_S), R(λ'_S) at λ'_S is
+  the answer; else the candidates at λ'_S join S and the minimax is solved
+  again.  The worst load at a critical α moves smoothly with λ', and the
+  piece it adds touches R at λ'_S to second order, so the gap closes
+  quadratically: a few rounds (at most ``max_rounds``, else a ModelError).
+
+A box of zero width is the one nominal load: the same set of one load, the
+same break points, the same answer as :func:`require`.
+
 Then the one verdict (:mod:`grasp2f.certify`): at the reported value and
-squeeze, :func:`~grasp2f.evaluate` holds for every load — where a rounding
-makes it fail the value moves up by ulps until it holds
-(:func:`~grasp2f.certify.settle`).
+squeeze, :func:`~grasp2f.evaluate` holds for every load (for a box:
+:func:`~grasp2f.withstand` holds) — where a rounding makes it fail the value
+moves up by ulps until it holds (:func:`~grasp2f.certify.settle`).
 """
 
 from __future__ import annotations
 
-__all__ = ["LeastLimit", "Requirement", "RequireResult", "require", "with_limit"]
+__all__ = ["LeastLimit", "Requirement", "RequireResult", "require", "require_box", "with_limit"]
 
 import math
 import sys
@@ -63,6 +99,7 @@ from .checks import (
     check_squeeze,
     check_squeeze_max,
 )
+from .constraints import margin_model
 from .errors import ModelError
 from .evaluate import _RAD, evaluate
 from .model.grasp import sincos_deg
@@ -70,6 +107,7 @@ from .model.hand import JOINTS
 from .model.ops import NUMPY_OPS
 from .model.rows import GEOMETRIC, row_values
 from .problem import GraspProblem, as_problem
+from .withstand import Box, box_argmin, check_box, withstand
 
 _BIG = sys.float_info.max  # "no limit" on the other contact or joints when the config sets none
 _TINY = 5e-324  # the least positive rating a GraspProblem accepts, for a least value of 0
@@ -77,6 +115,8 @@ RTOL = 1e-12
 """Default ``rtol`` of :func:`require`: a function within it (relative) of the pair's crossing is not above it."""
 MAX_PAIRS = 10_000
 """Default ``max_pairs`` of :func:`require` (the break-point search ends after a few pairs in practice)."""
+MAX_ROUNDS = 100
+"""Default ``max_rounds`` of :func:`require_box` (the exchange of worst loads ends after a few rounds)."""
 
 
 @dataclass(frozen=True)
@@ -161,13 +201,19 @@ class RequireResult:
     Attributes
     ----------
     load_angle_deg, force, moment : ndarray, shape (n,)
-        The loads (α in degrees, F*, M*), in the order ``LeastLimit.load`` indexes.
+        The loads (α in degrees, F*, M*), in the order ``LeastLimit.load``
+        indexes: those given to :func:`require`; for :func:`require_box`, the
+        worst loads of the box where the answers are attained (α in [0°, 360°)).
     squeeze : float or None
         The fixed λ', or None: free (one value for every load, chosen per answer).
     squeeze_max : float
         The largest free λ' (inf: unbounded).
     results : tuple of Requirement
         One per grasp angle, in the order given.
+    box : ((float, float), (float, float), (float, float)) or None
+        :func:`require_box`'s box: the α arc (degrees, lo ≤ hi ≤ lo + 360°;
+        hi > 360° passes through 0°), the F* range and the M* range; None
+        for :func:`require`.
     """
 
     load_angle_deg: np.ndarray
@@ -176,6 +222,7 @@ class RequireResult:
     squeeze: float | None
     squeeze_max: float
     results: tuple[Requirement, ...]
+    box: Box | None = None
 
 
 def with_limit(problem: GraspProblem, kind: str, index: int | None, value: float) -> GraspProblem:
@@ -263,9 +310,7 @@ def require(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=1.0, m
     (0.5, 1.0, 'friction contact 1')
     """
     problem = as_problem(problem)
-    thetas = np.atleast_1d(check_grasp_angle(angle_deg, "angle_deg"))
-    if thetas.ndim != 1:
-        raise ModelError(f"angle_deg must be a number or a 1-D array of grasp angles (got shape {thetas.shape})")
+    thetas = _check_thetas(angle_deg)
     al, f, m = check_load_arrays(load_angle_deg, force, moment)
     shape = check_broadcast(load_angle_deg=al, force=f, moment=m)
     if len(shape) > 1:
@@ -278,6 +323,91 @@ def require(problem: GraspProblem, angle_deg, load_angle_deg=180.0, force=1.0, m
     search = (check_rtol(rtol, "rtol"), check_count(max_pairs, "max_pairs"))
     results = tuple(_at_theta(problem, float(th), (al, f, m), fixed, lam_max, search) for th in thetas)
     return RequireResult(al, f, m, fixed, lam_max, results)
+
+
+def require_box(problem: GraspProblem, angle_deg, alpha=(180.0, 180.0), force=(1.0, 1.0), moment=(0.0, 0.0), *,
+                squeeze=None, squeeze_max=math.inf, rtol: float = RTOL, max_pairs: int = MAX_PAIRS,
+                max_rounds: int = MAX_ROUNDS) -> RequireResult:
+    """The least friction coefficient, crush rating and torque ratings for every load of a box, exact.
+
+    :func:`require` over the box :func:`~grasp2f.withstand` checks: with one
+    constant squeeze for the whole box, the least value of each limit such
+    that every load α ∈ arc, F* ∈ [F_lo, F_hi], M* ∈ [M_lo, M_hi] holds, and
+    the worst load of the box, where the least value is attained (see the
+    module docstring: closed-form worst loads, no grid over the box).
+
+    Parameters
+    ----------
+    problem : GraspProblem or Spec
+    angle_deg : float or array_like, shape (m,)
+        Grasp angles θ, degrees, in [1e-9°, 180° − 1e-9°].
+    alpha : (float, float)
+        Load directions, degrees, counter-clockwise from ``alpha[0]`` to
+        ``alpha[1]`` (at most 360° long); ``alpha[1] < alpha[0]`` is the arc
+        through 0°, e.g. (350, 10).  Default the nominal direction 180°.
+    force : (float, float)
+        F* range, 0 ≤ lo ≤ hi (normalised by F_nom; default 1).
+    moment : (float, float)
+        M* range, lo ≤ hi (normalised by r F_nom; default 0).
+    squeeze, squeeze_max, rtol, max_pairs
+        As for :func:`require`.  ``rtol`` also ends the exchange of worst
+        loads of the friction answers: the least value reported is at most
+        ``rtol`` (relative) above the least over the box.
+    max_rounds : int
+        Most exchange rounds of a friction answer, ≥ 1 (default 100; it ends
+        after a few); not ended by then is a :class:`~grasp2f.ModelError`.
+
+    Returns
+    -------
+    RequireResult
+        With ``box`` set; ``LeastLimit.load`` indexes the worst loads in
+        ``load_angle_deg``, ``force``, ``moment``.  At the value and squeeze
+        reported :func:`~grasp2f.withstand` holds over the box
+        (:func:`with_limit`); with any smaller value no squeeze allowed holds
+        every load.  A box of zero width gives :func:`require`'s answer at
+        that load.
+
+    Raises
+    ------
+    ModelError
+        An argument outside its range, named in the message.
+
+    Examples
+    --------
+    The thesis pinch at θ = 90° needs μ = 1/2 under the nominal load.  A
+    load that may also turn 30° either way and grow to F* = 1.2 needs
+    μ = 3√3/4: at α = 210°, F* = 1.2 contact 1 carries C'1t = 0.6 cos 30°
+    against C'1n = λ' − 0.3, and the torque limits allow at most λ' = 0.7
+    over the box:
+
+    >>> from grasp2f import load_config, require_box
+    >>> res = require_box(load_config("configs/whalen1988.toml"), 90.0, alpha=(150, 210), force=(0.5, 1.2))
+    >>> r = res.results[0]
+    >>> k = r.friction.load
+    >>> round(r.friction.least, 12), round(r.friction.squeeze, 12), r.friction.binding
+    (1.299038105677, 0.7, 'friction contact 1')
+    >>> float(res.load_angle_deg[k]), float(res.force[k]), float(res.moment[k])
+    (210.0, 1.2, 0.0)
+    """
+    problem = as_problem(problem)
+    thetas = _check_thetas(angle_deg)
+    box = check_box(alpha, force, moment)
+    fixed = None if squeeze is None else check_squeeze(squeeze)
+    lam_max = check_squeeze_max(squeeze_max)
+    search = (check_rtol(rtol, "rtol"), check_count(max_pairs, "max_pairs"))
+    rounds = check_count(max_rounds, "max_rounds")
+    sink: dict[tuple[float, float, float], int] = {}
+    results = tuple(_Box(problem, float(th), box, fixed, lam_max, search, rounds, sink).requirement()
+                    for th in thetas)
+    al, f, m = (np.array([load[q] for load in sink], float) for q in range(3))
+    return RequireResult(al, f, m, fixed, lam_max, results, box)
+
+
+def _check_thetas(angle_deg) -> np.ndarray:
+    thetas = np.atleast_1d(check_grasp_angle(angle_deg, "angle_deg"))
+    if thetas.ndim != 1:
+        raise ModelError(f"angle_deg must be a number or a 1-D array of grasp angles (got shape {thetas.shape})")
+    return thetas
 
 
 # --- one grasp angle ---------------------------------------------------------------------------------------
@@ -439,6 +569,144 @@ class _Context:
 
         start = value if kind == "friction" or value > 0 else _TINY
         return float(settle([start], [_BIG], holds)[0])
+
+
+Load = tuple[float, float, float]
+
+
+def _arrays(loads) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A list of (α, F*, M*) as three arrays."""
+    return tuple(np.array([ld[q] for ld in loads], float) for q in range(3))  # type: ignore[return-value]
+
+
+class _Box:
+    """The answers at one θ over a box of loads (module docstring): worst loads in closed form, then exchange.
+
+    ``sink`` collects the worst loads reported (shared by every θ of a call):
+    load → its index in :attr:`RequireResult.load_angle_deg` etc.
+    """
+
+    def __init__(self, problem, theta, box: Box, fixed, lam_max, search, rounds: int, sink: dict):
+        self.problem, self.theta, self.box, self.search, self.rounds, self.sink = (
+            problem, theta, box, search, rounds, sink)
+        self.fixed, self.lam_max = fixed, lam_max
+        # the basis quantities over the load: X_j = px_j L_x + py_j L_y + pm_j M* + λ' h_j (Eq. 3.39, 3.132)
+        t = np.full(3, theta) * _RAD
+        eye = np.eye(3)
+        v = row_values(problem, problem.rows, np.sin(t), np.cos(t), eye[0], eye[1], eye[2], NUMPY_OPS,
+                       torques=problem.hand is not None)
+        self.failing = _pose_failing(problem, v)
+        if self.failing:
+            return
+        self.p = np.array([np.broadcast_to(np.asarray(x, float), (3,)) for x in v.xp])
+        self.h = np.array([float(np.broadcast_to(np.asarray(x, float), (3,))[0]) for x in v.xh])
+        seeds: dict[Load, None] = {}
+        mm = margin_model(problem, math.radians(theta))  # as withstand finds each row's worst load: the same bits
+        for row in np.asarray(mm.coefficients).reshape(-1, 5):
+            seeds[box_argmin(float(row[2]), float(row[3]), float(row[4]), box)[1:]] = None
+        for px, py, pm in self.p:  # each quantity where it is largest and least: the crush and torque needs
+            for sgn in (1.0, -1.0):
+                seeds[box_argmin(sgn * float(px), sgn * float(py), sgn * float(pm), box)[1:]] = None
+        self.seeds = seeds
+        self.ctx = self._context(list(seeds), fixed, lam_max)
+
+    def _context(self, loads: list, fixed, lam_max) -> _Context:
+        arrays = _arrays(loads)
+        return _Context(self.problem, self.theta, arrays, _rows_at(self.problem, self.theta, arrays), fixed,
+                        lam_max, self.search, verdict=self.verdict, place=self.place)
+
+    def requirement(self) -> Requirement:
+        if self.failing:
+            return _answers(self.problem, self.theta, self.failing, None)
+        return _answers(self.problem, self.theta, (), self.least)
+
+    def least(self, kind: str, index: int | None) -> LeastLimit:
+        return self.ctx.least(kind, index, self.solve_friction if kind == "friction" else self.solve_at_seeds)
+
+    def verdict(self, problem: GraspProblem, lam: float) -> bool:
+        """The box verdict: :func:`~grasp2f.withstand` holds."""
+        (a_lo, a_hi), force, moment = self.box
+        return withstand(problem, self.theta, lam, (a_lo, a_hi), force, moment).holds
+
+    def place(self, load: Load) -> int:
+        return self.sink.setdefault(load, len(self.sink))
+
+    def _load(self, ctx: _Context, k: int) -> Load:
+        al, f, m = ctx.loads
+        return float(al[k]), float(f[k]), float(m[k])
+
+    def solve_at_seeds(self, kind: str, index: int | None, lo: float, hi: float) -> tuple[float, float, Load, str]:
+        """Crush and torque: the finite minimax on the seeds is exact over the box."""
+        value, lam, k, name = self.ctx.solve(kind, index, lo, hi)
+        return value, lam, self._load(self.ctx, k), name
+
+    def solve_friction(self, kind: str, index: int | None, lo: float, hi: float) -> tuple[float, float, Load, str]:
+        """The exchange of worst loads (module docstring): v_S ≤ least ≤ R(λ'_S), until they meet within rtol."""
+        rtol = self.search[0]
+        loads = dict(self.seeds)
+        ctx = self.ctx
+        for _ in range(self.rounds):
+            value, lam, k, name = ctx.solve(kind, index, lo, hi)
+            here = self._load(ctx, k)
+            if not (math.isfinite(value) and math.isfinite(lam)):
+                return value, lam, here, name  # none, or the limit as λ' → ∞ (the same at every load)
+            cand = self.candidates(index, lam)
+            cc = self._context(cand, None, math.inf)
+            f = cc._funcs(kind, index)
+            vals = _values(f, lam)
+            j = int(np.argmax(vals))
+            top = float(vals[j])
+            if not top > value:
+                return value, lam, here, name
+            new = [ld for ld in cand if ld not in loads]
+            if top - value <= rtol * abs(top) or not new:
+                return top, lam, cand[int(f.load[j])], str(f.name[j])
+            loads.update(dict.fromkeys(new))
+            ctx = self._context(list(loads), self.fixed, self.lam_max)
+        raise ModelError(f"require_box: the exchange of worst loads took max_rounds = {self.rounds} rounds without "
+                         "ending (raise max_rounds)")
+
+    def candidates(self, index: int | None, lam: float) -> list[Load]:
+        """The loads where a friction need ±C'it/C'in can be largest over the box at λ' = ``lam``.
+
+        At each corner (F*, M*): the arc ends and the zeros of the derivative
+        along α.  With N = F* (A_t cos α + B_t sin α) + n_0 (C'it) and
+        D = F* (A_n cos α + B_n sin α) + d_0 (C'in), n_0 = pm_t M* + λ' h_t,
+        d_0 = pm_n M* + λ' h_n, the numerator of (N/D)' is F* times
+
+            K + P sin α + Q cos α,   K = F* (B_t A_n − A_t B_n),
+            P = A_n n_0 − A_t d_0,   Q = B_t d_0 − B_n n_0,
+
+        zero where cos(α − φ) = −K/ρ (ρ = hypot(P, Q), φ = atan2(P, Q)).  The
+        sign of N does not move the zeros: both signs share them.  −K/ρ is
+        clamped into [−1, 1] (a tangency rounded past 1 keeps its point; a
+        point that is no extremum is one more load of the box, harmless).
+        """
+        (a_lo, a_hi), (f_lo, f_hi), (m_lo, m_hi) = self.box
+        p, h = self.p, self.h
+        out: dict[Load, None] = {}
+        for i in (1, 2) if index is None else (index,):
+            n, t = 2 * (i - 1), 2 * (i - 1) + 1
+            at, bt = float(p[t, 1]), -float(p[t, 0])  # X = F* (A cos α + B sin α) + ...: A = p_y, B = −p_x
+            an, bn = float(p[n, 1]), -float(p[n, 0])
+            for fv in dict.fromkeys((f_lo, f_hi)):
+                for mv in dict.fromkeys((m_lo, m_hi)):
+                    alphas = [a_lo, a_hi]
+                    n0 = float(p[t, 2]) * mv + lam * float(h[t])
+                    d0 = float(p[n, 2]) * mv + lam * float(h[n])
+                    k0 = fv * (bt * an - at * bn)
+                    pc, qc = an * n0 - at * d0, bt * d0 - bn * n0
+                    rho = math.hypot(pc, qc)
+                    if fv > 0.0 and rho > 0.0 and math.isfinite(rho):
+                        phi = math.degrees(math.atan2(pc, qc))
+                        w = math.degrees(math.acos(min(1.0, max(-1.0, -k0 / rho))))
+                        for ac in (phi - w, phi + w):
+                            k = (ac - a_lo) % 360.0
+                            if k <= a_hi - a_lo:
+                                alphas.append(a_lo + k)
+                    for a in alphas:
+                        out[(a % 360.0, fv, mv)] = None
+        return list(out)
 
 
 def _interval(a, b, names, fixed, lam_max):
