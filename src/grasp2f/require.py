@@ -493,6 +493,7 @@ class _Context:
         self.rows_a = np.stack([np.broadcast_to(np.asarray(a, float), (n,)) for a in v.a]) if v.a else np.zeros((0, n))
         self.rows_b = np.stack([np.broadcast_to(np.asarray(b, float), (n,)) for b in v.b]) if v.b else np.zeros((0, n))
         self.fixed, self.lam_max = fixed, lam_max
+        self.boxed = verdict is not None  # the verdict is a box's: the λ' interval's ends are certified by it too
         self.verdict = verdict or self._holds_at_every_load
         self.place = place or (lambda k: k)
 
@@ -541,7 +542,9 @@ class _Context:
     def least(self, kind: str, index: int | None, solve=None) -> LeastLimit:
         """One answer: the λ' interval the other rows allow, the minimax on it (``solve``), certified."""
         a, b, names = self._others(kind, index)
-        span = _interval(a, b, names, self.fixed, self.lam_max)
+        unlimited = with_limit(self.problem, kind, index, _BIG)  # the other rows alone, by the one verdict
+        span = _interval(a, b, names, self.fixed, self.lam_max,
+                         (lambda x: self.verdict(unlimited, x)) if self.boxed else None)
         if isinstance(span, str):
             return LeastLimit(None, None, None, None, span)
         lo, hi = span
@@ -568,6 +571,8 @@ class _Context:
             return np.array([self.verdict(with_limit(self.problem, kind, index, float(p)), lam) for p in pts])
 
         start = value if kind == "friction" or value > 0 else _TINY
+        if not holds(None, [start])[0] and not holds(None, [_BIG])[0]:
+            return math.nan  # no rating holds: the other rows fail at lam by the verdict's rounding
         return float(settle([start], [_BIG], holds)[0])
 
 
@@ -709,10 +714,11 @@ class _Box:
         return list(out)
 
 
-def _interval(a, b, names, fixed, lam_max):
+def _interval(a, b, names, fixed, lam_max, verdict=None):
     """The λ' the rows a_k + b_k λ' ≥ 0 allow within [0, lam_max] (or at ``fixed``): (lo, hi) or why not.
 
-    Both ends hold by the verdict (every row ≥ 0 in floating point): an end
+    Both ends hold by the verdict (every row ≥ 0 in floating point, and
+    ``verdict(λ')`` when given: the box verdict of the other rows): an end
     that fails by rounding moves inward (:func:`~grasp2f.certify.settle`).
     """
     def ok(x: float) -> np.ndarray:
@@ -720,7 +726,7 @@ def _interval(a, b, names, fixed, lam_max):
             return a + b * x >= 0
 
     def holds(_, pts):
-        return np.array([bool(np.all(ok(float(p)))) for p in pts])
+        return np.array([bool(np.all(ok(float(p)))) and (verdict is None or verdict(float(p))) for p in pts])
 
     if fixed is not None:
         good = ok(fixed)

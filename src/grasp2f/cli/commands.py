@@ -264,8 +264,8 @@ def withstand(
             fail("--load-angle and --alpha: give one of them (--alpha is the old spelling)")
         deprecated("--alpha", "--load-angle")
     arc = load_angle if load_angle is not None else alpha
-    box = (_box_side(arc, "--load-angle" if load_angle is not None else "--alpha", arc=True),
-           _box_side(force, "--force"), _box_side(moment_range, "--moment"))
+    box = (box_side(arc, "--load-angle" if load_angle is not None else "--alpha", arc=True),
+           box_side(force, "--force"), box_side(moment_range, "--moment"))
     nominal = arc is None and force is None and moment_range is None
     said: list[bool] = []
 
@@ -280,8 +280,9 @@ def withstand(
     run(configs, work, output, opts=grasp_overrides(angle, squeeze))
 
 
-def _box_side(text: str | None, option: str, arc: bool = False) -> tuple[float, ...] | None:
-    """One side of a ``withstand`` box; None: the nominal value.  Bad ranges exit 2 naming the option."""
+def box_side(text: str | None, option: str, arc: bool = False) -> tuple[float, ...] | None:
+    """One side of a ``withstand`` (or ``require``) box; None: the nominal value.  Bad ranges exit 2 naming the
+    option."""
     if text is None:
         return None
     from ..errors import ModelError

@@ -15,7 +15,8 @@ from ..errors import ConfigError, ConfigProblem, ModelError
 from .exits import ExitCode
 from .runner import Out
 
-__all__ = ["envelope", "evaluate", "feasible", "motion", "of", "optimize", "squeeze", "tolerance", "withstand"]
+__all__ = ["box_of", "envelope", "evaluate", "feasible", "motion", "of", "optimize", "squeeze", "tolerance",
+           "withstand"]
 
 
 def _tables(name: str, *args) -> Callable[[], list]:
@@ -116,6 +117,23 @@ def envelope(spec, step_deg: float = 15.0, *, command: str = "envelope") -> Out:
                result=dirs)
 
 
+def box_of(spec, alpha: tuple[float, ...] | None = None, force: tuple[float, ...] | None = None,
+           moment: tuple[float, ...] | None = None) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
+    """A box of loads from the options (None: the nominal value), in the model's units (α degrees, F*, M*).
+
+    ``force`` and ``moment`` are in the config's units (N and N·m for an SI config), converted as the
+    config reads [load] force and moment.
+    """
+    a = alpha or (spec.load.angle_deg,) * 2
+    f = force or (1.0, 1.0)
+    m = (spec.load.moment,) * 2 if moment is None else moment
+    if force is not None and spec.is_si:
+        f = tuple(v / spec.force_N(1.0) for v in f)  # N → F*, as the config reads [load] force
+    if moment is not None and spec.is_si:
+        m = tuple(v / spec.moment_Nm(1.0) for v in m)  # N·m → M*, as the config reads [load] moment
+    return a, f, m
+
+
 def withstand(spec, alpha: tuple[float, ...] | None = None, force: tuple[float, ...] | None = None,
               moment: tuple[float, ...] | None = None, *, check: bool = False) -> Out:
     """``grasp2f withstand``: the exact worst case over a box of loads (None: the nominal value).
@@ -126,14 +144,7 @@ def withstand(spec, alpha: tuple[float, ...] | None = None, force: tuple[float, 
     from ..withstand import withstand as _withstand
 
     theta, lam = spec.need_grasp("withstand")
-    a = alpha or (spec.load.angle_deg,) * 2
-    f = force or (1.0, 1.0)
-    m = (spec.load.moment,) * 2 if moment is None else moment
-    if force is not None and spec.is_si:
-        f = tuple(v / spec.force_N(1.0) for v in f)  # N → F*, as the config reads [load] force
-    if moment is not None and spec.is_si:
-        m = tuple(v / spec.moment_Nm(1.0) for v in m)  # N·m → M*, as the config reads [load] moment
-    res = _withstand(spec.problem, theta, lam, a, f, m)
+    res = _withstand(spec.problem, theta, lam, *box_of(spec, alpha, force, moment))
     return of("withstand", res, spec, res, code=ExitCode.CHECK_FAILED if check and not res.holds else ExitCode.OK)
 
 

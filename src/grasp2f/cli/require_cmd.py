@@ -1,10 +1,10 @@
 """``grasp2f require``: the least limits a grasp needs — the command, its JSON document and its tables.
 
-The numbers are :func:`grasp2f.require.require`'s; this module reads the
-options, the loads (the nominal one, or every sample of ``--trajectory`` as
-``grasp2f motion`` reads it) and renders the result: ``grasp2f.require/1``
-JSON, rich tables, CSV.  SI configs add newtons and N·m (a least rating is
-converted upward, so that the number typed back into the config still holds).
+The numbers are :func:`grasp2f.require.require`'s (:func:`~grasp2f.require.require_box`'s for a box);
+this module reads the options, the loads (the nominal one, every load of a box ``--load-angle/--force/--moment
+LO:HI`` as ``grasp2f withstand`` takes it, or every sample of ``--trajectory`` as ``grasp2f motion`` reads it)
+and renders the result: ``grasp2f.require/1`` JSON, rich tables, CSV.  SI configs add newtons and N·m (a least
+rating is converted upward, so that the number typed back into the config still holds).
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ import typer
 
 from ..model.hand import JOINTS
 from .app import app
-from .commands import TABLES, AngleOpt, ConfigsArg, LoadAngleOpt, MomentOpt, output_options
+from .commands import TABLES, AngleOpt, ConfigsArg, box_side, output_options
 from .exits import fail
 from .runner import Out, Output, grasp_overrides, run, squeeze_max_of
 
@@ -27,27 +27,35 @@ REQUIRE_SCHEMA = "grasp2f.require/1"
 
 
 class _Loads:
-    """The loads of one run and how to name one of them: the nominal load, or the samples of a trajectory."""
+    """The loads of one run and how to name one of them: the nominal load, the samples of a trajectory, or the
+    worst loads of a box (``box``: the box, normalised as :func:`grasp2f.withstand` holds it)."""
 
-    def __init__(self, alpha, force, moment, t=None, source: str | None = None):
-        self.alpha, self.force, self.moment, self.t, self.source = alpha, force, moment, t, source
+    def __init__(self, alpha, force, moment, t=None, source: str | None = None, box=None):
+        self.alpha, self.force, self.moment, self.t, self.source, self.box = alpha, force, moment, t, source, box
 
     @property
     def kind(self) -> str:
-        return "nominal" if self.t is None else "trajectory"
+        return "box" if self.box is not None else "nominal" if self.t is None else "trajectory"
 
     def item(self, spec, k: int) -> dict:
         d = {"index": k, "angle_deg": float(self.alpha[k]), "force": float(self.force[k]),
              "moment": float(self.moment[k])}
+        if self.box is not None:  # a worst load of the box: where, not which of a list
+            del d["index"]
         if self.t is not None:
             d["t"] = float(self.t[k])
         if spec.is_si:
             d["force_N"], d["moment_Nm"] = spec.force_N(d["force"]), spec.moment_Nm(d["moment"])
         return d
 
-    def where(self, k: int | None) -> str:
+    def where(self, spec, k: int | None) -> str:
         if k is None:
             return ""
+        if self.box is not None:
+            a, f, m = (float(x[k]) for x in (self.alpha, self.force, self.moment))
+            if spec.is_si:
+                return f"α = {a:g}°, F = {spec.force_N(f):.6g} N, M = {spec.moment_Nm(m):.6g} N·m"
+            return f"α = {a:g}°, F* = {f:g}, M* = {m:g}"
         return "nominal load" if self.t is None else f"t = {float(self.t[k]):g} s"
 
 
@@ -101,8 +109,14 @@ def _configured(spec) -> dict:
 def require_doc(spec, res, loads: _Loads) -> dict:
     """``grasp2f.require/1``: per grasp angle the least friction, crush and torque limits."""
     doc: dict = {"schema": REQUIRE_SCHEMA, "source": spec.source, "units": spec.system}
-    ld: dict = {"kind": loads.kind, "count": len(loads.alpha)}
-    if loads.t is None:
+    ld: dict = {"kind": loads.kind, "count": None if loads.box is not None else len(loads.alpha)}
+    if loads.box is not None:  # as grasp2f.withstand/1 writes its box
+        (a_lo, a_hi), (f_lo, f_hi), (m_lo, m_hi) = loads.box
+        ld["box"] = {"alpha_deg": [a_lo, a_hi], "force": [f_lo, f_hi], "moment": [m_lo, m_hi]}
+        if spec.is_si:
+            ld["box"]["force_N"] = [spec.force_N(v) for v in (f_lo, f_hi)]
+            ld["box"]["moment_Nm"] = [spec.moment_Nm(v) for v in (m_lo, m_hi)]
+    elif loads.t is None:
         ld["load"] = loads.item(spec, 0)
         del ld["load"]["index"]
     else:
@@ -220,7 +234,16 @@ def _rows(spec, r):
 
 
 def _heading(spec, res, loads: _Loads) -> str:
-    if loads.t is None:
+    if loads.box is not None:
+        from .tables import arc_text
+
+        (f_lo, f_hi), (m_lo, m_hi) = loads.box[1:]
+        if spec.is_si:
+            what = (f"every load α ∈ {arc_text(loads.box[0])}, F ∈ [{spec.force_N(f_lo):.6g}, "
+                    f"{spec.force_N(f_hi):.6g}] N, M ∈ [{spec.moment_Nm(m_lo):.6g}, {spec.moment_Nm(m_hi):.6g}] N·m")
+        else:
+            what = f"every load α ∈ {arc_text(loads.box[0])}, F* ∈ [{f_lo:g}, {f_hi:g}], M* ∈ [{m_lo:g}, {m_hi:g}]"
+    elif loads.t is None:
         a, f, m = (float(x[0]) for x in (loads.alpha, loads.force, loads.moment))
         if spec.is_si:
             what = f"load α = {a:g}°, F = {spec.force_N(f):.6g} N, M = {spec.moment_Nm(m):.6g} N·m"
@@ -288,7 +311,7 @@ def require_tables(spec, res, loads: _Loads, sweep: bool) -> list:
                 bind = ll.why or bind
             t.add(label, _unit(spec, kind), num(_configured_text(spec, kind, conf), _configured_value(spec, kind, conf))
                   if conf is not None else "—", least, num(_squeeze_text(spec, ll), _squeeze_value(spec, ll)),
-                  loads.where(ll.load) if ll.least is not None else "", bind)
+                  loads.where(spec, ll.load) if ll.least is not None else "", bind)
         out.append(t)
     return out
 
@@ -311,11 +334,25 @@ def require(
     trajectory: Annotated[str | None, typer.Option(
         "--trajectory", metavar="MOVE.csv",
         help="Every sample of this move must be held (as `grasp2f motion` reads it; needs [load] mass).")] = None,
-    load_angle: LoadAngleOpt = None,
-    moment: MomentOpt = None,
+    load_angle: Annotated[str | None, typer.Option(
+        "--load-angle", metavar="DEG|LO:HI",
+        help="Load direction α in degrees (overrides [load] angle_deg), or every direction counter-clockwise from "
+        "LO to HI (350:10 is the arc through 0°) as `grasp2f withstand` takes it.")] = None,
+    force: Annotated[str | None, typer.Option(
+        "--force", metavar="F*|LO:HI",
+        help="Load magnitudes F* of a box (N in SI configs; default the nominal one); one value: that one.")] = None,
+    moment: Annotated[str | None, typer.Option(
+        "--moment", metavar="M*|LO:HI",
+        help="Load moment M* (N·m in SI configs; overrides [load] moment), or every moment from LO to HI.")] = None,
     output: Output = TABLES,
 ):
-    """The least friction coefficient, crush rating and joint torque ratings this grasp needs, exact."""
+    """The least friction coefficient, crush rating and joint torque ratings this grasp needs, exact.
+
+    Under the nominal load, every sample of --trajectory, or every load of a box: a LO:HI range for
+    --load-angle, --moment, or --force (a box side not given is the nominal value). With one squeeze
+    for the whole box, each least value comes with the worst load of the box (α, F, M), where it is
+    attained. Free squeeze (default): any λ' ≥ 0, up to --squeeze-max.
+    """
     from .runner import default_configs
 
     if angle is not None and angles is not None:
@@ -323,9 +360,16 @@ def require(
     if squeeze is not None and squeeze_max is not None:
         fail("--squeeze and --squeeze-max: give one of them (a fixed squeeze, or the largest free one)")
     if trajectory is not None:
-        for name, value in (("--load-angle", load_angle), ("--moment", moment)):
+        for name, value in (("--load-angle", load_angle), ("--force", force), ("--moment", moment)):
             if value is not None:
-                fail(f"{name}: not used with --trajectory (the loads are the trajectory's samples)")
+                fail(f"{name}: not used with --trajectory (the loads are the trajectory's samples; a box of loads "
+                     "and a move are two questions)")
+    sides = (box_side(load_angle, "--load-angle", arc=True), box_side(force, "--force"),
+             box_side(moment, "--moment"))
+    # a box: --force, or a range of width > 0; else single values override the nominal load, as elsewhere
+    boxed = force is not None or any(side is not None and side[0] != side[1] for side in sides)
+    nominal_angle = None if boxed or sides[0] is None else sides[0][0]
+    nominal_moment = None if boxed or sides[2] is None else sides[2][0]
     thetas: list[float] = []
     configs_ = default_configs(configs, stdin=trajectory != "-")
 
@@ -350,14 +394,22 @@ def require(
             ths = [spec.grasp_angle_deg]
         else:
             ths = thetas
-        loads = _loads(spec, trajectory)
         fixed = spec.grasp_squeeze if squeeze is not None else None
         lam_max = squeeze_max_of(spec, squeeze_max, default=math.inf)
-        res = _require(spec.problem, ths, loads.alpha, loads.force, loads.moment, squeeze=fixed, squeeze_max=lam_max)
+        if boxed:
+            from ..require import require_box
+            from .documents import box_of
+
+            res = require_box(spec.problem, ths, *box_of(spec, *sides), squeeze=fixed, squeeze_max=lam_max)
+            loads = _Loads(res.load_angle_deg, res.force, res.moment, box=res.box)
+        else:
+            loads = _loads(spec, trajectory)
+            res = _require(spec.problem, ths, loads.alpha, loads.force, loads.moment, squeeze=fixed,
+                           squeeze_max=lam_max)
         sweep = angles is not None
         return Out(require_doc(spec, res, loads), lambda: require_tables(spec, res, loads, sweep), result=res)
 
-    run(configs_, work, output, opts=grasp_overrides(angle, squeeze, load_angle, moment),
+    run(configs_, work, output, opts=grasp_overrides(angle, squeeze, nominal_angle, nominal_moment),
         prepare=prepare)
 
 

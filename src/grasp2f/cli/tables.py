@@ -21,7 +21,8 @@ __all__ = ["Num", "Cell", "Column", "Row", "Table", "Line", "Item",
            "inward", "deg", "val", "seconds", "compact", "phrase", "VERBS",
            "squeeze_text", "load_text",
            "feasible_tables", "tolerance_tables", "evaluate_tables", "squeeze_tables", "envelope_tables",
-           "withstand_tables", "optimize_tables", "adaptive_tables", "motion_tables", "motion_speed_sentence",
+           "withstand_tables", "arc_text", "optimize_tables", "adaptive_tables", "motion_tables",
+           "motion_speed_sentence",
            "heads", "line", "text_rows", "csv_fields", "csv_table", "CSV_LEAD", "NB"]
 
 import json
@@ -707,13 +708,19 @@ def envelope_tables(spec, angle_deg, squeeze, directions) -> list[Item]:
     return [t]
 
 
+def arc_text(alpha) -> str:
+    """A box's α arc (lo, hi ≥ lo, degrees) as the user means it: 400:410 is [40°, 50°], -10:10 and 350:10 pass
+    through 0°."""
+    lo, hi = alpha
+    width = hi - lo
+    lo = lo % 360.0
+    hi = lo + width
+    return f"[{lo:g}°, {hi - 360:g}°] (through 0°)" if hi > 360 and width < 360 else f"[{lo:g}°, {hi:g}°]"
+
+
 def withstand_tables(spec, res) -> list[Item]:
     """The verdict over a box of loads and the worst case of each constraint."""
-    lo, hi = res.alpha
-    width = hi - lo
-    lo = lo % 360.0  # the arc as the user means it: 400:410 is [40°, 50°], -10:10 and 350:10 pass through 0°
-    hi = lo + width
-    arc = (f"[{lo:g}°, {hi - 360:g}°] (through 0°)" if hi > 360 and width < 360 else f"[{lo:g}°, {hi:g}°]")
+    arc = arc_text(res.alpha)
     f0, f1 = (Cell(_force_nums(spec, v)).shown for v in res.force)
     m0, m1 = (Cell(_moment_nums(spec, v)).shown for v in res.moment)
     head = (f"θ = {res.angle_deg:g}°, {squeeze_text(spec, res.squeeze)} over α ∈ {arc}, "
