@@ -138,8 +138,9 @@ def withstand(problem: GraspProblem, angle_deg: float, squeeze: float, alpha=(18
     common = (float(angle_deg), float(squeeze), (a_lo, a_hi), (f_lo, f_hi), (m_lo, m_hi))
     if bad_reach:
         return WithstandResult(*common, False, None, [], bad_reach)
-    found = [_row_worst(row, c.name, float(squeeze), box, float(w / mm.scale), zero_rtol)
-             for row, c, w in zip(mm.coefficients, mm.constraints, mm.weights)]
+    with np.errstate(over="ignore"):  # a limit near the largest float: its margin is too large to be a float
+        found = [_row_worst(row, c.name, float(squeeze), box, float(w / mm.scale), zero_rtol)
+                 for row, c, w in zip(mm.coefficients, mm.constraints, mm.weights)]
     # the verdict of evaluate at every row's worst load: what a user checking the answer sees there
     ev = evaluate(problem, float(angle_deg), float(squeeze), np.array([rw.angle_deg for rw, _ in found]),
                   np.array([rw.force for rw, _ in found]), np.array([rw.moment for rw, _ in found]))
