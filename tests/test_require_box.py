@@ -387,10 +387,11 @@ def test_json_si_box_through_zero_and_tables():
     r = run(THESIS, "--angle", "100", "--load-angle", "350:10", "--force", "0.2:0.6")
     assert r.exit_code == 0 and r.stderr == ""
     text = " ".join(r.stdout.split())
-    assert "every load α ∈ [350°, 10°] (through 0°), F* ∈ [0.2, 0.6], M* ∈ [0, 0]" in text
-    assert "α = " in text and "F* = " in text
-    r = run(CAN, "--load-angle", "170:190", "--force", "0:6")
-    assert r.exit_code == 0 and "F ∈ [0, 6] N" in r.stdout and " N, M = " in " ".join(r.stdout.split())
+    assert "every load α ∈ [350°, 10°] (through 0°), F* ∈ [0.2, 0.6], M* = 0" in text
+    assert "α = " in text and "F* = " in text and "M* = 0 " not in text.split("binding", 1)[1]  # the sides that vary
+    r = run(CAN, "--load-angle", "170:190", "--force", "0:6", "--moment", "-0.01:0.01")
+    text = " ".join(r.stdout.split())
+    assert r.exit_code == 0 and "F ∈ [0, 6] N, M ∈ [-0.01, 0.01] N·m" in text and " N, M = " in text
 
 
 def test_single_values_keep_the_nominal_load():

@@ -51,11 +51,14 @@ class _Loads:
     def where(self, spec, k: int | None) -> str:
         if k is None:
             return ""
-        if self.box is not None:
+        if self.box is not None:  # the sides of the box that vary (the heading shows the others)
             a, f, m = (float(x[k]) for x in (self.alpha, self.force, self.moment))
             if spec.is_si:
-                return f"α = {a:g}°, F = {spec.force_N(f):.6g} N, M = {spec.moment_Nm(m):.6g} N·m"
-            return f"α = {a:g}°, F* = {f:g}, M* = {m:g}"
+                parts = [f"α = {a:g}°", f"F = {spec.force_N(f):.6g} N", f"M = {spec.moment_Nm(m):.6g} N·m"]
+            else:
+                parts = [f"α = {a:g}°", f"F* = {f:g}", f"M* = {m:g}"]
+            vary = [part for part, (lo, hi) in zip(parts, self.box) if lo != hi]
+            return ", ".join(vary or parts)
         return "nominal load" if self.t is None else f"t = {float(self.t[k]):g} s"
 
 
@@ -237,12 +240,17 @@ def _heading(spec, res, loads: _Loads) -> str:
     if loads.box is not None:
         from .tables import arc_text
 
-        (f_lo, f_hi), (m_lo, m_hi) = loads.box[1:]
+        def side(name: str, pair, unit: str = "", convert=float) -> str:  # one value where the side has no width
+            lo, hi = (convert(v) for v in pair)
+            return f"{name} = {lo:.6g}{unit}" if lo == hi else f"{name} ∈ [{lo:.6g}, {hi:.6g}]{unit}"
+
+        a_lo, a_hi = loads.box[0]
+        arc = f"α = {a_lo % 360.0:g}°" if a_lo == a_hi else f"α ∈ {arc_text(loads.box[0])}"
         if spec.is_si:
-            what = (f"every load α ∈ {arc_text(loads.box[0])}, F ∈ [{spec.force_N(f_lo):.6g}, "
-                    f"{spec.force_N(f_hi):.6g}] N, M ∈ [{spec.moment_Nm(m_lo):.6g}, {spec.moment_Nm(m_hi):.6g}] N·m")
+            what = (f"every load {arc}, {side('F', loads.box[1], ' N', spec.force_N)}, "
+                    f"{side('M', loads.box[2], ' N·m', spec.moment_Nm)}")
         else:
-            what = f"every load α ∈ {arc_text(loads.box[0])}, F* ∈ [{f_lo:g}, {f_hi:g}], M* ∈ [{m_lo:g}, {m_hi:g}]"
+            what = f"every load {arc}, {side('F*', loads.box[1])}, {side('M*', loads.box[2])}"
     elif loads.t is None:
         a, f, m = (float(x[0]) for x in (loads.alpha, loads.force, loads.moment))
         if spec.is_si:
