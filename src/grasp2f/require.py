@@ -1,9 +1,9 @@
 """What does this grasp need?  The least friction, crush and torque ratings, exact.
 
 The inverse of ``evaluate``: for a grasp angle θ and a set of loads (the
-nominal one, every sample of a trajectory), the least value of one limit for
-which some squeeze λ' holds the grasp under every load, the other limits at
-their configured values.
+nominal one, every sample of a trajectory, every load of a box), the least
+value of one limit for which some squeeze λ' holds the grasp under every
+load, the other limits at their configured values.
 
 At a fixed θ the quantities the limits bound are affine in λ' for each load ℓ,
 as the model writes them (:func:`~grasp2f.model.rows.row_values`): the
@@ -71,7 +71,11 @@ g_j(α) = A_j cos α + B_j sin α, and:
   quadratically: a few rounds (at most ``max_rounds``, else a ModelError).
 
 A box of zero width is the one nominal load: the same set of one load, the
-same break points, the same answer as :func:`require`.
+same break points, the same answer as :func:`require` (bit for bit on every
+example config; it could differ only by the ulps an end of the λ' interval
+moves inward where ``withstand``'s closed form, with its rounding allowance
+:data:`~grasp2f.problem.VERDICT_RTOL`, refuses a squeeze ``evaluate``
+accepts).
 
 Then the one verdict (:mod:`grasp2f.certify`): at the reported value and
 squeeze, :func:`~grasp2f.evaluate` holds for every load (for a box:

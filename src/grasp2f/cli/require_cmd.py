@@ -360,6 +360,8 @@ def require(
     --load-angle, --moment, or --force (a box side not given is the nominal value). With one squeeze
     for the whole box, each least value comes with the worst load of the box (α, F, M), where it is
     attained. Free squeeze (default): any λ' ≥ 0, up to --squeeze-max.
+
+    Example: grasp2f require configs/can_si.toml --load-angle 170:190 --force 4:6
     """
     from .runner import default_configs
 
