@@ -21,7 +21,8 @@ __all__ = ["Num", "Cell", "Column", "Row", "Table", "Line", "Item",
            "inward", "deg", "val", "seconds", "compact", "phrase", "VERBS",
            "squeeze_text", "load_text",
            "feasible_tables", "tolerance_tables", "evaluate_tables", "squeeze_tables", "envelope_tables",
-           "withstand_tables", "optimize_tables", "adaptive_tables", "motion_tables", "motion_speed_sentence",
+           "withstand_tables", "arc_text", "optimize_tables", "adaptive_tables", "motion_tables",
+           "motion_speed_sentence",
            "heads", "line", "text_rows", "csv_fields", "csv_table", "CSV_LEAD", "NB"]
 
 import json
@@ -707,21 +708,29 @@ def envelope_tables(spec, angle_deg, squeeze, directions) -> list[Item]:
     return [t]
 
 
+def arc_text(alpha) -> str:
+    """A box's α arc (lo, hi ≥ lo, degrees) as the user means it: 400:410 is [40°, 50°], -10:10 and 350:10 pass
+    through 0°."""
+    lo, hi = alpha
+    width = hi - lo
+    lo = lo % 360.0
+    hi = lo + width
+    return f"[{lo:g}°, {hi - 360:g}°] (through 0°)" if hi > 360 and width < 360 else f"[{lo:g}°, {hi:g}°]"
+
+
+def box_text(spec, force, moment) -> str:
+    """A box's F* and M* ranges; in an SI config in the units the box was given in (N, N·m), the ratios after."""
+    if spec.is_si:
+        (f0, f1), (m0, m1) = [val(spec.force_N(v)) for v in force], [val(spec.moment_Nm(v)) for v in moment]
+        return (f"F ∈ [{f0} N, {f1} N] (F* ∈ [{val(force[0])}, {val(force[1])}]), "
+                f"M ∈ [{m0} N·m, {m1} N·m] (M* ∈ [{val(moment[0])}, {val(moment[1])}])")
+    return f"F* ∈ [{val(force[0])}, {val(force[1])}], M* ∈ [{val(moment[0])}, {val(moment[1])}]"
+
+
 def withstand_tables(spec, res) -> list[Item]:
     """The verdict over a box of loads and the worst case of each constraint."""
-    lo, hi = res.alpha
-    width = hi - lo
-    lo = lo % 360.0  # the arc as the user means it: 400:410 is [40°, 50°], -10:10 and 350:10 pass through 0°
-    hi = lo + width
-    arc = (f"[{lo:g}°, {hi - 360:g}°] (through 0°)" if hi > 360 and width < 360 else f"[{lo:g}°, {hi:g}°]")
-    if spec.is_si:  # in the units the box was given in (N, N·m), the ratios after
-        (f0, f1), (m0, m1) = ([val(spec.force_N(v)) for v in res.force], [val(spec.moment_Nm(v)) for v in res.moment])
-        box = (f"F ∈ [{f0} N, {f1} N] (F* ∈ [{val(res.force[0])}, {val(res.force[1])}]), "
-               f"M ∈ [{m0} N·m, {m1} N·m] (M* ∈ [{val(res.moment[0])}, {val(res.moment[1])}])")
-    else:
-        box = (f"F* ∈ [{val(res.force[0])}, {val(res.force[1])}], "
-               f"M* ∈ [{val(res.moment[0])}, {val(res.moment[1])}]")
-    head = f"θ = {res.angle_deg:g}°, {squeeze_text(spec, res.squeeze)} over α ∈ {arc}, {box}: "
+    head = (f"θ = {res.angle_deg:g}°, {squeeze_text(spec, res.squeeze)} over α ∈ {arc_text(res.alpha)}, "
+            f"{box_text(spec, res.force, res.moment)}: ")
     out: list[Item] = [line((head, "strong"), ("HOLDS for every load", "ok") if res.holds else ("FAILS", "bad"))]
     if res.unreachable:
         out.append(line(("the hand cannot take this pose: " + ", ".join(res.unreachable), "bad")))
