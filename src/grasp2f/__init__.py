@@ -7,7 +7,8 @@ The public API (everything else is private):
 * answers: :func:`feasible_angles`, :func:`feasible_angles_many`,
   :func:`load_tolerance`, :func:`adaptive_tolerance`, :func:`evaluate`,
   :func:`squeeze_range`, :func:`squeeze_interval`, :func:`squeeze_function`, :func:`withstand`,
-  :func:`optimize`, :func:`motion` (with :func:`read_trajectory`, :class:`Body`)
+  :func:`optimize`, :func:`motion` (with :func:`read_trajectory`, :class:`Body`),
+  :func:`require`, :func:`fit_sizes` (with :func:`size_verdict`, :func:`problem_at_size`)
 * quality: :func:`force_closure`, :func:`epsilon_l1`, :func:`disturbance_radius`,
   :func:`epsilon_linf`, :func:`gws_volume`, :func:`min_singular`, :func:`grasp_isotropy`,
   :func:`least_friction_closure`
@@ -34,6 +35,8 @@ _WHERE = {
     "errors": ("ConfigError", "ConfigProblem", "Grasp2fError", "ModelError"),
     "evaluate": ("Evaluation", "evaluate"),
     "feasible": ("FeasibleResult", "feasible_angles", "feasible_angles_many"),
+    "fit": ("FitEnd", "FitGrasp", "FitInterval", "FitResult", "SizeVerdict", "fit_sizes", "problem_at_size",
+            "size_verdict"),
     "intervals": ("Interval", "IntervalSet"),
     "model.kinematics": ("InverseKinematics", "forward_kinematics", "inverse_kinematics", "joint_torques"),
     "motion": ("Body", "MotionBlock", "MotionLoads", "MotionResult", "body_of", "motion", "motion_blocks",
@@ -63,6 +66,7 @@ __all__ = [
     "squeeze_range", "squeeze_interval", "squeeze_function", "SqueezeInterval",
     "withstand", "WithstandResult",
     "require", "RequireResult", "Requirement", "LeastLimit",
+    "fit_sizes", "size_verdict", "problem_at_size", "FitResult", "FitInterval", "FitEnd", "FitGrasp", "SizeVerdict",
     "motion", "motion_blocks", "motion_loads", "body_of", "Body", "MotionLoads", "MotionBlock", "MotionResult",
     "Trajectory", "read_trajectory", "iter_trajectory", "spool_trajectory",
     "optimize", "OptimizeResult",
@@ -115,6 +119,7 @@ if TYPE_CHECKING:  # static checkers see the eager imports
     from .errors import ConfigError, ConfigProblem, Grasp2fError, ModelError
     from .evaluate import Evaluation, evaluate
     from .feasible import FeasibleResult, feasible_angles, feasible_angles_many
+    from .fit import FitEnd, FitGrasp, FitInterval, FitResult, SizeVerdict, fit_sizes, problem_at_size, size_verdict
     from .intervals import Interval, IntervalSet
     from .model.grasp import contact_forces, friction_angles, grasp_matrix, load_vector
     from .model.hand import Hand

@@ -7,7 +7,8 @@ package.  Layout: :mod:`.app` (the typer application and its exit path),
 every command runs through), :mod:`.commands`, and the renderers
 :mod:`.render_json`, :mod:`.render_table`, :mod:`.plots`,
 :mod:`.plots_motion`, :mod:`.report`, the table model
-:mod:`.tables` and :mod:`.require_cmd` (`grasp2f require`); :mod:`.sweep` streams grids of runs.
+:mod:`.tables`, :mod:`.require_cmd` (`grasp2f require`) and :mod:`.fit_cmd` (`grasp2f fit`, drawn by
+:mod:`.plots_fit`); :mod:`.sweep` streams grids of runs.
 """
 
 import os
@@ -22,8 +23,8 @@ os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
-# after the environment above; registers the commands on app (`grasp2f require` in its own module)
-from . import commands, require_cmd  # noqa: E402, F401
+# after the environment above; registers the commands on app (`grasp2f require`, `grasp2f fit` in their own modules)
+from . import commands, fit_cmd, require_cmd  # noqa: E402, F401
 from .app import app, main  # noqa: E402
 from .exits import ExitCode  # noqa: E402
 
