@@ -501,7 +501,8 @@ def _failing(values: dict[str, float]) -> tuple[str, ...]:
 def fit_sizes(problem: GraspProblem, load: Load = NOMINAL_LOAD, *, squeeze_max: float, height: str = "gap",
               scale_load: bool = False, size_range: tuple[float, float] | None = None, samples: int = 73,
               rtol: float = 1e-9, max_bisections: int = 200, grid_points: int = 720, peaks: int = 6,
-              scan_iterations: int = 40, refine_iterations: int = 64, binding_atol: float = 1e-6, best_sizes: int = 3,
+              scan_iterations: int = 30, refine_iterations: int = 64, recheck_margin: float = 1e-6,
+              binding_atol: float = 1e-6, best_sizes: int = 3,
               index: str = "disturbance_radius", progress: Callable[[int, int], None] | None = None) -> FitResult:
     """The object sizes for which some grasp holds, as intervals with what binds at each end.
 
@@ -533,8 +534,11 @@ def fit_sizes(problem: GraspProblem, load: Load = NOMINAL_LOAD, *, squeeze_max: 
     grid_points, peaks
         The θ search at each size (:func:`size_verdict`).
     scan_iterations, refine_iterations : int
-        Golden-section steps of that search while scanning (default 40: θ to ≈ 2e-9° of the grid's 0.5°
-        bracket) and while refining an end (default 64: ≈ 2e-14°), each in [1, 1000].
+        Golden-section steps of that search, each in [1, 1000]: first ``scan_iterations`` (default 30: θ to
+        ≈ 3e-7° of the grid's 0.5° bracket, Φ to ≈ 1e-8), then, where no grasp holds and Φ > −``recheck_margin``
+        (the coarse search could have missed a grasp), again with ``refine_iterations`` (default 64: ≈ 2e-14°).
+    recheck_margin : float
+        See above, in [0, 1] (default 1e-6).
     binding_atol : float
         A row binds at an end when its margin there (load rows: load-space distance in F_nom; geometric
         rows: length / r) is ≤ this, in [0, 1] (default 1e-6).
@@ -578,6 +582,7 @@ def fit_sizes(problem: GraspProblem, load: Load = NOMINAL_LOAD, *, squeeze_max: 
     peaks = check_count(peaks, "peaks", 1, 1000)
     scan_iterations = check_count(scan_iterations, "scan_iterations", 1, 1000)
     refine_iterations = check_count(refine_iterations, "refine_iterations", 1, 1000)
+    recheck_margin = check_real(recheck_margin, "recheck_margin", lo=0.0, hi=1.0)
     binding_atol = check_real(binding_atol, "binding_atol", lo=0.0, hi=1.0)
     best_sizes = check_count(best_sizes, "best_sizes", 0, 100)
     index = check_choice(index, "index", INDICES)
@@ -602,12 +607,18 @@ def fit_sizes(problem: GraspProblem, load: Load = NOMINAL_LOAD, *, squeeze_max: 
     sizes[0], sizes[-1] = lo_s, hi_s
     count = [0]
 
-    def verdict(s: float, iterations: int = scan_iterations) -> SizeVerdict:
+    def verdict(s: float) -> SizeVerdict:
+        # a size that holds is certified by its grasp; one that fails with Φ near zero is searched again with
+        # the fine θ refinement, where the coarse search's error could decide the sign
         count[0] += 1
-        return _verdict(problem, load, float(s), squeeze_max, height, scale_load, grid_points, peaks, iterations)
+        v = _verdict(problem, load, float(s), squeeze_max, height, scale_load, grid_points, peaks, scan_iterations)
+        if v.holds or not v.margin > -recheck_margin:
+            return v
+        count[0] += 1
+        return _verdict(problem, load, float(s), squeeze_max, height, scale_load, grid_points, peaks,
+                        refine_iterations)
 
-    def fine(s: float) -> SizeVerdict:
-        return verdict(s, refine_iterations)
+    fine = verdict
 
     scan: list[SizeVerdict] = []
     for k, s in enumerate(sizes):
