@@ -35,8 +35,9 @@ piecewise-linear function of λ', maximised by bisection on the sign of its
 slope to the last bit), and g_j are the geometric margins (reach, clearance,
 joint limits; lengths, divided by the object's reference length r).  Where a
 finger cannot reach, only the geometric rows count (the reach margin is
-negative there), so v is continuous in θ and in s, and "some grasp holds"
-is Φ(s) ≥ 0.  Φ is found on a θ grid (``grid_points`` cells; the largest
+negative there), so v is continuous wherever the pose exists and tends to
+zero from both sides where the edge of the reachable set meets holding load
+rows; "some grasp holds" is Φ(s) ≥ 0.  Φ is found on a θ grid (``grid_points`` cells; the largest
 grid values refined by golden section, as :func:`~grasp2f.optimize` does),
 and the verdict at s is taken by :func:`~grasp2f.squeeze_interval` at the
 maximiser: some squeeze in [0, λ'max] holds there by the verdict of
@@ -437,8 +438,11 @@ def reason_text(side: str, binding, angle_deg: float | None, invalid: str = "") 
             groups.setdefault(n, []).append(n)
             continue
         fam = n.split(" ", 1)[0]
-        key = n if fam == "clearance" else fam
-        groups.setdefault(key, []).append(n)
+        if n.startswith("clearance finger "):  # one finger's link or middle joint: grouped by the part
+            key = "clearance finger " + n.split(" ", 3)[3]
+            groups.setdefault(key, []).append(n.split(" ", 3)[2])
+            continue
+        groups.setdefault(n if fam == "clearance" else fam, []).append(n)
     parts: list[str] = []
     for key, ns in groups.items():
         fam = key.split(" ", 1)[0]
@@ -457,10 +461,13 @@ def reason_text(side: str, binding, angle_deg: float | None, invalid: str = "") 
             parts.append(f"{_numbers(ns, 'joint')} at {'their' if many else 'its'} travel limit")
         elif key.startswith("clearance fingers"):
             parts.append("fingers 1–2 collide")
-        elif key.startswith("clearance finger"):
-            what = key[len("clearance finger "):]
-            num, _, part = what.partition(" ")
-            parts.append(f"finger {num} hits the palm" if part == "palm" else f"finger {num}'s {part} hits the object")
+        elif key.startswith("clearance finger "):
+            part = key[len("clearance finger "):]
+            who = f"finger{'s' if many else ''} {', '.join(sorted(set(ns)))}"
+            if part == "palm":
+                parts.append(f"{who} {'reach' if many else 'reaches'} the palm")
+            else:
+                parts.append(f"{who} {part}{'s' if many else ''} {'hit' if many else 'hits'} the object")
         else:
             parts.append(f"{key} binds")
     parts = list(dict.fromkeys(parts))
@@ -560,13 +567,18 @@ def fit_sizes(problem: GraspProblem, load: Load = NOMINAL_LOAD, *, squeeze_max: 
 
     Examples
     --------
-    The thesis hand holds cylinders of radius 0.2929 to 0.7071 (lengths in units of its links): below, the
-    fingers cross; above, the fingers cannot take the grasp that friction needs:
+    The thesis hand as a solid bar (the load grows with the cross-section) is too large above
+    r = 0.990403 (lengths in units of its links), where friction at both contacts needs more squeeze
+    than the torque ratings of all four joints allow:
 
     >>> from grasp2f import fit_sizes, load_config
     >>> spec = load_config("configs/whalen1988.toml")
-    >>> res = fit_sizes(spec.problem, spec.load, squeeze_max=spec.optimize_squeeze_max, best_sizes=0)
-    >>> [[round(x, 4) for x in iv] for iv in res.as_lists()]  # doctest: +SKIP
+    >>> res = fit_sizes(spec.problem, spec.load, squeeze_max=spec.optimize_squeeze_max, scale_load=True,
+    ...                 size_range=(0.98, 1.0), samples=2, best_sizes=0)
+    >>> [[None if x is None else round(x, 6) for x in iv] for iv in res.as_lists()]
+    [[None, 0.990403]]
+    >>> res.intervals[0].hi.reason
+    'too large: contacts 1, 2 slip and too heavy for joints 1, 2, 4, 5 at θ = 123.776°'
     """
     from .optimize import INDICES
     from .optimize import optimize as _optimize

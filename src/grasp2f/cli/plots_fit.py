@@ -75,7 +75,6 @@ def make_fit_figure(spec, res, size=(10.0, 5.0)):
     how = "gap above the palm kept" if res.height == "gap" else "centre height kept"
     load = "load ∝ size²" if res.scale_load else "load as configured"
     ax.set_title(f"Where some grasp holds — {how}, {load}")
-    h, labels = ax.get_legend_handles_labels()
-    fig.legend(handles + h, [x.get_label() for x in handles] + labels, loc="outside lower center", ncols=4,
-               fontsize=8)
+    h, _ = ax.get_legend_handles_labels()
+    fig.legend(handles=[*handles, *h], loc="outside lower center", ncols=4, fontsize=8)
     return fig
