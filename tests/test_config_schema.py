@@ -114,7 +114,7 @@ def _lines(**changes) -> list[str]:
                                        "5) (got a list of 2 items)"]),
     ({"limits__torque": [1.0] * 5}, ["limits.torque: must be a number or a list of 4 numbers (per joint 1, 2, 4, 5) "
                                      "(got a list of 5 items)"]),
-    ({"hand__finger1": 1.0}, ["hand.finger1: must be a list of 2 link lengths > 0 (got 1.0)"]),
+    ({"hand__finger1": 1.0}, ["hand.finger1: must be a list of 2 or 3 link lengths > 0 (got 1.0)"]),
     ({"hand__finger2": [1.0, 0.0]}, ["hand.finger2[1]: must be > 0 (got 0.0)"]),
     ({"hand__clearance": 1}, ["hand.clearance: must be true or false (got 1)"]),
     ({"feasible__squeeze": [0.0, -1.0]}, ["feasible.squeeze[1]: must be ≥ 0 (got -1.0)"]),

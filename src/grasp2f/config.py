@@ -144,14 +144,25 @@ def _number_or_list(v: Any) -> str:
     return "list" if isinstance(v, list) else "number"
 
 
-def _ordered_pairs(pairs: list[list[float]]) -> list[list[float]]:
-    """Each [lo, hi] with lo ≤ hi (the range of each value is its type's)."""
-    for k, (lo, hi) in enumerate(pairs):
-        if lo > hi:
-            raise PydanticCustomError("grasp2f",
-                                      "pair {k} (joint {j}) must be [lo, hi] with lo ≤ hi (got [{lo}, {hi}])",
-                                      {"k": k, "j": (1, 2, 4, 5)[k], "lo": _fmt(lo), "hi": _fmt(hi)})
-    return pairs
+def _hand_joints(hand: Any) -> tuple[int, ...]:
+    """The joint numbers of a raw or validated ``[hand]``: 1, 2 (3) and 4, 5 (6) by its fingers' lengths.
+
+    A finger whose lengths are not (yet) a list of 2 or 3 counts as two links.
+    """
+    if isinstance(hand, BaseModel):
+        hand = hand.model_dump()
+    hand = hand if isinstance(hand, dict) else {}
+    out: tuple[int, ...] = ()
+    for first, name in ((1, "finger1"), (4, "finger2")):
+        links = hand.get(name)
+        n = 3 if isinstance(links, list) and len(links) == 3 else 2
+        out += tuple(range(first, first + n))
+    return out
+
+
+def _per_joint(text: str, joints: tuple[int, ...]) -> str:
+    """``text`` with {n} and {joints} filled in: how many joints, and their numbers."""
+    return text.replace("{n}", str(len(joints))).replace("{joints}", ", ".join(map(str, joints)))
 
 
 def _spread(n: int) -> Callable[[Any], list[float]]:
@@ -169,6 +180,7 @@ if TYPE_CHECKING:  # what validation returns: a list (a single number is spread 
     SemiAxes: TypeAlias = list[float]
     Squeezes: TypeAlias = list[float]
     PerFingerNonNegative: TypeAlias = list[float]
+    PerFingerAngle: TypeAlias = list[float]
     JointLimits: TypeAlias = list[list[float]]
 else:
     PerContactNonNegative = Annotated[
@@ -181,12 +193,13 @@ else:
         Annotated[Positive, Tag("number")] | Annotated[list[Positive], Field(min_length=2, max_length=2), Tag("list")],
         Discriminator(_number_or_list), AfterValidator(_spread(2)),
         Words(allowed="a number or a list of 2 numbers (per contact)")]
+    # a number is spread over the hand's joints by GraspConfig (it knows the fingers); {n}, {joints}: the hand's
     PerJointPositive = Annotated[
-        Annotated[Positive, Tag("number")] | Annotated[list[Positive], Field(min_length=4, max_length=4), Tag("list")],
-        Discriminator(_number_or_list), AfterValidator(_spread(4)),
-        Words(allowed="a number or a list of 4 numbers (per joint 1, 2, 4, 5)")]
-    LinkLengths = Annotated[list[Positive], Field(min_length=2, max_length=2),
-                            Words(allowed="a list of 2 link lengths > 0")]
+        Annotated[Positive, Tag("number")] | Annotated[list[Positive], Field(min_length=4, max_length=6), Tag("list")],
+        Discriminator(_number_or_list),
+        Words(allowed="a number or a list of {n} numbers (per joint {joints})")]
+    LinkLengths = Annotated[list[Positive], Field(min_length=2, max_length=3),
+                            Words(allowed="a list of 2 or 3 link lengths > 0")]
     SemiAxes = Annotated[list[Positive], Field(min_length=2, max_length=2),
                          Words(allowed="a list of 2 semi-axes [a_x, a_y] > 0")]
     Squeezes = Annotated[
@@ -200,11 +213,18 @@ else:
         Words(allowed="a number ≥ 0 or a list of 2 numbers ≥ 0 (per finger)")]
     """ρ ≥ 0 of both fingers, or [ρ1, ρ2]: validated to a list of 2."""
     JointAngle = Annotated[Number, Field(ge=-180, le=180)]
+    PerFingerAngle = Annotated[
+        Annotated[JointAngle, Tag("number")]
+        | Annotated[list[JointAngle], Field(min_length=2, max_length=2), Tag("list")],
+        Discriminator(_number_or_list), AfterValidator(_spread(2)),
+        Words(allowed="a number or a list of 2 numbers (per finger), degrees in [-180, 180]")]
+    """γ of both fingers, or [γ1, γ2], degrees: validated to a list of 2."""
     JointLimits = Annotated[
         list[Annotated[list[JointAngle], Field(min_length=2, max_length=2)]],
-        Field(min_length=4, max_length=4), AfterValidator(_ordered_pairs),
-        Words(allowed="a list of 4 [lo, hi] pairs in degrees, one per joint 1, 2, 4, 5")]
-    """[[lo, hi], …] per joint 1, 2, 4, 5, each −180 ≤ lo ≤ hi ≤ 180 degrees."""
+        Field(min_length=4, max_length=6),
+        Words(allowed="a list of {n} [lo, hi] pairs in degrees, one per joint {joints}")]
+    """[[lo, hi], …] per joint of the hand (1, 2, 4, 5 for two-link fingers), each −180 ≤ lo ≤ hi ≤ 180 degrees
+    (the order of each pair: :class:`HandSection`)."""
 OptimizeIndex = Literal[OPTIMIZE_INDICES]  # type: ignore[valid-type]
 
 
@@ -246,8 +266,10 @@ class HandSection(BaseModel):
     tilt_deg: Annotated[Number, Field(ge=-180, le=180)] = Field(
         0.0, description="ψ, contact chord tilt from the palm x-axis, degrees")
     knuckles: Literal["out", "in"] = Field("out", description='"out" (S = −1, preferred) or "in" (S = +1)')
-    finger1: LinkLengths = Field(description="[l11, l12] > 0, link lengths of finger 1")
-    finger2: LinkLengths = Field(description="[l21, l22] > 0, link lengths of finger 2")
+    finger1: LinkLengths = Field(description="[l11, l12] or [l11, l12, l13] > 0, link lengths of finger 1 (joints "
+                                 "1, 2 and, with three links, 3), base link first")
+    finger2: LinkLengths = Field(description="[l21, l22] or [l21, l22, l23] > 0, link lengths of finger 2 (joints "
+                                 "4, 5 and, with three links, 6), base link first")
     clearance: StrictBool = Field(
         True, description="check that no link passes through the object, the palm or the other finger "
         "(false: the thesis's model, literally)")
@@ -257,9 +279,26 @@ class HandSection(BaseModel):
         None, description="ρ ≥ 0, fingertip disc radius, or [ρ1, ρ2] per finger (default 0: point tips); "
         "the disc touches the object at the contact, its centre is what the links reach")
     joint_limits_deg: JointLimits | None = Field(
-        None, description="[[lo, hi], …] per joint 1, 2, 4, 5 in degrees, −180 ≤ lo ≤ hi ≤ 180, on the joint "
-        "angles evaluate reports (φ1, φ4 from the palm x-axis, φ2, φ5 relative to the first link); "
-        "absent: no limits")
+        None, description="[[lo, hi], …] per joint in joint order (1, 2, 4, 5; with three-link fingers 1, 2, 3, "
+        "4, 5, 6) in degrees, −180 ≤ lo ≤ hi ≤ 180, on the joint angles evaluate reports (φ1, φ4 from the palm "
+        "x-axis, each other relative to the previous link); absent: no limits")
+    posture_deg: PerFingerAngle | None = Field(
+        None, description="γ, a three-link finger's posture: the angle from the inward contact normal to the "
+        "distal link (joint to tip), degrees, counter-clockwise for finger 1 and clockwise for finger 2 (a "
+        "mirrored hand has mirrored postures), or [γ1, γ2] per finger (default 0); only with a three-link finger")
+
+    @model_validator(mode="after")
+    def _pairs_in_order(self):
+        """Each [lo, hi] of ``joint_limits_deg`` with lo ≤ hi, named by its joint (the range of each value is its
+        type's; the count is a cross-section rule, :func:`_cross_problems`)."""
+        joints = _hand_joints(self)
+        for k, (lo, hi) in enumerate(self.joint_limits_deg or ()):
+            if lo > hi:
+                j = f" (joint {joints[k]})" if k < len(joints) else ""
+                raise PydanticCustomError("grasp2f_cross", "{field}: {msg}", {
+                    "field": "hand.joint_limits_deg",
+                    "msg": f"pair {k}{j} must be [lo, hi] with lo ≤ hi (got [{_fmt(lo)}, {_fmt(hi)}])"})
+        return self
 
 
 class LimitsSection(BaseModel):
@@ -400,6 +439,18 @@ def _cross_problems(data: Any) -> list[tuple[str, str]]:
         out.append(("object.inertia", "only with units.system = 'si' (kg·m²)"))
     if limits.get("torque") is not None and data.get("hand") is None:
         out.append(("limits.torque", "needs a [hand] section (joint torques depend on the finger pose)"))
+    joints = _hand_joints(hand)
+    torque, pairs = limits.get("torque"), hand.get("joint_limits_deg")
+    if isinstance(torque, list) and 4 <= len(torque) <= 6 and len(torque) != len(joints) and data.get("hand"):
+        out.append(("limits.torque", _per_joint("must be a number or a list of {n} numbers (per joint {joints})",
+                                                joints) + f" (got a list of {len(torque)} items)"))
+    if isinstance(pairs, list) and 4 <= len(pairs) <= 6 and len(pairs) != len(joints):
+        out.append(("hand.joint_limits_deg", _per_joint("must be a list of {n} [lo, hi] pairs in degrees, one per "
+                                                        "joint {joints}", joints) + f" (got a list of {len(pairs)} "
+                                                                                    "items)"))
+    if hand.get("posture_deg") is not None and len(joints) == 4:
+        out.append(("hand.posture_deg", "only with a three-link finger (hand.finger1 or hand.finger2 of 3 link "
+                    "lengths): a two-link finger's pose is fixed by its contact"))
     if system == "si":
         if load.get("force") is None and load.get("mass") is None:
             out.append(("load.force",
@@ -432,6 +483,9 @@ class GraspConfig(BaseModel):
 
     @model_validator(mode="after")
     def _cross(self):
+        torque = self.limits.torque
+        if torque is not None and not isinstance(torque, list):  # a number stands for every joint of the hand
+            self.limits.torque = [torque] * len(_hand_joints(self.hand))
         probs = _cross_problems({k: getattr(self, k) for k in type(self).model_fields})
         if probs:
             field, msg = probs[0]
@@ -616,6 +670,8 @@ def _hand_keys(hand: Hand) -> dict:
         del out["tip_radius"]
     if hand.joint_limits_deg is not None:
         out["joint_limits_deg"] = [list(p) for p in hand.joint_limits_deg]
+    if not hand.three_link:
+        del out["posture_deg"]
     return out
 
 
@@ -629,8 +685,7 @@ def _normalised(cfg: GraspConfig, si: bool, f: float) -> dict:
     if lim.torque is not None:
         # normalised configs give τ'max = τmax/(a F_nom) directly; only SI torques are divided
         a = cfg.hand.palm_width if cfg.hand is not None else 1.0  # a torque limit needs a hand (cross-section rule)
-        t1, t2, t4, t5 = (t / (a * f) if si else t for t in lim.torque)
-        torque = (t1, t2, t4, t5)
+        torque = tuple(t / (a * f) if si else t for t in lim.torque)  # one per joint of the hand
     return {
         "crush": None if lim.crush is None else _pair([c / f for c in lim.crush]),
         "torque": torque,
@@ -690,7 +745,7 @@ def _in_base_units(cfg: GraspConfig) -> GraspConfig:
     hand = None
     if cfg.hand is not None:
         h = cfg.hand
-        hand = h.model_copy(update={k: length(getattr(h, k)) for k in (
+        hand = h.model_copy(update={k: length(getattr(h, k)) for k in (  # the posture is an angle
             "palm_width", "object_height", "finger1", "finger2", "object_offset", "tip_radius")})
     lim = cfg.limits.model_copy(update={"torque": length(cfg.limits.torque)})  # N·mm → N·m
     ld = cfg.load.model_copy(update={"moment": cfg.load.moment / k_len,
@@ -768,6 +823,11 @@ def _resolve_base(cfg: GraspConfig, source: str) -> Spec:
     return _build_spec(cfg, source, si, f, norm)
 
 
+def _links(values: Sequence[float]) -> tuple[float, ...]:
+    """A finger's validated link lengths (2 or 3) as floats."""
+    return tuple(float(v) for v in values)
+
+
 def _pair(values: Sequence[float]) -> tuple[float, float]:
     a, b = values  # validated lists of two
     return (float(a), float(b))
@@ -786,11 +846,12 @@ def _build_spec(cfg: GraspConfig, source: str, si: bool, f: float, norm: dict) -
     hand = None
     if cfg.hand is not None:
         h = cfg.hand
-        hand = Hand(h.palm_width, h.object_height, _pair(h.finger1), _pair(h.finger2), h.tilt_deg, h.knuckles,
+        hand = Hand(h.palm_width, h.object_height, _links(h.finger1), _links(h.finger2), h.tilt_deg, h.knuckles,
                     h.clearance, object_offset=0.0 if h.object_offset is None else float(h.object_offset),
                     tip_radius=(0.0, 0.0) if h.tip_radius is None else _pair(h.tip_radius),
                     joint_limits_deg=None if h.joint_limits_deg is None else tuple(_pair(p)
-                                                                                    for p in h.joint_limits_deg))
+                                                                                    for p in h.joint_limits_deg),
+                    posture_deg=(0.0, 0.0) if h.posture_deg is None else _pair(h.posture_deg))
     axes = None if cfg.object.semi_axes is None else _pair(cfg.object.semi_axes)
     problem = GraspProblem(r, _pair(cfg.limits.friction), norm["crush"], norm["torque"], hand, axes)
     inertia = cfg.object.inertia
@@ -879,10 +940,13 @@ def _literal_options(loc: Sequence[Any]) -> list[Any]:
     return [x for t in _parts(_annotation(loc)) if get_origin(t) is Literal for x in get_args(t)]
 
 
-def _message(err: dict) -> tuple[str, str]:
+def _message(err: dict, data: Any = None) -> tuple[str, str]:
     loc = list(err["loc"])
     typ, ctx, got = err["type"], err.get("ctx") or {}, err.get("input")
     words = _words(loc)
+    if words is not None and "{n}" in words.allowed:  # a per-joint value: the hand's joints say how many
+        hand = data.get("hand") if isinstance(data, dict) else None
+        words = Words(_per_joint(words.allowed, _hand_joints(hand)), words.out_of_range)
     if words is not None and len(loc) > 2 and loc[2] in _TAGS:
         del loc[2]  # the shape pydantic took ("number" or "list"): the index that follows says it
     field = _path(loc)
@@ -961,7 +1025,7 @@ def parse_config(data: Any, source: str = "<dict>") -> Spec:
     except ValidationError as exc:
         problems, seen = [], set()
         for err in _length_first(exc.errors(include_url=False), data):
-            field, msg = _message(err)
+            field, msg = _message(err, data)
             if (field, msg) not in seen:
                 seen.add((field, msg))
                 problems.append(ConfigProblem(field, msg))

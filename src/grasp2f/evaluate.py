@@ -18,7 +18,7 @@ import numpy as np
 
 from .checks import as_real_array, check_broadcast, check_count, check_grasp_angle, check_load_arrays
 from .constraints import constraints_of
-from .model.finger import pose_angles
+from .model.finger import angles_of
 from .model.grasp import sincos_deg
 from .model.ops import NUMPY_OPS
 from .model.rows import row_values
@@ -37,14 +37,17 @@ class Evaluation:
         C' = (C'1n, C'1t, C'2n, C'2t), normalised by F_nom, Eq. (3.39).
     friction_angles_deg : ndarray, shape (..., 2)
         β1, β2 = atan2(C'it, C'in) in degrees, Eqs. (4.4)–(4.5).
-    joints_deg : ndarray or None, shape (..., 4)
-        φ1, φ2, φ4, φ5 in degrees (nan where unreachable); None without hand.
-    zeta_deg : ndarray or None, shape (..., 4)
-        ζ1 = φ1 − ψ, ζ12 = φ1 + φ2 − ψ, ζ4 = φ4 − ψ, ζ45 = φ4 + φ5 − ψ,
-        Eqs. (3.144)–(3.147), degrees.
-    torques : ndarray or None, shape (..., 4)
-        τ' = τ/(a F_nom) of joints 1, 2, 4, 5 (nan where unreachable); None
-        without hand.
+    joints_deg : ndarray or None, shape (..., n)
+        The joint angles of ``hand.joints`` in degrees: φ1, φ2, φ4, φ5 for
+        two-link fingers, φ1, φ2, φ3, φ4, φ5, φ6 for three-link ones (nan
+        where unreachable); None without hand.
+    zeta_deg : ndarray or None, shape (..., n)
+        The links' angles from x_o: ζ1 = φ1 − ψ, ζ12 = φ1 + φ2 − ψ, ζ4 = φ4 − ψ,
+        ζ45 = φ4 + φ5 − ψ, Eqs. (3.144)–(3.147), and ζ123 = ζ12 + φ3,
+        ζ456 = ζ45 + φ6 on three-link fingers; degrees, in [−180°, 180°).
+    torques : ndarray or None, shape (..., n)
+        τ' = τ/(a F_nom) of the joints of ``hand.joints`` (1, 2, 4, 5 for
+        two-link fingers; nan where unreachable); None without hand.
     names : tuple of str
         Constraint names, e.g. ``"friction contact 1"``.
     margins : ndarray, shape (..., len(names))
@@ -191,7 +194,8 @@ def evaluate(problem: GraspProblem, angle_deg, squeeze, load_angle_deg=180.0, fo
     n, hand = th.size, problem.hand
     widths = {"forces": 4, "beta": 2, "margins": len(names)}
     if hand is not None:
-        widths.update(joints=4, zeta=4, torques=4)
+        nj = len(hand.joints)
+        widths.update(joints=nj, zeta=nj, torques=nj)
     out = _outputs(n, widths)
     out["holds"] = np.empty(n, bool)
     for start in range(0, n, int(block)):
@@ -236,17 +240,19 @@ def _block(problem: GraspProblem, groups, inputs, out) -> None:
         hand = problem.hand
         if v.poses is not None and hand is not None:
             tq = out["torques"]
-            for j in range(4):
+            for j in range(len(hand.joints)):
                 np.add(v.xp[4 + j], v.xh[4 + j] * lam, out=tq[:, j])
             jd = out["joints"]
-            for j, x in enumerate(x for pose in v.poses for x in pose_angles(pose, NUMPY_OPS)):
+            for j, x in enumerate(x for pose in v.poses for x in angles_of(pose, NUMPY_OPS)):
                 np.multiply(x, _DEG, out=jd[:, j])
             psi = hand.tilt_deg  # ζ, Eqs. (3.144)–(3.147), wrapped into [−180°, 180°)
             z = out["zeta"]
-            np.subtract(jd[:, 0], psi, out=z[:, 0])
-            np.add(z[:, 0], jd[:, 1], out=z[:, 1])
-            np.subtract(jd[:, 2], psi, out=z[:, 2])
-            np.add(z[:, 2], jd[:, 3], out=z[:, 3])
+            first = 0
+            for links in (hand.finger1, hand.finger2):  # per finger: the base link, then each link after it
+                np.subtract(jd[:, first], psi, out=z[:, first])
+                for k in range(first + 1, first + len(links)):
+                    np.add(z[:, k - 1], jd[:, k], out=z[:, k])
+                first += len(links)
             np.subtract(z, 360.0, out=z, where=z >= 180.0)
             np.add(z, 360.0, out=z, where=z < -180.0)
         w = table.weights.tolist()  # w_k ≥ 1; x · 1.0 is x, bit for bit: not computed

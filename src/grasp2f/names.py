@@ -6,7 +6,7 @@ numpy; the config and the CLI's help need only these names.)
 
 from __future__ import annotations
 
-__all__ = ["PLOT_KINDS", "OPTIMIZE_INDICES", "SWEEP_COMMANDS", "completer"]
+__all__ = ["PLOT_KINDS", "OPTIMIZE_INDICES", "SWEEP_COMMANDS", "completer", "zeta_names"]
 
 PLOT_KINDS = ("friction", "normal", "torque", "alpha", "force", "moment", "grasp", "envelope", "quality", "motion")
 """Every figure ``grasp2f plot`` draws (:func:`grasp2f.cli.plots.make_figure`)."""
@@ -25,3 +25,16 @@ def completer(words):
         return [w for w in words if w.startswith(incomplete)]
 
     return complete
+
+
+def zeta_names(joints) -> list[str]:
+    """The subscripts of the links' angles ζ, one per joint: the joints of its finger up to that one.
+
+    (1, 2, 4, 5) → "1", "12", "4", "45" (the thesis's ζ1, ζ12, ζ4, ζ45, Eqs. 3.144–3.147); a three-link
+    finger adds "123" ("456").
+    """
+    out, run = [], ""
+    for j in joints:
+        run = str(j) if j in (1, 4) else run + str(j)  # each finger's base joint (1, 4) starts its own
+        out.append(run)
+    return out

@@ -57,8 +57,10 @@ class GraspProblem:
         (C'_n,max,1, C'_n,max,2) > 0, normalised crush limit per contact,
         Eq. (4.15); None: no crush constraint.
     torque : tuple of float or None
-        (τ'_max,1, τ'_max,2, τ'_max,4, τ'_max,5) > 0, normalised joint torque
-        limits, Eq. (4.26); two-sided |τ'_j| ≤ τ'_max,j.  Needs a hand.
+        τ'_max,j > 0 per joint of ``hand.joints`` ((τ'_max,1, τ'_max,2,
+        τ'_max,4, τ'_max,5) for two-link fingers; joints 3 and 6 of three-link
+        fingers in their places), normalised joint torque limits, Eq. (4.26);
+        two-sided |τ'_j| ≤ τ'_max,j.  Needs a hand.
     hand : Hand or None
         The gripper; None: no reach or torque constraints.
     semi_axes : (float, float) or None
@@ -80,7 +82,7 @@ class GraspProblem:
     radius: float
     friction: tuple[float, float] = (1.0, 1.0)
     crush: tuple[float, float] | None = None
-    torque: tuple[float, float, float, float] | None = None
+    torque: tuple[float, ...] | None = None
     hand: Hand | None = None
     semi_axes: tuple[float, float] | None = None
 
@@ -115,7 +117,8 @@ class GraspProblem:
         if self.crush is not None:
             check_numbers("crush", self.crush, 2, positive=True, none_ok=True)
         if self.torque is not None:
-            check_numbers("torque", self.torque, 4, positive=True, none_ok=True)
+            n = len(self.hand.joints) if isinstance(self.hand, Hand) else 4
+            check_numbers("torque", self.torque, n, positive=True, none_ok=True)
         if self.hand is not None and not isinstance(self.hand, Hand):
             raise ModelError(f"hand must be a grasp2f.Hand or None (got {type(self.hand).__name__}: "
                              f"{shown(self.hand)})")

@@ -186,7 +186,8 @@ def with_limit(problem: GraspProblem, kind: str, index: int | None, value: float
     problem : GraspProblem
     kind : {"friction", "crush", "torque"}
     index : int or None
-        Contact (1, 2) or joint (1, 2, 4, 5); None: every contact or joint.
+        Contact (1, 2) or joint (of ``hand.joints``: 1, 2, 4, 5 for two-link
+        fingers, 3 and 6 on three-link ones); None: every contact or joint.
     value : float
         The limit, normalised (μ; C'n,max; τ'max).  A crush or torque rating
         of 0 becomes the least positive float (a GraspProblem needs > 0); a
@@ -205,9 +206,9 @@ def with_limit(problem: GraspProblem, kind: str, index: int | None, value: float
         c1, c2 = problem.crush or (_BIG, _BIG)
         return replace(problem, crush=(v if index in (None, 1) else c1, v if index in (None, 2) else c2))
     if kind == "torque":
-        t1, t2, t4, t5 = problem.torque or (_BIG,) * 4
-        return replace(problem, torque=(v if index in (None, 1) else t1, v if index in (None, 2) else t2,
-                                        v if index in (None, 4) else t4, v if index in (None, 5) else t5))
+        joints = problem.hand.joints if problem.hand is not None else JOINTS
+        old = problem.torque or (_BIG,) * len(joints)
+        return replace(problem, torque=tuple(v if index in (None, j) else t for j, t in zip(joints, old)))
     raise ValueError(f"unknown limit kind {kind!r}")
 
 
@@ -309,7 +310,7 @@ def _at_theta(problem: GraspProblem, theta: float, lx, ly, m, loads, fixed, lam_
         for c, g in zip(geo, v.geom) if not np.all(np.asarray(g) >= 0)))
     if failing:
         none = LeastLimit(None, None, None, None, "the hand cannot take the pose: " + ", ".join(failing))
-        joints = tuple(none for _ in JOINTS) if hand is not None else ()
+        joints = tuple(none for _ in hand.joints) if hand is not None else ()
         return Requirement(theta, False, failing, none, (none, none), none, (none, none),
                            none if hand is not None else None, joints)
     xp = [np.broadcast_to(np.asarray(x, float), (n,)) for x in v.xp]
@@ -325,7 +326,7 @@ def _at_theta(problem: GraspProblem, theta: float, lx, ly, m, loads, fixed, lam_
     if hand is None:
         return Requirement(theta, True, (), fr, frc, cr, crc, None, ())
     return Requirement(theta, True, (), fr, frc, cr, crc, ctx.least("torque", None),
-                       tuple(ctx.least("torque", j) for j in JOINTS))
+                       tuple(ctx.least("torque", j) for j in hand.joints))
 
 
 def _all_rows(problem: GraspProblem):
@@ -357,8 +358,9 @@ class _Context:
                 k = 2 * (i - 1)
                 parts.append((xp[k], xh[k], ones, zeros, f"crush contact {i}"))
         else:
-            for j in JOINTS if index is None else (index,):
-                k = 4 + JOINTS.index(j)
+            joints = self.problem.hand.joints
+            for j in joints if index is None else (index,):
+                k = 4 + joints.index(j)
                 for sgn in (1.0, -1.0):
                     parts.append((sgn * xp[k], sgn * xh[k], ones, zeros, f"torque joint {j}"))
         a, b, c, d = (np.concatenate([np.broadcast_to(p[q], (n,)) for p in parts]) for q in range(4))

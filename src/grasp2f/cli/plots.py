@@ -33,7 +33,7 @@ from ..errors import ConfigError, ConfigProblem, ModelError
 from ..evaluate import evaluate
 from ..feasible import feasible_angles
 from ..files import atomic_write
-from ..model.clearance import CLEARANCE_ROWS, clearance_margins, link_points
+from ..model.clearance import chain_points, clearance_margins, clearance_rows
 from ..model.grasp import contact_forces, contact_frames, contact_points, friction_angles, load_vector
 from ..model.hand import JOINTS
 from ..model.kinematics import inverse_kinematics
@@ -155,8 +155,12 @@ def _theta_family(spec, squeezes, kind, fig):
     mu_lim = [math.degrees(math.atan(m)) for m in p.friction]
     if kind in ("friction", "normal"):
         axes = fig.subplots(1, 2, sharey=True)
-    else:
-        axes = fig.subplots(2, 2, sharex=True).ravel()
+    else:  # one panel per joint: 2 × 2 for two-link fingers (Figs. 4.4–4.7), 2 × 3 for three-link ones
+        nj = len(p.hand.joints) if p.hand is not None else 4
+        axes = fig.subplots(2, 2, sharex=True).ravel() if nj == 4 else fig.subplots(2, 3, sharex=True).ravel()[:nj]
+        if nj == 5:
+            fig.axes[-1].set_visible(False)
+    joints = p.hand.joints if p.hand is not None else JOINTS
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     shades = []
     for n, lam in enumerate(squeezes):
@@ -217,8 +221,8 @@ def _theta_family(spec, squeezes, kind, fig):
                 lab = ("±τmax" if u.si else "±τ'max") + (f" = {u.newton_metres(p.torque[j], u.torque)}" if same else "")
                 ax.axhline(p.torque[j] * u.torque, color=CAP, ls="--", lw=1, label=lab)
                 ax.axhline(-p.torque[j] * u.torque, color=CAP, ls="--", lw=1)
-            ax.set_title(f"Joint {JOINTS[j]} (Fig. 4.{4 + j})")
-            ax.set_ylabel(f"τ{JOINTS[j]} (N·m)" if u.si else f"τ'{JOINTS[j]} = τ / (a F_nom)")
+            ax.set_title(f"Joint {joints[j]} (Fig. 4.{4 + j})" if joints == JOINTS else f"Joint {joints[j]}")
+            ax.set_ylabel(f"τ{joints[j]} (N·m)" if u.si else f"τ'{joints[j]} = τ / (a F_nom)")
     for ax in axes:
         ax.set_xlabel("grasp angle θ (degrees)")
         ax.grid(alpha=0.3)
@@ -266,9 +270,11 @@ def _load_family(spec, kind, fig):
                         label=f"crush limit = {u.newtons(max(p.crush))}")
     titles = ["friction angles (degrees)", "normal forces Cn (N)" if u.si else "normal forces C'n"]
     if ev.torques is not None:
-        for j, col in zip(range(4), ("tab:blue", "tab:orange", "tab:brown", "tab:cyan")):
+        joints = p.hand.joints if p.hand is not None else JOINTS
+        for j, col in zip(range(len(joints)), ("tab:blue", "tab:orange", "tab:brown", "tab:cyan", "tab:olive",
+                                               "tab:pink")):
             axes[2].plot(x, ev.torques[:, j] * u.torque, color=col,
-                         label=f"τ{JOINTS[j]}" if u.si else f"τ'{JOINTS[j]}")
+                         label=f"τ{joints[j]}" if u.si else f"τ'{joints[j]}")
         if p.torque is not None:
             tmax = max(p.torque)
             axes[2].axhline(tmax * u.torque, color=CAP, ls="--", lw=1,
@@ -294,27 +300,35 @@ def _scaled(band, scale):
     return [SimpleNamespace(lo=iv.lo * scale, hi=iv.hi * scale) for iv in band]
 
 
+_LINK_NAMES = {2: ("proximal", "distal"), 3: ("proximal", "middle", "distal")}
+
+
 def _colliding_links(hand, shape, t, joints) -> set:
-    """(finger, "proximal"/"distal") of every link in a failing clearance row."""
+    """(finger, "proximal"/"middle"/"distal") of every link in a failing clearance row."""
     if not hand.clearance:
         return set()
     m = clearance_margins(hand, shape, t, joints)
     out = set()
-    for (i, side), v in zip(CLEARANCE_ROWS, m):
+    for (i, side), v in zip(clearance_rows(hand), m):
         if v >= 0:
             continue
         if i == 12:
             s1, s2 = side.split("–")
             out |= {(1, s1), (2, s2)}
-        elif side in ("proximal", "distal"):
+        elif side in ("proximal", "middle", "distal"):
             out.add((i, side))
-        else:  # palm: the middle joint is below the palm line, both links of the finger go there
-            out |= {(i, "proximal"), (i, "distal")}
+        else:  # palm: a joint between links is below the palm line, both links that meet there go there
+            names = _LINK_NAMES[len(hand.finger1 if i == 1 else hand.finger2)]
+            if side == "palm":
+                out |= {(i, names[0]), (i, names[1])}
+            else:  # "palm joint j": the joint between link k and k + 1 of the finger, k = its place − 1
+                k = (int(side.split()[-1]) - 1) % 3 - 1
+                out |= {(i, names[k]), (i, names[k + 1])}
     return out
 
 
 def _joints_past_limits(hand, joints_deg) -> list[int]:
-    """Indexes (into :data:`JOINTS`) of the joints whose angle, as ``evaluate`` reports it, is outside
+    """Indexes (into ``hand.joints``) of the joints whose angle, as ``evaluate`` reports it, is outside
     ``hand.joint_limits_deg`` (the ``joint_limits`` rows' own test)."""
     if hand.joint_limits_deg is None:
         return []
@@ -370,14 +384,15 @@ def _grasp_drawing(spec, fig):
                     label=f"object centre, offset e = {_length(u, h.object_offset)}")
         ik = inverse_kinematics(h, shape, t)
         if np.all(ik.reachable):
-            pts3 = link_points(h, shape, t, ik.joints)  # (2, 3, 2): base, middle joint, link end
+            chains = chain_points(h, shape, t, ik.joints)  # per finger (k + 1, 2): base, joints, link end
             bad = _colliding_links(h, shape, t, ik.joints)
             rho = h.tip_radius
             for i in range(2):
-                b, k, tip = pts3[i]
-                ax.plot([b[0], k[0], tip[0]], [b[1], k[1], tip[1]], "-o", color=FINGER[i], lw=3, ms=6,
+                pts_i = chains[i]
+                tip = pts_i[-1]
+                ax.plot(pts_i[:, 0], pts_i[:, 1], "-o", color=FINGER[i], lw=3, ms=6,
                         label=f"finger {i + 1}", zorder=3)
-                for link, (a0, a1) in (("proximal", (b, k)), ("distal", (k, tip))):
+                for link, a0, a1 in zip(_LINK_NAMES[len(pts_i) - 1], pts_i[:-1], pts_i[1:]):
                     if (i + 1, link) in bad:  # a wide highlight under the link, the finger's colour still seen
                         ax.plot([a0[0], a1[0]], [a0[1], a1[1]], color=NOT_CLEAR, lw=10, alpha=0.45, zorder=2,
                                 solid_capstyle="round", label="link not clear")
@@ -388,8 +403,9 @@ def _grasp_drawing(spec, fig):
                 size = (f"ρ = {_length(u, rho[0])}" if rho[0] == rho[1]
                         else f"ρ1 = {_length(u, rho[0])}, ρ2 = {_length(u, rho[1])}")
                 extra.append(Patch(facecolor="0.85", edgecolor="0.45", lw=1.5, label=f"fingertip discs, {size}"))
-            for k in _joints_past_limits(h, ev.joints_deg):  # joint k of JOINTS: finger k // 2, base or middle
-                x, y = pts3[k // 2][k % 2]
+            n1 = len(h.finger1)
+            for k in _joints_past_limits(h, ev.joints_deg):  # joint k of hand.joints: its finger's base or a joint
+                x, y = chains[0][k] if k < n1 else chains[1][k - n1]
                 ax.plot(x, y, "o", ms=15, mfc="none", mec=NOT_CLEAR, mew=2.5, zorder=4,
                         label="joint past its limit")
         for i in range(2):

@@ -28,6 +28,7 @@ __all__ = [
 import json
 import math
 
+from ..names import zeta_names
 from ..problem import JOINTS
 
 FEASIBLE_SCHEMA = "grasp2f.feasible/1"
@@ -249,12 +250,13 @@ def evaluate_doc(spec, ev, problem, quality=None) -> dict:
     if ev.joints_deg is not None:
         j, z = ev.joints_deg, ev.zeta_deg
         doc["reachable"] = bool(all(math.isfinite(v) for v in j))
-        doc["joints_deg"] = {"phi1": _num(j[0]), "phi2": _num(j[1]), "phi4": _num(j[2]), "phi5": _num(j[3])}
-        doc["zeta_deg"] = {"zeta1": _num(z[0]), "zeta12": _num(z[1]), "zeta4": _num(z[2]), "zeta45": _num(z[3])}
-        doc["torques"] = {f"joint{n}": _num(v) for n, v in zip(JOINTS, ev.torques)}
+        joints = problem.hand.joints if problem.hand is not None else JOINTS
+        doc["joints_deg"] = {f"phi{n}": _num(v) for n, v in zip(joints, j)}
+        doc["zeta_deg"] = {f"zeta{name}": _num(v) for name, v in zip(zeta_names(joints), z)}
+        doc["torques"] = {f"joint{n}": _num(v) for n, v in zip(joints, ev.torques)}
         if spec.is_si:
             doc["torques_Nm"] = {f"joint{n}": _num(None if not math.isfinite(v) else spec.torque_Nm(v))
-                                 for n, v in zip(JOINTS, ev.torques)}
+                                 for n, v in zip(joints, ev.torques)}
     if quality is not None:
         doc["quality"] = {"force_closure": quality.force_closure, "epsilon_l1": quality.epsilon_l1,
                           "disturbance_radius": _num(quality.disturbance_radius),

@@ -86,15 +86,21 @@ def _item(spec, loads: _Loads, kind: str, ll) -> dict:
     return d
 
 
+def _joints(spec) -> tuple[int, ...]:
+    """The hand's joint numbers (:attr:`grasp2f.Hand.joints`), the thesis's without a hand."""
+    h = spec.problem.hand
+    return h.joints if h is not None else JOINTS
+
+
 def _configured(spec) -> dict:
     p = spec.problem
     d: dict = {"friction": list(p.friction), "crush": None if p.crush is None else list(p.crush),
-               "torque": None if p.torque is None else {f"joint{j}": v for j, v in zip(JOINTS, p.torque)}}
+               "torque": None if p.torque is None else {f"joint{j}": v for j, v in zip(_joints(spec), p.torque)}}
     if spec.is_si:
         if p.crush is not None:
             d["crush_N"] = [spec.force_N(v) for v in p.crush]
         if p.torque is not None:
-            d["torque_Nm"] = {f"joint{j}": spec.torque_Nm(v) for j, v in zip(JOINTS, p.torque)}
+            d["torque_Nm"] = {f"joint{j}": spec.torque_Nm(v) for j, v in zip(_joints(spec), p.torque)}
     return d
 
 
@@ -131,7 +137,7 @@ def require_doc(spec, res, loads: _Loads) -> dict:
             common = _item(spec, loads, "torque", r.torque)
             item["torque"] = {**common, "common": common,
                               "joints": {f"joint{j}": _item(spec, loads, "torque", x)
-                                         for j, x in zip(JOINTS, r.torque_joints)}}
+                                         for j, x in zip(_joints(spec), r.torque_joints)}}
         out.append(item)
     doc["results"] = out
     return doc
@@ -213,9 +219,9 @@ def _rows(spec, r):
     yield "crush contact 1", "crush", c[0], r.crush_contacts[0]
     yield "crush contact 2", "crush", c[1], r.crush_contacts[1]
     if r.torque is not None:
-        t = p.torque or (None,) * 4
+        t = p.torque or (None,) * len(_joints(spec))
         yield "torque, all joints", "torque", t[0] if len(set(t)) == 1 else None, r.torque
-        for j, tj, x in zip(JOINTS, t, r.torque_joints):
+        for j, tj, x in zip(_joints(spec), t, r.torque_joints):
             yield f"torque joint {j}", "torque", tj, x
 
 

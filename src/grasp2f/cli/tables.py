@@ -35,6 +35,7 @@ from typing import NamedTuple, TypeAlias
 
 from ..constraints import FAMILIES as _FAMILY_ORDER
 from ..errors import printable
+from ..names import zeta_names
 from ..problem import JOINTS
 
 # ------------------------------------------------------------------- model
@@ -576,12 +577,14 @@ def evaluate_tables(spec, ev, problem, quality=None) -> list[Item]:
                      f"{load_text(spec, float(ev.load_angle_deg), float(ev.force), float(ev.moment))}: ", "strong"),
                     ("holds" if holds else "FAILS", "ok" if holds else "bad")))
     if ev.joints_deg is not None:
+        joints = problem.hand.joints if problem.hand is not None else JOINTS
+        zetas = zeta_names(joints)
         t = Table("joints", "evaluate", "Finger pose (inverse kinematics)",
-                  [Column("joint", True), Column("φ", True), Column("ζ = φ - ψ (link: ζ1, ζ12, ζ4, ζ45)", True)])
-        zeta_names = ("ζ1", "ζ12", "ζ4", "ζ45")
-        for n, (j, phi, z) in enumerate(zip(JOINTS, ev.joints_deg, ev.zeta_deg)):
+                  [Column("joint", True), Column("φ", True),
+                   Column(f"ζ = φ - ψ (link: {', '.join('ζ' + z for z in zetas)})", True)])
+        for n, (j, phi, z) in enumerate(zip(joints, ev.joints_deg, ev.zeta_deg)):
             t.add(str(j), Cell((Num(deg(phi), phi, f"joints_deg/phi{j}"),)) if math.isfinite(phi) else "unreachable",
-                  Cell((Num(deg(z), z, f"zeta_deg/zeta{zeta_names[n][1:]}"),))
+                  Cell((Num(deg(z), z, f"zeta_deg/zeta{zetas[n]}"),))
                   if math.isfinite(z) else "unreachable")
         out.append(t)
     si = spec.is_si
@@ -606,7 +609,7 @@ def evaluate_tables(spec, ev, problem, quality=None) -> list[Item]:
         t = Table("torques", "evaluate", "Joint torques" + (" (N·m)" if si else " τ' = τ/(a F_nom)"),
                   [Column("joint", True), Column("τ (N·m)" if si else "τ'", True),
                    Column("limit τmax (N·m)" if si else "limit τ'max", True)])
-        for n, (j, v) in enumerate(zip(JOINTS, ev.torques)):
+        for n, (j, v) in enumerate(zip(problem.hand.joints if problem.hand is not None else JOINTS, ev.torques)):
             lim: Cell | str = "none"
             if problem.torque is not None:
                 lv = spec.torque_Nm(problem.torque[n]) if si else problem.torque[n]

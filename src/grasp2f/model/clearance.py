@@ -19,6 +19,13 @@ A pose is clear when, for each finger i,
 and 4. **fingers 1–2**: no link of finger 1 crosses or touches a link of
 finger 2.
 
+A three-link finger (B_i, J_i1, J_i2, T_i) has the same rules for its links
+and joints: links 1 and 2 (B J_1 and J_1 J_2, "proximal" and "middle") stay
+out of the object by rule 1, the distal link J_2 T arrives by rule 2, both
+joints J_1, J_2 are above the palm (rows "palm joint 2" and "palm joint 3",
+"… 5" and "… 6" on finger 2), and rule 4 takes every pair of links of the two
+fingers (:func:`clearance_rows`).
+
 Each row has a continuous margin that changes sign exactly on the boundary of
 its condition, in length units, so the θ-endpoints are found by the same exact
 root refinement as every other family:
@@ -45,14 +52,16 @@ contact the pose does not exist and its rows are nan (the reach row binds).
 
 from __future__ import annotations
 
-__all__ = ["CLEARANCE_ROWS", "link_points", "clearance_margins", "clearance_columns", "pose_clearance"]
+__all__ = ["CLEARANCE_ROWS", "clearance_rows", "link_points", "chain_points", "clearance_margins",
+           "clearance_columns", "pose_clearance"]
 
 
 import numpy as np
 
-from .finger import FingerPose
+from ..errors import ModelError
+from .finger import Pose, points_of
 from .grasp import contact_points
-from .hand import Hand
+from .hand import Hand, finger_joints
 from .kinematics import contacts_and_tips, poses_from_joints
 from .ops import NUMPY_OPS
 from .shape import Circle, Ellipse, as_shape
@@ -62,52 +71,111 @@ CLEARANCE_ROWS = (
     (2, "proximal"), (2, "distal"), (2, "palm"),
     (12, "proximal–proximal"), (12, "proximal–distal"), (12, "distal–proximal"), (12, "distal–distal"),
 )
-"""(finger or 12 for the pair, side) of each clearance row, in margin order."""
+"""(finger or 12 for the pair, side) of each clearance row of a two-link hand, in margin order."""
+
+_LINKS = {2: ("proximal", "distal"), 3: ("proximal", "middle", "distal")}
 
 
-def link_points(hand: Hand, radius, theta_rad, joints) -> np.ndarray:
-    """Base, middle joint and fingertip of both fingers, palm frame.
+def clearance_rows(hand: Hand) -> tuple[tuple[int, str], ...]:
+    """(finger or 12 for the pair, side) of each clearance row of ``hand``, in margin order.
+
+    :data:`CLEARANCE_ROWS` for two two-link fingers.  Per finger: each link
+    but the distal one against the object ("proximal", "middle"), the distal
+    link's arrival ("distal"), the joints between links above the palm
+    ("palm" for a two-link finger's one; "palm joint j" for a three-link
+    finger's two, j its joint number); then the pairs of links of the two
+    fingers, finger 1's link first, in link order.
+    """
+    rows: list[tuple[int, str]] = []
+    for i, links in ((1, hand.finger1), (2, hand.finger2)):
+        names = _LINKS[len(links)]
+        rows += [(i, n) for n in names]
+        if len(links) == 2:
+            rows.append((i, "palm"))
+        else:
+            rows += [(i, f"palm joint {j}") for j in finger_joints(i, 3)[1:]]
+    rows += [(12, f"{a}–{b}") for a in _LINKS[len(hand.finger1)] for b in _LINKS[len(hand.finger2)]]
+    return tuple(rows)
+
+
+def chain_points(hand: Hand, radius, theta_rad, joints) -> list[np.ndarray]:
+    """Base, the joints between links and the end of the distal link of each finger, palm frame.
 
     Parameters
     ----------
     hand : Hand
     radius : float or Circle or Ellipse
-        Object radius r.
+        Object radius r, or the object's shape.
     theta_rad : array_like, shape (...)
         Grasp angle θ in radians.
-    joints : array_like, shape (..., 4)
-        (φ1, φ2, φ4, φ5) in radians from :func:`~grasp2f.inverse_kinematics`
-        at the same θ (nan where unreachable).
+    joints : array_like, shape (..., n)
+        The angles of :attr:`Hand.joints <grasp2f.model.hand.Hand.joints>` in radians from
+        :func:`~grasp2f.inverse_kinematics` at the same θ (nan where unreachable).
 
     Returns
     -------
-    ndarray, shape (..., 2, 3, 2)
-        ``[..., i, k, :]`` is (x_p, y_p) of point k (0 base B, 1 middle joint
-        J, 2 the end of the distal link) of finger i+1.  The link end is the
-        contact point of Eqs. (3.152)–(3.155), where the IK puts it, or with a
-        fingertip disc of radius ρ its centre P + ρ n.
+    list of 2 ndarray, shape (..., k_i + 1, 2)
+        Per finger its k_i + 1 points (k_i links): the base B, each joint
+        between links, the end of the distal link, (x_p, y_p).  The link end
+        is the contact point of Eqs. (3.152)–(3.155), where the IK puts it, or
+        with a fingertip disc of radius ρ its centre P + ρ n.
     """
     t = np.asarray(theta_rad, float)
     q = np.asarray(joints, float)
-    a = hand.palm_width
-    l11, l21 = hand.finger1[0], hand.finger2[0]
     shape = np.broadcast_shapes(t.shape, q.shape[:-1])
-    b1 = np.broadcast_to(np.array([-a / 2, 0.0]), shape + (2,))
-    b2 = np.broadcast_to(np.array([a / 2, 0.0]), shape + (2,))
-    j1 = b1 + l11 * np.stack([np.cos(q[..., 0]), np.sin(q[..., 0])], -1)
-    j2 = b2 + l21 * np.stack([np.cos(q[..., 2]), np.sin(q[..., 2])], -1)
     if hand.plain:
         p = np.broadcast_to(contact_points(hand, radius, t), shape + (2, 2))
-    else:  # the link ends: the fingertip-disc centres
+        poses = poses_from_joints(hand, radius, t, q)
+    else:
+        poses = poses_from_joints(hand, radius, t, q)
         tips = contacts_and_tips(hand, as_shape(radius), np.sin(t), np.cos(t))
         p = np.broadcast_to(np.stack([np.stack(tip[2:], -1) for tip in tips], -2), shape + (2, 2))
-    f1 = np.stack([b1, j1, p[..., 0, :]], -2)
-    f2 = np.stack([b2, j2, p[..., 1, :]], -2)
-    return np.stack([f1, f2], -3)
+    out = []
+    for i, pose in enumerate(poses):
+        pts = [np.broadcast_to(np.stack([np.broadcast_to(x, shape), np.broadcast_to(y, shape)], -1), shape + (2,))
+               for x, y in points_of(pose)[:-1]]
+        out.append(np.stack(pts + [p[..., i, :]], -2))
+    return out
+
+
+def link_points(hand: Hand, radius, theta_rad, joints) -> np.ndarray:
+    """Base, the joints between links and the fingertip of both fingers, palm frame: :func:`chain_points` stacked.
+
+    Parameters
+    ----------
+    hand : Hand
+        Both fingers with the same number of links k (a hand with one
+        two-link and one three-link finger: :func:`chain_points`).
+    radius : float or Circle or Ellipse
+        Object radius r.
+    theta_rad : array_like, shape (...)
+        Grasp angle θ in radians.
+    joints : array_like, shape (..., n)
+        The angles of :attr:`Hand.joints <grasp2f.model.hand.Hand.joints>` ((φ1, φ2, φ4, φ5)
+        for two-link fingers) in radians from :func:`~grasp2f.inverse_kinematics` at the same θ
+        (nan where unreachable).
+
+    Returns
+    -------
+    ndarray, shape (..., 2, k + 1, 2)
+        ``[..., i, m, :]`` is (x_p, y_p) of point m (0 base B, then each joint
+        between links, k the end of the distal link) of finger i+1.  The link
+        end is the contact point of Eqs. (3.152)–(3.155), where the IK puts
+        it, or with a fingertip disc of radius ρ its centre P + ρ n.
+
+    Raises
+    ------
+    ModelError
+        The fingers have different numbers of links.
+    """
+    if len(hand.finger1) != len(hand.finger2):
+        raise ModelError("link_points needs fingers of one number of links (got "
+                         f"{len(hand.finger1)} and {len(hand.finger2)}): use chain_points")
+    return np.stack(chain_points(hand, radius, theta_rad, joints), -3)
 
 
 def clearance_margins(hand: Hand, radius, theta_rad, joints) -> np.ndarray:
-    """Margins of the clearance rows (:data:`CLEARANCE_ROWS`), length units, shape (..., 10).
+    """Margins of the clearance rows (:func:`clearance_rows`), length units, shape (..., rows).
 
     :func:`clearance_columns` stacked on the last axis; see there.
     """
@@ -116,7 +184,7 @@ def clearance_margins(hand: Hand, radius, theta_rad, joints) -> np.ndarray:
 
 
 def clearance_columns(hand: Hand, radius, theta_rad, joints) -> list[np.ndarray]:
-    """Margins of the clearance rows (:data:`CLEARANCE_ROWS`), length units.
+    """Margins of the clearance rows (:func:`clearance_rows`), length units.
 
     Parameters
     ----------
@@ -124,13 +192,14 @@ def clearance_columns(hand: Hand, radius, theta_rad, joints) -> list[np.ndarray]
     radius : float or Circle or Ellipse
         Object radius r (< h, the object height).
     theta_rad : array_like, shape (...)
-    joints : array_like, shape (..., 4)
-        IK joint angles at θ (radians, nan where unreachable).
+    joints : array_like, shape (..., n)
+        IK joint angles at θ (radians, nan where unreachable), in
+        :attr:`Hand.joints <grasp2f.model.hand.Hand.joints>` order.
 
     Returns
     -------
-    list of 10 ndarray, each of shape (...)
-        In :data:`CLEARANCE_ROWS` order; ≥ 0 where the row holds; nan where a
+    list of ndarray, each of shape (...)
+        In :func:`clearance_rows` order; ≥ 0 where the row holds; nan where a
         finger it involves cannot reach.
     """
     t = np.asarray(theta_rad, float)
@@ -141,7 +210,7 @@ def clearance_columns(hand: Hand, radius, theta_rad, joints) -> list[np.ndarray]
     return [np.broadcast_to(c, shape) for c in cols]
 
 
-def pose_clearance(hand: Hand, shape: Circle | Ellipse, f1: FingerPose, f2: FingerPose, ops=NUMPY_OPS) -> list:
+def pose_clearance(hand: Hand, shape: Circle | Ellipse, f1: Pose, f2: Pose, ops=NUMPY_OPS) -> list:
     """The clearance margins from the link points of both fingers (the one formula of the rows).
 
     Parameters
@@ -149,7 +218,7 @@ def pose_clearance(hand: Hand, shape: Circle | Ellipse, f1: FingerPose, f2: Fing
     hand : Hand
     shape : Circle or Ellipse
         The object: what the links must stay outside (:mod:`grasp2f.model.shape`).
-    f1, f2 : FingerPose
+    f1, f2 : FingerPose or ThreeLinkPose
         From :func:`~grasp2f.model.kinematics.finger_poses` or
         :func:`~grasp2f.model.kinematics.poses_from_joints` (only the points are read).
     ops : NUMPY_OPS or MATH_OPS
@@ -157,8 +226,8 @@ def pose_clearance(hand: Hand, shape: Circle | Ellipse, f1: FingerPose, f2: Fing
 
     Returns
     -------
-    list of 10 float or ndarray, each of shape (...)
-        In :data:`CLEARANCE_ROWS` order.
+    list of float or ndarray, each of shape (...)
+        In :func:`clearance_rows` order (10 for two-link fingers).
     """
     if ops is not NUMPY_OPS:  # floats: no errstate context (it costs more than the rows)
         return _pose_clearance(hand, shape, f1, f2, ops)
@@ -166,37 +235,42 @@ def pose_clearance(hand: Hand, shape: Circle | Ellipse, f1: FingerPose, f2: Fing
         return _pose_clearance(hand, shape, f1, f2, ops)
 
 
-def _pose_clearance(hand: Hand, shape: Circle | Ellipse, f1: FingerPose, f2: FingerPose, ops) -> list:
+def _pose_clearance(hand: Hand, shape: Circle | Ellipse, f1: Pose, f2: Pose, ops) -> list:
     """:func:`pose_clearance` without the errstate context."""
     h, r, e = hand.object_height, shape.reference_length, hand.object_offset
-    (l11, l12), (l21, l22) = hand.finger1, hand.finger2
     tilt = hand.tilt_trig
     out = []
-    for f, l2 in ((f1, l12), (f2, l22)):
-        jx, jy = f.joint_x, f.joint_y
+    chains = []
+    for f, links in ((f1, hand.finger1), (f2, hand.finger2)):
+        pts = points_of(f)  # B, the joints between links, T
         px, py = f.contact  # the distal link arrives at the contact (through its fingertip disc, if any)
-        out += [shape.link_margin(f.base_x, 0.0, jx, jy, e, h, ops, tilt),
-                shape.arrival_margin(jx, jy, px, py, e, h, l2, ops, tilt),
-                jy]
-    # the four links' unit directions; the signed distance (left positive) of a point p from the line
-    # through a with unit direction u is u_x (p_y − a_y) − u_y (p_x − a_x); the proximal lines pass
-    # through the bases, on the palm line y = 0, where p_y − 0 is p_y (the same bits: not computed)
-    b1, j1x, j1y, t1x, t1y = f1.base_x, f1.joint_x, f1.joint_y, f1.tip_x, f1.tip_y
-    b2, j2x, j2y, t2x, t2y = f2.base_x, f2.joint_x, f2.joint_y, f2.tip_x, f2.tip_y
-    p1x, p1y = (j1x - b1) / l11, j1y / l11
-    d1x, d1y = (t1x - j1x) / l12, (t1y - j1y) / l12
-    p2x, p2y = (j2x - b2) / l21, j2y / l21
-    d2x, d2y = (t2x - j2x) / l22, (t2y - j2y) / l22
-    # finger 2's points B2, J2, T2 against finger 1's proximal and distal lines, and the other way round
-    side1 = ((p1x * 0.0 - p1y * (b2 - b1), p1x * j2y - p1y * (j2x - b1), p1x * t2y - p1y * (t2x - b1)),
-             (d1x * (0.0 - j1y) - d1y * (b2 - j1x), d1x * (j2y - j1y) - d1y * (j2x - j1x),
-              d1x * (t2y - j1y) - d1y * (t2x - j1x)))
-    side2 = ((p2x * 0.0 - p2y * (b1 - b2), p2x * j1y - p2y * (j1x - b2), p2x * t1y - p2y * (t1x - b2)),
-             (d2x * (0.0 - j2y) - d2y * (b1 - j2x), d2x * (j1y - j2y) - d2y * (j1x - j2x),
-              d2x * (t1y - j2y) - d2y * (t1x - j2x)))
+        for k in range(len(pts) - 2):  # every link but the distal one stays outside
+            (ax, ay), (bx, by) = pts[k], pts[k + 1]
+            out.append(shape.link_margin(ax, ay, bx, by, e, h, ops, tilt))
+        jx, jy = pts[-2]
+        out.append(shape.arrival_margin(jx, jy, px, py, e, h, links[-1], ops, tilt))
+        out += [y for _, y in pts[1:-1]]  # every joint between links above the palm
+        chains.append((pts, links))
+    # each link's unit direction; the signed distance (left positive) of a point p from the line through a
+    # with unit direction u is u_x (p_y − a_y) − u_y (p_x − a_x); the base is on the palm line, its y the
+    # number 0.0, and p_y − 0.0 is p_y, bit for bit
+    (pts1, links1), (pts2, links2) = chains
+
+    def sides(pts_a, links_a, pts_b):
+        """Per link of chain a, the signed distances of every point of chain b from its line."""
+        out_a = []
+        for k, length in enumerate(links_a):
+            (ax, ay), (bx, by) = pts_a[k], pts_a[k + 1]
+            ux = (bx - ax) / length
+            uy = (by if k == 0 else by - ay) / length  # the first link starts on the palm line (a_y = 0)
+            out_a.append([ux * (py - ay) - uy * (px - ax) if k else ux * py - uy * (px - ax)
+                          for px, py in pts_b])
+        return out_a
+
+    side1, side2 = sides(pts1, links1, pts2), sides(pts2, links2, pts1)
     maximum = ops.maximum
-    for k1 in (0, 1):  # proximal, distal link of finger 1
-        for k2 in (0, 1):  # … of finger 2
+    for k1 in range(len(links1)):  # each link of finger 1
+        for k2 in range(len(links2)):  # … against each of finger 2
             u = side1[k1][k2] * side1[k1][k2 + 1]
             v = side2[k2][k1] * side2[k2][k1 + 1]
             out.append(maximum(u, v) / r)

@@ -1,17 +1,21 @@
 """A finger: a planar chain of links from a base joint on the palm to the fingertip.
 
-Today's finger is the thesis's two-link chain (Fig. 3.10).  A finger answers
-"place my tip at this contact" (:func:`place`: the joint angles as sines and
-cosines, the link points, the reach margins) and "what torques does a tip
-force cost my joints" (:func:`link_torques`, virtual work, Eq. 3.132).
-Joint angles are as in Fig. 3.10: the base angle from the palm x-axis, the
-elbow angle relative to the first link, counter-clockwise positive, radians.
+A finger is the thesis's two-link chain (Fig. 3.10) or a three-link chain
+(§6.3's future work) whose distal link is set by its posture.  A finger answers
+"place my tip at this contact" (:func:`place`, :func:`place_three`: the joint
+angles as sines and cosines, the link points, the reach margins) and "what
+torques does a tip force cost my joints" (:func:`link_torques`,
+:func:`three_link_torques`: virtual work, Eq. 3.132).  :func:`angles_of`,
+:func:`torques_of` and :func:`points_of` answer for either kind of pose.
+Joint angles are as in Fig. 3.10: the base angle from the palm x-axis, each
+further angle relative to the previous link, counter-clockwise positive,
+radians.
 """
 
 from __future__ import annotations
 
 __all__ = ["FingerPose", "place", "pose_angles", "link_torques", "ThreeLinkPose", "place_three", "three_link_angles",
-           "three_link_torques", "posture_direction"]
+           "three_link_torques", "posture_direction", "Pose", "angles_of", "torques_of", "points_of"]
 
 import math
 from dataclasses import dataclass
@@ -159,6 +163,36 @@ class ThreeLinkPose:
     cos3: Any
     sin3: Any
 
+    # the reach of links 1–2 to the distal joint is the finger's reach (the same rows as a two-link finger's)
+    @property
+    def base_x(self) -> float:
+        """x of the base joint (on the palm line)."""
+        return self.chain.base_x
+
+    @property
+    def far(self) -> Any:
+        """(l1 + l2) − |J_2 − B|: links 1–2 reach the distal joint (≥ 0)."""
+        return self.chain.far
+
+    @property
+    def near(self) -> Any:
+        """|J_2 − B| − |l1 − l2| (≥ 0)."""
+        return self.chain.near
+
+    @property
+    def ok(self) -> Any:
+        """The finger reaches (both margins ≥ 0)."""
+        return self.chain.ok
+
+    @property
+    def contact(self) -> tuple[Any, Any]:
+        """The contact point P (palm frame), where the force acts."""
+        return self.contact_x, self.contact_y
+
+
+Pose = FingerPose | ThreeLinkPose
+"""A finger at its contact: two links (:class:`FingerPose`) or three (:class:`ThreeLinkPose`)."""
+
 
 def place_three(base_x, tip_x, tip_y, contact_x, contact_y, dir_x, dir_y, l1, l2, l3, elbow_sign,
                 ops=NUMPY_OPS) -> ThreeLinkPose:
@@ -189,8 +223,9 @@ def place_three(base_x, tip_x, tip_y, contact_x, contact_y, dir_x, dir_y, l1, l2
     jx, jy = tip_x - l3 * dir_x, tip_y - l3 * dir_y
     chain = place(base_x, jx, jy, l1, l2, elbow_sign, ops)
     ux, uy = (jx - chain.joint_x) / l2, (jy - chain.joint_y) / l2
-    return ThreeLinkPose(chain, jx, jy, tip_x, tip_y, contact_x, contact_y, ux * dir_x + uy * dir_y,
-                         ux * dir_y - uy * dir_x)
+    undefined = ops.nan_unless(chain.ok, 0.0)  # the pose, its torques and rows: nan where links 1–2 cannot reach
+    return ThreeLinkPose(chain, jx + undefined, jy + undefined, tip_x, tip_y, contact_x, contact_y,
+                         ux * dir_x + uy * dir_y, ux * dir_y - uy * dir_x)
 
 
 def three_link_angles(pose: ThreeLinkPose, ops=NUMPY_OPS):
@@ -205,15 +240,19 @@ def three_link_torques(pose: ThreeLinkPose, fx, fy, palm_width: float):
     The force acts at the contact point P, a point of the distal link; by
     virtual work τ_j = (∂P/∂φ_j) · f = (P − O_j) × f, O_j the joint's
     position (the base B, J_1, J_2), divided by the palm width a (Eq. 4.22).
+    Summed link by link from the tip, as :func:`link_torques` does:
+    τ_3 = (P − J_2) × f, τ_2 = (J_2 − J_1) × f + τ_3, τ_1 = (J_1 − B) × f + τ_2;
+    nan where links 1–2 cannot reach the distal joint.
 
     Returns
     -------
     (tau1, tau2, tau3) : float or ndarray, shape (...)
     """
     px, py = pose.contact_x, pose.contact_y
+    c = pose.chain
     t3 = (px - pose.distal_x) * fy - (py - pose.distal_y) * fx
-    t2 = (px - pose.chain.joint_x) * fy - (py - pose.chain.joint_y) * fx
-    t1 = (px - pose.chain.base_x) * fy - py * fx
+    t2 = (pose.distal_x - c.joint_x) * fy - (pose.distal_y - c.joint_y) * fx + t3
+    t1 = (c.joint_x - c.base_x) * fy - c.joint_y * fx + t2
     return t1 / palm_width, t2 / palm_width, t3 / palm_width
 
 
@@ -238,3 +277,34 @@ def posture_direction(finger: int, s, c, posture_rad: float):
     if finger == 1:
         return cg * s + sg * c, sg * s - cg * c
     return -(cg * s + sg * c), sg * s - cg * c
+
+
+def angles_of(pose: Pose, ops=NUMPY_OPS) -> tuple:
+    """The joint angles of a finger's pose, base joint first, radians in (−π, π]: (φ1, φ2) or (φ1, φ2, φ3)."""
+    if isinstance(pose, ThreeLinkPose):
+        return three_link_angles(pose, ops)
+    return pose_angles(pose, ops)
+
+
+def torques_of(pose: Pose, fx, fy, palm_width: float) -> tuple:
+    """τ' of a finger's joints, base joint first, for the force (fx, fy) its tip applies to the object.
+
+    :func:`link_torques` or :func:`three_link_torques`: the virtual work of the
+    force at the contact point as a point of the distal link (Eq. 3.132),
+    divided by the palm width (Eq. 4.22).
+    """
+    if isinstance(pose, ThreeLinkPose):
+        return three_link_torques(pose, fx, fy, palm_width)
+    return link_torques(pose, fx, fy, palm_width)
+
+
+def points_of(pose: Pose) -> list[tuple[Any, Any]]:
+    """The chain's points, palm frame: the base, each joint between links, the end of the distal link.
+
+    [B, J, T] for two links, [B, J_1, J_2, T] for three (T the contact point,
+    or the fingertip disc's centre).
+    """
+    if isinstance(pose, ThreeLinkPose):
+        c = pose.chain
+        return [(c.base_x, 0.0), (c.joint_x, c.joint_y), (pose.distal_x, pose.distal_y), (pose.tip_x, pose.tip_y)]
+    return [(pose.base_x, 0.0), (pose.joint_x, pose.joint_y), (pose.tip_x, pose.tip_y)]

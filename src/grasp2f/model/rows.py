@@ -15,7 +15,8 @@ unisense  contact i                       C'in ≥ 0
 friction  contact i, side "+" / "−"       ±C'it ≤ μ_i C'in   (4.1)–(4.3)
 crush     contact i                       C'in ≤ C'n,max,i   (4.15)
 torque    joint j, side "+" / "−"         ±τ'_j ≤ τ'max,j    (4.26)
-reach     finger i, side "far" / "near"   |l1−l2| ≤ d_i ≤ l1+l2 (3.168)
+reach     finger i, side "far" / "near"   |l1−l2| ≤ d_i ≤ l1+l2 (3.168); d_i to
+                                          the distal joint of a three-link finger
 clearance finger i (link, palm), pair 1–2  see :mod:`grasp2f.model.clearance`
 joint_    joint j, side "lo" / "hi"       lo_j ≤ φ_j ≤ hi_j (degrees)
 limits
@@ -36,7 +37,7 @@ from __future__ import annotations
 
 __all__ = [
     "FAMILIES", "GEOMETRIC", "BASIS", "Constraint", "RowTable", "RowValues",
-    "constraints_of", "row_table", "row_values", "row_coefficients", "geometry_margins", "geometry_columns",
+    "constraints_of", "basis_of", "row_table", "row_values", "row_coefficients", "geometry_margins", "geometry_columns",
     "geometric_rows",
 ]
 
@@ -46,8 +47,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .clearance import CLEARANCE_ROWS, pose_clearance
-from .finger import FingerPose, link_torques, pose_angles
+from .clearance import clearance_rows, pose_clearance
+from .finger import Pose, angles_of, torques_of
 from .grasp import contact_components, tip_forces
 from .hand import JOINTS
 from .kinematics import finger_poses
@@ -75,12 +76,14 @@ class Constraint:
     family : str
         One of :data:`FAMILIES`.
     index : int
-        Contact (1, 2), joint (1, 2, 4, 5) or finger (1, 2).
+        Contact (1, 2), joint (1, 2, 4, 5; 3 and 6 on three-link fingers) or
+        finger (1, 2).
     side : str
         "" for one-sided rows; "+"/"−" for the two sides of friction and
-        torque; "far"/"near" for reach; "lo"/"hi" for joint limits; "proximal"/"distal"/"palm" for a
-        finger's clearance rows, "proximal–distal" etc. for the pair rows of
-        clearance (index 12: fingers 1–2).
+        torque; "far"/"near" for reach; "lo"/"hi" for joint limits;
+        "proximal"/"middle"/"distal"/"palm"/"palm joint j" for a finger's
+        clearance rows, "proximal–distal" etc. for the pair rows of clearance
+        (index 12: fingers 1–2).
     """
 
     family: str
@@ -92,12 +95,15 @@ class Constraint:
         """Label without the side, e.g. ``"friction contact 1"``.
 
         Clearance rows are named by what they keep apart: ``"clearance finger 1
-        distal link"``, ``"clearance finger 2 palm"``, ``"clearance fingers 1–2"``.
+        distal link"``, ``"clearance finger 1 middle link"``, ``"clearance
+        finger 2 palm"``, ``"clearance finger 2 palm joint 6"`` (a three-link
+        finger's joints), ``"clearance fingers 1–2"``.
         """
         if self.family == "clearance":
             if self.index == 12:
                 return "clearance fingers 1–2"
-            what = {"proximal": "proximal link", "distal": "distal link", "palm": "palm"}[self.side]
+            what = {"proximal": "proximal link", "middle": "middle link", "distal": "distal link"}.get(
+                self.side, self.side)
             return f"clearance finger {self.index} {what}"
         return f"{self.family} {_WHAT[self.family]} {self.index}"
 
@@ -109,7 +115,7 @@ class Constraint:
         contact; where they turn nan the binding constraint is that reach.
         """
         if self.family in ("torque", "joint_limits"):
-            return (f"reach finger {1 if self.index in (1, 2) else 2}",)
+            return (f"reach finger {1 if self.index in (1, 2, 3) else 2}",)
         if self.family == "clearance":
             return ("reach finger 1", "reach finger 2") if self.index == 12 else (f"reach finger {self.index}",)
         return (self.name,)
@@ -131,14 +137,15 @@ def build_constraints(problem: GraspProblem) -> tuple[Constraint, ...]:
     rows += [Constraint("friction", i, s) for i in (1, 2) for s in ("+", "−")]
     if problem.crush is not None:
         rows += [Constraint("crush", i) for i in (1, 2)]
+    joints = problem.hand.joints if problem.hand is not None else JOINTS
     if problem.torque is not None:
-        rows += [Constraint("torque", j, s) for j in JOINTS for s in ("+", "−")]
+        rows += [Constraint("torque", j, s) for j in joints for s in ("+", "−")]
     if problem.hand is not None:
         rows += [Constraint("reach", i, s) for i in (1, 2) for s in ("far", "near")]
         if problem.hand.clearance:
-            rows += [Constraint("clearance", i, s) for i, s in CLEARANCE_ROWS]
+            rows += [Constraint("clearance", i, s) for i, s in clearance_rows(problem.hand)]
         if problem.hand.joint_limits_deg is not None:
-            rows += [Constraint("joint_limits", j, s) for j in JOINTS for s in ("lo", "hi")]
+            rows += [Constraint("joint_limits", j, s) for j in joints for s in ("lo", "hi")]
     return tuple(rows)
 
 
@@ -152,7 +159,7 @@ def geometry_margins(problem: GraspProblem, theta_rad) -> tuple[np.ndarray | Non
 
     Returns
     -------
-    (joints, margins) : ndarray (..., 4) or None, ndarray (..., n_geom)
+    (joints, margins) : ndarray (..., n) or None, ndarray (..., n_geom)
         Joint angles (radians, nan where unreachable; None without a hand)
         and the margins of the rows ``[c for c in constraints_of(problem) if
         c.family in GEOMETRIC]`` in that order, length units: those of
@@ -165,7 +172,7 @@ def geometry_margins(problem: GraspProblem, theta_rad) -> tuple[np.ndarray | Non
     return joints, np.stack(cols, axis=-1)
 
 
-def geometry_columns(problem: GraspProblem, theta_rad, poses: tuple[FingerPose, FingerPose] | None = None
+def geometry_columns(problem: GraspProblem, theta_rad, poses: tuple[Pose, Pose] | None = None
                      ) -> tuple[np.ndarray | None, list[np.ndarray]]:
     """:func:`geometry_margins` as a list of arrays of shape (...); ``poses`` if already placed at θ."""
     t = np.asarray(theta_rad, float)
@@ -175,23 +182,22 @@ def geometry_columns(problem: GraspProblem, theta_rad, poses: tuple[FingerPose, 
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         f1, f2 = poses if poses is not None else finger_poses(hand, problem.shape, np.sin(t), np.cos(t))
         cols = geometric_rows(hand, problem.shape, f1, f2, NUMPY_OPS)
-        q1, q2 = pose_angles(f1)
-        q4, q5 = pose_angles(f2)
-    return np.stack([q1, q2, q4, q5], axis=-1), [np.broadcast_to(np.asarray(col, float), t.shape) for col in cols]
+        angles = [*angles_of(f1), *angles_of(f2)]
+    return np.stack(angles, axis=-1), [np.broadcast_to(np.asarray(col, float), t.shape) for col in cols]
 
 
 _DEG = 180.0 / math.pi  # as evaluate converts the joint angles it reports: the same bits
 
 
-def geometric_rows(hand, shape, f1: FingerPose, f2: FingerPose, ops=NUMPY_OPS) -> list:
+def geometric_rows(hand, shape, f1: Pose, f2: Pose, ops=NUMPY_OPS) -> list:
     """The margins of the geometric rows of a hand at its poses: reach, clearance, joint limits.
 
     Parameters
     ----------
     hand : Hand
-    shape : Circle
+    shape : Circle or Ellipse
         The object.
-    f1, f2 : FingerPose
+    f1, f2 : FingerPose or ThreeLinkPose
         Both fingers at their contacts (:func:`~grasp2f.model.kinematics.finger_poses`).
     ops : NUMPY_OPS or MATH_OPS
 
@@ -201,14 +207,15 @@ def geometric_rows(hand, shape, f1: FingerPose, f2: FingerPose, ops=NUMPY_OPS) -
         In the order of the geometric rows of :func:`constraints_of`: reach
         (far, near of finger 1, then 2; lengths), clearance (lengths; with
         ``hand.clearance``), joint limits (φ_j − lo_j, hi_j − φ_j per joint
-        1, 2, 4, 5, degrees, φ in (−180°, 180°] as ``evaluate`` reports it;
-        with ``hand.joint_limits_deg``).  nan where a finger cannot reach.
+        of ``hand.joints``, degrees, φ in (−180°, 180°] as ``evaluate``
+        reports it; with ``hand.joint_limits_deg``).  nan where a finger
+        cannot reach.
     """
     cols = [f1.far, f1.near, f2.far, f2.near]
     if hand.clearance:
         cols += pose_clearance(hand, shape, f1, f2, ops)
     if hand.joint_limits_deg is not None:
-        angles = [*pose_angles(f1, ops), *pose_angles(f2, ops)]
+        angles = [*angles_of(f1, ops), *angles_of(f2, ops)]
         for q, (lo, hi) in zip(angles, hand.joint_limits_deg):
             deg = q * _DEG
             cols += [deg - lo, hi - deg]
@@ -216,7 +223,15 @@ def geometric_rows(hand, shape, f1: FingerPose, f2: FingerPose, ops=NUMPY_OPS) -
 
 
 BASIS = ("C'1n", "C'1t", "C'2n", "C'2t", "τ'1", "τ'2", "τ'4", "τ'5")
-"""The quantities every load row is affine in: contact forces (Eq. 3.39), then joint torques (3.132)."""
+"""The quantities every load row of a two-link hand is affine in: contact forces (Eq. 3.39), then joint
+torques (3.132); a hand's own are :func:`basis_of` (the torques of ``hand.joints``)."""
+
+
+def basis_of(problem: GraspProblem) -> tuple[str, ...]:
+    """The :data:`BASIS` quantities of ``problem``: the contact forces, then τ' of every joint of its hand."""
+    if problem.hand is None:
+        return BASIS[:4]
+    return BASIS[:4] + tuple(f"τ'{j}" for j in problem.hand.joints)
 
 
 @dataclass(frozen=True)
@@ -237,8 +252,9 @@ class RowTable:
     limit : ndarray, shape (K,)
         Constant term: C'max, τ'max, or 0 (unisense, friction).
     basis : ndarray, shape (K, n_basis)
-        Coefficients over X; ``n_basis`` is 8 with torque rows, else 4 (the
-        torques are then not needed, nor defined without a hand).
+        Coefficients over X; ``n_basis`` is 4 + the number of joints with
+        torque rows (8 for two-link fingers), else 4 (the torques are then not
+        needed, nor defined without a hand).
     weights : ndarray, shape (K,)
         w_k = max(1, largest |coefficient| of the row): dividing a row by it
         keeps every scaled coefficient ≤ 1 in size, so that no limit up to the
@@ -273,8 +289,8 @@ class RowTable:
         ----------
         xs : sequence of float or ndarray
             The :data:`BASIS` quantities as ``n_basis`` values of one shape
-            (...): C'1n, C'1t, C'2n, C'2t, then τ'1, τ'2, τ'4, τ'5 when the
-            table has torque rows.  Each row reads only the quantities it
+            (...): C'1n, C'1t, C'2n, C'2t, then τ' of each joint of
+            ``hand.joints`` (τ'1, τ'2, τ'4, τ'5) when the table has torque rows.  Each row reads only the quantities it
             names, so a nan torque (its finger cannot reach) makes only that
             joint's rows nan.
         const : float or ndarray
@@ -337,9 +353,9 @@ class RowTable:
         """:meth:`columns` stacked: shape (..., K), from X as (..., 4) arrays."""
         xf = np.asarray(x_forces, float)
         xs = [xf[..., j] for j in range(4)]
-        if self.n_basis == 8:
+        if self.n_basis > 4:
             xt = np.asarray(x_torques, float)
-            xs += [xt[..., j] for j in range(4)]
+            xs += [xt[..., j] for j in range(self.n_basis - 4)]
         with np.errstate(over="ignore", invalid="ignore"):
             cols = self.columns(xs, const, scaled=scaled)
         shape = np.broadcast_shapes(*(np.shape(c) for c in cols))
@@ -361,7 +377,8 @@ def row_table(problem: GraspProblem) -> RowTable:
     ========  ======================  ==========  =====================
     """
     rows = tuple(c for c in constraints_of(problem) if c.family not in GEOMETRIC)
-    nb = 8 if problem.torque is not None else 4
+    joints = problem.hand.joints if problem.hand is not None else JOINTS
+    nb = 4 + len(joints) if problem.torque is not None else 4
     limit = np.zeros(len(rows))
     basis = np.zeros((len(rows), nb))
     for k, c in enumerate(rows):
@@ -375,7 +392,7 @@ def row_table(problem: GraspProblem) -> RowTable:
             limit[k] = problem.crush[i]
             basis[k, 2 * i] = -1.0
         elif c.family == "torque" and problem.torque is not None:
-            j = JOINTS.index(c.index)
+            j = joints.index(c.index)
             limit[k] = problem.torque[j]
             basis[k, 4 + j] = -1.0 if c.side == "+" else 1.0
     weights = np.maximum(1.0, np.maximum(np.abs(limit), np.max(np.abs(basis), axis=1, initial=0.0)))
@@ -422,8 +439,9 @@ class RowValues:
         forces C' = C'_p + λ' C'_h (Eq. 3.39, C'_h = (sin θ, cos θ, sin θ,
         −cos θ), Eq. 3.24), then the joint torques τ'_p, τ'_h (Eq. 3.132)
         when computed.
-    poses : (FingerPose, FingerPose) or None
-        The fingers at their contacts; None without a hand.
+    poses : (Pose, Pose) or None
+        The fingers at their contacts (:class:`~grasp2f.model.finger.FingerPose` or
+        :class:`~grasp2f.model.finger.ThreeLinkPose`); None without a hand.
     """
 
     a: list
@@ -431,7 +449,7 @@ class RowValues:
     geom: list
     xp: list
     xh: list
-    poses: tuple[FingerPose, FingerPose] | None
+    poses: tuple[Pose, Pose] | None
 
     def load_margins(self, squeeze) -> list:
         """a_k + b_k λ' per load row (scaled by 1/w_k), the verdict's numbers."""
@@ -485,10 +503,12 @@ def _row_values(problem, table, s, c, lx, ly, m, ops, torques: bool) -> RowValue
 
 
 def _joint_torques(hand, poses, s, c, forces) -> list:
-    """τ' of joints (1, 2, 4, 5) for contact forces (C'1n, C'1t, C'2n, C'2t): the tip forces' virtual work."""
+    """τ' of the joints of ``hand.joints`` ((1, 2, 4, 5) for two-link fingers) for contact forces
+    (C'1n, C'1t, C'2n, C'2t): the tip forces' virtual work (Eq. 3.132), at the contact point as a point
+    of the distal link."""
     f1, f2 = poses
     f1x, f1y, f2x, f2y = tip_forces(hand, s, c, *forces[:4])
-    return [*link_torques(f1, f1x, f1y, hand.palm_width), *link_torques(f2, f2x, f2y, hand.palm_width)]
+    return [*torques_of(f1, f1x, f1y, hand.palm_width), *torques_of(f2, f2x, f2y, hand.palm_width)]
 
 
 def row_coefficients(problem: GraspProblem, table: RowTable, s, c, poses=None) -> list:
@@ -499,7 +519,7 @@ def row_coefficients(problem: GraspProblem, table: RowTable, s, c, poses=None) -
     the numbers of :func:`row_values` written as coefficients (the matrix form
     of Eq. 3.39 and Eq. 3.132, finite at θ = 0°, 180°).  The same plan of the
     :class:`RowTable`, the same contact forces (:func:`~grasp2f.model.grasp.contact_components`
-    with ``scaled=True``) and torques (:func:`~grasp2f.model.finger.link_torques`).
+    with ``scaled=True``) and torques (:func:`~grasp2f.model.finger.torques_of`).
 
     Parameters
     ----------
@@ -508,7 +528,7 @@ def row_coefficients(problem: GraspProblem, table: RowTable, s, c, poses=None) -
         ``problem.rows``.
     s, c : ndarray, shape (...)
         sin θ, cos θ.
-    poses : (FingerPose, FingerPose), optional
+    poses : (Pose, Pose), optional
         The fingers at θ (:func:`~grasp2f.model.kinematics.finger_poses`);
         needed for torque rows.
 
@@ -520,7 +540,7 @@ def row_coefficients(problem: GraspProblem, table: RowTable, s, c, poses=None) -
     units = ((1.0, 0.0, 0.0, 0.0), (0.0, 1.0, 0.0, 0.0), (0.0, 0.0, 1.0, 0.0), (0.0, 0.0, 0.0, 1.0))
     shape = problem.shape
     xs = [list(contact_components(s, c, *q, scaled=True, shape=shape)) for q in units]
-    if table.n_basis == 8:
+    if table.n_basis > 4:
         if poses is None:
             raise ValueError("torque rows need the finger poses")
         for x in xs:
