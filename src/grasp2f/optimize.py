@@ -27,7 +27,21 @@ Indices (:data:`INDICES`; see :mod:`grasp2f.quality` and :mod:`grasp2f.tolerance
 
 Globally: a vectorised grid in θ, every grid-local maximum refined by golden
 section in θ (all candidates at once), the best reported with the next-best
-distinct local optima.  Every point searched lies in the open θ-domain
+distinct local optima.
+
+**Posture** (``posture=(lo, hi)``, a hand with a three-link finger): the
+posture γ of the three-link fingers is chosen too, one common γ for both
+fingers (mirrored: counter-clockwise from the inward normal on finger 1,
+clockwise on finger 2, docs/model.md §5).  For each γ the inner answer is the
+search above (exact in λ', grid and golden section in θ); the outer search is
+a grid in γ over [lo, hi] (at most ``posture_grid_deg`` apart), then golden
+section over the two grid cells around the best grid posture
+(``posture_iterations`` steps; the maximum over θ and λ' as a function of γ is
+taken to be unimodal there, and a refined γ worse than the grid's best is not
+kept).  Where the best value is a plateau in γ (three grid postures or more
+within 1e-12 of it, e.g. when only base-joint torques and friction bind, which
+the posture does not change) the middle of the plateau is reported.  The
+result reports the posture chosen.  Every point searched lies in the open θ-domain
 [1e-9°, 180° − 1e-9°] (:data:`~grasp2f.problem.THETA_EDGE_DEG`) and in
 λ' ∈ [0, λ'max].  A band's reported value is :func:`~grasp2f.load_tolerance`'s
 at the reported (θ, λ').
@@ -83,7 +97,10 @@ class OptimizeResult:
     """The best grasp and the runner-up local optima (best first), distinct in θ.
 
     ``evaluations`` counts the grasp angles θ at which the index was
-    evaluated (each maximised over λ').
+    evaluated (each maximised over λ'), over every posture tried.
+    ``posture_deg`` is the posture (γ1, γ2) chosen with ``posture=``, degrees
+    (one common γ: γ1 = γ2), the optima being those of the hand at that
+    posture; None when the posture was the hand's own.
     """
 
     index: str
@@ -92,6 +109,7 @@ class OptimizeResult:
     best: Optimum | None
     others: list[Optimum]
     evaluations: int
+    posture_deg: tuple[float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -396,7 +414,8 @@ assert tuple(_SEARCHES) == INDICES, "one search per index, in the order of the o
 
 def optimize(problem: GraspProblem, index: str = "disturbance_radius", load: Load = NOMINAL_LOAD, *,
              squeeze_max: float = 5.0, grid_deg: float = 0.5, n_optima: int = 4, refine_iterations: int = 80,
-             progress=None) -> OptimizeResult:
+             progress=None, posture=None, posture_grid_deg: float = 5.0,
+             posture_iterations: int = 30) -> OptimizeResult:
     """Globally maximise a grasp quality index.
 
     Parameters
@@ -419,13 +438,23 @@ def optimize(problem: GraspProblem, index: str = "disturbance_radius", load: Loa
         0.618^80 ≈ 2e-17 of two grid cells (more change nothing).
     progress : callable, optional
         ``progress(done, total)`` called during the coarse grid.
+    posture : (float, float), optional
+        (lo, hi), −180 ≤ lo ≤ hi ≤ 180 degrees: choose the posture γ of the
+        three-link fingers in this range too (one common γ, mirrored; see the
+        module docstring); needs a hand with a three-link finger.  None
+        (default): the hand's own ``posture_deg``.
+    posture_grid_deg : float
+        Largest spacing of the posture grid, degrees, in [1e-3, 360].
+    posture_iterations : int
+        Golden-section steps in γ, in [1, 200] (0.618^30 ≈ 5e-7 of two grid cells).
 
     Returns
     -------
     OptimizeResult
         ``best`` and up to ``n_optima − 1`` runner-ups, distinct in θ by more
         than 1e-3°; a runner-up of value ≤ 0 (the radius: the nominal load
-        fails there) is reported too — its value says so.
+        fails there) is reported too — its value says so.  With ``posture``,
+        the optima of the posture chosen (``posture_deg``).
 
     Raises
     ------
@@ -459,8 +488,88 @@ def optimize(problem: GraspProblem, index: str = "disturbance_radius", load: Loa
     refine_iterations = check_count(refine_iterations, "refine_iterations", 1, 1000)
     progress = check_callable(progress, "progress")
     s = _Search(problem, load, float(squeeze_max), float(grid_deg), int(n_optima), int(refine_iterations), progress)
+    if posture is not None:
+        return _with_posture(s, index, _check_posture(problem, posture),
+                             float(check_real(posture_grid_deg, "posture_grid_deg", lo=1e-3, hi=360.0)),
+                             int(check_count(posture_iterations, "posture_iterations", 1, 200)))
     opts, evals = _SEARCHES[index](s)
     return _finish(s, index, opts, evals)
+
+
+def _check_posture(problem: GraspProblem, posture) -> tuple[float, float]:
+    """(lo, hi) of a posture range, checked; the hand must have a three-link finger."""
+    from .errors import ModelError
+
+    try:
+        lo, hi = (check_real(v, "posture", lo=-180.0, hi=180.0) for v in posture)
+    except (TypeError, ValueError):
+        raise ModelError(f"posture must be (lo, hi) in degrees (got {posture!r})") from None
+    if not lo <= hi:
+        raise ModelError(f"posture must be (lo, hi) with lo ≤ hi (got ({lo!r}, {hi!r}))")
+    if problem.hand is None or not problem.hand.three_link:
+        raise ModelError("posture: only a hand with a three-link finger has a posture to choose (hand.finger1 or "
+                         "hand.finger2 of 3 link lengths)")
+    return float(lo), float(hi)
+
+
+def _with_posture(s: _Search, index: str, span: tuple[float, float], step: float,
+                  iterations: int) -> OptimizeResult:
+    """The best posture γ ∈ span (one for both fingers) and its optima: a grid in γ, then golden section.
+
+    Each γ's value is the inner search's best (exact in λ', searched in θ), −inf where nothing holds.
+    """
+    import dataclasses
+
+    from .roots import GOLD
+
+    hand = s.problem.hand
+    assert hand is not None  # _check_posture
+    done: dict[float, OptimizeResult] = {}
+    count = [0]
+
+    def inner(gamma: float) -> float:
+        if gamma not in done:
+            p = dataclasses.replace(s.problem, hand=dataclasses.replace(hand, posture_deg=(gamma, gamma)))
+            si = dataclasses.replace(s, problem=p, progress=None)
+            opts, evals = _SEARCHES[index](si)
+            count[0] += evals
+            done[gamma] = _finish(si, index, opts, evals)
+        best = done[gamma].best
+        return -math.inf if best is None else best.value
+
+    lo, hi = span
+    n = max(1, math.ceil((hi - lo) / step))
+    grid = [lo + (hi - lo) * k / n for k in range(n + 1)] if hi > lo else [lo]
+    vals = [inner(g) for g in grid]
+    if s.progress is not None:
+        s.progress(len(grid), len(grid))
+    k = max(range(len(grid)), key=lambda i: (vals[i], -i))  # the first of the best
+    top = vals[k]
+    near = [i for i in range(len(grid)) if top > -math.inf and vals[i] >= top - 1e-12 * max(1.0, abs(top))]
+    run_end = k
+    while run_end + 1 in near:
+        run_end += 1
+    if run_end - k >= 2:  # a plateau (the index does not depend on γ there): its middle, as for θ
+        k = (k + run_end) // 2
+    best_g = grid[k]
+    if len(grid) > 1 and vals[k] > -math.inf and run_end - k < 1:
+        a, b = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
+        c, d = b - GOLD * (b - a), a + GOLD * (b - a)
+        fc, fd = inner(c), inner(d)
+        for _ in range(iterations):
+            if fc >= fd:
+                b, d, fd = d, c, fc
+                c = b - GOLD * (b - a)
+                fc = inner(c)
+            else:
+                a, c, fc = c, d, fd
+                d = a + GOLD * (b - a)
+                fd = inner(d)
+        for g in (0.5 * (a + b), c, d):
+            if inner(g) > inner(best_g):
+                best_g = g
+    res = done[best_g]
+    return dataclasses.replace(res, evaluations=count[0], posture_deg=(best_g, best_g))
 
 
 def _active(s: _Search, index: str, x: float, y: float, v: float) -> tuple[str, ...]:

@@ -304,12 +304,30 @@ def optimize(
         "--index", metavar="INDEX", autocompletion=completer(OPTIMIZE_INDICES),
         help=f"{', '.join(OPTIMIZE_INDICES)} (default: [optimize] index, else the first).")] = None,
     squeeze_max: SqueezeMaxOpt = None, load_angle: LoadAngleOpt = None, moment: MomentOpt = None,
+    posture: Annotated[str | None, typer.Option(
+        "--posture", metavar="LO:HI",
+        help="Choose the posture of the three-link fingers too, in [LO, HI] degrees (one common γ, mirrored; "
+             "grid of ≤ 5° then golden section in γ, the exact optimum over θ and λ' for each).")] = None,
     output: Output = TABLES,
 ):
-    """Choose the grasp: maximise a quality index over θ and λ' (global grid, then local refinement)."""
+    """Choose the grasp: maximise a quality index over θ and λ' (global grid, then local refinement).
+
+    With --posture LO:HI (a hand with three-link fingers) the posture γ of the fingers is chosen too and reported.
+    """
+    span = None
+    if posture is not None:
+        from ..errors import ModelError
+
+        where = f"--posture '{posture}'"
+        with guard():
+            span = parse_range(posture, where)
+            if not (-180.0 <= span[0] and span[1] <= 180.0):
+                raise ModelError(f"{where}: a posture is in [-180, 180] degrees")
+
     def work(spec):
         with progress("searching") as cb:
-            return documents.optimize(spec, squeeze_max_of(spec, squeeze_max, spec.optimize_squeeze_max), progress=cb)
+            return documents.optimize(spec, squeeze_max_of(spec, squeeze_max, spec.optimize_squeeze_max), progress=cb,
+                                      posture=span)
 
     run(configs, work, output,
         opts=grasp_overrides(None, None, load_angle, moment, ("optimize", "index", "--index", index)))

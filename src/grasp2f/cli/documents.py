@@ -137,12 +137,14 @@ def withstand(spec, alpha: tuple[float, ...] | None = None, force: tuple[float, 
     return of("withstand", res, spec, res, code=ExitCode.CHECK_FAILED if check and not res.holds else ExitCode.OK)
 
 
-def optimize(spec, squeeze_max: float | None = None, *, progress=None) -> Out:
-    """``grasp2f optimize``: the best grasp by the spec's index (``squeeze_max`` in λ'; None: the spec's)."""
+def optimize(spec, squeeze_max: float | None = None, *, progress=None, posture=None) -> Out:
+    """``grasp2f optimize``: the best grasp by the spec's index (``squeeze_max`` in λ'; None: the spec's;
+    ``posture`` (lo, hi): choose the three-link fingers' posture in that range too)."""
     from ..optimize import optimize as _optimize
 
     lam_max = spec.optimize_squeeze_max if squeeze_max is None else squeeze_max
-    res = _optimize(spec.problem, spec.optimize_index, spec.load, squeeze_max=lam_max, progress=progress)
+    extra = {} if posture is None else {"posture": posture}
+    res = _optimize(spec.problem, spec.optimize_index, spec.load, squeeze_max=lam_max, progress=progress, **extra)
     return of("optimize", res, spec, res)
 
 

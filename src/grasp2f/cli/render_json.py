@@ -223,6 +223,8 @@ def optimize_doc(spec, res) -> dict:
     doc.update({"index": res.index, "squeeze_max": res.squeeze_max, "load": _load(spec, res.load),
                 "best": None if res.best is None else opt(res.best), "others": [opt(o) for o in res.others],
                 "evaluations": res.evaluations})
+    if res.posture_deg is not None:  # chosen by --posture: the posture of the optima
+        doc["posture_deg"] = list(res.posture_deg)
     return doc
 
 

@@ -756,6 +756,10 @@ def optimize_tables(spec, res) -> list[Item]:
               Cell(_force_nums(spec, o.squeeze, f"{p}/squeeze", f"{p}/squeeze_N")),
               Cell((Num(val(o.value), _json(o.value), f"{p}/value"),)), compact(o.active, "none"),
               style="all" if n == 0 else "")
+    if res.posture_deg is not None:
+        g = res.posture_deg[0]
+        return [line(f"Posture chosen: γ = {deg(g)} (both fingers, mirrored: the distal link at γ from the inward "
+                     "contact normal)"), t]
     return [t]
 
 
