@@ -354,6 +354,22 @@ def bench_evaluate(sizes, rounds):
     return rows
 
 
+def bench_three_link(n, rounds):
+    """evaluate on an ellipse with three-link fingers (configs/three_link_si.toml: tips, joint limits, per-joint
+    torques, clearance) over the circle with two-link fingers (configs/whalen1988.toml): paired medians."""
+    two = grasp2f.load_config(CFG)
+    three = grasp2f.load_config(str(ROOT / "configs" / "three_link_si.toml"))
+    rng = np.random.default_rng(3)
+    th, lam, al = rng.uniform(1, 179, n), rng.uniform(0, 3, n), rng.uniform(0, 360, n)
+    r: dict[str, list[float]] = {"two": [], "three": []}
+    for _ in range(rounds):  # interleaved: each ratio from timings taken side by side
+        r["two"].append(timeit(lambda: grasp2f.evaluate(two, th, lam, al), repeat=3))
+        r["three"].append(timeit(lambda: grasp2f.evaluate(three, th, lam, al), repeat=3))
+    return dict(n=n, two_s=statistics.median(r["two"]), three_s=statistics.median(r["three"]),
+                ratio=statistics.median(b / a for a, b in zip(r["two"], r["three"])),
+                rows=(len(two.problem.constraints), len(three.problem.constraints)))
+
+
 # the floor of issue 21: a one-option typer command validating one pydantic model (plugins off, as the CLI does)
 FLOOR = """
 import os
@@ -422,6 +438,7 @@ def bounds(quick):
     ev = bench_evaluate(ev_sizes, rounds)
     lp = bench_lp(n_lp, rounds)
     st = bench_startup(5 if quick else 15)
+    tl = bench_three_link(10**4 if quick else 10**5, rounds)
     rows = []
     for r in ev:
         rows.append((f"`evaluate` / one `np.sin`, {r['n']:,} grasps", r["vs_sin"], "≤ 30×", r["vs_sin"] <= 30))
@@ -437,6 +454,8 @@ def bounds(quick):
                  lp["disagreements"] == 0))
     rows.append(("CLI start-up / a one-option typer command validating one pydantic model", st["cli_vs_floor"],
                  "≤ 1.15×", st["cli_vs_floor"] <= 1.15))
+    rows.append((f"`evaluate`, ellipse with three-link fingers / circle with two-link fingers, {tl['n']:,} grasps "
+                 f"({tl['rows'][1]} rows / {tl['rows'][0]})", tl["ratio"], "≤ 2×", tl["ratio"] <= 2))
     print("\n## The bounds of issue 21 (ratios measured in this run)\n")
     print(f"Machine: {_load_note()} at the start of this section" + (" (--quick: smaller sizes)" if quick else ""))
     print("\n| measure | value | bound | pass |")
