@@ -124,3 +124,72 @@ def test_touching_from_outside_still_gives_the_point_exactly():
     pts = res[0].constraints["unisense contact 1"].as_lists()
     assert len(pts) == 1
     assert_allclose(np.mean(pts[0]), 90.0, atol=1e-9)
+
+
+# ------------------------------------------------------------------ slivers at the edge of a column's domain
+def _defined_from(x0, g):
+    """g(x) where x ≥ x0, nan below (a torque row where its finger starts to reach at x0)."""
+    def f(x):
+        with np.errstate(invalid="ignore"):
+            return np.where(x >= x0, g(x), np.nan)
+    return f
+
+
+@pytest.mark.parametrize("x0, root", [(3.05, 3.08), (3.01, 3.099), (3.5, 3.51)])
+def test_a_sliver_between_the_domain_edge_and_a_failing_grid_point_is_found(x0, root):
+    # grid points 3.0 (nan) and 3.1 / 4.0 (failing): the column holds on [x0, root] only, inside one cell
+    f = _defined_from(x0, lambda x: root - x)
+    (got,) = _sets([f], grid_points=10 if x0 > 3.4 else 100)
+    assert len(got) == 1
+    assert_allclose(got[0], [x0, root], atol=1e-10)
+
+
+def test_a_sliver_that_rises_and_falls_inside_the_edge_cell_is_found():
+    # nan below 3.01, negative at 3.01, positive on (3.04, 3.06), negative at the grid point 3.1
+    f = _defined_from(3.01, lambda x: 1e-4 - (x - 3.05) ** 2)
+    (got,) = _sets([f], grid_points=100)
+    assert len(got) == 1
+    assert_allclose(got[0], [3.04, 3.06], atol=1e-10)
+
+
+def test_no_sliver_where_the_column_fails_all_the_way_from_its_edge():
+    f = _defined_from(3.05, lambda x: -1.0 - x)
+    assert _sets([f], grid_points=100) == [[]]
+
+
+def test_a_column_defined_only_on_an_island_inside_one_cell_is_probed_there():
+    # column 0 (the reach): ≥ 0 on [3.02, 3.08] only, between grid points 3.0 and 3.1 (a hidden extremum);
+    # column 1 (a row of that finger): nan where column 0 fails, holds on [3.02, 3.05]
+    reach = lambda x: 9e-4 - (x - 3.05) ** 2  # noqa: E731
+    row = lambda x: np.where(reach(x) >= 0, 3.05 - x, np.nan)  # noqa: E731
+    got = _sets([reach, row], grid_points=100)
+    assert_allclose(got[0], [[3.02, 3.08]], atol=1e-10)
+    assert len(got[1]) == 1
+    assert_allclose(got[1][0], [3.02, 3.05], atol=1e-10)
+
+
+NARROW = {  # configs/three_link_si.toml with its ellipse scaled 100×: a 0.005° window, reach on one side,
+    # joint limits (nan where the reach fails) on the other
+    "units": {"system": "si"},
+    "object": {"shape": "ellipse", "semi_axes": [4.0, 3.0]},
+    "hand": {"palm_width": 0.07, "object_height": 3.06, "knuckles": "out", "finger1": [0.06, 0.05, 0.03],
+             "finger2": [0.06, 0.05, 0.03], "tip_radius": 0.005, "posture_deg": 20.0,
+             "joint_limits_deg": [[20, 170], [-150, 0], [-60, 60], [10, 160], [0, 150], [-60, 60]]},
+    "limits": {"friction": 0.8, "crush": 30.0, "torque": 0.6},
+    "load": {"mass": 0.3},
+}
+
+
+def test_a_window_bounded_by_reach_and_by_rows_undefined_beyond_it_is_found_on_the_default_grid():
+    from grasp2f import evaluate, feasible_angles, load_config
+
+    spec = load_config(NARROW)
+    res = feasible_angles(spec.problem, 0.002)
+    fine = feasible_angles(spec.problem, 0.002, grid_points=400_000)
+    assert len(res.feasible) == 1 and len(fine.feasible) == 1
+    iv, ref = res.feasible.intervals[0], fine.feasible.intervals[0]
+    assert ref.hi - ref.lo < 0.01  # narrower than a fifth of a default cell (0.05°)
+    assert_allclose([iv.lo, iv.hi], [ref.lo, ref.hi], atol=1e-8)
+    inside = evaluate(spec.problem, np.array([iv.lo, 0.5 * (iv.lo + iv.hi), iv.hi]), 0.002)
+    outside = evaluate(spec.problem, np.array([iv.lo - 1e-7, iv.hi + 1e-7]), 0.002)
+    assert np.all(inside.holds) and not np.any(outside.holds)

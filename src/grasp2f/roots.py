@@ -12,13 +12,23 @@ resolution as an answer:
    if its value has the other sign, it splits the cell into two brackets,
    if it is zero within ``tangency_atol`` it is a tangency (an isolated
    feasible point, or no change);
-4. refine every bracket, vectorised over all brackets at once, by the
+4. find slivers at the edge of a column's domain: a column that is nan at
+   one end of a cell and fails at the other may hold between its domain's
+   edge and that end (a torque row just inside the reach of its finger, the
+   reach failing on the other side).  The edge is located by bisection on
+   "defined", the column's largest value between the edge and the defined
+   end by golden section; where it holds, the cell splits into two brackets.
+   A column undefined at *both* ends of a cell is probed at every point where
+   another column's hidden extremum split a cell (an island of reach inside
+   one cell): where it is defined there, each half is such an edge cell;
+5. refine every bracket, vectorised over all brackets at once, by the
    Illinois variant of regula falsi (bisection where an end is undefined),
    until it is narrower than ``xtol``; the end reported is the bracket side
    where the constraint *holds*.
 
-Each grid cell is assumed to contain at most one extremum per column; a
-finer grid is the remedy for functions that oscillate faster than that.
+Each grid cell is assumed to contain at most one extremum per column, and
+at most one edge of its domain; a finer grid is the remedy for functions
+that oscillate faster than that.
 
 Cost and memory.  Step 1 is the only step that needs every column at every
 point: it runs over blocks of grid rows × columns of at most
@@ -218,8 +228,15 @@ def superlevel_sets(
     if n < 1:
         return []
     # the four steps of the module docstring, each a function below
-    hold0, br, ex = _scan_grid(scan, lo, hi, G, n, block_elements, block_points, column_group, extremum_screen)
+    hold0, br, ex, edges = _scan_grid(scan, lo, hi, G, n, block_elements, block_points, column_group,
+                                      extremum_screen)
+    n_before = len(br.a)
     br, points = _split_hidden_extrema(at, lo, hi, G, br, ex, tangency_atol, extremum_iterations, block_points)
+    # the points where a hidden extremum split a cell: the right ends of the first half of the new brackets
+    edges = edges.with_islands(at, lo, hi, G, n, br.b[n_before:n_before + (len(br.a) - n_before) // 2],
+                               block_points)
+    br, more = _split_domain_edges(at, br, edges, xtol, tangency_atol, extremum_iterations, block_points)
+    points += more
     _refine(at, br, xtol, block_points)
     nan_side = np.isnan(_batched(at, np.where(br.ha, br.b, br.a), br.cols, block_points)) if len(br.a) else \
         np.zeros(0, bool)
@@ -249,13 +266,120 @@ class _Extrema:
     f2: np.ndarray
 
 
+@dataclass
+class _Edges:
+    """Cells [a, b] where column ``cols`` is nan at one end and fails (a finite value < 0) at the other.
+
+    ``nan_left``: the nan end is a; ``f``: the value at the other end.
+    """
+
+    a: np.ndarray
+    b: np.ndarray
+    cols: np.ndarray
+    nan_left: np.ndarray
+    f: np.ndarray
+
+    def with_islands(self, at, lo, hi, G: int, n: int, probes: np.ndarray, block_points: int) -> _Edges:
+        """These edge cells and those of the columns undefined at both ends of a cell holding a probe.
+
+        A probe is a point where some column's hidden extremum split its cell (e.g. an island of reach
+        inside one cell); every column nan at both of that cell's ends but defined at the probe has two
+        edge cells, [x_i, probe] and [probe, x_{i+1}] (a column that holds at the probe is split there
+        directly: then its halves are brackets, given as edge cells whose failing end is the probe, with
+        the probe's value ≥ 0, which the edge step turns into brackets without a search).
+        """
+        probes = np.unique(np.asarray(probes, float))
+        if not len(probes):
+            return self
+        i = np.clip(np.floor((probes - lo) / ((hi - lo) / G)).astype(int), 0, G - 1)
+        xa, xb = _grid_at(lo, hi, G, i), _grid_at(lo, hi, G, i + 1)
+        m = len(probes)
+        cols = np.tile(np.arange(n), m)
+        pa, pb, pp = (np.repeat(x, n) for x in (xa, xb, probes))
+        fa = _batched(at, pa, cols, block_points)
+        fb = _batched(at, pb, cols, block_points)
+        fp = _batched(at, pp, cols, block_points)
+        sel = np.isnan(fa) & np.isnan(fb) & np.isfinite(fp)
+        pa, pb, pp, cols, fp = pa[sel], pb[sel], pp[sel], cols[sel], fp[sel]
+        return _Edges(np.concatenate([self.a, pa, pp]), np.concatenate([self.b, pp, pb]),
+                      np.concatenate([self.cols, cols, cols]),
+                      np.concatenate([self.nan_left, np.ones(len(pp), bool), np.zeros(len(pp), bool)]),
+                      np.concatenate([self.f, fp, fp]))
+
+
+def _split_domain_edges(at, br: _Brackets, ed: _Edges, xtol: float, tangency_atol: float, iterations: int,
+                        block_points: int) -> tuple[_Brackets, list[tuple[int, float]]]:
+    """Step 4: a sliver where a column holds between the edge of its domain and the failing end of a cell.
+
+    Bisection on "defined" from the nan end towards the failing end locates the edge (a probe that holds
+    ends it: that is the sliver's point); then the golden-section search of step 3 for the largest value
+    between the edge and the failing end.  Where the column holds at some point x*, the cell splits into
+    [nan end, x*] and [x*, failing end], refined like every bracket; a largest value in [−tangency_atol, 0)
+    is a tangency (an isolated point).  Returns the brackets with the new ones appended and the tangencies.
+    """
+    points: list[tuple[int, float]] = []
+    m = len(ed.a)
+    if not m:
+        return br, points
+    xn = np.where(ed.nan_left, ed.a, ed.b)  # the undefined end
+    xf = np.where(ed.nan_left, ed.b, ed.a)  # the end where the column is defined (and fails, or holds: an island)
+    u, w = xn.copy(), xf.copy()  # u stays undefined, w defined
+    fw = ed.f.copy()
+    hit = fw >= 0.0  # a probe (or the island's probe itself) that holds
+    steps = max(1, math.ceil(math.log2(max(float(np.max(np.abs(xf - xn))), xtol) / xtol)) + 2)
+    act = np.nonzero(~hit)[0]
+    for _ in range(steps):
+        if not len(act):
+            break
+        mid = 0.5 * (u[act] + w[act])
+        fm = _batched(at, mid, ed.cols[act], block_points)
+        undefined = np.isnan(fm)
+        u[act] = np.where(undefined, mid, u[act])
+        w[act] = np.where(undefined, w[act], mid)
+        fw[act] = np.where(undefined, fw[act], fm)
+        with np.errstate(invalid="ignore"):
+            hit[act] = fm >= 0.0
+        act = act[~hit[act] & (np.abs(w[act] - u[act]) > xtol)]
+    xs, fx = w.copy(), fw.copy()  # the holding probe, or (after the search) the largest value
+    look = np.nonzero(~hit)[0]
+    if len(look):  # the largest value on [edge, failing end]: minimise −f ("a bump of −f")
+        e, fe = w[look], fw[look]
+        lo_, hi_ = np.minimum(e, xf[look]), np.maximum(e, xf[look])
+        glo = np.where(e <= xf[look], -fe, -ed.f[look])
+        ghi = np.where(e <= xf[look], -ed.f[look], -fe)
+        cols = ed.cols[look]
+        x_best, g_best = _locate_extrema(lambda x, idx: -_batched(at, x, cols[idx], block_points), lo_, hi_, glo,
+                                         ghi, np.zeros(len(look), bool), tangency_atol, iterations)
+        xs[look], fx[look] = x_best, -g_best
+    with np.errstate(invalid="ignore"):
+        split = fx >= 0.0
+        touch = (fx < 0.0) & (fx >= -tangency_atol)
+    for j in np.nonzero(touch)[0]:
+        points.append((int(ed.cols[j]), float(xs[j])))
+    s = np.nonzero(split)[0]
+    if not len(s):
+        return br, points
+    # [a, x*] and [x*, b], the nan end keeping its nan; the half between x* and a defined end that holds
+    # (an island's probe) is no bracket: the piece goes on through the probe, into the other half
+    nl, xa, xb, f, x, fxs, k = ed.nan_left[s], ed.a[s], ed.b[s], ed.f[s], xs[s], fx[s], ed.cols[s]
+    one = nl | (x != xa)  # [a, x*]: unless a is the defined end and x* is it
+    two = ~nl | (x != xb)  # [x*, b]
+    a_val = np.where(nl, np.nan, f)
+    b_val = np.where(nl, f, np.nan)
+    return _Brackets(np.concatenate([br.a, xa[one], x[two]]), np.concatenate([br.b, x[one], xb[two]]),
+                     np.concatenate([br.fa, a_val[one], fxs[two]]), np.concatenate([br.fb, fxs[one], b_val[two]]),
+                     np.concatenate([br.cols, k[one], k[two]]),
+                     np.concatenate([br.ha, np.zeros(int(one.sum()), bool), np.ones(int(two.sum()), bool)])), points
+
+
 def _cat(parts, dtype) -> np.ndarray:
     return np.concatenate(parts).astype(dtype, copy=False) if parts else np.zeros(0, dtype)
 
 
 def _scan_grid(scan, lo, hi, G: int, n: int, block_elements: int, block_points: int, column_group: int,
-               extremum_screen: float) -> tuple[np.ndarray, _Brackets, _Extrema]:
-    """Step 1–2: evaluate the grid in blocks; keep sign changes (brackets) and extremum candidates.
+               extremum_screen: float) -> tuple[np.ndarray, _Brackets, _Extrema, _Edges]:
+    """Step 1–2: evaluate the grid in blocks; keep sign changes (brackets), extremum candidates and the
+    cells at the edge of a column's domain (nan at one end, failing at the other).
 
     Row chunks [r0, r1) partition the G cells; a chunk evaluates rows
     e0 = max(r0 − 1, 0) … r1, so every pair (i, i+1) with r0 ≤ i < r1 and every
@@ -272,6 +396,7 @@ def _scan_grid(scan, lo, hi, G: int, n: int, block_elements: int, block_points: 
     hold0 = np.zeros(n, bool)
     br: list[list[np.ndarray]] = [[], [], [], [], []]  # cell, column, holds at left, value left, value right
     ex: list[list[np.ndarray]] = [[], [], [], [], []]  # centre row, column, dip, neighbour values
+    eg: list[list[np.ndarray]] = [[], [], [], []]  # cell, column, nan at the left end, value at the other
     for r0 in range(0, G, rows):
         r1 = min(r0 + rows, G)
         e0 = max(r0 - 1, 0)
@@ -289,6 +414,13 @@ def _scan_grid(scan, lo, hi, G: int, n: int, block_elements: int, block_points: 
             if len(ci):
                 for part, val in zip(br, (ci + r0, kk + c0, hp[ci, kk], v[ci + off, kk], v[ci + off + 1, kk])):
                     part.append(val)
+            vp = v[off:]
+            nan = np.isnan(vp)
+            ei, ek = _nonzero2((nan[:-1] != nan[1:]) & ~hp[:-1] & ~hp[1:])  # nan at one end, failing at the other
+            if len(ei):
+                left = nan[ei, ek]
+                for part, val in zip(eg, (ei + r0, ek + c0, left, np.where(left, vp[ei + 1, ek], vp[ei, ek]))):
+                    part.append(val)
             found = _screen_extrema(v, hold, r0, r1, e0, extremum_screen)
             if found is not None:
                 i, k, dip, f0, f2 = found
@@ -299,7 +431,10 @@ def _scan_grid(scan, lo, hi, G: int, n: int, block_elements: int, block_points: 
                          _cat(br[4], float), _cat(br[1], int), _cat(br[2], bool))
     extrema = _Extrema(_cat(ex[0], int), _cat(ex[1], int), _cat(ex[2], bool), _cat(ex[3], float),
                        _cat(ex[4], float))
-    return hold0, brackets, extrema
+    ei = _cat(eg[0], int)
+    edges = _Edges(_grid_at(lo, hi, G, ei), _grid_at(lo, hi, G, ei + 1), _cat(eg[1], int), _cat(eg[2], bool),
+                   _cat(eg[3], float))
+    return hold0, brackets, extrema, edges
 
 
 def _screen_extrema(v, hold, r0: int, r1: int, e0: int, screen: float):
@@ -447,7 +582,7 @@ def _split_hidden_extrema(at, lo, hi, G: int, br: _Brackets, ex: _Extrema, tange
 
 
 def _refine(at, br: _Brackets, xtol: float, block_points: int) -> None:
-    """Step 4, in place: Illinois (regula falsi) where both ends have finite values, bisection
+    """Step 5, in place: Illinois (regula falsi) where both ends have finite values, bisection
     where an end is nan; a bracket always keeps one end on each side.  Only the brackets still
     wider than xtol are evaluated."""
     a, b, fa, fb, cols, ha = br.a, br.b, br.fa, br.fb, br.cols, br.ha
@@ -489,7 +624,7 @@ def _refine(at, br: _Brackets, xtol: float, block_points: int) -> None:
 
 
 def _assemble(lo, hi, n: int, hold0, br: _Brackets, nan_side, points) -> list[list[Piece]]:
-    """Step 5: per column, sweep the bracket ends and tangencies in order into pieces."""
+    """Step 6: per column, sweep the bracket ends and tangencies in order into pieces."""
     events: list[list[tuple[float, int, bool]]] = [[] for _ in range(n)]
     for ai, bi, k, h, nn in zip(br.a.tolist(), br.b.tolist(), br.cols.tolist(), br.ha.tolist(), nan_side.tolist()):
         # h: holds at the left end, so a piece ends at ai; else one starts at bi
