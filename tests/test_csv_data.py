@@ -28,7 +28,8 @@ runner = CliRunner()
 
 COMMANDS = [["feasible", "--grid-points", "400"], ["tolerance", "--adaptive"], ["evaluate"], ["squeeze"],
             ["squeeze", "--angles", "100:140:20"], ["envelope", "--step", "90"], ["withstand"], ["optimize"],
-            ["require"]]
+            ["require"], ["require", "--angles", "110:130:10"], ["require", "--load-angle", "170:190"],
+            ["fit", "--samples", "8"]]
 
 
 def run(*args: str):

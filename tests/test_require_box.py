@@ -388,10 +388,11 @@ def test_json_si_box_through_zero_and_tables():
     assert r.exit_code == 0 and r.stderr == ""
     text = " ".join(r.stdout.split())
     assert "every load α ∈ [350°, 10°] (through 0°), F* ∈ [0.2, 0.6], M* = 0" in text
-    assert "α = " in text and "F* = " in text and "M* = 0 " not in text.split("binding", 1)[1]  # the sides that vary
+    assert "worst α worst F* binding" in text and "worst M*" not in text  # a column per side that varies
     r = run(CAN, "--load-angle", "170:190", "--force", "0:6", "--moment", "-0.01:0.01")
     text = " ".join(r.stdout.split())
-    assert r.exit_code == 0 and "F ∈ [0, 6] N, M ∈ [-0.01, 0.01] N·m" in text and " N, M = " in text
+    assert r.exit_code == 0 and "F ∈ [0, 6] N, M ∈ [-0.01, 0.01] N·m" in text
+    assert "worst α worst F (N) worst M (N·m) binding" in text
 
 
 def test_single_values_keep_the_nominal_load():

@@ -48,6 +48,23 @@ class _Loads:
             d["force_N"], d["moment_Nm"] = spec.force_N(d["force"]), spec.moment_Nm(d["moment"])
         return d
 
+    def varying(self) -> list[int]:
+        """The sides of the box (0 α, 1 F, 2 M) of some width; all three if none has."""
+        sides = [i for i, (lo, hi) in enumerate(self.box) if lo != hi]
+        return sides or [0, 1, 2]
+
+    def worst(self, spec, k: int | None) -> list:
+        """A worst load of the box as three number cells: α (degrees), F (N in SI, else F*), M (N·m, else M*)."""
+        from .tables import Cell, Num, deg
+
+        if k is None:
+            return [Cell(), Cell(), Cell()]
+        a, f, m = (float(x[k]) for x in (self.alpha, self.force, self.moment))
+        if spec.is_si:
+            fv, mv = spec.force_N(f), spec.moment_Nm(m)
+            return [Cell((Num(deg(a), a),)), Cell((Num(f"{fv:.6g}", fv),)), Cell((Num(f"{mv:.6g}", mv),))]
+        return [Cell((Num(deg(a), a),)), Cell((Num(f"{f:.6g}", f),)), Cell((Num(f"{m:.6g}", m),))]
+
     def where(self, spec, k: int | None) -> str:
         if k is None:
             return ""
@@ -278,6 +295,11 @@ def _heading(spec, res, loads: _Loads) -> str:
     return f"{what}; {sq}"
 
 
+def _lam_for(spec, what: str) -> str:
+    """The CSV heading of the squeeze that attains the least ``what`` (three such columns in one table)."""
+    return f"λ for {what} (N)" if spec.is_si else f"λ' for {what}"
+
+
 def require_tables(spec, res, loads: _Loads, sweep: bool) -> list:
     """One table per grasp angle (every limit), or with ``--angles`` one line per angle (the common limits)."""
     from .tables import Cell, Column, Num, Table, line
@@ -291,8 +313,9 @@ def require_tables(spec, res, loads: _Loads, sweep: bool) -> list:
         cu = " (N)" if spec.is_si else " C'"
         tu = " (N·m)" if spec.is_si else " τ'"
         t = Table("require", "require", f"Least limits by grasp angle — {head}",
-                  [Column("θ", True), Column("μ", True), Column(lam, True), Column(f"crush{cu}", True),
-                   Column(lam, True), Column(f"torque{tu}", True), Column(lam, True), Column("note")])
+                  [Column("θ", True), Column("μ", True), Column(lam, True, csv=_lam_for(spec, "μ")),
+                   Column(f"crush{cu}", True), Column(lam, True, csv=_lam_for(spec, "crush")),
+                   Column(f"torque{tu}", True), Column(lam, True, csv=_lam_for(spec, "torque")), Column("note")])
         for r in res.results:
             cells: list = [num(f"{r.angle_deg:.3f}°", r.angle_deg)]
             for kind, ll in (("friction", r.friction), ("crush", r.crush), ("torque", r.torque)):
@@ -314,18 +337,27 @@ def require_tables(spec, res, loads: _Loads, sweep: bool) -> list:
             out.append(line((f"θ = {r.angle_deg:g}°: the hand cannot take the pose ({', '.join(r.pose_failing)}): "
                              "no limit helps", "bad")))
             continue
+        box = loads.box is not None
+        heads = ["worst α", "worst F (N)" if spec.is_si else "worst F*", "worst M (N·m)" if spec.is_si else "worst M*"]
+        sides = loads.varying() if box else []  # the sides of the box that vary (the heading gives the others)
+        where = [Column(heads[i], True) for i in sides] if box else [Column("attained at")]
         t = Table(f"require-{len(out)}", "require", f"Least limits at θ = {r.angle_deg:g}° — {head}",
                   [Column("limit"), Column("unit"), Column("configured", True), Column("least", True),
-                   Column(f"at {lam}", True), Column("attained at"), Column("binding")])
+                   Column(f"at {lam}", True), *where, Column("binding")])
         for label, kind, conf, ll in _rows(spec, r):
             least = (Cell(text="none", style="bad") if ll.least is None
                      else num(_least_text(spec, kind, ll), _least_value(spec, kind, ll)))
             bind = ll.binding or ""
             if ll.least is None or ll.squeeze is None:
                 bind = ll.why or bind
+            if box:  # the worst load of the box, each side a number (full precision in CSV)
+                cells = loads.worst(spec, ll.load if ll.least is not None else None)
+                at = [cells[i] for i in sides]
+            else:
+                at = [loads.where(spec, ll.load) if ll.least is not None else ""]
             t.add(label, _unit(spec, kind), num(_configured_text(spec, kind, conf), _configured_value(spec, kind, conf))
                   if conf is not None else "—", least, num(_squeeze_text(spec, ll), _squeeze_value(spec, ll)),
-                  loads.where(spec, ll.load) if ll.least is not None else "", bind)
+                  *at, bind)
         out.append(t)
     return out
 
