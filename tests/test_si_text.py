@@ -197,3 +197,8 @@ def test_withstand_heading_gives_the_box_in_the_units_it_was_typed_in():
     head = run("withstand", CFG, "--load-angle", "170:190", "--force", "0.5:1.5",
                env={"COLUMNS": "250"}).stdout.splitlines()[0]
     assert "F* ∈ [0.5, 1.5], M* ∈ [0, 0]" in head and " N" not in head
+
+
+def test_an_exact_zero_end_is_shown_as_zero_in_newtons_too():
+    out = run("squeeze", SI, "--angle", "150", env={"COLUMNS": "250"}).stdout
+    assert "at least 0 N (λ' = 0" in out and "0.00001" not in out

@@ -331,7 +331,7 @@ def inward(v: float, spec: str, side: int, strict: bool = False) -> str:
     with a rounding of its own).
     """
     text = format(v, spec)
-    if not side or not math.isfinite(v):
+    if not side or not math.isfinite(v) or v == 0.0:  # 0 is 0 in every unit: typed back it is the end itself
         return text
     if spec.endswith("g"):  # the last significant digit, trailing zeros included: .6g of 0.5 is 5.00000e-01
         digits = Decimal(format(v, f".{int(spec.lstrip('+.')[:-1]) - 1}e"))
