@@ -482,7 +482,7 @@ def test_cli_jsonl_free_fall_has_no_load_direction(tmp_path):
 def test_cli_bad_configs_exit_2():
     r = run("motion", ROOT / "configs" / "whalen1988.toml", MOVE)
     assert r.exit_code == 2 and r.stdout == ""
-    assert re.match(r"^error: .*whalen1988\.toml: load\.mass: required by `motion`", r.stderr)
+    assert re.match(r"^error: .*whalen1988\.toml: load\.mass: required by a trajectory \(`motion`", r.stderr)
     r = run("motion", "-", "-", input="")
     assert r.exit_code == 2 and r.stdout == "" and r.stderr.startswith("error: TRAJECTORY: cannot be -")
     r = run("motion", CAN, "/nonexistent/move.csv")

@@ -39,3 +39,13 @@ def test_the_layout_names_no_module_that_is_gone():
     named = set(re.findall(r"`((?:model/)?[a-z_]+\.py)`", layout))
     gone = sorted(m for m in named if m not in _modules())
     assert gone == [], f"README Layout names {gone}, which do not exist"
+
+
+def test_each_module_has_one_row_and_every_table_is_unbroken():
+    layout = _layout()
+    rows = re.findall(r"^\| ((?:`[^`]+`(?:, )?)+) \|", layout, flags=re.M)
+    firsts = [m for row in rows for m in re.findall(r"`((?:model/)?[a-z_]+\.py)`", row)]
+    twice = sorted({m for m in firsts if firsts.count(m) > 1})
+    assert twice == [], f"README Layout has more than one row for {twice}"
+    # a blank line inside a table ends it: the rows after it render as a paragraph, without the header
+    assert not re.search(r"^\|.*\|\n\n\| `", layout, flags=re.M)

@@ -146,7 +146,8 @@ def body_of(spec: Spec) -> Body:
     if spec.system != "si" or mass is None or gravity is None:  # (an SI config with a mass has a gravity)
         what = "units.system is 'normalized'" if spec.system != "si" else "[load] gives force, not mass"
         raise ConfigError(spec.source, [ConfigProblem(
-            "load.mass", f"required by `motion` ({what}): the inertial load m·a needs the mass; use "
+            "load.mass", f"required by a trajectory (`motion`, `require --trajectory`, `report --trajectory`; {what}): "
+            "the inertial load m·a needs the mass; use "
             "[units] system = \"si\" and [load] mass in kg (F_nom = m g)")])
     return Body(float(mass), float(gravity), float(spec.problem.radius), spec.inertia)
 

@@ -323,7 +323,7 @@ def optimize(
         with guard():
             span = parse_range(posture, where)
             if not (-180.0 <= span[0] and span[1] <= 180.0):
-                raise ModelError(f"{where}: a posture is in [-180, 180] degrees")
+                raise ModelError(f"{where}: a posture is in [-180, 180] degrees (got {span[0]:g} to {span[1]:g})")
 
     def work(spec):
         with progress("searching") as cb:

@@ -186,9 +186,14 @@ def fit(
             check_image_path(plot_out, "--plot", "fit")
 
     def work(spec):
-        from ..fit import fit_sizes
+        from ..errors import ModelError
+        from ..fit import fit_sizes, largest_size
         from .runner import progress
 
+        top = largest_size(spec.problem, height)
+        if rng and rng[0] >= top:  # named as the option, before the core refuses its argument
+            raise ModelError(f"--sizes: LO must be below {top:.6g}, the size at which the object reaches the palm "
+                             f"with --height {height} (got '{sizes}')")
         lam_max = squeeze_max_of(spec, squeeze_max, spec.optimize_squeeze_max)
         with progress("scanning sizes") as cb:
             res = fit_sizes(spec.problem, spec.load, squeeze_max=lam_max, height=height, scale_load=scale_load,
