@@ -616,3 +616,11 @@ def test_atomic_write_into_a_fifo_or_a_link_loop_is_what_open_would_do(tmp_path)
     assert exc.value.errno == errno.ELOOP and loop.is_symlink()
     with pytest.raises(ModelError, match="does not exist"):  # "x.html/" names a folder
         check_output_path(str(tmp_path / "x.html") + "/", "-o", "report.html")
+
+
+def test_a_key_given_twice_names_the_key_and_its_first_line(tmp_path):
+    f = tmp_path / "twice.toml"
+    f.write_text("[object]\nradius = 0.5\n[hand]\nfinger1 = [1, 1]\nfinger1 = [1, 1, 0.5]\n[limits]\nfriction = 1\n")
+    r = CliRunner().invoke(app, ["check", str(f)])
+    assert r.exit_code == 2 and r.stdout == ""
+    assert "`finger1` is given twice in [hand] (first on line 4); keep one of them" in r.stderr

@@ -19,6 +19,7 @@ __all__ = ["check_output_path", "atomic_write", "atomic_write_text", "read_error
 import errno
 import math
 import os
+import re
 import stat
 import sys
 import tempfile
@@ -151,6 +152,32 @@ def _int_text(v: int) -> str:
     return f"an integer of about 10^{approx}"
 
 
+_AT_LINE = re.compile(r"\(at line (\d+), column \d+\)")
+
+
+def _duplicate_hint(text: str, message: str) -> str:
+    """For "Cannot overwrite a value": which key is given twice and where first (TOML takes each key once)."""
+    m = _AT_LINE.search(message)
+    if "overwrite" not in message or not m:
+        return ""
+    lines = text.splitlines()
+    n = int(m.group(1))
+    if not 1 <= n <= len(lines):
+        return ""
+    key = lines[n - 1].split("=", 1)[0].strip()
+    if "=" not in lines[n - 1] or not key:
+        return ""
+    section, first = "", None
+    for k, ln in enumerate(lines[:n - 1], 1):  # the same key earlier in the same table
+        t = ln.strip()
+        if t.startswith("["):
+            section, first = t, None
+        elif t.split("=", 1)[0].strip() == key and "=" in t:
+            first = k
+    where = f" (first on line {first})" if first is not None else ""
+    return f": `{key}` is given twice{' in ' + section if section else ''}{where}; keep one of them"
+
+
 def _structure_problems(data: dict) -> list[ConfigProblem]:
     """Nesting deeper than CONFIG_MAX_DEPTH and integers beyond ±CONFIG_MAX_INT (iterative, no recursion)."""
     problems: list[ConfigProblem] = []
@@ -239,7 +266,7 @@ def read_toml(path: str | Path, stdin=None) -> tuple[dict, str]:
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        fail(f"invalid TOML: {exc}")
+        fail(f"invalid TOML: {exc}{_duplicate_hint(text, str(exc))}")
     except RecursionError:
         fail(f"nested more than {CONFIG_MAX_DEPTH} levels deep (tables and arrays inside each other)")
     except ValueError:  # Python's int-string digit limit (4300 digits), raised by tomllib as is
