@@ -415,3 +415,15 @@ def test_a_search_cut_short_is_an_error_not_a_value():
     assert lam == pytest.approx(1.5 / 1.6, rel=1e-12) and value == pytest.approx(2 - 1.5 / 1.6, rel=1e-12)
     with pytest.raises(ModelError, match="max_pairs = 1"):
         _minimax(f, 0.0, 2.0, max_pairs=1)
+
+
+def test_a_least_rating_of_zero_is_shown_as_any_positive_one_and_a_tiny_one_holds():
+    r = run(THESIS)
+    row = next(ln for ln in r.stdout.splitlines() if ln.strip().startswith("torque joint 1"))
+    assert "0 (any > 0)" in row
+    doc = json.loads(run(THESIS, "--json").stdout)
+    j1 = doc["results"][0]["torque"]["joints"]["joint1"]
+    assert j1["least"] == 0.0
+    spec = grasp2f.load_config(THESIS, {"limits": {"torque": [1e-9, 1.0, 1.0, 1.0]}})
+    ev = grasp2f.evaluate(spec.problem, doc["results"][0]["angle_deg"], j1["squeeze"])
+    assert bool(ev.holds)

@@ -194,6 +194,8 @@ def _least_text(spec, kind: str, ll) -> str:
     """The least value as a bare number in the config's units (rounded up), "none" for none."""
     if ll.least is None:
         return "none"
+    if ll.least == 0.0 and kind in ("crush", "torque"):  # a rating must be > 0: the least is not a rating
+        return "0 (any > 0)"
     sc = _scale(spec, kind)
     return _up(ll.least) if sc is None else _up(_si_up(ll.least, sc[0]))
 
