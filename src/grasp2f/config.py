@@ -211,7 +211,7 @@ else:
         | Annotated[list[NonNegative], Field(min_length=2, max_length=2), Tag("list")],
         Discriminator(_number_or_list), AfterValidator(_spread(2)),
         Words(allowed="a number ≥ 0 or a list of 2 numbers ≥ 0 (per finger)")]
-    """ρ ≥ 0 of both fingers, or [ρ1, ρ2]: validated to a list of 2."""
+    """ρ (or w) ≥ 0 of both fingers, or [ρ1, ρ2]: validated to a list of 2."""
     JointAngle = Annotated[Number, Field(ge=-180, le=180)]
     PerFingerAngle = Annotated[
         Annotated[JointAngle, Tag("number")]
@@ -278,6 +278,10 @@ class HandSection(BaseModel):
     tip_radius: PerFingerNonNegative | None = Field(
         None, description="ρ ≥ 0, fingertip disc radius, or [ρ1, ρ2] per finger (default 0: point tips); "
         "the disc touches the object at the contact, its centre is what the links reach")
+    link_width: PerFingerNonNegative | None = Field(
+        None, description="w ≥ 0, link width, or [w1, w2] per finger (default 0: segments); each link is a capsule "
+        "of radius w/2: every link but the distal one at least w/2 from the object, the joints between links w/2 "
+        "above the palm, the fingers' links (w1 + w2)/2 apart")
     joint_limits_deg: JointLimits | None = Field(
         None, description="[[lo, hi], …] per joint in joint order (1, 2, 4, 5; with three-link fingers 1, 2, 3, "
         "4, 5, 6) in degrees, −180 ≤ lo ≤ hi ≤ 180, on the joint angles evaluate reports (φ1, φ4 from the palm "
@@ -421,9 +425,10 @@ def _cross_problems(data: Any) -> list[tuple[str, str]]:
             links = hand.get(name)
             if isinstance(links, list):
                 lengths += [(f"hand.{name}[{i}]", x) for i, x in enumerate(links)]
-        tips = hand.get("tip_radius")
-        tips = tips if isinstance(tips, list) else [tips]
-        lengths += [(f"hand.tip_radius[{i}]" if len(tips) > 1 else "hand.tip_radius", x) for i, x in enumerate(tips)]
+        for name in ("tip_radius", "link_width"):
+            per = hand.get(name)
+            per = per if isinstance(per, list) else [per]
+            lengths += [(f"hand.{name}[{i}]" if len(per) > 1 else f"hand.{name}", x) for i, x in enumerate(per)]
         e = hand.get("object_offset")
         if _is_num(e) and abs(e) > r * LENGTH_RATIO_MAX:
             out.append(("hand.object_offset", f"must be within ±{LENGTH_RATIO_MAX:g} × {r_is} "
@@ -679,6 +684,8 @@ def _hand_keys(hand: Hand) -> dict:
         del out["object_offset"]
     if hand.tip_radius == (0.0, 0.0):
         del out["tip_radius"]
+    if hand.link_width == (0.0, 0.0):
+        del out["link_width"]
     if hand.joint_limits_deg is not None:
         out["joint_limits_deg"] = [list(p) for p in hand.joint_limits_deg]
     if not hand.three_link:
@@ -757,7 +764,7 @@ def _in_base_units(cfg: GraspConfig) -> GraspConfig:
     if cfg.hand is not None:
         h = cfg.hand
         hand = h.model_copy(update={k: length(getattr(h, k)) for k in (  # the posture is an angle
-            "palm_width", "object_height", "finger1", "finger2", "object_offset", "tip_radius")})
+            "palm_width", "object_height", "finger1", "finger2", "object_offset", "tip_radius", "link_width")})
     lim = cfg.limits.model_copy(update={"torque": length(cfg.limits.torque)})  # N·mm → N·m
     ld = cfg.load.model_copy(update={"moment": cfg.load.moment / k_len,
                                      "mass": None if cfg.load.mass is None else cfg.load.mass / k_mass})
@@ -862,7 +869,8 @@ def _build_spec(cfg: GraspConfig, source: str, si: bool, f: float, norm: dict) -
                     tip_radius=(0.0, 0.0) if h.tip_radius is None else _pair(h.tip_radius),
                     joint_limits_deg=None if h.joint_limits_deg is None else tuple(_pair(p)
                                                                                     for p in h.joint_limits_deg),
-                    posture_deg=(0.0, 0.0) if h.posture_deg is None else _pair(h.posture_deg))
+                    posture_deg=(0.0, 0.0) if h.posture_deg is None else _pair(h.posture_deg),
+                    link_width=(0.0, 0.0) if h.link_width is None else _pair(h.link_width))
     axes = None if cfg.object.semi_axes is None else _pair(cfg.object.semi_axes)
     problem = GraspProblem(r, _pair(cfg.limits.friction), norm["crush"], norm["torque"], hand, axes)
     inertia = cfg.object.inertia

@@ -163,10 +163,11 @@ class GraspProblem:
                 if not r / LENGTH_RATIO_MAX <= float(x) <= r * LENGTH_RATIO_MAX:
                     raise ModelError(f"{name} must be within a factor {LENGTH_RATIO_MAX:g} of radius = {r!r} "
                                      f"(got {x!r}): the length ratios of the model would overflow")
-            for k, x in enumerate(h.tip_radius):
-                if x != 0.0 and not r / LENGTH_RATIO_MAX <= x <= r * LENGTH_RATIO_MAX:
-                    raise ModelError(f"tip_radius[{k}] must be 0 or within a factor {LENGTH_RATIO_MAX:g} of radius = "
-                                     f"{r!r} (got {x!r}): the length ratios of the model would overflow")
+            for name, per in (("tip_radius", h.tip_radius), ("link_width", h.link_width)):
+                for k, x in enumerate(per):
+                    if x != 0.0 and not r / LENGTH_RATIO_MAX <= x <= r * LENGTH_RATIO_MAX:
+                        raise ModelError(f"{name}[{k}] must be 0 or within a factor {LENGTH_RATIO_MAX:g} of radius "
+                                         f"= {r!r} (got {x!r}): the length ratios of the model would overflow")
             if not abs(h.object_offset) <= r * LENGTH_RATIO_MAX:
                 raise ModelError(f"object_offset must be within ±{LENGTH_RATIO_MAX:g} × radius = {r!r} (got "
                                  f"{h.object_offset!r}): the length ratios of the model would overflow")

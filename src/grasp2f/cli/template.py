@@ -44,6 +44,7 @@ EXAMPLES: tuple[Example, ...] = (
     Example("hand", {"clearance": (True, True)}),
     Example("hand", {"object_offset": (0.1, 0.005)}),
     Example("hand", {"tip_radius": (0.05, 0.004)}),
+    Example("hand", {"link_width": (0.06, 0.008)}),
     Example("hand", {"finger1": ([0.7, 0.7, 0.4], [0.056, 0.056, 0.032]),
                      "finger2": ([0.7, 0.7, 0.4], [0.056, 0.056, 0.032]), "posture_deg": (10.0, 10.0)},
             replaces=("finger1", "finger2"), note="three-link fingers instead: joints 1, 2, 3 and 4, 5, 6"),

@@ -52,13 +52,14 @@ contact the pose does not exist and its rows are nan (the reach row binds).
 
 from __future__ import annotations
 
-__all__ = ["CLEARANCE_ROWS", "clearance_rows", "link_points", "chain_points", "clearance_margins",
+__all__ = ["CLEARANCE_ROWS", "TIP_DISC", "clearance_rows", "link_points", "chain_points", "clearance_margins",
            "clearance_columns", "pose_clearance"]
 
 
 import numpy as np
 
 from ..errors import ModelError
+from .distance import point_segment_distance, segment_segment_margin
 from .finger import Pose, points_of
 from .grasp import contact_points
 from .hand import Hand, finger_joints
@@ -74,27 +75,43 @@ CLEARANCE_ROWS = (
 """(finger or 12 for the pair, side) of each clearance row of a two-link hand, in margin order."""
 
 _LINKS = {2: ("proximal", "distal"), 3: ("proximal", "middle", "distal")}
+TIP_DISC = "tip disc"
+"""The fingertip disc's part in the side of a clearance row ("tip disc palm", "tip disc–proximal", …)."""
 
 
 def clearance_rows(hand: Hand) -> tuple[tuple[int, str], ...]:
     """(finger or 12 for the pair, side) of each clearance row of ``hand``, in margin order.
 
-    :data:`CLEARANCE_ROWS` for two two-link fingers.  Per finger: each link
-    but the distal one against the object ("proximal", "middle"), the distal
-    link's arrival ("distal"), the joints between links above the palm
-    ("palm" for a two-link finger's one; "palm joint j" for a three-link
-    finger's two, j its joint number); then the pairs of links of the two
-    fingers, finger 1's link first, in link order.
+    :data:`CLEARANCE_ROWS` for two two-link fingers without fingertip discs.
+    Per finger: each link but the distal one against the object ("proximal",
+    "middle"), the distal link's arrival ("distal"), the joints between links
+    above the palm ("palm" for a two-link finger's one; "palm joint j" for a
+    three-link finger's two, j its joint number), and with a fingertip disc
+    (ρ_i > 0) the disc above the palm ("tip disc palm"); then the pairs of
+    links of the two fingers, finger 1's link first, in link order; then,
+    with discs, disc 1 against each link of finger 2 ("tip disc–proximal", …),
+    each link of finger 1 against disc 2 ("proximal–tip disc", …) and, with
+    both discs, disc against disc ("tip disc–tip disc").
     """
     rows: list[tuple[int, str]] = []
-    for i, links in ((1, hand.finger1), (2, hand.finger2)):
+    rho1, rho2 = hand.tip_radius
+    for i, links, rho in ((1, hand.finger1, rho1), (2, hand.finger2, rho2)):
         names = _LINKS[len(links)]
         rows += [(i, n) for n in names]
         if len(links) == 2:
             rows.append((i, "palm"))
         else:
             rows += [(i, f"palm joint {j}") for j in finger_joints(i, 3)[1:]]
-    rows += [(12, f"{a}–{b}") for a in _LINKS[len(hand.finger1)] for b in _LINKS[len(hand.finger2)]]
+        if rho > 0.0:
+            rows.append((i, "tip disc palm"))
+    names1, names2 = _LINKS[len(hand.finger1)], _LINKS[len(hand.finger2)]
+    rows += [(12, f"{a}–{b}") for a in names1 for b in names2]
+    if rho1 > 0.0:
+        rows += [(12, f"{TIP_DISC}–{b}") for b in names2]
+    if rho2 > 0.0:
+        rows += [(12, f"{a}–{TIP_DISC}") for a in names1]
+    if rho1 > 0.0 and rho2 > 0.0:
+        rows.append((12, f"{TIP_DISC}–{TIP_DISC}"))
     return tuple(rows)
 
 
@@ -241,15 +258,19 @@ def _pose_clearance(hand: Hand, shape: Circle | Ellipse, f1: Pose, f2: Pose, ops
     tilt = hand.tilt_trig
     out = []
     chains = []
-    for f, links in ((f1, hand.finger1), (f2, hand.finger2)):
+    for f, links, w, rho in ((f1, hand.finger1, hand.link_width[0], hand.tip_radius[0]),
+                             (f2, hand.finger2, hand.link_width[1], hand.tip_radius[1])):
         pts = points_of(f)  # B, the joints between links, T
         px, py = f.contact  # the distal link arrives at the contact (through its fingertip disc, if any)
-        for k in range(len(pts) - 2):  # every link but the distal one stays outside
+        for k in range(len(pts) - 2):  # every link but the distal one stays outside, by w/2
             (ax, ay), (bx, by) = pts[k], pts[k + 1]
-            out.append(shape.link_margin(ax, ay, bx, by, e, h, ops, tilt))
+            out.append(shape.link_margin(ax, ay, bx, by, e, h, ops, tilt, w))
         jx, jy = pts[-2]
         out.append(shape.arrival_margin(jx, jy, px, py, e, h, links[-1], ops, tilt))
-        out += [y for _, y in pts[1:-1]]  # every joint between links above the palm
+        half = 0.5 * w
+        out += [y if w == 0.0 else y - half for _, y in pts[1:-1]]  # every joint between links w/2 above the palm
+        if rho > 0.0:
+            out.append(pts[-1][1] - rho)  # the disc's centre ρ above the palm
         chains.append((pts, links))
     # each link's unit direction; the signed distance (left positive) of a point p from the line through a
     # with unit direction u is u_x (p_y − a_y) − u_y (p_x − a_x); the base is on the palm line, its y the
@@ -269,9 +290,30 @@ def _pose_clearance(hand: Hand, shape: Circle | Ellipse, f1: Pose, f2: Pose, ops
 
     side1, side2 = sides(pts1, links1, pts2), sides(pts2, links2, pts1)
     maximum = ops.maximum
+    (w1, w2), (rho1, rho2) = hand.link_width, hand.tip_radius
+    wide = 0.5 * (w1 + w2)
     for k1 in range(len(links1)):  # each link of finger 1
         for k2 in range(len(links2)):  # … against each of finger 2
             u = side1[k1][k2] * side1[k1][k2 + 1]
             v = side2[k2][k1] * side2[k2][k1 + 1]
-            out.append(maximum(u, v) / r)
+            if wide == 0.0:  # segments: apart exactly when neither crosses the other's line between its ends
+                out.append(maximum(u, v) / r)
+            else:  # capsules: the segments' signed distance, less both half widths
+                d = segment_segment_margin(pts1[k1], pts1[k1 + 1], pts2[k2], pts2[k2 + 1], maximum(u, v), ops)
+                out.append(d - wide)
+    t1, t2 = pts1[-1], pts2[-1]  # the discs' centres
+    if rho1 > 0.0:  # disc 1 against each link of finger 2
+        reach = rho1 + 0.5 * w2
+        out += [_to_segment(pts2[k], pts2[k + 1], t1, ops) - reach for k in range(len(links2))]
+    if rho2 > 0.0:  # each link of finger 1 against disc 2
+        reach = rho2 + 0.5 * w1
+        out += [_to_segment(pts1[k], pts1[k + 1], t2, ops) - reach for k in range(len(links1))]
+    if rho1 > 0.0 and rho2 > 0.0:  # disc against disc
+        dx, dy = t1[0] - t2[0], t1[1] - t2[1]
+        out.append(ops.sqrt(dx * dx + dy * dy) - (rho1 + rho2))
     return out
+
+
+def _to_segment(a, b, p, ops):
+    """dist(p, ab) of points given as (x, y) pairs."""
+    return point_segment_distance(a[0], a[1], b[0], b[1], p[0], p[1], ops)

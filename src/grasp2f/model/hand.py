@@ -77,13 +77,18 @@ class Hand:
         mirrored hand has mirrored postures (one number: both fingers;
         default 0, the distal link along the normal).  Finite, in
         [−180, 180]; unused by a two-link finger.  Stored as a pair.
+    link_width : float or (float, float)
+        w ≥ 0 of the links of finger 1 and 2 (one number: both), in the
+        lengths of the hand: each link is a capsule, the points within w/2 of
+        its segment (:mod:`grasp2f.model.clearance`).  Default 0: segments, the
+        thesis's links.  Stored as a pair.
 
     Raises
     ------
     ModelError
         A size that is not a finite number > 0, a tilt or offset that is not
         finite, knuckles other than "out"/"in", a clearance that is not a
-        bool, a tip radius that is not finite and ≥ 0, a finger of other than
+        bool, a tip radius or link width that is not finite and ≥ 0, a finger of other than
         2 or 3 links, a posture outside [−180, 180], or joint limits that
         are not one pair −180 ≤ lo ≤ hi ≤ 180 per joint (a config's values are checked
         the same way before they get here, with the field named).
@@ -100,6 +105,7 @@ class Hand:
     tip_radius: tuple[float, float] = (0.0, 0.0)
     joint_limits_deg: tuple[tuple[float, float], ...] | None = None
     posture_deg: tuple[float, float] = (0.0, 0.0)
+    link_width: tuple[float, float] = (0.0, 0.0)
 
     def __post_init__(self) -> None:
         if not (isinstance(self.knuckles, str) and self.knuckles in ("out", "in")):
@@ -121,6 +127,11 @@ class Hand:
             tips = (tips, tips)
         check_numbers("tip_radius", tips, 2, nonnegative=True)
         object.__setattr__(self, "tip_radius", (float(tips[0]), float(tips[1])))
+        widths: Any = self.link_width
+        if _is_number(widths):
+            widths = (widths, widths)
+        check_numbers("link_width", widths, 2, nonnegative=True)
+        object.__setattr__(self, "link_width", (float(widths[0]), float(widths[1])))
         posture: Any = self.posture_deg
         if _is_number(posture):
             posture = (posture, posture)

@@ -22,8 +22,16 @@ class _NumpyOps:
     arccos = staticmethod(np.arccos)
     arctan2 = staticmethod(np.arctan2)
     maximum = staticmethod(np.maximum)
+    minimum = staticmethod(np.minimum)
+    abs = staticmethod(np.abs)
+    where = staticmethod(np.where)
+    logical_and = staticmethod(np.logical_and)
 
     clip = staticmethod(np.clip)
+
+    @staticmethod
+    def none_true(cond) -> bool:
+        return not bool(np.any(cond))
 
     @staticmethod
     def nan_unless(ok, v):
@@ -37,6 +45,14 @@ class _MathOps:
     arccos = staticmethod(math.acos)
     arctan2 = staticmethod(math.atan2)
     maximum = staticmethod(lambda u, v: u if u >= v or v != v else v)
+    minimum = staticmethod(lambda u, v: u if u <= v or u != u else v)  # nan from either, as np.minimum
+    abs = staticmethod(abs)
+    where = staticmethod(lambda cond, u, v: u if cond else v)
+    logical_and = staticmethod(lambda p, q: p and q)
+
+    @staticmethod
+    def none_true(cond) -> bool:
+        return not cond
 
     @staticmethod
     def clip(v, lo, hi):

@@ -47,7 +47,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .clearance import clearance_rows, pose_clearance
+from .clearance import TIP_DISC, clearance_rows, pose_clearance
 from .finger import Pose, angles_of, torques_of
 from .grasp import contact_components, tip_forces
 from .hand import JOINTS
@@ -81,9 +81,10 @@ class Constraint:
     side : str
         "" for one-sided rows; "+"/"−" for the two sides of friction and
         torque; "far"/"near" for reach; "lo"/"hi" for joint limits;
-        "proximal"/"middle"/"distal"/"palm"/"palm joint j" for a finger's
-        clearance rows, "proximal–distal" etc. for the pair rows of clearance
-        (index 12: fingers 1–2).
+        "proximal"/"middle"/"distal"/"palm"/"palm joint j"/"tip disc palm" for
+        a finger's clearance rows, "proximal–distal", "tip disc–proximal",
+        "tip disc–tip disc" etc. for the pair rows of clearance (index 12:
+        fingers 1–2, finger 1's part first).
     """
 
     family: str
@@ -97,10 +98,18 @@ class Constraint:
         Clearance rows are named by what they keep apart: ``"clearance finger 1
         distal link"``, ``"clearance finger 1 middle link"``, ``"clearance
         finger 2 palm"``, ``"clearance finger 2 palm joint 6"`` (a three-link
-        finger's joints), ``"clearance fingers 1–2"``.
+        finger's joints), ``"clearance finger 1 tip disc palm"`` (its fingertip
+        disc), ``"clearance fingers 1–2"`` (every pair of links),
+        ``"clearance fingers 1–2 tip disc 1"`` (disc 1 against finger 2's links;
+        ``… tip disc 2`` the other way), ``"clearance fingers 1–2 tip discs"``.
         """
         if self.family == "clearance":
             if self.index == 12:
+                first, second = self.side.split("–") if "–" in self.side else (self.side, "")
+                if first == TIP_DISC and second == TIP_DISC:
+                    return "clearance fingers 1–2 tip discs"
+                if TIP_DISC in (first, second):
+                    return f"clearance fingers 1–2 tip disc {1 if first == TIP_DISC else 2}"
                 return "clearance fingers 1–2"
             what = {"proximal": "proximal link", "middle": "middle link", "distal": "distal link"}.get(
                 self.side, self.side)

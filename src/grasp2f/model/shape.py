@@ -34,7 +34,14 @@ from dataclasses import dataclass
 
 from ..checks import check_numbers, shown
 from ..errors import ModelError
+from .distance import point_segment_distance
 from .ops import NUMPY_OPS
+
+NEWTON_RTOL = 1e-14
+"""Default relative step tolerance of the one root of an ellipse's point distance (:meth:`Ellipse.point_distance`)."""
+NEWTON_MAX_ITER = 60
+"""Default cap on its Newton steps (a handful suffice: the start is within the semi-axes' ratio of the root)."""
+_INF = math.inf
 
 
 @dataclass(frozen=True)
@@ -85,17 +92,17 @@ class Circle:
         r = self.radius
         return -r * s1, r * c1, r * s2, r * c2
 
-    def link_margin(self, ax, ay, bx, by, cx, cy, ops=NUMPY_OPS, tilt=None):
-        """How far the segment ab stays outside the shape centred at c: dist(ab, c) − r.
+    def link_margin(self, ax, ay, bx, by, cx, cy, ops=NUMPY_OPS, tilt=None, width=0.0):
+        """How far the link ab of width w stays outside the shape centred at c: dist(ab, c) − r − w/2.
 
-        Continuous, ≥ 0 exactly when the segment does not enter the open disc.
-        Float or array inputs of one shape (...); ``ops`` as in
-        :mod:`grasp2f.model.ops`.
+        Continuous, ≥ 0 exactly when the capsule of the segment (the points
+        within w/2 of it) does not enter the open disc.  Float or array inputs
+        of one shape (...); ``ops`` as in :mod:`grasp2f.model.ops`; ``width``
+        w ≥ 0 in the object's length unit (0, the default: the segment itself,
+        dist(ab, c) − r).
         """
-        abx, aby, apx, apy = bx - ax, by - ay, cx - ax, cy - ay
-        s = ops.clip((apx * abx + apy * aby) / (abx * abx + aby * aby), 0.0, 1.0)
-        dx, dy = apx - s * abx, apy - s * aby
-        return ops.sqrt(dx * dx + dy * dy) - self.radius
+        margin = point_segment_distance(ax, ay, bx, by, cx, cy, ops) - self.radius
+        return margin if width == 0.0 else margin - 0.5 * width
 
     def arrival_margin(self, jx, jy, px, py, cx, cy, length, ops=NUMPY_OPS, tilt=None):
         """How a link ending at the contact P arrives: (J − P)·(P − C) / length = r cos γ.
@@ -176,31 +183,171 @@ class Ellipse:
         d = ops.sqrt(ax * ax * s * s + ay * ay * c * c)
         return d * (self.reference_length / (ax * ax)), ((ay / ax) ** 2) * c
 
-    def _unit(self, px, py, cx, cy, tilt):
-        """p in the frame where the ellipse is the unit circle: turned by −ψ about c, divided by the semi-axes."""
-        ax, ay = self.semi_axes
+    def _local(self, px, py, cx, cy, tilt):
+        """p in the ellipse's own frame: relative to the centre c, turned by −ψ (lengths)."""
         dx, dy = px - cx, py - cy
         if tilt is not None:
             sp, cp = tilt
             dx, dy = cp * dx + sp * dy, cp * dy - sp * dx
+        return dx, dy
+
+    def _unit(self, px, py, cx, cy, tilt):
+        """p in the frame where the ellipse is the unit circle: turned by −ψ about c, divided by the semi-axes."""
+        ax, ay = self.semi_axes
+        dx, dy = self._local(px, py, cx, cy, tilt)
         return dx / ax, dy / ay
 
-    def link_margin(self, ax, ay, bx, by, cx, cy, ops=NUMPY_OPS, tilt=None):
-        """How far the segment ab stays outside the ellipse centred at c: r (d' − 1), lengths.
+    def link_margin(self, ax, ay, bx, by, cx, cy, ops=NUMPY_OPS, tilt=None, width=0.0, *,
+                    rtol=NEWTON_RTOL, max_iter=NEWTON_MAX_ITER):
+        """How far the link ab of width w stays outside the ellipse centred at c, lengths.
 
-        In the frame where the ellipse is the unit circle (turned by −ψ, axes
-        divided by a_x, a_y) the segment's distance d' from the centre is a
-        quadratic's minimum over the segment's parameter, in closed form;
-        d' ≥ 1 exactly when the segment does not enter the open ellipse, so
-        the margin changes sign exactly where the link touches it.  For
-        a_x = a_y = r it is dist(ab, c) − r.
+        Width 0 (the default): r (d' − 1).  In the frame where the ellipse is
+        the unit circle (turned by −ψ, axes divided by a_x, a_y) the segment's
+        distance d' from the centre is a quadratic's minimum over the
+        segment's parameter, in closed form; d' ≥ 1 exactly when the segment
+        does not enter the open ellipse, so the margin changes sign exactly
+        where the link touches it.  For a_x = a_y = r it is dist(ab, c) − r.
+
+        Width w > 0: the link is a capsule (the points within w/2 of ab), and
+        the margin is D − w/2 with D the segment's *signed* separation from
+        the ellipse: its Euclidean distance (:meth:`segment_distance`) where
+        d' ≥ 1, and r (d' − 1) ≤ 0 where the segment enters the ellipse.  Both
+        are 0 where d' = 1, so D is continuous, and D − w/2 ≥ 0 exactly when
+        the capsule stays out of the open ellipse.
+
+        Parameters
+        ----------
+        ax, ay, bx, by : float or ndarray, shape (...)
+            The segment's end points, palm frame.
+        cx, cy : float or ndarray, shape (...)
+            The ellipse's centre, palm frame.
+        ops : NUMPY_OPS or MATH_OPS
+        tilt : (float, float) or None
+            (sin ψ, cos ψ) of the ellipse's tilt; None for ψ = 0.
+        width : float
+            w ≥ 0, the link's width (same length unit).
+        rtol, max_iter : float, int
+            The tolerance and the iteration cap of the distance's one root
+            (:meth:`point_distance`); used only for w > 0.
+
+        Returns
+        -------
+        float or ndarray, shape (...)
         """
         ux, uy = self._unit(ax, ay, cx, cy, tilt)
         vx, vy = self._unit(bx, by, cx, cy, tilt)
         abx, aby, apx, apy = vx - ux, vy - uy, -ux, -uy
         s = ops.clip((apx * abx + apy * aby) / (abx * abx + aby * aby), 0.0, 1.0)
         dx, dy = apx - s * abx, apy - s * aby
-        return self.reference_length * (ops.sqrt(dx * dx + dy * dy) - 1.0)
+        d = ops.sqrt(dx * dx + dy * dy)
+        inside = self.reference_length * (d - 1.0)
+        if width == 0.0:
+            return inside
+        a = self._local(ax, ay, cx, cy, tilt)
+        b = self._local(bx, by, cx, cy, tilt)
+        dist = self.segment_distance(a, b, ops, rtol=rtol, max_iter=max_iter)
+        return ops.where(d >= 1.0, dist, inside) - 0.5 * width
+
+    def point_distance(self, x, y, ops=NUMPY_OPS, *, rtol=NEWTON_RTOL, max_iter=NEWTON_MAX_ITER):
+        """The distance of the point (x, y) of the ellipse's own frame from the ellipse, lengths (0 inside).
+
+        The nearest boundary point of (x, y) (taken with x, y ≥ 0, by symmetry)
+        is q = (a_x² x/(t + a_x²), a_y² y/(t + a_y²)) with t ≥ 0 the root of
+
+            F(t) = (a_x x/(t + a_x²))² + (a_y y/(t + a_y²))² − 1,
+
+        strictly decreasing and convex for t ≥ 0 (the normal of the ellipse at
+        q points at (x, y)).  With g = √(a_x² x² + a_y² y²), the root lies in
+        [g − max(a_x², a_y²), g − min(a_x², a_y²)]; Newton's method from the
+        lower end (or 0) climbs to it monotonically (the tangent of a convex
+        decreasing function crosses zero at or before its root) and converges
+        quadratically.  The distance is then |(x, y) − q| = t √((x/(t +
+        a_x²))² + (y/(t + a_y²))²), accurate near the boundary too.
+
+        Parameters
+        ----------
+        x, y : float or ndarray, shape (...)
+            The point, relative to the centre, along x_o and y_o.
+        ops : NUMPY_OPS or MATH_OPS
+        rtol : float
+            Stop when every Newton step is ≤ rtol (t + min(a_x², a_y²)) (the
+            error after it is then of order rtol² of that size).
+        max_iter : int
+            At most this many steps (the default is never reached in double
+            precision: the start is within a factor of the semi-axes' ratio of
+            the root).
+
+        Returns
+        -------
+        float or ndarray, shape (...)
+            The distance; 0 for a point inside or on the ellipse (t stays 0);
+            nan where x or y is nan.
+        """
+        ex, ey = self.semi_axes
+        ex2, ey2 = ex * ex, ey * ey
+        small = min(ex2, ey2)
+        x, y = ops.abs(x), ops.abs(y)
+        gx, gy = ex * x, ey * y
+        t = ops.maximum(ops.sqrt(gx * gx + gy * gy) - max(ex2, ey2), 0.0)
+        for _ in range(max_iter):
+            sx, sy = t + ex2, t + ey2
+            px, py = gx / sx, gy / sy
+            px2, py2 = px * px, py * py
+            step = (px2 + py2 - 1.0) / (2.0 * (px2 / sx + py2 / sy))
+            new = ops.maximum(t + step, 0.0)
+            moved = ops.abs(new - t) > rtol * (new + small)
+            t = new
+            if ops.none_true(moved):  # nan (an unreachable pose) counts as done
+                break
+        qx, qy = x / (t + ex2), y / (t + ey2)
+        return t * ops.sqrt(qx * qx + qy * qy)
+
+    def segment_distance(self, a, b, ops=NUMPY_OPS, *, rtol=NEWTON_RTOL, max_iter=NEWTON_MAX_ITER):
+        """The distance of the segment ab of the ellipse's own frame from the ellipse, lengths, where they are apart.
+
+        The distance of a point of the segment from the (convex) ellipse is a
+        convex function of the segment's parameter, so its least value on the
+        segment is either at an end point (:meth:`point_distance`) or where
+        the segment's nearest point is interior, and then the nearest points
+        are along the segment's normal n (pointing from the centre's side to
+        the line): there the distance is the line's, n·a − h(n), with h(n) =
+        √(a_x² n_x² + a_y² n_y²) the ellipse's support function, attained at
+        the support point q = (a_x² n_x, a_y² n_y)/h(n) whose foot on the line
+        is a + s (b − a).  So the distance is the least of the two end-point
+        distances and, when the line misses the ellipse (n·a − h(n) > 0) and
+        0 ≤ s ≤ 1, the line's distance.
+
+        Parameters
+        ----------
+        a, b : (float or ndarray, float or ndarray)
+            The end points (x, y) relative to the centre, along x_o and y_o,
+            each coordinate of shape (...), a ≠ b.
+        ops : NUMPY_OPS or MATH_OPS
+        rtol, max_iter : float, int
+            For :meth:`point_distance`.
+
+        Returns
+        -------
+        float or ndarray, shape (...)
+            The distance where the segment misses the ellipse; a number
+            ≥ 0 that means nothing where it enters it (:meth:`link_margin`
+            selects).
+        """
+        ex, ey = self.semi_axes
+        (ax, ay), (bx, by) = a, b
+        da = self.point_distance(ax, ay, ops, rtol=rtol, max_iter=max_iter)
+        db = self.point_distance(bx, by, ops, rtol=rtol, max_iter=max_iter)
+        abx, aby = bx - ax, by - ay
+        length = ops.sqrt(abx * abx + aby * aby)
+        nx, ny = -aby / length, abx / length
+        side = nx * ax + ny * ay  # n·a: the signed distance of the line from the centre
+        sign = ops.where(side < 0.0, -1.0, 1.0)
+        nx, ny = sign * nx, sign * ny
+        h = ops.sqrt(ex * ex * nx * nx + ey * ey * ny * ny)
+        line = sign * side - h
+        s = ((ex * ex * nx / h - ax) * abx + (ey * ey * ny / h - ay) * aby) / (length * length)
+        interior = ops.logical_and(line > 0.0, ops.logical_and(s >= 0.0, s <= 1.0))
+        return ops.minimum(ops.minimum(da, db), ops.where(interior, line, _INF))
 
     def arrival_margin(self, jx, jy, px, py, cx, cy, length, ops=NUMPY_OPS, tilt=None):
         """How a link ending at the contact P arrives: r (J − P)·n / length, n the outward unit normal at P.

@@ -1,0 +1,98 @@
+"""Distances between the parts of a hand: points, segments and the round shapes built on them.
+
+A link of width w is a capsule: the points within w/2 of its segment; a
+fingertip disc of radius ρ is the points within ρ of its centre.  Two such
+parts are clear of each other exactly when the distance between their core
+sets (segment or point) is at least the sum of their radii, so every margin
+here is a distance (or a signed distance) minus radii, in length units.
+
+* :func:`point_segment_distance` — dist(p, ab), closed form (the nearest
+  point of the segment is the projection of p clipped to the segment).
+* :func:`segment_segment_margin` — the *signed* distance of two segments:
+  their distance when they are apart, minus the least of the four end-point
+  distances when they cross (see there), so that it is continuous and changes
+  sign exactly where the segments start to touch.
+
+Every function takes floats or arrays of one shape (...) and an ``ops``
+(:mod:`grasp2f.model.ops`), and performs the same operations in the same
+order for both.
+"""
+
+from __future__ import annotations
+
+__all__ = ["point_segment_distance", "segment_segment_distance", "segment_segment_margin"]
+
+from .ops import NUMPY_OPS
+
+
+def point_segment_distance(ax, ay, bx, by, px, py, ops=NUMPY_OPS):
+    """dist(p, ab): the distance of the point p from the segment from a to b, length units.
+
+    Parameters
+    ----------
+    ax, ay, bx, by : float or ndarray, shape (...)
+        The segment's end points a ≠ b (any one frame, e.g. the palm frame).
+    px, py : float or ndarray, shape (...)
+        The point, in the same frame.
+    ops : NUMPY_OPS or MATH_OPS
+
+    Returns
+    -------
+    float or ndarray, shape (...)
+        |p − (a + s (b − a))| with s the projection's parameter clipped to [0, 1].
+    """
+    abx, aby, apx, apy = bx - ax, by - ay, px - ax, py - ay
+    s = ops.clip((apx * abx + apy * aby) / (abx * abx + aby * aby), 0.0, 1.0)
+    dx, dy = apx - s * abx, apy - s * aby
+    return ops.sqrt(dx * dx + dy * dy)
+
+
+def segment_segment_distance(a, b, c, d, ops=NUMPY_OPS):
+    """The least of the four end-point-to-segment distances of segments ab and cd, length units.
+
+    The distance between the segments when they do not cross (the nearest
+    points of two disjoint segments include an end point of one of them);
+    when they cross, how far the nearest end point is from the other segment.
+
+    Parameters
+    ----------
+    a, b, c, d : (float or ndarray, float or ndarray)
+        The end points (x, y), each coordinate of shape (...).
+    ops : NUMPY_OPS or MATH_OPS
+
+    Returns
+    -------
+    float or ndarray, shape (...)
+    """
+    m = ops.minimum
+    (ax, ay), (bx, by), (cx, cy), (dx, dy) = a, b, c, d
+    to_cd = m(point_segment_distance(cx, cy, dx, dy, ax, ay, ops), point_segment_distance(cx, cy, dx, dy, bx, by, ops))
+    to_ab = m(point_segment_distance(ax, ay, bx, by, cx, cy, ops), point_segment_distance(ax, ay, bx, by, dx, dy, ops))
+    return m(to_cd, to_ab)
+
+
+def segment_segment_margin(a, b, c, d, crossing, ops=NUMPY_OPS):
+    """The signed distance of segments ab and cd: their distance when apart, −(least end-point distance) crossing.
+
+    Parameters
+    ----------
+    a, b, c, d : (float or ndarray, float or ndarray)
+        The end points (x, y), each coordinate of shape (...).
+    crossing : float or ndarray, shape (...)
+        < 0 exactly when the segments cross at a point interior to both (the
+        pair margin of zero-width links, :mod:`grasp2f.model.clearance`:
+        max(d_ab(c) d_ab(d), d_cd(a) d_cd(b))).
+    ops : NUMPY_OPS or MATH_OPS
+
+    Returns
+    -------
+    float or ndarray, shape (...)
+        D = :func:`segment_segment_distance`, signed: D where ``crossing`` ≥ 0,
+        −D where it is < 0.  Continuous: segments pass from apart to crossing
+        only through a configuration where an end point of one lies on the
+        other, where D = 0 on both sides; it is 0 exactly when they touch
+        (an end point on the other segment, or collinear overlap) and has the
+        sign of "apart" elsewhere.  nan where any point is nan.
+    """
+    dist = segment_segment_distance(a, b, c, d, ops)
+    return ops.where(crossing < 0.0, -dist, dist)
