@@ -270,8 +270,10 @@ class Ellipse:
             The point, relative to the centre, along x_o and y_o.
         ops : NUMPY_OPS or MATH_OPS
         rtol : float
-            Stop when every Newton step is ≤ rtol (t + min(a_x², a_y²)) (the
-            error after it is then of order rtol² of that size).
+            A point stops after its first Newton step ≤ rtol (t + min(a_x²,
+            a_y²)) (the error after it is then of order rtol² of that size);
+            each point of an array takes the steps it would take alone, so
+            floats and arrays give the same bits.
         max_iter : int
             At most this many steps (the default is never reached in double
             precision: the start is within a factor of the semi-axes' ratio of
@@ -289,6 +291,7 @@ class Ellipse:
         x, y = ops.abs(x), ops.abs(y)
         gx, gy = ex * x, ey * y
         t = ops.maximum(ops.sqrt(gx * gx + gy * gy) - max(ex2, ey2), 0.0)
+        active = t == t  # per point: still stepping (nan, an unreachable pose, never steps)
         for _ in range(max_iter):
             sx, sy = t + ex2, t + ey2
             px, py = gx / sx, gy / sy
@@ -296,8 +299,9 @@ class Ellipse:
             step = (px2 + py2 - 1.0) / (2.0 * (px2 / sx + py2 / sy))
             new = ops.maximum(t + step, 0.0)
             moved = ops.abs(new - t) > rtol * (new + small)
-            t = new
-            if ops.none_true(moved):  # nan (an unreachable pose) counts as done
+            t = ops.where(active, new, t)  # a point that has stopped keeps its t: floats and arrays step alike
+            active = ops.logical_and(active, moved)
+            if ops.none_true(active):
                 break
         qx, qy = x / (t + ex2), y / (t + ey2)
         return t * ops.sqrt(qx * qx + qy * qy)
