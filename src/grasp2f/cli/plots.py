@@ -27,13 +27,13 @@ import matplotlib.patheffects as pe
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.patches import Ellipse as EllipsePatch
-from matplotlib.patches import Patch, Wedge
+from matplotlib.patches import Patch, Polygon, Wedge
 
 from ..errors import ConfigError, ConfigProblem, ModelError
 from ..evaluate import evaluate
 from ..feasible import feasible_angles
 from ..files import atomic_write
-from ..model.clearance import chain_points, clearance_margins, clearance_rows
+from ..model.clearance import TIP_DISC, chain_points, clearance_margins, clearance_rows
 from ..model.grasp import contact_forces, contact_frames, contact_points, friction_angles, load_vector
 from ..model.hand import JOINTS
 from ..model.kinematics import inverse_kinematics
@@ -304,7 +304,7 @@ _LINK_NAMES = {2: ("proximal", "distal"), 3: ("proximal", "middle", "distal")}
 
 
 def _colliding_links(hand, shape, t, joints) -> set:
-    """(finger, "proximal"/"middle"/"distal") of every link in a failing clearance row."""
+    """(finger, "proximal"/"middle"/"distal"/"tip disc") of every link or fingertip disc in a failing clearance row."""
     if not hand.clearance:
         return set()
     m = clearance_margins(hand, shape, t, joints)
@@ -312,11 +312,13 @@ def _colliding_links(hand, shape, t, joints) -> set:
     for (i, side), v in zip(clearance_rows(hand), m):
         if v >= 0:
             continue
-        if i == 12:
+        if i == 12:  # "proximal–distal", "tip disc–middle", …: finger 1's part, then finger 2's
             s1, s2 = side.split("–")
             out |= {(1, s1), (2, s2)}
         elif side in ("proximal", "middle", "distal"):
             out.add((i, side))
+        elif side == f"{TIP_DISC} palm":
+            out.add((i, TIP_DISC))
         else:  # palm: a joint between links is below the palm line, both links that meet there go there
             names = _LINK_NAMES[len(hand.finger1 if i == 1 else hand.finger2)]
             if side == "palm":
@@ -386,19 +388,35 @@ def _grasp_drawing(spec, fig):
         if np.all(ik.reachable):
             chains = chain_points(h, shape, t, ik.joints)  # per finger (k + 1, 2): base, joints, link end
             bad = _colliding_links(h, shape, t, ik.joints)
-            rho = h.tip_radius
+            rho, width = h.tip_radius, h.link_width
             for i in range(2):
                 pts_i = chains[i]
                 tip = pts_i[-1]
                 ax.plot(pts_i[:, 0], pts_i[:, 1], "-o", color=FINGER[i], lw=3, ms=6,
                         label=f"finger {i + 1}", zorder=3)
                 for link, a0, a1 in zip(_LINK_NAMES[len(pts_i) - 1], pts_i[:-1], pts_i[1:]):
-                    if (i + 1, link) in bad:  # a wide highlight under the link, the finger's colour still seen
+                    hit = (i + 1, link) in bad
+                    if width[i] > 0:  # the link as it is: a capsule of its width, in the warning colour if it hits
+                        face = NOT_CLEAR if hit else FINGER[i]
+                        ax.add_patch(Polygon(_capsule(a0, a1, 0.5 * width[i]), closed=True, zorder=2,
+                                             facecolor=matplotlib.colors.to_rgba(face, 0.45 if hit else 0.2),
+                                             edgecolor=face, lw=1, gid=f"link {i + 1} {link}",
+                                             label="link not clear" if hit else None))
+                    elif hit:  # a wide highlight under the link, the finger's colour still seen
                         ax.plot([a0[0], a1[0]], [a0[1], a1[1]], color=NOT_CLEAR, lw=10, alpha=0.45, zorder=2,
                                 solid_capstyle="round", label="link not clear")
                 if rho[i] > 0:  # the disc on the end of the distal link, touching the object at the contact
+                    hit = (i + 1, TIP_DISC) in bad
                     ax.add_patch(plt.Circle(tuple(tip), rho[i], facecolor=matplotlib.colors.to_rgba(FINGER[i], 0.3),
-                                            edgecolor=FINGER[i], lw=1.5, zorder=2.5, gid=f"fingertip {i + 1}"))
+                                            edgecolor=NOT_CLEAR if hit else FINGER[i], lw=2.5 if hit else 1.5,
+                                            zorder=2.5, gid=f"fingertip {i + 1}"))
+                    if hit:
+                        extra.append(Patch(facecolor="none", edgecolor=NOT_CLEAR, lw=2.5,
+                                           label="fingertip disc not clear"))
+            if max(width) > 0:  # one legend entry for the capsules of both fingers
+                size = (f"w = {_length(u, width[0])}" if width[0] == width[1]
+                        else f"w1 = {_length(u, width[0])}, w2 = {_length(u, width[1])}")
+                extra.append(Patch(facecolor="0.9", edgecolor="0.45", lw=1, label=f"links of width {size}"))
             if max(rho) > 0:  # one legend entry for both discs, in neither finger's colour
                 size = (f"ρ = {_length(u, rho[0])}" if rho[0] == rho[1]
                         else f"ρ1 = {_length(u, rho[0])}, ρ2 = {_length(u, rho[1])}")
@@ -437,6 +455,17 @@ def _grasp_drawing(spec, fig):
               borderaxespad=0.0)
     ax.grid(alpha=0.3)
     return fig
+
+
+def _capsule(a, b, radius: float, n: int = 24) -> np.ndarray:
+    """The outline (2 n, 2) of the points within ``radius`` of the segment ab: a half circle about each end."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    d = b - a
+    base = math.atan2(d[1], d[0])
+    half = np.linspace(-math.pi / 2, math.pi / 2, n)
+    ends = [b + radius * np.stack([np.cos(base + half), np.sin(base + half)], -1),
+            a + radius * np.stack([np.cos(base + math.pi + half), np.sin(base + math.pi + half)], -1)]
+    return np.concatenate(ends)
 
 
 def _length(u: Units, v: float) -> str:

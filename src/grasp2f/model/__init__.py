@@ -15,6 +15,8 @@ A static description plus free functions, in the spirit of pinocchio's
   inverse and forward kinematics and the joint torques as arrays;
 * :mod:`~grasp2f.model.clearance` — the links clear of the object, the palm
   and each other;
+* :mod:`~grasp2f.model.distance` — distances between points and segments, the
+  cores of link capsules and fingertip discs;
 * :mod:`~grasp2f.model.rows` — every constraint as a named row, and
   :func:`~grasp2f.model.rows.row_values`, the one formula every answer uses;
 * :mod:`~grasp2f.model.ops` — the two arithmetics (numpy arrays, Python

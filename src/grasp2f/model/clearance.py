@@ -3,7 +3,7 @@
 The thesis leaves interference between fingers and object as future work
 (§6.3: "checking the inverse kinematic solution to account for interferences
 between the object and the fingers").  Here the links are zero-thickness
-segments in the palm frame (docs/model.md §1, §7): bases B_i = (∓a/2, 0), middle joints
+segments in the palm frame (docs/model.md §1, §7; of a width, below): bases B_i = (∓a/2, 0), middle joints
 J_i, link ends T_i (the contacts P_i, or the centres P_i + ρ_i n_i of fingertip
 discs), object centre C = (e, h).
 A pose is clear when, for each finger i,
@@ -48,6 +48,42 @@ on opposite sides of (or on) the other's line, i.e. when both products are
 ≤ 0; the pair margin is positive exactly when they are apart (collinear
 overlaps aside, where it is 0: touching).  Where a finger cannot reach its
 contact the pose does not exist and its rows are nan (the reach row binds).
+
+**Link widths and fingertip discs** (``hand.link_width`` w_i, ``hand.tip_radius``
+ρ_i).  A link of width w is a capsule, the points within w/2 of its segment; a
+fingertip disc the points within ρ of its centre T_i.  Two such parts are
+clear exactly when their core sets (segment, point) are at least the sum of
+their radii apart, so every row is a distance less radii
+(:mod:`grasp2f.model.distance`):
+
+=====================  ====================================================
+row                    margin
+=====================  ====================================================
+proximal, middle       the shape's ``link_margin`` with width w_i: dist(link,
+                       C) − r − w_i/2 (circle); for the ellipse the segment's
+                       signed separation D − w_i/2
+                       (:meth:`~grasp2f.model.shape.Ellipse.link_margin`)
+distal                 unchanged: the tangent-line rule (the disc touches the
+                       object at P_i by design)
+palm, palm joint j     y(J) − w_i/2
+tip disc palm          y(T_i) − ρ_i (a row when ρ_i > 0)
+fingers 1–2            per pair of links: S − (w_1 + w_2)/2, S the segments'
+                       signed distance (:func:`~grasp2f.model.distance.segment_segment_margin`:
+                       the distance when they do not cross, minus the least
+                       end-point-to-segment distance when they cross, the
+                       crossing told by the sign test above)
+tip disc 1 (ρ_1 > 0)   per link of finger 2: dist(T_1, link) − ρ_1 − w_2/2
+tip disc 2 (ρ_2 > 0)   per link of finger 1: dist(T_2, link) − ρ_2 − w_1/2
+tip discs (both > 0)   |T_1 − T_2| − ρ_1 − ρ_2
+=====================  ====================================================
+
+Each is continuous and changes sign exactly where the parts touch: S passes
+from apart to crossing only through a configuration where an end point of one
+segment lies on the other, where the distance is 0 on both sides.  With zero
+widths (w_1 + w_2 = 0 for a pair) the rows are the zero-width ones above, bit
+for bit; with point tips there are no disc rows.  Not checked: the round end
+of a distal capsule wider than its disc (w_i/2 > ρ_i) against the palm, and
+the distal capsule against the object beyond the tangent-line rule.
 """
 
 from __future__ import annotations
