@@ -464,7 +464,7 @@ def reason_text(side: str, binding, angle_deg: float | None, invalid: str = "") 
         elif key.startswith("clearance finger "):
             part = key[len("clearance finger "):]
             who = f"finger{'s' if many else ''} {', '.join(sorted(set(ns)))}"
-            if part == "palm":
+            if part == "palm" or part.startswith("palm joint") or part.endswith(" palm"):  # a joint or a disc
                 parts.append(f"{who} {'reach' if many else 'reaches'} the palm")
             else:
                 parts.append(f"{who} {part}{'s' if many else ''} {'hit' if many else 'hits'} the object")

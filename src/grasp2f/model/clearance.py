@@ -95,7 +95,7 @@ __all__ = ["CLEARANCE_ROWS", "TIP_DISC", "clearance_rows", "link_points", "chain
 import numpy as np
 
 from ..errors import ModelError
-from .distance import point_segment_distance, segment_segment_margin
+from .distance import point_segment_d2, signed_distance
 from .finger import Pose, points_of
 from .grasp import contact_points
 from .hand import Hand, finger_joints
@@ -298,9 +298,7 @@ def _pose_clearance(hand: Hand, shape: Circle | Ellipse, f1: Pose, f2: Pose, ops
                              (f2, hand.finger2, hand.link_width[1], hand.tip_radius[1])):
         pts = points_of(f)  # B, the joints between links, T
         px, py = f.contact  # the distal link arrives at the contact (through its fingertip disc, if any)
-        for k in range(len(pts) - 2):  # every link but the distal one stays outside, by w/2
-            (ax, ay), (bx, by) = pts[k], pts[k + 1]
-            out.append(shape.link_margin(ax, ay, bx, by, e, h, ops, tilt, w))
+        out += shape.link_margins(pts[:-1], e, h, ops, tilt, w)  # every link but the distal one outside, by w/2
         jx, jy = pts[-2]
         out.append(shape.arrival_margin(jx, jy, px, py, e, h, links[-1], ops, tilt))
         half = 0.5 * w
@@ -328,6 +326,18 @@ def _pose_clearance(hand: Hand, shape: Circle | Ellipse, f1: Pose, f2: Pose, ops
     maximum = ops.maximum
     (w1, w2), (rho1, rho2) = hand.link_width, hand.tip_radius
     wide = 0.5 * (w1 + w2)
+    chain = {1: pts1, 2: pts2}
+    d2: dict = {}
+
+    def to_link(i, k, m):
+        """dist² of point m of the other finger from link k of finger i (each found once: links share points)."""
+        key = (i, k, m)
+        if key not in d2:
+            (ax, ay), (bx, by) = chain[i][k], chain[i][k + 1]
+            px, py = chain[3 - i][m]
+            d2[key] = point_segment_d2(ax, ay, bx, by, px, py, ops)
+        return d2[key]
+
     for k1 in range(len(links1)):  # each link of finger 1
         for k2 in range(len(links2)):  # … against each of finger 2
             u = side1[k1][k2] * side1[k1][k2 + 1]
@@ -335,21 +345,17 @@ def _pose_clearance(hand: Hand, shape: Circle | Ellipse, f1: Pose, f2: Pose, ops
             if wide == 0.0:  # segments: apart exactly when neither crosses the other's line between its ends
                 out.append(maximum(u, v) / r)
             else:  # capsules: the segments' signed distance, less both half widths
-                d = segment_segment_margin(pts1[k1], pts1[k1 + 1], pts2[k2], pts2[k2 + 1], maximum(u, v), ops)
-                out.append(d - wide)
-    t1, t2 = pts1[-1], pts2[-1]  # the discs' centres
+                ends = (to_link(2, k2, k1), to_link(2, k2, k1 + 1), to_link(1, k1, k2), to_link(1, k1, k2 + 1))
+                out.append(signed_distance(ends, maximum(u, v), ops) - wide)
+    t1, t2 = len(pts1) - 1, len(pts2) - 1  # the discs' centres: the last points
     if rho1 > 0.0:  # disc 1 against each link of finger 2
         reach = rho1 + 0.5 * w2
-        out += [_to_segment(pts2[k], pts2[k + 1], t1, ops) - reach for k in range(len(links2))]
+        out += [ops.sqrt(to_link(2, k, t1)) - reach for k in range(len(links2))]
     if rho2 > 0.0:  # each link of finger 1 against disc 2
         reach = rho2 + 0.5 * w1
-        out += [_to_segment(pts1[k], pts1[k + 1], t2, ops) - reach for k in range(len(links1))]
+        out += [ops.sqrt(to_link(1, k, t2)) - reach for k in range(len(links1))]
     if rho1 > 0.0 and rho2 > 0.0:  # disc against disc
-        dx, dy = t1[0] - t2[0], t1[1] - t2[1]
+        dx, dy = pts1[t1][0] - pts2[t2][0], pts1[t1][1] - pts2[t2][1]
         out.append(ops.sqrt(dx * dx + dy * dy) - (rho1 + rho2))
     return out
 
-
-def _to_segment(a, b, p, ops):
-    """dist(p, ab) of points given as (x, y) pairs."""
-    return point_segment_distance(a[0], a[1], b[0], b[1], p[0], p[1], ops)

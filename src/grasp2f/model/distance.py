@@ -20,9 +20,18 @@ order for both.
 
 from __future__ import annotations
 
-__all__ = ["point_segment_distance", "segment_segment_distance", "segment_segment_margin"]
+__all__ = ["point_segment_d2", "point_segment_distance", "segment_segment_distance", "segment_segment_margin",
+           "signed_distance"]
 
 from .ops import NUMPY_OPS
+
+
+def point_segment_d2(ax, ay, bx, by, px, py, ops=NUMPY_OPS):
+    """dist(p, ab)²: the squared distance of p from the segment ab (:func:`point_segment_distance`)."""
+    abx, aby, apx, apy = bx - ax, by - ay, px - ax, py - ay
+    s = ops.clip((apx * abx + apy * aby) / (abx * abx + aby * aby), 0.0, 1.0)
+    dx, dy = apx - s * abx, apy - s * aby
+    return dx * dx + dy * dy
 
 
 def point_segment_distance(ax, ay, bx, by, px, py, ops=NUMPY_OPS):
@@ -41,10 +50,7 @@ def point_segment_distance(ax, ay, bx, by, px, py, ops=NUMPY_OPS):
     float or ndarray, shape (...)
         |p − (a + s (b − a))| with s the projection's parameter clipped to [0, 1].
     """
-    abx, aby, apx, apy = bx - ax, by - ay, px - ax, py - ay
-    s = ops.clip((apx * abx + apy * aby) / (abx * abx + aby * aby), 0.0, 1.0)
-    dx, dy = apx - s * abx, apy - s * aby
-    return ops.sqrt(dx * dx + dy * dy)
+    return ops.sqrt(point_segment_d2(ax, ay, bx, by, px, py, ops))
 
 
 def segment_segment_distance(a, b, c, d, ops=NUMPY_OPS):
@@ -64,11 +70,30 @@ def segment_segment_distance(a, b, c, d, ops=NUMPY_OPS):
     -------
     float or ndarray, shape (...)
     """
-    m = ops.minimum
     (ax, ay), (bx, by), (cx, cy), (dx, dy) = a, b, c, d
-    to_cd = m(point_segment_distance(cx, cy, dx, dy, ax, ay, ops), point_segment_distance(cx, cy, dx, dy, bx, by, ops))
-    to_ab = m(point_segment_distance(ax, ay, bx, by, cx, cy, ops), point_segment_distance(ax, ay, bx, by, dx, dy, ops))
-    return m(to_cd, to_ab)
+    return ops.sqrt(_least(point_segment_d2(cx, cy, dx, dy, ax, ay, ops), point_segment_d2(cx, cy, dx, dy, bx, by, ops),
+                           point_segment_d2(ax, ay, bx, by, cx, cy, ops), point_segment_d2(ax, ay, bx, by, dx, dy, ops),
+                           ops=ops))
+
+
+def signed_distance(d2s, crossing, ops=NUMPY_OPS):
+    """The signed distance of two segments from the four squared end-point distances (:func:`segment_segment_margin`).
+
+    Parameters
+    ----------
+    d2s : sequence of 4 float or ndarray, shape (...)
+        :func:`point_segment_d2` of each end point of one segment from the
+        other (a, b from cd; c, d from ab), in that order.
+    crossing : float or ndarray, shape (...)
+        As for :func:`segment_segment_margin`.
+    ops : NUMPY_OPS or MATH_OPS
+
+    Returns
+    -------
+    float or ndarray, shape (...)
+    """
+    dist = ops.sqrt(_least(*d2s, ops=ops))
+    return ops.where(crossing < 0.0, -dist, dist)
 
 
 def segment_segment_margin(a, b, c, d, crossing, ops=NUMPY_OPS):
@@ -94,5 +119,14 @@ def segment_segment_margin(a, b, c, d, crossing, ops=NUMPY_OPS):
         (an end point on the other segment, or collinear overlap) and has the
         sign of "apart" elsewhere.  nan where any point is nan.
     """
-    dist = segment_segment_distance(a, b, c, d, ops)
-    return ops.where(crossing < 0.0, -dist, dist)
+    (ax, ay), (bx, by), (cx, cy), (dx, dy) = a, b, c, d
+    d2s = (point_segment_d2(cx, cy, dx, dy, ax, ay, ops), point_segment_d2(cx, cy, dx, dy, bx, by, ops),
+           point_segment_d2(ax, ay, bx, by, cx, cy, ops), point_segment_d2(ax, ay, bx, by, dx, dy, ops))
+    return signed_distance(d2s, crossing, ops)
+
+
+def _least(*values, ops=NUMPY_OPS):
+    m = values[0]
+    for v in values[1:]:
+        m = ops.minimum(m, v)
+    return m

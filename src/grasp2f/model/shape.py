@@ -31,6 +31,7 @@ __all__ = ["Circle", "Ellipse", "as_shape", "SHAPES"]
 
 import math
 from dataclasses import dataclass
+from itertools import pairwise
 
 from ..checks import check_numbers, shown
 from ..errors import ModelError
@@ -103,6 +104,10 @@ class Circle:
         """
         margin = point_segment_distance(ax, ay, bx, by, cx, cy, ops) - self.radius
         return margin if width == 0.0 else margin - 0.5 * width
+
+    def link_margins(self, pts, cx, cy, ops=NUMPY_OPS, tilt=None, width=0.0):
+        """:meth:`link_margin` of each link of a chain of points (x, y), link k from point k to k + 1."""
+        return [self.link_margin(a[0], a[1], b[0], b[1], cx, cy, ops, tilt, width) for a, b in pairwise(pts)]
 
     def arrival_margin(self, jx, jy, px, py, cx, cy, length, ops=NUMPY_OPS, tilt=None):
         """How a link ending at the contact P arrives: (J − P)·(P − C) / length = r cos γ.
@@ -198,7 +203,7 @@ class Ellipse:
         return dx / ax, dy / ay
 
     def link_margin(self, ax, ay, bx, by, cx, cy, ops=NUMPY_OPS, tilt=None, width=0.0, *,
-                    rtol=NEWTON_RTOL, max_iter=NEWTON_MAX_ITER):
+                    rtol=NEWTON_RTOL, max_iter=NEWTON_MAX_ITER, ends=None):
         """How far the link ab of width w stays outside the ellipse centred at c, lengths.
 
         Width 0 (the default): r (d' − 1).  In the frame where the ellipse is
@@ -229,6 +234,9 @@ class Ellipse:
         rtol, max_iter : float, int
             The tolerance and the iteration cap of the distance's one root
             (:meth:`point_distance`); used only for w > 0.
+        ends : (float or ndarray, float or ndarray), optional
+            The :meth:`point_distance` of a and of b, if already known (a
+            chain of links shares its joints: :meth:`link_margins`).
 
         Returns
         -------
@@ -245,8 +253,34 @@ class Ellipse:
             return inside
         a = self._local(ax, ay, cx, cy, tilt)
         b = self._local(bx, by, cx, cy, tilt)
-        dist = self.segment_distance(a, b, ops, rtol=rtol, max_iter=max_iter)
+        dist = self.segment_distance(a, b, ops, rtol=rtol, max_iter=max_iter, ends=ends)
         return ops.where(d >= 1.0, dist, inside) - 0.5 * width
+
+    def link_margins(self, pts, cx, cy, ops=NUMPY_OPS, tilt=None, width=0.0, *,
+                     rtol=NEWTON_RTOL, max_iter=NEWTON_MAX_ITER):
+        """:meth:`link_margin` of each link of a chain of points, each point's distance found once.
+
+        Parameters
+        ----------
+        pts : list of (float or ndarray, float or ndarray)
+            The chain's points (x, y), palm frame; link k from point k to k + 1.
+        cx, cy, ops, tilt, width, rtol, max_iter
+            As for :meth:`link_margin`.
+
+        Returns
+        -------
+        list of float or ndarray, shape (...)
+            One margin per link, those of :meth:`link_margin`, bit for bit.
+        """
+        links = list(pairwise(pts))
+        if width == 0.0:
+            return [self.link_margin(a[0], a[1], b[0], b[1], cx, cy, ops, tilt) for a, b in links]
+        dist = []
+        for x, y in pts:
+            u, v = self._local(x, y, cx, cy, tilt)
+            dist.append(self.point_distance(u, v, ops, rtol=rtol, max_iter=max_iter))
+        return [self.link_margin(a[0], a[1], b[0], b[1], cx, cy, ops, tilt, width, rtol=rtol, max_iter=max_iter,
+                                 ends=(dist[k], dist[k + 1])) for k, (a, b) in enumerate(links)]
 
     def point_distance(self, x, y, ops=NUMPY_OPS, *, rtol=NEWTON_RTOL, max_iter=NEWTON_MAX_ITER):
         """The distance of the point (x, y) of the ellipse's own frame from the ellipse, lengths (0 inside).
@@ -306,7 +340,7 @@ class Ellipse:
         qx, qy = x / (t + ex2), y / (t + ey2)
         return t * ops.sqrt(qx * qx + qy * qy)
 
-    def segment_distance(self, a, b, ops=NUMPY_OPS, *, rtol=NEWTON_RTOL, max_iter=NEWTON_MAX_ITER):
+    def segment_distance(self, a, b, ops=NUMPY_OPS, *, rtol=NEWTON_RTOL, max_iter=NEWTON_MAX_ITER, ends=None):
         """The distance of the segment ab of the ellipse's own frame from the ellipse, lengths, where they are apart.
 
         The distance of a point of the segment from the (convex) ellipse is a
@@ -329,6 +363,8 @@ class Ellipse:
         ops : NUMPY_OPS or MATH_OPS
         rtol, max_iter : float, int
             For :meth:`point_distance`.
+        ends : (float or ndarray, float or ndarray), optional
+            The :meth:`point_distance` of a and of b, if already known.
 
         Returns
         -------
@@ -339,8 +375,10 @@ class Ellipse:
         """
         ex, ey = self.semi_axes
         (ax, ay), (bx, by) = a, b
-        da = self.point_distance(ax, ay, ops, rtol=rtol, max_iter=max_iter)
-        db = self.point_distance(bx, by, ops, rtol=rtol, max_iter=max_iter)
+        if ends is None:
+            ends = (self.point_distance(ax, ay, ops, rtol=rtol, max_iter=max_iter),
+                    self.point_distance(bx, by, ops, rtol=rtol, max_iter=max_iter))
+        da, db = ends
         abx, aby = bx - ax, by - ay
         length = ops.sqrt(abx * abx + aby * aby)
         nx, ny = -aby / length, abx / length
