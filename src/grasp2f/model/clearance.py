@@ -3,7 +3,7 @@
 The thesis leaves interference between fingers and object as future work
 (§6.3: "checking the inverse kinematic solution to account for interferences
 between the object and the fingers").  Here the links are zero-thickness
-segments in the palm frame (docs/model.md §1, §7): bases B_i = (∓a/2, 0), middle joints
+segments in the palm frame (docs/model.md §1, §7; of a width, below): bases B_i = (∓a/2, 0), middle joints
 J_i, link ends T_i (the contacts P_i, or the centres P_i + ρ_i n_i of fingertip
 discs), object centre C = (e, h).
 A pose is clear when, for each finger i,
@@ -48,17 +48,54 @@ on opposite sides of (or on) the other's line, i.e. when both products are
 ≤ 0; the pair margin is positive exactly when they are apart (collinear
 overlaps aside, where it is 0: touching).  Where a finger cannot reach its
 contact the pose does not exist and its rows are nan (the reach row binds).
+
+**Link widths and fingertip discs** (``hand.link_width`` w_i, ``hand.tip_radius``
+ρ_i).  A link of width w is a capsule, the points within w/2 of its segment; a
+fingertip disc the points within ρ of its centre T_i.  Two such parts are
+clear exactly when their core sets (segment, point) are at least the sum of
+their radii apart, so every row is a distance less radii
+(:mod:`grasp2f.model.distance`):
+
+=====================  ====================================================
+row                    margin
+=====================  ====================================================
+proximal, middle       the shape's ``link_margin`` with width w_i: dist(link,
+                       C) − r − w_i/2 (circle); for the ellipse the segment's
+                       signed separation D − w_i/2
+                       (:meth:`~grasp2f.model.shape.Ellipse.link_margin`)
+distal                 unchanged: the tangent-line rule (the disc touches the
+                       object at P_i by design)
+palm, palm joint j     y(J) − w_i/2
+tip disc palm          y(T_i) − ρ_i (a row when ρ_i > 0)
+fingers 1–2            per pair of links: S − (w_1 + w_2)/2, S the segments'
+                       signed distance (:func:`~grasp2f.model.distance.segment_segment_margin`:
+                       the distance when they do not cross, minus the least
+                       end-point-to-segment distance when they cross, the
+                       crossing told by the sign test above)
+tip disc 1 (ρ_1 > 0)   per link of finger 2: dist(T_1, link) − ρ_1 − w_2/2
+tip disc 2 (ρ_2 > 0)   per link of finger 1: dist(T_2, link) − ρ_2 − w_1/2
+tip discs (both > 0)   |T_1 − T_2| − ρ_1 − ρ_2
+=====================  ====================================================
+
+Each is continuous and changes sign exactly where the parts touch: S passes
+from apart to crossing only through a configuration where an end point of one
+segment lies on the other, where the distance is 0 on both sides.  With zero
+widths (w_1 + w_2 = 0 for a pair) the rows are the zero-width ones above, bit
+for bit; with point tips there are no disc rows.  Not checked: the round end
+of a distal capsule wider than its disc (w_i/2 > ρ_i) against the palm, and
+the distal capsule against the object beyond the tangent-line rule.
 """
 
 from __future__ import annotations
 
-__all__ = ["CLEARANCE_ROWS", "clearance_rows", "link_points", "chain_points", "clearance_margins",
+__all__ = ["CLEARANCE_ROWS", "TIP_DISC", "clearance_rows", "link_points", "chain_points", "clearance_margins",
            "clearance_columns", "pose_clearance"]
 
 
 import numpy as np
 
 from ..errors import ModelError
+from .distance import point_segment_d2, signed_distance
 from .finger import Pose, points_of
 from .grasp import contact_points
 from .hand import Hand, finger_joints
@@ -74,27 +111,43 @@ CLEARANCE_ROWS = (
 """(finger or 12 for the pair, side) of each clearance row of a two-link hand, in margin order."""
 
 _LINKS = {2: ("proximal", "distal"), 3: ("proximal", "middle", "distal")}
+TIP_DISC = "tip disc"
+"""The fingertip disc's part in the side of a clearance row ("tip disc palm", "tip disc–proximal", …)."""
 
 
 def clearance_rows(hand: Hand) -> tuple[tuple[int, str], ...]:
     """(finger or 12 for the pair, side) of each clearance row of ``hand``, in margin order.
 
-    :data:`CLEARANCE_ROWS` for two two-link fingers.  Per finger: each link
-    but the distal one against the object ("proximal", "middle"), the distal
-    link's arrival ("distal"), the joints between links above the palm
-    ("palm" for a two-link finger's one; "palm joint j" for a three-link
-    finger's two, j its joint number); then the pairs of links of the two
-    fingers, finger 1's link first, in link order.
+    :data:`CLEARANCE_ROWS` for two two-link fingers without fingertip discs.
+    Per finger: each link but the distal one against the object ("proximal",
+    "middle"), the distal link's arrival ("distal"), the joints between links
+    above the palm ("palm" for a two-link finger's one; "palm joint j" for a
+    three-link finger's two, j its joint number), and with a fingertip disc
+    (ρ_i > 0) the disc above the palm ("tip disc palm"); then the pairs of
+    links of the two fingers, finger 1's link first, in link order; then,
+    with discs, disc 1 against each link of finger 2 ("tip disc–proximal", …),
+    each link of finger 1 against disc 2 ("proximal–tip disc", …) and, with
+    both discs, disc against disc ("tip disc–tip disc").
     """
     rows: list[tuple[int, str]] = []
-    for i, links in ((1, hand.finger1), (2, hand.finger2)):
+    rho1, rho2 = hand.tip_radius
+    for i, links, rho in ((1, hand.finger1, rho1), (2, hand.finger2, rho2)):
         names = _LINKS[len(links)]
         rows += [(i, n) for n in names]
         if len(links) == 2:
             rows.append((i, "palm"))
         else:
             rows += [(i, f"palm joint {j}") for j in finger_joints(i, 3)[1:]]
-    rows += [(12, f"{a}–{b}") for a in _LINKS[len(hand.finger1)] for b in _LINKS[len(hand.finger2)]]
+        if rho > 0.0:
+            rows.append((i, "tip disc palm"))
+    names1, names2 = _LINKS[len(hand.finger1)], _LINKS[len(hand.finger2)]
+    rows += [(12, f"{a}–{b}") for a in names1 for b in names2]
+    if rho1 > 0.0:
+        rows += [(12, f"{TIP_DISC}–{b}") for b in names2]
+    if rho2 > 0.0:
+        rows += [(12, f"{a}–{TIP_DISC}") for a in names1]
+    if rho1 > 0.0 and rho2 > 0.0:
+        rows.append((12, f"{TIP_DISC}–{TIP_DISC}"))
     return tuple(rows)
 
 
@@ -241,15 +294,17 @@ def _pose_clearance(hand: Hand, shape: Circle | Ellipse, f1: Pose, f2: Pose, ops
     tilt = hand.tilt_trig
     out = []
     chains = []
-    for f, links in ((f1, hand.finger1), (f2, hand.finger2)):
+    for f, links, w, rho in ((f1, hand.finger1, hand.link_width[0], hand.tip_radius[0]),
+                             (f2, hand.finger2, hand.link_width[1], hand.tip_radius[1])):
         pts = points_of(f)  # B, the joints between links, T
         px, py = f.contact  # the distal link arrives at the contact (through its fingertip disc, if any)
-        for k in range(len(pts) - 2):  # every link but the distal one stays outside
-            (ax, ay), (bx, by) = pts[k], pts[k + 1]
-            out.append(shape.link_margin(ax, ay, bx, by, e, h, ops, tilt))
+        out += shape.link_margins(pts[:-1], e, h, ops, tilt, w)  # every link but the distal one outside, by w/2
         jx, jy = pts[-2]
         out.append(shape.arrival_margin(jx, jy, px, py, e, h, links[-1], ops, tilt))
-        out += [y for _, y in pts[1:-1]]  # every joint between links above the palm
+        half = 0.5 * w
+        out += [y if w == 0.0 else y - half for _, y in pts[1:-1]]  # every joint between links w/2 above the palm
+        if rho > 0.0:
+            out.append(pts[-1][1] - rho)  # the disc's centre ρ above the palm
         chains.append((pts, links))
     # each link's unit direction; the signed distance (left positive) of a point p from the line through a
     # with unit direction u is u_x (p_y − a_y) − u_y (p_x − a_x); the base is on the palm line, its y the
@@ -269,9 +324,38 @@ def _pose_clearance(hand: Hand, shape: Circle | Ellipse, f1: Pose, f2: Pose, ops
 
     side1, side2 = sides(pts1, links1, pts2), sides(pts2, links2, pts1)
     maximum = ops.maximum
+    (w1, w2), (rho1, rho2) = hand.link_width, hand.tip_radius
+    wide = 0.5 * (w1 + w2)
+    chain = {1: pts1, 2: pts2}
+    d2: dict = {}
+
+    def to_link(i, k, m):
+        """dist² of point m of the other finger from link k of finger i (each found once: links share points)."""
+        key = (i, k, m)
+        if key not in d2:
+            (ax, ay), (bx, by) = chain[i][k], chain[i][k + 1]
+            px, py = chain[3 - i][m]
+            d2[key] = point_segment_d2(ax, ay, bx, by, px, py, ops)
+        return d2[key]
+
     for k1 in range(len(links1)):  # each link of finger 1
         for k2 in range(len(links2)):  # … against each of finger 2
             u = side1[k1][k2] * side1[k1][k2 + 1]
             v = side2[k2][k1] * side2[k2][k1 + 1]
-            out.append(maximum(u, v) / r)
+            if wide == 0.0:  # segments: apart exactly when neither crosses the other's line between its ends
+                out.append(maximum(u, v) / r)
+            else:  # capsules: the segments' signed distance, less both half widths
+                ends = (to_link(2, k2, k1), to_link(2, k2, k1 + 1), to_link(1, k1, k2), to_link(1, k1, k2 + 1))
+                out.append(signed_distance(ends, maximum(u, v), ops) - wide)
+    t1, t2 = len(pts1) - 1, len(pts2) - 1  # the discs' centres: the last points
+    if rho1 > 0.0:  # disc 1 against each link of finger 2
+        reach = rho1 + 0.5 * w2
+        out += [ops.sqrt(to_link(2, k, t1)) - reach for k in range(len(links2))]
+    if rho2 > 0.0:  # each link of finger 1 against disc 2
+        reach = rho2 + 0.5 * w1
+        out += [ops.sqrt(to_link(1, k, t2)) - reach for k in range(len(links1))]
+    if rho1 > 0.0 and rho2 > 0.0:  # disc against disc
+        dx, dy = pts1[t1][0] - pts2[t2][0], pts1[t1][1] - pts2[t2][1]
+        out.append(ops.sqrt(dx * dx + dy * dy) - (rho1 + rho2))
     return out
+
