@@ -344,3 +344,17 @@ def test_an_unbounded_band_is_reported_inside_its_region_not_at_a_domain_end():
         f = load_tolerance(spec.problem, res.best.angle_deg + dt, res.best.squeeze, spec.load, ("force",)).force
         assert f.band.component(f.nominal, tol=1e-12).hi == np.inf
     assert all(o.angle_deg < 180.0 - 1.0 for o in res.others)
+
+
+def test_a_window_narrower_than_the_grid_is_found_from_the_exact_theta_sets():
+    from grasp2f import evaluate, feasible_angles, load_config, optimize
+
+    from .test_roots import NARROW
+
+    spec = load_config(NARROW)
+    res = optimize(spec.problem, load=spec.load, squeeze_max=spec.optimize_squeeze_max)
+    assert res.best is not None  # no angle of the 0.5° grid holds
+    b = res.best
+    assert bool(evaluate(spec.problem, b.angle_deg, b.squeeze).holds)
+    window = feasible_angles(spec.problem, b.squeeze).feasible
+    assert any(iv.lo - 1e-9 <= b.angle_deg <= iv.hi + 1e-9 for iv in window.intervals) and window.measure() < 0.02

@@ -27,7 +27,10 @@ Indices (:data:`INDICES`; see :mod:`grasp2f.quality` and :mod:`grasp2f.tolerance
 
 Globally: a vectorised grid in θ, every grid-local maximum refined by golden
 section in θ (all candidates at once), the best reported with the next-best
-distinct local optima.
+distinct local optima.  Where no grid angle holds, the exact θ-sets of
+:func:`~grasp2f.feasible_angles_many` at a few squeezes over [0, λ'max] seed
+the grid (a window narrower than the grid's spacing, e.g. between a reach and
+a joint limit, is found there).
 
 **Posture** (``posture=(lo, hi)``, a hand with a three-link finger): the
 posture γ of the three-link fingers is chosen too, one common γ for both
@@ -202,6 +205,11 @@ def _search_1d(s: _Search, best_squeeze) -> tuple[list[tuple[float, float, float
     """
     theta = s.theta_grid(s.grid_deg)
     vals, lams = best_squeeze(s.problem, theta, s.load, s.squeeze_max)
+    if not np.any(vals > -np.inf):  # no grid angle holds: look where the exact θ-sets say a grasp holds
+        seeds = _feasible_seeds(s)
+        if len(seeds):
+            theta = np.unique(np.concatenate([theta, seeds]))
+            vals, lams = best_squeeze(s.problem, theta, s.load, s.squeeze_max)
     if s.progress is not None:
         s.progress(len(theta), len(theta))
     idx = _local_maxima(vals, s.n_optima)
@@ -230,6 +238,25 @@ def _search_1d(s: _Search, best_squeeze) -> tuple[list[tuple[float, float, float
                 if vc > v[r] or not v[r] > -np.inf:
                     x[r], v[r], lam[r] = xc, vc, lc
     return [(float(v[k]), float(x[k]), float(lam[k])) for k in range(len(x))], count[0] + n
+
+
+def _feasible_seeds(s: _Search, squeezes: int = 5) -> np.ndarray:
+    """θ inside every piece of the exact feasible sets (:func:`~grasp2f.feasible_angles_many`) at a few squeezes.
+
+    When no angle of the coarse grid holds, a window narrower than its spacing may still (a reach on one
+    side, a joint limit on the other): the exact θ-sets at ``squeezes`` values spread over [0, λ'max]
+    (0, 1, 2, 4, … up to an unbounded λ'max) find it; each piece gives its ends (just inside) and middle.
+    """
+    from .feasible import feasible_angles_many
+
+    top = s.squeeze_max if math.isfinite(s.squeeze_max) else 8.0
+    lams = np.linspace(0.0, top, squeezes)
+    out = []
+    for res in feasible_angles_many(s.problem, lams.tolist(), s.load):
+        for iv in res.feasible.intervals:
+            w = iv.hi - iv.lo
+            out += [iv.lo + 0.25 * w, 0.5 * (iv.lo + iv.hi), iv.hi - 0.25 * w]
+    return np.clip(np.asarray(out, float), THETA_LO, THETA_HI)
 
 
 def _band_of(s: _Search, var: str, t: float, lam: float):
