@@ -202,3 +202,11 @@ def test_withstand_heading_gives_the_box_in_the_units_it_was_typed_in():
 def test_an_exact_zero_end_is_shown_as_zero_in_newtons_too():
     out = run("squeeze", SI, "--angle", "150", env={"COLUMNS": "250"}).stdout
     assert "at least 0 N (λ' = 0" in out and "0.00001" not in out
+
+
+def test_a_large_ellipse_is_warned_about_with_a_semi_axis_as_written(tmp_path):
+    f = tmp_path / "big.toml"
+    f.write_text('[units]\nsystem = "si"\n[object]\nshape = "ellipse"\nsemi_axes = [4.0, 3.0]\n'
+                 "[limits]\nfriction = 1\n[load]\nmass = 1\n")
+    r = run("check", str(f))
+    assert r.exit_code == 0 and "object.semi_axes: 4 m is a very large gripper" in r.stderr

@@ -784,7 +784,8 @@ def _unit_warnings(given: GraspConfig, cfg: GraspConfig, f: float) -> tuple[Conf
     mm = given.units.length == "mm"
     unit = "mm" if mm else "m"
     r = _reference_length(cfg)  # in m
-    sizes = [("object.radius" if given.object.radius is not None else "object.semi_axes", r)]
+    sizes = [("object.radius", r) if given.object.radius is not None
+             else ("object.semi_axes", max(cfg.object.semi_axes or (r,)))]  # the largest semi-axis, as written
     if cfg.hand is not None:
         sizes += [("hand.finger1", max(cfg.hand.finger1)), ("hand.finger2", max(cfg.hand.finger2)),
                   ("hand.palm_width", cfg.hand.palm_width)]
