@@ -331,3 +331,39 @@ def test_a_bad_three_link_config_exits_2_naming_the_field(tmp_path, hand, needle
     assert r.exit_code == 2, r.output
     assert needle in r.output, r.output
     assert "Traceback" not in r.output
+
+
+MIXED = """[units]
+system = "si"
+[object]
+shape = "ellipse"
+semi_axes = [0.035, 0.025]
+[hand]
+palm_width = 0.06
+object_height = 0.085
+tilt_deg = 7.0
+object_offset = 0.004
+finger1 = [0.06, 0.05, 0.03]
+finger2 = [0.065, 0.07]
+tip_radius = [0.004, 0.006]
+[limits]
+friction = [0.6, 0.5]
+crush = 25.0
+torque = [0.6, 0.4, 0.1, 0.6, 0.4]
+[load]
+mass = 0.3
+[feasible]
+squeeze = [2.0, 6.0]
+"""
+
+
+def test_a_posture_chosen_for_a_mixed_hand_names_the_one_three_link_finger(tmp_path):
+    from typer.testing import CliRunner
+
+    from grasp2f.cli import app
+
+    f = tmp_path / "mixed.toml"
+    f.write_text(MIXED)
+    r = CliRunner().invoke(app, ["optimize", str(f), "--posture", "5:5"])
+    assert r.exit_code == 0, r.stderr
+    assert r.stdout.splitlines()[0].startswith("Posture chosen: γ = 5.000° (finger 1: ")

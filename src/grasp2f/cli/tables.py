@@ -771,7 +771,10 @@ def optimize_tables(spec, res) -> list[Item]:
               style="all" if n == 0 else "")
     if res.posture_deg is not None:
         g = res.posture_deg[0]
-        return [line(f"Posture chosen: γ = {deg(g)} (both fingers, mirrored: the distal link at γ from the inward "
+        hand = spec.problem.hand
+        three = [i for i, f in ((1, hand.finger1), (2, hand.finger2)) if len(f) == 3] if hand is not None else []
+        who = "both fingers, mirrored" if len(three) == 2 else f"finger {three[0]}" if three else "no finger"
+        return [line(f"Posture chosen: γ = {deg(g)} ({who}: the distal link at γ from the inward "
                      "contact normal)"), t]
     return [t]
 
