@@ -32,7 +32,14 @@ CASES = {
     "optimize-si": ["optimize", SI],
     "tolerance-si": ["tolerance", SI],
     "evaluate-si": ["evaluate", SI],
+    "require-angles-si": ["require", SI, "--angles", "100:140:10"],
 }
+
+
+@pytest.mark.parametrize("width", range(96, 121, 2))
+def test_the_free_squeeze_interval_of_require_is_never_parted(width):
+    out = runner.invoke(app, ["require", SI, "--angles", "100:140:10"], env={"COLUMNS": str(width)}).stdout
+    assert "[0, ∞)" in out and not any(ln.rstrip().endswith("[0,") for ln in out.splitlines())
 
 
 def _atoms(args: list[str]) -> list[str]:

@@ -293,7 +293,9 @@ def _heading(spec, res, loads: _Loads) -> str:
     else:
         hi = res.squeeze_max
         top = "∞" if math.isinf(hi) else f"{spec.force_N(hi) if spec.is_si else hi:g}{unit}"
-        sq = f"squeeze free in [0, {top}{')' if math.isinf(hi) else ']'}"
+        from .tables import NB
+
+        sq = f"squeeze free in [0,{NB}{top}{')' if math.isinf(hi) else ']'}"  # the interval is never parted
     return f"{what}; {sq}"
 
 
