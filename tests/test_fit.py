@@ -297,3 +297,14 @@ def test_replace_keeps_other_fields():
     p, _ = problem_at_size(spec.problem, spec.load, 1.1)
     assert p.friction == spec.problem.friction and p.torque == spec.problem.torque
     assert replace(p.hand, object_height=spec.problem.hand.object_height) == spec.problem.hand
+
+
+def test_deciding_clear_sizes_on_the_grid_changes_no_answer():
+    spec = grasp2f.load_config(THESIS)
+    kw = dict(squeeze_max=5.0, scale_load=True, size_range=(0.2, 3.0), samples=10, best_sizes=0)
+    quick = grasp2f.fit_sizes(spec.problem, spec.load, **kw)
+    full = grasp2f.fit_sizes(spec.problem, spec.load, decided_margin=math.inf, **kw)
+    assert quick.as_lists() == full.as_lists()
+    for a, b in zip(quick.intervals, full.intervals):
+        assert (a.lo.reason, a.hi.reason, a.hi.binding) == (b.lo.reason, b.hi.reason, b.hi.binding)
+    assert quick.evaluations <= full.evaluations

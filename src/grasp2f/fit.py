@@ -375,7 +375,29 @@ def size_verdict(problem: GraspProblem, load: Load, size: float, *, squeeze_max:
     return _verdict(problem, load, size, squeeze_max, height, scale_load, grid_points, peaks, refine_iterations)
 
 
-def _verdict(problem, load, size, squeeze_max, height, scale_load, grid_points, peaks, refine_iterations):
+def names_of(p: GraspProblem) -> list[str]:
+    """The constraint names of ``p``'s rows, in row order (those of :func:`_v`'s ``rows``, geometric ones last)."""
+    return [c.name for c in p.constraints]
+
+
+def _witness(p, ld, squeeze_max: float, theta, names):
+    """(v, θ, λ', values) at the first grid θ whose squeeze interval holds (certified), or None."""
+    from .squeeze import squeeze_interval
+
+    v, lam, rows, _ = _v(p, ld, squeeze_max, theta)
+    for j in range(len(theta)):
+        si = squeeze_interval(p, float(theta[j]), ld, squeeze_max=squeeze_max)
+        if si.lo is None or si.hi is None:
+            continue
+        values: dict[str, float] = {}
+        for name, x in zip(names, rows[j]):
+            values[name] = min(values.get(name, math.inf), float(x))
+        return float(v[j]), float(theta[j]), min(max(float(lam[j]), si.lo), si.hi), values
+    return None
+
+
+def _verdict(problem, load, size, squeeze_max, height, scale_load, grid_points, peaks, refine_iterations,
+             decided_margin: float = math.inf):
     from .squeeze import squeeze_interval
 
     if size >= largest_size(problem, height):
@@ -389,6 +411,10 @@ def _verdict(problem, load, size, squeeze_max, height, scale_load, grid_points, 
     idx = _local_maxima(vals, peaks)
     if not len(idx):  # v is −inf everywhere (no row defined): no grasp
         return SizeVerdict(size, False, -math.inf, None, None, {})
+    if vals[idx[0]] >= decided_margin:  # clearly inside: the best grid point, if its squeeze interval holds
+        found = _witness(p, ld, squeeze_max, theta[idx[:1]], names_of(p))
+        if found is not None:
+            return SizeVerdict(size, True, *found)
     lo = np.where(idx > 0, theta[np.maximum(idx - 1, 0)], THETA_LO)
     hi = np.where(idx < len(theta) - 1, theta[np.minimum(idx + 1, len(theta) - 1)], THETA_HI)
     a, b = golden_min(lambda x, _: -_v(p, ld, squeeze_max, x)[0], lo, hi, refine_iterations)
@@ -509,7 +535,7 @@ def fit_sizes(problem: GraspProblem, load: Load = NOMINAL_LOAD, *, squeeze_max: 
               scale_load: bool = False, size_range: tuple[float, float] | None = None, samples: int = 73,
               rtol: float = 1e-9, max_bisections: int = 200, grid_points: int = 720, peaks: int = 6,
               scan_iterations: int = 30, refine_iterations: int = 64, recheck_margin: float = 1e-6,
-              binding_atol: float = 1e-6, best_sizes: int = 3,
+              decided_margin: float = 1e-3, binding_atol: float = 1e-6, best_sizes: int = 3,
               index: str = "disturbance_radius", progress: Callable[[int, int], None] | None = None) -> FitResult:
     """The object sizes for which some grasp holds, as intervals with what binds at each end.
 
@@ -546,6 +572,12 @@ def fit_sizes(problem: GraspProblem, load: Load = NOMINAL_LOAD, *, squeeze_max: 
         (the coarse search could have missed a grasp), again with ``refine_iterations`` (default 64: ≈ 2e-14°).
     recheck_margin : float
         See above, in [0, 1] (default 1e-6).
+    decided_margin : float
+        A size whose best θ-grid point has v ≥ this (default 1e-3, in [0, ∞]) and a non-empty squeeze
+        interval there (certified by the verdict) holds without the golden-section search: far from an
+        end (where Φ → 0) the search cannot change the verdict, and the ends are refined where v is below
+        it.  Its recorded margin is then that grid point's v (a lower bound of Φ).  ``inf``: search at every
+        size.
     binding_atol : float
         A row binds at an end when its margin there (load rows: load-space distance in F_nom; geometric
         rows: length / r) is ≤ this, in [0, 1] (default 1e-6).
@@ -595,6 +627,7 @@ def fit_sizes(problem: GraspProblem, load: Load = NOMINAL_LOAD, *, squeeze_max: 
     scan_iterations = check_count(scan_iterations, "scan_iterations", 1, 1000)
     refine_iterations = check_count(refine_iterations, "refine_iterations", 1, 1000)
     recheck_margin = check_real(recheck_margin, "recheck_margin", lo=0.0, hi=1.0)
+    decided_margin = check_real(decided_margin, "decided_margin", lo=0.0, finite=False)
     binding_atol = check_real(binding_atol, "binding_atol", lo=0.0, hi=1.0)
     best_sizes = check_count(best_sizes, "best_sizes", 0, 100)
     index = check_choice(index, "index", INDICES)
@@ -623,7 +656,8 @@ def fit_sizes(problem: GraspProblem, load: Load = NOMINAL_LOAD, *, squeeze_max: 
         # a size that holds is certified by its grasp; one that fails with Φ near zero is searched again with
         # the fine θ refinement, where the coarse search's error could decide the sign
         count[0] += 1
-        v = _verdict(problem, load, float(s), squeeze_max, height, scale_load, grid_points, peaks, scan_iterations)
+        v = _verdict(problem, load, float(s), squeeze_max, height, scale_load, grid_points, peaks, scan_iterations,
+                     decided_margin)
         if v.holds or not v.margin > -recheck_margin:
             return v
         count[0] += 1
@@ -641,6 +675,11 @@ def fit_sizes(problem: GraspProblem, load: Load = NOMINAL_LOAD, *, squeeze_max: 
 
     def end(i_in: int, i_out: int, side: str) -> FitEnd:
         a, b = _refine(scan[i_in], scan[i_out], fine, rtol, max_bisections)
+        if a.margin >= decided_margin:  # decided on the grid: its grasp searched in full, for what binds there
+            count[0] += 1
+            full = _verdict(problem, load, a.size, squeeze_max, height, scale_load, grid_points, peaks,
+                            refine_iterations)
+            a = full if full.holds else a
         bind = _binding(a.values, binding_atol)
         return FitEnd(a.size, side, reason_text(side, bind, a.angle_deg, b.invalid), bind, _failing(b.values),
                       a.angle_deg, a.squeeze, b.size)
