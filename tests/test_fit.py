@@ -16,6 +16,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from numpy.testing import assert_allclose
 from typer.testing import CliRunner
 
 import grasp2f
@@ -143,7 +144,8 @@ def test_fixed_height_ends_where_the_object_reaches_the_palm():
     res = fit_sizes(spec.problem, spec.load, squeeze_max=spec.optimize_squeeze_max, height="fixed",
                     size_range=(0.95, 2.0), samples=2, **FAST)
     hi = res.intervals[0].hi
-    assert 1 - 2e-9 <= hi.size < 1.0  # h = 1: the object may not reach the palm
+    assert hi.size < 1.0  # h = 1: the object may not reach the palm …
+    assert_allclose(hi.size, 1.0, rtol=2e-9)  # … and every smaller one is held: the end is r = h to 1e-9
     assert "reach the palm" in hi.reason
     p_in, l_in = problem_at_size(spec.problem, spec.load, hi.size * (1 - 1e-8), height="fixed")
     assert _reference_holds_somewhere(p_in, l_in, spec.optimize_squeeze_max, _windows(hi.angle_deg))

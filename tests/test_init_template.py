@@ -11,6 +11,7 @@ from typer.testing import CliRunner
 from grasp2f.cli import app
 from grasp2f.cli.template import EXAMPLES
 from grasp2f.config import GraspConfig, parse_config, section_model, si_example, thesis_example
+from grasp2f.errors import ConfigError
 
 runner = CliRunner()
 
@@ -49,11 +50,23 @@ def test_every_key_of_the_schema_is_in_the_file(si):
     assert not missing
 
 
-@pytest.mark.parametrize("si", [False, True], ids=["normalised", "si"])
-@pytest.mark.parametrize("example", EXAMPLES, ids=lambda e: "+".join(e.values))
+CASES = [(si, e) for e in EXAMPLES for si in (False, True) if si or not e.si_only]
+
+
+def test_si_only_keys_are_left_out_of_the_normalised_template_because_they_do_not_validate_there():
+    text = _init(False)
+    for e in (e for e in EXAMPLES if e.si_only):
+        for key in e.values:
+            assert not re.search(rf"^(# )?{key} = ", _sections(text).get(e.section, ""), flags=re.M), key
+            doc = thesis_example()
+            doc.setdefault(e.section, {})[key] = e.values[key][1]
+            with pytest.raises(ConfigError):
+                parse_config(doc, "<normalised>")
+
+
+@pytest.mark.parametrize("si, example", CASES, ids=[f"{'si' if si else 'normalised'}-{'+'.join(e.values)}"
+                                                    for si, e in CASES])
 def test_each_commented_example_validates_when_switched_on(si, example):
-    if example.si_only and not si:
-        pytest.skip("an SI-only key")
     text = _init(si)
     secs = _sections(text)
     body = secs[example.section]
