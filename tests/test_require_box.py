@@ -37,6 +37,8 @@ import grasp2f
 from grasp2f import GraspProblem, evaluate, load_config, margin_model, require, require_box, withstand
 from grasp2f.cli import app
 
+from .test_require import answers, limited  # the one-grasp checks' helpers: the problem a least value claims
+
 ROOT = Path(__file__).resolve().parents[1]
 THESIS = str(ROOT / "configs" / "whalen1988.toml")
 CAN = str(ROOT / "configs" / "can_si.toml")
@@ -47,20 +49,6 @@ MEASURED: list[float] = []  # relative differences to the independent least valu
 
 
 # --- the independent check ----------------------------------------------------------------------------------
-
-
-def limited(problem: GraspProblem, kind: str, index, value: float) -> GraspProblem:
-    """``problem`` with one limit set (written here, not require.with_limit)."""
-    if kind == "friction":
-        mu = [value if index in (None, i) else problem.friction[i - 1] for i in (1, 2)]
-        return dataclasses.replace(problem, friction=tuple(mu))
-    v = max(value, 5e-324)
-    if kind == "crush":
-        old = problem.crush or (BIG, BIG)
-        return dataclasses.replace(problem, crush=tuple(v if index in (None, i) else old[i - 1] for i in (1, 2)))
-    old = problem.torque or (BIG,) * 4
-    return dataclasses.replace(problem, torque=tuple(v if index in (None, j) else old[k]
-                                                     for k, j in enumerate(JOINTS)))
 
 
 def row_minima(coef: np.ndarray, box, n: int = 1441):
@@ -128,19 +116,6 @@ def independent_least(problem, theta, box, kind, index, around: float, squeeze_m
         else:
             lo = mid
     return hi
-
-
-def answers(r):
-    yield "friction", None, r.friction
-    yield "friction", 1, r.friction_contacts[0]
-    yield "friction", 2, r.friction_contacts[1]
-    yield "crush", None, r.crush
-    yield "crush", 1, r.crush_contacts[0]
-    yield "crush", 2, r.crush_contacts[1]
-    if r.torque is not None:
-        yield "torque", None, r.torque
-        for j, x in zip(JOINTS, r.torque_joints):
-            yield "torque", j, x
 
 
 def need_at(problem, theta, lam, load, binding: str) -> float:
