@@ -18,7 +18,6 @@ import numpy as np
 
 from .checks import as_real_array, check_broadcast, check_count, check_grasp_angle, check_load_arrays
 from .constraints import constraints_of
-from .model.finger import angles_of
 from .model.grasp import sincos_deg
 from .model.ops import NUMPY_OPS
 from .model.rows import row_values
@@ -243,7 +242,7 @@ def _block(problem: GraspProblem, groups, inputs, out) -> None:
             for j in range(len(hand.joints)):
                 np.add(v.xp[4 + j], v.xh[4 + j] * lam, out=tq[:, j])
             jd = out["joints"]
-            for j, x in enumerate(x for pose in v.poses for x in angles_of(pose, NUMPY_OPS)):
+            for j, x in enumerate(v.angles or ()):  # computed with the rows (torques=True)
                 np.multiply(x, _DEG, out=jd[:, j])
             psi = hand.tilt_deg  # ζ, Eqs. (3.144)–(3.147), wrapped into [−180°, 180°)
             z = out["zeta"]

@@ -190,15 +190,15 @@ def geometry_columns(problem: GraspProblem, theta_rad, poses: tuple[Pose, Pose] 
         return None, []
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         f1, f2 = poses if poses is not None else finger_poses(hand, problem.shape, np.sin(t), np.cos(t))
-        cols = geometric_rows(hand, problem.shape, f1, f2, NUMPY_OPS)
         angles = [*angles_of(f1), *angles_of(f2)]
+        cols = geometric_rows(hand, problem.shape, f1, f2, NUMPY_OPS, angles)
     return np.stack(angles, axis=-1), [np.broadcast_to(np.asarray(col, float), t.shape) for col in cols]
 
 
 _DEG = 180.0 / math.pi  # as evaluate converts the joint angles it reports: the same bits
 
 
-def geometric_rows(hand, shape, f1: Pose, f2: Pose, ops=NUMPY_OPS) -> list:
+def geometric_rows(hand, shape, f1: Pose, f2: Pose, ops=NUMPY_OPS, angles: list | None = None) -> list:
     """The margins of the geometric rows of a hand at its poses: reach, clearance, joint limits.
 
     Parameters
@@ -209,6 +209,9 @@ def geometric_rows(hand, shape, f1: Pose, f2: Pose, ops=NUMPY_OPS) -> list:
     f1, f2 : FingerPose or ThreeLinkPose
         Both fingers at their contacts (:func:`~grasp2f.model.kinematics.finger_poses`).
     ops : NUMPY_OPS or MATH_OPS
+    angles : list, optional
+        The joint angles of both poses (radians, ``angles_of`` of each, in joint order) when the caller has
+        them already; computed here when joint limits need them and they are not given.
 
     Returns
     -------
@@ -224,7 +227,8 @@ def geometric_rows(hand, shape, f1: Pose, f2: Pose, ops=NUMPY_OPS) -> list:
     if hand.clearance:
         cols += pose_clearance(hand, shape, f1, f2, ops)
     if hand.joint_limits_deg is not None:
-        angles = [*angles_of(f1, ops), *angles_of(f2, ops)]
+        if angles is None:
+            angles = [*angles_of(f1, ops), *angles_of(f2, ops)]
         for q, (lo, hi) in zip(angles, hand.joint_limits_deg):
             deg = q * _DEG
             cols += [deg - lo, hi - deg]
@@ -451,6 +455,9 @@ class RowValues:
     poses : (Pose, Pose) or None
         The fingers at their contacts (:class:`~grasp2f.model.finger.FingerPose` or
         :class:`~grasp2f.model.finger.ThreeLinkPose`); None without a hand.
+    angles : list or None
+        The joint angles of both fingers in joint order (radians), where computed: for joint limits or
+        with ``torques`` (what :func:`grasp2f.evaluate` reports); else None.
     """
 
     a: list
@@ -459,6 +466,7 @@ class RowValues:
     xp: list
     xh: list
     poses: tuple[Pose, Pose] | None
+    angles: list | None = None
 
     def load_margins(self, squeeze) -> list:
         """a_k + b_k λ' per load row (scaled by 1/w_k), the verdict's numbers."""
@@ -501,14 +509,17 @@ def _row_values(problem, table, s, c, lx, ly, m, ops, torques: bool) -> RowValue
     geom: list = []
     hand = problem.hand
     poses = None
+    angles = None
     if hand is not None:
         poses = f1, f2 = finger_poses(hand, problem.shape, s, c, ops)
-        geom = geometric_rows(hand, problem.shape, f1, f2, ops)
+        if torques or hand.joint_limits_deg is not None:  # once, for the joint-limit rows and for display
+            angles = [*angles_of(f1, ops), *angles_of(f2, ops)]
+        geom = geometric_rows(hand, problem.shape, f1, f2, ops, angles)
         if torques or problem.torque is not None:
             for x in (xp, xh):
                 x += _joint_torques(hand, poses, s, c, x)
     a, b = table.margins_and_slopes(xp, xh)
-    return RowValues(a, b, geom, xp, xh, poses)
+    return RowValues(a, b, geom, xp, xh, poses, angles)
 
 
 def _joint_torques(hand, poses, s, c, forces) -> list:
