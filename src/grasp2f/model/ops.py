@@ -44,7 +44,7 @@ class _MathOps:
     sqrt = staticmethod(lambda v: math.sqrt(v) if v >= 0 else math.nan)
     arccos = staticmethod(math.acos)
     arctan2 = staticmethod(math.atan2)
-    maximum = staticmethod(lambda u, v: u if u >= v or v != v else v)
+    maximum = staticmethod(lambda u, v: u if u >= v or u != u else v)  # nan from either, as np.maximum
     minimum = staticmethod(lambda u, v: u if u <= v or u != u else v)  # nan from either, as np.minimum
     abs = staticmethod(abs)
     where = staticmethod(lambda cond, u, v: u if cond else v)

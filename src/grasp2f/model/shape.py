@@ -43,6 +43,7 @@ NEWTON_RTOL = 1e-14
 NEWTON_MAX_ITER = 60
 """Default cap on its Newton steps (a handful suffice: the start is within the semi-axes' ratio of the root)."""
 _INF = math.inf
+_TINY = 5e-324  # the least positive double: x + _TINY == x for every x ≥ 2⁻¹⁰²¹
 
 
 @dataclass(frozen=True)
@@ -287,16 +288,22 @@ class Ellipse:
 
         The nearest boundary point of (x, y) (taken with x, y ≥ 0, by symmetry)
         is q = (a_x² x/(t + a_x²), a_y² y/(t + a_y²)) with t ≥ 0 the root of
+        S(t) = 1, where
 
-            F(t) = (a_x x/(t + a_x²))² + (a_y y/(t + a_y²))² − 1,
+            S(t) = w_x² + w_y²,   w_x = a_x x/(t + a_x²),   w_y = a_y y/(t + a_y²)
 
-        strictly decreasing and convex for t ≥ 0 (the normal of the ellipse at
-        q points at (x, y)).  With g = √(a_x² x² + a_y² y²), the root lies in
-        [g − max(a_x², a_y²), g − min(a_x², a_y²)]; Newton's method from the
-        lower end (or 0) climbs to it monotonically (the tangent of a convex
-        decreasing function crosses zero at or before its root) and converges
-        quadratically.  The distance is then |(x, y) − q| = t √((x/(t +
-        a_x²))² + (y/(t + a_y²))²), accurate near the boundary too.
+        (the normal of the ellipse at q points at (x, y)).  Newton's method
+        runs on Φ(t) = S(t)^(−1/2) − 1 rather than on S − 1: Φ is increasing
+        and *concave* for t > −min(a_x², a_y²) (1 + Φ is the power mean of
+        order −2 of the u_i = (t + a_i²)/(a_i x_i), affine in t), and exactly
+        linear for a circle, so a step from any t lands at or below the root
+        and every later step climbs to it monotonically and quadratically; on
+        the nearly linear Φ of a moderate ellipse that takes three or four
+        steps.  The step is −Φ/Φ' = S (√S − 1) / (w_x²/(t + a_x²) + w_y²/(t +
+        a_y²)).  With g = √(a_x² x² + a_y² y²) the root lies in [g − max(a_x²,
+        a_y²), g − min(a_x², a_y²)]; the start is the middle of that interval
+        (or 0).  The distance is then |(x, y) − q| = t √((x/(t + a_x²))² +
+        (y/(t + a_y²))²), accurate near the boundary too.
 
         Parameters
         ----------
@@ -304,14 +311,17 @@ class Ellipse:
             The point, relative to the centre, along x_o and y_o.
         ops : NUMPY_OPS or MATH_OPS
         rtol : float
-            A point stops after its first Newton step ≤ rtol (t + min(a_x²,
-            a_y²)) (the error after it is then of order rtol² of that size);
-            each point of an array takes the steps it would take alone, so
-            floats and arrays give the same bits.
+            A point stops after its first Newton step ≤ rtol (t + max(a_x²,
+            a_y²)): the scale to which t + a_i² resolves t in double
+            precision, so that no point can cycle in its last bits (the error
+            after that step is then of order rtol² of that size).  The first
+            two steps are taken by every point; each point of an array then
+            takes the steps it would take alone, so floats and arrays give the
+            same bits.
         max_iter : int
-            At most this many steps (the default is never reached in double
-            precision: the start is within a factor of the semi-axes' ratio of
-            the root).
+            At most this many steps, ≥ 2 (the default is never reached in
+            double precision; tests/test_point_distance.py counts the steps
+            for semi-axis ratios up to 1000).
 
         Returns
         -------
@@ -321,20 +331,27 @@ class Ellipse:
         """
         ex, ey = self.semi_axes
         ex2, ey2 = ex * ex, ey * ey
-        small = min(ex2, ey2)
+        big = max(ex2, ey2)
         x, y = ops.abs(x), ops.abs(y)
         gx, gy = ex * x, ey * y
-        t = ops.maximum(ops.sqrt(gx * gx + gy * gy) - max(ex2, ey2), 0.0)
-        active = t == t  # per point: still stepping (nan, an unreachable pose, never steps)
-        for _ in range(max_iter):
+        t = ops.maximum(ops.sqrt(gx * gx + gy * gy) - 0.5 * (ex2 + ey2), 0.0)
+        active = None
+        for k in range(max(int(max_iter), 2)):
             sx, sy = t + ex2, t + ey2
-            px, py = gx / sx, gy / sy
-            px2, py2 = px * px, py * py
-            step = (px2 + py2 - 1.0) / (2.0 * (px2 / sx + py2 / sy))
-            new = ops.maximum(t + step, 0.0)
-            moved = ops.abs(new - t) > rtol * (new + small)
-            t = ops.where(active, new, t)  # a point that has stopped keeps its t: floats and arrays step alike
-            active = ops.logical_and(active, moved)
+            wx, wy = gx / sx, gy / sy
+            wx2, wy2 = wx * wx, wy * wy
+            sq = wx2 + wy2
+            # + TINY: the centre's step is −0/TINY = −0, not 0/0 (TINY leaves every other sum as it is)
+            new = ops.maximum(t + sq * (ops.sqrt(sq) - 1.0) / (wx2 / sx + wy2 / sy + _TINY), 0.0)
+            if k == 0:  # every point takes the first two steps
+                t = new
+                continue
+            moved = new - t > rtol * (new + big)  # steps climb (Φ concave): no absolute value needed
+            if active is None:
+                t, active = new, moved
+            else:
+                t = ops.where(active, new, t)  # a point that has stopped keeps its t: floats and arrays step alike
+                active = ops.logical_and(active, moved)
             if ops.none_true(active):
                 break
         qx, qy = x / (t + ex2), y / (t + ey2)
