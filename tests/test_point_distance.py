@@ -1,4 +1,5 @@
-"""The distance of a point from an ellipse (``Ellipse.point_distance``), checked from first principles.
+"""The distance of a point from an ellipse (``Ellipse.point_distance``), checked from first principles;
+and the point–segment distance from a link's unit direction (``unit_segment_d2``) against dense samples.
 
 * against an independent brute force: dense samples of the boundary (a_x cos u, a_y sin u), the best one
   refined by golden sections in u, for points outside, on and inside, near the axes and near the boundary,
@@ -19,6 +20,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
+from grasp2f.model.distance import point_segment_d2, unit_segment_d2
 from grasp2f.model.ops import MATH_OPS
 from grasp2f.model.shape import Ellipse
 
@@ -111,3 +113,22 @@ def test_scaling_and_mirrors(ax, ratio, px, py, k):
     mirrors = Ellipse((ax, ay)).point_distance(np.array([x, -x, x, -x]), np.array([y, y, -y, -y]))
     assert np.all(mirrors == d)
     assert_allclose(d, brute_distance(ax, ay, x, y), rtol=1e-9, atol=1e-12 * ax)
+
+
+def test_unit_segment_d2_both_ways_against_samples():
+    """dist(p, ab)² from d = p − a on [0, L] and from d = a − p on [−L, 0]: against the end-point formula
+    (``point_segment_d2``) to 1e-13 and 20 001 samples of ab to their spacing."""
+    rng = np.random.default_rng(5)
+    for _ in range(200):
+        a, b, p = rng.uniform(-2.0, 2.0, (3, 2))
+        length = float(np.hypot(*(b - a)))
+        u = (b - a) / length
+        s = np.linspace(0.0, 1.0, 20001)[:, None]
+        ref = float(np.min(np.sum((a + s * (b - a) - p) ** 2, axis=1)))
+        fwd = unit_segment_d2(*(p - a), *u, 0.0, length)
+        back = unit_segment_d2(*(a - p), *u, -length, 0.0, MATH_OPS)
+        spacing = length / 20000.0
+        assert ref - 2.0 * spacing * math.sqrt(ref) - spacing**2 <= fwd <= ref + 1e-15  # the samples bound it above
+        exact = point_segment_d2(*a, *b, *p)
+        assert_allclose([fwd, back], exact, rtol=1e-13, atol=1e-15)
+    assert math.isnan(float(unit_segment_d2(math.nan, 0.0, 1.0, 0.0, 0.0, 1.0)))

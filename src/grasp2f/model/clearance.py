@@ -95,7 +95,7 @@ __all__ = ["CLEARANCE_ROWS", "TIP_DISC", "clearance_rows", "link_points", "chain
 import numpy as np
 
 from ..errors import ModelError
-from .distance import point_segment_d2, signed_distance
+from .distance import signed_distance, unit_segment_d2
 from .finger import Pose, points_of
 from .grasp import contact_points
 from .hand import Hand, finger_joints
@@ -298,7 +298,7 @@ def _pose_clearance(hand: Hand, shape: Circle | Ellipse, f1: Pose, f2: Pose, ops
                              (f2, hand.finger2, hand.link_width[1], hand.tip_radius[1])):
         pts = points_of(f)  # B, the joints between links, T
         px, py = f.contact  # the distal link arrives at the contact (through its fingertip disc, if any)
-        out += shape.link_margins(pts[:-1], e, h, ops, tilt, w)  # every link but the distal one outside, by w/2
+        out += shape.link_margins(pts[:-1], e, h, ops, tilt, w, lengths=links)  # every link but the distal one: w/2 out
         jx, jy = pts[-2]
         out.append(shape.arrival_margin(jx, jy, px, py, e, h, links[-1], ops, tilt))
         half = 0.5 * w
@@ -306,36 +306,36 @@ def _pose_clearance(hand: Hand, shape: Circle | Ellipse, f1: Pose, f2: Pose, ops
         if rho > 0.0:
             out.append(pts[-1][1] - rho)  # the disc's centre ρ above the palm
         chains.append((pts, links))
-    # each link's unit direction; the signed distance (left positive) of a point p from the line through a
-    # with unit direction u is u_x (p_y − a_y) − u_y (p_x − a_x); the base is on the palm line, its y the
-    # number 0.0, and p_y − 0.0 is p_y, bit for bit
     (pts1, links1), (pts2, links2) = chains
+    # the differences between the fingers' points, each once: diff[k][m] = point m of finger 2 − point k of
+    # finger 1; a base is on the palm line, its y the number 0.0, and p_y − 0.0 is p_y, bit for bit
+    diff = [[(px - ax, py if k == 0 else py - ay) for px, py in pts2] for k, (ax, ay) in enumerate(pts1)]
 
-    def sides(pts_a, links_a, pts_b):
-        """Per link of chain a, the signed distances of every point of chain b from its line."""
-        out_a = []
-        for k, length in enumerate(links_a):
-            (ax, ay), (bx, by) = pts_a[k], pts_a[k + 1]
-            ux = (bx - ax) / length
-            uy = (by if k == 0 else by - ay) / length  # the first link starts on the palm line (a_y = 0)
-            out_a.append([ux * (py - ay) - uy * (px - ax) if k else ux * py - uy * (px - ax)
-                          for px, py in pts_b])
-        return out_a
+    def units(pts, links):
+        """Each link's unit direction (the first starts on the palm line, a_y = 0)."""
+        return [((pts[k + 1][0] - pts[k][0]) / length,
+                 (pts[k + 1][1] if k == 0 else pts[k + 1][1] - pts[k][1]) / length) for k, length in enumerate(links)]
 
-    side1, side2 = sides(pts1, links1, pts2), sides(pts2, links2, pts1)
+    dir1, dir2 = units(pts1, links1), units(pts2, links2)
+    # the signed distance (left positive) of a point p from the line through a with unit direction u is
+    # u_x (p_y − a_y) − u_y (p_x − a_x): per link of one finger, of every point of the other; for finger 2's
+    # links p − a = −diff, and u_y d_x − u_x d_y is the same expression, bit for bit
+    side1 = [[ux * dy - uy * dx for dx, dy in diff[k]] for k, (ux, uy) in enumerate(dir1)]
+    side2 = [[uy * diff[m][k][0] - ux * diff[m][k][1] for m in range(len(pts1))] for k, (ux, uy) in enumerate(dir2)]
     maximum = ops.maximum
     (w1, w2), (rho1, rho2) = hand.link_width, hand.tip_radius
     wide = 0.5 * (w1 + w2)
-    chain = {1: pts1, 2: pts2}
     d2: dict = {}
 
     def to_link(i, k, m):
         """dist² of point m of the other finger from link k of finger i (each found once: links share points)."""
         key = (i, k, m)
         if key not in d2:
-            (ax, ay), (bx, by) = chain[i][k], chain[i][k + 1]
-            px, py = chain[3 - i][m]
-            d2[key] = point_segment_d2(ax, ay, bx, by, px, py, ops)
+            if i == 1:  # p − a = diff[k][m]: the projection in [0, l]
+                (dx, dy), (ux, uy), lo, hi = diff[k][m], dir1[k], 0.0, links1[k]
+            else:  # a − p = diff[m][k]: in [−l, 0]
+                (dx, dy), (ux, uy), lo, hi = diff[m][k], dir2[k], -links2[k], 0.0
+            d2[key] = unit_segment_d2(dx, dy, ux, uy, lo, hi, ops)
         return d2[key]
 
     for k1 in range(len(links1)):  # each link of finger 1
@@ -355,7 +355,7 @@ def _pose_clearance(hand: Hand, shape: Circle | Ellipse, f1: Pose, f2: Pose, ops
         reach = rho2 + 0.5 * w1
         out += [ops.sqrt(to_link(1, k, t2)) - reach for k in range(len(links1))]
     if rho1 > 0.0 and rho2 > 0.0:  # disc against disc
-        dx, dy = pts1[t1][0] - pts2[t2][0], pts1[t1][1] - pts2[t2][1]
+        dx, dy = diff[t1][t2]  # T_2 − T_1
         out.append(ops.sqrt(dx * dx + dy * dy) - (rho1 + rho2))
     return out
 

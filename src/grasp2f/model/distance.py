@@ -7,7 +7,9 @@ sets (segment or point) is at least the sum of their radii, so every margin
 here is a distance (or a signed distance) minus radii, in length units.
 
 * :func:`point_segment_distance` — dist(p, ab), closed form (the nearest
-  point of the segment is the projection of p clipped to the segment).
+  point of the segment is the projection of p clipped to the segment);
+  :func:`unit_segment_d2` the same from the difference of the points and the
+  link's unit direction and length (what a hand's links know already).
 * :func:`segment_segment_margin` — the *signed* distance of two segments:
   their distance when they are apart, minus the least of the four end-point
   distances when they cross (see there), so that it is continuous and changes
@@ -20,8 +22,8 @@ order for both.
 
 from __future__ import annotations
 
-__all__ = ["point_segment_d2", "point_segment_distance", "segment_segment_distance", "segment_segment_margin",
-           "signed_distance"]
+__all__ = ["point_segment_d2", "point_segment_distance", "unit_segment_d2", "segment_segment_distance",
+           "segment_segment_margin", "signed_distance"]
 
 from .ops import NUMPY_OPS
 
@@ -32,6 +34,37 @@ def point_segment_d2(ax, ay, bx, by, px, py, ops=NUMPY_OPS):
     s = ops.clip((apx * abx + apy * aby) / (abx * abx + aby * aby), 0.0, 1.0)
     dx, dy = apx - s * abx, apy - s * aby
     return dx * dx + dy * dy
+
+
+def unit_segment_d2(dx, dy, ux, uy, lo, hi, ops=NUMPY_OPS):
+    """dist(p, ab)² from d = ±(p − a), the unit direction u of ab and the projection's range [lo, hi].
+
+    The nearest point of the segment is a + s u with s = u·(p − a) clipped to
+    [0, L] (L = |ab|).  Given d = p − a, pass [lo, hi] = [0, L]: c = clip(u·d,
+    0, L) and the distance² is |d − c u|².  Given d = a − p (the difference
+    the other way round, as a hand's pair rows have it), pass [−L, 0]: then
+    s = −clip(u·d, −L, 0) and p − a − s u = −(d − c u), the same expression.
+    Eleven operations, against the seventeen of :func:`point_segment_d2`
+    from the end points.
+
+    Parameters
+    ----------
+    dx, dy : float or ndarray, shape (...)
+        d = p − a or a − p, length units.
+    ux, uy : float or ndarray, shape (...)
+        The unit direction of ab.
+    lo, hi : float
+        0, L for d = p − a; −L, 0 for d = a − p.
+    ops : NUMPY_OPS or MATH_OPS
+
+    Returns
+    -------
+    float or ndarray, shape (...)
+        dist(p, ab)²; nan where any input is nan.
+    """
+    c = ops.clip(ux * dx + uy * dy, lo, hi)
+    ex, ey = dx - c * ux, dy - c * uy
+    return ex * ex + ey * ey
 
 
 def point_segment_distance(ax, ay, bx, by, px, py, ops=NUMPY_OPS):

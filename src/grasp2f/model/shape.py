@@ -106,8 +106,9 @@ class Circle:
         margin = point_segment_distance(ax, ay, bx, by, cx, cy, ops) - self.radius
         return margin if width == 0.0 else margin - 0.5 * width
 
-    def link_margins(self, pts, cx, cy, ops=NUMPY_OPS, tilt=None, width=0.0):
-        """:meth:`link_margin` of each link of a chain of points (x, y), link k from point k to k + 1."""
+    def link_margins(self, pts, cx, cy, ops=NUMPY_OPS, tilt=None, width=0.0, *, lengths=None):
+        """:meth:`link_margin` of each link of a chain of points (x, y), link k from point k to k + 1 (``lengths``
+        unused: the circle's distance needs no root)."""
         return [self.link_margin(a[0], a[1], b[0], b[1], cx, cy, ops, tilt, width) for a, b in pairwise(pts)]
 
     def arrival_margin(self, jx, jy, px, py, cx, cy, length, ops=NUMPY_OPS, tilt=None):
@@ -243,22 +244,38 @@ class Ellipse:
         -------
         float or ndarray, shape (...)
         """
-        ux, uy = self._unit(ax, ay, cx, cy, tilt)
-        vx, vy = self._unit(bx, by, cx, cy, tilt)
+        if width == 0.0:
+            return self._entry(self._unit(ax, ay, cx, cy, tilt), self._unit(bx, by, cx, cy, tilt), ops)[1]
+        a = self._local(ax, ay, cx, cy, tilt)
+        b = self._local(bx, by, cx, cy, tilt)
+        if ends is None:
+            ends = (self.point_distance(*a, ops, rtol=rtol, max_iter=max_iter),
+                    self.point_distance(*b, ops, rtol=rtol, max_iter=max_iter))
+        return self._capsule_margin(a, b, ends, width, ops)
+
+    def _entry(self, ua, ub, ops):
+        """(d', r (d' − 1)) of the segment from ua to ub in the frame where the ellipse is the unit circle.
+
+        d' is the segment's least distance from the centre there (the projection
+        of the centre clipped to the segment); d' ≥ 1 exactly when the segment
+        does not enter the open ellipse.
+        """
+        (ux, uy), (vx, vy) = ua, ub
         abx, aby, apx, apy = vx - ux, vy - uy, -ux, -uy
         s = ops.clip((apx * abx + apy * aby) / (abx * abx + aby * aby), 0.0, 1.0)
         dx, dy = apx - s * abx, apy - s * aby
         d = ops.sqrt(dx * dx + dy * dy)
-        inside = self.reference_length * (d - 1.0)
-        if width == 0.0:
-            return inside
-        a = self._local(ax, ay, cx, cy, tilt)
-        b = self._local(bx, by, cx, cy, tilt)
-        dist = self.segment_distance(a, b, ops, rtol=rtol, max_iter=max_iter, ends=ends)
+        return d, self.reference_length * (d - 1.0)
+
+    def _capsule_margin(self, a, b, ends, width, ops, length=None):
+        """D − w/2 of the link from a to b (the ellipse's own frame) with the end points' distances ``ends``."""
+        ex, ey = self.semi_axes
+        d, inside = self._entry((a[0] / ex, a[1] / ey), (b[0] / ex, b[1] / ey), ops)
+        dist = self.segment_distance(a, b, ops, ends=ends, length=length)
         return ops.where(d >= 1.0, dist, inside) - 0.5 * width
 
     def link_margins(self, pts, cx, cy, ops=NUMPY_OPS, tilt=None, width=0.0, *,
-                     rtol=NEWTON_RTOL, max_iter=NEWTON_MAX_ITER):
+                     rtol=NEWTON_RTOL, max_iter=NEWTON_MAX_ITER, lengths=None):
         """:meth:`link_margin` of each link of a chain of points, each point's distance found once.
 
         Parameters
@@ -267,21 +284,22 @@ class Ellipse:
             The chain's points (x, y), palm frame; link k from point k to k + 1.
         cx, cy, ops, tilt, width, rtol, max_iter
             As for :meth:`link_margin`.
+        lengths : sequence of float, optional
+            The links' lengths, if known (a finger's link lengths): saves the
+            square root of :meth:`segment_distance`.
 
         Returns
         -------
         list of float or ndarray, shape (...)
-            One margin per link, those of :meth:`link_margin`, bit for bit.
+            One margin per link, those of :meth:`link_margin` (bit for bit
+            without ``lengths``; with them to rounding).
         """
-        links = list(pairwise(pts))
         if width == 0.0:
-            return [self.link_margin(a[0], a[1], b[0], b[1], cx, cy, ops, tilt) for a, b in links]
-        dist = []
-        for x, y in pts:
-            u, v = self._local(x, y, cx, cy, tilt)
-            dist.append(self.point_distance(u, v, ops, rtol=rtol, max_iter=max_iter))
-        return [self.link_margin(a[0], a[1], b[0], b[1], cx, cy, ops, tilt, width, rtol=rtol, max_iter=max_iter,
-                                 ends=(dist[k], dist[k + 1])) for k, (a, b) in enumerate(links)]
+            return [self.link_margin(a[0], a[1], b[0], b[1], cx, cy, ops, tilt) for a, b in pairwise(pts)]
+        local = [self._local(x, y, cx, cy, tilt) for x, y in pts]  # each point turned and its distance found once
+        dist = [self.point_distance(u, v, ops, rtol=rtol, max_iter=max_iter) for u, v in local]
+        return [self._capsule_margin(local[k], local[k + 1], (dist[k], dist[k + 1]), width, ops,
+                                     None if lengths is None else lengths[k]) for k in range(len(pts) - 1)]
 
     def point_distance(self, x, y, ops=NUMPY_OPS, *, rtol=NEWTON_RTOL, max_iter=NEWTON_MAX_ITER):
         """The distance of the point (x, y) of the ellipse's own frame from the ellipse, lengths (0 inside).
@@ -357,20 +375,26 @@ class Ellipse:
         qx, qy = x / (t + ex2), y / (t + ey2)
         return t * ops.sqrt(qx * qx + qy * qy)
 
-    def segment_distance(self, a, b, ops=NUMPY_OPS, *, rtol=NEWTON_RTOL, max_iter=NEWTON_MAX_ITER, ends=None):
+    def segment_distance(self, a, b, ops=NUMPY_OPS, *, rtol=NEWTON_RTOL, max_iter=NEWTON_MAX_ITER, ends=None,
+                         length=None):
         """The distance of the segment ab of the ellipse's own frame from the ellipse, lengths, where they are apart.
 
         The distance of a point of the segment from the (convex) ellipse is a
         convex function of the segment's parameter, so its least value on the
         segment is either at an end point (:meth:`point_distance`) or where
         the segment's nearest point is interior, and then the nearest points
-        are along the segment's normal n (pointing from the centre's side to
-        the line): there the distance is the line's, n·a − h(n), with h(n) =
+        are along the segment's normal n' (pointing from the centre's side to
+        the line): there the distance is the line's, n'·a − h(n'), with h(n) =
         √(a_x² n_x² + a_y² n_y²) the ellipse's support function, attained at
-        the support point q = (a_x² n_x, a_y² n_y)/h(n) whose foot on the line
-        is a + s (b − a).  So the distance is the least of the two end-point
-        distances and, when the line misses the ellipse (n·a − h(n) > 0) and
-        0 ≤ s ≤ 1, the line's distance.
+        the support point q = (a_x² n'_x, a_y² n'_y)/h(n') whose foot on the
+        line is a + s (b − a).  So the distance is the least of the two
+        end-point distances and, when the line misses the ellipse (n'·a −
+        h(n') > 0) and 0 ≤ s ≤ 1, the line's distance.
+
+        In terms of d = b − a and L = |d|: n = (−d_y, d_x)/L, σ = L n·a =
+        d_x a_y − d_y a_x, n' = sign(σ) n, L h(n') = H = √(a_x² d_y² + a_y²
+        d_x²); the line's distance is (|σ| − H)/L and s L² = q·d − a·d =
+        sign(σ) (a_y² − a_x²) d_x d_y / H − a·d.
 
         Parameters
         ----------
@@ -382,6 +406,8 @@ class Ellipse:
             For :meth:`point_distance`.
         ends : (float or ndarray, float or ndarray), optional
             The :meth:`point_distance` of a and of b, if already known.
+        length : float, optional
+            L = |b − a| if known (a link's length), else computed.
 
         Returns
         -------
@@ -396,16 +422,15 @@ class Ellipse:
             ends = (self.point_distance(ax, ay, ops, rtol=rtol, max_iter=max_iter),
                     self.point_distance(bx, by, ops, rtol=rtol, max_iter=max_iter))
         da, db = ends
-        abx, aby = bx - ax, by - ay
-        length = ops.sqrt(abx * abx + aby * aby)
-        nx, ny = -aby / length, abx / length
-        side = nx * ax + ny * ay  # n·a: the signed distance of the line from the centre
-        sign = ops.where(side < 0.0, -1.0, 1.0)
-        nx, ny = sign * nx, sign * ny
-        h = ops.sqrt(ex * ex * nx * nx + ey * ey * ny * ny)
-        line = sign * side - h
-        s = ((ex * ex * nx / h - ax) * abx + (ey * ey * ny / h - ay) * aby) / (length * length)
-        interior = ops.logical_and(line > 0.0, ops.logical_and(s >= 0.0, s <= 1.0))
+        dx, dy = bx - ax, by - ay
+        if length is None:
+            length = ops.sqrt(dx * dx + dy * dy)
+        sigma = dx * ay - dy * ax
+        big_h = ops.sqrt((ex * ex) * (dy * dy) + (ey * ey) * (dx * dx))
+        sign = ops.where(sigma < 0.0, -1.0, 1.0)
+        line = (ops.abs(sigma) - big_h) / length
+        s_l2 = ((ey * ey - ex * ex) * (dx * dy)) * sign / big_h - (ax * dx + ay * dy)
+        interior = ops.logical_and(line > 0.0, ops.logical_and(s_l2 >= 0.0, s_l2 <= length * length))
         return ops.minimum(ops.minimum(da, db), ops.where(interior, line, _INF))
 
     def arrival_margin(self, jx, jy, px, py, cx, cy, length, ops=NUMPY_OPS, tilt=None):
