@@ -337,9 +337,10 @@ class Ellipse:
             takes the steps it would take alone, so floats and arrays give the
             same bits.
         max_iter : int
-            At most this many steps, ≥ 2 (the default is never reached in
-            double precision; tests/test_point_distance.py counts the steps
-            for semi-axis ratios up to 1000).
+            At most this many steps (values below 2 count as 2; the default
+            is never reached in double precision: tests/test_point_distance.py
+            finds every point converged within 20 steps for semi-axis ratios
+            up to 1000).
 
         Returns
         -------
@@ -360,11 +361,12 @@ class Ellipse:
             wx2, wy2 = wx * wx, wy * wy
             sq = wx2 + wy2
             # + TINY: the centre's step is −0/TINY = −0, not 0/0 (TINY leaves every other sum as it is)
-            new = ops.maximum(t + sq * (ops.sqrt(sq) - 1.0) / (wx2 / sx + wy2 / sy + _TINY), 0.0)
-            if k == 0:  # every point takes the first two steps
+            step = sq * (ops.sqrt(sq) - 1.0) / (wx2 / sx + wy2 / sy + _TINY)
+            new = ops.maximum(t + step, 0.0)
+            if k == 0:  # every point takes the first two steps (the first may go down, to the root or below)
                 t = new
                 continue
-            moved = new - t > rtol * (new + big)  # steps climb (Φ concave): no absolute value needed
+            moved = step > rtol * (new + big)  # every later step climbs (Φ concave): no absolute value needed
             if active is None:
                 t, active = new, moved
             else:
