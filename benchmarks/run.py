@@ -356,18 +356,24 @@ def bench_evaluate(sizes, rounds):
 
 def bench_three_link(n, rounds):
     """evaluate on an ellipse with three-link fingers (configs/three_link_si.toml: tips, joint limits, per-joint
-    torques, clearance) over the circle with two-link fingers (configs/whalen1988.toml): paired medians."""
-    two = grasp2f.load_config(CFG)
-    three = grasp2f.load_config(str(ROOT / "configs" / "three_link_si.toml"))
+    torques, clearance, 12 mm links; and the same hand with links of no width) over the circle with two-link
+    fingers (configs/whalen1988.toml): paired medians."""
+    import dataclasses
+
+    two = grasp2f.load_config(CFG).problem
+    three = grasp2f.load_config(str(ROOT / "configs" / "three_link_si.toml")).problem
+    thin = dataclasses.replace(three, hand=dataclasses.replace(three.hand, link_width=(0.0, 0.0)))
     rng = np.random.default_rng(3)
     th, lam, al = rng.uniform(1, 179, n), rng.uniform(0, 3, n), rng.uniform(0, 360, n)
-    r: dict[str, list[float]] = {"two": [], "three": []}
+    r: dict[str, list[float]] = {"two": [], "three": [], "thin": []}
     for _ in range(rounds):  # interleaved: each ratio from timings taken side by side
-        r["two"].append(timeit(lambda: grasp2f.evaluate(two, th, lam, al), repeat=3))
-        r["three"].append(timeit(lambda: grasp2f.evaluate(three, th, lam, al), repeat=3))
+        for key, p in (("two", two), ("three", three), ("thin", thin)):
+            r[key].append(timeit(lambda p=p: grasp2f.evaluate(p, th, lam, al), repeat=3))
     return dict(n=n, two_s=statistics.median(r["two"]), three_s=statistics.median(r["three"]),
+                thin_s=statistics.median(r["thin"]),
                 ratio=statistics.median(b / a for a, b in zip(r["two"], r["three"])),
-                rows=(len(two.problem.constraints), len(three.problem.constraints)))
+                thin_ratio=statistics.median(b / a for a, b in zip(r["two"], r["thin"])),
+                rows=(len(two.constraints), len(three.constraints)))
 
 
 # the floor of issue 21: a one-option typer command validating one pydantic model (plugins off, as the CLI does)
@@ -454,8 +460,11 @@ def bounds(quick):
                  lp["disagreements"] == 0))
     rows.append(("CLI start-up / a one-option typer command validating one pydantic model", st["cli_vs_floor"],
                  "≤ 1.15×", st["cli_vs_floor"] <= 1.15))
-    rows.append((f"`evaluate`, ellipse with three-link fingers / circle with two-link fingers, {tl['n']:,} grasps "
-                 f"({tl['rows'][1]} rows / {tl['rows'][0]})", tl["ratio"], "≤ 2×", tl["ratio"] <= 2))
+    rows.append((f"`evaluate`, ellipse with three-link fingers (tips, joint limits) / circle with two-link fingers, "
+                 f"{tl['n']:,} grasps ({tl['rows'][1]} rows / {tl['rows'][0]})", tl["thin_ratio"], "≤ 2×",
+                 tl["thin_ratio"] <= 2))
+    rows.append(("… the same with 12 mm links (capsule clearance: `configs/three_link_si.toml`)", tl["ratio"],
+                 "≤ 2×", tl["ratio"] <= 2))
     print("\n## The bounds of issue 21 (ratios measured in this run)\n")
     print(f"Machine: {_load_note()} at the start of this section" + (" (--quick: smaller sizes)" if quick else ""))
     print("\n| measure | value | bound | pass |")
