@@ -294,8 +294,9 @@ class Ellipse:
             One margin per link, those of :meth:`link_margin` (bit for bit
             without ``lengths``; with them to rounding).
         """
-        if width == 0.0:
-            return [self.link_margin(a[0], a[1], b[0], b[1], cx, cy, ops, tilt) for a, b in pairwise(pts)]
+        if width == 0.0:  # each point in the unit-circle frame once (a joint is the end of two links)
+            unit = [self._unit(x, y, cx, cy, tilt) for x, y in pts]
+            return [self._entry(unit[k], unit[k + 1], ops)[1] for k in range(len(pts) - 1)]
         local = [self._local(x, y, cx, cy, tilt) for x, y in pts]  # each point turned and its distance found once
         dist = [self.point_distance(u, v, ops, rtol=rtol, max_iter=max_iter) for u, v in local]
         return [self._capsule_margin(local[k], local[k + 1], (dist[k], dist[k + 1]), width, ops,
