@@ -132,3 +132,20 @@ def test_unit_segment_d2_both_ways_against_samples():
         exact = point_segment_d2(*a, *b, *p)
         assert_allclose([fwd, back], exact, rtol=1e-13, atol=1e-15)
     assert math.isnan(float(unit_segment_d2(math.nan, 0.0, 1.0, 0.0, 0.0, 1.0)))
+
+
+@pytest.mark.parametrize("ratio", [1e4, 1e6, 1e8])
+def test_flat_objects_near_their_flat_side(ratio):
+    """Points just above the flat side of a very flat ellipse, where the root t ≈ a_y d is far below a_x²:
+    the distance to 1e-9 of a_y (a step test scaled by max(a_x², a_y²) stopped these points early)."""
+    ax, ay = 1.0, 1.0 / ratio
+    e = Ellipse((ax, ay))
+    rng = np.random.default_rng(int(math.log10(ratio)))
+    x = rng.uniform(-0.95, 0.95, 80) * ax
+    y = ay * (1.0 + 10.0 ** rng.uniform(-3.0, 1.0, 80)) * np.sqrt(1.0 - (x / ax) ** 2)
+    d = e.point_distance(x, y)
+    ref = np.array([brute_distance(ax, ay, float(p), float(q)) for p, q in zip(x, y)])
+    assert_allclose(d, ref, rtol=1e-7, atol=1e-9 * ay)
+    assert np.array_equal(e.point_distance(x, y, max_iter=30), d)
+    for p, q, want in ((0.6, 1.8e-7, 1e-7), (0.6, 1.008e-6, 1e-6)):  # found by review: 8.99e-8 and 9.98e-7 before
+        assert_allclose(float(Ellipse((1.0, 1e-7 if q < 1e-6 else 1e-8)).point_distance(p, q)), want, rtol=1e-9)

@@ -43,7 +43,7 @@ NEWTON_RTOL = 1e-14
 NEWTON_MAX_ITER = 60
 """Default cap on its Newton steps (a handful suffice: the start is within the semi-axes' ratio of the root)."""
 _INF = math.inf
-_TINY = 5e-324  # the least positive double: x + _TINY == x for every x ≥ 2⁻¹⁰²¹
+_TINY = 5e-324  # the least positive double: x + _TINY == x for every x ≥ 2⁻¹⁰²⁰
 
 
 @dataclass(frozen=True)
@@ -330,18 +330,19 @@ class Ellipse:
             The point, relative to the centre, along x_o and y_o.
         ops : NUMPY_OPS or MATH_OPS
         rtol : float
-            A point stops after its first Newton step ≤ rtol (t + max(a_x²,
-            a_y²)): the scale to which t + a_i² resolves t in double
-            precision, so that no point can cycle in its last bits (the error
-            after that step is then of order rtol² of that size).  The first
-            two steps are taken by every point; each point of an array then
-            takes the steps it would take alone, so floats and arrays give the
-            same bits.
+            A point stops after its first Newton step ≤ rtol (t + min(a_x²,
+            a_y²)) (the error after it is then of order rtol² of that size).
+            After the first step every step climbs, so a step that is not
+            positive — rounding noise at the root, of either sign — stops the
+            point too: no point cycles in its last bits.  The first two steps
+            are taken by every point; each point of an array then takes the
+            steps it would take alone, so floats and arrays give the same
+            bits.
         max_iter : int
             At most this many steps (values below 2 count as 2; the default
             is never reached in double precision: tests/test_point_distance.py
             finds every point converged within 20 steps for semi-axis ratios
-            up to 1000).
+            up to 1000, and 22 at 10⁸).
 
         Returns
         -------
@@ -351,7 +352,7 @@ class Ellipse:
         """
         ex, ey = self.semi_axes
         ex2, ey2 = ex * ex, ey * ey
-        big = max(ex2, ey2)
+        small = min(ex2, ey2)
         x, y = ops.abs(x), ops.abs(y)
         gx, gy = ex * x, ey * y
         t = ops.maximum(ops.sqrt(gx * gx + gy * gy) - 0.5 * (ex2 + ey2), 0.0)
@@ -367,7 +368,8 @@ class Ellipse:
             if k == 0:  # every point takes the first two steps (the first may go down, to the root or below)
                 t = new
                 continue
-            moved = step > rtol * (new + big)  # every later step climbs (Φ concave): no absolute value needed
+            # every later step climbs (Φ concave), so a step that does not (rounding noise at the root) stops
+            moved = step > rtol * (new + small)
             if active is None:
                 t, active = new, moved
             else:
