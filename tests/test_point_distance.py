@@ -149,3 +149,28 @@ def test_flat_objects_near_their_flat_side(ratio):
     assert np.array_equal(e.point_distance(x, y, max_iter=30), d)
     for p, q, want in ((0.6, 1.8e-7, 1e-7), (0.6, 1.008e-6, 1e-6)):  # found by review: 8.99e-8 and 9.98e-7 before
         assert_allclose(float(Ellipse((1.0, 1e-7 if q < 1e-6 else 1e-8)).point_distance(p, q)), want, rtol=1e-9)
+
+
+def test_capsules_on_a_tangent_line_touch():
+    """A link along a tangent line of the ellipse, moved off it by ε of 10⁻¹⁴ of the size either way, with the
+    tangent point inside the link: the distance is ≈ 0, so the margin is ≈ −w/2 — not the end points'
+    distance (a review found 17 % of such links reported clear, margin > 0, where the rounding put the line
+    through the ellipse)."""
+    rng = np.random.default_rng(23)
+    worst = 0.0
+    for _ in range(3000):
+        ax, ay = rng.uniform(0.2, 3.0, 2)
+        e = Ellipse((float(ax), float(ay)))
+        u = rng.uniform(0.0, 2.0 * math.pi)
+        q = np.array([ax * math.cos(u), ay * math.sin(u)])
+        tangent = np.array([-ax * math.sin(u), ay * math.cos(u)])
+        tangent /= np.hypot(*tangent)
+        normal = np.array([tangent[1], -tangent[0]])  # outward
+        eps = rng.uniform(-1e-14, 1e-14) * max(ax, ay)
+        lo, hi = rng.uniform(0.05, 2.0, 2)
+        a, b = q - lo * tangent + eps * normal, q + hi * tangent + eps * normal
+        w = float(rng.uniform(0.01, 0.5))
+        margin = float(e.link_margin(*a, *b, 0.0, 0.0, MATH_OPS, None, w))
+        assert margin == float(e.link_margin(*a, *b, 0.0, 0.0, width=w))  # floats and arrays alike
+        worst = max(worst, abs(margin + 0.5 * w) / max(ax, ay))
+    assert worst < 1e-12

@@ -254,24 +254,25 @@ class Ellipse:
         return self._capsule_margin(a, b, ends, width, ops)
 
     def _entry(self, ua, ub, ops):
-        """(d', r (d' − 1)) of the segment from ua to ub in the frame where the ellipse is the unit circle.
+        """(d', r (d' − 1), s) of the segment from ua to ub in the frame where the ellipse is the unit circle.
 
-        d' is the segment's least distance from the centre there (the projection
-        of the centre clipped to the segment); d' ≥ 1 exactly when the segment
-        does not enter the open ellipse.
+        d' is the segment's least distance from the centre there, at the
+        projection of the centre clipped to the segment, parameter s ∈ [0, 1]
+        (the same parameter in every affine frame); d' ≥ 1 exactly when the
+        segment does not enter the open ellipse.
         """
         (ux, uy), (vx, vy) = ua, ub
         abx, aby, apx, apy = vx - ux, vy - uy, -ux, -uy
         s = ops.clip((apx * abx + apy * aby) / (abx * abx + aby * aby), 0.0, 1.0)
         dx, dy = apx - s * abx, apy - s * aby
         d = ops.sqrt(dx * dx + dy * dy)
-        return d, self.reference_length * (d - 1.0)
+        return d, self.reference_length * (d - 1.0), s
 
     def _capsule_margin(self, a, b, ends, width, ops, length=None):
         """D − w/2 of the link from a to b (the ellipse's own frame) with the end points' distances ``ends``."""
         ex, ey = self.semi_axes
-        d, inside = self._entry((a[0] / ex, a[1] / ey), (b[0] / ex, b[1] / ey), ops)
-        dist = self.segment_distance(a, b, ops, ends=ends, length=length)
+        d, inside, foot = self._entry((a[0] / ex, a[1] / ey), (b[0] / ex, b[1] / ey), ops)
+        dist = self.segment_distance(a, b, ops, ends=ends, length=length, centre_foot=foot)
         return ops.where(d >= 1.0, dist, inside) - 0.5 * width
 
     def link_margins(self, pts, cx, cy, ops=NUMPY_OPS, tilt=None, width=0.0, *,
@@ -381,7 +382,7 @@ class Ellipse:
         return t * ops.sqrt(qx * qx + qy * qy)
 
     def segment_distance(self, a, b, ops=NUMPY_OPS, *, rtol=NEWTON_RTOL, max_iter=NEWTON_MAX_ITER, ends=None,
-                         length=None):
+                         length=None, centre_foot=None):
         """The distance of the segment ab of the ellipse's own frame from the ellipse, lengths, where they are apart.
 
         The distance of a point of the segment from the (convex) ellipse is a
@@ -394,7 +395,12 @@ class Ellipse:
         the support point q = (a_x² n'_x, a_y² n'_y)/h(n') whose foot on the
         line is a + s (b − a).  So the distance is the least of the two
         end-point distances and, when the line misses the ellipse (n'·a −
-        h(n') > 0) and 0 ≤ s ≤ 1, the line's distance.
+        h(n') > 0) and 0 ≤ s ≤ 1, the line's distance.  When the line meets
+        the ellipse (n'·a − h(n') ≤ 0) the segment is as far as its end
+        nearer the chord — unless the centre's foot in the frame where the
+        ellipse is the unit circle (where the chord is centred) is interior to
+        the segment: then the segment enters the ellipse, or touches it (the
+        tangent case, exactly or by rounding), and the distance is 0.
 
         In terms of d = b − a and L = |d|: n = (−d_y, d_x)/L, σ = L n·a =
         d_x a_y − d_y a_x, n' = sign(σ) n, L h(n') = H = √(a_x² d_y² + a_y²
@@ -413,6 +419,10 @@ class Ellipse:
             The :meth:`point_distance` of a and of b, if already known.
         length : float, optional
             L = |b − a| if known (a link's length), else computed.
+        centre_foot : float or ndarray, shape (...), optional
+            The parameter in [0, 1] of the centre's projection on the segment
+            in the unit-circle frame, clipped (:meth:`link_margin` has it),
+            else computed.
 
         Returns
         -------
@@ -436,7 +446,10 @@ class Ellipse:
         line = (ops.abs(sigma) - big_h) / length
         s_l2 = ((ey * ey - ex * ex) * (dx * dy)) * sign / big_h - (ax * dx + ay * dy)
         interior = ops.logical_and(line > 0.0, ops.logical_and(s_l2 >= 0.0, s_l2 <= length * length))
-        return ops.minimum(ops.minimum(da, db), ops.where(interior, line, _INF))
+        if centre_foot is None:
+            centre_foot = self._entry((ax / ex, ay / ey), (bx / ex, by / ey), ops)[2]
+        touching = ops.logical_and(line <= 0.0, ops.logical_and(centre_foot > 0.0, centre_foot < 1.0))
+        return ops.minimum(ops.minimum(da, db), ops.where(interior, line, ops.where(touching, 0.0, _INF)))
 
     def arrival_margin(self, jx, jy, px, py, cx, cy, length, ops=NUMPY_OPS, tilt=None):
         """How a link ending at the contact P arrives: r (J − P)·n / length, n the outward unit normal at P.
