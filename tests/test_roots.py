@@ -193,3 +193,46 @@ def test_a_window_bounded_by_reach_and_by_rows_undefined_beyond_it_is_found_on_t
     inside = evaluate(spec.problem, np.array([iv.lo, 0.5 * (iv.lo + iv.hi), iv.hi]), 0.002)
     outside = evaluate(spec.problem, np.array([iv.lo - 1e-7, iv.hi + 1e-7]), 0.002)
     assert np.all(inside.holds) and not np.any(outside.holds)
+
+
+SECTION_CASES = {  # f(x) with its minimiser c on [a, b] (unimodal there)
+    "smooth": (lambda x, c: (x - c) ** 2 + 0.3 * (x - c) ** 4, 0.0, 1.0),
+    "kink": (lambda x, c: np.abs(x - c) * np.where(x < c, 3.0, 0.2), 0.0, 1.0),  # a max-min's corner, lopsided
+    "wide": (lambda x, c: np.log1p((x - c) ** 2), -90.0, 90.0),
+}
+
+
+@pytest.mark.parametrize("case", list(SECTION_CASES), ids=list(SECTION_CASES))
+def test_section_min_brackets_every_minimiser_to_its_tolerance(case):
+    f, lo, hi = SECTION_CASES[case]
+    c = np.random.default_rng(4).uniform(lo, hi, 200)
+    c[:3] = lo, hi, 0.5 * (lo + hi)  # at the ends and the middle too
+    calls = [0]
+
+    def g(x, idx):
+        calls[0] += 1
+        return f(x, c[idx])
+
+    xtol = 1e-12 * (hi - lo)
+    a, b = R.section_min(g, np.full(200, lo), np.full(200, hi), xtol=xtol, points=15)
+    assert np.all((a <= c) & (c <= b))
+    assert np.all(b - a <= xtol)
+    assert calls[0] <= math.ceil(math.log(1e-12) / math.log(2.0 / 16.0))  # 14 rounds: 7.5× a round
+    aw, bw = R.golden_width_min(g, np.full(200, lo), np.full(200, hi), 80)  # to the floating-point resolution
+    assert np.all((aw <= c) & (c <= bw))
+    assert np.all(bw - aw <= 8 * np.spacing(np.maximum(np.abs(c), 1.0)) * (hi - lo))
+    ag, bg = R.golden_min(g, np.full(200, lo), np.full(200, hi), 30)  # the golden steps it stands for
+    a30, b30 = R.golden_width_min(g, np.full(200, lo), np.full(200, hi), 30)
+    assert np.all(b30 - a30 <= (bg - ag) * (1 + 1e-9)) and np.all((a30 <= c) & (c <= b30))
+
+
+def test_section_min_reads_nan_as_failing_and_splits_ties_at_their_middle():
+    # nan left of 0.3 (an undefined pose), then the minimum at 0.7
+    f = lambda x, _: np.where(x < 0.3, np.nan, (x - 0.7) ** 2)  # noqa: E731
+    a, b = R.section_min(f, np.array([0.0]), np.array([1.0]), xtol=1e-13)
+    assert a[0] <= 0.7 <= b[0] and b[0] - a[0] <= 1e-13
+    flat = lambda x, _: np.where(np.abs(x - 0.5) < 0.2, 0.0, 1.0)  # noqa: E731  a plateau: its middle
+    a, b = R.section_min(flat, np.array([0.0]), np.array([1.0]), xtol=1e-12)
+    assert_allclose(0.5 * (a + b), 0.5, atol=1e-12)
+    a, b = R.section_min(f, np.array([0.2]), np.array([0.2]), xtol=1e-13)  # a closed bracket: nothing to do
+    assert a[0] == b[0] == 0.2

@@ -38,7 +38,7 @@ finger cannot reach, only the geometric rows count (the reach margin is
 negative there), so v is continuous wherever the pose exists and tends to
 zero from both sides where the edge of the reachable set meets holding load
 rows; "some grasp holds" is Φ(s) ≥ 0.  Φ is found on a θ grid (``grid_points`` cells; the largest
-grid values refined by golden section, as :func:`~grasp2f.optimize` does),
+grid values refined in θ, as :func:`~grasp2f.optimize` does),
 and the verdict at s is taken by :func:`~grasp2f.squeeze_interval` at the
 maximiser: some squeeze in [0, λ'max] holds there by the verdict of
 :func:`~grasp2f.evaluate`, or the size fails.
@@ -72,7 +72,7 @@ from .errors import ModelError
 from .model.grasp import load_vector
 from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem, check_load
 from .quality import distance_lines
-from .roots import golden_min
+from .roots import golden_width_min
 
 HEIGHT_MODES = ("gap", "fixed")
 """What stays as the object grows: the gap between the object and the palm, or the centre's height h."""
@@ -361,7 +361,8 @@ def size_verdict(problem: GraspProblem, load: Load, size: float, *, squeeze_max:
     peaks : int
         How many of the best grid-local maxima are refined, in [1, 1000].
     refine_iterations : int
-        Golden-section steps per peak, in [1, 1000] (0.618^80 ≈ 2e-17 of two cells).
+        The θ refinement per peak in golden-section steps' worth, in [1, 1000]: each bracket of two cells
+        refined to 0.618^n of its width (0.618^80 ≈ 2e-17; :func:`~grasp2f.roots.golden_width_min`).
 
     Returns
     -------
@@ -417,7 +418,7 @@ def _verdict(problem, load, size, squeeze_max, height, scale_load, grid_points, 
             return SizeVerdict(size, True, *found)
     lo = np.where(idx > 0, theta[np.maximum(idx - 1, 0)], THETA_LO)
     hi = np.where(idx < len(theta) - 1, theta[np.minimum(idx + 1, len(theta) - 1)], THETA_HI)
-    a, b = golden_min(lambda x, _: -_v(p, ld, squeeze_max, x)[0], lo, hi, refine_iterations)
+    a, b = golden_width_min(lambda x, _: -_v(p, ld, squeeze_max, x)[0], lo, hi, refine_iterations)
     cand = np.concatenate([0.5 * (a + b), a, b, theta[idx]])
     v, lam, rows, bound = _v(p, ld, squeeze_max, cand)
     order = np.argsort(-np.where(np.isnan(v), -np.inf, v), kind="stable")
@@ -567,7 +568,8 @@ def fit_sizes(problem: GraspProblem, load: Load = NOMINAL_LOAD, *, squeeze_max: 
     grid_points, peaks
         The θ search at each size (:func:`size_verdict`).
     scan_iterations, refine_iterations : int
-        Golden-section steps of that search, each in [1, 1000]: first ``scan_iterations`` (default 30: θ to
+        That search's θ refinement in golden-section steps' worth (each bracket refined to 0.618^n of its
+        width, :func:`~grasp2f.roots.golden_width_min`), each in [1, 1000]: first ``scan_iterations`` (default 30: θ to
         ≈ 3e-7° of the grid's 0.5° bracket, Φ to ≈ 1e-8), then, where no grasp holds and Φ > −``recheck_margin``
         (the coarse search could have missed a grasp), again with ``refine_iterations`` (default 64: ≈ 2e-14°).
     recheck_margin : float

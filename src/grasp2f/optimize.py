@@ -25,9 +25,10 @@ Indices (:data:`INDICES`; see :mod:`grasp2f.quality` and :mod:`grasp2f.tolerance
     vectorised pass (:func:`~grasp2f.tolerance.band_widths`).  What remains
     is, again, a one-dimensional search over θ.
 
-Globally: a vectorised grid in θ, every grid-local maximum refined by golden
-section in θ (all candidates at once), the best reported with the next-best
-distinct local optima.  Where no grid angle holds, the exact θ-sets of
+Globally: a vectorised grid in θ, every grid-local maximum's two cells refined
+in θ to the floating-point resolution (all candidates at once, 15 points of
+every bracket a round in one call: :func:`~grasp2f.roots.golden_width_min`),
+the best reported with the next-best distinct local optima.  Where no grid angle holds, the exact θ-sets of
 :func:`~grasp2f.feasible_angles_many` at a few squeezes over [0, λ'max] seed
 the grid (a window narrower than the grid's spacing, e.g. between a reach and
 a joint limit, is found there).
@@ -36,7 +37,7 @@ a joint limit, is found there).
 posture γ of the three-link fingers is chosen too, one common γ for both
 fingers (mirrored: counter-clockwise from the inward normal on finger 1,
 clockwise on finger 2, docs/model.md §5).  For each γ the inner answer is the
-search above (exact in λ', grid and golden section in θ); the outer search is
+search above (exact in λ', grid and refinement in θ); the outer search is
 a grid in γ over [lo, hi] (at most ``posture_grid_deg`` apart), then golden
 section over the two grid cells around the best grid posture
 (``posture_iterations`` steps; the maximum over θ and λ' as a function of γ is
@@ -66,7 +67,7 @@ from .model.grasp import load_vector
 from .names import OPTIMIZE_INDICES
 from .problem import NOMINAL_LOAD, GraspProblem, Load, as_problem, check_load
 from .quality import distance_lines
-from .roots import golden_min
+from .roots import golden_width_min
 
 THETA_LO, THETA_HI = THETA_EDGE_DEG, 180.0 - THETA_EDGE_DEG
 """The searched θ-domain (degrees): the singular ends 0°, 180° are never reported."""
@@ -193,7 +194,7 @@ def _local_maxima(vals, k_max):
 
 
 def _search_1d(s: _Search, best_squeeze) -> tuple[list[tuple[float, float, float]], int]:
-    """Grid in θ, then a golden-section search in every grid-local maximum's two cells at once.
+    """Grid in θ, then a search in every grid-local maximum's two cells at once (:func:`golden_width_min`).
 
     ``best_squeeze(problem, θ, load, λ'max)`` returns (value, λ') per θ.
     The brackets of maxima at the grid's ends reach to the domain's ends.
@@ -223,7 +224,7 @@ def _search_1d(s: _Search, best_squeeze) -> tuple[list[tuple[float, float, float
         count[0] += len(x)
         return -best_squeeze(s.problem, x, s.load, s.squeeze_max)[0]
 
-    a, b = golden_min(neg, lo, hi, s.refine_iterations)
+    a, b = golden_width_min(neg, lo, hi, s.refine_iterations)
     x = 0.5 * (a + b)
     v, lam = best_squeeze(s.problem, x, s.load, s.squeeze_max)
     n = len(x)
@@ -461,8 +462,11 @@ def optimize(problem: GraspProblem, index: str = "disturbance_radius", load: Loa
     n_optima : int
         How many distinct local optima to refine and report, in [1, 1000].
     refine_iterations : int
-        Golden-section steps in θ per local optimum, in [1, 1000]:
-        0.618^80 ≈ 2e-17 of two grid cells (more change nothing).
+        The θ refinement per local optimum, in golden-section steps' worth,
+        in [1, 1000]: each bracket of two grid cells is refined to 0.618^n of
+        its width (0.618^80 ≈ 2e-17: to the floating-point resolution of θ),
+        in rounds of :data:`~grasp2f.roots.SECTION_POINTS` points evaluated
+        in one call (:func:`~grasp2f.roots.golden_width_min`).
     progress : callable, optional
         ``progress(done, total)`` called during the coarse grid.
     posture : (float, float), optional

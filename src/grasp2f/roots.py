@@ -43,7 +43,8 @@ the extremum candidates and the first grid row.
 
 from __future__ import annotations
 
-__all__ = ["GOLD", "Piece", "golden_min", "grid_points_of", "superlevel_sets"]
+__all__ = ["GOLD", "Piece", "SECTION_POINTS", "golden_min", "golden_width_min", "grid_points_of", "section_min",
+           "superlevel_sets"]
 
 import math
 import operator
@@ -142,6 +143,79 @@ def golden_min(f, a, b, iterations: int):
         fnew = f(new, idx)
         c, fc = np.where(left, new, keep), np.where(left, fnew, fkeep)
         d, fd = np.where(left, keep, new), np.where(left, fkeep, fnew)
+    return ea, eb
+
+
+SECTION_POINTS = 15
+"""Interior points a round of :func:`section_min` where the θ refinements of ``optimize`` and ``fit`` use it."""
+
+
+def golden_width_min(f, a, b, iterations: int):
+    """:func:`section_min` to the width ``iterations`` golden-section steps would leave: 0.618^n of each bracket.
+
+    The brackets of :func:`golden_min` after ``iterations`` steps, reached in
+    rounds of :data:`SECTION_POINTS` points (each round does ≈ 4.2 steps'
+    work in one call of ``f``); at most ``iterations`` rounds, and fewer
+    where the brackets reach the floating-point resolution first.
+    """
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return section_min(f, a, b, xtol=(b - a) * GOLD ** int(iterations), points=SECTION_POINTS,
+                       max_rounds=int(iterations))
+
+
+def section_min(f, a, b, *, xtol, points: int = SECTION_POINTS, max_rounds: int = 100):
+    """Vectorised k-section search for the minima of m functions on brackets [a, b], each unimodal there.
+
+    Each round evaluates ``points`` equally spaced interior points of every
+    bracket still open, all in one call of ``f``, and keeps the two cells
+    about the best of them (the middle one of a run of equal bests; nan
+    counts as +inf): the bracket shrinks by 2/(points + 1) a round.  Where a
+    call's cost is mostly per call, not per point (the model on a few
+    angles), a round costs what one golden-section step costs and does
+    log(2/(points + 1))/log(0.618) ≈ 4.2 of its steps' work (15 points).
+
+    Parameters
+    ----------
+    f : callable
+        ``f(x, idx)`` with x of shape (p,) and ``idx`` of shape (p,) naming
+        the candidate (0 … m − 1) each point belongs to; returns shape (p,).
+    a, b : ndarray, shape (m,)
+        Brackets, a ≤ b.
+    xtol : float or ndarray, shape (m,)
+        A bracket at most this wide is done (> 0); one per bracket or one for all.
+    points : int
+        Interior points a round, ≥ 2.
+    max_rounds : int
+        At most this many rounds (≥ 1); a bracket that stops shrinking (the
+        floating-point resolution of its ends) is done too.
+
+    Returns
+    -------
+    (a, b) : ndarray, each shape (m,)
+        The final brackets.
+    """
+    ea, eb = np.asarray(a, float).copy(), np.asarray(b, float).copy()
+    tol = np.broadcast_to(np.asarray(xtol, float), ea.shape)
+    k = int(points)
+    frac = np.arange(k + 2) / (k + 1.0)  # x_0 = a, x_1 … x_k interior, x_(k+1) = b
+    open_ = np.nonzero(eb - ea > tol)[0]
+    for _ in range(int(max_rounds)):
+        if not len(open_):
+            break
+        lo, width = ea[open_], eb[open_] - ea[open_]
+        x = lo[:, None] + width[:, None] * frac  # (n, k + 2)
+        x[:, -1] = eb[open_]
+        v = np.asarray(f(x[:, 1:-1].reshape(-1), np.repeat(open_, k)), float).reshape(len(open_), k)
+        v = np.where(np.isnan(v), np.inf, v)
+        tie = v == np.min(v, axis=1, keepdims=True)
+        first = np.argmax(tie, axis=1)
+        last = k - 1 - np.argmax(tie[:, ::-1], axis=1)
+        best = (first + last) // 2 + 1  # the index of the best point in x
+        rows = np.arange(len(open_))
+        na, nb = x[rows, best - 1], x[rows, best + 1]
+        shrank = nb - na < width
+        ea[open_], eb[open_] = na, nb
+        open_ = open_[shrank & (nb - na > tol[open_])]
     return ea, eb
 
 
