@@ -41,8 +41,9 @@ search above (exact in λ', grid and refinement in θ); the outer search is
 a grid in γ over [lo, hi] (at most ``posture_grid_deg`` apart), then golden
 section over the two grid cells around the best grid posture
 (``posture_iterations`` steps; the maximum over θ and λ' as a function of γ is
-taken to be unimodal there, and a refined γ worse than the grid's best is not
-kept).  Where the best value is a plateau in γ (three grid postures or more
+taken to be unimodal there, and a refined γ is kept only where it beats the
+grid's best by more than 1e-12 of it: values closer than that are equal, as
+for the plateau below).  Where the best value is a plateau in γ (three grid postures or more
 within 1e-12 of it, e.g. when only base-joint torques and friction bind, which
 the posture does not change) the middle of the plateau is reported.  The
 result reports the posture chosen.  Every point searched lies in the open θ-domain
@@ -543,6 +544,11 @@ def _check_posture(problem: GraspProblem, posture) -> tuple[float, float]:
     return float(lo), float(hi)
 
 
+PLATEAU_RTOL = 1e-12
+"""Posture values within this of the best (relative, at least absolute) are equal: a plateau in γ, and a
+refined γ kept only where it is better by more."""
+
+
 def _with_posture(s: _Search, index: str, span: tuple[float, float], step: float,
                   iterations: int) -> OptimizeResult:
     """The best posture γ ∈ span (one for both fingers) and its optima: a grid in γ, then golden section.
@@ -576,7 +582,7 @@ def _with_posture(s: _Search, index: str, span: tuple[float, float], step: float
         s.progress(len(grid), len(grid))
     k = max(range(len(grid)), key=lambda i: (vals[i], -i))  # the first of the best
     top = vals[k]
-    near = [i for i in range(len(grid)) if top > -math.inf and vals[i] >= top - 1e-12 * max(1.0, abs(top))]
+    near = [i for i in range(len(grid)) if top > -math.inf and vals[i] >= top - PLATEAU_RTOL * max(1.0, abs(top))]
     run_end = k
     while run_end + 1 in near:
         run_end += 1
@@ -596,8 +602,8 @@ def _with_posture(s: _Search, index: str, span: tuple[float, float], step: float
                 a, c, fc = c, d, fd
                 d = a + GOLD * (b - a)
                 fd = inner(d)
-        for g in (0.5 * (a + b), c, d):
-            if inner(g) > inner(best_g):
+        for g in (0.5 * (a + b), c, d):  # a refined γ only where it is better beyond the plateau tolerance
+            if inner(g) > inner(best_g) + PLATEAU_RTOL * max(1.0, abs(inner(best_g))):
                 best_g = g
     res = done[best_g]
     return dataclasses.replace(res, evaluations=count[0], posture_deg=(best_g, best_g))

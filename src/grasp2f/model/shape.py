@@ -249,8 +249,8 @@ class Ellipse:
         a = self._local(ax, ay, cx, cy, tilt)
         b = self._local(bx, by, cx, cy, tilt)
         if ends is None:
-            ends = (self.point_distance(*a, ops, rtol=rtol, max_iter=max_iter),
-                    self.point_distance(*b, ops, rtol=rtol, max_iter=max_iter))
+            ends = (self.point_distance(a[0], a[1], ops, rtol=rtol, max_iter=max_iter),
+                    self.point_distance(b[0], b[1], ops, rtol=rtol, max_iter=max_iter))
         return self._capsule_margin(a, b, ends, width, ops)
 
     def _entry(self, ua, ub, ops):
