@@ -218,3 +218,30 @@ def test_withstand_moment_in_newton_metres_is_read_back_as_the_config_reads_it()
     assert r.exit_code in (0, 3), r.stderr
     box = json.loads(r.stdout)["box"]
     assert box["moment_Nm"] == pytest.approx([-0.01, 0.02], rel=1e-12)
+
+
+@pytest.mark.parametrize("width", [40, 60, 80, 100, 140])
+@pytest.mark.parametrize("args", [["--angles", "100:130:10"],
+                                  ["--load-angle", "170:190", "--force", "2:5", "--moment", "-0.01:0.01"]],
+                         ids=["sweep", "box"])
+def test_no_cell_is_cropped_at_any_width_and_numbers_stay_whole_where_the_table_can_fit(width, args):
+    """A review read μ = 1.9278… off an 80-column table whose cell was 1.92789e-17: rich crops a column it
+    narrows.  Every cell's text must be on the screen — whole on one line where headings broken at their
+    spaces let the table fit, else folded over lines, never cut to "…"."""
+    def run(w):
+        res = CliRunner().invoke(app, ["require", str(ROOT / "configs" / "three_link_si.toml"), *args],
+                                 env={"COLUMNS": str(w), "NO_COLOR": "1"})
+        assert res.exit_code == 0, res.output
+        return res.stdout
+
+    def body(text):  # the characters of the cells: every line after the table's rule, blanks aside
+        lines = text.splitlines()
+        rule = next(k for k, line in enumerate(lines) if "━" in line)
+        return sorted("".join(lines[rule + 1:]).replace(" ", ""))
+
+    out, wide = run(width), run(400)
+    assert "…" not in out.replace(" … ", "")  # a range's own " … " is text, not a crop
+    assert max(len(line) for line in out.splitlines()) <= width
+    assert body(out) == body(wide)  # every character of every cell is on the screen
+    if width >= 80 and args[0] == "--angles":  # it fits with its headings over two lines: numbers whole
+        assert "7.24647e-17" in out and "100.000°" in out and "0.0883602" in out

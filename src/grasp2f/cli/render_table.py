@@ -16,6 +16,7 @@ from __future__ import annotations
 
 __all__ = ["emit", "glue", "to_rich", "render_lines"]
 
+import dataclasses
 import re
 import sys
 from itertools import pairwise
@@ -27,7 +28,7 @@ from rich.padding import Padding
 from rich.table import Table as RichTable
 from rich.text import Text
 
-from .tables import NB, Item, Line, Table, heads, text_rows
+from .tables import NB, Item, Line, Row, Table, heads, text_rows
 
 if TYPE_CHECKING:
     from rich.console import Console, JustifyMethod
@@ -78,11 +79,12 @@ def to_rich(t: Table, no_wrap: bool = True, rows=None) -> RichTable:
                   title_justify="left",
                   caption=Text(glue(t.caption), style="table.caption") if t.caption else None,
                   caption_justify="left")
-    for head, numeric, style in _columns(t):
-        r.add_column(Text(head), justify="right" if numeric else "left", style=style or None,
-                     no_wrap=numeric and no_wrap)
     bound = [bool(c.bound) for c in t.columns]
     keep = glue if no_wrap else str  # a table that cannot fit breaks its numbers rather than crop them
+    for head, numeric, style in _columns(t):
+        # a table too wide for the terminal folds a number (or a word) onto more lines, never crops it to "…"
+        r.add_column(Text(head), justify="right" if numeric else "left", style=style or None,
+                     no_wrap=numeric and no_wrap, overflow="fold")
     for row in t.rows if rows is None else rows:
         cells: list[Text] = []
         for c, b in zip(row.cells, bound):
@@ -93,6 +95,41 @@ def to_rich(t: Table, no_wrap: bool = True, rows=None) -> RichTable:
     return r
 
 
+def _without_empty_text(t: Table) -> Table:
+    """``t`` without its text columns that are empty in every row (a "note" column with nothing to say takes
+    no width from the numbers)."""
+    keep = [j for j, c in enumerate(t.columns)
+            if c.numeric or not t.rows or any(r.cells[j].shown or r.cells[j].bound for r in t.rows)]
+    if len(keep) == len(t.columns):
+        return t
+    rows = [Row([r.cells[j] for j in keep], r.style, r.key) for r in t.rows]
+    return dataclasses.replace(t, columns=[t.columns[j] for j in keep], rows=rows)
+
+
+def _stacked_heads(t: Table, rows: list[list[str]]) -> Table:
+    """``t`` with each number column's heading broken at its spaces onto lines no wider than its widest cell
+    (or its longest word): ``torque (N·m)`` over ``0.0883602`` as ``torque`` / ``(N·m)``."""
+    widest: list[int] = [0] * len(heads(t))
+    for r in rows:
+        for j, x in enumerate(r):
+            widest[j] = max(widest[j], cell_len(x))
+    cols, j = [], 0
+    for c in t.columns:
+        if c.numeric:
+            words = c.head.split(" ")
+            room = max([widest[j]] + [cell_len(w) for w in words])
+            lines = [words[0]]
+            for w in words[1:]:
+                if cell_len(lines[-1]) + 1 + cell_len(w) <= room:
+                    lines[-1] += " " + w
+                else:
+                    lines.append(w)
+            c = dataclasses.replace(c, head="\n".join(lines))
+        cols.append(c)
+        j += 1 + bool(c.bound)
+    return dataclasses.replace(t, columns=cols)
+
+
 def _line(it: Line) -> Text:
     text = Text.assemble(*((text, _LINE[style]) for text, style in it.parts))
     text.plain = glue(text.plain)  # the same length: the styles stay where they were
@@ -101,7 +138,7 @@ def _line(it: Line) -> Text:
 
 def _fits(t: Table, width: int, rows: list[list[str]]) -> bool:
     """Whether the table fits ``width`` with no cell wrapped (rich's widest measurement of it)."""
-    widths = [cell_len(h) for h in heads(t)]
+    widths = [max(cell_len(x) for x in h.split("\n")) for h in heads(t)]
     for r in rows:
         for j, x in enumerate(r):
             n = cell_len(x)
@@ -118,8 +155,13 @@ def render_lines(con: Console, items: list[Item]) -> list[str]:
         if isinstance(it, Line):
             text = _capture(con, _line(it))
         else:
+            it = _without_empty_text(it)
             rows = list(text_rows(it))
             no_wrap = _fits(it, con.width, rows)  # numbers are not broken over lines unless the table cannot fit so
+            if not no_wrap:  # headings over two or more lines first (they are words; numbers are not)
+                stacked = _stacked_heads(it, rows)
+                if _fits(stacked, con.width, rows):
+                    it, no_wrap = stacked, True
             if no_wrap:
                 rows = [[glue(x) for x in r] for r in rows]
             fast = (_fast_lines(con, it, rows, no_wrap) if len(it.rows) > FAST_ROWS and con.color_system is None
