@@ -245,3 +245,46 @@ def test_no_cell_is_cropped_at_any_width_and_numbers_stay_whole_where_the_table_
     assert body(out) == body(wide)  # every character of every cell is on the screen
     if width >= 80 and args[0] == "--angles":  # it fits with its headings over two lines: numbers whole
         assert "7.24647e-17" in out and "100.000°" in out and "0.0883602" in out
+
+
+_CYL2 = """[units]
+system = "si"
+[object]
+radius = 0.03
+[hand]
+palm_width = 0.07
+object_height = 0.08
+finger1 = [0.07, 0.06]
+finger2 = [0.07, 0.06]
+[limits]
+friction = 0.7
+crush = 40.0
+torque = 0.5
+[load]
+mass = 0.4
+[optimize]
+index = "{index}"
+squeeze_max = 15.0
+"""
+
+
+@pytest.mark.parametrize("index", ["force_band", "disturbance_radius", "alpha_band"])
+def test_every_optimum_as_shown_holds_when_typed_back(tmp_path, index):
+    """A new user typed back the runner-up ``167.882°, 0 N`` of ``optimize --index force_band`` and it failed:
+    that optimum is the end of the clearance family's θ-set (167.8819…°), which the nearest rounding left.
+    Every θ and λ (λ' and N) an optimize table shows, typed back into evaluate, holds."""
+    from grasp2f import evaluate
+    from grasp2f.cli import documents
+    from grasp2f.config import load_config
+
+    cfg = tmp_path / "cyl2.toml"
+    cfg.write_text(_CYL2.format(index=index))
+    spec = load_config(cfg)
+    (table,) = [t for t in documents.optimize(spec).tables() if hasattr(t, "rows")]
+    ld = spec.load
+    assert len(table.rows) >= (2 if index == "force_band" else 1)  # force_band: the runner-up at the end
+    for row in table.rows:
+        theta = float(row.cells[1].nums[0].text.rstrip("°"))
+        lam, lam_n = row.cells[2].nums[0].text, row.cells[2].nums[1].text
+        for squeeze in (float(lam), float(lam_n.split()[0]) / spec.force_scale):
+            assert evaluate(spec.problem, theta, squeeze, ld.angle_deg, ld.force, ld.moment).holds, (theta, squeeze)

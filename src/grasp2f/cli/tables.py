@@ -761,12 +761,15 @@ def optimize_tables(spec, res) -> list[Item]:
     t = Table("optimize", "optimize", f"Best grasps by {res.index} ({most})",
               [Column("", csv="grasp"), Column("θ", True), Column("λ'", True), Column(res.index, True),
                Column("active constraints")],
-              caption="active constraints: those at their limit at that grasp, which bound the index "
-              "(none: no constraint is at its limit there)")
+              caption="active constraints: those that bound the index at that grasp — for the disturbance "
+              "radius the rows nearest the nominal load (the largest load change withstood reaches them first) and "
+              "any at zero margin; for a band, those at its two ends (none: nothing bounds it)")
     for n, o in enumerate([res.best] + list(res.others)):
         p = "best" if n == 0 else f"others/{n - 1}"
-        t.add("best" if n == 0 else f"local {n}", Cell((Num(deg(o.angle_deg), o.angle_deg, f"{p}/angle_deg"),)),
-              Cell(_force_nums(spec, o.squeeze, f"{p}/squeeze", f"{p}/squeeze_N")),
+        s_th, s_lam = _holding_rounding(spec, o.angle_deg, o.squeeze)
+        t.add("best" if n == 0 else f"local {n}",
+              Cell((Num(deg(o.angle_deg, s_th), o.angle_deg, f"{p}/angle_deg"),)),
+              Cell(_force_nums(spec, o.squeeze, f"{p}/squeeze", f"{p}/squeeze_N", s_lam, 0)),
               Cell((Num(val(o.value), _json(o.value), f"{p}/value"),)), compact(o.active, "none"),
               style="all" if n == 0 else "")
     if res.posture_deg is not None:
@@ -777,6 +780,30 @@ def optimize_tables(spec, res) -> list[Item]:
         return [line(f"Posture chosen: γ = {deg(g)} ({who}: the distal link at γ from the inward "
                      "contact normal)"), t]
     return [t]
+
+
+def _holding_rounding(spec, angle_deg: float, squeeze: float) -> tuple[int, int]:
+    """The rounding sides (as in :func:`inward`) of θ and λ' under which the grasp as shown still holds.
+
+    An optimum often sits at the end of a family's θ-set (the clearance ends where the force band is
+    widest): rounded to the nearest, its θ can fall outside, and the grasp a user types back fails.  The
+    nearest rounding is kept where it holds, else the first of the others that holds under the nominal
+    load (evaluate's verdict on the shown numbers; with SI configs the shown newtons too); nearest if none.
+    """
+    from ..evaluate import evaluate
+
+    ld = spec.load
+    for s_th in (0, -1, 1):
+        for s_lam in (0, -1, 1):
+            th = float(inward(angle_deg, ".3f", s_th))
+            lams = [float(val(squeeze, s_lam))]
+            if spec.is_si and math.isfinite(squeeze):
+                lams.append(float(val(spec.force_N(squeeze), s_lam, True)) / spec.force_scale)  # typed back in N
+            if not 0.0 < th < 180.0 or min(lams) < 0.0:
+                continue
+            if all(bool(evaluate(spec.problem, th, lam, ld.angle_deg, ld.force, ld.moment).holds) for lam in lams):
+                return s_th, s_lam
+    return 0, 0
 
 
 def adaptive_tables(spec, bands, squeeze_max) -> list[Item]:
