@@ -321,7 +321,8 @@ class LoadSection(BaseModel):
     """``[load]``: the nominal external load."""
 
     model_config = _STRICT
-    angle_deg: Number = Field(180.0, description="α, from +y_o counter-clockwise to the force, degrees (any real)")
+    angle_deg: Number = Field(180.0, description="α, from +y_o counter-clockwise to the force, degrees (any real); "
+                              "object frame: with a chord tilt ψ, straight down the palm is 180 − ψ")
     moment: Number = Field(0.0, description="M* (normalized) or M in N·m (si), counter-clockwise positive")
     force: Positive | None = Field(None, description="si only: F_nom in N (or give mass)")
     mass: Positive | None = Field(None, description="si only: object mass in kg, F_nom = mass × gravity")
