@@ -200,3 +200,24 @@ def test_the_thesis_hand_at_90_holds_both_vertical_loads():
     assert bool(evaluate(spec, 90.0, 1.0, 0.0).holds) and bool(evaluate(spec, 90.0, 1.0, 180.0).holds)
     assert band.contains(0.0) and band.contains(180.0) and band.contains(360.0)
     assert not band.contains(90.0) and not band.contains(1e-9) and not band.contains(180.0 + 1e-9)
+
+
+@pytest.mark.parametrize("cfg", ["whalen1988.toml", "three_link_si.toml", "tilted_chord.toml", "can_si.toml"])
+def test_many_loads_certified_together_give_each_load_alone(cfg):
+    """``load_tolerances`` (a move's samples, ``motion --plot``) certifies all loads' band ends in one pass per
+    round: each result is ``load_tolerance`` of that load alone — every band, binding and deviation — and the
+    ends hold by evaluate's verdict (the nominal failures too)."""
+    from grasp2f import load_tolerances
+
+    p = load_config(Path(__file__).resolve().parents[1] / "configs" / cfg).problem
+    rng = np.random.default_rng(len(cfg))
+    loads = [Load(float(a), float(f), float(m))
+             for a, f, m in zip(rng.uniform(0, 360, 25), rng.uniform(0, 3, 25), rng.uniform(-0.5, 0.5, 25))]
+    loads.append(Load(170.0, 1.0, 0.0))
+    many = load_tolerances(p, 110.9, 0.75, loads)
+    assert len(many) == len(loads)
+    for got, ld in zip(many, loads):
+        assert repr(got) == repr(load_tolerance(p, 110.9, 0.75, ld))
+    assert any(r.violated for r in many)  # loads the grasp fails at nominally are in the batch too
+    assert any(len(r.force.band) for r in many)
+    assert load_tolerances(p, 110.9, 0.75, []) == []

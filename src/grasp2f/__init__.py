@@ -50,7 +50,7 @@ _WHERE = {
     "require": ("LeastLimit", "RequireResult", "Requirement", "require", "require_box"),
     "squeeze": ("SqueezeInterval", "squeeze_function", "squeeze_interval", "squeeze_range"),
     "tolerance": ("AdaptiveBand", "LoadBand", "ToleranceResult", "adaptive_tolerance", "load_envelope",
-                  "load_tolerance"),
+                  "load_tolerance", "load_tolerances"),
     "trajectory": ("Trajectory", "iter_trajectory", "read_trajectory", "spool_trajectory"),
     "withstand": ("WithstandResult", "withstand"),
     "config": ("Spec", "load_config", "parse_config"),
@@ -62,7 +62,8 @@ __all__ = [
     "GraspProblem", "Hand", "Load", "NOMINAL_LOAD", "as_problem",
     "Spec", "load_config", "parse_config",
     "feasible_angles", "feasible_angles_many", "FeasibleResult",
-    "load_tolerance", "ToleranceResult", "LoadBand", "adaptive_tolerance", "AdaptiveBand", "load_envelope",
+    "load_tolerance", "load_tolerances", "ToleranceResult", "LoadBand", "adaptive_tolerance", "AdaptiveBand",
+    "load_envelope",
     "evaluate", "Evaluation",
     "squeeze_range", "squeeze_interval", "squeeze_function", "SqueezeInterval",
     "withstand", "WithstandResult",
@@ -142,6 +143,14 @@ if TYPE_CHECKING:  # static checkers see the eager imports
     )
     from .require import LeastLimit, Requirement, RequireResult, require, require_box
     from .squeeze import SqueezeInterval, squeeze_function, squeeze_interval, squeeze_range
-    from .tolerance import AdaptiveBand, LoadBand, ToleranceResult, adaptive_tolerance, load_envelope, load_tolerance
+    from .tolerance import (
+        AdaptiveBand,
+        LoadBand,
+        ToleranceResult,
+        adaptive_tolerance,
+        load_envelope,
+        load_tolerance,
+        load_tolerances,
+    )
     from .trajectory import Trajectory, iter_trajectory, read_trajectory, spool_trajectory
     from .withstand import WithstandResult, withstand

@@ -23,6 +23,7 @@ many (θ, λ') at once, as arrays (what :func:`grasp2f.optimize` searches).
 from __future__ import annotations
 
 __all__ = [
+    "load_tolerances",
     "VARIABLES",
     "ALPHA_DOMAIN",
     "FORCE_DOMAIN",
@@ -321,66 +322,123 @@ def load_tolerance(
     >>> round(res.force.band.intervals[0].hi, 9), res.force.band.intervals[0].hi_binding
     (2.242640687, ('crush contact 1', 'crush contact 2'))
     """
+    return load_tolerances(problem, angle_deg, squeeze, (check_load(load),), vary, zero_rtol=zero_rtol,
+                           merge_tol=merge_tol)[0]
+
+
+def load_tolerances(
+    problem: GraspProblem,
+    angle_deg: float,
+    squeeze: float,
+    loads,
+    vary=VARIABLES,
+    *,
+    zero_rtol: float = 1e-12,
+    merge_tol: float = 1e-9,
+) -> list[ToleranceResult]:
+    """:func:`load_tolerance` of one grasp (θ, λ') around each of several nominal loads, certified together.
+
+    The grasp's row coefficients are found once; each load's bands are the
+    closed forms of :func:`load_tolerance`, and their ends are checked by the
+    verdict of :func:`~grasp2f.evaluate` for all loads in one pass per round
+    (a move's samples: ``grasp2f motion --plot``).  Each result is the one
+    :func:`load_tolerance` gives for that load alone.
+
+    Parameters
+    ----------
+    problem, angle_deg, squeeze, vary, zero_rtol, merge_tol
+        As for :func:`load_tolerance`.
+    loads : sequence of Load
+        The nominal loads (α0, F*0, M*0).
+
+    Returns
+    -------
+    list of ToleranceResult
+        One per load, in order.
+
+    Raises
+    ------
+    ModelError
+        Any argument outside its range, named in the message.
+    """
     problem = as_problem(problem)
     vary = check_names(vary, "vary", VARIABLES, "load variable")
-    angle_deg, squeeze, load = check_theta(angle_deg), check_squeeze(squeeze), check_load(load)
+    angle_deg, squeeze = check_theta(angle_deg), check_squeeze(squeeze)
+    loads = [check_load(ld) for ld in loads]
     zero_rtol, merge_tol = check_rtol(zero_rtol, "zero_rtol"), check_rtol(merge_tol, "merge_tol")
+    if not loads:
+        return []
     rows = constraints_of(problem)
     mm = margin_model(problem, math.radians(angle_deg))
-    lam = float(squeeze)
-    raw = [_band_sets(var, rows, mm, lam, load, zero_rtol, merge_tol) for var in vary]
-    certified = _certified(problem, float(angle_deg), lam, load, vary, rows, raw, merge_tol)
-    bands = {}
-    for var, (by_name, by_family, combined) in zip(vary, certified):
-        nominal = {"alpha": load.angle_deg % 360.0, "force": float(load.force), "moment": float(load.moment)}[var]
-        dev = _alpha_deviation(combined, load.angle_deg) if var == "alpha" else None
-        if dev is not None and dev.width < 360.0:
-            dev = _certified_deviation(problem, float(angle_deg), lam, load, dev)
-        bands[var] = LoadBand(var, nominal, combined, by_family, by_name, dev)
-    nominal_ev = evaluate(problem, float(angle_deg), lam, load.angle_deg, load.force, load.moment)
+    lam, th = float(squeeze), float(angle_deg)
+    raw = [[_band_sets(var, rows, mm, lam, ld, zero_rtol, merge_tol) for ld in loads] for var in vary]
+    certified = {var: _certified(problem, th, lam, loads, var, rows, sets, merge_tol) for var, sets in zip(vary, raw)}
+    al0 = np.array([float(ld.angle_deg) for ld in loads])
+    f0 = np.array([float(ld.force) for ld in loads])
+    m0 = np.array([float(ld.moment) for ld in loads])
+    devs: dict[int, Interval | None] = {}
+    if "alpha" in vary:
+        for i, (_, _, combined) in enumerate(certified["alpha"]):
+            devs[i] = _alpha_deviation(combined, loads[i].angle_deg)
+        _certify_deviations(problem, th, lam, al0, f0, m0, devs)
+    nominal_ev = evaluate(problem, th, lam, al0, f0, m0)
     with np.errstate(invalid="ignore"):
-        violated = tuple(nm for nm, ok in zip(nominal_ev.names, nominal_ev.margins >= 0.0) if not ok)
+        holds_at = nominal_ev.margins >= 0.0
     geo = [(row, mm.reach[k - mm.n_load]) for k, row in enumerate(rows) if row.family in GEOMETRIC]
-    return ToleranceResult(
-        angle_deg=float(angle_deg), squeeze=lam, load=load,
-        reachable=all(bool(m >= 0) for row, m in geo if row.family == "reach"),
-        clear=all(bool(m >= 0) for row, m in geo if row.family == "clearance"),
-        violated=violated, alpha=bands.get("alpha"), force=bands.get("force"), moment=bands.get("moment"),
-    )
+    reachable = all(bool(m >= 0) for row, m in geo if row.family == "reach")
+    clear = all(bool(m >= 0) for row, m in geo if row.family == "clearance")
+    out = []
+    for i, load in enumerate(loads):
+        bands = {}
+        for var in vary:
+            by_name, by_family, combined = certified[var][i]
+            nominal = {"alpha": load.angle_deg % 360.0, "force": float(load.force), "moment": float(load.moment)}[var]
+            bands[var] = LoadBand(var, nominal, combined, by_family, by_name, devs.get(i) if var == "alpha" else None)
+        violated = tuple(nm for nm, ok in zip(nominal_ev.names, holds_at[i]) if not ok)
+        out.append(ToleranceResult(
+            angle_deg=th, squeeze=lam, load=load, reachable=reachable, clear=clear, violated=violated,
+            alpha=bands.get("alpha"), force=bands.get("force"), moment=bands.get("moment")))
+    return out
 
 
-def _certified_deviation(problem: GraspProblem, angle_deg: float, lam: float, load: Load,
-                         dev: Interval) -> Interval | None:
-    """The α deviation with its ends checked by the verdict at α0 + deviation, as a user adds them up."""
+def _certify_deviations(problem: GraspProblem, angle_deg: float, lam: float, al0, f0, m0,
+                        devs: dict[int, Interval | None]) -> None:
+    """Each α deviation (narrower than the circle) with its ends checked by the verdict at α0 + deviation, as a
+    user adds them up; in place (None where nothing of it holds)."""
     from .certify import certify_sets
 
-    def holds(_, d):
-        return evaluate(problem, angle_deg, lam, load.angle_deg + d, load.force, load.moment).holds
+    todo = [(i, d) for i, d in devs.items() if d is not None and d.width < 360.0]
+    if not todo:
+        return
+    which = [i for i, _ in todo]
+    sel = np.array(which, int)
 
-    got = certify_sets([IntervalSet((dev,), (-math.inf, math.inf))], holds, grow=0)[0]
-    return got.intervals[0] if len(got) == 1 else None
+    def holds(k, d):
+        j = sel[np.asarray(k, int)]
+        return evaluate(problem, angle_deg, lam, al0[j] + d, f0[j], m0[j]).holds
+
+    got = certify_sets([IntervalSet((d,), (-math.inf, math.inf)) for _, d in todo], holds, grow=0)
+    for i, g in zip(which, got):
+        devs[i] = g.intervals[0] if len(g) == 1 else None
 
 
-def _loads_at(var: str, pts, load: Load) -> tuple:
-    """(α, F*, M*): the nominal ``load`` with variable ``var`` set to the array ``pts``."""
-    al, f, m = float(load.angle_deg), float(load.force), float(load.moment)
-    return (pts if var == "alpha" else al, pts if var == "force" else f, pts if var == "moment" else m)
-
-
-def _certified(problem: GraspProblem, angle_deg: float, lam: float, load: Load, vary, rows, raw, merge_tol: float):
-    """The bands checked at their ends by the verdict of :func:`~grasp2f.evaluate` (one group per variable)."""
+def _certified(problem: GraspProblem, angle_deg: float, lam: float, loads, var: str, rows, sets, merge_tol: float):
+    """One variable's bands around each load, checked at their ends by the verdict of :func:`~grasp2f.evaluate`
+    (one group per load, all loads evaluated together)."""
     from .certify import certify_groups
 
-    out = []
-    for var, sets in zip(vary, raw):  # one variable at a time: each has its own domain
-        def margins_ok(group, pts, var=var):
-            al, f, m = _loads_at(var, pts, load)
-            ev = evaluate(problem, angle_deg, lam, al, f, m)
-            with np.errstate(invalid="ignore"):
-                return ev.margins >= 0.0
+    base = {"alpha": np.array([float(ld.angle_deg) for ld in loads]),
+            "force": np.array([float(ld.force) for ld in loads]),
+            "moment": np.array([float(ld.moment) for ld in loads])}
 
-        out += certify_groups([sets], rows, margins_ok, DOMAINS[var], merge_tol)
-    return out
+    def margins_ok(group, pts):
+        g = np.asarray(group, int)
+        al, f, m = (pts if v == var else base[v][g] for v in ("alpha", "force", "moment"))
+        ev = evaluate(problem, angle_deg, lam, al, f, m)
+        with np.errstate(invalid="ignore"):
+            return ev.margins >= 0.0
+
+    return certify_groups(sets, rows, margins_ok, DOMAINS[var], merge_tol)
 
 
 def _check_vary(vary) -> tuple[str, ...]:

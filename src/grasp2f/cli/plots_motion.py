@@ -117,14 +117,14 @@ def motion_figure(spec: Spec, fig: Figure, result: MotionResult | None = None, *
 
 
 def _tolerance_bands(spec: Spec, result: MotionResult, s: MotionBlock, idx: np.ndarray) -> dict[str, list[Band]]:
-    """Per load variable, the exact tolerable band (:func:`~grasp2f.load_tolerance`) at each sample in ``idx``."""
+    """Per load variable, the exact tolerable band (:func:`~grasp2f.load_tolerance`) at each sample in ``idx``
+    (all samples certified together: :func:`~grasp2f.load_tolerances`)."""
     from ..problem import Load
-    from ..tolerance import load_tolerance
+    from ..tolerance import load_tolerances
 
     bands: dict[str, list[Band]] = {"alpha": [], "force": [], "moment": []}
-    for j in idx:
-        tol = load_tolerance(spec.problem, result.angle_deg, result.squeeze,
-                             Load(float(s.alpha_deg[j]), float(s.force[j]), float(s.moment[j])))
+    loads = [Load(float(s.alpha_deg[j]), float(s.force[j]), float(s.moment[j])) for j in idx]
+    for tol in load_tolerances(spec.problem, result.angle_deg, result.squeeze, loads):
         for var in bands:
             bands[var].append(getattr(tol, var).band.as_lists())
     return bands
