@@ -536,15 +536,16 @@ def _quality(spec, fig, n_theta=180, n_lam=61):
     lams = np.linspace(0, lam_max, n_lam)
     T, L = np.meshgrid(th, lams, indexing="ij")
     R, _ = disturbance_radius(p, T, L, load.angle_deg, load.force, load.moment)
-    Rshow = np.where(np.isfinite(R), R, np.nan) * u.force
+    # the radius as the tables give it: a distance in (F*, M*) space, unitless (forces / F_nom, moments /
+    # (r F_nom)); in newtons it would mix forces with moments over r
+    Rshow = np.where(np.isfinite(R), R, np.nan)
     ax = fig.subplots()
     ax.set_facecolor("0.82")  # where the map has no value: the hand cannot take the grasp
     finite = Rshow[np.isfinite(Rshow)]
-    top = max(float(finite.max()), 0.1 * u.force) if finite.size else u.force
+    top = max(float(finite.max()), 0.1) if finite.size else 1.0
     im = ax.pcolormesh(T, L * u.force, np.clip(Rshow, -top, None), shading="auto", cmap="viridis", vmin=-top,
                        vmax=top)
-    unit = "N" if u.si else "F_nom units"
-    fig.colorbar(im, ax=ax, label=f"disturbance radius ({unit}; negative: fails, clipped)")
+    fig.colorbar(im, ax=ax, label="disturbance radius (unitless, as in the tables; negative: fails, clipped)")
     boundary = dict(colors=LIMIT, linewidths=1.5)
     if finite.size and finite.max() > 0 and finite.min() < 0:
         cs = ax.contour(T, L * u.force, Rshow, levels=[0.0], **boundary)
