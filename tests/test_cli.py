@@ -444,3 +444,18 @@ def test_check_takes_several_configs(tmp_path):
     bad.write_text("[object]\nradius = -1\n")
     r = run("check", CFG, str(bad))
     assert r.exit_code == 2 and f"ok: {CFG} is valid" in r.stderr and f"error: {bad}" in r.stderr
+
+
+@pytest.mark.parametrize("args, keys", [
+    (["--vary", "alpha", "--vary", "force"], ["alpha", "force"]),
+    (["--vary", "moment", "--vary", "alpha", "--vary", "moment"], ["alpha", "moment"]),
+    (["--vary", "force"], ["force"]),
+    ([], ["alpha", "force", "moment"]),
+    (["--vary", "all", "--vary", "force"], ["alpha", "force", "moment"]),
+], ids=["two", "repeated-and-reordered", "one", "default", "all-wins"])
+def test_vary_may_be_repeated(args, keys):
+    """A new user wrote ``--vary alpha --vary force`` and got only the force band: each one given is varied."""
+    res = CliRunner().invoke(app, ["tolerance", str(CFG), *args, "--json"])
+    assert res.exit_code == 0, res.output
+    doc = json.loads(res.stdout)
+    assert [k for k in ("alpha", "force", "moment") if k in doc] == keys

@@ -149,7 +149,10 @@ def feasible(
 @output_options()
 def tolerance(
     configs: ConfigsArg = None,
-    vary: Annotated[Vary, typer.Option("--vary", help="Which load variable to vary.")] = Vary.all,
+    vary: Annotated[list[Vary] | None, typer.Option(
+        "--vary", metavar="alpha|force|moment|all",
+        help="Which load variable to vary; repeat for several (--vary alpha --vary force); default all.")
+    ] = None,
     angle: AngleOpt = None, squeeze: SqueezeOpt = None, load_angle: LoadAngleOpt = None, moment: MomentOpt = None,
     adaptive: Annotated[bool, typer.Option(
         "--adaptive", help="Also give the bands when λ' may be re-chosen for each load.")] = False,
@@ -162,8 +165,10 @@ def tolerance(
 
     def work(spec):
         lam_max = squeeze_max_of(spec, squeeze_max, default=math.inf)
-        return documents.tolerance(spec, None if vary is Vary.all else (vary.value,), adaptive=adaptive,
-                                   squeeze_max=lam_max)
+        chosen = {v.value for v in vary or ()}
+        which = None if not chosen or Vary.all.value in chosen else tuple(
+            v.value for v in Vary if v.value in chosen)  # in the bands' own order, each once
+        return documents.tolerance(spec, which, adaptive=adaptive, squeeze_max=lam_max)
 
     run(configs, work, output, opts=grasp_overrides(angle, squeeze, load_angle, moment))
 
