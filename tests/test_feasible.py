@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -164,3 +165,55 @@ def test_touching_from_outside_gives_a_single_point():
     assert len(pts) == 1 and pts[0][1] - pts[0][0] < 2e-6
     assert_allclose(np.mean(pts[0]), 90.0, atol=1e-9)
     assert res.constraints["unisense contact 2"].is_empty is False
+
+
+_OFFSET_HAND = """[units]
+system = "si"
+[object]
+shape = "ellipse"
+semi_axes = [0.035, 0.025]
+[hand]
+palm_width = 0.06
+object_height = 0.085
+finger1 = [0.055, 0.045, 0.025]
+finger2 = [0.055, 0.045, 0.025]
+tip_radius = [0.004, 0.005]
+link_width = 0.010
+object_offset = 0.004
+posture_deg = 10.0
+joint_limits_deg = [[15, 170], [-150, 10], [-70, 70], [10, 165], [-10, 150], [-70, 70]]
+[limits]
+friction = 0.5
+crush = 30.0
+torque = [0.8, 0.5, 0.15, 0.8, 0.5, 0.15]
+[load]
+mass = 0.3
+"""
+
+
+@pytest.mark.parametrize("cfg", ["offset_hand", "three_link_si.toml"])
+def test_a_reach_binding_names_only_a_finger_whose_reach_ends_there(tmp_path, cfg):
+    """A new user's hand with its object off the midline: finger 1 reaches from 71.42°, finger 2 from 75.92°,
+    and the pair clearance rows (which need both fingers) were said to end by "reach fingers 1, 2" at 75.92°.
+    Every end bound by "reach finger i" is an end of finger i's own reach set."""
+    from grasp2f import feasible_angles, load_config
+
+    path = tmp_path / "hand.toml"
+    if cfg == "offset_hand":
+        path.write_text(_OFFSET_HAND)
+    else:
+        path = Path(__file__).resolve().parents[1] / "configs" / cfg
+    spec = load_config(path)
+    seen = 0
+    for lam in (0.3, 0.68, 2.0):
+        res = feasible_angles(spec.problem, lam, spec.load)
+        sets = {**res.constraints, **res.families}
+        for name, s in sets.items():
+            for iv in s.intervals:
+                for x, bind in ((iv.lo, iv.lo_binding), (iv.hi, iv.hi_binding)):
+                    for b in bind:
+                        if b.startswith("reach finger") and name != b:
+                            ends = [e for v in res.constraints[b].intervals for e in (v.lo, v.hi)]
+                            assert min(abs(e - x) for e in ends) <= 1e-9 * max(1.0, x), (name, x, b, ends)
+                            seen += 1
+    assert seen > 0

@@ -261,18 +261,30 @@ def _margin_columns(problem: GraspProblem, q: np.ndarray, K: int):
 
 def _assemble(rows, pieces, merge_tol: float) -> dict:
     """Per-row pieces → labelled interval sets, one per constraint name."""
+    reach_ends: dict[str, list[float]] = {}  # each finger's reach row: the θ where its pieces end
+    for row, ps in zip(rows, pieces):
+        if row.family == "reach":
+            reach_ends.setdefault(row.name, []).extend(
+                x for p in ps for x, r in ((p.lo, p.lo_root), (p.hi, p.hi_root)) if r)  # a finger has two rows
+
+    def unreached(names: tuple[str, ...], x: float) -> tuple[str, ...]:
+        """Of a row's fingers' reach rows, those that end at x (a pair row: the finger that stops reaching)."""
+        tol = merge_tol * max(1.0, abs(x))
+        hit = tuple(n for n in names if any(abs(e - x) <= tol for e in reach_ends.get(n, ())))
+        return hit or names
+
     sets = []
     for row, ps in zip(rows, pieces):
         # a torque or clearance row ends where its finger stops reaching: reach binds there
-        def label(root, nan, row=row):
-            return (row.undefined_binding if nan else (row.name,)) if root else ()
+        def label(root, nan, x, row=row):
+            return (unreached(row.undefined_binding, x) if nan else (row.name,)) if root else ()
 
         ivs = [
             Interval(
                 p.lo if p.lo_root else THETA_DOMAIN[0],
                 p.hi if p.hi_root else THETA_DOMAIN[1],
-                label(p.lo_root, p.lo_nan),
-                label(p.hi_root, p.hi_nan),
+                label(p.lo_root, p.lo_nan, p.lo),
+                label(p.hi_root, p.hi_nan, p.hi),
             )
             for p in ps
         ]
