@@ -179,3 +179,21 @@ def test_sweep_grid_values_are_the_decimals_written():
     r = runner.invoke(app, ["sweep", CFG, "--set", "limits.friction=0.2:1.5:0.1", "--command", "feasible"])
     assert r.exit_code == 0
     assert [json.loads(x)["set"]["limits.friction"] for x in r.stdout.splitlines()][1] == 0.3
+
+
+def test_sweep_records_of_an_si_config_carry_the_newtons_the_commands_give():
+    """A new user's SI sweep gave F*, M* and λ' only, next to `set` values in newtons: an SI config's
+    tolerance and feasible records carry the commands' own SI twins (tolerance --json band_N / band_Nm,
+    feasible's squeezes in N as configured); a normalised config's records have none."""
+    si = str(ROOT / "configs" / "can_si.toml")
+    rec = next(iter(sweep(si, [parse_set("limits.friction=0.5")], "tolerance")))
+    spec = grasp2f.load_config(si)
+    own = json.loads(runner.invoke(app, ["tolerance", si, "--json"], env={"NO_COLOR": "1"}).stdout)
+    base = next(iter(sweep(si, [parse_set("limits.friction=" + repr(spec.problem.friction[0]))], "tolerance")))
+    assert base["force_N"] == own["force"]["band_N"] and base["moment_Nm"] == own["moment"]["band_Nm"]
+    assert rec["force_N"] != base["force_N"]  # the override changed the band, and its newtons with it
+    feas = next(iter(sweep(si, [parse_set("limits.friction=0.5")], "feasible")))
+    assert_allclose([x["squeeze_N"] for x in feas["results"]], [spec.force_N(x["squeeze"]) for x in feas["results"]])
+    assert_allclose([x["squeeze_N"] for x in feas["results"]], [2.0, 6.0, 12.0], rtol=1e-12)  # as configured
+    plain = next(iter(sweep(CFG, [parse_set("limits.friction=0.5")], "tolerance")))
+    assert "force_N" not in plain and "moment_Nm" not in plain

@@ -398,14 +398,21 @@ def _slow_record(spec, command, base):
     from ..feasible import feasible_angles
     from ..tolerance import load_tolerance
 
+    from .render_json import _scaled
+
+    si = spec.is_si
     if command == "feasible":
         res = [feasible_angles(spec.problem, lam, spec.load) for lam in spec.feasible_squeezes]
-        return {"set": base, "results": [{"squeeze": r.squeeze, "feasible_deg": r.feasible.as_lists()} for r in res]}
+        return {"set": base, "results": [{"squeeze": r.squeeze, **({"squeeze_N": spec.force_N(r.squeeze)} if si else {}),
+                                          "feasible_deg": r.feasible.as_lists()} for r in res]}
     theta, lam = spec.need_grasp("sweep --command tolerance", angle="--set grasp.angle_deg=V1,V2,…",
                                  squeeze="--set grasp.squeeze=V1,V2,…")  # checked by _need_grasp already
     t = load_tolerance(spec.problem, theta, lam, spec.load)
     assert t.alpha is not None  # all three were asked for
     assert t.force is not None
     assert t.moment is not None
-    return {"set": base, "alpha_deg": t.alpha.band.as_lists(), "force": t.force.band.as_lists(),
-            "moment": t.moment.band.as_lists()}
+    rec = {"set": base, "alpha_deg": t.alpha.band.as_lists(), "force": t.force.band.as_lists(),
+           "moment": t.moment.band.as_lists()}
+    if si:  # as tolerance --json gives them: each end toward the inside, infinite ends null
+        rec.update(force_N=_scaled(t.force.band, spec.force_N), moment_Nm=_scaled(t.moment.band, spec.moment_Nm))
+    return rec
