@@ -397,13 +397,13 @@ def _fast(spec, command, fast, base, n_fast, chunk):
 def _slow_record(spec, command, base):
     from ..feasible import feasible_angles
     from ..tolerance import load_tolerance
-
     from .render_json import _scaled
 
     si = spec.is_si
     if command == "feasible":
         res = [feasible_angles(spec.problem, lam, spec.load) for lam in spec.feasible_squeezes]
-        return {"set": base, "results": [{"squeeze": r.squeeze, **({"squeeze_N": spec.force_N(r.squeeze)} if si else {}),
+        return {"set": base, "results": [{"squeeze": r.squeeze, **({"squeeze_N": spec.force_N(r.squeeze)} if si
+                                                                   else {}),
                                           "feasible_deg": r.feasible.as_lists()} for r in res]}
     theta, lam = spec.need_grasp("sweep --command tolerance", angle="--set grasp.angle_deg=V1,V2,…",
                                  squeeze="--set grasp.squeeze=V1,V2,…")  # checked by _need_grasp already
