@@ -364,7 +364,8 @@ def test_json_si_box_through_zero_and_tables():
     text = " ".join(r.stdout.split())
     assert "every load α ∈ [350°, 10°] (through 0°), F* ∈ [0.2, 0.6], M* = 0" in text
     assert "worst α worst F* binding" in text and "worst M*" not in text  # a column per side that varies
-    r = run(CAN, "--load-angle", "170:190", "--force", "0:6", "--moment", "-0.01:0.01")
+    r = cli.invoke(app, ["require", CAN, "--load-angle", "170:190", "--force", "0:6", "--moment", "-0.01:0.01"],
+                   env={"COLUMNS": "240"})  # wide enough for every heading on one line
     text = " ".join(r.stdout.split())
     assert r.exit_code == 0 and "F ∈ [0, 6] N, M ∈ [-0.01, 0.01] N·m" in text
     assert "worst α worst F (N) worst M (N·m) binding" in text
