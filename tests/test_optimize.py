@@ -358,3 +358,34 @@ def test_a_window_narrower_than_the_grid_is_found_from_the_exact_theta_sets():
     assert bool(evaluate(spec.problem, b.angle_deg, b.squeeze).holds)
     window = feasible_angles(spec.problem, b.squeeze).feasible
     assert any(iv.lo - 1e-9 <= b.angle_deg <= iv.hi + 1e-9 for iv in window.intervals) and window.measure() < 0.02
+
+
+def test_a_plateau_of_the_full_alpha_circle_is_held_at_its_middle_squeeze(tmp_path):
+    """A new user's alpha_band optimum sat at the low edge of the λ' range where the band is the whole circle:
+    typed back (rounded), the band had two 0.1° gaps.  The squeeze chosen is the plateau's middle: 5 % either
+    side of it the band is still 360°, and the plateau's ends (found here by bisection) are about equally far."""
+    from grasp2f import load_tolerance
+
+    cfg = tmp_path / "cyl2.toml"
+    cfg.write_text('[units]\nsystem = "si"\n[object]\nradius = 0.03\n[hand]\npalm_width = 0.07\n'
+                   'object_height = 0.08\nfinger1 = [0.07, 0.06]\nfinger2 = [0.07, 0.06]\n[limits]\n'
+                   'friction = 0.7\ncrush = 40.0\ntorque = 0.5\n[load]\nmass = 0.4\n[optimize]\nindex = "alpha_band"\n'
+                   'squeeze_max = 15.0\n')
+    spec = load_config(cfg)
+    res = optimize(spec.problem, "alpha_band", spec.load, squeeze_max=spec.optimize_squeeze_max)
+    th, lam = res.best.angle_deg, res.best.squeeze
+    assert res.best.value == 360.0
+
+    def full(x: float) -> bool:
+        return load_tolerance(spec.problem, th, x, spec.load, ("alpha",)).alpha.band.as_lists() == [[0.0, 360.0]]
+
+    assert full(lam) and full(0.95 * lam) and full(1.05 * lam)
+
+    def edge(inside: float, outside: float) -> float:
+        for _ in range(50):
+            mid = 0.5 * (inside + outside)
+            inside, outside = (mid, outside) if full(mid) else (inside, mid)
+        return inside
+
+    lo, hi = edge(lam, 0.0), edge(lam, spec.optimize_squeeze_max)
+    assert abs((lam - lo) - (hi - lam)) <= 0.02 * (hi - lo)

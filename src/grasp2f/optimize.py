@@ -366,7 +366,10 @@ def _band_best_squeeze(var: str, nudge_rtol: float = 1e-12, block: int = 64):
     still yields the point just inside it).
     Every candidate is evaluated by :func:`~grasp2f.tolerance.band_widths`
     and the best kept; an unbounded band (nothing limits F* or M* on one
-    side) is +inf, the largest value.  Grasp angles are taken
+    side) is +inf, the largest value.  Where several candidates are equally
+    best (a plateau: the whole circle of α, an unbounded band) the middle of
+    their range is taken if its band is as wide — the squeeze farthest from
+    where the band shrinks, not the plateau's edge.  Grasp angles are taken
     ``block`` at a time (memory only: O(block × K³) candidates × rows).
     """
     from .tolerance import FULL_RTOL, _load_terms, band_widths
@@ -413,6 +416,20 @@ def _band_best_squeeze(var: str, nudge_rtol: float = 1e-12, block: int = 64):
         first = order[np.r_[True, row[order][1:] != row[order][:-1]]] if len(order) else order
         value[live[row[first]]] = w[first]
         squeeze[live[row[first]]] = x[first]
+        # a plateau in λ' (the whole circle of α, an unbounded band: several candidates equally best): its middle,
+        # the squeeze farthest from where the band shrinks, where the middle is as good (checked)
+        best_w = np.full(m, -np.inf)
+        best_w[row[first]] = w[first]
+        tied = (w == best_w[row]) & np.isfinite(x)
+        lo_t, hi_t = np.full(m, np.inf), np.full(m, -np.inf)
+        np.minimum.at(lo_t, row[tied], x[tied])
+        np.maximum.at(hi_t, row[tied], x[tied])
+        wide = np.nonzero(hi_t > lo_t)[0]
+        if len(wide):
+            mid = 0.5 * (lo_t[wide] + hi_t[wide])
+            wm = band_widths(coef[live][wide], np.ones(len(wide), bool), mid[:, None], load, var)[:, 0]
+            ok = wm == best_w[wide]
+            squeeze[live[wide[ok]]] = mid[ok]
         return value, squeeze
 
     return best
