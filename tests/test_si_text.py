@@ -210,3 +210,21 @@ def test_a_large_ellipse_is_warned_about_with_a_semi_axis_as_written(tmp_path):
                  "[limits]\nfriction = 1\n[load]\nmass = 1\n")
     r = run("check", str(f))
     assert r.exit_code == 0 and "object.semi_axes: 4 m is a very large gripper" in r.stderr
+
+
+@pytest.mark.parametrize("index, key, unit", [("force_band", "value_N", "N"), ("moment_band", "value_Nm", "N·m")])
+def test_a_band_optimum_of_an_si_config_is_in_si_units_too(index, key, unit):
+    """``optimize --index force_band`` printed the width of F* alone in an SI config: the table and JSON give
+    it in N (N·m for the moment band) as well, the newtons being F_nom times the ratio."""
+    from grasp2f import load_config
+    from grasp2f.cli import app
+
+    cfg = str(Path(__file__).resolve().parents[1] / "configs" / "can_si.toml")
+    spec = load_config(cfg)
+    r = CliRunner().invoke(app, ["optimize", cfg, "--index", index, "--json"])
+    assert r.exit_code == 0, r.output
+    best = json.loads(r.stdout)["best"]
+    want = spec.force_N(best["value"]) if key == "value_N" else spec.moment_Nm(best["value"])
+    assert best[key] == pytest.approx(want, rel=1e-12) and best[key] > 0
+    r = CliRunner().invoke(app, ["optimize", cfg, "--index", index], env={"COLUMNS": "200"})
+    assert f"({best[key]:.6g} {unit})" in r.stdout

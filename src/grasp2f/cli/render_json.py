@@ -218,6 +218,10 @@ def optimize_doc(spec, res) -> dict:
         d = {"angle_deg": o.angle_deg, "squeeze": o.squeeze, "value": _num(o.value), "active": list(o.active)}
         if spec.is_si:
             d["squeeze_N"] = spec.force_N(o.squeeze)
+            if res.index == "force_band":  # a width of F*: in newtons too
+                d["value_N"] = _num(spec.force_N(o.value)) if math.isfinite(o.value) else None
+            elif res.index == "moment_band":
+                d["value_Nm"] = _num(spec.moment_Nm(o.value)) if math.isfinite(o.value) else None
         return d
 
     doc.update({"index": res.index, "squeeze_max": res.squeeze_max, "load": _load(spec, res.load),

@@ -770,7 +770,9 @@ def optimize_tables(spec, res) -> list[Item]:
         t.add("best" if n == 0 else f"local {n}",
               Cell((Num(deg(o.angle_deg, s_th), o.angle_deg, f"{p}/angle_deg"),)),
               Cell(_force_nums(spec, o.squeeze, f"{p}/squeeze", f"{p}/squeeze_N", s_lam, 0)),
-              Cell((Num(val(o.value), _json(o.value), f"{p}/value"),)), compact(o.active, "none"),
+              Cell(_force_nums(spec, o.value, f"{p}/value", f"{p}/value_N") if res.index == "force_band" else
+                   _moment_nums(spec, o.value, f"{p}/value", f"{p}/value_Nm") if res.index == "moment_band" else
+                   (Num(val(o.value), _json(o.value), f"{p}/value"),)), compact(o.active, "none"),
               style="all" if n == 0 else "")
     if res.posture_deg is not None:
         g = res.posture_deg[0]
