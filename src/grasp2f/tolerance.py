@@ -322,7 +322,7 @@ def load_tolerance(
     >>> round(res.force.band.intervals[0].hi, 9), res.force.band.intervals[0].hi_binding
     (2.242640687, ('crush contact 1', 'crush contact 2'))
     """
-    return load_tolerances(problem, angle_deg, squeeze, (check_load(load),), vary, zero_rtol=zero_rtol,
+    return load_tolerances(problem, angle_deg, squeeze, (load,), vary, zero_rtol=zero_rtol,
                            merge_tol=merge_tol)[0]
 
 
